@@ -1,0 +1,65 @@
+"""Options and helpers shared by every study's subcommands."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any, TypeVar
+
+from ..parameters import ParameterSet, load_parameter_file, parse_assignments, with_overrides
+from ..results import write_csv, write_json
+
+P = TypeVar("P", bound=ParameterSet)
+
+
+def add_parameter_options(p: argparse.ArgumentParser) -> None:
+    """``--set NAME=VALUE`` (repeatable) and ``--params FILE`` (TOML or JSON)."""
+    p.add_argument(
+        "--set",
+        dest="assignments",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override one parameter (repeatable), e.g. --set kp=2000",
+    )
+    p.add_argument(
+        "--params",
+        dest="params_file",
+        metavar="FILE",
+        help="read parameter overrides from a flat TOML or JSON table (applied before --set)",
+    )
+
+
+def add_output_options(p: argparse.ArgumentParser, csv: bool = True) -> None:
+    """``--json PATH|-`` and ``--csv PATH``."""
+    p.add_argument(
+        "--json",
+        dest="json_path",
+        metavar="PATH",
+        help="write the result as JSON to PATH ('-' for standard output)",
+    )
+    if csv:
+        p.add_argument("--csv", dest="csv_path", metavar="PATH", help="write the main table as CSV")
+
+
+def parameters_from_args(default: P, args: argparse.Namespace) -> P:
+    """Defaults, then ``--params FILE``, then each ``--set``; validated."""
+    params = default
+    if getattr(args, "params_file", None):
+        params = with_overrides(params, load_parameter_file(args.params_file))
+    assignments = parse_assignments(getattr(args, "assignments", None))
+    if assignments:
+        params = with_overrides(params, assignments)
+    return params
+
+
+def emit(args: argparse.Namespace, result: Any, summary: str, csv_table: tuple[list[str], list] | None = None) -> None:
+    """Write JSON/CSV where asked; print the one-paragraph summary unless JSON goes to stdout."""
+    json_path = getattr(args, "json_path", None)
+    if json_path:
+        write_json(result, json_path)
+    csv_path = getattr(args, "csv_path", None)
+    if csv_path and csv_table is not None:
+        header, columns = csv_table
+        write_csv(csv_path, header, columns)
+    if json_path != "-" and csv_path != "-":
+        print(summary)

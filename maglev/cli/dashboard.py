@@ -1,0 +1,19 @@
+"""``maglev dashboard``: start the viser dashboard (imports the GUI lazily)."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("dashboard", help="start the browser dashboard (http://localhost:8080)")
+    p.add_argument("--host", default="0.0.0.0", help="address to listen on (default 0.0.0.0)")
+    p.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from app.main import serve  # the GUI is imported only here: maglev itself has no GUI imports
+
+    serve(host=args.host, port=args.port)
+    return 0

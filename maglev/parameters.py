@@ -1,0 +1,208 @@
+"""Parameters with units and provenance.
+
+Every model parameter set is a frozen dataclass whose fields are declared with
+:func:`param`, which records the SI unit, the origin (``"paper"``,
+``"derived"`` or ``"assumed"``), where it comes from and, for assumed values,
+why. The same metadata feeds the CLI (``--set NAME=VALUE``, ``--params FILE``),
+the dashboard tooltips and the parameter tables in the docs.
+
+Example::
+
+    @dataclass(frozen=True)
+    class Foo(ParameterSet):
+        m: float = param(1.0, "kg", "paper", "Table 1", minimum=0.0)
+
+    foo = with_overrides(Foo(), {"m": "2.5"})
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping, TypeVar
+
+from .errors import ParameterError
+
+ORIGINS = ("paper", "derived", "assumed", "physical constant", "convention")
+
+
+@dataclass(frozen=True)
+class ParamInfo:
+    """What is known about one parameter besides its value."""
+
+    name: str
+    unit: str
+    origin: str
+    source: str
+    minimum: float | None = None  # inclusive unless exclusive_minimum
+    exclusive_minimum: bool = False
+    maximum: float | None = None
+    choices: tuple[str, ...] | None = None  # for string-valued parameters (conventions)
+
+
+def param(
+    default: Any,
+    unit: str,
+    origin: str,
+    source: str,
+    *,
+    minimum: float | None = None,
+    exclusive_minimum: bool = False,
+    maximum: float | None = None,
+    choices: tuple[str, ...] | None = None,
+) -> Any:
+    """Declare a dataclass field with a unit and a provenance.
+
+    ``origin`` is one of :data:`ORIGINS`; ``source`` says where the value is
+    printed (paper and table/equation) or, for ``"assumed"``, the reason.
+    ``minimum``/``maximum`` bound physically meaningful values.
+    """
+    if origin not in ORIGINS:
+        raise ValueError(f"origin must be one of {ORIGINS}, not {origin!r}")
+    meta = dict(
+        unit=unit,
+        origin=origin,
+        source=source,
+        minimum=minimum,
+        exclusive_minimum=exclusive_minimum,
+        maximum=maximum,
+        choices=choices,
+    )
+    return dataclasses.field(default=default, metadata={"maglev": meta})
+
+
+class ParameterSet:
+    """Mixin for parameter dataclasses: introspection, validation, overrides."""
+
+    @classmethod
+    def info(cls) -> dict[str, ParamInfo]:
+        out = {}
+        for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+            meta = f.metadata.get("maglev")
+            if meta is None:
+                continue
+            out[f.name] = ParamInfo(name=f.name, **meta)
+        return out
+
+    @classmethod
+    def names(cls) -> list[str]:
+        return list(cls.info())
+
+    def as_dict(self) -> dict[str, Any]:
+        return {n: getattr(self, n) for n in self.names()}
+
+    def validate(self) -> None:
+        """Raise :class:`ParameterError` for a value outside its physical range."""
+        for name, inf in self.info().items():
+            v = getattr(self, name)
+            if inf.choices is not None:
+                if v not in inf.choices:
+                    raise ParameterError(
+                        f"{name} must be one of {', '.join(inf.choices)}, not {v!r}"
+                    )
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ParameterError(f"{name} must be a number, not {v!r}")
+            if not math.isfinite(v):
+                raise ParameterError(f"{name} must be finite, not {v!r}")
+            if inf.minimum is not None:
+                if inf.exclusive_minimum and v <= inf.minimum:
+                    raise ParameterError(
+                        f"{name} = {v:g} {inf.unit} is non-physical: it must be > {inf.minimum:g}"
+                    )
+                if not inf.exclusive_minimum and v < inf.minimum:
+                    raise ParameterError(
+                        f"{name} = {v:g} {inf.unit} is non-physical: it must be >= {inf.minimum:g}"
+                    )
+            if inf.maximum is not None and v > inf.maximum:
+                raise ParameterError(
+                    f"{name} = {v:g} {inf.unit} is out of range: it must be <= {inf.maximum:g}"
+                )
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def replace(self: "P", **changes: Any) -> "P":
+        return with_overrides(self, changes)
+
+    @classmethod
+    def table_markdown(cls) -> str:
+        """A Markdown table of the defaults with unit, origin and source."""
+        default = cls()  # type: ignore[call-arg]
+        rows = ["| name | value | unit | origin | source / reason |", "|---|---|---|---|---|"]
+        for name, inf in cls.info().items():
+            v = getattr(default, name)
+            val = f"{v:.6g}" if isinstance(v, float) else str(v)
+            rows.append(f"| `{name}` | {val} | {inf.unit} | {inf.origin} | {inf.source} |")
+        return "\n".join(rows)
+
+
+P = TypeVar("P", bound=ParameterSet)
+
+
+def _coerce(name: str, value: Any, inf: ParamInfo) -> Any:
+    if inf.choices is not None:
+        return str(value)
+    if isinstance(value, bool):
+        raise ParameterError(f"{name} must be a number, not {value!r}")
+    if isinstance(value, (int, float)):
+        return float(value)
+    try:
+        return float(str(value).strip())
+    except ValueError:
+        raise ParameterError(f"{name} must be a number, not {value!r}") from None
+
+
+def with_overrides(params: P, overrides: Mapping[str, Any]) -> P:
+    """A copy of ``params`` with some values changed, validated.
+
+    Unknown names and non-numeric or non-physical values raise
+    :class:`ParameterError` with a one-line reason naming the parameter.
+    """
+    info = params.info()
+    clean: dict[str, Any] = {}
+    for name, value in overrides.items():
+        if name not in info:
+            known = ", ".join(info)
+            raise ParameterError(f"unknown parameter {name!r} (known: {known})")
+        clean[name] = _coerce(name, value, info[name])
+    return dataclasses.replace(params, **clean)  # type: ignore[type-var]
+
+
+def parse_assignments(items: list[str] | None) -> dict[str, str]:
+    """Parse ``["kp=1000", "kd=40"]`` (from repeated ``--set``) into a dict."""
+    out: dict[str, str] = {}
+    for item in items or []:
+        if "=" not in item:
+            raise ParameterError(f"--set expects NAME=VALUE, got {item!r}")
+        name, value = item.split("=", 1)
+        name = name.strip()
+        if not name:
+            raise ParameterError(f"--set expects NAME=VALUE, got {item!r}")
+        out[name] = value.strip()
+    return out
+
+
+def load_parameter_file(path: str | Path) -> dict[str, Any]:
+    """Read a flat TOML or JSON table of ``name = value`` pairs."""
+    p = Path(path)
+    if not p.is_file():
+        raise ParameterError(f"parameter file {str(p)!r} does not exist")
+    text = p.read_text(encoding="utf-8")
+    try:
+        if p.suffix.lower() == ".json":
+            data = json.loads(text)
+        else:
+            data = tomllib.loads(text)
+    except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise ParameterError(f"cannot read parameter file {str(p)!r}: {exc}") from None
+    if not isinstance(data, dict):
+        raise ParameterError(f"parameter file {str(p)!r} must hold a table of name = value")
+    # allow one level of nesting, e.g. [params] or {"params": {...}}
+    if len(data) == 1 and isinstance(next(iter(data.values())), dict):
+        data = next(iter(data.values()))
+    return data

@@ -1,0 +1,21 @@
+"""Shared pytest configuration."""
+
+from __future__ import annotations
+
+import os
+import shutil
+
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+
+
+def pytest_collection_modifyitems(config, items):
+    """Browser tests need Debian's chromium; on CI (CI=true) its absence is a failure, not a skip."""
+    have = os.path.exists(CHROMIUM) or shutil.which("chromium") is not None
+    if have or os.environ.get("CI") == "true":
+        return
+    skip = pytest.mark.skip(reason="needs /usr/bin/chromium (apt-get install chromium); .ci/run installs it")
+    for item in items:
+        if "browser" in item.keywords:
+            item.add_marker(skip)
