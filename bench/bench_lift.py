@@ -1,0 +1,561 @@
+"""Study A benchmark: the maglev harmonic-balance curve against brute force and pyHarm.
+
+Run from the repository root::
+
+    python bench/bench_lift.py            # full run (about a minute on 2 cores)
+    python bench/bench_lift.py --quick    # tiny smoke run (used by tests/test_bench_smoke.py)
+    python bench/bench_lift.py --json out.json
+
+Three cases are timed in one process, each as the median of repeated runs:
+
+1. **maglev HB**: the full 0.2-30 Hz magnet amplitude-frequency curve of Study A
+   (default ``LiftParams``, H = 5, Floquet stability on every point).
+2. **brute force**: time integration to steady state (``time_simulation``, same
+   parameters and force model) at a subset of the HB curve's frequencies; the
+   time per point is extrapolated to all points of the HB curve (said so in the
+   table). The steady amplitude is checked against the HB amplitude.
+3. **Duffing**: one and the same Duffing oscillator (m, c, k, k3, F, H = 5, same
+   frequency range) continued by ``maglev.studies.duffing.frequency_response``
+   and by pyHarm (``pip install pyharm-os``, a benchmark-only dependency). The
+   two curves are compared (peak first-harmonic amplitude, fold frequencies)
+   before any time is reported: a comparison of different problems proves
+   nothing.
+
+Only ratios measured in the same process are meaningful; the absolute numbers
+depend on the machine (printed at the top).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+import warnings
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:  # run as a script from a checkout without installing
+    sys.path.insert(0, str(ROOT))
+
+# Targets of issue 2 (on the 2-core reference machine).
+TARGET_CURVE_SECONDS = 0.150  # full maglev curve with stability
+TARGET_PYHARM_RATIO = 10.0  # maglev >= 10x faster than pyHarm per point
+TARGET_BRUTE_RATIO = 1000.0  # maglev >= 1000x faster than brute force per point
+
+
+# ---------------------------------------------------------------------------
+# helpers
+
+
+@dataclass
+class Row:
+    """One line of the result table."""
+
+    case: str
+    points: int
+    total_s: float  # median over repeats (or extrapolated, see note)
+    per_point_s: float
+    note: str = ""
+    ratio: float | None = None  # time per point / maglev HB time per point
+
+
+@dataclass
+class Report:
+    machine: dict[str, Any]
+    rows: list[Row] = field(default_factory=list)
+    checks: list[tuple[str, bool, str]] = field(default_factory=list)  # (what, ok, detail)
+    targets: list[tuple[str, bool | None, str]] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+
+    def check(self, what: str, ok: bool, detail: str) -> bool:
+        self.checks.append((what, bool(ok), detail))
+        return bool(ok)
+
+
+def machine_info() -> dict[str, Any]:
+    import scipy
+
+    try:
+        nproc = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        nproc = os.cpu_count()
+    cpu = platform.processor() or ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:  # pragma: no cover
+        pass
+    return {
+        "nproc": nproc,
+        "cpu": cpu,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "platform": platform.platform(),
+    }
+
+
+def timed(fn: Callable[[], Any], repeats: int) -> tuple[float, list[float], Any]:
+    """Median wall time of ``repeats`` calls of ``fn`` and the last result."""
+    times = []
+    result = None
+    for _ in range(max(1, repeats)):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), times, result
+
+
+def turning_points(x: np.ndarray) -> list[int]:
+    """Indices where a continuation parameter reverses direction (the folds of a curve)."""
+    sgn = np.sign(np.diff(np.asarray(x, dtype=float)))
+    idx, last = [], 0.0
+    for i, v in enumerate(sgn):
+        if v == 0:
+            continue
+        if last != 0 and v != last:
+            idx.append(i)
+        last = v
+    return idx
+
+
+def fmt_s(seconds: float) -> str:
+    if seconds >= 1.0:
+        return f"{seconds:8.2f} s "
+    if seconds >= 1e-3:
+        return f"{seconds * 1e3:8.2f} ms"
+    return f"{seconds * 1e6:8.1f} us"
+
+
+# ---------------------------------------------------------------------------
+# case 1: the maglev HB curve
+
+
+def bench_lift_hb(params, fmin: float, fmax: float, harmonics: int, repeats: int, report: Report):
+    from maglev.studies.lift import frequency_response
+
+    # warm-up (imports, caches) not timed
+    frequency_response(params, fmin, fmax, harmonics=harmonics, stability=True)
+    med, times, curve = timed(
+        lambda: frequency_response(params, fmin, fmax, harmonics=harmonics, stability=True), repeats
+    )
+    n = len(curve.points)
+    report.check(
+        "maglev HB curve complete",
+        bool(curve.success and curve.complete),
+        f"{n} points, {curve.values[0]:.3g}-{curve.values[-1]:.3g} Hz, message: {curve.message}",
+    )
+    stab = np.array([p.stable is not None for p in curve.points])
+    report.check("stability computed on every point", bool(stab.all()), f"{int(stab.sum())}/{n} points")
+    report.rows.append(
+        Row(
+            "maglev HB lift curve (H=%d, stability)" % harmonics,
+            n,
+            med,
+            med / n,
+            f"median of {len(times)}",
+            1.0,
+        )
+    )
+    hb_no_stab, _, c2 = timed(
+        lambda: frequency_response(params, fmin, fmax, harmonics=harmonics, stability=False), repeats
+    )
+    report.rows.append(
+        Row(
+            "maglev HB lift curve (H=%d, no stability)" % harmonics,
+            len(c2.points),
+            hb_no_stab,
+            hb_no_stab / len(c2.points),
+            f"median of {len(times)}",
+            (hb_no_stab / len(c2.points)) / (med / n),
+        )
+    )
+    return curve, med / n
+
+
+# ---------------------------------------------------------------------------
+# case 2: brute-force time integration to steady state
+
+
+def settle_periods(params, f: float, tol: float = 1e-4, minimum: int = 20) -> int:
+    """Periods of integration after which the slowest linear mode has decayed to ``tol``."""
+    from maglev.models.lift import linear_modes
+
+    modes = linear_modes(params)
+    sigma = float(np.min(-np.real(modes.eigenvalues)))
+    t_settle = math.log(1.0 / tol) / sigma
+    return max(minimum, int(math.ceil(t_settle * f)) + 10)
+
+
+def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: Report, quick: bool):
+    from maglev.studies.lift import time_simulation
+
+    values = np.asarray(curve.values)
+    # a spread of the HB curve's own frequencies, including the resonance region
+    idx = np.unique(np.linspace(0, len(values) - 1, n_freq).round().astype(int))
+    times, errs, periods_used = [], [], []
+    for i in idx:
+        f = float(values[i])
+        periods = settle_periods(params, f)
+        if quick:
+            periods = min(periods, 60)
+        t0 = time.perf_counter()
+        sim = time_simulation(params, f, periods=periods, harmonics=curve.points[i].harmonics)
+        times.append(time.perf_counter() - t0)
+        periods_used.append(periods)
+        hb_amp = float(curve.points[i].amplitude[2, 0])
+        ts_amp = float(np.asarray(sim.steady["amplitude"])[2, 0]) if isinstance(sim.steady, dict) else float(
+            sim.steady.amplitude[2, 0]
+        )
+        errs.append(abs(ts_amp - hb_amp) / max(abs(hb_amp), 1e-12))
+    per_point = float(np.mean(times))
+    n = len(values)
+    report.rows.append(
+        Row(
+            "brute force: time integration to steady state",
+            n,
+            per_point * n,
+            per_point,
+            f"timed {len(idx)} freqs ({min(periods_used)}-{max(periods_used)} periods), extrapolated to {n}",
+            per_point / hb_per_point,
+        )
+    )
+    worst = max(errs)
+    report.check(
+        "brute force agrees with HB (magnet 1st-harmonic amplitude)",
+        worst < (0.05 if quick else 0.01),
+        f"worst relative difference {worst:.2e} over {len(idx)} frequencies",
+    )
+    return per_point
+
+
+# ---------------------------------------------------------------------------
+# case 3: the same Duffing oscillator in maglev and in pyHarm
+
+
+@dataclass
+class DuffingCase:
+    m: float = 1.0
+    c: float = 0.05
+    k: float = 1.0
+    k3: float = 0.1
+    F: float = 0.1
+    wmin: float = 0.5  # rad/s
+    wmax: float = 2.0  # rad/s
+    harmonics: int = 5
+
+
+@dataclass
+class DuffingCurve:
+    omega: np.ndarray  # rad/s, along the branch
+    amp1: np.ndarray  # first-harmonic amplitude [m]
+    folds: list[float]  # rad/s
+    points: int
+    seconds: float
+    note: str = ""
+
+    @property
+    def peak(self) -> tuple[float, float]:
+        i = int(np.argmax(self.amp1))
+        return float(self.amp1[i]), float(self.omega[i])
+
+
+def pyharm_input(case: DuffingCase, nti: int, ds0: float, ds_max: float) -> dict:
+    return {
+        "plugin": [],
+        "system": {"type": "Base", "nh": case.harmonics, "nti": nti},
+        "substructures": {
+            "mass": {
+                "type": "substructure",
+                "ndofs": 1,
+                "matrix": {
+                    "M": np.array([[case.m]]),
+                    "K": np.array([[case.k]]),
+                    "C": np.array([[case.c]]),
+                },
+            }
+        },
+        "connectors": {
+            "cubic": {"type": "CubicSpring", "connect": {"mass": [0]}, "dirs": [0], "k": case.k3},
+            "force": {"type": "CosinusForcing", "connect": {"mass": [0]}, "dirs": [0], "amp": case.F},
+        },
+        "analysis": {
+            "frf": {
+                "study": "frf",
+                "puls_inf": case.wmin,
+                "puls_sup": case.wmax,
+                "ds0": ds0,
+                "ds_max": ds_max,
+                "ds_min": 1e-8,
+                "sign_ds": 1,
+                "verbose": False,
+            }
+        },
+    }
+
+
+def run_pyharm(case: DuffingCase, nti: int, ds0: float, ds_max: float) -> DuffingCurve:
+    import pyHarm
+
+    t0 = time.perf_counter()
+    maestro = pyHarm.Maestro(pyharm_input(case, nti, ds0, ds_max))
+    maestro.operate()
+    seconds = time.perf_counter() - t0
+    sols = [s for s in maestro.nls["frf"].SolList if s.flag_accepted]
+    x = np.array([s.x for s in sols])
+    # dof layout: [a0, a1, b1, a2, b2, ..., omega]
+    omega = x[:, -1]
+    amp1 = np.hypot(x[:, 1], x[:, 2])
+    inside = (omega >= case.wmin) & (omega <= case.wmax)
+    omega, amp1 = omega[inside], amp1[inside]
+    folds = [float(omega[i]) for i in turning_points(omega)]
+    return DuffingCurve(omega, amp1, folds, len(omega), seconds)
+
+
+def pyharm_available() -> str | None:
+    """None if pyHarm can be imported, else the reason."""
+    # pyHarm writes a "kernel state" file into ./.pyHarm/ on import; keep it out of the checkout
+    import tempfile
+
+    os.environ.setdefault(
+        "PYHARM_CONTEXT_FILE", str(Path(tempfile.gettempdir()) / "maglev-bench-pyharm" / "context.json")
+    )
+    try:
+        import pyHarm  # noqa: F401
+    except Exception as exc:  # ImportError, or a broken numba/jax install
+        return f"{type(exc).__name__}: {exc}"
+    return None
+
+
+def run_maglev_duffing(case: DuffingCase, stability: bool) -> DuffingCurve:
+    from maglev.models.duffing import DuffingParams
+    from maglev.studies.duffing import frequency_response
+
+    params = duffing_params(DuffingParams, case)
+    fmin, fmax = case.wmin / (2 * math.pi), case.wmax / (2 * math.pi)
+    t0 = time.perf_counter()
+    curve = frequency_response(params, fmin, fmax, harmonics=case.harmonics, stability=stability)
+    seconds = time.perf_counter() - t0
+    omega = 2 * math.pi * np.asarray(curve.values, dtype=float)
+    amp1 = np.array([float(np.ravel(p.amplitude)[0]) for p in curve.points])
+    folds = [2 * math.pi * float(fd.value) for fd in curve.folds]
+    return DuffingCurve(omega, amp1, folds, len(curve.points), seconds, curve.message)
+
+
+def duffing_params(cls, case: DuffingCase):
+    """Map the benchmark's (m, c, k, k3, F) onto ``DuffingParams``."""
+    names = set(cls.names())
+    aliases = {
+        "m": ("m", "mass"),
+        "c": ("c", "damping"),
+        "k": ("k", "k1", "stiffness"),
+        "k3": ("k3", "alpha", "knl", "k_nl"),
+        "F": ("F", "force", "amplitude", "F0"),
+    }
+    kwargs = {}
+    for key, options in aliases.items():
+        for name in options:
+            if name in names:
+                kwargs[name] = getattr(case, key)
+                break
+        else:
+            raise RuntimeError(f"DuffingParams has no field for {key} (fields: {sorted(names)})")
+    return cls().replace(**kwargs)
+
+
+def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: bool):
+    # maglev, warm-up then median
+    run_maglev_duffing(case, stability=False)
+    med_ns, t_ns, mg = timed(lambda: run_maglev_duffing(case, stability=False), repeats)
+    med_s, t_s, mg_s = timed(lambda: run_maglev_duffing(case, stability=True), repeats)
+    report.rows.append(
+        Row(
+            "maglev Duffing curve (H=%d, no stability)" % case.harmonics,
+            mg.points,
+            med_ns,
+            med_ns / mg.points,
+            f"median of {len(t_ns)}",
+        )
+    )
+    report.rows.append(
+        Row(
+            "maglev Duffing curve (H=%d, stability)" % case.harmonics,
+            mg_s.points,
+            med_s,
+            med_s / mg_s.points,
+            f"median of {len(t_s)}",
+        )
+    )
+    # independent reference: the single-harmonic backbone, a = F / (c w) at the peak with
+    # w^2 = (k + 3/4 k3 a^2) / m
+    a_peak, w_peak = mg.peak
+    w_bb = math.sqrt((case.k + 0.75 * case.k3 * a_peak**2) / case.m)
+    report.check(
+        "maglev Duffing peak on the backbone",
+        abs(w_peak - w_bb) / w_bb < 0.01 and abs(a_peak - case.F / (case.c * w_bb)) / a_peak < 0.02,
+        f"peak a={a_peak:.4f} at w={w_peak:.4f} rad/s; backbone w={w_bb:.4f}, F/(c w)={case.F / (case.c * w_bb):.4f}",
+    )
+    if skip_pyharm:
+        report.skipped.append("pyHarm: skipped on request (--no-pyharm)")
+        return
+    why = pyharm_available()
+    if why is not None:
+        report.skipped.append(f"pyHarm could not be imported ({why}); install it with pip install pyharm-os")
+        return
+    logging.disable(logging.CRITICAL)  # pyHarm logs every point at INFO level
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # numba performance warnings
+        # the same alias-free time grid as maglev's AFT for a cubic force (4H + 1 samples)
+        nti = 4 * case.harmonics + 1
+        # pyHarm's arc-length step is in the joint (coefficients, omega) norm; choose the
+        # maximum step so that it places about as many points on the curve as maglev does.
+        ds_max = 1.5 * (case.wmax - case.wmin) / max(mg.points, 10)
+        t_jit = time.perf_counter()
+        run_pyharm(case, nti, ds_max / 5, ds_max)  # numba JIT compilation, not timed
+        t_jit = time.perf_counter() - t_jit
+        times, ph = [], None
+        for _ in range(max(1, repeats)):
+            ph = run_pyharm(case, nti, ds_max / 5, ds_max)
+            times.append(ph.seconds)
+    logging.disable(logging.NOTSET)
+    med = statistics.median(times)
+    # the curves must be the same problem before times are compared
+    a_ph, w_ph = ph.peak
+    ok_peak = abs(a_ph - a_peak) / a_peak < 0.01 and abs(w_ph - w_peak) / w_peak < 0.01
+    report.check(
+        "pyHarm and maglev Duffing peaks agree (1%)",
+        ok_peak,
+        f"pyHarm a={a_ph:.4f} at w={w_ph:.4f} rad/s; maglev a={a_peak:.4f} at w={w_peak:.4f} rad/s",
+    )
+    f_ph = sorted(ph.folds)
+    f_mg = sorted(mg.folds)
+    ok_folds = len(f_ph) == len(f_mg) and all(abs(a - b) / b < 0.01 for a, b in zip(f_ph, f_mg))
+    report.check(
+        "pyHarm and maglev Duffing folds agree (1%)",
+        ok_folds,
+        "pyHarm " + ", ".join(f"{w:.4f}" for w in f_ph) + " rad/s; maglev " + ", ".join(f"{w:.4f}" for w in f_mg),
+    )
+    row = Row(
+        "pyHarm Duffing curve (H=%d, no stability)" % case.harmonics,
+        ph.points,
+        med,
+        med / ph.points,
+        f"median of {len(times)}, nti={nti}; first run with numba JIT {t_jit:.1f} s not counted",
+    )
+    report.rows.append(row)
+    maglev_pp = med_ns / mg.points
+    row.ratio = row.per_point_s / maglev_pp
+    for r in report.rows:
+        if r.case.startswith("maglev Duffing"):
+            r.ratio = r.per_point_s / maglev_pp
+    ratio = row.per_point_s / maglev_pp
+    report.targets.append(
+        (
+            f">= {TARGET_PYHARM_RATIO:g}x faster than pyHarm per point (Duffing, both without stability)",
+            ratio >= TARGET_PYHARM_RATIO,
+            f"{ratio:.1f}x",
+        )
+    )
+
+
+# ---------------------------------------------------------------------------
+# output
+
+
+def print_report(report: Report, file=sys.stdout) -> None:
+    m = report.machine
+    p = lambda *a: print(*a, file=file)  # noqa: E731
+    p("Maglev Studio - Study A benchmark")
+    p(f"machine: nproc={m['nproc']}  cpu={m['cpu']}")
+    p(f"         python {m['python']}  numpy {m['numpy']}  scipy {m['scipy']}  {m['platform']}")
+    p("")
+    head = f"{'case':<48} {'points':>6} {'total (median)':>15} {'per point':>12} {'ratio':>9}  note"
+    p(head)
+    p("-" * len(head))
+    for r in report.rows:
+        ratio = "" if r.ratio is None else f"{r.ratio:8.1f}x"
+        p(f"{r.case:<48} {r.points:>6} {fmt_s(r.total_s):>15} {fmt_s(r.per_point_s):>12} {ratio:>9}  {r.note}")
+    p("(ratio: time per point / time per point of the maglev HB curve of the same problem with stability,")
+    p(" for the Duffing rows: / maglev Duffing without stability, as pyHarm computes none)")
+    p("")
+    p("checks (the compared curves must be the same problem):")
+    for what, ok, detail in report.checks:
+        p(f"  [{'ok' if ok else 'FAIL'}] {what}: {detail}")
+    p("")
+    p("targets (issue 2, on the 2-core reference machine):")
+    for what, ok, detail in report.targets:
+        state = "n/a" if ok is None else ("met" if ok else "NOT met")
+        p(f"  [{state}] {what}: {detail}")
+    for s in report.skipped:
+        p(f"  [skipped] {s}")
+
+
+def report_json(report: Report) -> dict:
+    return {
+        "machine": report.machine,
+        "rows": [asdict(r) for r in report.rows],
+        "checks": [dict(what=w, ok=o, detail=d) for w, o, d in report.checks],
+        "targets": [dict(what=w, met=o, detail=d) for w, o, d in report.targets],
+        "skipped": report.skipped,
+    }
+
+
+def run(quick: bool = False, repeats: int | None = None, no_pyharm: bool = False, brute_freqs: int | None = None) -> Report:
+    from maglev.models.lift import LiftParams
+
+    report = Report(machine_info())
+    repeats = repeats or (1 if quick else 7)
+    params = LiftParams()
+    fmin, fmax = (0.5, 3.0) if quick else (0.2, 30.0)
+    curve, hb_pp = bench_lift_hb(params, fmin, fmax, 5, repeats, report)
+    hb_total = report.rows[0].total_s
+    if not quick:
+        report.targets.append(
+            (
+                f"full maglev curve 0.2-30 Hz with stability <= {TARGET_CURVE_SECONDS * 1e3:g} ms",
+                hb_total <= TARGET_CURVE_SECONDS,
+                f"{hb_total * 1e3:.1f} ms for {len(curve.points)} points",
+            )
+        )
+    bf_pp = bench_brute_force(params, curve, brute_freqs or (2 if quick else 8), hb_pp, report, quick)
+    report.targets.append(
+        (
+            f">= {TARGET_BRUTE_RATIO:g}x faster than brute force per point",
+            None if quick else bf_pp / hb_pp >= TARGET_BRUTE_RATIO,
+            f"{bf_pp / hb_pp:.0f}x" + (" (quick mode: shortened integrations)" if quick else ""),
+        )
+    )
+    case = DuffingCase()
+    bench_duffing(case, repeats, report, no_pyharm)
+    return report
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="tiny run to check that the benchmark works")
+    ap.add_argument("--repeats", type=int, help="repeats per case (default 7, quick 1)")
+    ap.add_argument("--brute-freqs", type=int, help="frequencies integrated by brute force (default 8)")
+    ap.add_argument("--no-pyharm", action="store_true", help="skip the pyHarm comparison")
+    ap.add_argument("--json", metavar="PATH", help="also write the results as JSON")
+    args = ap.parse_args(argv)
+    report = run(quick=args.quick, repeats=args.repeats, no_pyharm=args.no_pyharm, brute_freqs=args.brute_freqs)
+    print_report(report)
+    if args.json:
+        Path(args.json).write_text(json.dumps(report_json(report), indent=2, default=float) + "\n")
+    return 0 if all(ok for _, ok, _ in report.checks) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
