@@ -1,0 +1,133 @@
+"""The dashboard: one viser server, one :class:`Session` per browser.
+
+Every browser gets its own GUI (``client.gui``), scene (``client.scene``),
+workers and animation thread, created on connect and closed on disconnect;
+a reload is a new client and starts clean on the embedded defaults
+(``LiftParams()``, ``GuidewayParams()``, preset ``K``).
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from typing import Callable
+
+import viser
+
+from maglev import geometry as geo
+
+from .animation import Animator
+from .assets import data_url
+from .panels.guideway import GuidewayPanel
+from .panels.lift import LiftPanel
+from .scene import VehicleScene
+
+log = logging.getLogger(__name__)
+
+STUDY_A = "A - Lift"
+STUDY_B = "B - Guideway"
+BRAND = (31, 111, 209)
+
+
+class Session:
+    """The per-browser state: panels, scene, animation."""
+
+    def __init__(self, client: viser.ClientHandle) -> None:
+        self.client = client
+        self._closed = False
+        gui = client.gui
+        gui.configure_theme(
+            titlebar_content={
+                "buttons": None,
+                "image": {"image_url_light": data_url("logo.svg"), "image_url_dark": None, "image_alt": "Maglev Studio", "href": None},
+            },
+            control_layout="fixed",
+            control_width="large",
+            dark_mode=False,
+            show_logo=False,
+            show_share_button=False,
+            brand_color=BRAND,
+        )
+        client.camera.position = (geo.SPAN / 2 + 13.0, -17.0, 5.5)
+        client.camera.look_at = (geo.SPAN / 2, 0.0, -0.8)
+        client.camera.up_direction = (0.0, 0.0, 1.0)
+
+        self.scene = VehicleScene(client.scene, a=geo.SPAN / 2)
+        self.study = gui.add_button_group("study", (STUDY_A, STUDY_B), hint="Study A: two-stage suspension under aerodynamic lift; Study B: elastic guideway and full-state feedback")
+        self.lift = LiftPanel(gui, on_track=lambda tr: self._track("lift", tr), send_file=self._send, exaggeration=self._ex)
+        self.guideway = GuidewayPanel(gui, on_track=lambda tr: self._track("guideway", tr), send_file=self._send, exaggeration=self._ex, visible=False)
+        self.animator = Animator(client, self.scene, exaggeration=100.0)
+        self.study.on_click(lambda e: self.open(e.target.value))
+        self.active = STUDY_A
+        self.lift.request_curve()
+        self.guideway.request_simulation()
+
+    def _ex(self) -> float:
+        return float(self.animator.exaggeration.value)
+
+    def _send(self, name: str, data: bytes) -> None:
+        self.client.send_file_download(name, data)
+
+    def _track(self, study: str, track) -> None:
+        animator = getattr(self, "animator", None)
+        if animator is not None and not self._closed:
+            animator.set_track(study, track)
+
+    def open(self, which: str) -> None:
+        """Show one study's panel; the 3D scene follows it."""
+        self.active = which
+        a = which == STUDY_A
+        self.lift.folder.visible = a
+        self.guideway.folder.visible = not a
+        self.animator.set_active("lift" if a else "guideway")
+        if not a:
+            self.scene.set_magnet_position(self.guideway.defaults.a)
+        else:
+            self.scene.set_magnet_position(geo.SPAN / 2)
+
+    def close(self) -> None:
+        self._closed = True
+        self.animator.close()
+        self.lift.close()
+        self.guideway.close()
+
+
+class Dashboard:
+    """The server and its sessions."""
+
+    def __init__(self, host: str = "0.0.0.0", port: int = 8080, *, on_session: Callable[[Session], None] | None = None) -> None:
+        self.server = viser.ViserServer(host=host, port=port, label="Maglev Studio")
+        self.sessions: dict[int, Session] = {}
+        self._lock = threading.Lock()
+        self._on_session = on_session
+
+        @self.server.on_client_connect
+        def _(client: viser.ClientHandle) -> None:
+            try:
+                session = Session(client)
+            except Exception:  # noqa: BLE001 - one broken client must not stop the server
+                log.exception("could not set up the dashboard for client %s", client.client_id)
+                return
+            with self._lock:
+                self.sessions[client.client_id] = session
+            if self._on_session is not None:
+                self._on_session(session)
+
+        @self.server.on_client_disconnect
+        def _(client: viser.ClientHandle) -> None:
+            with self._lock:
+                session = self.sessions.pop(client.client_id, None)
+            if session is not None:
+                session.close()
+
+    @property
+    def port(self) -> int:
+        return int(self.server.get_port())
+
+    def stop(self) -> None:
+        with self._lock:
+            sessions = list(self.sessions.values())
+            self.sessions.clear()
+        for s in sessions:
+            s.close()
+        self.server.stop()

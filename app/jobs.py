@@ -1,0 +1,193 @@
+"""Background computation for the dashboard: the latest request wins.
+
+A GUI callback must never run a harmonic-balance continuation or a
+simulation on its own thread (viser runs plain callbacks on a shared pool and
+they overlap when slow). Instead each panel owns one :class:`LatestWorker`
+per kind of computation: ``submit()`` returns at once, the worker thread runs
+only the newest request, and a request that is overtaken while running is
+cancelled through the engines' ``callback(point, progress) -> bool`` hook
+(returning ``False`` stops the continuation) and its result is dropped.
+
+Errors raised on purpose by :mod:`maglev` (one-line messages) reach
+``on_error`` as text; the panel shows them in words and keeps its previous
+good result.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+import traceback
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from maglev.errors import MaglevError
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Ticket:
+    """Handed to the job function: progress reporting and cancellation."""
+
+    generation: int
+    _worker: "LatestWorker" = field(repr=False)
+
+    @property
+    def cancelled(self) -> bool:
+        """True once a newer request is waiting (or the worker is closing)."""
+        return self._worker._is_stale(self.generation)
+
+    def progress(self, fraction: float) -> None:
+        if not self.cancelled:
+            self._worker._report_progress(self.generation, fraction)
+
+    def callback(self, point: Any = None, progress: float | None = None) -> bool:
+        """The engines' ``callback(point, progress)``: ``False`` cancels the run."""
+        if progress is not None:
+            self.progress(float(progress))
+        return not self.cancelled
+
+
+JobFn = Callable[[Ticket], Any]
+
+
+def describe_error(exc: BaseException) -> str:
+    """One line for the panel: the library's own message, or a labelled internal error."""
+    if isinstance(exc, (MaglevError, ValueError, ArithmeticError)):
+        text = str(exc).strip() or type(exc).__name__
+    else:
+        text = f"internal error ({type(exc).__name__}): {str(exc).strip()}"
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
+class LatestWorker:
+    """One thread that runs the newest submitted job and drops stale ones.
+
+    ``on_result(result, seconds)``, ``on_error(message)``,
+    ``on_progress(fraction)`` and ``on_busy(bool)`` are called from the
+    worker thread; they must only touch GUI handles (cheap, thread-safe in
+    viser).
+    """
+
+    def __init__(
+        self,
+        name: str,
+        on_result: Callable[[Any, float], None],
+        on_error: Callable[[str], None],
+        on_progress: Callable[[float], None] | None = None,
+        on_busy: Callable[[bool], None] | None = None,
+    ) -> None:
+        self.name = name
+        self._on_result = on_result
+        self._on_error = on_error
+        self._on_progress = on_progress
+        self._on_busy = on_busy
+        self._cond = threading.Condition()
+        self._pending: tuple[int, JobFn] | None = None
+        self._generation = 0
+        self._running: int | None = None
+        self._closed = False
+        self.completed = 0  # results delivered
+        self.dropped = 0  # requests overtaken (never started, or cancelled/discarded)
+        self._thread = threading.Thread(target=self._loop, name=f"maglev-{name}", daemon=True)
+        self._thread.start()
+
+    # -- public --------------------------------------------------------------
+    def submit(self, fn: JobFn) -> int:
+        """Queue ``fn(ticket)``; any older request not yet delivered becomes stale."""
+        with self._cond:
+            if self._closed:
+                return self._generation
+            self._generation += 1
+            if self._pending is not None:
+                self.dropped += 1
+            self._pending = (self._generation, fn)
+            self._cond.notify_all()
+            return self._generation
+
+    def wait_idle(self, timeout: float = 30.0) -> bool:
+        """Block until nothing is pending or running (for tests and scripts)."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while self._pending is not None or self._running is not None:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    return False
+                self._cond.wait(left)
+            return True
+
+    @property
+    def busy(self) -> bool:
+        with self._cond:
+            return self._pending is not None or self._running is not None
+
+    def close(self, timeout: float = 5.0) -> None:
+        """Stop the thread; a running job is asked to cancel through its ticket."""
+        with self._cond:
+            self._closed = True
+            self._pending = None
+            self._cond.notify_all()
+        if threading.current_thread() is not self._thread:
+            self._thread.join(timeout)
+
+    # -- internals -------------------------------------------------------------
+    def _is_stale(self, generation: int) -> bool:
+        with self._cond:
+            return self._closed or generation != self._generation
+
+    def _report_progress(self, generation: int, fraction: float) -> None:
+        if self._on_progress is not None:
+            try:
+                self._on_progress(min(max(fraction, 0.0), 1.0))
+            except Exception:  # a GUI that went away must not kill the worker
+                log.debug("progress callback failed", exc_info=True)
+
+    def _set_busy(self, busy: bool) -> None:
+        if self._on_busy is not None:
+            try:
+                self._on_busy(busy)
+            except Exception:
+                log.debug("busy callback failed", exc_info=True)
+
+    def _loop(self) -> None:
+        while True:
+            with self._cond:
+                while self._pending is None and not self._closed:
+                    self._cond.wait()
+                if self._closed:
+                    self._running = None
+                    self._cond.notify_all()
+                    return
+                generation, fn = self._pending
+                self._pending = None
+                self._running = generation
+            self._set_busy(True)
+            ticket = Ticket(generation, self)
+            t0 = time.perf_counter()
+            try:
+                result = fn(ticket)
+                seconds = time.perf_counter() - t0
+                if ticket.cancelled:
+                    with self._cond:
+                        self.dropped += 1
+                else:
+                    self._on_result(result, seconds)
+                    with self._cond:
+                        self.completed += 1
+            except Exception as exc:  # noqa: BLE001 - shown in the panel in words
+                if not ticket.cancelled:
+                    if not isinstance(exc, (MaglevError, ValueError, ArithmeticError)):
+                        log.error("job %s failed:\n%s", self.name, traceback.format_exc())
+                    try:
+                        self._on_error(describe_error(exc))
+                    except Exception:
+                        log.debug("error callback failed", exc_info=True)
+            finally:
+                with self._cond:
+                    self._running = None
+                    idle = self._pending is None
+                    self._cond.notify_all()
+                if idle:
+                    self._set_busy(False)

@@ -1,0 +1,378 @@
+"""Study B panel: one levitation point under an elastic guideway beam, full-state feedback.
+
+The gain vector ``K = [f1 f2 f3 f4]`` (``u' = -K x``, states
+``z_g, z_g', z_e, z_e'``) comes from the sliders, the paper's presets, the
+pole-zero cancellation or the LQR designer. Each change runs on the panel's
+worker: the closed-loop poles first; an unstable loop is shown as such (pole
+map with right-half-plane poles and a warning, no simulation); a stable one
+is simulated for the lift-off scenario and its indices are shown.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from maglev.errors import UnstableEquilibriumError
+from maglev.models.guideway import COIL_MODELS, PRESETS, GuidewayParams
+from maglev.results import csv_text, dumps
+from maglev.studies import guideway as study
+
+from .. import plots
+from ..animation import Track
+from ..jobs import LatestWorker
+from .common import PlotWidget, esc, fmt, status_html, table_html
+
+GAINS = ("f1", "f2", "f3", "f4")
+# slider ranges: the paper's one-at-a-time sweeps (Sec. 4.3), widened where a preset lies outside
+GAIN_RANGES = {
+    "f1": (-900.0, 10000.0, 1.0),
+    "f2": (-2000.0, 1200.0, 0.1),
+    "f3": (-13000.0, 900.0, 1.0),  # the paper sweeps [-9000, 900]; K3 has f3 = -12871
+    "f4": (-10000.0, -20.0, 0.1),
+}
+CANCEL = "Pole-zero cancel"
+PRESET_BUTTONS = ("K", "K1", "K2", "K3", CANCEL)
+CURRENT_MODELS = ("ideal", "coil")
+
+
+@dataclass
+class GuidewayRequest:
+    params: GuidewayParams
+    K: np.ndarray
+    initial_gap: float
+    t_end: float
+    current: str
+
+
+@dataclass
+class GuidewayResult:
+    request: GuidewayRequest
+    loop: Any  # ClosedLoopAnalysis
+    sim: Any | None  # GuidewaySim, None when unstable
+    open_poles: np.ndarray
+    seconds: float = 0.0
+
+
+class GuidewayPanel:
+    """Widgets, state and workers of Study B for one client."""
+
+    def __init__(self, gui, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None, visible: bool = True) -> None:
+        self._lock = threading.Lock()
+        self._on_track = on_track
+        self._send_file = send_file
+        self._exaggeration = exaggeration or (lambda: 100.0)
+        self.defaults = GuidewayParams()
+        self.result: GuidewayResult | None = None  # last stable, simulated result
+        self.last_loop: GuidewayResult | None = None  # last analysis (may be unstable)
+        self.sweep: Any | None = None
+        self._suspend = False
+        self.folder = gui.add_folder("Study B - elastic guideway", expand_by_default=True, visible=visible)
+        with self.folder:
+            gui.add_markdown(
+                "One magnet under a simply supported beam (first mode), full-state feedback "
+                "`u' = -K x` with `x = (z_g, z_g', z_e, z_e')` and precompensation for the 10 mm gap."
+            )
+            with gui.add_folder("Gain vector K"):
+                self.preset = gui.add_button_group("preset", PRESET_BUTTONS, hint="the paper's gain vectors; pole-zero cancellation moves the two poles nearest the zeros onto them")
+                K = PRESETS["K"]
+                self.gains = {}
+                for j, name in enumerate(GAINS):
+                    lo, hi, step = GAIN_RANGES[name]
+                    self.gains[name] = gui.add_slider(name, min=lo, max=hi, step=step, initial_value=float(round(K[j], 1)), hint=f"gain on {('z_g', 'dz_g/dt', 'z_e', 'dz_e/dt')[j]}")
+            with gui.add_folder("LQR designer", expand_by_default=False):
+                self.q_diag = gui.add_vector3("Q diag z_g, z_g', z_e", (1e5, 1.0, 1e5), hint="state weights of z_g, z_g', z_e")
+                self.q4 = gui.add_number("Q diag z_e'", 1.0, min=0.0)
+                self.r = gui.add_number("R", 1e-2, min=1e-9)
+                self.lqr_button = gui.add_button("Design LQR and set the gains")
+                self.lqr_info = gui.add_html("")
+            with gui.add_folder("Scenario"):
+                self.initial_gap = gui.add_slider("initial gap [mm]", min=10.5, max=20.0, step=0.5, initial_value=15.0, hint="lift-off: the magnet starts at rest at this gap, the beam unloaded")
+                self.t_end = gui.add_slider("duration [s]", min=0.5, max=6.0, step=0.5, initial_value=3.0)
+                self.current = gui.add_dropdown("current", CURRENT_MODELS, initial_value="ideal", hint="ideal: the current follows the command; coil: inner current loop on the coil equation")
+                self.coil = gui.add_dropdown("coil equation", COIL_MODELS, initial_value="paper", hint="paper: as printed; complete: with the motional term")
+            self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
+            self.status = gui.add_html(status_html("Simulating preset K ..."))
+            self.warning = gui.add_html("", visible=False)
+            self.indices = gui.add_html("")
+            self.gap_plot = PlotWidget(gui, "Air gap z = z_e - z_g", "t [s]", "gap [mm]", aspect=2.3)
+            self.ze_plot = PlotWidget(gui, "Magnet displacement z_e", "t [s]", "z_e [mm]", aspect=2.3)
+            self.zg_plot = PlotWidget(gui, "Beam displacement z_g at the magnet", "t [s]", "z_g [mm]", aspect=2.3)
+            self.i_plot = PlotWidget(gui, "Coil current", "t [s]", "i [A]", aspect=2.3)
+            self.pole_plot = PlotWidget(
+                gui, "Closed-loop poles and zeros", "Re [1/s]", "Im [rad/s]", aspect=1.5,
+                legend=[(plots.BLUE, "poles", False), (plots.RED, "unstable poles", False), (plots.GREEN, "zeros (hollow)", False), (plots.GREY, "open loop", False)],
+            )
+            with gui.add_folder("Index sweep against one gain", expand_by_default=False):
+                self.sweep_gain = gui.add_dropdown("gain", GAINS, initial_value="f1")
+                self.sweep_range = gui.add_vector2("start, stop", GAIN_RANGES["f1"][:2])
+                self.sweep_n = gui.add_slider("points", min=5, max=80, step=1, initial_value=30)
+                self.sweep_button = gui.add_button("Sweep")
+                self.sweep_info = gui.add_html("")
+                self.sweep_plot = PlotWidget(
+                    gui, "Indices against the gain (stable gains only)", "f1", "index [m·s]", aspect=1.6,
+                    legend=[(plots.BLUE, "alpha (gap)", False), (plots.PURPLE, "beta (magnet)", False), (plots.ORANGE, "gamma (beam)", False)],
+                )
+            with gui.add_folder("Export", expand_by_default=False):
+                self.export = gui.add_button_group("export", ("CSV", "JSON", "Recording (.rrd)"), hint="download the simulated series (units in the headers) or a rerun recording")
+                self.export_info = gui.add_html("")
+
+        self.sim_worker = LatestWorker("guideway-sim", self._sim_done, self._sim_failed, None, self._busy)
+        self.sweep_worker = LatestWorker("guideway-sweep", self._sweep_done, self._sweep_failed)
+
+        for h in list(self.gains.values()) + [self.initial_gap, self.t_end, self.current, self.coil]:
+            h.on_update(lambda _e: self.request_simulation())
+        self.preset.on_click(lambda e: self.apply_preset(e.target.value))
+        self.lqr_button.on_click(lambda _e: self.design_lqr())
+        self.sweep_button.on_click(lambda _e: self.request_sweep())
+        self.sweep_gain.on_update(lambda _e: self._sweep_gain_changed())
+        self.export.on_click(lambda e: self.export_as(e.target.value))
+
+    # -- gains ---------------------------------------------------------------------
+    def params(self) -> GuidewayParams:
+        return self.defaults.replace(coil_model=str(self.coil.value))
+
+    @property
+    def K(self) -> np.ndarray:
+        return np.array([float(self.gains[n].value) for n in GAINS])
+
+    def set_gains(self, K: np.ndarray) -> None:
+        """Set all four sliders, then run one simulation (not four)."""
+        self._suspend = True
+        try:
+            for j, name in enumerate(GAINS):
+                lo, hi, _ = GAIN_RANGES[name]
+                self.gains[name].value = float(np.clip(round(float(K[j]), 1), lo, hi))
+        finally:
+            self._suspend = False
+        clipped = [GAINS[j] for j in range(4) if not (GAIN_RANGES[GAINS[j]][0] <= K[j] <= GAIN_RANGES[GAINS[j]][1])]
+        if clipped:
+            self.status.content = status_html(f"{', '.join(clipped)} outside the slider range; clipped.", "warn")
+        self.request_simulation()
+
+    def apply_preset(self, name: str) -> None:
+        if name == CANCEL:
+            try:
+                design = study.cancel_zeros(self.params(), self.K)
+            except ValueError as exc:
+                self._sim_failed(str(exc))
+                return
+            self.set_gains(np.asarray(design.K, dtype=float))
+            return
+        self.set_gains(PRESETS[name])
+
+    def design_lqr(self) -> None:
+        q = [float(v) for v in self.q_diag.value] + [float(self.q4.value)]
+        try:
+            design = study.lqr_design(self.params(), np.diag(q), float(self.r.value))
+        except ValueError as exc:
+            self.lqr_info.content = status_html(f"<b>LQR design failed:</b> {esc(exc)}", "error")
+            return
+        K = np.asarray(design.K, dtype=float)
+        self.lqr_info.content = status_html("K = [" + ", ".join(f"{k:.1f}" for k in K) + "]", "ok")
+        self.set_gains(K)
+
+    # -- requests ----------------------------------------------------------------
+    def request_simulation(self) -> None:
+        if self._suspend:
+            return
+        try:
+            req = GuidewayRequest(self.params(), self.K, float(self.initial_gap.value) * 1e-3, float(self.t_end.value), str(self.current.value))
+        except ValueError as exc:
+            self._sim_failed(str(exc))
+            return
+
+        def job(_ticket):
+            loop = study.closed_loop(req.params, req.K)
+            ol = study.open_loop(req.params)
+            if not loop.stable:
+                return GuidewayResult(req, loop, None, np.asarray(ol.poles))
+            try:
+                sim = study.simulate(req.params, req.K, scenario="liftoff", initial_gap=req.initial_gap, t_end=req.t_end, current=req.current)
+            except UnstableEquilibriumError:  # e.g. stable on the ideal current source, unstable with the coil
+                return GuidewayResult(req, loop, None, np.asarray(ol.poles))
+            return GuidewayResult(req, loop, sim, np.asarray(ol.poles))
+
+        self.sim_worker.submit(job)
+
+    def request_sweep(self) -> None:
+        name = str(self.sweep_gain.value)
+        index = GAINS.index(name)
+        start, stop = (float(v) for v in self.sweep_range.value)
+        n = int(self.sweep_n.value)
+        try:
+            params, K = self.params(), self.K
+        except ValueError as exc:
+            self.sweep_info.content = status_html(esc(exc), "error")
+            return
+        self.sweep_info.content = status_html(f"Sweeping {name} over [{start:g}, {stop:g}] ({n} runs) ...")
+        self.sweep_worker.submit(lambda _t: (name, study.gain_sweep(params, K, index, start, stop, n)))
+
+    # -- worker callbacks ----------------------------------------------------------
+    def _busy(self, busy: bool) -> None:
+        self.progress.visible = busy
+        self.progress.value = 50.0
+
+    def _sim_done(self, res: GuidewayResult, seconds: float) -> None:
+        res.seconds = seconds
+        with self._lock:
+            self.last_loop = res
+            if res.sim is not None:
+                self.result = res
+        self._draw_poles(res)
+        if res.sim is None:
+            worst = max(res.loop.poles, key=lambda p: p.real)
+            self.warning.content = status_html(
+                f"<b>Unstable gain vector:</b> the closed loop has a pole at {worst.real:+.3g} {worst.imag:+.3g}j "
+                f"(right half-plane), so it is not simulated. Choose other gains or a preset.",
+                "error",
+            )
+            self.warning.visible = True
+            self.status.content = status_html("Closed loop unstable - the time plots show the last stable run.", "warn")
+            return
+        self.warning.visible = False
+        sim = res.sim
+        ok = bool(getattr(sim, "success", True))
+        text = f"Lift-off from {res.request.initial_gap * 1e3:g} mm simulated in {seconds * 1e3:.0f} ms."
+        if not ok:
+            text += f" {esc(sim.message)}"
+        self.status.content = status_html(text, "ok" if ok else "warn")
+        self._draw_sim(res)
+        if self._on_track is not None:
+            self._on_track(self.track())
+
+    def _sim_failed(self, message: str) -> None:
+        keep = " The previous run is still shown." if self.result is not None else ""
+        self.status.content = status_html(f"<b>Cannot simulate:</b> {esc(message)}{keep}", "error")
+
+    def _sweep_done(self, out, seconds: float) -> None:
+        name, sw = out
+        with self._lock:
+            self.sweep = (name, sw)
+        x = np.asarray(sw.values, dtype=float)
+        ok = np.asarray(sw.stable, dtype=bool)
+        layers = []
+        for key, color in (("alpha", plots.BLUE), ("beta", plots.PURPLE), ("gamma", plots.ORANGE)):
+            layers += plots.masked_layers(x, np.asarray(getattr(sw, key), dtype=float), ok, color=color, label=key)
+        self.sweep_plot.x_label = name
+        self.sweep_plot.handle.axes = self.sweep_plot._axes()
+        self.sweep_plot.show(plots.compose(layers, x_label=name, x_range=(float(x.min()), float(x.max())), include_zero=True))
+        self.sweep_info.content = status_html(f"{int(ok.sum())} of {ok.size} gains stable; {seconds:.1f} s.", "ok")
+
+    def _sweep_failed(self, message: str) -> None:
+        self.sweep_info.content = status_html(f"<b>Sweep failed:</b> {esc(message)}", "error")
+
+    def _sweep_gain_changed(self) -> None:
+        self.sweep_range.value = GAIN_RANGES[str(self.sweep_gain.value)][:2]
+
+    # -- drawing -------------------------------------------------------------------
+    def _draw_poles(self, res: GuidewayResult) -> None:
+        layers = plots.pole_layers(np.asarray(res.loop.poles), np.asarray(res.loop.zeros), open_poles=res.open_poles)
+        margin = getattr(res.loop, "stability_margin", None)
+        title = "Closed-loop poles and zeros" + (f" (margin {margin:.3g} 1/s)" if margin is not None else "")
+        self.pole_plot.show(plots.compose(layers, x_label="Re"), title=title)
+
+    def _draw_sim(self, res: GuidewayResult) -> None:
+        sim = res.sim
+        t = np.asarray(sim.t, dtype=float)
+        xr = (float(t[0]), float(t[-1]))
+        z0 = res.request.params.z0
+        ref = plots.Layer(np.array(xr), np.array([z0, z0]) * plots.MM, color=plots.GREY, dash=(4.0, 4.0), width=1.0, label="target")
+        self.gap_plot.show(plots.compose([ref, plots.Layer(t, np.asarray(sim.gap) * plots.MM, color=plots.BLUE, label="gap")], x_label="t [s]", x_range=xr))
+        self.ze_plot.show(plots.compose([plots.Layer(t, np.asarray(sim.z_e) * plots.MM, color=plots.PURPLE, label="z_e")], x_label="t [s]", x_range=xr))
+        g0 = res.request.params.derived().static_deflection
+        zg_ref = plots.Layer(np.array(xr), np.array([g0, g0]) * plots.MM, color=plots.GREY, dash=(4.0, 4.0), width=1.0, label="static sag")
+        self.zg_plot.show(plots.compose([zg_ref, plots.Layer(t, np.asarray(sim.z_g) * plots.MM, color=plots.ORANGE, label="z_g")], x_label="t [s]", x_range=xr))
+        self.i_plot.show(plots.compose([plots.Layer(t, np.asarray(sim.current), color=plots.GREEN, label="i")], x_label="t [s]", x_range=xr))
+        ind, rip = sim.indices, sim.ripple
+        K = res.request.K
+        rows = [
+            ("K", "[" + ", ".join(f"{k:.1f}" for k in K) + "]"),
+            ("alpha = int |z - z0| dt", fmt(_get(ind, "alpha") * 1e3 if _get(ind, "alpha") is not None else None, 4, "mm·s")),
+            ("beta = int |z_e - z_e,ref| dt", fmt(_get(ind, "beta") * 1e3 if _get(ind, "beta") is not None else None, 4, "mm·s")),
+            ("gamma = int |z_g - g0| dt", fmt(_get(ind, "gamma") * 1e3 if _get(ind, "gamma") is not None else None, 4, "mm·s")),
+            ("magnet ripple", fmt(_get(rip, "magnet") * 1e3 if _get(rip, "magnet") is not None else None, 3, "mm")),
+            ("gap ripple", fmt(_get(rip, "gap") * 1e3 if _get(rip, "gap") is not None else None, 3, "mm")),
+            ("settling time", fmt(sim.settling_time, 3, "s")),
+            ("stability margin", fmt(res.loop.stability_margin, 3, "1/s")),
+            ("coil equation", esc(res.request.params.coil_model)),
+        ]
+        self.indices.content = table_html(rows)
+
+    # -- animation ---------------------------------------------------------------------
+    def track(self) -> Track | None:
+        with self._lock:
+            res = self.result
+        if res is None:
+            return None
+        sim = res.sim
+        t = np.asarray(sim.t, dtype=float)
+        z_g = np.asarray(sim.z_g, dtype=float)
+        # drawn magnet displacement: beam motion plus the gap's change from nominal
+        z_e = z_g + (np.asarray(sim.gap, dtype=float) - res.request.params.z0)
+        if t.size > 600:  # enough for 30 fps playback
+            idx = np.linspace(0, t.size - 1, 600).astype(int)
+            t, z_g, z_e = t[idx], z_g[idx], z_e[idx]
+        return Track(t=t, z_c=z_e, z_f=z_e, z_e=z_e, z_g=z_g, periodic=False, title="Study B lift-off (frame and car move with the magnet)")
+
+    # -- export ------------------------------------------------------------------------
+    def export_as(self, kind: str) -> tuple[str, bytes] | None:
+        try:
+            out = self._export_bytes(kind)
+        except Exception as exc:  # noqa: BLE001
+            self.export_info.content = status_html(f"<b>Export failed:</b> {esc(exc)}", "error")
+            return None
+        if out is None:
+            self.export_info.content = status_html("Nothing to export yet: wait for a stable run.", "warn")
+            return None
+        name, data = out
+        if self._send_file is not None:
+            self._send_file(name, data)
+        self.export_info.content = status_html(f"Sent {esc(name)} ({len(data) / 1024:.1f} KiB).", "ok")
+        return out
+
+    def _export_bytes(self, kind: str) -> tuple[str, bytes] | None:
+        with self._lock:
+            res = self.result
+        if res is None:
+            return None
+        sim = res.sim
+        if kind == "CSV":
+            text = csv_text(
+                ["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"],
+                [sim.t, sim.gap, sim.z_e, sim.z_g, sim.current, sim.force],
+            )
+            return ("guideway_liftoff.csv", text.encode())
+        if kind == "JSON":
+            data = {
+                "study": "B (elastic guideway)",
+                "parameters": res.request.params.as_dict(),
+                "K": res.request.K,
+                "scenario": {"name": "liftoff", "initial_gap_m": res.request.initial_gap, "t_end_s": res.request.t_end, "current": res.request.current},
+                "units": {"t": "s", "gap": "m", "z_e": "m", "z_g": "m", "current": "A", "force": "N", "alpha": "m·s", "beta": "m·s", "gamma": "m·s"},
+                "poles": np.asarray(res.loop.poles),
+                "zeros": np.asarray(res.loop.zeros),
+                "indices": sim.indices,
+                "ripple": sim.ripple,
+                "settling_time": sim.settling_time,
+                "series": {"t": sim.t, "gap": sim.gap, "z_e": sim.z_e, "z_g": sim.z_g, "current": sim.current, "force": sim.force},
+            }
+            return ("guideway_liftoff.json", dumps(data).encode())
+        from maglev.recording import guideway_recording
+
+        return ("guideway.rrd", guideway_recording(sim, res.request.params, exaggeration=self._exaggeration()))
+
+    def close(self) -> None:
+        self.sim_worker.close()
+        self.sweep_worker.close()
+
+
+def _get(obj: Any, key: str) -> Any:
+    if obj is None:
+        return None
+    if isinstance(obj, dict):
+        return obj.get(key)
+    return getattr(obj, key, None)

@@ -1,0 +1,304 @@
+"""Results to plot data: pure functions, no GUI.
+
+The dashboard draws with viser's uPlot widget, whose "aligned" mode wants
+one shared x array. Amplitude-frequency curves fold back (x is not
+monotonic) and are split into stable and unstable runs, and pinned
+reference curves have their own x values, so every drawable piece is a
+:class:`Layer` (one contiguous polyline or a set of markers) and
+:func:`compose` concatenates them: each layer's y is NaN outside its own
+slot. A NaN before or after a run draws nothing, so the runs stay separate.
+Ranges are computed here because uPlot cannot auto-range data that contain
+NaN.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Iterable, Sequence
+
+import numpy as np
+
+# palette (CSS colours) shared by the panels and the HTML legends
+BLUE = "#1f6fd1"
+RED = "#d1352b"
+GREEN = "#2e9d5b"
+ORANGE = "#e08a1e"
+PURPLE = "#7d4cc2"
+GREY = "#9aa3ad"
+DARK = "#2b3138"
+
+MM = 1e3  # metres to millimetres for display
+
+
+@dataclass
+class Layer:
+    """One polyline (or, with ``markers``, a set of points) to draw."""
+
+    x: np.ndarray
+    y: np.ndarray
+    color: str = BLUE
+    label: str = ""
+    width: float = 2.0
+    dash: tuple[float, ...] | None = None
+    markers: bool = False
+    marker_size: float = 7.0
+    hollow: bool = False
+
+    def __post_init__(self) -> None:
+        self.x = np.asarray(self.x, dtype=float).ravel()
+        self.y = np.asarray(self.y, dtype=float).ravel()
+        if self.x.shape != self.y.shape:
+            raise ValueError(f"layer {self.label!r}: x and y differ in length ({self.x.size} vs {self.y.size})")
+
+
+@dataclass
+class PlotData:
+    """What a uPlot widget needs: ``data`` and ``series`` plus fixed ranges."""
+
+    data: tuple[np.ndarray, ...]
+    series: tuple[dict[str, Any], ...]
+    x_range: tuple[float, float]
+    y_range: tuple[float, float]
+    layers: list[Layer] = field(default_factory=list)
+
+    @property
+    def n_points(self) -> int:
+        return int(self.data[0].size)
+
+
+def _range(values: np.ndarray, pad: float = 0.06, fixed: tuple[float, float] | None = None) -> tuple[float, float]:
+    if fixed is not None:
+        return (float(fixed[0]), float(fixed[1]))
+    v = values[np.isfinite(values)]
+    if v.size == 0:
+        return (0.0, 1.0)
+    lo, hi = float(v.min()), float(v.max())
+    span = hi - lo
+    if span <= 1e-12 * max(1.0, abs(hi)):
+        span = max(abs(hi), 1.0) * 0.1
+        return (lo - span, hi + span)
+    return (lo - pad * span, hi + pad * span)
+
+
+def compose(
+    layers: Sequence[Layer],
+    *,
+    x_label: str = "x",
+    x_range: tuple[float, float] | None = None,
+    y_range: tuple[float, float] | None = None,
+    include_zero: bool = False,
+) -> PlotData:
+    """Concatenate layers into one aligned uPlot data set with explicit ranges."""
+    layers = [layer for layer in layers if layer.x.size > 0]
+    if not layers:  # uPlot needs at least one (x, y) pair
+        layers = [Layer(np.array([0.0]), np.array([np.nan]), color=GREY, label="(no data)")]
+    xs = np.concatenate([layer.x for layer in layers])
+    data = [xs]
+    series: list[dict[str, Any]] = [{"label": x_label}]
+    offset = 0
+    for layer in layers:
+        y = np.full(xs.size, np.nan)
+        y[offset : offset + layer.x.size] = layer.y
+        offset += layer.x.size
+        data.append(y)
+        s: dict[str, Any] = {"label": layer.label or "series", "spanGaps": False}
+        if layer.markers:
+            s["stroke"] = "rgba(0,0,0,0)"
+            s["width"] = 0.0
+            s["points"] = {
+                "show": True,
+                "size": layer.marker_size,
+                "stroke": layer.color,
+                "fill": "#ffffff" if layer.hollow else layer.color,
+                "width": 2.0,
+                "space": 0,
+            }
+        else:
+            s["stroke"] = layer.color
+            s["width"] = layer.width
+            s["points"] = {"show": False}
+            if layer.dash:
+                s["dash"] = tuple(layer.dash)
+        series.append(s)
+    ys = np.concatenate([layer.y for layer in layers])
+    if include_zero:
+        ys = np.concatenate([ys, [0.0]])
+    return PlotData(
+        data=tuple(data),
+        series=tuple(series),
+        x_range=_range(xs, pad=0.0, fixed=x_range),
+        y_range=_range(ys, fixed=y_range),
+        layers=list(layers),
+    )
+
+
+def runs(mask: np.ndarray) -> list[tuple[int, int, bool]]:
+    """Maximal runs of equal truth value: ``(start, stop_exclusive, value)``.
+
+    Consecutive runs share their boundary point so a curve split into stable
+    and unstable runs has no visual gap.
+    """
+    mask = np.asarray(mask, dtype=bool)
+    n = mask.size
+    if n == 0:
+        return []
+    edges = np.flatnonzero(np.diff(mask.astype(np.int8))) + 1
+    starts = np.concatenate([[0], edges])
+    stops = np.concatenate([edges, [n]])
+    out = []
+    for i, (a, b) in enumerate(zip(starts, stops)):
+        b_draw = min(int(b) + 1, n) if i < len(starts) - 1 else int(b)
+        out.append((int(a), b_draw, bool(mask[a])))
+    return out
+
+
+def branch_layers(
+    x: np.ndarray,
+    y: np.ndarray,
+    stable: np.ndarray | None,
+    *,
+    color: str,
+    unstable_color: str = RED,
+    label: str = "",
+    width: float = 2.0,
+    dash: tuple[float, ...] | None = None,
+) -> list[Layer]:
+    """A curve as solid stable runs and dashed unstable runs (``stable=None``: unknown, solid)."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if stable is None:
+        return [Layer(x, y, color=color, label=label, width=width, dash=dash)]
+    st = np.asarray([bool(s) if s is not None else True for s in stable], dtype=bool)
+    out = []
+    for a, b, ok in runs(st):
+        if ok:
+            out.append(Layer(x[a:b], y[a:b], color=color, label=f"{label} stable", width=width, dash=dash))
+        else:
+            out.append(
+                Layer(x[a:b], y[a:b], color=unstable_color, label=f"{label} unstable", width=width, dash=(6.0, 4.0))
+            )
+    return out
+
+
+def stem_layers(k: np.ndarray, amp: np.ndarray, *, color: str = BLUE, label: str = "") -> list[Layer]:
+    """A line spectrum: one vertical stem per harmonic plus a marker on top."""
+    layers = [Layer(np.array([kk, kk]), np.array([0.0, aa]), color=color, width=3.0, label=label) for kk, aa in zip(k, amp)]
+    layers.append(Layer(np.asarray(k, float), np.asarray(amp, float), color=color, markers=True, label=label))
+    return layers
+
+
+def legend_html(items: Iterable[tuple[str, str, bool]]) -> str:
+    """A compact legend: ``(colour, text, dashed)`` items as inline HTML."""
+    parts = []
+    for color, text, dashed in items:
+        style = "dashed" if dashed else "solid"
+        parts.append(
+            f'<span style="display:inline-flex;align-items:center;margin-right:10px;white-space:nowrap">'
+            f'<span style="display:inline-block;width:18px;border-top:3px {style} {color};margin-right:4px"></span>'
+            f"{text}</span>"
+        )
+    return '<div style="font-size:0.78em;line-height:1.5;padding:0 4px">' + "".join(parts) + "</div>"
+
+
+# -- Study A -----------------------------------------------------------------
+
+DOF_LABELS = {"s": "magnet s", "z_f": "frame z_f", "z_c": "car body z_c"}
+
+
+def curve_layers(curve: Any, quantity: str, dof: int, *, color: str, label: str, grey: bool = False) -> list[Layer]:
+    """Amplitude (``"amplitude1"``) or offset (``"a0"``) of one DOF against the curve's parameter, mm."""
+    values = np.asarray(curve.values, dtype=float)
+    y = np.asarray(getattr(curve, quantity), dtype=float)[:, dof] * MM
+    stable = None if grey else _stable_or_none(curve)
+    return branch_layers(values, y, stable, color=color, unstable_color=(color if grey else RED), label=label, width=(1.5 if grey else 2.0))
+
+
+def _stable_or_none(curve: Any) -> np.ndarray | None:
+    st = getattr(curve, "stable", None)
+    if st is None:
+        return None
+    st = list(st)
+    if all(s is None for s in st):
+        return None
+    return np.asarray([True if s is None else bool(s) for s in st])
+
+
+def fold_layer(curve: Any, quantity: str, dof: int) -> Layer:
+    """Markers at the curve's turning points."""
+    idx = [int(fd.index) for fd in getattr(curve, "folds", []) if 0 <= int(fd.index) < len(curve.values)]
+    values = np.asarray(curve.values, dtype=float)
+    y = np.asarray(getattr(curve, quantity), dtype=float)[:, dof] * MM
+    return Layer(values[idx], y[idx], color=DARK, markers=True, marker_size=9.0, hollow=True, label="fold")
+
+
+def nearest_point(curve: Any, value: float) -> int:
+    """Index of the curve point nearest to ``value`` of its parameter, preferring stable points."""
+    values = np.asarray(curve.values, dtype=float)
+    if values.size == 0:
+        raise ValueError("the curve has no points")
+    dist = np.abs(values - value)
+    st = _stable_or_none(curve)
+    if st is not None and st.any():
+        best_stable = int(np.argmin(np.where(st, dist, np.inf)))
+        # a stable point is preferred unless it is much farther than the nearest one
+        if dist[best_stable] <= dist.min() + 0.02 * max(np.ptp(values), 1e-9):
+            return best_stable
+    return int(np.argmin(dist))
+
+
+def period_trace(solution: Any, n: int = 200, periods: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Time (s) over ``periods`` periods and the (3, n) displacements (m) of a periodic solution."""
+    T = 2.0 * np.pi / float(solution.omega)
+    t = np.linspace(0.0, periods * T, n)
+    return t, np.asarray(solution.displacement(t), dtype=float)
+
+
+def spectrum(solution: Any, dof: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """Harmonic orders 0..H and amplitudes (m) of one DOF (order 0 is ``|a0|``)."""
+    amp = np.asarray(solution.amplitude, dtype=float)[dof]
+    k = np.arange(0, amp.size + 1, dtype=float)
+    return k, np.concatenate([[abs(float(np.asarray(solution.a0)[dof]))], amp])
+
+
+# -- Study B -----------------------------------------------------------------
+
+
+def pole_layers(poles: np.ndarray, zeros: np.ndarray, *, open_poles: np.ndarray | None = None) -> list[Layer]:
+    """Pole map: closed-loop poles (filled; red in the right half-plane), zeros (hollow), the imaginary axis."""
+    poles = np.asarray(poles, dtype=complex)
+    zeros = np.asarray(zeros, dtype=complex)
+    layers = []
+    allpts = np.concatenate([poles, zeros] + ([np.asarray(open_poles, complex)] if open_poles is not None else []))
+    ymax = max(float(np.max(np.abs(allpts.imag))) if allpts.size else 1.0, 1.0) * 1.15
+    layers.append(Layer(np.array([0.0, 0.0]), np.array([-ymax, ymax]), color=GREY, width=1.0, label="Re = 0"))
+    if open_poles is not None and len(open_poles):
+        op = np.asarray(open_poles, dtype=complex)
+        layers.append(Layer(op.real, op.imag, color=GREY, markers=True, marker_size=6.0, label="open-loop poles"))
+    lhp = poles.real < 0
+    if lhp.any():
+        layers.append(Layer(poles.real[lhp], poles.imag[lhp], color=BLUE, markers=True, marker_size=9.0, label="poles"))
+    if (~lhp).any():
+        layers.append(Layer(poles.real[~lhp], poles.imag[~lhp], color=RED, markers=True, marker_size=11.0, label="unstable poles"))
+    if zeros.size:
+        layers.append(Layer(zeros.real, zeros.imag, color=GREEN, markers=True, marker_size=12.0, hollow=True, label="zeros"))
+    return layers
+
+
+def masked_layers(x: np.ndarray, y: np.ndarray, ok: np.ndarray, *, color: str, label: str) -> list[Layer]:
+    """Only the runs where ``ok`` holds (the sweep's stable gains)."""
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    ok = np.asarray(ok, dtype=bool) & np.isfinite(y)
+    out = []
+    n = x.size
+    i = 0
+    while i < n:
+        if not ok[i]:
+            i += 1
+            continue
+        j = i
+        while j < n and ok[j]:
+            j += 1
+        out.append(Layer(x[i:j], y[i:j], color=color, label=label))
+        i = j
+    return out

@@ -1,0 +1,164 @@
+"""The 3D picture: guideway beam on two piers, electromagnets, magnet frame, car body, springs.
+
+Positions come from :mod:`maglev.geometry` (shared with the rerun
+recordings); this module only creates viser scene nodes for one client and
+moves them. The beam is a deformable mesh bent in its first mode shape
+(``sin(pi x / span)`` scaled to the beam displacement at the magnet).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from maglev import geometry as geo
+
+BEAM_SECTIONS = 49  # cross-sections along the span (mesh resolution)
+DECK_DEPTH = geo.BEAM_DEPTH * 0.35  # the deck slab reaches down to the magnets' reaction rail
+WEB_HALF_WIDTH = 0.65  # m, assumed: box web narrower than the deck so magnets and frames fit under the overhang
+BEAM_COLOR = (176, 182, 190)
+SPRING_COLORS = {"primary": (230, 140, 30), "secondary": (40, 160, 90)}
+
+
+@dataclass(frozen=True)
+class Pose:
+    """Downward-positive displacements (m): car body, frame, magnet (absolute), beam at the magnet."""
+
+    z_c: float = 0.0
+    z_f: float = 0.0
+    z_e: float = 0.0
+    z_g: float = 0.0
+
+
+def _prism_faces(n: int, k: int) -> np.ndarray:
+    """Faces of a swept prism: ``n`` sections of a ``k``-vertex polygon, closed at both ends."""
+    faces = []
+    for i in range(n - 1):
+        for j in range(k):
+            a = i * k + j
+            b = i * k + (j + 1) % k
+            c = (i + 1) * k + (j + 1) % k
+            d = (i + 1) * k + j
+            faces += [(a, b, c), (a, c, d)]
+    for j in range(1, k - 1):  # end caps (fan)
+        faces.append((0, j + 1, j))
+        last = (n - 1) * k
+        faces.append((last, last + j, last + j + 1))
+    return np.asarray(faces, dtype=np.uint32)
+
+
+# cross-section of the beam: a deck slab on a web (y, z offsets from the top centre), counter-clockwise
+_HALF_DECK = geo.BEAM_WIDTH / 2
+_SECTION = np.array(
+    [
+        (-_HALF_DECK, 0.0),
+        (_HALF_DECK, 0.0),
+        (_HALF_DECK, -DECK_DEPTH),
+        (WEB_HALF_WIDTH, -DECK_DEPTH),
+        (WEB_HALF_WIDTH, -geo.BEAM_DEPTH),
+        (-WEB_HALF_WIDTH, -geo.BEAM_DEPTH),
+        (-WEB_HALF_WIDTH, -DECK_DEPTH),
+        (-_HALF_DECK, -DECK_DEPTH),
+    ]
+)
+BEAM_FACES = _prism_faces(BEAM_SECTIONS, len(_SECTION))
+
+
+def beam_vertices(z_g: float, a: float, exaggeration: float, span: float = geo.SPAN) -> np.ndarray:
+    """Vertices (sections * 8, 3) of the beam bent in its first mode (z up, exaggerated)."""
+    line = geo.beam_centerline(z_g, a, exaggeration, span=span, n=BEAM_SECTIONS)
+    k = len(_SECTION)
+    verts = np.empty((BEAM_SECTIONS * k, 3), dtype=np.float32)
+    for i, (x, _, z) in enumerate(line):
+        verts[i * k : (i + 1) * k, 0] = x
+        verts[i * k : (i + 1) * k, 1] = _SECTION[:, 0]
+        verts[i * k : (i + 1) * k, 2] = z + _SECTION[:, 1]
+    return verts
+
+
+def _segments(poly: np.ndarray) -> np.ndarray:
+    return np.stack([poly[:-1], poly[1:]], axis=1).astype(np.float32)
+
+
+class VehicleScene:
+    """Scene nodes of one client; :meth:`show` moves them to a pose."""
+
+    def __init__(self, scene, *, a: float = geo.SPAN / 2, span: float = geo.SPAN, root: str = "/maglev") -> None:
+        self._scene = scene
+        self.a = float(a)
+        self.span = float(span)
+        self.root = root
+        ground_z = geo.BEAM_TOP - geo.BEAM_DEPTH - geo.PIER_HEIGHT
+        scene.add_grid(
+            f"{root}/ground",
+            width=80.0,
+            height=40.0,
+            position=(span / 2, 0.0, ground_z),
+            plane="xy",
+            cell_color=(215, 220, 226),
+            section_color=(180, 188, 196),
+        )
+        for pier in geo.piers(span):
+            scene.add_box(
+                f"{root}/{pier.name}",
+                color=pier.color,
+                dimensions=tuple(2 * h for h in pier.half_size),
+                position=pier.center,
+            )
+        self.beam = scene.add_mesh_simple(
+            f"{root}/beam",
+            vertices=beam_vertices(0.0, self.a, 1.0, span),
+            faces=BEAM_FACES,
+            color=BEAM_COLOR,
+            flat_shading=True,
+            side="double",
+        )
+        self.boxes = {}
+        for name, box in geo.bodies(a=self.a).items():
+            self.boxes[name] = scene.add_box(
+                f"{root}/{name}",
+                color=box.color,
+                dimensions=tuple(2 * h for h in box.half_size),
+                position=box.center,
+            )
+        self.springs = {}
+        for name, poly in geo.suspension_lines(geo.bodies(a=self.a)):
+            kind = name.split("_")[0]
+            self.springs[name] = scene.add_line_segments(
+                f"{root}/{name}",
+                points=_segments(poly),
+                colors=SPRING_COLORS[kind],
+                thickness=3.0,
+                thickness_units="screen",
+            )
+        car = geo.bodies(a=self.a)["car"]
+        self.label = scene.add_label(
+            f"{root}/exaggeration_label",
+            "displacements x1",
+            position=(self.a, 0.0, car.center[2] + car.half_size[2] + 0.6),
+            anchor="bottom-center",
+        )
+        self.pose = Pose()
+        self.exaggeration = 0.0  # forces the label text on the first show()
+        self.show(self.pose, 1.0)
+
+    def show(self, pose: Pose, exaggeration: float) -> None:
+        """Move every body to ``pose`` (call inside ``client.atomic()`` for one frame)."""
+        ex = float(exaggeration)
+        boxes = geo.bodies(z_c=pose.z_c, z_f=pose.z_f, z_e=pose.z_e, z_g=pose.z_g, a=self.a, exaggeration=ex)
+        for name, box in boxes.items():
+            self.boxes[name].position = box.center
+        self.beam.vertices = beam_vertices(pose.z_g, self.a, ex, self.span)
+        for name, poly in geo.suspension_lines(boxes):
+            self.springs[name].points = _segments(poly)
+        car = boxes["car"]
+        self.label.position = (self.a, 0.0, car.center[2] + car.half_size[2] + 0.6)
+        if ex != self.exaggeration:
+            self.label.text = f"displacements x{ex:g} (exaggerated)"
+        self.pose = pose
+        self.exaggeration = ex
+
+    def set_magnet_position(self, a: float) -> None:
+        self.a = float(a)
+        self.show(self.pose, self.exaggeration)
