@@ -203,11 +203,18 @@ def guideway_recording(sim: Any, params: Any, *, exaggeration: float | None = No
     rec.send_blueprint(_guideway_blueprint(), make_active=True, make_default=True)
 
     _series(rec, "series/gap/gap", t, cols["gap"], "gap z = z_e − z_g [m]", (200, 60, 50))
-    _series(rec, "series/gap/reference", t, np.full(t.size, z0), "reference z0 [m]", (120, 120, 120))
+    reference = _positive_or(_get(sim, "reference"), z0)
+    _series(rec, "series/gap/reference", t, np.full(t.size, reference), "gap reference [m]", (120, 120, 120))
     _series(rec, "series/displacement/z_e", t, cols["z_e"], "z_e magnet [m]", DOF_COLORS["z_e"])
     _series(rec, "series/displacement/z_g", t, cols["z_g"], "z_g beam at a [m]", DOF_COLORS["z_g"])
+    z_e_ref = _positive_or(_get(sim, "z_e_ref"), None)
+    if z_e_ref is not None:
+        _series(rec, "series/displacement/z_e_ref", t, np.full(t.size, z_e_ref), "z_e reference [m]", (230, 150, 140))
     _series(rec, "series/current/i", t, cols["current"], "i coil current [A]", (200, 60, 50))
     _series(rec, "series/force/F_e", t, cols["force"], "F_e magnet force [N]", (70, 110, 190))
+    voltage = _get(sim, "voltage")
+    if voltage is not None and np.shape(voltage) == t.shape:
+        _series(rec, "series/voltage/u", t, np.asarray(voltage, dtype=float), "u coil voltage [V]", (120, 60, 160))
 
     # 3D frames on a uniform grid
     finite = np.isfinite(z_mag) & np.isfinite(cols["z_g"])
@@ -361,6 +368,14 @@ def _finite_positive(v: Any, what: str) -> float:
     return x
 
 
+def _positive_or(v: Any, default: Any) -> Any:
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return default
+    return x if math.isfinite(x) and x > 0 else default
+
+
 def _exaggeration(exaggeration: float | None, arrays: list[np.ndarray]) -> float:
     if exaggeration is not None:
         return _finite_positive(exaggeration, "exaggeration")
@@ -432,35 +447,48 @@ def _log_world_static(rec, rest: Mapping[str, geometry.Box], span: float = geome
         )
 
 
-def _beam_strips(z_g: float, a: float, ex: float, span: float) -> list[np.ndarray]:
-    top = geometry.beam_centerline(z_g, a, ex, span=span)
-    strips = []
-    for y in (geometry.BEAM_WIDTH / 2, -geometry.BEAM_WIDTH / 2):
-        for dz in (0.0, -geometry.BEAM_DEPTH * 0.35):
-            s = top.copy()
-            s[:, 1] = y
-            s[:, 2] += dz
-            strips.append(s)
-    bottom = top.copy()
-    bottom[:, 2] -= geometry.BEAM_DEPTH
-    strips.append(top)
-    strips.append(bottom)
-    return strips
+BEAM_SEGMENTS = 25  # boxes along the span per layer (deck and web)
+DECK_DEPTH = geometry.BEAM_DEPTH * 0.35  # the deck reaches down to the magnets' reaction rail
+WEB_HALF_WIDTH = 0.65  # m, assumed (as app/scene.py): the web is narrower so magnets and frames fit under the deck
+BEAM_COLOR = (176, 182, 190)
+
+
+def _beam_boxes(z_g: float, a: float, ex: float, span: float) -> np.ndarray:
+    """Centres (2 * BEAM_SEGMENTS, 3) of the deck and web boxes of the beam bent in its first mode."""
+    x = (np.arange(BEAM_SEGMENTS) + 0.5) * span / BEAM_SEGMENTS
+    top = geometry.BEAM_TOP - ex * geometry.beam_deflection(x, z_g, a, span)
+    deck = np.column_stack([x, np.zeros_like(x), top - DECK_DEPTH / 2])
+    web_h = geometry.BEAM_DEPTH - DECK_DEPTH
+    web = np.column_stack([x, np.zeros_like(x), top - DECK_DEPTH - web_h / 2])
+    return np.vstack([deck, web])
+
+
+def _beam_half_sizes(span: float) -> np.ndarray:
+    hx = span / BEAM_SEGMENTS / 2
+    deck = np.tile([hx, geometry.BEAM_WIDTH / 2, DECK_DEPTH / 2], (BEAM_SEGMENTS, 1))
+    web = np.tile([hx, WEB_HALF_WIDTH, (geometry.BEAM_DEPTH - DECK_DEPTH) / 2], (BEAM_SEGMENTS, 1))
+    return np.vstack([deck, web])
 
 
 def _log_beam(rec, z_g: np.ndarray, a: float, ex: float, *, times: np.ndarray | None, span: float = geometry.SPAN) -> None:
-    """The beam as 6 line strips (edges of its top and overhang, top and bottom centre lines)."""
+    """The beam: solid deck and web boxes (``world/guideway/beam``) and its top centre line (``beam_line``)."""
     import rerun as rr
 
-    color = [(160, 160, 170)]
+    halves = _beam_half_sizes(span)
+    style = dict(half_sizes=halves, colors=[BEAM_COLOR], fill_mode="solid")
     if times is None:
-        rec.log("world/guideway/beam", rr.LineStrips3D(_beam_strips(0.0, a, ex, span), colors=color), static=True)
+        rec.log("world/guideway/beam", rr.Boxes3D(centers=_beam_boxes(0.0, a, ex, span), **style), static=True)
+        rec.log("world/guideway/beam_line", rr.LineStrips3D([geometry.beam_centerline(0.0, a, ex, span=span)],
+                                                            colors=[(90, 90, 100)]), static=True)
         return
-    strips = [s for zg in z_g for s in _beam_strips(float(zg), a, ex, span)]
-    per_row = len(strips) // len(times)
-    cols = rr.LineStrips3D.columns(strips=strips).partition([per_row] * len(times))
-    rec.send_columns("world/guideway/beam", indexes=[_tcol("t", times)], columns=cols)
-    rec.log("world/guideway/beam", rr.LineStrips3D.from_fields(colors=color), static=True)
+    idx = [_tcol("t", times)]
+    centers = np.vstack([_beam_boxes(float(zg), a, ex, span) for zg in z_g])
+    cols = rr.Boxes3D.columns(centers=centers).partition([2 * BEAM_SEGMENTS] * len(times))
+    rec.send_columns("world/guideway/beam", indexes=idx, columns=cols)
+    rec.log("world/guideway/beam", rr.Boxes3D.from_fields(**style), static=True)
+    lines = [geometry.beam_centerline(float(zg), a, ex, span=span) for zg in z_g]
+    rec.send_columns("world/guideway/beam_line", indexes=idx, columns=rr.LineStrips3D.columns(strips=lines))
+    rec.log("world/guideway/beam_line", rr.LineStrips3D.from_fields(colors=[(90, 90, 100)]), static=True)
 
 
 def _log_bodies(rec, times: np.ndarray, rest: Mapping[str, geometry.Box], frames: list[Mapping[str, geometry.Box]]) -> None:
@@ -472,11 +500,11 @@ def _log_bodies(rec, times: np.ndarray, rest: Mapping[str, geometry.Box], frames
         offs = np.array([np.asarray(fr[name].center) - c0 for fr in frames])
         rec.send_columns(f"world/vehicle/{name}", indexes=idx, columns=rr.Transform3D.columns(translation=offs))
     springs = [geometry.suspension_lines(fr) for fr in frames]
-    names = [nm for nm, _ in springs[0]]
+    per_frame = len(springs[0])
     strips = [pts for sp in springs for _, pts in sp]
-    cols = rr.LineStrips3D.columns(strips=strips).partition([len(names)] * len(frames))
+    cols = rr.LineStrips3D.columns(strips=strips).partition([per_frame] * len(frames))
     rec.send_columns("world/vehicle/springs", indexes=idx, columns=cols)
-    rec.log("world/vehicle/springs", rr.LineStrips3D.from_fields(colors=[(60, 60, 60)], labels=names), static=True)
+    rec.log("world/vehicle/springs", rr.LineStrips3D.from_fields(colors=[(60, 60, 60)], radii=[0.02]), static=True)
 
 
 def _curve_timeline(parameter: str) -> str:
@@ -667,9 +695,9 @@ def _guideway_notes(sim, ex) -> str:
     t = np.asarray(sim.t, dtype=float)
     lines = ["# Study B: closed-loop simulation", ""]
     lines.append(f"- {t.size} samples over {t[0]:.6g}..{t[-1]:.6g} s, success: {_get(sim, 'success', '?')}, stable: {_get(sim, 'stable', '?')}")
-    for key in ("scenario", "current", "coil_model"):
+    for key in ("scenario", "current_source", "coil_model", "K", "g0", "reference"):
         if _get(sim, key) is not None:
-            lines.append(f"- {key}: {_get(sim, key)}")
+            lines.append(f"- {key}: {_fmt(_get(sim, key))}")
     if _get(sim, "message"):
         lines.append(f"- {_get(sim, 'message')}")
     ind = _get(sim, "indices")
@@ -684,7 +712,10 @@ def _guideway_notes(sim, ex) -> str:
     if _get(sim, "settling_time") is not None:
         lines.append(f"- settling time: {_fmt(_get(sim, 'settling_time'))} s")
     for ev in _get(sim, "events", []) or []:
-        lines.append(f"- event: {ev}")
+        if isinstance(ev, Mapping):
+            lines.append(f"- event `{ev.get('kind', '?')}` at t = {_fmt(ev.get('t', '?'))} s: {ev.get('message', '')}")
+        else:
+            lines.append(f"- event: {ev}")
     lines.append(f"- 3D displacements exaggerated {ex:.4g}x; the vehicle section rides rigidly on the magnet")
     if not all(np.all(np.isfinite(np.asarray(getattr(sim, k), dtype=float))) for k in ("gap", "z_e", "z_g")):
         lines.append("- **warning:** the simulation holds non-finite values (it diverged)")

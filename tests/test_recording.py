@@ -256,11 +256,17 @@ def test_guideway_recording_series_and_frames():
     tr = np.array([r[0] for r in car.components["Transform3D:translation"]])
     np.testing.assert_allclose(tr[:, 2], -ex * (np.interp(tf, sim.t, sim.z_e) - 0.010), atol=1e-6)
     # the beam's top centre line at the magnet (x = a) is drawn at -z_g * ex
-    beam = ents["/world/guideway/beam"]
+    beam = ents["/world/guideway/beam_line"]
     assert beam.rows == n_frames
+    boxes = ents["/world/guideway/beam"]
+    assert boxes.rows == n_frames and len(boxes.static["Boxes3D:half_sizes"]) == 2 * rec.BEAM_SEGMENTS
     a = geometry.SPAN / 2
     for j in (0, n_frames // 2, n_frames - 1):
-        top = np.asarray(beam.components["LineStrips3D:strips"][j][4])
+        top = np.asarray(beam.components["LineStrips3D:strips"][j][0])
+        # the deck box in the middle of the span (x = a) hangs half a deck below the deflected top
+        deck = np.asarray(boxes.components["Boxes3D:centers"][j])[rec.BEAM_SEGMENTS // 2]
+        assert deck[0] == pytest.approx(a)
+        assert deck[2] == pytest.approx(-ex * np.interp(tf[j], sim.t, sim.z_g) - rec.DECK_DEPTH / 2, abs=1e-5)
         i = int(np.argmin(np.abs(top[:, 0] - a)))
         assert top[i, 0] == pytest.approx(a)
         assert top[i, 2] == pytest.approx(-ex * np.interp(tf[j], sim.t, sim.z_g), abs=1e-5)
