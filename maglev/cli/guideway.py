@@ -1,9 +1,248 @@
-"""``maglev guideway ...`` subcommands (being written)."""
+"""``maglev guideway ...``: Study B (elastic guideway, full-state feedback).
+
+    maglev guideway params
+    maglev guideway poles [--gain K|f1,f2,f3,f4] [--current ideal|coil]
+    maglev guideway lqr --Q q1,q2,q3,q4 --R r
+    maglev guideway place --poles=p1,p2,p3,p4 | --cancel-zeros [--gain K]
+    maglev guideway sim --gain K1 [--scenario liftoff|step|disturbance] [--initial-gap M]
+                        [--t-end S] [--current ideal|coil]
+    maglev guideway sweep --index 1..4|f1..f4 --from A --to B --n N [--gain K]
+
+Every subcommand takes ``--set NAME=VALUE``, ``--params FILE`` and
+``--json PATH|-``; ``sim`` and ``sweep`` also ``--csv PATH``. Gains are a
+preset name (``K``, ``K1``, ``K2``, ``K3``) or four numbers. Negative first
+numbers need ``=``: ``--poles=-60,-70,-80,-90``.
+"""
 
 from __future__ import annotations
 
 import argparse
 
+import numpy as np
+
+from ..errors import ParameterError
+from ..models.guideway import PRESETS, GuidewayParams
+from ..studies import guideway as study
+from .common import add_output_options, add_parameter_options, emit, parameters_from_args
+
+
+def _numbers(text: str, what: str, kind=float) -> list:
+    try:
+        return [kind(v.strip().replace(" ", "")) for v in text.replace(";", ",").split(",") if v.strip()]
+    except ValueError:
+        raise ParameterError(f"{what} must be comma-separated numbers, not {text!r}") from None
+
+
+def _fmt_c(z: complex) -> str:
+    z = complex(z)
+    if abs(z.imag) < 1e-12:
+        return f"{z.real:.4f}"
+    return f"{z.real:.4f}{'+' if z.imag >= 0 else '-'}{abs(z.imag):.4f}i"
+
+
+def _fmt_K(K) -> str:
+    return "[" + ", ".join(f"{k:.6g}" for k in np.asarray(K)) + "]"
+
+
+def _common(p: argparse.ArgumentParser, csv: bool = False) -> None:
+    add_parameter_options(p)
+    add_output_options(p, csv=csv)
+
+
+def _gain_option(p: argparse.ArgumentParser, required: bool = False, default: str | None = None) -> None:
+    p.add_argument("--gain", required=required, default=default, metavar="K|f1,f2,f3,f4",
+                   help=f"gain vector: a preset ({', '.join(PRESETS)}) or four numbers")
+
 
 def register(sub: argparse._SubParsersAction) -> None:
-    sub.add_parser("guideway", help="(not yet available)")
+    gp = sub.add_parser("guideway", help="Study B: elastic guideway, LQR full-state feedback, nonlinear closed loop",
+                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    gsub = gp.add_subparsers(dest="command", metavar="COMMAND", required=True)
+
+    p = gsub.add_parser("params", help="list the parameters with unit, origin and source")
+    _common(p)
+    p.set_defaults(func=cmd_params)
+
+    p = gsub.add_parser("poles", help="open-loop poles, zeros, ranks (and closed-loop poles for --gain)")
+    _gain_option(p)
+    p.add_argument("--current", choices=study.CURRENT_SOURCES, default="ideal",
+                   help="closed loop on the ideal current source (default) or the coil with a current loop")
+    _common(p)
+    p.set_defaults(func=cmd_poles)
+
+    p = gsub.add_parser("lqr", help="LQR gain on the reduced model from Q and R")
+    p.add_argument("--Q", required=True, metavar="q1,..,q4|16 numbers",
+                   help="state weight: 4 diagonal entries or a full 4x4 matrix row by row")
+    p.add_argument("--R", required=True, metavar="r", help="input weight (positive, A^-2)")
+    _common(p)
+    p.set_defaults(func=cmd_lqr)
+
+    p = gsub.add_parser("place", help="pole placement, or the paper's pole-zero cancellation")
+    g = p.add_mutually_exclusive_group(required=True)
+    g.add_argument("--poles", metavar="p1,..,p4",
+                   help="four closed-loop poles, complex as -0.2+8.3j (use --poles=... if the first is negative)")
+    g.add_argument("--cancel-zeros", action="store_true",
+                   help="move the two closed-loop poles of --gain nearest the zeros onto the zeros")
+    _gain_option(p, default="K")
+    _common(p)
+    p.set_defaults(func=cmd_place)
+
+    p = gsub.add_parser("sim", help="nonlinear closed-loop simulation")
+    _gain_option(p, default="K")
+    p.add_argument("--scenario", choices=study.SCENARIOS, default="liftoff")
+    p.add_argument("--initial-gap", type=float, default=None, metavar="M",
+                   help=f"lift-off start gap in m (default {study.DEFAULT_INITIAL_GAP:g})")
+    p.add_argument("--t-end", type=float, default=3.0, metavar="S", help="duration in s (default 3)")
+    p.add_argument("--current", choices=study.CURRENT_SOURCES, default="ideal",
+                   help="ideal current source (paper) or coil voltage with an inner current loop")
+    p.add_argument("--step", type=float, default=1e-3, metavar="M",
+                   help="gap reference step in m for --scenario step (default 0.001)")
+    p.add_argument("--disturbance", type=float, default=None, metavar="N",
+                   help="force on the magnet in N, positive down (default -10%% of the weight: a lift gust)")
+    p.add_argument("--disturbance-start", type=float, default=0.5, metavar="S")
+    p.add_argument("--disturbance-duration", type=float, default=None, metavar="S",
+                   help="gust length in s (default: held)")
+    p.add_argument("--i-max", type=float, default=None, metavar="A", help="upper current limit")
+    p.add_argument("--u-max", type=float, default=None, metavar="V", help="coil voltage limit (--current coil)")
+    p.add_argument("--ripple-start", type=float, default=0.5, metavar="S",
+                   help="ripple is measured from this time on (default 0.5 s)")
+    _common(p, csv=True)
+    p.set_defaults(func=cmd_sim)
+
+    p = gsub.add_parser("sweep", help="one gain swept, the others held: indices alpha, beta, gamma")
+    p.add_argument("--index", required=True, metavar="1..4|f1..f4", help="which gain (paper numbering)")
+    p.add_argument("--from", dest="start", type=float, required=True, metavar="A")
+    p.add_argument("--to", dest="stop", type=float, required=True, metavar="B")
+    p.add_argument("--n", type=int, default=200, metavar="N", help="number of gains (default 200)")
+    _gain_option(p, default="K")
+    p.add_argument("--scenario", choices=("liftoff", "step"), default="liftoff")
+    p.add_argument("--initial-gap", type=float, default=None, metavar="M")
+    p.add_argument("--t-end", type=float, default=3.0, metavar="S")
+    p.add_argument("--dt", type=float, default=2e-3, metavar="S", help="fixed step of the batched integrator")
+    _common(p, csv=True)
+    p.set_defaults(func=cmd_sweep)
+
+    from . import record
+
+    record.register_guideway(gsub)
+
+
+def _params(args) -> GuidewayParams:
+    return parameters_from_args(GuidewayParams(), args)
+
+
+def cmd_params(args) -> int:
+    params = _params(args)
+    d = params.derived()
+    info = params.info()
+    rows = []
+    for name, inf in info.items():
+        rows.append({"name": name, "value": getattr(params, name), "unit": inf.unit,
+                     "origin": inf.origin, "source": inf.source})
+    derived = {k: getattr(d, k) for k in d.__dataclass_fields__}
+    lines = [f"{r['name']:>11} = {r['value']!s:<14} {r['unit']:<8} {r['origin']}" for r in rows]
+    lines += [f"{k:>17} = {v:.7g} (derived)" for k, v in derived.items()]
+    emit(args, {"parameters": rows, "derived": derived}, "\n".join(lines))
+    return 0
+
+
+def cmd_poles(args) -> int:
+    params = _params(args)
+    ol = study.open_loop(params)
+    out = ol.to_dict()
+    out["derived"] = {k: getattr(params.derived(), k) for k in params.derived().__dataclass_fields__}
+    lines = [
+        "open-loop poles: " + ", ".join(_fmt_c(p) for p in ol.poles),
+        "zeros (voltage -> gap): " + ", ".join(_fmt_c(z) for z in ol.zeros),
+        f"controllability rank {ol.controllability_rank}, observability rank {ol.observability_rank}",
+    ]
+    if args.gain:
+        cl = study.closed_loop(params, args.gain, current=args.current)
+        out.update({"K": cl.K, "closed_loop_poles": cl.poles, "stable": cl.stable,
+                    "stability_margin": cl.stability_margin, "current": cl.current})
+        lines.append(f"closed loop ({cl.current} current) K = {_fmt_K(cl.K)}: "
+                     + ", ".join(_fmt_c(p) for p in cl.poles) + f"; {cl.message}")
+    emit(args, out, "\n".join(lines))
+    return 0
+
+
+def _design_summary(d) -> str:
+    return (f"{d.method}: K = {_fmt_K(d.K)}\nclosed-loop poles: "
+            + ", ".join(_fmt_c(p) for p in d.poles) + f"\n{d.message}")
+
+
+def cmd_lqr(args) -> int:
+    params = _params(args)
+    q = _numbers(args.Q, "--Q")
+    if len(q) == 16:
+        Q = np.array(q).reshape(4, 4)
+    elif len(q) in (1, 4):
+        Q = np.array(q) if len(q) == 4 else q[0]
+    else:
+        raise ParameterError(f"--Q needs 4 diagonal entries or 16 matrix entries, got {len(q)}")
+    r = _numbers(args.R, "--R")
+    if len(r) != 1:
+        raise ParameterError(f"--R needs one number (single input), got {len(r)}")
+    d = study.lqr_design(params, Q, r[0])
+    emit(args, d, _design_summary(d))
+    return 0
+
+
+def cmd_place(args) -> int:
+    params = _params(args)
+    if args.cancel_zeros:
+        d = study.cancel_zeros(params, args.gain)
+    else:
+        poles = _numbers(args.poles, "--poles", kind=lambda s: complex(s.replace("i", "j")))
+        d = study.place_design(params, poles)
+    emit(args, d, _design_summary(d))
+    return 0
+
+
+def cmd_sim(args) -> int:
+    params = _params(args)
+    s = study.simulate(
+        params, args.gain, scenario=args.scenario, initial_gap=args.initial_gap, t_end=args.t_end,
+        current=args.current, i_max=args.i_max, u_max=args.u_max, reference_step=args.step,
+        disturbance=args.disturbance, disturbance_start=args.disturbance_start,
+        disturbance_duration=args.disturbance_duration, ripple_start=args.ripple_start,
+    )
+    st = "n/a" if s.settling_time is None else f"{s.settling_time:.3f} s"
+    rt = "n/a" if s.reach_time is None else f"{s.reach_time:.3f} s"
+    summary = (
+        f"{s.scenario}, {s.current_source} current, K = {_fmt_K(s.K)}\n"
+        f"gap within ±{s.settle_band * 1e3:g} mm of {s.reference * 1e3:g} mm at {rt}, settled {st}\n"
+        f"alpha {s.indices['alpha']:.5g}  beta {s.indices['beta']:.5g}  gamma {s.indices['gamma']:.5g} m*s\n"
+        f"ripple after {s.ripple_start:g} s: magnet {s.ripple['magnet'] * 1e3:.3f} mm, "
+        f"gap {s.ripple['gap'] * 1e3:.3f} mm, beam {s.ripple['beam'] * 1e3:.3f} mm "
+        f"(static deflection {s.g0 * 1e3:.3f} mm)\n{s.message}"
+    )
+    table = (["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"],
+             [s.t, s.gap, s.z_e, s.z_g, s.current, s.force])
+    emit(args, s, summary, table)
+    return 0 if s.success else 3
+
+
+def cmd_sweep(args) -> int:
+    params = _params(args)
+    idx = args.index.strip().lower()
+    if idx in ("1", "2", "3", "4"):
+        j = int(idx) - 1
+    elif idx in study.GAIN_NAMES:
+        j = study.GAIN_NAMES.index(idx)
+    else:
+        raise ParameterError(f"--index must be 1..4 or f1..f4 (paper numbering), not {args.index!r}")
+    sw = study.gain_sweep(params, args.gain, j, args.start, args.stop, args.n, scenario=args.scenario,
+                          initial_gap=args.initial_gap, t_end=args.t_end, dt=args.dt)
+    v = sw.valid
+    lines = [f"sweep {sw.name} from {args.start:g} to {args.stop:g} ({args.n} gains), others {_fmt_K(sw.K)}",
+             sw.message, f"{sw.seconds:.3f} s"]
+    if v.any():
+        for name in ("alpha", "beta", "gamma"):
+            a = np.asarray(getattr(sw, name).data)[v]
+            lines.append(f"{name}: {a.min():.4g} .. {a.max():.4g} m*s")
+    table = ([f"{sw.name} [-]", "alpha [m*s]", "beta [m*s]", "gamma [m*s]", "stable", "levitated"],
+             [sw.values, sw.alpha.filled(np.nan), sw.beta.filled(np.nan), sw.gamma.filled(np.nan),
+              sw.stable.astype(float), sw.levitated.astype(float)])
+    emit(args, sw, "\n".join(lines), table)
+    return 0
