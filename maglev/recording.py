@@ -499,12 +499,36 @@ def _log_bodies(rec, times: np.ndarray, rest: Mapping[str, geometry.Box], frames
         c0 = np.asarray(box.center)
         offs = np.array([np.asarray(fr[name].center) - c0 for fr in frames])
         rec.send_columns(f"world/vehicle/{name}", indexes=idx, columns=rr.Transform3D.columns(translation=offs))
-    springs = [geometry.suspension_lines(fr) for fr in frames]
-    per_frame = len(springs[0])
-    strips = [pts for sp in springs for _, pts in sp]
+    strips = _spring_frames(rest, frames)
+    per_frame = strips.shape[1]
+    strips = strips.reshape(-1, strips.shape[2], 3)
     cols = rr.LineStrips3D.columns(strips=strips).partition([per_frame] * len(frames))
     rec.send_columns("world/vehicle/springs", indexes=idx, columns=cols)
     rec.log("world/vehicle/springs", rr.LineStrips3D.from_fields(colors=[(60, 60, 60)], radii=[0.02]), static=True)
+
+
+def _spring_frames(rest: Mapping[str, geometry.Box], frames: list[Mapping[str, geometry.Box]]) -> np.ndarray:
+    """The springs of :func:`geometry.suspension_lines` for every frame, shape (frames, springs, points, 3).
+
+    The spring polylines are affine in the bodies' vertical positions (a
+    zig-zag between two faces), so they are the rest springs plus each body's
+    vertical offset times the springs' derivative with respect to it, computed
+    once from the geometry itself by moving that body by 1 m.
+    """
+    def lines(boxes):
+        return np.array([pts for _, pts in geometry.suspension_lines(boxes)], dtype=float)
+
+    base = lines(rest)
+    out = np.broadcast_to(base, (len(frames),) + base.shape).copy()
+    for name, box in rest.items():
+        moved = dict(rest)
+        moved[name] = dataclasses.replace(box, center=(box.center[0], box.center[1], box.center[2] + 1.0))
+        d = lines(moved) - base
+        if not np.any(d):
+            continue
+        off = np.array([fr[name].center[2] - box.center[2] for fr in frames])
+        out += off[:, None, None, None] * d[None]
+    return out
 
 
 def _curve_timeline(parameter: str) -> str:

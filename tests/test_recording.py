@@ -346,3 +346,19 @@ def test_bad_inputs_are_parameter_errors(tmp_path):
     (tmp_path / "junk.rrd").write_bytes(b"RRF2 but not really")
     with pytest.raises(ParameterError, match="cannot read recording"):
         rec.read_recording(tmp_path / "junk.rrd")
+
+
+def test_springs_match_the_geometry_frame_by_frame():
+    sol = FakeSolution()
+    ex = 30.0
+    ents = rec.read_recording(rec.lift_recording(sol, FakeParams(), exaggeration=ex))
+    e = ents["/world/vehicle/springs"]
+    t = _times(e)
+    q = sol.displacement(t)
+    for j in (0, 37, 150, t.size - 1):
+        boxes = geometry.bodies(z_c=q[0, j], z_f=q[1, j], z_e=q[2, j], z_g=0.0, a=geometry.SPAN / 2, exaggeration=ex)
+        want = [pts for _, pts in geometry.suspension_lines(boxes)]
+        got = e.components["LineStrips3D:strips"][j]
+        assert len(got) == len(want) == 4
+        for g, w in zip(got, want):
+            np.testing.assert_allclose(np.asarray(g, dtype=float), w, atol=2e-6)  # stored as float32

@@ -2,17 +2,149 @@
 
 The study CLIs (:mod:`maglev.cli.lift`, :mod:`maglev.cli.guideway`) call
 :func:`register_lift` / :func:`register_guideway` with their own subparsers
-action so that ``record`` takes the same options as the study commands.
+action so that ``record`` takes the same options as the study commands: the
+``record`` parser inherits every option of the study's own command
+(``argparse`` parents), and adds ``--out PATH`` and ``--spawn``.
+
+    maglev guideway record [every option of `maglev guideway sim`] [--out PATH] [--spawn]
+    maglev lift record     [every option of the lift study commands] [--out PATH] [--spawn]
+
+``--spawn`` opens the file in the rerun viewer when one can be started (the
+``rerun`` executable of rerun-sdk and a display); otherwise it says so and
+how to open the file later. The file is written either way.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from ..errors import ParameterError
+
+DEFAULT_LIFT_OUT = "maglev-lift.rrd"
+DEFAULT_GUIDEWAY_OUT = "maglev-guideway.rrd"
+
+
+# --------------------------------------------------------------------------- shared
+
+
+def _add_record_options(p: argparse.ArgumentParser, default_out: str) -> None:
+    g = p.add_argument_group("recording")
+    g.add_argument("--out", default=default_out, metavar="PATH",
+                   help=f"write the rerun recording to PATH (default {default_out})")
+    g.add_argument("--spawn", action="store_true",
+                   help="open the recording in the rerun viewer when one is available")
+    g.add_argument("--exaggeration", type=float, default=None, metavar="X",
+                   help="multiply the drawn 3D displacements by X (default: the largest drawn 0.25 m)")
+
+
+def _out_path(args) -> Path:
+    out = Path(args.out)
+    if out.suffix.lower() != ".rrd":
+        raise ParameterError(f"--out {str(out)!r} must end in .rrd")
+    if out.is_dir():
+        raise ParameterError(f"--out {str(out)!r} is a folder, not a file name")
+    if not out.parent.exists():
+        raise ParameterError(f"--out: folder {str(out.parent)!r} does not exist")
+    return out
+
+
+def viewer_command() -> list[str] | None:
+    """The command that opens a file in the rerun viewer here, or ``None`` when none can run.
+
+    The viewer is the ``rerun`` executable that ships with rerun-sdk; on Linux
+    it needs a display (``DISPLAY`` or ``WAYLAND_DISPLAY``).
+    """
+    exe = shutil.which("rerun")
+    if exe is None:
+        return None
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        return None
+    return [exe]
+
+
+def spawn_viewer(path: Path) -> str:
+    """Open ``path`` in the rerun viewer (detached); returns the line to print."""
+    cmd = viewer_command()
+    if cmd is None:
+        why = ("the `rerun` viewer is not on PATH" if shutil.which("rerun") is None
+               else "there is no display (DISPLAY/WAYLAND_DISPLAY unset)")
+        return f"--spawn: cannot open the viewer here: {why}; open the file later with: rerun {path}"
+    try:
+        subprocess.Popen(cmd + [str(path)], stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL, start_new_session=True)
+    except OSError as exc:
+        return f"--spawn: cannot start {cmd[0]}: {exc}; open the file later with: rerun {path}"
+    return f"opened {path} in the rerun viewer"
+
+
+def _write(args, data: bytes) -> Path:
+    from ..recording import save_recording
+
+    out = save_recording(data, _out_path(args))
+    print(f"wrote {out} ({len(data) / 1024:.0f} KiB)", file=sys.stderr if _stdout_taken(args) else sys.stdout)
+    if args.spawn:
+        print(spawn_viewer(out), file=sys.stderr)
+    return out
+
+
+def _stdout_taken(args) -> bool:
+    return getattr(args, "json_path", None) == "-" or getattr(args, "csv_path", None) == "-"
+
+
+def _inherit(sub: argparse._SubParsersAction, name: str, *, help: str, description: str):
+    """A ``record`` parser with every option of the existing subcommand ``name`` (if registered)."""
+    parent = sub.choices.get(name)
+    parents = [parent] if parent is not None else []
+    return sub.add_parser("record", parents=parents, add_help=parent is None, help=help, description=description,
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
+# --------------------------------------------------------------------------- Study B
+
+
+def register_guideway(guideway_sub: argparse._SubParsersAction) -> None:
+    """Add ``record`` under ``maglev guideway`` with the options of ``maglev guideway sim``."""
+    p = _inherit(
+        guideway_sub, "sim",
+        help="run the nonlinear closed-loop simulation and write it as a rerun recording (.rrd)",
+        description="Run `maglev guideway sim` with the same options and write the run as a rerun "
+                    "recording: gap, magnet and beam displacement, current, force, the 3D replay, "
+                    "parameters and notes (entity layout: docs/recordings.md).",
+    )
+    _add_record_options(p, DEFAULT_GUIDEWAY_OUT)
+    p.set_defaults(func=cmd_guideway_record)
+
+
+def cmd_guideway_record(args) -> int:
+    from ..models.guideway import GuidewayParams
+    from ..recording import guideway_recording
+    from ..studies import guideway as study
+    from .common import emit, parameters_from_args
+
+    _out_path(args)  # fail on a bad --out before integrating
+    params = parameters_from_args(GuidewayParams(), args)
+    # the same call as `maglev guideway sim` (maglev/cli/guideway.py: cmd_sim)
+    s = study.simulate(
+        params, args.gain, scenario=args.scenario, initial_gap=args.initial_gap, t_end=args.t_end,
+        current=args.current, i_max=args.i_max, u_max=args.u_max, reference_step=args.step,
+        disturbance=args.disturbance, disturbance_start=args.disturbance_start,
+        disturbance_duration=args.disturbance_duration, ripple_start=args.ripple_start,
+    )
+    data = guideway_recording(s, params, exaggeration=args.exaggeration)
+    _write(args, data)
+    table = (["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"],
+             [s.t, s.gap, s.z_e, s.z_g, s.current, s.force])
+    emit(args, s, f"{s.message}", table)
+    return 0 if s.success else 3
+
+
+# --------------------------------------------------------------------------- Study A
 
 
 def register_lift(lift_sub: argparse._SubParsersAction) -> None:
     """Add ``record`` under ``maglev lift`` (being written)."""
-
-
-def register_guideway(guideway_sub: argparse._SubParsersAction) -> None:
-    """Add ``record`` under ``maglev guideway`` (being written)."""
