@@ -104,8 +104,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="gust length in s (default: held)")
     p.add_argument("--i-max", type=float, default=None, metavar="A", help="upper current limit")
     p.add_argument("--u-max", type=float, default=None, metavar="V", help="coil voltage limit (--current coil)")
-    p.add_argument("--ripple-start", type=float, default=0.5, metavar="S",
-                   help="ripple is measured from this time on (default 0.5 s)")
+    p.add_argument("--ripple-start", type=float, default=None, metavar="S",
+                   help="ripple is measured from this time on (default 0.5 s, or t_end/2 if shorter)")
     _common(p, csv=True)
     p.set_defaults(func=cmd_sim)
 

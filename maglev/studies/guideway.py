@@ -529,7 +529,7 @@ def simulate(
     disturbance: float | None = None,
     disturbance_start: float = 0.5,
     disturbance_duration: float | None = None,
-    ripple_start: float = 0.5,
+    ripple_start: float | None = None,
     settle_band: float | None = None,
     gap_min: float = 1e-3,
     gap_max: float | None = None,
@@ -562,6 +562,8 @@ def simulate(
     Kv = resolve_gain(K)
     for name, v in (("t_end", t_end), ("dt_out", dt_out), ("gap_min", gap_min)):
         _positive(name, float(v))
+    if ripple_start is None:
+        ripple_start = min(0.5, 0.5 * float(t_end))
     if not (0.0 <= ripple_start < t_end):
         raise ParameterError(f"ripple_start = {ripple_start:g} s must lie in [0, t_end = {t_end:g} s)")
     if dt_out > t_end:
