@@ -1,0 +1,250 @@
+"""Generic pseudo-arclength continuation of ``R(y, lam) = 0``.
+
+Knows nothing about maglev: it is handed a function returning the residual
+and its Jacobians ``(R, dR/dy, dR/dlam)`` in *scaled* unknowns (the caller
+chooses scales so that ``y`` and ``lam`` are O(1)), and follows the solution
+curve from ``lam0`` towards ``lam_end``:
+
+- tangent predictor, Newton corrector on the residual plus the
+  pseudo-arclength condition ``t · (u - u_pred) = 0``;
+- adaptive step (grows after quick convergence, halves after failure or a
+  too sharp turn of the tangent);
+- turning points (folds) detected by a sign change of the tangent's
+  ``lam`` component and located by Hermite interpolation;
+- a ``check(y, lam)`` hook that may stop the run with a reason (leaving a
+  physical region), a per-point ``on_point(point, progress)`` hook that may
+  cancel it by returning ``False``, a point limit;
+- the last point is solved exactly at ``lam_end``.
+
+Every run ends with ``complete``/``success``/``message`` and keeps the points
+found, like ``scipy.integrate.solve_ivp``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Optional
+
+import numpy as np
+
+Fun = Callable[[np.ndarray, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+@dataclass
+class ContinuationPoint:
+    y: np.ndarray
+    lam: float
+    tangent: np.ndarray  # unit tangent (dy, dlam) in scaled unknowns
+    iterations: int
+    residual: float  # max-norm of the scaled residual
+    jacobian: np.ndarray  # dR/dy at the point (reused for stability)
+
+
+@dataclass
+class Fold:
+    """A turning point of the curve in ``lam``: between points ``index - 1`` and ``index``."""
+
+    index: int
+    value: float  # located parameter value (in the caller's units once mapped)
+    kind: str = "fold"
+    direction: str = "max"  # "max": lam reaches a local maximum, "min": a local minimum
+
+
+@dataclass
+class ContinuationResult:
+    points: list[ContinuationPoint] = field(default_factory=list)
+    folds: list[Fold] = field(default_factory=list)
+    complete: bool = False
+    success: bool = False
+    message: str = ""
+    reason: str = ""  # machine-readable: done, cancelled, step_collapse, stopped, max_points, start_failed
+
+
+@dataclass
+class Settings:
+    step: float = 0.05
+    min_step: float = 1e-6
+    max_step: float = 0.5
+    max_points: int = 2000
+    rtol: float = 1e-9  # scaled residual max-norm
+    xtol: float = 1e-10  # scaled Newton step
+    max_iter: int = 8
+    max_angle: float = 0.35  # rad between successive tangents
+    grow: float = 1.6
+    shrink: float = 0.5
+
+
+def newton(fun: Fun, y: np.ndarray, lam: float, settings: Settings = Settings()):
+    """Newton at fixed ``lam``. Returns ``(y, converged, iterations, rnorm, J, J_lam)``."""
+    y = np.array(y, dtype=float)
+    rn = math.inf
+    for it in range(settings.max_iter + 4):
+        R, J, Jl = fun(y, lam)
+        rn = float(np.max(np.abs(R))) if R.size else 0.0
+        if not math.isfinite(rn):
+            return y, False, it, rn, J, Jl
+        if rn <= settings.rtol:
+            return y, True, it, rn, J, Jl
+        try:
+            dy = np.linalg.solve(J, -R)
+        except np.linalg.LinAlgError:
+            return y, False, it, rn, J, Jl
+        y = y + dy
+        if np.max(np.abs(dy)) <= settings.xtol * (1.0 + np.max(np.abs(y))):
+            R, J, Jl = fun(y, lam)
+            rn = float(np.max(np.abs(R)))
+            return y, bool(rn <= 1e3 * settings.rtol), it + 1, rn, J, Jl
+    return y, False, settings.max_iter + 4, rn, J, Jl
+
+
+def _tangent(J: np.ndarray, Jl: np.ndarray, t_prev: np.ndarray) -> np.ndarray:
+    n = J.shape[0]
+    A = np.empty((n + 1, n + 1))
+    A[:n, :n] = J
+    A[:n, n] = Jl
+    A[n, :] = t_prev
+    rhs = np.zeros(n + 1)
+    rhs[n] = 1.0
+    t = np.linalg.solve(A, rhs)
+    return t / np.linalg.norm(t)
+
+
+def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
+    u = u_pred.copy()
+    n = u.size - 1
+    A = np.empty((n + 1, n + 1))
+    rhs = np.empty(n + 1)
+    for it in range(s.max_iter):
+        R, J, Jl = fun(u[:n], float(u[n]))
+        rn = float(np.max(np.abs(R)))
+        if not math.isfinite(rn):
+            return None
+        A[:n, :n] = J
+        A[:n, n] = Jl
+        A[n, :] = t
+        if rn <= s.rtol and it > 0:
+            return u, it, rn, J, Jl
+        rhs[:n] = -R
+        rhs[n] = -float(t @ (u - u_pred))
+        try:
+            du = np.linalg.solve(A, rhs)
+        except np.linalg.LinAlgError:
+            return None
+        u = u + du
+        if np.max(np.abs(du)) <= s.xtol * (1.0 + np.max(np.abs(u))):
+            R, J, Jl = fun(u[:n], float(u[n]))
+            rn = float(np.max(np.abs(R)))
+            if rn <= 1e3 * s.rtol:
+                return u, it + 1, rn, J, Jl
+            return None
+    return None
+
+
+def continue_curve(
+    fun: Fun,
+    y0: np.ndarray,
+    lam0: float,
+    lam_end: float,
+    *,
+    settings: Settings | None = None,
+    check: Optional[Callable[[np.ndarray, float], Optional[str]]] = None,
+    on_point: Optional[Callable[[ContinuationPoint, float], Any]] = None,
+) -> ContinuationResult:
+    """Follow ``R(y, lam) = 0`` from ``(y0, lam0)`` to ``lam = lam_end`` (see module doc)."""
+    s = settings or Settings()
+    out = ContinuationResult()
+    direction = 1.0 if lam_end >= lam0 else -1.0
+    span = abs(lam_end - lam0) or 1.0
+
+    y, ok, it, rn, J, Jl = newton(fun, y0, lam0, s)
+    if not ok:
+        out.message = f"no converged solution at the start (residual {rn:.3g})"
+        out.reason = "start_failed"
+        return out
+    n = y.size
+    t0 = np.zeros(n + 1)
+    t0[n] = direction
+    t = _tangent(J, Jl, t0)
+    if t[n] * direction < 0:
+        t = -t
+
+    def emit(p: ContinuationPoint) -> bool:
+        out.points.append(p)
+        if on_point is None:
+            return True
+        progress = min(1.0, max(0.0, direction * (p.lam - lam0) / span))
+        return on_point(p, progress) is not False
+
+    reason = check(y, lam0) if check else None
+    if reason:
+        out.message = reason
+        out.reason = "stopped"
+        return out
+    if not emit(ContinuationPoint(y, lam0, t, it, rn, J)):
+        out.message, out.reason = "cancelled", "cancelled"
+        return out
+
+    u = np.concatenate([y, [lam0]])
+    h = s.step
+    while True:
+        if len(out.points) >= s.max_points:
+            out.message = f"stopped after the maximum of {s.max_points} points"
+            out.reason = "max_points"
+            return out
+        u_pred = u + h * t
+        res = _corrector(fun, u_pred, t, s)
+        t_new = None
+        if res is not None:
+            u_new, it, rn, J, Jl = res
+            try:
+                t_new = _tangent(J, Jl, t)
+            except np.linalg.LinAlgError:
+                t_new = None
+            if t_new is not None and float(t_new @ t) < math.cos(s.max_angle) and h > s.min_step * 4:
+                t_new = None  # turned too sharply: the step may have jumped branches
+        if t_new is None:
+            h *= s.shrink
+            if h < s.min_step:
+                lam = float(u[n])
+                out.message = f"step size collapsed near parameter {lam:.6g} (no convergence with a smaller step)"
+                out.reason = "step_collapse"
+                return out
+            continue
+        lam_new = float(u_new[n])
+        passed = direction * (lam_new - lam_end) >= 0.0
+        if passed:
+            # land exactly on lam_end, starting from linear interpolation
+            lam_prev = float(u[n])
+            w = (lam_end - lam_prev) / (lam_new - lam_prev) if lam_new != lam_prev else 1.0
+            y_guess = u[:n] + w * (u_new[:n] - u[:n])
+            yf, okf, itf, rnf, Jf, Jlf = newton(fun, y_guess, lam_end, s)
+            if okf:
+                u_new, it, rn, J, Jl = np.concatenate([yf, [lam_end]]), itf, rnf, Jf, Jlf
+                t_new = _tangent(J, Jl, t)
+            lam_new = float(u_new[n])
+        reason = check(u_new[:n], lam_new) if check else None
+        if reason:
+            out.message = reason
+            out.reason = "stopped"
+            return out
+        if t_new[n] * t[n] < 0.0:
+            tl0, tl1 = t[n], t_new[n]
+            sig = h * tl0 / (tl0 - tl1)
+            lam_f = float(u[n]) + tl0 * sig + (tl1 - tl0) / (2 * h) * sig * sig
+            out.folds.append(
+                Fold(index=len(out.points), value=lam_f, direction="max" if tl0 * direction > 0 else "min")
+            )
+        if not emit(ContinuationPoint(u_new[:n].copy(), lam_new, t_new, it, rn, J)):
+            out.message, out.reason = "cancelled", "cancelled"
+            return out
+        if passed:
+            out.complete = out.success = True
+            out.message = "reached the end of the range"
+            out.reason = "done"
+            return out
+        u, t = u_new, t_new
+        if it <= 2:
+            h = min(h * s.grow, s.max_step)
+        elif it >= 5:
+            h = max(h * 0.7, s.min_step)

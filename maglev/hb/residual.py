@@ -1,0 +1,135 @@
+"""Harmonic-balance residual of a forced second-order system, with analytic Jacobian.
+
+The system is ``M q'' + C q' + K q + e_j g(q_j, q_j') = f_c cos(wt) + f_s sin(wt)``:
+linear matrices plus one scalar nonlinear force ``g`` acting on DOF ``j``
+(for the maglev lift model only the magnet gap ``s`` is nonlinear; for the
+Duffing oscillator the only DOF). Unknowns are the Fourier coefficients of
+every DOF, stacked DOF by DOF (``n·(2H+1)``), and ``omega``.
+
+The linear part is exact in coefficient space::
+
+    L(w) = kron(K, I) + w kron(C, D) + w^2 kron(M, D^2)
+
+and ``g`` is evaluated by AFT (sample, evaluate, project), which also gives
+the Jacobian ``P diag(g_x) E + w P diag(g_v) E D`` and the derivative with
+respect to ``omega`` ``P (g_v · x_tau)``. The residual is in force units.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Optional
+
+import numpy as np
+
+from .basis import HarmonicBasis, alias_free_samples, generous_samples
+
+# g(x, v) -> (g, dg/dx, dg/dv), each an array like x
+NonlinearForce = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+@dataclass
+class ForcedSystem:
+    """``M q'' + C q' + K q + e_j g(q_j, q_j') = f_cos cos(wt) + f_sin sin(wt)``.
+
+    ``degree`` is the polynomial degree of ``g`` (sets the alias-free sample
+    count) or ``None`` for a non-polynomial force (a generous count is used).
+    ``g = None`` means the system is linear.
+    """
+
+    M: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+    f_cos: np.ndarray
+    f_sin: np.ndarray
+    nl_dof: int = 0
+    g: Optional[NonlinearForce] = None
+    degree: Optional[int] = None
+    dof_names: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def n(self) -> int:
+        return self.M.shape[0]
+
+
+class HBResidual:
+    """Residual ``R(a, w)`` of :class:`ForcedSystem` with ``H`` harmonics and its Jacobians."""
+
+    def __init__(self, system: ForcedSystem, harmonics: int, n_samples: int | None = None):
+        self.system = system
+        H = int(harmonics)
+        if H < 1:
+            raise ValueError("harmonics must be >= 1")
+        if n_samples is None:
+            if system.g is None:
+                n_samples = 2 * H + 1
+            elif system.degree is not None:
+                n_samples = alias_free_samples(H, system.degree)
+            else:
+                n_samples = generous_samples(H)
+        self.basis = HarmonicBasis(H, n_samples)
+        self.H = H
+        n = system.n
+        self.n = n
+        m = self.basis.size
+        self.m = m
+        D = self.basis.D
+        I = np.eye(m)
+        self.LK = np.kron(system.K, I)
+        self.LC = np.kron(system.C, D)
+        self.LM = np.kron(system.M, D @ D)
+        F = np.zeros(n * m)
+        F[1::m] = system.f_cos  # cos(1 tau) coefficient of each DOF
+        F[H + 1 :: m] = system.f_sin
+        self.F = F
+        j = system.nl_dof
+        self.sl = slice(j * m, (j + 1) * m)
+
+    @property
+    def size(self) -> int:
+        return self.n * self.m
+
+    def nonlinear_samples(self, a: np.ndarray, omega: float):
+        """Samples ``x, x_tau, g, g_x, g_v`` of the nonlinear DOF (``None`` if linear)."""
+        if self.system.g is None:
+            return None
+        c = a[self.sl]
+        b = self.basis
+        x = b.E @ c
+        xt = b.ED @ c
+        g, gx, gv = self.system.g(x, omega * xt)
+        return x, xt, g, gx, gv
+
+    def evaluate(self, a: np.ndarray, omega: float, jacobian: bool = True):
+        """``R`` (and ``dR/da``, ``dR/dw`` if ``jacobian``) at coefficients ``a`` and ``omega``."""
+        L = self.LK + omega * self.LC + (omega * omega) * self.LM
+        R = L @ a - self.F
+        if not jacobian:
+            nl = self.nonlinear_samples(a, omega)
+            if nl is not None:
+                R[self.sl] += self.basis.P @ nl[2]
+            return R
+        J = L
+        Jw = (self.LC + (2.0 * omega) * self.LM) @ a
+        nl = self.nonlinear_samples(a, omega)
+        if nl is not None:
+            b = self.basis
+            x, xt, g, gx, gv = nl
+            R[self.sl] += b.P @ g
+            J[self.sl, self.sl] += b.P @ (gx[:, None] * b.E + (omega * gv)[:, None] * b.ED)
+            Jw[self.sl] += b.P @ (gv * xt)
+        return R, J, Jw
+
+    def linear_solution(self, omega: float, extra_K: np.ndarray | None = None) -> np.ndarray:
+        """Coefficients of the linear system's steady state (``g`` ignored)."""
+        L = self.LK + omega * self.LC + omega * omega * self.LM
+        return np.linalg.solve(L, self.F)
+
+    def unpack(self, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(a0 (n,), cos (n, H), sin (n, H))`` of a stacked coefficient vector."""
+        A = a.reshape(self.n, self.m)
+        return self.basis.split(A)
+
+    def pack(self, a0, cos, sin) -> np.ndarray:
+        A = np.concatenate([np.asarray(a0, float)[:, None], np.asarray(cos, float), np.asarray(sin, float)], axis=1)
+        return A.reshape(-1)

@@ -1,0 +1,217 @@
+"""Stability of harmonic-balance solutions: Floquet multipliers (default) and Hill's method.
+
+Default (:func:`floquet_stability`): the monodromy matrix of the variational
+equations about the HB orbit as the ordered product of exact matrix
+exponentials of the Jacobian frozen at the midpoints of ``steps`` equal
+sub-intervals of the period (the exponential midpoint rule, 2nd order; the
+linear, stiff part is integrated exactly, so the 8e7 N/m primary spring
+needs no small steps). All sub-interval exponentials are computed in one
+batched call and multiplied by a pairwise tree. Tests compare it with a
+monodromy matrix from adaptive time integration.
+
+Alternative (:func:`hill_stability`), Hill's method:
+
+A perturbation ``e^{lambda t} p(t)`` (``p`` periodic) of the orbit satisfies
+the quadratic eigenproblem ``(lambda^2 D2 + lambda D1 + J) p = 0`` in
+coefficient space, where ``J`` is the HB Jacobian, ``D2 = kron(M, I)`` and
+``D1 = kron(C, I) + 2 w kron(M, D) + Galerkin(g_v)``. Its ``2n(2H+1)``
+eigenvalues come in families ``lambda + i k w``; only ``2n`` are Floquet
+exponents: those whose eigenvectors are centred on the lowest harmonics
+(see :func:`select_exponents`). The multipliers are ``exp(lambda T)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import expm
+
+from .residual import HBResidual
+
+STABILITY_TOL = 1e-7  # |multiplier| may exceed 1 by this much and still count as stable (fold points)
+
+
+FLOQUET_STEPS = 64
+
+
+@dataclass
+class HillResult:
+    exponents: np.ndarray  # (2n,) complex Floquet exponents [1/s]
+    multipliers: np.ndarray  # (2n,) complex Floquet multipliers
+    stable: bool
+    max_abs_multiplier: float
+
+
+def _hill_parts(res: HBResidual):
+    """Constant parts of Hill's matrix, cached on the residual object."""
+    parts = getattr(res, "_hill_parts", None)
+    if parts is None:
+        sysm = res.system
+        I = np.eye(res.m)
+        Minv = np.kron(np.linalg.inv(sysm.M), I)
+        D1c = np.kron(sysm.C, I)
+        D1m = 2.0 * np.kron(sysm.M, res.basis.D)
+        parts = (Minv, D1c, D1m, np.eye(res.size))
+        res._hill_parts = parts
+    return parts
+
+
+def hill_matrix(res: HBResidual, a: np.ndarray, omega: float, J: np.ndarray | None = None) -> np.ndarray:
+    """First-order companion matrix of Hill's quadratic eigenproblem."""
+    Minv, D1c, D1m, I = _hill_parts(res)
+    if J is None:
+        _, J, _ = res.evaluate(a, omega)
+    D1 = D1c + omega * D1m
+    nl = res.nonlinear_samples(a, omega)
+    if nl is not None:
+        gv = nl[4]
+        b = res.basis
+        D1[res.sl, res.sl] += b.P @ (gv[:, None] * b.E)
+    N = res.size
+    A = np.zeros((2 * N, 2 * N))
+    A[:N, N:] = I
+    A[N:, :N] = -Minv @ J
+    A[N:, N:] = -Minv @ D1
+    return A
+
+
+def averaged_exponents(res: HBResidual, a: np.ndarray, omega: float) -> np.ndarray:
+    """Eigenvalues of the linearisation with time-averaged nonlinear stiffness and damping."""
+    sysm = res.system
+    K = sysm.K.astype(float).copy()
+    C = sysm.C.astype(float).copy()
+    nl = res.nonlinear_samples(a, omega)
+    if nl is not None:
+        j = sysm.nl_dof
+        K[j, j] += float(np.mean(nl[3]))
+        C[j, j] += float(np.mean(nl[4]))
+    n = sysm.n
+    Minv = np.linalg.inv(sysm.M)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv @ K
+    A[n:, n:] = -Minv @ C
+    return np.linalg.eigvals(A)
+
+
+def select_exponents(lam: np.ndarray, vecs: np.ndarray, res: HBResidual, count: int) -> np.ndarray:
+    """Pick ``count`` Floquet exponents among Hill eigenvalues (eigenvector centring criterion).
+
+    The eigenvector of the central member of a family ``lambda + ikw`` has
+    its weight in the lowest harmonics; shifted members and truncation
+    artefacts are pushed towards harmonic ``H``. For every eigenvector the
+    mean harmonic index of its position part is computed and the ``count``
+    smallest are kept (Lazarus & Thomas 2010), one per family: once a value
+    is chosen, the other members of its family are excluded (a mode that the
+    nonlinearity barely touches has exact copies at every harmonic shift).
+    """
+    n, m, H = res.n, res.m, res.H
+    P = np.abs(vecs[: n * m, :]) ** 2  # (n m, 2N)
+    P = P.reshape(n, m, -1).sum(axis=0)  # (m, 2N): weight per coefficient
+    w = np.empty((H + 1, P.shape[1]))
+    w[0] = P[0]
+    w[1:] = P[1 : H + 1] + P[H + 1 :]
+    k = np.arange(H + 1)[:, None]
+    centre = (k * w).sum(axis=0) / np.maximum(w.sum(axis=0), 1e-300)
+    order = np.argsort(centre + 1e-9 * np.abs(lam.imag), kind="stable")
+    omega = getattr(res, "_last_omega", None)
+    chosen: list[int] = []
+    used = np.zeros(lam.size, bool)
+    for i in order:
+        if used[i]:
+            continue
+        chosen.append(int(i))
+        if len(chosen) == count:
+            break
+        if omega:
+            # exclude the rest of this family (lambda + i k w): uncoupled modes have exact duplicates
+            li = lam[i]
+            kk = (lam.imag - li.imag) / omega
+            tol = 0.05 * omega + 1e-3 * abs(li)
+            used |= (np.abs(kk - np.round(kk)) < 0.1) & (np.abs(lam.real - li.real) < tol)
+        used[i] = True
+    return lam[np.array(chosen, dtype=int)]
+
+
+def hill_stability(res: HBResidual, a: np.ndarray, omega: float, J: np.ndarray | None = None) -> HillResult:
+    """Floquet exponents and multipliers of the periodic solution ``a`` at ``omega``."""
+    A = hill_matrix(res, a, omega, J)
+    n2 = 2 * res.n
+    if not np.all(np.isfinite(A)):
+        nan = np.full(n2, np.nan + 0j)
+        return HillResult(nan, nan, False, float("nan"))
+    lam, vecs = np.linalg.eig(A)
+    res._last_omega = omega
+    exps = select_exponents(lam, vecs, res, n2)
+    T = 2.0 * np.pi / omega
+    with np.errstate(over="ignore", under="ignore"):
+        mult = np.exp(exps * T)
+    mx = float(np.max(np.abs(mult)))
+    stable = bool(np.max(exps.real) * T < STABILITY_TOL)
+    return HillResult(exps, mult, stable, mx)
+
+
+def _linear_state_matrix(sysm) -> np.ndarray:
+    n = sysm.n
+    Minv = np.linalg.inv(sysm.M)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -Minv @ sysm.K
+    A[n:, n:] = -Minv @ sysm.C
+    return A
+
+
+def floquet_stability(res: HBResidual, a: np.ndarray, omega: float, steps: int = FLOQUET_STEPS) -> HillResult:
+    """Floquet multipliers of the HB orbit ``a`` from a piecewise-exponential monodromy matrix."""
+    sysm = res.system
+    n = sysm.n
+    T = 2.0 * np.pi / omega
+    A0 = getattr(res, "_A_lin", None)
+    if A0 is None:
+        A0 = res._A_lin = _linear_state_matrix(sysm)
+    A = np.broadcast_to(A0, (steps, 2 * n, 2 * n)).copy()
+    if sysm.g is not None:
+        j = sysm.nl_dof
+        a0, cos, sin = res.unpack(a)
+        tau = 2.0 * np.pi * (np.arange(steps) + 0.5) / steps
+        kt = np.outer(tau, np.arange(1, res.H + 1))
+        ck, sk = np.cos(kt), np.sin(kt)
+        x = a0[j] + ck @ cos[j] + sk @ sin[j]
+        kw = np.arange(1, res.H + 1) * omega
+        v = ck @ (kw * sin[j]) - sk @ (kw * cos[j])
+        _, gx, gv = sysm.g(x, v)
+        if not (np.all(np.isfinite(gx)) and np.all(np.isfinite(gv))):
+            nan = np.full(2 * n, np.nan + 0j)
+            return HillResult(nan, nan, False, float("nan"))
+        mj = np.linalg.inv(sysm.M)[:, j]
+        A[:, n:, j] -= gx[:, None] * mj[None, :]
+        A[:, n:, n + j] -= gv[:, None] * mj[None, :]
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        return _product_multipliers(A, T, steps, n)
+
+
+def _product_multipliers(A: np.ndarray, T: float, steps: int, n: int) -> HillResult:
+    E = expm(A * (T / steps))
+    logscale = 0.0
+    while E.shape[0] > 1:  # ordered product E[-1] @ ... @ E[0] by pairs, renormalised against overflow
+        if E.shape[0] % 2:
+            E = np.concatenate([E[:-2], (E[-1] @ E[-2])[None]])
+        E = E[1::2] @ E[0::2]
+        nrm = np.max(np.abs(E), axis=(1, 2))
+        nrm = np.where(nrm > 0, nrm, 1.0)
+        logscale += float(np.sum(np.log(nrm)))
+        E = E / nrm[:, None, None]
+    if not np.all(np.isfinite(E)):
+        nan = np.full(2 * n, np.nan + 0j)
+        return HillResult(nan, nan, False, float("nan"))
+    mu = np.linalg.eigvals(E[0]).astype(complex)
+    mu = mu[np.argsort(-np.abs(mu))]
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        exps = (np.log(mu) + logscale) / T
+        mult = mu * math.exp(min(logscale, 700.0)) if logscale < 700 else np.where(mu != 0, np.inf, 0.0)
+    mx = float(np.max(np.abs(mult)))
+    stable = bool(np.max(exps.real) * T < STABILITY_TOL)
+    return HillResult(exps, mult, stable, mx)

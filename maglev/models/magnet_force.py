@@ -1,0 +1,115 @@
+"""The electromagnet's force under PD current control, in three models.
+
+With gap ``delta0 + s`` and current ``I0 + i``, ``i = kp s + kd s'``, the
+attractive force is ``F = G (I0 + i)^2 / (delta0 + s)^2`` with
+``G = mu0 A N^2 / 4``. The models of ``dF = F - F0``:
+
+- ``linear``: ``mu1 s + mu2 s'`` (the paper's linear model);
+- ``taylor3``: the third-order expansion, paper eq. 6/7 (``mu1..mu8``);
+- ``exact``: the rational force itself (defined for ``delta0 + s > 0``).
+
+The HB and time-integration code treat ``mu1 s + mu2 s'`` as part of the
+linear system and ask this module only for the remainder
+``g = dF - mu1 s - mu2 s'`` and its partial derivatives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+FORCE_MODELS = ("linear", "taylor3", "exact")
+
+
+def check_force_model(force: str) -> str:
+    if force not in FORCE_MODELS:
+        raise ValueError(f"unknown force model {force!r} (choose one of {', '.join(FORCE_MODELS)})")
+    return force
+
+
+@dataclass(frozen=True)
+class MagnetForce:
+    """Force model ``kind`` for equilibrium current ``I0``, gap ``delta0`` and gains."""
+
+    kind: str
+    G: float  # mu0 A N^2 / 4  [N m^2 / A^2]
+    I0: float  # [A]
+    delta0: float  # [m]
+    kp: float  # [A/m]
+    kd: float  # [A s/m]
+    mu: tuple  # (mu1..mu8)
+
+    def __post_init__(self):
+        check_force_model(self.kind)
+
+    @property
+    def F0(self) -> float:
+        return self.G * self.I0**2 / self.delta0**2
+
+    @property
+    def degree(self) -> int | None:
+        """Polynomial degree of the nonlinear remainder (``None`` if not polynomial)."""
+        return {"linear": 1, "taylor3": 3, "exact": None}[self.kind]
+
+    @property
+    def is_linear(self) -> bool:
+        return self.kind == "linear"
+
+    def current(self, s, v):
+        """Total coil current ``I0 + kp s + kd s'`` [A]."""
+        return self.I0 + self.kp * np.asarray(s) + self.kd * np.asarray(v)
+
+    def exact_delta(self, s, v):
+        """``F - F0`` of the rational force [N] (NaN where the gap is closed)."""
+        s = np.asarray(s, dtype=float)
+        w = self.delta0 + s
+        u = self.current(s, v)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            F = np.where(w > 0, self.G * u * u / (w * w), np.nan)
+        return F - self.F0
+
+    def taylor_delta(self, s, v):
+        """``F - F0`` of the third-order expansion [N]."""
+        s = np.asarray(s, dtype=float)
+        v = np.asarray(v, dtype=float)
+        m1, m2, m3, m4, m5, m6, m7, m8 = self.mu
+        return (m1 * s + m2 * v + m3 * s * s + m4 * s * v + m5 * v * v
+                + m6 * s**3 + m7 * s * s * v + m8 * v * v * s)
+
+    def delta(self, s, v):
+        """``F - F0`` of this model [N]."""
+        if self.kind == "linear":
+            m = self.mu
+            return m[0] * np.asarray(s, dtype=float) + m[1] * np.asarray(v, dtype=float)
+        if self.kind == "taylor3":
+            return self.taylor_delta(s, v)
+        return self.exact_delta(s, v)
+
+    def total(self, s, v):
+        """Total force ``F0 + dF`` of this model [N]."""
+        return self.F0 + self.delta(s, v)
+
+    def remainder(self, s: np.ndarray, v: np.ndarray):
+        """``g = dF - mu1 s - mu2 s'`` and ``dg/ds``, ``dg/dv`` (arrays like ``s``)."""
+        m1, m2, m3, m4, m5, m6, m7, m8 = self.mu
+        if self.kind == "linear":
+            z = np.zeros_like(s)
+            return z, z, z
+        if self.kind == "taylor3":
+            ss = s * s
+            vv = v * v
+            g = m3 * ss + m4 * s * v + m5 * vv + m6 * ss * s + m7 * ss * v + m8 * vv * s
+            gs = 2 * m3 * s + m4 * v + 3 * m6 * ss + 2 * m7 * s * v + m8 * vv
+            gv = m4 * s + 2 * m5 * v + m7 * ss + 2 * m8 * v * s
+            return g, gs, gv
+        w = self.delta0 + s
+        u = self.I0 + self.kp * s + self.kd * v
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = np.where(w > 0, 1.0 / w, np.nan)
+        inv2 = inv * inv
+        F = self.G * u * u * inv2
+        g = F - self.F0 - m1 * s - m2 * v
+        gs = 2 * self.G * u * inv2 * (self.kp - u * inv) - m1
+        gv = 2 * self.G * u * inv2 * self.kd - m2
+        return g, gs, gv

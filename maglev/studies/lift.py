@@ -1,0 +1,583 @@
+"""Study A: periodic response of the lift model by harmonic balance, continuation and time integration.
+
+Composes :mod:`maglev.models.lift` (the model), :mod:`maglev.hb` (residual,
+Hill stability) and :mod:`maglev.continuation` (the generic engine). No I/O.
+
+Scaling: unknowns are the Fourier coefficients divided by a per-DOF length
+(the static deflection of that DOF under ``max(A0, 1 % F0)`` on the car body;
+the car body moves ~60-100x more than the magnet), ``omega`` is divided by
+``2 pi · 1 rad/s``-ish ``OMEGA_REF`` and the residual by that force. Swept
+parameters are divided by a typical magnitude (``SWEEP_SCALES``).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Optional
+
+import numpy as np
+
+from ..continuation import ContinuationPoint, Settings, continue_curve, newton
+from ..errors import MaglevError, ParameterError
+from ..hb.basis import evaluate_series, evaluate_series_derivative
+from ..hb.residual import HBResidual
+from ..hb.stability import floquet_stability
+from ..models.lift import (
+    DOFS, LiftParams, equilibrium_eigenvalues, lift_system, require_stable_equilibrium,
+)
+from ..models.magnet_force import FORCE_MODELS, MagnetForce, check_force_model
+
+OMEGA_REF = 2.0 * math.pi  # rad/s: frequency scale of the continuation (1 Hz)
+SWEEP_SCALES = {"C_L": 1.0, "kp": 1000.0, "kd": 10.0, "A0": 1.0e4}
+SWEEP_UNITS = {"C_L": "-", "kp": "A/m", "kd": "A s/m", "A0": "N"}
+VALIDITY_SAMPLES = 128
+
+
+# --------------------------------------------------------------------------- results
+
+@dataclass
+class Validity:
+    """Whether a periodic solution lies where the model means something."""
+
+    peak_gap_ratio: float  # peak |s| / delta0
+    peak_current_ratio: float  # peak |i| / I0
+    current_reverses: bool  # I0 + i < 0 somewhere on the orbit
+    taylor_error: Optional[float]  # max |dF_taylor - dF_exact| / max |dF_exact| (taylor3 only)
+    warnings: list = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.warnings
+
+    def to_dict(self) -> dict:
+        return {
+            "peak_gap_ratio": self.peak_gap_ratio,
+            "peak_current_ratio": self.peak_current_ratio,
+            "current_reverses": self.current_reverses,
+            "taylor_error": self.taylor_error,
+            "warnings": list(self.warnings),
+            "ok": self.ok,
+        }
+
+
+@dataclass
+class PeriodicSolution:
+    """A periodic response ``q(t) = a0 + sum cos_k cos(k w t) + sin_k sin(k w t)`` [m]."""
+
+    f: float
+    omega: float
+    harmonics: int
+    force: str
+    a0: np.ndarray  # (3,)
+    cos: np.ndarray  # (3, H)
+    sin: np.ndarray  # (3, H)
+    stable: Optional[bool]
+    multipliers: np.ndarray
+    validity: Validity
+    residual: float
+    converged: bool
+    message: str
+    params: LiftParams
+    exponents: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
+    dofs: tuple = DOFS
+
+    @property
+    def amplitude(self) -> np.ndarray:
+        return np.hypot(self.cos, self.sin)
+
+    @property
+    def period(self) -> float:
+        return 2.0 * math.pi / self.omega
+
+    def _force_model(self) -> MagnetForce:
+        from ..models.lift import magnet_force
+
+        return magnet_force(self.params, self.force)
+
+    def displacement(self, t) -> np.ndarray:
+        """``q(t)``, shape (3, n) [m]."""
+        return evaluate_series(self.a0, self.cos, self.sin, self.omega, t)
+
+    def velocity(self, t) -> np.ndarray:
+        """``q'(t)``, shape (3, n) [m/s]."""
+        return evaluate_series_derivative(self.cos, self.sin, self.omega, t)
+
+    def current(self, t) -> np.ndarray:
+        """Total coil current ``I0 + kp s + kd s'`` [A]."""
+        s = self.displacement(t)[2]
+        v = self.velocity(t)[2]
+        return self._force_model().current(s, v)
+
+    def magnet_force(self, t) -> np.ndarray:
+        """Total magnet force ``F0 + dF`` of this solution's force model [N]."""
+        s = self.displacement(t)[2]
+        v = self.velocity(t)[2]
+        return self._force_model().total(s, v)
+
+    def to_dict(self) -> dict:
+        return {
+            "f": self.f,
+            "omega": self.omega,
+            "harmonics": self.harmonics,
+            "force": self.force,
+            "dofs": list(self.dofs),
+            "a0": self.a0,
+            "cos": self.cos,
+            "sin": self.sin,
+            "amplitude": self.amplitude,
+            "stable": self.stable,
+            "multipliers": self.multipliers,
+            "validity": self.validity.to_dict(),
+            "residual": self.residual,
+            "converged": self.converged,
+            "message": self.message,
+        }
+
+
+@dataclass
+class Fold:
+    index: int  # the point after the turning point
+    value: float  # located parameter value (Hz for frequency curves)
+    kind: str = "fold"
+    direction: str = "max"
+
+    def to_dict(self) -> dict:
+        return {"index": self.index, "value": self.value, "kind": self.kind, "direction": self.direction}
+
+
+@dataclass
+class Curve:
+    """A branch of periodic solutions against ``f`` or a swept parameter."""
+
+    parameter: str
+    unit: str
+    points: list
+    folds: list
+    complete: bool
+    success: bool
+    message: str
+    seconds: float
+    force: str = "taylor3"
+    harmonics: int = 5
+
+    @property
+    def values(self) -> np.ndarray:
+        if self.parameter == "f":
+            return np.array([p.f for p in self.points])
+        return np.array([getattr(p.params, self.parameter) for p in self.points])
+
+    @property
+    def amplitude1(self) -> np.ndarray:
+        return np.array([p.amplitude[:, 0] for p in self.points]).reshape(-1, 3)
+
+    @property
+    def a0(self) -> np.ndarray:
+        return np.array([p.a0 for p in self.points]).reshape(-1, 3)
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.array([p.stable for p in self.points], dtype=object)
+
+    def to_dict(self) -> dict:
+        pts = []
+        for p, v in zip(self.points, self.values):
+            pts.append({
+                self.parameter: float(v),
+                "f": p.f,
+                "a0": p.a0,
+                "amplitude1": p.amplitude[:, 0],
+                "amplitude": p.amplitude,
+                "stable": p.stable,
+                "validity_ok": p.validity.ok,
+                "peak_gap_ratio": p.validity.peak_gap_ratio,
+            })
+        return {
+            "parameter": self.parameter,
+            "unit": self.unit,
+            "force": self.force,
+            "harmonics": self.harmonics,
+            "dofs": list(DOFS),
+            "points": pts,
+            "folds": [f.to_dict() for f in self.folds],
+            "complete": self.complete,
+            "success": self.success,
+            "message": self.message,
+            "seconds": self.seconds,
+        }
+
+
+@dataclass
+class LiftModes:
+    eigenvalues: np.ndarray  # (6,) complex [1/s], sorted by magnitude
+    frequencies_hz: np.ndarray  # one per mode (complex pair or real eigenvalue): |lambda| / 2 pi
+    damping_ratios: np.ndarray  # -Re(lambda) / |lambda| (1 for a real, overdamped eigenvalue)
+    stable: bool
+    success: bool
+    message: str
+    kp_min: float
+
+    def to_dict(self) -> dict:
+        return {
+            "eigenvalues": self.eigenvalues,
+            "frequencies_hz": self.frequencies_hz,
+            "damping_ratios": self.damping_ratios,
+            "stable": self.stable,
+            "success": self.success,
+            "message": self.message,
+            "kp_min": self.kp_min,
+        }
+
+
+# --------------------------------------------------------------------------- linear analysis
+
+def linear_modes(params: LiftParams) -> LiftModes:
+    """Eigenvalues, natural frequencies and damping ratios of the linearised closed loop."""
+    ev = equilibrium_eigenvalues(params)
+    ev = ev[np.argsort(np.abs(ev))]
+    modes = ev[ev.imag >= 0]
+    mag = np.abs(modes)
+    freqs = mag / (2 * math.pi)
+    zeta = np.where(mag > 0, -modes.real / np.where(mag > 0, mag, 1.0), 1.0)
+    stable = bool(np.max(ev.real) < 0)
+    d = params.derived()
+    if stable:
+        msg = f"stable equilibrium; first mode {freqs[0]:.4g} Hz (damping ratio {zeta[0]:.3g})"
+    else:
+        msg = f"unstable equilibrium (largest real part {np.max(ev.real):.3g} 1/s); kp must exceed {d.kp_min:.4g} A/m"
+    return LiftModes(ev, freqs, zeta, stable, True, msg, d.kp_min)
+
+
+# --------------------------------------------------------------------------- harmonic balance
+
+class LiftHB:
+    """Scaled HB problem of the lift model at fixed parameters (used by every HB function here)."""
+
+    def __init__(self, params: LiftParams, force: str, harmonics: int, n_samples: int | None = None):
+        check_force_model(force)
+        if int(harmonics) != harmonics or harmonics < 1 or harmonics > 50:
+            raise ParameterError(f"harmonics must be an integer between 1 and 50, not {harmonics!r}")
+        self.params = params
+        self.force = force
+        self.H = int(harmonics)
+        self.system, self.mf = lift_system(params, force)
+        self.res = HBResidual(self.system, self.H, n_samples)
+        d = params.derived()
+        self.F_ref = max(params.A0, 0.01 * d.F0)
+        static = np.abs(np.linalg.solve(self.system.K, np.array([self.F_ref, 0.0, 0.0])))
+        static = np.maximum(static, 1e-12)
+        self.dof_scale = static
+        self.xs = np.repeat(static, self.res.m)
+
+    def fun_omega(self, y: np.ndarray, lam: float):
+        """Scaled residual with ``lam = omega / OMEGA_REF``."""
+        R, J, Jw = self.res.evaluate(y * self.xs, lam * OMEGA_REF)
+        inv = 1.0 / self.F_ref
+        return R * inv, J * (self.xs * inv), Jw * (OMEGA_REF * inv)
+
+    def fun_logomega(self, y: np.ndarray, lam: float):
+        """Scaled residual with ``lam = ln(omega / OMEGA_REF)`` (the frequency-continuation parameter)."""
+        omega = OMEGA_REF * math.exp(lam)
+        R, J, Jw = self.res.evaluate(y * self.xs, omega)
+        inv = 1.0 / self.F_ref
+        return R * inv, J * (self.xs * inv), Jw * (omega * inv)
+
+    def gap_samples(self, y: np.ndarray) -> np.ndarray:
+        c = (y * self.xs)[self.res.sl]
+        return self.res.basis.E @ c
+
+    def solution(self, a: np.ndarray, omega: float, *, stability: bool, residual: float,
+                 converged: bool, message: str = "") -> PeriodicSolution:
+        a0, cos, sin = self.res.unpack(a)
+        exps = np.zeros(0, complex)
+        mult = np.zeros(0, complex)
+        stable = None
+        if stability and converged:
+            hr = floquet_stability(self.res, a, omega)
+            exps, mult, stable = hr.exponents, hr.multipliers, hr.stable
+        val = validity(self.params, self.mf, a0, cos, sin, omega)
+        return PeriodicSolution(
+            f=omega / (2 * math.pi), omega=omega, harmonics=self.H, force=self.force,
+            a0=np.array(a0), cos=np.array(cos), sin=np.array(sin), stable=stable,
+            multipliers=mult, validity=val, residual=residual, converged=converged,
+            message=message or ("converged" if converged else "not converged"),
+            params=self.params, exponents=exps,
+        )
+
+
+_GRIDS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _validity_grid(H: int):
+    g = _GRIDS.get(H)
+    if g is None:
+        tau = 2 * math.pi * np.arange(VALIDITY_SAMPLES) / VALIDITY_SAMPLES
+        kt = np.outer(tau, np.arange(1, H + 1))
+        g = _GRIDS[H] = (np.cos(kt), np.sin(kt))
+    return g
+
+
+def validity(params: LiftParams, mf: MagnetForce, a0, cos, sin, omega: float) -> Validity:
+    """Validity indicators of an orbit (peak gap and current ratios, current reversal, Taylor error)."""
+    Ec, Es = _validity_grid(cos.shape[-1])
+    s = a0[2] + Ec @ cos[2] + Es @ sin[2]
+    k = np.arange(1, cos.shape[-1] + 1) * omega
+    v = Ec @ (k * sin[2]) - Es @ (k * cos[2])
+    i = params.kp * s + params.kd * v
+    I0 = mf.I0
+    gap = float(np.max(np.abs(s)) / params.delta0)
+    cur = float(np.max(np.abs(i)) / I0) if I0 > 0 else math.inf
+    rev = bool(np.min(I0 + i) < 0)
+    terr = None
+    warns = []
+    if gap >= 1.0:
+        warns.append(f"peak |s| is {gap:.2f} delta0: the orbit leaves the physical gap")
+    elif gap > 0.5:
+        warns.append(f"peak |s| is {gap:.2f} delta0: far outside small-gap linearisation")
+    if rev:
+        warns.append("the coil current I0 + i becomes negative, which a real magnet cannot do")
+    if mf.kind == "taylor3":
+        if np.min(params.delta0 + s) > 0:
+            ex = mf.exact_delta(s, v)
+            ta = mf.taylor_delta(s, v)
+            den = float(np.max(np.abs(ex)))
+            terr = float(np.max(np.abs(ta - ex)) / den) if den > 0 else 0.0
+        else:
+            terr = math.inf
+        if terr > 0.1:
+            warns.append(f"the third-order force differs from the exact one by {100 * min(terr, 99.99):.0f} % on this orbit")
+    return Validity(gap, cur, rev, terr, warns)
+
+
+def _initial_coefficients(hb: LiftHB, initial: Optional[PeriodicSolution]) -> np.ndarray:
+    if initial is None:
+        return None
+    H = hb.H
+    h = min(H, initial.harmonics)
+    cos = np.zeros((3, H))
+    sin = np.zeros((3, H))
+    cos[:, :h] = initial.cos[:, :h]
+    sin[:, :h] = initial.sin[:, :h]
+    return hb.res.pack(initial.a0, cos, sin)
+
+
+def _check_frequency(f: float, name: str = "f") -> float:
+    try:
+        f = float(f)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, not {f!r}") from None
+    if not math.isfinite(f) or f <= 0:
+        raise ParameterError(f"{name} = {f!r} Hz must be a positive frequency")
+    return f
+
+
+def _solve_point(hb: LiftHB, omega: float, a_guess: Optional[np.ndarray]):
+    """Newton at fixed omega from a guess; falls back to a homotopy in A0 from the linear response."""
+    lam = omega / OMEGA_REF
+    if a_guess is None:
+        a_guess = hb.res.linear_solution(omega)
+    y, ok, it, rn, _, _ = newton(hb.fun_omega, a_guess / hb.xs, lam)
+    if ok:
+        return y * hb.xs, rn, True, ""
+    # homotopy: continue in the forcing amplitude from 0 to A0 at fixed omega
+    p = hb.params
+    if p.A0 <= 0:
+        return y * hb.xs, rn, False, "Newton did not converge"
+    res = hb.res
+
+    def fun(yy, mu):
+        a = yy * hb.xs
+        R, J, _ = res.evaluate(a, omega)
+        # dR/dmu: forcing enters as -mu * A0 * e_sin1
+        Jl = -res.F
+        R = R + (1.0 - mu) * res.F
+        return R / hb.F_ref, J * (hb.xs / hb.F_ref), Jl / hb.F_ref
+
+    def check(yy, mu):
+        if np.max(np.abs(hb.gap_samples(yy))) >= p.delta0:
+            return f"the orbit leaves the physical gap (|s| >= delta0) at {100 * mu:.0f} % of A0"
+        return None
+
+    cr = continue_curve(fun, np.zeros(res.size), 0.0, 1.0, settings=Settings(step=0.1, max_step=0.25, max_points=400),
+                        check=check)
+    if cr.complete:
+        last = cr.points[-1]
+        return last.y * hb.xs, last.residual, True, "converged (homotopy in A0)"
+    msg = f"no periodic solution found: homotopy in A0 stopped ({cr.message})"
+    a = cr.points[-1].y * hb.xs if cr.points else y * hb.xs
+    return a, math.inf, False, msg
+
+
+def periodic_solution(params: LiftParams, f: float, *, force: str = "taylor3", harmonics: int = 5,
+                      initial: Optional[PeriodicSolution] = None, stability: bool = True) -> PeriodicSolution:
+    """The periodic response at lift frequency ``f`` [Hz] (Newton from the linear response or ``initial``)."""
+    f = _check_frequency(f)
+    require_stable_equilibrium(params)
+    hb = LiftHB(params, force, harmonics)
+    omega = 2 * math.pi * f
+    a, rn, ok, msg = _solve_point(hb, omega, _initial_coefficients(hb, initial))
+    return hb.solution(a, omega, stability=stability, residual=rn, converged=ok, message=msg)
+
+
+def _make_curve(parameter, unit, hb_force, H, points, cr, folds, t0) -> Curve:
+    return Curve(parameter=parameter, unit=unit, points=points, folds=folds, complete=cr.complete,
+                 success=cr.success, message=cr.message, seconds=time.perf_counter() - t0,
+                 force=hb_force, harmonics=H)
+
+
+def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0, *, force: str = "taylor3",
+                       harmonics: int = 5, stability: bool = True,
+                       callback: Optional[Callable[[PeriodicSolution, float], Any]] = None,
+                       max_points: int | None = None) -> Curve:
+    """Amplitude-frequency curve from ``fmin`` to ``fmax`` [Hz] by pseudo-arclength continuation."""
+    t0 = time.perf_counter()
+    fmin = _check_frequency(fmin, "fmin")
+    fmax = _check_frequency(fmax, "fmax")
+    if fmax <= fmin:
+        raise ParameterError(f"fmax ({fmax:g} Hz) must be larger than fmin ({fmin:g} Hz)")
+    require_stable_equilibrium(params)
+    hb = LiftHB(params, force, harmonics)
+    omega0 = 2 * math.pi * fmin
+    a, rn, ok, msg = _solve_point(hb, omega0, None)
+    points: list[PeriodicSolution] = []
+    if not ok:
+        from ..continuation import ContinuationResult
+
+        cr = ContinuationResult(message=f"no solution at fmin = {fmin:g} Hz: {msg}", reason="start_failed")
+        return _make_curve("f", "Hz", force, hb.H, points, cr, [], t0)
+    def check(y, lam):
+        omega = OMEGA_REF * math.exp(lam)
+        if omega < 0.5 * omega0:
+            return f"the branch turned back below fmin/2 = {fmin / 2:g} Hz (it folded back near resonance)"
+        peak = float(np.max(np.abs(hb.gap_samples(y))))
+        if peak >= params.delta0:
+            return (f"stopped at f = {omega / (2 * math.pi):.4g} Hz: the orbit leaves the physical gap "
+                    f"(peak |s| = {peak * 1e3:.3g} mm >= delta0 = {params.delta0 * 1e3:.3g} mm)")
+        return None
+
+    def on_point(pt: ContinuationPoint, progress: float):
+        omega = OMEGA_REF * math.exp(pt.lam)
+        sol = hb.solution(pt.y * hb.xs, omega, stability=stability, residual=pt.residual * hb.F_ref,
+                          converged=True)
+        points.append(sol)
+        if callback is not None:
+            return callback(sol, progress)
+        return None
+
+    lam0, lam1 = math.log(omega0 / OMEGA_REF), math.log(2 * math.pi * fmax / OMEGA_REF)
+    settings = Settings(step=0.05, min_step=1e-7, max_step=0.4, max_points=int(max_points or 3000))
+    cr = continue_curve(hb.fun_logomega, a / hb.xs, lam0, lam1, settings=settings, check=check, on_point=on_point)
+    folds = [Fold(fd.index, OMEGA_REF * math.exp(fd.value) / (2 * math.pi), fd.kind, fd.direction) for fd in cr.folds]
+    if cr.reason == "done":
+        cr.message = f"reached fmax = {fmax:g} Hz with {len(points)} points and {len(folds)} folds"
+    return _make_curve("f", "Hz", force, hb.H, points, cr, folds, t0)
+
+
+class _SweepProblem:
+    """Residual of the lift HB at fixed omega as a function of one parameter (scaled)."""
+
+    def __init__(self, params: LiftParams, name: str, force: str, H: int, omega: float, scale: float):
+        self.base, self.name, self.force, self.H, self.omega, self.scale = params, name, force, H, omega, scale
+        self.ref = LiftHB(params, force, H)
+        self._cache: dict[float, LiftHB] = {}
+
+    def hb(self, lam: float) -> LiftHB:
+        hb = self._cache.get(lam)
+        if hb is None:
+            if len(self._cache) > 8:
+                self._cache.clear()
+            p = self.base.replace(**{self.name: lam * self.scale})
+            hb = LiftHB(p, self.force, self.H)
+            self._cache[lam] = hb
+        return hb
+
+    def fun(self, y: np.ndarray, lam: float):
+        ref = self.ref
+        a = y * ref.xs
+        try:
+            hb = self.hb(lam)
+            R, J, _ = hb.res.evaluate(a, self.omega)
+            dl = 1e-6 * max(1.0, abs(lam))
+            R2 = self.hb(lam + dl).res.evaluate(a, self.omega, jacobian=False)
+        except MaglevError:
+            n = y.size
+            return np.full(n, np.nan), np.full((n, n), np.nan), np.full(n, np.nan)
+        inv = 1.0 / ref.F_ref
+        return R * inv, J * (ref.xs * inv), (R2 - R) / dl * inv
+
+
+def parameter_sweep(params: LiftParams, name: str, start: float, stop: float, *, f: float,
+                    force: str = "taylor3", harmonics: int = 5, stability: bool = True,
+                    callback: Optional[Callable[[PeriodicSolution, float], Any]] = None,
+                    max_points: int | None = None) -> Curve:
+    """Periodic solutions at fixed ``f`` while ``name`` (``C_L kp kd A0``) goes from ``start`` to ``stop``."""
+    t0 = time.perf_counter()
+    if name not in SWEEP_SCALES:
+        raise ParameterError(f"cannot sweep {name!r}: choose one of {', '.join(SWEEP_SCALES)}")
+    f = _check_frequency(f)
+    for label, val in (("start", start), ("stop", stop)):
+        try:
+            val = float(val)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{label} must be a number, not {val!r}") from None
+        if not math.isfinite(val):
+            raise ParameterError(f"{label} must be finite")
+        require_stable_equilibrium(params.replace(**{name: val}))
+    start, stop = float(start), float(stop)
+    if start == stop:
+        raise ParameterError("start and stop of a sweep must differ")
+    check_force_model(force)
+    omega = 2 * math.pi * f
+    scale = SWEEP_SCALES[name]
+    p0 = params.replace(**{name: start})
+    prob = _SweepProblem(p0, name, force, int(harmonics), omega, scale)
+    hb0 = prob.hb(start / scale)
+    a, rn, ok, msg = _solve_point(hb0, omega, None)
+    points: list[PeriodicSolution] = []
+    if not ok:
+        from ..continuation import ContinuationResult
+
+        cr = ContinuationResult(message=f"no solution at {name} = {start:g}: {msg}", reason="start_failed")
+        return _make_curve(name, SWEEP_UNITS[name], force, prob.H, points, cr, [], t0)
+    ref = prob.ref
+
+    def check(y, lam):
+        val = lam * scale
+        try:
+            p = params.replace(**{name: val})
+        except MaglevError as exc:
+            return f"stopped at {name} = {val:.4g}: {exc}"
+        if np.max(equilibrium_eigenvalues(p).real) >= 0:
+            return f"stopped at {name} = {val:.4g}: the equilibrium becomes unstable"
+        peak = float(np.max(np.abs(ref.res.basis.E @ (y * ref.xs)[ref.res.sl])))
+        if peak >= params.delta0:
+            return (f"stopped at {name} = {val:.4g}: the orbit leaves the physical gap "
+                    f"(peak |s| = {peak * 1e3:.3g} mm >= delta0)")
+        return None
+
+    def on_point(pt: ContinuationPoint, progress: float):
+        hb = prob.hb(pt.lam)
+        sol = hb.solution(pt.y * ref.xs, omega, stability=stability, residual=pt.residual * ref.F_ref,
+                          converged=True)
+        points.append(sol)
+        if callback is not None:
+            return callback(sol, progress)
+        return None
+
+    span = abs(stop - start) / scale
+    settings = Settings(step=min(0.05, span / 20), min_step=1e-7 * max(span, 1e-3), max_step=max(span / 15, 1e-3),
+                        max_points=max_points or 3000)
+    cr = continue_curve(prob.fun, a / ref.xs, start / scale, stop / scale, settings=settings, check=check,
+                        on_point=on_point)
+    folds = [Fold(fd.index, fd.value * scale, fd.kind, fd.direction) for fd in cr.folds]
+    if cr.reason == "done":
+        cr.message = f"reached {name} = {stop:g} with {len(points)} points and {len(folds)} folds"
+    return _make_curve(name, SWEEP_UNITS[name], force, prob.H, points, cr, folds, t0)
+
+
+__all__ = [
+    "FORCE_MODELS", "LiftParams", "Validity", "PeriodicSolution", "Fold", "Curve", "LiftModes",
+    "linear_modes", "periodic_solution", "frequency_response", "parameter_sweep", "time_simulation",
+    "LiftSimResult", "validity", "LiftHB",
+]

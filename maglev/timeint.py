@@ -1,0 +1,161 @@
+"""Time integration of forced second-order systems with ``scipy.integrate.solve_ivp``.
+
+Works on :class:`maglev.hb.residual.ForcedSystem` (linear matrices plus one
+scalar nonlinear force), so the same model is integrated that harmonic
+balance solves. Provides:
+
+- :func:`simulate`: integrate from an initial state, with terminal events
+  (for example a closing air gap) and dense output;
+- :func:`steady_state_coefficients`: Fourier coefficients of the last period;
+- :func:`monodromy`: the monodromy matrix of the variational equations about
+  a given periodic orbit (the reference for Floquet multipliers).
+
+Stiff systems (the magnet DOF with ``k_f = 8e7 N/m``) are integrated with an
+implicit method (``Radau``/``LSODA``) and an analytic Jacobian.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, Optional, Sequence
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .hb.basis import fourier_coefficients
+from .hb.residual import ForcedSystem
+
+
+@dataclass
+class Event:
+    """A terminal event ``fun(t, y) = 0`` crossed in ``direction`` (solve_ivp convention)."""
+
+    name: str
+    fun: Callable[[float, np.ndarray], float]
+    direction: float = -1.0
+    message: str = ""
+
+
+@dataclass
+class SimResult:
+    t: np.ndarray  # (n,)
+    q: np.ndarray  # (ndof, n)
+    v: np.ndarray  # (ndof, n)
+    success: bool
+    message: str
+    events: list = field(default_factory=list)  # [{"name", "t", "message"}]
+    sol: Optional[Callable] = None  # dense output
+    nfev: int = 0
+
+
+def _rhs_factory(sysm: ForcedSystem, omega: float):
+    n = sysm.n
+    Minv = np.linalg.inv(sysm.M)
+    K, C = sysm.K, sysm.C
+    fc, fs = sysm.f_cos, sysm.f_sin
+    j = sysm.nl_dof
+    g = sysm.g
+    MinvK = Minv @ K
+    MinvC = Minv @ C
+    Minv_j = Minv[:, j]
+
+    def rhs(t, y):
+        q = y[:n]
+        v = y[n:]
+        a = Minv @ (fc * math.cos(omega * t) + fs * math.sin(omega * t)) - MinvK @ q - MinvC @ v
+        if g is not None:
+            gg, _, _ = g(np.array([q[j]]), np.array([v[j]]))
+            a = a - Minv_j * float(gg[0])
+        return np.concatenate([v, a])
+
+    def jac(t, y):
+        Jm = np.zeros((2 * n, 2 * n))
+        Jm[:n, n:] = np.eye(n)
+        Jm[n:, :n] = -MinvK
+        Jm[n:, n:] = -MinvC
+        if g is not None:
+            _, gx, gv = g(np.array([y[j]]), np.array([y[n + j]]))
+            Jm[n:, j] -= Minv_j * float(gx[0])
+            Jm[n:, n + j] -= Minv_j * float(gv[0])
+        return Jm
+
+    return rhs, jac
+
+
+def simulate(sysm: ForcedSystem, omega: float, t_end: float, y0: Sequence[float], *,
+             t_eval: Optional[np.ndarray] = None, events: Sequence[Event] = (), method: str = "Radau",
+             rtol: float = 1e-8, atol: Optional[np.ndarray] = None, max_step: float = math.inf,
+             dense_output: bool = False) -> SimResult:
+    """Integrate ``sysm`` forced at ``omega`` from state ``y0 = (q, v)`` over ``[0, t_end]``."""
+    rhs, jac = _rhs_factory(sysm, omega)
+    n = sysm.n
+    evs = []
+    for ev in events:
+        def f(t, y, _ev=ev):
+            return _ev.fun(t, y)
+        f.terminal = True
+        f.direction = ev.direction
+        evs.append(f)
+    kw = {}
+    if method in ("Radau", "BDF", "LSODA"):
+        kw["jac"] = jac
+    sol = solve_ivp(rhs, (0.0, t_end), np.asarray(y0, float), method=method, t_eval=t_eval, events=evs or None,
+                    rtol=rtol, atol=atol if atol is not None else 1e-12, max_step=max_step,
+                    dense_output=dense_output, **kw)
+    hit = []
+    if sol.t_events is not None:
+        for ev, te in zip(events, sol.t_events):
+            if len(te):
+                hit.append({"name": ev.name, "t": float(te[0]), "message": ev.message or ev.name})
+    ok = bool(sol.status >= 0) and not hit
+    msg = sol.message if not hit else f"{hit[0]['message']} at t = {hit[0]['t']:.4g} s"
+    y = sol.y
+    finite = np.all(np.isfinite(y), axis=0)
+    if not np.all(finite):
+        y = y[:, finite]
+        t = sol.t[finite]
+        ok = False
+        msg = "the integration diverged"
+    else:
+        t = sol.t
+    return SimResult(t=t, q=y[:n], v=y[n:], success=ok, message=msg, events=hit,
+                     sol=sol.sol if dense_output else None, nfev=int(sol.nfev))
+
+
+def steady_state_coefficients(sol: Callable, t_end: float, omega: float, harmonics: int, ndof: int,
+                              samples: int = 256):
+    """``(a0, cos, sin)`` of the last full period before ``t_end`` from a dense solution."""
+    T = 2 * math.pi / omega
+    t = t_end - T + T * np.arange(samples) / samples
+    y = sol(t)[:ndof]
+    # phase: coefficients relative to tau = omega t, so shift by the start time of the window
+    a0, c, s = fourier_coefficients(y, harmonics)
+    k = np.arange(1, harmonics + 1)
+    ph = k * omega * t[0]
+    # x(t) = sum c_k cos(k w (t - t0)) + s_k sin(k w (t - t0)); rotate to absolute time
+    cos_abs = c * np.cos(ph) - s * np.sin(ph)
+    sin_abs = c * np.sin(ph) + s * np.cos(ph)
+    return a0, cos_abs, sin_abs
+
+
+def monodromy(sysm: ForcedSystem, omega: float, state: Callable[[np.ndarray], np.ndarray], *,
+              rtol: float = 1e-10) -> np.ndarray:
+    """Monodromy matrix of the variational equations along the orbit ``state(t) -> (q, v)``.
+
+    Integrates ``Phi' = A(t) Phi`` over one period with ``A`` the Jacobian of
+    the right-hand side on the given (periodic) orbit.
+    """
+    _, jac = _rhs_factory(sysm, omega)
+    n2 = 2 * sysm.n
+    T = 2 * math.pi / omega
+
+    def f(t, y):
+        Phi = y.reshape(n2, n2)
+        return (jac(t, state(t)) @ Phi).ravel()
+
+    def fj(t, y):
+        return np.kron(jac(t, state(t)), np.eye(n2))
+
+    sol = solve_ivp(f, (0.0, T), np.eye(n2).ravel(), method="Radau", jac=fj, rtol=rtol, atol=1e-12)
+    return sol.y[:, -1].reshape(n2, n2)
