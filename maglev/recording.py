@@ -56,6 +56,8 @@ DOF_COLORS = {
 
 # units of the derived values of both studies (LiftDerived, GuidewayDerived)
 DERIVED_UNITS = {
+    "weight": "N",
+    "G": "N·m²/A²",
     "I0": "A",
     "F_L0": "N",
     "F0": "N",

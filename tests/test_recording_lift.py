@@ -1,0 +1,85 @@
+"""Recordings of real Study A results, read back with rerun's reader and checked independently.
+
+The checks do not reuse the recording code's path: the Fourier coefficients
+are recovered from the recorded samples with numpy's FFT, the current and the
+force are rebuilt from the recorded gap with the SPEC's formulas (PD law and
+the mu1..mu8 expansion), and the recorded amplitude-frequency curve must peak
+near the car body's mode ``sqrt(k_s/m_c) / 2 pi``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from maglev import recording as rec
+
+lift = pytest.importorskip("maglev.studies.lift")
+from maglev.models.lift import LiftParams  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def point():
+    params = LiftParams()
+    sol = lift.periodic_solution(params, 2.0)
+    assert sol.converged, sol.message
+    return params, sol
+
+
+def test_recorded_series_carry_the_harmonic_balance_coefficients(point):
+    params, sol = point
+    ents = rec.read_recording(rec.lift_recording(sol, params, periods=2))
+    n = rec.SAMPLES_PER_PERIOD
+    for k, d in enumerate(sol.dofs):
+        y = ents[f"/series/displacement/periodic/{d}"].scalars()
+        assert y.size == 2 * n + 1
+        c = np.fft.rfft(y[:n]) / n  # one period, uniformly sampled from t = 0
+        H = sol.harmonics
+        assert c[0].real == pytest.approx(sol.a0[k], abs=1e-9 * max(1.0, abs(sol.amplitude[k]).max() * 1e3))
+        np.testing.assert_allclose(2 * c[1:H + 1].real, sol.cos[k], atol=1e-9)
+        np.testing.assert_allclose(-2 * c[1:H + 1].imag, sol.sin[k], atol=1e-9)
+
+
+def test_recorded_current_and_force_follow_the_pd_law_and_the_expansion(point):
+    params, sol = point
+    ents = rec.read_recording(rec.lift_recording(sol, params))
+    e = ents["/series/displacement/periodic/s"]
+    t, s = e.times["t"], e.scalars()
+    v = sol.velocity(t)[2]
+    d = params.derived()
+    # total current I0 + kp s + kd s' (SPEC, Study A)
+    np.testing.assert_allclose(ents["/series/current/periodic"].scalars(), d.I0 + params.kp * s + params.kd * v,
+                               rtol=1e-9)
+    # taylor3 force F0 + mu1 s + mu2 s' + ... + mu8 s'^2 s
+    G = params.mu0 * params.pole_area * params.turns**2 / 4
+    k1, k2, k3 = 2 * G * d.I0 / params.delta0**2, G / params.delta0**2, 2 * G / params.delta0**3
+    r, kp, kd = d.I0 / params.delta0, params.kp, params.kd
+    mu = (k1 * (kp - r), k1 * kd, k2 * (kp**2 - 4 * r * kp + 3 * r**2), k2 * (2 * kp * kd - 4 * r * kd),
+          k2 * kd**2, k3 * (-kp**2 + 3 * r * kp - 2 * r**2), k3 * (3 * r * kd - 2 * kp * kd), -k3 * kd**2)
+    dF = (mu[0] * s + mu[1] * v + mu[2] * s**2 + mu[3] * s * v + mu[4] * v**2 + mu[5] * s**3
+          + mu[6] * s**2 * v + mu[7] * v**2 * s)
+    F0 = G * d.I0**2 / params.delta0**2
+    np.testing.assert_allclose(ents["/series/force/periodic"].scalars(), F0 + dF, rtol=1e-9)
+    notes = str(ents["/info/notes"].static["TextDocument:text"][0])
+    assert "f = 2 Hz" in notes and "peak |s|/δ0" in notes
+
+
+def test_recorded_curve_peaks_at_the_car_body_mode():
+    params = LiftParams(A0=5000.0)
+    curve = lift.frequency_response(params, 0.3, 4.0)
+    sol = curve.points[len(curve.points) // 2]
+    ents = rec.read_recording(rec.lift_recording(sol, params, curve=curve))
+    e = ents["/curve/amplitude1/z_c"]
+    n = len(curve.points)
+    assert e.rows == n
+    np.testing.assert_array_equal(e.times["point"], np.arange(n))
+    np.testing.assert_allclose(e.scalars(), curve.amplitude1[:, 0])
+    np.testing.assert_allclose(ents["/curve/parameter"].scalars(), curve.values)
+    f_peak = ents["/curve/parameter"].scalars()[np.argmax(e.scalars())]
+    f_mode = math.sqrt(params.k_s / params.m_c) / (2 * math.pi)  # 1.03 Hz
+    assert f_peak == pytest.approx(f_mode, rel=0.15)
+    assert np.all(np.abs(e.times["f_mHz"] - curve.values * 1000) <= 0.5)
+    text = str(ents["/info/parameters"].static["TextDocument:text"][0])
+    assert "| `m_c` | 4875 | kg | paper |" in text and "| `I0` |" in text
