@@ -279,7 +279,7 @@ def _coil_loop_matrices(params: GuidewayParams) -> tuple[np.ndarray, np.ndarray]
     return A, B
 
 
-def closed_loop(params: GuidewayParams, K, *, current: str = "ideal") -> ClosedLoopAnalysis:
+def closed_loop(params: GuidewayParams, K, *, current: str = "ideal", zeros: bool = True) -> ClosedLoopAnalysis:
     """Closed-loop poles and margin of ``u' = -K x``.
 
     ``current="ideal"``: the reduced model (the paper's design model);
@@ -297,7 +297,7 @@ def closed_loop(params: GuidewayParams, K, *, current: str = "ideal") -> ClosedL
         K5 = np.concatenate([Kv, [0.0]])
         poles = ctl.closed_loop_poles(A, B, K5)
         Acl, Bcl, Ccl = A - B @ K5[None, :], B, np.concatenate([H, [[0.0]]], axis=1)
-    z = ctl.zeros(ctl.state_space(Acl, Bcl, Ccl))
+    z = ctl.zeros(ctl.state_space(Acl, Bcl, Ccl)) if zeros else np.zeros(0, complex)
     margin = ctl.stability_margin(poles)
     stable = margin > 0.0
     msg = (f"stable, margin {margin:.4g} 1/s" if stable
@@ -573,7 +573,7 @@ def simulate(
     gmax = 5.0 * params.z0 if gap_max is None else float(gap_max)
     if not gmax > gap_min:
         raise ParameterError(f"gap_max = {gmax:g} m must exceed gap_min = {gap_min:g} m")
-    cl = closed_loop(params, Kv, current=current)
+    cl = closed_loop(params, Kv, current=current, zeros=False)
     if not cl.stable:
         raise UnstableEquilibriumError(
             f"K = [{', '.join(f'{k:g}' for k in Kv)}] does not stabilise the equilibrium "
@@ -639,7 +639,10 @@ def simulate(
     Y = np.concatenate(ys, axis=1)
     zg, vg, ze, ve = Y[0], Y[1], Y[2], Y[3]
     gap = ze - zg
-    ic = np.array([command(tt, a, b, c, d) for tt, a, b, c, d in zip(t, zg, vg, ze, ve)])
+    pl = s.plant
+    r_cmd = np.where(t >= s.r_time, s.r_value, 0.0)
+    ic = np.clip(pl.i0 - (s.K[0] * (zg - pl.g0) + s.K[1] * vg + s.K[2] * (ze - pl.z0 - pl.g0)
+                          + s.K[3] * ve) + s.pre * r_cmd, 0.0, s.i_max)
     i = Y[4] if s.coil else ic
     force = params.C * i * i / (gap * gap)
     voltage = _voltage(s, ic, i) if s.coil else None
