@@ -70,3 +70,27 @@ def test_05_guideway_lqr_design(monkeypatch, capsys):
     assert zeros.split(", ")[0] in out.split("zeros cancelled K")[1]
     ripples = _floats(r"gap ripple ([\d.]+) mm", out)
     assert len(ripples) == 2 and ripples[1] < 0.05 * ripples[0]
+
+
+def test_02_lift_frequency_response(monkeypatch, capsys):
+    from maglev.models.lift import LiftParams
+
+    out = run_example("02_lift_frequency_response.py", monkeypatch, capsys)
+    p = LiftParams()
+    modes = _floats(r"([\d.]+)", out.split("linear modes [Hz]:")[1].split("\n")[0])
+    # first mode: the car body on the secondary suspension, sqrt(k_s/m_c)/2pi (SPEC: 1.03 Hz)
+    assert modes[0] == pytest.approx(np.sqrt(p.k_s / p.m_c) / (2 * np.pi), rel=0.03)
+    rows = [tuple(float(v) for v in m.groups()) for m in re.finditer(
+        r"^\s*(\d+)\s+([\d.]+) mm\s+([\d.]+) Hz\s+([+-][\d.]+) mm", out, re.M)]
+    assert [r[0] for r in rows] == [1000, 2000, 5000, 7000]
+    for kp, amp, f_peak, a0 in rows:
+        assert f_peak == pytest.approx(modes[0], rel=0.2)  # claim 2: the peak sits near the first mode
+    amps = [r[1] for r in rows]
+    assert amps == sorted(amps, reverse=True)  # claim 4: larger kp, smaller amplitude
+    # claim 1 / SPEC: mu3 changes sign at kp = 3 I0/delta0, and with it the sign of the offset
+    kp_switch = 3 * p.derived().I0 / p.delta0
+    for kp, _, _, a0 in rows:
+        if kp < 0.8 * kp_switch:
+            assert a0 > 0
+        elif kp > 1.25 * kp_switch:
+            assert a0 < 0
