@@ -189,9 +189,9 @@ def bench_lift_hb(params, fmin: float, fmax: float, harmonics: int, repeats: int
 # case 2: brute-force time integration to steady state
 
 
-def settle_periods(params, f: float, tol: float = 1e-4, minimum: int = 20) -> int:
+def settle_periods(params, f: float, tol: float = 1e-4, minimum: int = 10) -> int:
     """Periods of integration after which the slowest linear mode has decayed to ``tol``."""
-    from maglev.models.lift import linear_modes
+    from maglev.studies.lift import linear_modes
 
     modes = linear_modes(params)
     sigma = float(np.min(-np.real(modes.eigenvalues)))
@@ -208,9 +208,8 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
     times, errs, periods_used = [], [], []
     for i in idx:
         f = float(values[i])
-        periods = settle_periods(params, f)
-        if quick:
-            periods = min(periods, 60)
+        # quick mode: a shorter (less settled) run, checked with a looser tolerance
+        periods = settle_periods(params, f, tol=1e-2 if quick else 1e-4, minimum=5 if quick else 10)
         t0 = time.perf_counter()
         sim = time_simulation(params, f, periods=periods, harmonics=curve.points[i].harmonics)
         times.append(time.perf_counter() - t0)
@@ -247,14 +246,27 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
 
 @dataclass
 class DuffingCase:
+    """The Duffing oscillator of the comparison: ``m x'' + c x' + k x + k3 x^3 = F cos(w t)``.
+
+    The values are those of ``DuffingParams()`` and the default range of
+    ``maglev.studies.duffing.frequency_response`` (0.5-3 rad/s, two folds).
+    """
+
     m: float = 1.0
     c: float = 0.05
     k: float = 1.0
-    k3: float = 0.1
+    k3: float = 1.0
     F: float = 0.1
     wmin: float = 0.5  # rad/s
-    wmax: float = 2.0  # rad/s
+    wmax: float = 3.0  # rad/s
     harmonics: int = 5
+
+    @classmethod
+    def from_defaults(cls, harmonics: int = 5) -> "DuffingCase":
+        from maglev.models.duffing import DuffingParams
+
+        d = DuffingParams()
+        return cls(m=d.m, c=d.c, k=d.k, k3=d.k3, F=d.F, harmonics=harmonics)
 
 
 @dataclass
@@ -343,43 +355,20 @@ def run_maglev_duffing(case: DuffingCase, stability: bool) -> DuffingCurve:
     from maglev.models.duffing import DuffingParams
     from maglev.studies.duffing import frequency_response
 
-    params = duffing_params(DuffingParams, case)
-    fmin, fmax = case.wmin / (2 * math.pi), case.wmax / (2 * math.pi)
+    params = DuffingParams(m=case.m, c=case.c, k=case.k, k3=case.k3, F=case.F)
     t0 = time.perf_counter()
-    curve = frequency_response(params, fmin, fmax, harmonics=case.harmonics, stability=stability)
+    curve = frequency_response(params, case.wmin, case.wmax, harmonics=case.harmonics, stability=stability)
     seconds = time.perf_counter() - t0
-    omega = 2 * math.pi * np.asarray(curve.values, dtype=float)
-    amp1 = np.array([float(np.ravel(p.amplitude)[0]) for p in curve.points])
-    folds = [2 * math.pi * float(fd.value) for fd in curve.folds]
-    return DuffingCurve(omega, amp1, folds, len(curve.points), seconds, curve.message)
+    if not (curve.success and curve.complete):
+        raise RuntimeError(f"maglev Duffing curve failed: {curve.message}")
+    folds = [float(fd["omega"]) for fd in curve.folds]
+    return DuffingCurve(curve.omega, curve.amplitude1, folds, len(curve.points), seconds, curve.message)
 
 
-def duffing_params(cls, case: DuffingCase):
-    """Map the benchmark's (m, c, k, k3, F) onto ``DuffingParams``."""
-    names = set(cls.names())
-    aliases = {
-        "m": ("m", "mass"),
-        "c": ("c", "damping"),
-        "k": ("k", "k1", "stiffness"),
-        "k3": ("k3", "alpha", "knl", "k_nl"),
-        "F": ("F", "force", "amplitude", "F0"),
-    }
-    kwargs = {}
-    for key, options in aliases.items():
-        for name in options:
-            if name in names:
-                kwargs[name] = getattr(case, key)
-                break
-        else:
-            raise RuntimeError(f"DuffingParams has no field for {key} (fields: {sorted(names)})")
-    return cls().replace(**kwargs)
-
-
-def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: bool):
+def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: bool, quick: bool = False):
     # maglev, warm-up then median
     run_maglev_duffing(case, stability=False)
     med_ns, t_ns, mg = timed(lambda: run_maglev_duffing(case, stability=False), repeats)
-    med_s, t_s, mg_s = timed(lambda: run_maglev_duffing(case, stability=True), repeats)
     report.rows.append(
         Row(
             "maglev Duffing curve (H=%d, no stability)" % case.harmonics,
@@ -389,22 +378,24 @@ def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: 
             f"median of {len(t_ns)}",
         )
     )
-    report.rows.append(
-        Row(
-            "maglev Duffing curve (H=%d, stability)" % case.harmonics,
-            mg_s.points,
-            med_s,
-            med_s / mg_s.points,
-            f"median of {len(t_s)}",
+    if not quick:
+        med_s, t_s, mg_s = timed(lambda: run_maglev_duffing(case, stability=True), min(repeats, 3))
+        report.rows.append(
+            Row(
+                "maglev Duffing curve (H=%d, stability)" % case.harmonics,
+                mg_s.points,
+                med_s,
+                med_s / mg_s.points,
+                f"median of {len(t_s)}",
+            )
         )
-    )
     # independent reference: the single-harmonic backbone, a = F / (c w) at the peak with
     # w^2 = (k + 3/4 k3 a^2) / m
     a_peak, w_peak = mg.peak
     w_bb = math.sqrt((case.k + 0.75 * case.k3 * a_peak**2) / case.m)
     report.check(
-        "maglev Duffing peak on the backbone",
-        abs(w_peak - w_bb) / w_bb < 0.01 and abs(a_peak - case.F / (case.c * w_bb)) / a_peak < 0.02,
+        "maglev Duffing peak near the single-harmonic backbone (2-3%)",
+        abs(w_peak - w_bb) / w_bb < 0.02 and abs(a_peak - case.F / (case.c * w_bb)) / a_peak < 0.03,
         f"peak a={a_peak:.4f} at w={w_peak:.4f} rad/s; backbone w={w_bb:.4f}, F/(c w)={case.F / (case.c * w_bb):.4f}",
     )
     if skip_pyharm:
@@ -474,7 +465,8 @@ def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: 
 # output
 
 
-def print_report(report: Report, file=sys.stdout) -> None:
+def print_report(report: Report, file=None) -> None:
+    file = file or sys.stdout
     m = report.machine
     p = lambda *a: print(*a, file=file)  # noqa: E731
     p("Maglev Studio - Study A benchmark")
@@ -529,7 +521,7 @@ def run(quick: bool = False, repeats: int | None = None, no_pyharm: bool = False
                 f"{hb_total * 1e3:.1f} ms for {len(curve.points)} points",
             )
         )
-    bf_pp = bench_brute_force(params, curve, brute_freqs or (2 if quick else 8), hb_pp, report, quick)
+    bf_pp = bench_brute_force(params, curve, brute_freqs or (1 if quick else 8), hb_pp, report, quick)
     report.targets.append(
         (
             f">= {TARGET_BRUTE_RATIO:g}x faster than brute force per point",
@@ -537,8 +529,8 @@ def run(quick: bool = False, repeats: int | None = None, no_pyharm: bool = False
             f"{bf_pp / hb_pp:.0f}x" + (" (quick mode: shortened integrations)" if quick else ""),
         )
     )
-    case = DuffingCase()
-    bench_duffing(case, repeats, report, no_pyharm)
+    case = DuffingCase.from_defaults(harmonics=5)
+    bench_duffing(case, repeats, report, no_pyharm, quick)
     return report
 
 

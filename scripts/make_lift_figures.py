@@ -38,9 +38,10 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from maglev.models.lift import LiftParams, linear_modes  # noqa: E402
+from maglev.models.lift import LiftParams  # noqa: E402
 from maglev.studies.lift import (  # noqa: E402
     frequency_response,
+    linear_modes,
     parameter_sweep,
     periodic_solution,
     time_simulation,
