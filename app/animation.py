@@ -20,6 +20,18 @@ from .scene import Pose, VehicleScene
 
 FPS = 30.0
 PERIOD_SECONDS = 2.0  # wall-clock duration of one Study A period at speed 1
+DRAWN_MOTION = 0.4  # m: the automatic exaggeration draws the largest excursion about this large
+EX_MIN, EX_MAX = 1.0, 500.0
+
+
+def auto_exaggeration(track: "Track") -> float:
+    """A round factor that draws the track's largest excursion about :data:`DRAWN_MOTION` large."""
+    span = max(float(np.ptp(a)) for a in (track.z_c, track.z_f, track.z_e, track.z_g))
+    if not np.isfinite(span) or span <= 0:
+        return 100.0
+    raw = DRAWN_MOTION / span
+    nice = np.array([1, 2, 5, 10, 20, 50, 100, 200, 500], dtype=float)
+    return float(np.clip(nice[nice <= raw].max() if (nice <= raw).any() else 1.0, EX_MIN, EX_MAX))
 
 
 @dataclass
@@ -58,6 +70,9 @@ class Animator:
         self._setting_slider = False
         self._stop = threading.Event()
         self._dirty = True
+        self._setting_ex = False
+        self._user_ex: dict[str, float] = {}  # factors the user chose, per study
+        self._auto_ex: dict[str, float] = {}
         self.frames = 0  # frames drawn (tests read it)
 
         with gui.add_folder("3D animation", expand_by_default=True):
@@ -66,7 +81,7 @@ class Animator:
             self.speed = gui.add_slider("speed", min=0.05, max=2.0, step=0.05, initial_value=1.0, hint="playback speed")
             self.time = gui.add_slider("time [s]", min=0.0, max=1.0, step=0.001, initial_value=0.0, hint="position in the run (drag to scrub)")
             self.exaggeration = gui.add_slider(
-                "exaggeration", min=1.0, max=500.0, step=1.0, initial_value=float(exaggeration),
+                "exaggeration", min=EX_MIN, max=EX_MAX, step=1.0, initial_value=float(exaggeration),
                 hint="displacements are drawn this many times larger than they are",
             )
         self.ex_note = gui.add_markdown("")
@@ -90,6 +105,9 @@ class Animator:
         @self.exaggeration.on_update
         def _(_event) -> None:
             self._update_ex_note()
+            if not self._setting_ex:
+                with self._lock:
+                    self._user_ex[self._active] = float(self.exaggeration.value)
             with self._lock:
                 self._dirty = True
 
@@ -113,11 +131,14 @@ class Animator:
                 self._tracks.pop(study, None)
             else:
                 self._tracks[study] = track
+            if track is not None:
+                self._auto_ex[study] = auto_exaggeration(track)
             if study == self._active:
                 self._t = 0.0
                 self._dirty = True
         if study == self.active:
             self._refresh_time_slider()
+            self._apply_exaggeration()
 
     def set_active(self, study: str) -> None:
         with self._lock:
@@ -127,6 +148,18 @@ class Animator:
             self._t = 0.0
             self._dirty = True
         self._refresh_time_slider()
+        self._apply_exaggeration()
+
+    def _apply_exaggeration(self) -> None:
+        with self._lock:
+            ex = self._user_ex.get(self._active, self._auto_ex.get(self._active))
+        if ex is None or ex == float(self.exaggeration.value):
+            return
+        self._setting_ex = True
+        try:
+            self.exaggeration.value = ex
+        finally:
+            self._setting_ex = False
 
     def track(self, study: str | None = None) -> Track | None:
         with self._lock:
@@ -179,7 +212,7 @@ class Animator:
                         rate *= tr.duration / PERIOD_SECONDS
                     self._t += dt * rate
                     if self._t > tr.duration:
-                        self._t = 0.0 if tr.periodic else 0.0
+                        self._t = self._t % tr.duration if tr.periodic else 0.0
                 elif not self._dirty:
                     continue
                 t = self._t

@@ -27,6 +27,7 @@ log = logging.getLogger(__name__)
 STUDY_A = "A - Lift"
 STUDY_B = "B - Guideway"
 BRAND = (31, 111, 209)
+PLOT_PANEL_WIDTH = 560
 
 
 class Session:
@@ -48,14 +49,22 @@ class Session:
             show_share_button=False,
             brand_color=BRAND,
         )
-        client.camera.position = (geo.SPAN / 2 + 13.0, -17.0, 5.5)
-        client.camera.look_at = (geo.SPAN / 2, 0.0, -0.8)
+        client.camera.position = (geo.SPAN / 2 + 9.0, -13.0, 3.6)
+        client.camera.look_at = (geo.SPAN / 2 - 2.0, 0.0, -1.2)
         client.camera.up_direction = (0.0, 0.0, 1.0)
 
         self.scene = VehicleScene(client.scene, a=geo.SPAN / 2)
         self.study = gui.add_button_group("study", (STUDY_A, STUDY_B), hint="Study A: two-stage suspension under aerodynamic lift; Study B: elastic guideway and full-state feedback")
-        self.lift = LiftPanel(gui, on_track=lambda tr: self._track("lift", tr), send_file=self._send, exaggeration=self._ex)
-        self.guideway = GuidewayPanel(gui, on_track=lambda tr: self._track("guideway", tr), send_file=self._send, exaggeration=self._ex, visible=False)
+        # plots live in a panel docked on the left; controls stay in the main panel on the right
+        self.plots_a = gui.add_panel()
+        tab_a = self.plots_a.add_tab("Study A - curves and periodic solution")
+        self.plots_b = gui.add_panel(visible=False)
+        tab_b = self.plots_b.add_tab("Study B - lift-off run and poles")
+        for panel in (self.plots_a, self.plots_b):
+            panel.dock_left()
+            panel.set_width(PLOT_PANEL_WIDTH)
+        self.lift = LiftPanel(gui, tab_a, on_track=lambda tr: self._track("lift", tr), send_file=self._send, exaggeration=self._ex)
+        self.guideway = GuidewayPanel(gui, tab_b, on_track=lambda tr: self._track("guideway", tr), send_file=self._send, exaggeration=self._ex, visible=False)
         self.animator = Animator(client, self.scene, exaggeration=100.0)
         self.study.on_click(lambda e: self.open(e.target.value))
         self.active = STUDY_A
@@ -79,6 +88,8 @@ class Session:
         a = which == STUDY_A
         self.lift.folder.visible = a
         self.guideway.folder.visible = not a
+        self.plots_a.visible = a
+        self.plots_b.visible = not a
         self.animator.set_active("lift" if a else "guideway")
         if not a:
             self.scene.set_magnet_position(self.guideway.defaults.a)

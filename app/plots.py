@@ -1,14 +1,12 @@
 """Results to plot data: pure functions, no GUI.
 
 The dashboard draws with viser's uPlot widget, whose "aligned" mode wants
-one shared x array. Amplitude-frequency curves fold back (x is not
-monotonic) and are split into stable and unstable runs, and pinned
+one shared, ascending x array. Amplitude-frequency curves fold back (x is
+not monotonic) and are split into stable and unstable runs, and pinned
 reference curves have their own x values, so every drawable piece is a
-:class:`Layer` (one contiguous polyline or a set of markers) and
-:func:`compose` concatenates them: each layer's y is NaN outside its own
-slot. A NaN before or after a run draws nothing, so the runs stay separate.
-Ranges are computed here because uPlot cannot auto-range data that contain
-NaN.
+:class:`Layer` (a polyline or a set of markers) and :func:`compose` merges
+them into one sorted x array with one series per monotone piece. Ranges are
+computed here because uPlot cannot auto-range data that contain NaN.
 """
 
 from __future__ import annotations
@@ -28,6 +26,7 @@ GREY = "#9aa3ad"
 DARK = "#2b3138"
 
 MM = 1e3  # metres to millimetres for display
+DENSIFY_COLUMNS = 500  # sparse polylines get a point at least every 1/500 of the x range
 
 
 @dataclass
@@ -80,6 +79,79 @@ def _range(values: np.ndarray, pad: float = 0.06, fixed: tuple[float, float] | N
     return (lo - pad * span, hi + pad * span)
 
 
+def _x_window(xs: np.ndarray, fixed: tuple[float, float] | None) -> tuple[float, float]:
+    """The x range, strictly wider than the data.
+
+    uPlot finds the drawn index window by binary search on x, which assumes
+    sorted x. Our x is a concatenation of layers (and folds back), but when
+    the scale's min lies below every x and its max above every x, that search
+    returns the first and the last index, so every layer is drawn.
+    """
+    finite = xs[np.isfinite(xs)]
+    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    if fixed is not None:
+        lo, hi = min(lo, float(fixed[0])), max(hi, float(fixed[1]))
+    if hi <= lo:
+        lo, hi = lo - 0.5, hi + 0.5
+    eps = 1e-6 * (hi - lo)
+    return (lo - eps, hi + eps)
+
+
+def monotone_pieces(layer: Layer) -> list[Layer]:
+    """Split a polyline where x turns back; each piece is returned with increasing x.
+
+    Pieces share their end points so the drawn line is unbroken.
+    """
+    x, y = layer.x, layer.y
+    if layer.markers or x.size < 3:
+        order = np.argsort(x, kind="stable") if not layer.markers else np.arange(x.size)
+        return [Layer(x[order], y[order], **_style(layer))] if not layer.markers else [layer]
+    dx = np.sign(np.diff(x))
+    # carry the last non-zero direction over flat steps
+    for i in range(1, dx.size):
+        if dx[i] == 0:
+            dx[i] = dx[i - 1]
+    cuts = np.flatnonzero(dx[1:] * dx[:-1] < 0) + 1
+    bounds = [0, *cuts.tolist(), x.size - 1]
+    out = []
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        xs, ys = x[a : b + 1], y[a : b + 1]
+        if xs[-1] < xs[0]:
+            xs, ys = xs[::-1], ys[::-1]
+        out.append(Layer(xs, ys, **_style(layer)))
+    return out
+
+
+def densify(layer: Layer, step: float) -> Layer:
+    """Insert points on straight segments longer than ``step`` in x (the drawn line is unchanged).
+
+    uPlot drops a line segment that spans many pixel columns holding only
+    other layers' points, so sparse layers drawn over dense ones get
+    intermediate points.
+    """
+    x, y = layer.x, layer.y
+    if layer.markers or x.size < 2 or step <= 0:
+        return layer
+    dx = np.diff(x)
+    long = np.flatnonzero(dx > step)
+    if long.size == 0:
+        return layer
+    xs, ys = [x[: long[0] + 1]], [y[: long[0] + 1]]
+    for n, i in enumerate(long):
+        k = int(np.ceil(dx[i] / step))
+        frac = np.arange(1, k) / k
+        xs.append(x[i] + frac * dx[i])
+        ys.append(y[i] + frac * (y[i + 1] - y[i]))
+        stop = long[n + 1] + 1 if n + 1 < long.size else x.size
+        xs.append(x[i + 1 : stop])
+        ys.append(y[i + 1 : stop])
+    return Layer(np.concatenate(xs), np.concatenate(ys), **_style(layer))
+
+
+def _style(layer: Layer) -> dict[str, Any]:
+    return dict(color=layer.color, label=layer.label, width=layer.width, dash=layer.dash, markers=layer.markers, marker_size=layer.marker_size, hollow=layer.hollow)
+
+
 def compose(
     layers: Sequence[Layer],
     *,
@@ -88,18 +160,34 @@ def compose(
     y_range: tuple[float, float] | None = None,
     include_zero: bool = False,
 ) -> PlotData:
-    """Concatenate layers into one aligned uPlot data set with explicit ranges."""
-    layers = [layer for layer in layers if layer.x.size > 0]
-    if not layers:  # uPlot needs at least one (x, y) pair
-        layers = [Layer(np.array([0.0]), np.array([np.nan]), color=GREY, label="(no data)")]
-    xs = np.concatenate([layer.x for layer in layers])
+    """Merge layers into one aligned uPlot data set with explicit ranges.
+
+    uPlot's aligned mode wants one ascending x array: every point of every
+    layer goes into it (sorted, stable), and each layer's series holds its own
+    y there and NaN elsewhere. uPlot draws a line through the NaN entries
+    between a layer's points, so each layer must be monotone in x: polylines
+    that fold back are split first (:func:`monotone_pieces`).
+    """
+    given = [layer for layer in layers if layer.x.size > 0]
+    pieces: list[Layer] = []
+    for layer in given:
+        pieces += monotone_pieces(layer)
+    if not pieces:  # uPlot needs at least one (x, y) pair
+        pieces = [Layer(np.array([0.0]), np.array([np.nan]), color=GREY, label="(no data)")]
+    lo, hi = _x_window(np.concatenate([p.x for p in pieces]), x_range)
+    pieces = [densify(p, (hi - lo) / DENSIFY_COLUMNS) for p in pieces]
+    xs_all = np.concatenate([p.x for p in pieces])
+    owner = np.concatenate([np.full(p.x.size, k) for k, p in enumerate(pieces)])
+    order = np.argsort(xs_all, kind="stable")
+    xs = xs_all[order]
+    owner = owner[order]
+    ys_all = np.concatenate([p.y for p in pieces])[order]
     data = [xs]
     series: list[dict[str, Any]] = [{"label": x_label}]
-    offset = 0
-    for layer in layers:
+    for k, layer in enumerate(pieces):
         y = np.full(xs.size, np.nan)
-        y[offset : offset + layer.x.size] = layer.y
-        offset += layer.x.size
+        mine = owner == k
+        y[mine] = ys_all[mine]
         data.append(y)
         s: dict[str, Any] = {"label": layer.label or "series", "spanGaps": False}
         if layer.markers:
@@ -120,15 +208,13 @@ def compose(
             if layer.dash:
                 s["dash"] = tuple(layer.dash)
         series.append(s)
-    ys = np.concatenate([layer.y for layer in layers])
-    if include_zero:
-        ys = np.concatenate([ys, [0.0]])
+    ys = ys_all if not include_zero else np.concatenate([ys_all, [0.0]])
     return PlotData(
         data=tuple(data),
         series=tuple(series),
-        x_range=_range(xs, pad=0.0, fixed=x_range),
+        x_range=_x_window(xs, x_range),
         y_range=_range(ys, fixed=y_range),
-        layers=list(layers),
+        layers=list(given),
     )
 
 

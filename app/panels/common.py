@@ -32,7 +32,7 @@ class PlotWidget:
             scales=self._scales(empty),
             axes=self._axes(),
             legend={"show": False},
-            cursor={"drag": {"x": True, "y": False}},
+            cursor={"drag": {"x": False, "y": False}},
         )
 
     def _axes(self) -> tuple[dict[str, Any], ...]:

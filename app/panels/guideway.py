@@ -60,7 +60,7 @@ class GuidewayResult:
 class GuidewayPanel:
     """Widgets, state and workers of Study B for one client."""
 
-    def __init__(self, gui, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None, visible: bool = True) -> None:
+    def __init__(self, gui, plot_area, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None, visible: bool = True) -> None:
         self._lock = threading.Lock()
         self._on_track = on_track
         self._send_file = send_file
@@ -98,6 +98,17 @@ class GuidewayPanel:
             self.status = gui.add_html(status_html("Simulating preset K ..."))
             self.warning = gui.add_html("", visible=False)
             self.indices = gui.add_html("")
+            with gui.add_folder("Index sweep against one gain", expand_by_default=False):
+                self.sweep_gain = gui.add_dropdown("gain", GAINS, initial_value="f1")
+                self.sweep_range = gui.add_vector2("start, stop", GAIN_RANGES["f1"][:2])
+                self.sweep_n = gui.add_slider("points", min=5, max=80, step=1, initial_value=30)
+                self.sweep_button = gui.add_button("Sweep")
+                self.sweep_info = gui.add_html("")
+            with gui.add_folder("Export", expand_by_default=False):
+                self.export = gui.add_button_group("export", ("CSV", "JSON", "Recording (.rrd)"), hint="download the simulated series (units in the headers) or a rerun recording")
+                self.export_info = gui.add_html("")
+
+        with plot_area:
             self.gap_plot = PlotWidget(gui, "Air gap z = z_e - z_g", "t [s]", "gap [mm]", aspect=2.3)
             self.ze_plot = PlotWidget(gui, "Magnet displacement z_e", "t [s]", "z_e [mm]", aspect=2.3)
             self.zg_plot = PlotWidget(gui, "Beam displacement z_g at the magnet", "t [s]", "z_g [mm]", aspect=2.3)
@@ -106,19 +117,11 @@ class GuidewayPanel:
                 gui, "Closed-loop poles and zeros", "Re [1/s]", "Im [rad/s]", aspect=1.5,
                 legend=[(plots.BLUE, "poles", False), (plots.RED, "unstable poles", False), (plots.GREEN, "zeros (hollow)", False), (plots.GREY, "open loop", False)],
             )
-            with gui.add_folder("Index sweep against one gain", expand_by_default=False):
-                self.sweep_gain = gui.add_dropdown("gain", GAINS, initial_value="f1")
-                self.sweep_range = gui.add_vector2("start, stop", GAIN_RANGES["f1"][:2])
-                self.sweep_n = gui.add_slider("points", min=5, max=80, step=1, initial_value=30)
-                self.sweep_button = gui.add_button("Sweep")
-                self.sweep_info = gui.add_html("")
+            with gui.add_folder("Index sweep (stable gains only)", expand_by_default=True):
                 self.sweep_plot = PlotWidget(
-                    gui, "Indices against the gain (stable gains only)", "f1", "index [m·s]", aspect=1.6,
+                    gui, "Indices against the gain (stable gains only)", "f1", "index [mm·s]", aspect=1.6,
                     legend=[(plots.BLUE, "alpha (gap)", False), (plots.PURPLE, "beta (magnet)", False), (plots.ORANGE, "gamma (beam)", False)],
                 )
-            with gui.add_folder("Export", expand_by_default=False):
-                self.export = gui.add_button_group("export", ("CSV", "JSON", "Recording (.rrd)"), hint="download the simulated series (units in the headers) or a rerun recording")
-                self.export_info = gui.add_html("")
 
         self.sim_worker = LatestWorker("guideway-sim", self._sim_done, self._sim_failed, None, self._busy)
         self.sweep_worker = LatestWorker("guideway-sweep", self._sweep_done, self._sweep_failed)
@@ -186,15 +189,16 @@ class GuidewayPanel:
             return
 
         def job(_ticket):
-            loop = study.closed_loop(req.params, req.K)
+            loop = study.closed_loop(req.params, req.K, current=req.current)
             ol = study.open_loop(req.params)
+            open_poles = np.asarray(ol.poles4 if req.current == "ideal" else ol.poles)
             if not loop.stable:
-                return GuidewayResult(req, loop, None, np.asarray(ol.poles))
+                return GuidewayResult(req, loop, None, open_poles)
             try:
                 sim = study.simulate(req.params, req.K, scenario="liftoff", initial_gap=req.initial_gap, t_end=req.t_end, current=req.current)
             except UnstableEquilibriumError:  # e.g. stable on the ideal current source, unstable with the coil
-                return GuidewayResult(req, loop, None, np.asarray(ol.poles))
-            return GuidewayResult(req, loop, sim, np.asarray(ol.poles))
+                return GuidewayResult(req, loop, None, open_poles)
+            return GuidewayResult(req, loop, sim, open_poles)
 
         self.sim_worker.submit(job)
 
@@ -256,7 +260,7 @@ class GuidewayPanel:
         ok = np.asarray(sw.stable, dtype=bool)
         layers = []
         for key, color in (("alpha", plots.BLUE), ("beta", plots.PURPLE), ("gamma", plots.ORANGE)):
-            layers += plots.masked_layers(x, np.asarray(getattr(sw, key), dtype=float), ok, color=color, label=key)
+            layers += plots.masked_layers(x, np.ma.filled(np.ma.asarray(getattr(sw, key), dtype=float), np.nan) * 1e3, ok, color=color, label=key)
         self.sweep_plot.x_label = name
         self.sweep_plot.handle.axes = self.sweep_plot._axes()
         self.sweep_plot.show(plots.compose(layers, x_label=name, x_range=(float(x.min()), float(x.max())), include_zero=True))

@@ -69,7 +69,7 @@ class LiftState:
 class LiftPanel:
     """Widgets, state and workers of Study A for one client."""
 
-    def __init__(self, gui, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None) -> None:
+    def __init__(self, gui, plot_area, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None) -> None:
         self._lock = threading.Lock()
         self.state = LiftState()
         self._on_track = on_track
@@ -100,13 +100,9 @@ class LiftPanel:
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
             self.status = gui.add_html(status_html("Tracing the first curve ..."))
             self.warnings = gui.add_html("", visible=False)
-            self.amp_plot = PlotWidget(gui, "First-harmonic amplitude", "f [Hz]", "amplitude [mm]", legend=self._legend())
-            self.offset_plot = PlotWidget(gui, "Vibration-centre offset a0", "f [Hz]", "a0 [mm]")
             with gui.add_folder("Selected periodic solution"):
                 self.f_pick = gui.add_slider("f [Hz]", min=0.2, max=30.0, step=0.01, initial_value=1.0, hint="pick a frequency on the curve")
                 self.pick_info = gui.add_html("")
-                self.trace_plot = PlotWidget(gui, "One period", "t [s]", "displacement [mm]", aspect=1.9)
-                self.spectrum_plot = PlotWidget(gui, "Harmonic spectrum of s", "harmonic k", "amplitude [mm]", aspect=2.2)
                 self.check_button = gui.add_button("Check by time integration", hint="integrate the equations of motion from this state and overlay the result")
                 self.check_info = gui.add_html("")
             with gui.add_folder("Parameter curves at fixed f", expand_by_default=False):
@@ -115,11 +111,17 @@ class LiftPanel:
                 self.sweep_f = gui.add_number("at f [Hz]", 1.0, min=0.05, max=60.0, step=0.01)
                 self.sweep_button = gui.add_button("Trace parameter curve")
                 self.sweep_info = gui.add_html("")
-                self.sweep_offset_plot = PlotWidget(gui, "Offset a0 of the magnet", "C_L", "a0 [mm]")
-                self.sweep_amp_plot = PlotWidget(gui, "First-harmonic amplitude", "C_L", "amplitude [mm]")
             with gui.add_folder("Export", expand_by_default=False):
                 self.export = gui.add_button_group("export", ("CSV", "JSON", "Recording (.rrd)"), hint="download the plotted curves (units in the headers) or a rerun recording")
                 self.export_info = gui.add_html("")
+        with plot_area:
+            self.amp_plot = PlotWidget(gui, "First-harmonic amplitude", "f [Hz]", "amplitude [mm]", legend=self._legend())
+            self.offset_plot = PlotWidget(gui, "Vibration-centre offset a0", "f [Hz]", "a0 [mm]")
+            self.trace_plot = PlotWidget(gui, "One period", "t [s]", "displacement [mm]", aspect=2.0)
+            self.spectrum_plot = PlotWidget(gui, "Harmonic spectrum of s", "harmonic k", "amplitude [mm]", aspect=2.4)
+            with gui.add_folder("Parameter curves (Figs. 11-14)", expand_by_default=True):
+                self.sweep_offset_plot = PlotWidget(gui, "Offset a0 against the parameter", "C_L", "a0 [mm]")
+                self.sweep_amp_plot = PlotWidget(gui, "Amplitude against the parameter", "C_L", "amplitude [mm]")
 
         self.curve_worker = LatestWorker("lift-curve", self._curve_done, self._curve_failed, self._curve_progress, self._curve_busy)
         self.check_worker = LatestWorker("lift-check", self._check_done, self._check_failed)
