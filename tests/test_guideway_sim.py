@@ -134,6 +134,10 @@ def test_gap_closing_is_an_event_not_nan():
     assert s.gap[-1] == pytest.approx(1e-3, abs=1e-9)
     assert np.all(np.isfinite(s.gap)) and np.all(np.isfinite(s.current))
     assert "closed" in s.message
+    # an event before the ripple window leaves the ripple undefined (None), not 0 or NaN
+    early = gw.simulate(P, "K", scenario="disturbance", disturbance=-20000.0, disturbance_start=0.1)
+    assert early.t[-1] < early.ripple_start and early.ripple["gap"] is None
+    assert json.loads(dumps(early))["ripple"]["magnet"] is None
 
 
 def test_current_limit_and_lost_levitation():

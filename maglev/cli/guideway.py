@@ -40,6 +40,10 @@ def _fmt_c(z: complex) -> str:
     return f"{z.real:.4f}{'+' if z.imag >= 0 else '-'}{abs(z.imag):.4f}i"
 
 
+def _mm(v) -> str:
+    return "n/a (the run ended before)" if v is None else f"{v * 1e3:.3f} mm"
+
+
 def _fmt_K(K) -> str:
     return "[" + ", ".join(f"{k:.6g}" for k in np.asarray(K)) + "]"
 
@@ -213,8 +217,8 @@ def cmd_sim(args) -> int:
         f"{s.scenario}, {s.current_source} current, K = {_fmt_K(s.K)}\n"
         f"gap within ±{s.settle_band * 1e3:g} mm of {s.reference * 1e3:g} mm at {rt}, settled {st}\n"
         f"alpha {s.indices['alpha']:.5g}  beta {s.indices['beta']:.5g}  gamma {s.indices['gamma']:.5g} m*s\n"
-        f"ripple after {s.ripple_start:g} s: magnet {s.ripple['magnet'] * 1e3:.3f} mm, "
-        f"gap {s.ripple['gap'] * 1e3:.3f} mm, beam {s.ripple['beam'] * 1e3:.3f} mm "
+        f"ripple after {s.ripple_start:g} s: magnet {_mm(s.ripple['magnet'])}, "
+        f"gap {_mm(s.ripple['gap'])}, beam {_mm(s.ripple['beam'])} "
         f"(static deflection {s.g0 * 1e3:.3f} mm)\n{s.message}"
     )
     table = (["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"],

@@ -137,7 +137,7 @@ class GuidewaySim:
     current: np.ndarray  #: coil current [A]
     force: np.ndarray  #: magnet force C i^2 / z^2 [N]
     indices: dict  #: alpha, beta, gamma [m*s]
-    ripple: dict  #: magnet, gap [m]: max deviation after ripple_start
+    ripple: dict  #: magnet, gap, beam [m]: max deviation after ripple_start (None if the run ended before)
     settling_time: float | None  #: last exit of the gap from the band [s]; None if not settled
     reach_time: float | None  #: first entry of the gap into the band [s]
     stable: bool  #: linear loop stable and the run ended without an event
@@ -553,6 +553,14 @@ def simulate(
     ``params.omega_c``, voltage limited to ``±u_max``; the coil equation follows
     ``params.coil_model``.
 
+    Indices (paper eq. 34-36) over ``[0, t_end]``: ``alpha = ∫|z - z_ref|``,
+    ``beta = ∫|z_e - (z_ref + g0)|``, ``gamma = ∫|z_g - g0|`` with ``g0`` the
+    static deflection. ``ripple`` is the largest deviation of the magnet, the
+    gap and the beam from those references after ``ripple_start`` (default
+    ``min(0.5 s, t_end/2)``). ``reach_time`` / ``settling_time``: first / last
+    entry of the gap into ``±settle_band`` (default 2 % of z0) around the
+    reference (None if it never stays inside). Output every ``dt_out`` s.
+
     Raises :class:`UnstableEquilibriumError` before integrating when the
     linearised closed loop is unstable. The gap falling below ``gap_min`` or
     rising above ``gap_max`` (default ``5 z0``: levitation lost) stops the run
@@ -657,10 +665,10 @@ def simulate(
         "gamma": float(np.trapezoid(np.abs(zg - pl.g0), t)),
     }
     win = t >= ripple_start
-    ripple = {
-        "magnet": float(np.max(np.abs(ze[win] - ze_ref_t[win]))) if win.any() else 0.0,
-        "gap": float(np.max(np.abs(gap[win] - z_ref_t[win]))) if win.any() else 0.0,
-        "beam": float(np.max(np.abs(zg[win] - pl.g0))) if win.any() else 0.0,
+    ripple = {  # None when the run ended (event) before the ripple window
+        "magnet": float(np.max(np.abs(ze[win] - ze_ref_t[win]))) if win.any() else None,
+        "gap": float(np.max(np.abs(gap[win] - z_ref_t[win]))) if win.any() else None,
+        "beam": float(np.max(np.abs(zg[win] - pl.g0))) if win.any() else None,
     }
     band = 0.02 * params.z0 if settle_band is None else float(settle_band)
     _positive("settle_band", band)
@@ -853,8 +861,8 @@ def gain_sweep(
     j = gain_index(index)
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ParameterError(f"n must be a positive integer, not {n!r}")
-    if n > 100000:
-        raise ParameterError(f"n = {n} gains is too many (max 100000)")
+    if n > 20000:
+        raise ParameterError(f"n = {n} gains is too many (max 20000)")
     for name, v in (("start", start), ("stop", stop)):
         if not math.isfinite(float(v)):
             raise ParameterError(f"{name} must be finite")
