@@ -144,7 +144,10 @@ def cmd_params(args) -> int:
         rows.append({"name": name, "value": getattr(params, name), "unit": inf.unit,
                      "origin": inf.origin, "source": inf.source})
     derived = {k: getattr(d, k) for k in d.__dataclass_fields__}
-    lines = [f"{r['name']:>11} = {r['value']!s:<14} {r['unit']:<8} {r['origin']}" for r in rows]
+    def val(v):
+        return f"{v:.8g}" if isinstance(v, float) else str(v)
+
+    lines = [f"{r['name']:>11} = {val(r['value']):<14} {r['unit']:<8} {r['origin']}" for r in rows]
     lines += [f"{k:>17} = {v:.7g} (derived)" for k, v in derived.items()]
     emit(args, {"parameters": rows, "derived": derived}, "\n".join(lines))
     return 0
