@@ -572,7 +572,11 @@ def _lift_blueprint(with_curve: bool):
     import rerun.blueprint as rrb
 
     left = rrb.Vertical(
-        rrb.TimeSeriesView(origin="/series/displacement", name="displacements z_c, z_f, s [m]"),
+        rrb.TimeSeriesView(origin="/series/displacement", name="car body z_c [m]",
+                           contents=[f"+ /series/displacement/{k}/z_c" for k in ("periodic", "simulation")]),
+        rrb.TimeSeriesView(origin="/series/displacement", name="magnet frame z_f and magnet s (gap change) [m]",
+                           contents=[f"+ /series/displacement/{k}/{d}" for k in ("periodic", "simulation")
+                                     for d in ("z_f", "s")]),
         rrb.TimeSeriesView(origin="/series/current", name="coil current I0 + i [A]"),
         rrb.TimeSeriesView(origin="/series/force", name="magnet force F [N]"),
     )
@@ -581,7 +585,8 @@ def _lift_blueprint(with_curve: bool):
         rrb.TextDocumentView(origin="/info/parameters", name="parameters"),
     ]
     if with_curve:
-        tabs.insert(0, rrb.TimeSeriesView(origin="/curve/amplitude1", name="amplitude-frequency curve (timeline f_mHz) [m]"))
+        tabs.insert(0, rrb.TimeSeriesView(origin="/curve/amplitude1",
+                                          name="first-harmonic amplitude [m] (select the timeline f_mHz)"))
     right = rrb.Vertical(rrb.Spatial3DView(origin="/world", name="3D (exaggerated)"), rrb.Tabs(*tabs), row_shares=[3, 2])
     return rrb.Blueprint(rrb.Horizontal(left, right), rrb.TimePanel(timeline="t"), collapse_panels=False)
 
