@@ -83,3 +83,77 @@ def test_recorded_curve_peaks_at_the_car_body_mode():
     assert np.all(np.abs(e.times["f_mHz"] - curve.values * 1000) <= 0.5)
     text = str(ents["/info/parameters"].static["TextDocument:text"][0])
     assert "| `m_c` | 4875 | kg | paper |" in text and "| `I0` |" in text
+
+
+def _lift_record_registered() -> bool:
+    from maglev.cli import build_parser
+
+    parser = build_parser()
+    try:
+        parser.parse_args(["lift", "record", "--f", "1"])
+    except SystemExit:
+        return False
+    return True
+
+
+needs_cli = pytest.mark.skipif(not _lift_record_registered(), reason="maglev lift CLI not in this checkout")
+
+
+@needs_cli
+def test_cli_lift_record_matches_the_study(tmp_path, capsys):
+    from maglev.cli import main
+
+    out = tmp_path / "lift.rrd"
+    argv = ["lift", "record", "--f", "2", "--set", "kd=70", "--fmax", "3", "--show-periods", "2", "--out", str(out)]
+    assert main(argv) == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    params = LiftParams(kd=70.0)
+    sol = lift.periodic_solution(params, 2.0)
+    curve = lift.frequency_response(params, 0.2, 3.0)
+    ents = rec.read_recording(out)
+    s = ents["/series/displacement/periodic/s"]
+    assert s.rows == 2 * rec.SAMPLES_PER_PERIOD + 1
+    np.testing.assert_allclose(s.scalars(), sol.displacement(s.times["t"])[2], atol=1e-12)
+    np.testing.assert_allclose(ents["/curve/parameter"].scalars(), curve.values, rtol=1e-9)
+    assert not any("simulation" in k for k in ents)
+
+
+@needs_cli
+def test_cli_lift_record_with_time_integration_and_no_curve(tmp_path, capsys):
+    from maglev.cli import main
+
+    out = tmp_path / "lift.rrd"
+    argv = ["lift", "record", "--f", "2", "--set", "kd=70", "--no-curve", "--sim", "--periods", "10",
+            "--from-hb", "--out", str(out), "--json", "-"]
+    assert main(argv) == 0
+    import json
+
+    data = json.loads(capsys.readouterr().out)
+    assert data["simulation"]["samples"] == rec.read_recording(out)["/series/displacement/simulation/s"].rows
+    ents = rec.read_recording(out)
+    assert not any(k.startswith("/curve") for k in ents)
+    # started on the orbit: the integrated s agrees with the periodic one on the overlay window
+    per, sim = ents["/series/displacement/periodic/s"], ents["/series/displacement/simulation/s"]
+    t0, t1 = per.times["t"][0], per.times["t"][-1]
+    assert t1 == pytest.approx(10 / 2.0, abs=1e-8)
+    win = (sim.times["t"] >= t0) & (sim.times["t"] <= t1)
+    interp = np.interp(sim.times["t"][win], per.times["t"], per.scalars())
+    amp = np.ptp(per.scalars())
+    assert np.max(np.abs(sim.scalars()[win] - interp)) < 0.02 * amp
+
+
+@needs_cli
+@pytest.mark.parametrize("extra, message", [
+    (["--f", "-1"], "--f must be > 0"),
+    (["--f", "2", "--show-periods", "0"], "periods"),
+    (["--f", "2", "--out", "lift.txt"], "must end in .rrd"),
+])
+def test_cli_lift_record_bad_input(tmp_path, capsys, extra, message):
+    from maglev.cli import main
+
+    argv = ["lift", "record", "--no-curve"] + extra
+    if "--out" not in extra:
+        argv += ["--out", str(tmp_path / "x.rrd")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("maglev: error:") and message in err and "\n" not in err

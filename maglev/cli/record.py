@@ -145,6 +145,83 @@ def cmd_guideway_record(args) -> int:
 
 # --------------------------------------------------------------------------- Study A
 
+#: the lift commands whose options ``maglev lift record`` takes (later ones win on a clash)
+LIFT_PARENTS = ("periodic", "frc", "timesim")
+
 
 def register_lift(lift_sub: argparse._SubParsersAction) -> None:
-    """Add ``record`` under ``maglev lift`` (being written)."""
+    """Add ``record`` under ``maglev lift`` with the options of ``periodic``, ``frc`` and ``timesim``.
+
+    ``--f`` (and ``--force``, ``--harmonics``, ``--no-stability``, ``--set``,
+    ``--params``) select the periodic solution; ``--fmin``/``--fmax`` the
+    amplitude-frequency curve (``--no-curve`` skips it); ``--sim`` adds the
+    time integration of ``--periods`` periods (``--from-hb`` starts it on the
+    orbit); ``--show-periods`` sets how many periods of the solution are drawn.
+    """
+    parents = [lift_sub.choices[n] for n in LIFT_PARENTS if n in lift_sub.choices]
+    p = lift_sub.add_parser(
+        "record", parents=parents, add_help=not parents, conflict_handler="resolve",
+        help="periodic solution (+ curve, + time integration) as a rerun recording (.rrd)",
+        description="Compute the periodic solution at --f (as `maglev lift periodic`), its amplitude-frequency "
+                    "curve (as `maglev lift frc`) and, with --sim, a time integration (as `maglev lift timesim`), "
+                    "and write them as a rerun recording (entity layout: docs/recordings.md).",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    if not parents:  # the lift commands are not registered: the minimal options
+        from .common import add_output_options, add_parameter_options
+
+        p.add_argument("--f", required=True, metavar="HZ", help="lift frequency [Hz]")
+        add_parameter_options(p)
+        add_output_options(p)
+    g = p.add_argument_group("what to record")
+    g.add_argument("--no-curve", action="store_true", help="leave out the amplitude-frequency curve")
+    g.add_argument("--sim", action="store_true", help="add the time integration (--periods, --from-hb)")
+    g.add_argument("--show-periods", default=3, type=int, metavar="N",
+                   help="periods of the periodic solution drawn (default 3)")
+    _add_record_options(p, DEFAULT_LIFT_OUT)
+    p.set_defaults(func=cmd_lift_record)
+
+
+def cmd_lift_record(args) -> int:
+    from ..errors import NotConvergedError
+    from ..models.lift import LiftParams
+    from ..recording import lift_recording
+    from ..results import to_jsonable
+    from ..studies import lift as study
+    from . import lift as lift_cli
+    from .common import emit, parameters_from_args
+
+    _out_path(args)
+    params = parameters_from_args(LiftParams(), args)
+    f = lift_cli._number(args.f, "f", positive=True)
+    force = getattr(args, "force", "taylor3")
+    H = lift_cli._harmonics(args) if hasattr(args, "harmonics") else 5
+    stability = not getattr(args, "no_stability", False)
+    sol = study.periodic_solution(params, f, force=force, harmonics=H, stability=stability)
+    if not sol.converged:
+        raise NotConvergedError(f"no periodic solution at f = {f:g} Hz to record: {sol.message}")
+    curve = None
+    if not args.no_curve:
+        fmin = lift_cli._number(getattr(args, "fmin", "0.2"), "fmin", positive=True)
+        fmax = lift_cli._number(getattr(args, "fmax", "30"), "fmax", positive=True)
+        curve = study.frequency_response(params, fmin, fmax, force=force, harmonics=H, stability=stability)
+    sim = None
+    if args.sim:
+        periods = lift_cli._number(getattr(args, "periods", "50"), "periods", positive=True)
+        sim = study.time_simulation(params, f, periods=periods, force=force, harmonics=H,
+                                    initial=sol if getattr(args, "from_hb", False) else None)
+    data = lift_recording(sol, params, curve=curve, sim=sim, periods=args.show_periods,
+                          exaggeration=args.exaggeration)
+    _write(args, data)
+    result = {"periodic": sol.to_dict(), "parameters": params.as_dict(), "derived": params.derived().to_dict()}
+    lines = [lift_cli._solution_summary(sol)]
+    table = None
+    if curve is not None:
+        result["curve"] = curve.to_dict()
+        lines.append(lift_cli._curve_summary(curve))
+        table = lift_cli._curve_table(curve)
+    if sim is not None:
+        result["simulation"] = sim.to_dict()
+        lines.append(f"time integration: {sim.message} ({sim.t.size} samples)")
+    emit(args, to_jsonable(result), "\n".join(lines), table)
+    return 0
