@@ -193,3 +193,14 @@ def test_table_has_provenance():
         assert name in info and info[name].unit and info[name].source
     assert info["C"].origin == "derived" and info["m_b"].origin == "derived"
     assert info["span"].origin == "assumed"
+
+
+@pytest.mark.parametrize("name", ["K", "K1", "K2", "K3"])
+def test_lqr_reproduces_the_papers_gains(name):
+    """The paper does not print Q, R; these diagonal weights give its K, K1, K2, K3 (python-control lqr)."""
+    Q, R = gw.PAPER_LQR_WEIGHTS[name]
+    d = gw.lqr_design(P, list(Q), R)
+    printed = PRESETS[name]
+    # printed as 1e3 * [x.xxxx ...]: one unit of the last digit is 0.1 (1 for K3's -12.871)
+    unit = np.array([0.1, 0.1, 1.0 if name == "K3" else 0.1, 0.1])
+    assert np.all(np.abs(d.K - printed) <= 2.5 * unit), (d.K, printed)

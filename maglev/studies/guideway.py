@@ -46,7 +46,8 @@ __all__ = [
     "GuidewayParams", "PRESETS", "SCENARIOS", "CURRENT_SOURCES", "DEFAULT_INITIAL_GAP",
     "OpenLoopAnalysis", "ClosedLoopAnalysis", "GainDesign", "GuidewaySim", "GainSweep",
     "open_loop", "closed_loop", "lqr_design", "place_design", "cancel_zeros", "precompensation",
-    "resolve_gain", "simulate", "gain_sweep", "linear_response", "SWEEP_RANGES",
+    "resolve_gain", "simulate", "gain_sweep", "linear_response", "SWEEP_RANGES", "PAPER_LQR_WEIGHTS",
+    "integrate_batch", "gain_index",
 ]
 
 SCENARIOS = ("liftoff", "step", "disturbance")
@@ -61,6 +62,17 @@ DEFAULT_INITIAL_GAP = 0.016
 SWEEP_RANGES = ((-900.0, 10000.0), (-2000.0, 1200.0), (-9000.0, 900.0), (-10000.0, -20.0))
 
 GAIN_NAMES = ("f1", "f2", "f3", "f4")
+
+#: LQR weights (diagonal Q, R) that reproduce the paper's gains to its printed digits
+#: (within 1-2 units of the last digit). Found by this tool, not printed in the paper:
+#: K is the near-minimum-energy gain (any small Q; Q = I here), K1..K3 weight the magnet
+#: displacement 1e6 / 1e7 / 1e8 and its velocity 1e2 / 1e3 / 1e4 (K2, K3 also the beam velocity).
+PAPER_LQR_WEIGHTS: dict[str, tuple[tuple[float, float, float, float], float]] = {
+    "K": ((1.0, 1.0, 1.0, 1.0), 1.0),
+    "K1": ((0.0, 0.0, 1e6, 1e2), 1.0),
+    "K2": ((0.0, 1e3, 1e7, 1e3), 1.0),
+    "K3": ((0.0, 1e4, 1e8, 1e4), 1.0),
+}
 
 
 # ----------------------------------------------------------------------------- results
