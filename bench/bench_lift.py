@@ -76,6 +76,7 @@ class Report:
     checks: list[tuple[str, bool, str]] = field(default_factory=list)  # (what, ok, detail)
     targets: list[tuple[str, bool | None, str]] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
 
     def check(self, what: str, ok: bool, detail: str) -> bool:
         self.checks.append((what, bool(ok), detail))
@@ -200,11 +201,19 @@ def settle_periods(params, f: float, tol: float = 1e-4, minimum: int = 10) -> in
 
 
 def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: Report, quick: bool):
+    """Integrate from rest to steady state at ``n_freq`` of the HB curve's frequencies.
+
+    Brute force can only find stable orbits: frequencies whose HB point is
+    unstable (Floquet) are not used for the timing; they are integrated once to
+    show that the integration indeed leaves the orbit (the check below).
+    """
     from maglev.studies.lift import time_simulation
 
     values = np.asarray(curve.values)
-    # a spread of the HB curve's own frequencies, including the resonance region
-    idx = np.unique(np.linspace(0, len(values) - 1, n_freq).round().astype(int))
+    stable = np.array([p.stable is not False for p in curve.points])
+    cand = np.flatnonzero(stable)
+    # a spread of the HB curve's own (stable) frequencies
+    idx = np.unique(cand[np.linspace(0, len(cand) - 1, n_freq).round().astype(int)])
     times, errs, periods_used = [], [], []
     for i in idx:
         f = float(values[i])
@@ -215,9 +224,15 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
         times.append(time.perf_counter() - t0)
         periods_used.append(periods)
         hb_amp = float(curve.points[i].amplitude[2, 0])
-        ts_amp = float(np.asarray(sim.steady["amplitude"])[2, 0]) if isinstance(sim.steady, dict) else float(
-            sim.steady.amplitude[2, 0]
-        )
+        if not sim.success or sim.steady is None:
+            # the truncated (taylor3) model can escape in finite time during the transient
+            # from rest although the periodic orbit is locally (Floquet) stable: its basin
+            # does not contain the rest state. HB does not need a basin.
+            report.notes.append(
+                f"brute force from rest at {f:.4g} Hz did not reach the (Floquet-stable) HB orbit: {sim.message}"
+            )
+            continue
+        ts_amp = float(np.asarray(sim.steady["amplitude"])[2, 0])
         errs.append(abs(ts_amp - hb_amp) / max(abs(hb_amp), 1e-12))
     per_point = float(np.mean(times))
     n = len(values)
@@ -227,16 +242,31 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
             n,
             per_point * n,
             per_point,
-            f"timed {len(idx)} freqs ({min(periods_used)}-{max(periods_used)} periods), extrapolated to {n}",
+            f"timed {len(idx)} freqs ({min(periods_used)}-{max(periods_used)} periods, Radau), "
+            f"extrapolated to {n}",
             per_point / hb_per_point,
         )
     )
-    worst = max(errs)
+    worst = max(errs) if errs else math.inf
     report.check(
         "brute force agrees with HB (magnet 1st-harmonic amplitude)",
         worst < (0.05 if quick else 0.01),
-        f"worst relative difference {worst:.2e} over {len(idx)} frequencies",
+        f"worst relative difference {worst:.2e} over the {len(errs)} of {len(idx)} frequencies that settled",
     )
+    unstable = np.flatnonzero(~stable)
+    if len(unstable) and not quick:
+        i = int(unstable[len(unstable) // 2])
+        f = float(values[i])
+        sim = time_simulation(params, f, periods=settle_periods(params, f), harmonics=curve.points[i].harmonics)
+        settled = sim.success and sim.steady is not None and abs(
+            float(np.asarray(sim.steady["amplitude"])[2, 0]) - float(curve.points[i].amplitude[2, 0])
+        ) < 0.01 * float(curve.points[i].amplitude[2, 0])
+        report.check(
+            f"brute force does not settle on the unstable HB orbit at {f:.4g} Hz",
+            not settled,
+            f"{len(unstable)} unstable HB point(s) on the curve; time integration from rest: "
+            + ("settled on it (contradicts Floquet)" if settled else sim.message),
+        )
     return per_point
 
 
@@ -485,6 +515,8 @@ def print_report(report: Report, file=None) -> None:
     p("checks (the compared curves must be the same problem):")
     for what, ok, detail in report.checks:
         p(f"  [{'ok' if ok else 'FAIL'}] {what}: {detail}")
+    for n in report.notes:
+        p(f"  [note] {n}")
     p("")
     p("targets (issue 2, on the 2-core reference machine):")
     for what, ok, detail in report.targets:
@@ -501,6 +533,7 @@ def report_json(report: Report) -> dict:
         "checks": [dict(what=w, ok=o, detail=d) for w, o, d in report.checks],
         "targets": [dict(what=w, met=o, detail=d) for w, o, d in report.targets],
         "skipped": report.skipped,
+        "notes": report.notes,
     }
 
 
