@@ -133,3 +133,17 @@ def test_cli_spawn_starts_the_viewer_with_the_file(tmp_path, capsys, monkeypatch
 
         time.sleep(0.05)
     assert marker.read_text().strip() == str(out)
+
+
+def test_rerun_cli_verifies_the_recordings(tmp_path, gw_sim):
+    """rerun's own command-line tool accepts the files (it counts only files it could parse)."""
+    import subprocess
+    import sys
+
+    params, sim = gw_sim
+    a = rec.save_recording(rec.guideway_recording(sim, params), tmp_path / "a.rrd")
+    b = rec.save_recording(rec.guideway_recording(sim, params, exaggeration=10.0), tmp_path / "b.rrd")
+    res = subprocess.run([sys.executable, "-m", "rerun", "rrd", "verify", str(a), str(b)],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0, res.stderr
+    assert "2 files verified without error" in res.stdout + res.stderr
