@@ -108,7 +108,7 @@ class LiftPanel:
             with gui.add_folder("Parameter curves at fixed f", expand_by_default=False):
                 self.sweep_name = gui.add_dropdown("parameter", ("C_L", "kp", "kd", "A0"), initial_value="C_L")
                 self.sweep_range = gui.add_vector2("start, stop", SWEEP_RANGES["C_L"], hint="range of the swept parameter")
-                self.sweep_f = gui.add_number("at f [Hz]", 1.0, min=0.05, max=60.0, step=0.01)
+                self.sweep_f = gui.add_number("at f [Hz]", 2.0, min=0.05, max=60.0, step=0.01)
                 self.sweep_button = gui.add_button("Trace parameter curve")
                 self.sweep_info = gui.add_html("")
             with gui.add_folder("Export", expand_by_default=False):
@@ -263,7 +263,7 @@ class LiftPanel:
         self.check_info.content = status_html(f"<b>Time integration failed:</b> {esc(message)}", "error")
 
     def _sweep_progress(self, fraction: float) -> None:
-        pass
+        self.sweep_info.content = status_html(f"Tracing the parameter curve ... {100 * fraction:.0f} %")
 
     def _sweep_done(self, curve, seconds: float) -> None:
         with self._lock:

@@ -1,0 +1,128 @@
+"""app.jobs.LatestWorker: the newest request wins, stale ones are cancelled, errors become words."""
+
+from __future__ import annotations
+
+import threading
+
+import pytest
+
+from app.jobs import LatestWorker, describe_error
+from maglev.errors import NotConvergedError, ParameterError
+
+
+class Recorder:
+    def __init__(self):
+        self.results = []
+        self.errors = []
+        self.progress = []
+        self.busy = []
+
+    def worker(self, name="test"):
+        return LatestWorker(
+            name,
+            lambda r, s: self.results.append(r),
+            self.errors.append,
+            self.progress.append,
+            self.busy.append,
+        )
+
+
+def test_only_the_latest_of_a_burst_is_delivered():
+    rec = Recorder()
+    w = rec.worker()
+    gate = threading.Event()
+    started = threading.Event()
+    cancelled_seen = []
+
+    def slow(ticket):
+        started.set()
+        gate.wait(10)
+        # a continuation asks through the callback; a stale run is told to stop
+        cancelled_seen.append(ticket.callback(None, 0.5) is False)
+        return "first"
+
+    w.submit(slow)
+    assert started.wait(10)
+    for i in range(5):
+        w.submit(lambda t, i=i: f"burst {i}")
+    gate.set()
+    assert w.wait_idle(10)
+    assert rec.results == ["burst 4"]
+    assert cancelled_seen == [True]
+    assert w.dropped == 5  # the running one and four queued ones
+    assert w.completed == 1
+    assert rec.busy[0] is True and rec.busy[-1] is False
+    w.close()
+
+
+def test_progress_is_reported_while_current_and_clamped():
+    rec = Recorder()
+    w = rec.worker()
+
+    def job(ticket):
+        for p in (0.25, 0.5, 1.5):
+            assert ticket.callback(None, p) is True
+        return 42
+
+    w.submit(job)
+    assert w.wait_idle(10)
+    assert rec.results == [42]
+    assert rec.progress == [0.25, 0.5, 1.0]
+    w.close()
+
+
+@pytest.mark.parametrize(
+    "exc, text",
+    [
+        (ParameterError("kp = -1 A/m is non-physical: it must be >= 0"), "kp = -1 A/m is non-physical: it must be >= 0"),
+        (NotConvergedError("Newton corrector did not converge at f = 3.1 Hz"), "Newton corrector did not converge at f = 3.1 Hz"),
+        (KeyError("x"), "internal error (KeyError): 'x'"),
+    ],
+)
+def test_errors_reach_the_panel_as_one_line(exc, text):
+    rec = Recorder()
+    w = rec.worker()
+
+    def job(_t):
+        raise exc
+
+    w.submit(job)
+    assert w.wait_idle(10)
+    assert rec.errors == [text]
+    assert rec.results == []
+    assert "\n" not in rec.errors[0]
+    w.close()
+
+
+def test_a_stale_error_is_dropped():
+    rec = Recorder()
+    w = rec.worker()
+    gate = threading.Event()
+    started = threading.Event()
+
+    def failing(_t):
+        started.set()
+        gate.wait(10)
+        raise ParameterError("old request")
+
+    w.submit(failing)
+    assert started.wait(10)
+    w.submit(lambda t: "new")
+    gate.set()
+    assert w.wait_idle(10)
+    assert rec.errors == [] and rec.results == ["new"]
+    w.close()
+
+
+def test_close_stops_the_thread_and_ignores_later_requests():
+    rec = Recorder()
+    w = rec.worker()
+    w.close()
+    assert not w._thread.is_alive()
+    w.submit(lambda t: 1)
+    assert w.wait_idle(1)
+    assert rec.results == []
+
+
+def test_describe_error_keeps_only_the_first_line():
+    assert describe_error(ValueError("one\ntwo")) == "one"

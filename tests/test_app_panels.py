@@ -1,0 +1,307 @@
+"""Python-side GUI logic of the two study panels: setting handle values runs the callbacks.
+
+A real viser server is used (no browser): assigning ``handle.value`` runs its
+``on_update`` callbacks on the calling thread, the panel submits to its
+worker, and ``wait_idle`` waits for the result. Numbers are checked against
+the engines called directly and against independent closed forms (LQR by
+scipy's Riccati solver, eigenvalues by numpy, time integration against
+harmonic balance).
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import io
+import json
+
+import numpy as np
+import pytest
+import scipy.linalg
+import viser
+
+from app import plots as P
+from app.panels.guideway import GAINS, GuidewayPanel
+from app.panels.lift import S, LiftPanel
+from maglev.models.guideway import PRESETS, GuidewayParams, matrices4
+from maglev.models.lift import LiftParams
+from maglev.studies import guideway as gstudy
+from maglev.studies import lift as lstudy
+
+
+@pytest.fixture(scope="module")
+def server():
+    s = viser.ViserServer(host="127.0.0.1", port=0)
+    yield s
+    s.stop()
+
+
+class Downloads(list):
+    def __call__(self, name, data):
+        self.append((name, data))
+
+
+@pytest.fixture
+def lift(server):
+    dl = Downloads()
+    tracks = []
+    panel = LiftPanel(server.gui, server.gui.add_folder("plots A"), send_file=dl, on_track=tracks.append)
+    panel.downloads = dl
+    panel.tracks = tracks
+    panel.request_curve()
+    assert panel.curve_worker.wait_idle(60)
+    yield panel
+    panel.close()
+    panel.folder.remove()
+
+
+@pytest.fixture
+def guideway(server):
+    dl = Downloads()
+    panel = GuidewayPanel(server.gui, server.gui.add_folder("plots B"), send_file=dl)
+    panel.downloads = dl
+    panel.request_simulation()
+    assert panel.sim_worker.wait_idle(60)
+    yield panel
+    panel.close()
+    panel.folder.remove()
+
+
+# ----------------------------------------------------------------------------- Study A
+
+
+def test_default_curve_is_the_engines_and_is_what_is_plotted(lift):
+    res = lift.state.result
+    assert res is not None and res.request.params == LiftParams()
+    direct = lstudy.frequency_response(LiftParams(), 0.2, 30.0, force="taylor3", harmonics=5)
+    np.testing.assert_allclose(res.curve.values, direct.values, rtol=1e-9)
+    np.testing.assert_allclose(res.curve.amplitude1, direct.amplitude1, rtol=1e-9, atol=1e-12)
+    # every computed (f, amplitude of s) pair is on the plotted magnet curve
+    pd = lift.amp_plot.last
+    x = pd.data[0]
+    on_plot = set()
+    for k, s in enumerate(pd.series[1:]):
+        if s["label"].startswith("magnet s"):
+            y = pd.data[k + 1]
+            m = np.isfinite(y)
+            on_plot |= {(round(a, 9), round(b, 9)) for a, b in zip(x[m], y[m])}
+    for f, a in zip(direct.values, direct.amplitude1[:, S] * 1e3):
+        assert (round(f, 9), round(a, 9)) in on_plot
+    assert "points in" in lift.status.content
+
+
+def test_moving_kp_traces_a_new_curve_with_that_gain(lift):
+    before = lift.amp_plot.version
+    kp = LiftParams().kp + 1000.0
+    lift.kp.value = kp  # runs on_update -> request_curve on this thread
+    assert lift.curve_worker.wait_idle(60)
+    res = lift.state.result
+    assert res.request.params.kp == kp
+    assert lift.amp_plot.version > before
+    direct = lstudy.frequency_response(LiftParams(kp=kp), 0.2, 30.0)
+    np.testing.assert_allclose(res.curve.amplitude1[:, S], direct.amplitude1[:, S], rtol=1e-9, atol=1e-12)
+    # the paper's claim 4: a larger kp lowers the magnet's resonant amplitude
+    default = lstudy.frequency_response(LiftParams(), 0.2, 30.0)
+    assert res.curve.amplitude1[:, S].max() < default.amplitude1[:, S].max()
+
+
+def test_an_unstable_gain_is_reported_in_words_and_the_old_curve_stays(lift):
+    good = lift.state.result
+    lift.kp.value = 300.0  # below I0/delta0
+    assert lift.curve_worker.wait_idle(60)
+    assert lift.state.result is good
+    assert "Cannot trace" in lift.status.content and "I0/delta0" in lift.status.content
+    assert "previous curve is still shown" in lift.status.content
+
+
+def test_pin_keeps_a_grey_reference_and_clear_removes_it(lift):
+    lift._pin("Pin curve")
+    lift.kd.value = LiftParams().kd + 20.0
+    assert lift.curve_worker.wait_idle(60)
+    colors = [s.get("stroke") for s in lift.amp_plot.last.series[1:]]
+    assert P.GREY in colors
+    lift._pin("Clear pins")
+    assert P.GREY not in [s.get("stroke") for s in lift.amp_plot.last.series[1:]]
+
+
+def test_picking_a_frequency_shows_that_periodic_solution(lift):
+    lift.f_pick.value = 0.6
+    sol = lift.state.selected
+    curve = lift.state.result.curve
+    assert sol is curve.points[P.nearest_point(curve, 0.6)]
+    assert f"{sol.f:.5g}" in lift.pick_info.content
+    # the trace spans exactly one period T = 1/f
+    x = lift.trace_plot.last.data[0]
+    assert x.max() == pytest.approx(1.0 / sol.f, rel=1e-9)
+    # the 3D animation got a looping track of that orbit
+    tr = lift.tracks[-1]
+    assert tr.periodic and tr.duration == pytest.approx(1.0 / sol.f)
+    np.testing.assert_allclose(tr.z_e, sol.displacement(tr.t)[S])
+
+
+def test_check_by_time_integration_agrees_with_harmonic_balance(lift):
+    lift.f_pick.value = 3.0
+    lift.request_check()
+    assert lift.check_worker.wait_idle(120)
+    sim = lift.state.check
+    assert sim is not None
+    assert "agrees with" in lift.check_info.content, lift.check_info.content
+    dev = lift._check_deviation(lift.state.selected, sim)
+    assert dev < 0.05
+    labels = [s["label"] for s in lift.trace_plot.last.series]
+    assert "time integration s" in labels
+
+
+def test_validity_warnings_appear_in_words(lift):
+    # a large lift amplitude near the car-body mode drives the orbit out of the model's range
+    lift.A0.value = 45000.0
+    assert lift.curve_worker.wait_idle(60)
+    lift.f_pick.value = 1.0
+    v = lift.state.selected.validity
+    assert not v.ok and v.warnings
+    assert lift.warnings.visible and "Outside the model's range" in lift.warnings.content
+    for w in v.warnings:
+        assert html.escape(w) in lift.warnings.content
+    # a small amplitude far from resonance is inside it: no warning
+    lift.A0.value = 2000.0
+    assert lift.curve_worker.wait_idle(60)
+    lift.f_pick.value = 12.0
+    assert lift.state.selected.validity.ok
+    assert not lift.warnings.visible
+
+
+def test_parameter_sweep_against_C_L(lift):
+    lift.sweep_name.value = "C_L"
+    assert tuple(lift.sweep_range.value) == (-1.6, 1.6)
+    lift.sweep_f.value = 2.0
+    lift.request_sweep()
+    assert lift.sweep_worker.wait_idle(120)
+    curve = lift.state.sweep
+    assert curve.parameter == "C_L"
+    direct = lstudy.parameter_sweep(lift.params(), "C_L", -1.6, 1.6, f=2.0)
+    np.testing.assert_allclose(curve.a0[:, S], direct.a0[:, S], rtol=1e-9, atol=1e-12)
+    assert lift.sweep_offset_plot.version >= 1
+
+
+def test_exports_carry_units_and_the_curves_numbers(lift):
+    name, data = lift.export_as("CSV")
+    assert name.endswith(".csv") and lift.downloads[-1][0] == name
+    rows = list(csv.reader(io.StringIO(data.decode())))
+    assert rows[0][0] == "f [Hz]" and "amplitude1_s [m]" in rows[0] and "a0_s [m]" in rows[0]
+    col = rows[0].index("amplitude1_s [m]")
+    got = np.array([float(r[col]) for r in rows[1:]])
+    np.testing.assert_allclose(got, lift.state.result.curve.amplitude1[:, S], rtol=1e-9)
+    name, data = lift.export_as("JSON")
+    doc = json.loads(data)
+    assert doc["units"]["f"] == "Hz" and doc["parameters"]["kp"] == lift.kp.value
+    assert len(doc["curve"]["values"]) == len(lift.state.result.curve.values)
+    name, data = lift.export_as("Recording (.rrd)")
+    assert name.endswith(".rrd") and data[:4] == b"RRF2"
+
+
+# ----------------------------------------------------------------------------- Study B
+
+
+def test_default_run_is_preset_K_and_matches_the_engine(guideway):
+    res = guideway.result
+    np.testing.assert_allclose(res.request.K, np.round(PRESETS["K"], 1))
+    direct = gstudy.simulate(GuidewayParams(), res.request.K, scenario="liftoff", initial_gap=0.015, t_end=3.0)
+    for key in ("alpha", "beta", "gamma"):
+        assert res.sim.indices[key] == pytest.approx(direct.indices[key], rel=1e-9)
+    assert "alpha" in guideway.indices.content
+    # the drawn gap is the simulated gap in mm
+    pd = guideway.gap_plot.last
+    y = pd.data[2]
+    m = np.isfinite(y)
+    np.testing.assert_allclose(y[m][:: 50], (np.asarray(direct.gap) * 1e3)[:: 50])
+
+
+def test_a_preset_sets_the_sliders_and_runs_once(guideway):
+    done = guideway.sim_worker.completed
+    guideway.apply_preset("K3")
+    assert guideway.sim_worker.wait_idle(60)
+    assert [guideway.gains[n].value for n in GAINS] == pytest.approx(list(np.round(PRESETS["K3"], 1)))
+    assert guideway.sim_worker.completed == done + 1  # four slider moves, one simulation
+    # the paper: K3 trades gap tracking for small magnet ripple (smaller than with K1)
+    guideway.apply_preset("K1")
+    assert guideway.sim_worker.wait_idle(60)
+    r1 = guideway.result.sim.ripple["magnet"]
+    r3 = gstudy.simulate(GuidewayParams(), PRESETS["K3"], initial_gap=0.015).ripple["magnet"]
+    assert r3 < r1
+
+
+def test_an_unstable_gain_shows_the_poles_and_a_warning_without_simulating(guideway):
+    last_good = guideway.result
+    guideway.gains["f3"].value = 900.0  # positive feedback on the magnet position
+    assert guideway.sim_worker.wait_idle(60)
+    K = guideway.K
+    A, B, _ = matrices4(GuidewayParams())
+    eig = np.linalg.eigvals(A - B.reshape(4, 1) @ K.reshape(1, 4))
+    assert eig.real.max() > 0  # independent check that it is unstable
+    assert guideway.result is last_good  # not simulated
+    assert guideway.warning.visible and "Unstable gain vector" in guideway.warning.content
+    red = [k for k, s in enumerate(guideway.pole_plot.last.series[1:]) if s["label"] == "unstable poles"]
+    assert red, "right-half-plane poles are drawn as such"
+    y = guideway.pole_plot.last.data[red[0] + 1]
+    x = guideway.pole_plot.last.data[0][np.isfinite(y)]
+    assert np.all(x > 0)
+    guideway.apply_preset("K")
+    assert guideway.sim_worker.wait_idle(60)
+    assert not guideway.warning.visible
+
+
+def test_lqr_designer_sets_the_riccati_gain(guideway):
+    guideway.q_diag.value = (1e6, 1.0, 1e6)
+    guideway.q4.value = 10.0
+    guideway.r.value = 0.05
+    guideway.design_lqr()
+    assert guideway.sim_worker.wait_idle(60)
+    A, B, _ = matrices4(GuidewayParams())
+    Q = np.diag([1e6, 1.0, 1e6, 10.0])
+    Pm = scipy.linalg.solve_continuous_are(A, B.reshape(4, 1), Q, np.array([[0.05]]))
+    K = (B.reshape(1, 4) @ Pm) / 0.05
+    np.testing.assert_allclose(guideway.K, np.round(K.ravel(), 1), atol=0.051)
+    assert "K = [" in guideway.lqr_info.content
+
+
+def test_pole_zero_cancellation_puts_two_poles_on_the_zeros(guideway):
+    guideway.apply_preset("Pole-zero cancel")
+    assert guideway.sim_worker.wait_idle(60)
+    loop = guideway.last_loop.loop
+    zeros = gstudy.open_loop(GuidewayParams()).zeros4
+    for z in zeros:
+        assert np.min(np.abs(loop.poles - z)) < 0.05 * abs(z)
+
+
+def test_index_sweep_plots_only_stable_gains(guideway):
+    guideway.sweep_gain.value = "f4"
+    assert tuple(guideway.sweep_range.value) == (-10000.0, -20.0)
+    guideway.sweep_range.value = (-400.0, -20.0)
+    guideway.sweep_n.value = 8
+    guideway.request_sweep()
+    assert guideway.sweep_worker.wait_idle(120)
+    name, sw = guideway.sweep
+    direct = gstudy.gain_sweep(GuidewayParams(), guideway.K, 3, -400.0, -20.0, 8)
+    np.testing.assert_array_equal(sw.stable, direct.stable)
+    drawn = sum(np.isfinite(y).sum() for y in guideway.sweep_plot.last.data[1:])
+    assert drawn >= 3 * int(direct.stable.sum())
+
+
+def test_guideway_exports(guideway):
+    name, data = guideway.export_as("CSV")
+    rows = list(csv.reader(io.StringIO(data.decode())))
+    assert rows[0] == ["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"]
+    assert len(rows) - 1 == len(guideway.result.sim.t)
+    doc = json.loads(guideway.export_as("JSON")[1])
+    assert doc["units"]["alpha"] == "m·s" and len(doc["K"]) == 4
+    name, data = guideway.export_as("Recording (.rrd)")
+    assert data[:4] == b"RRF2"
+
+
+def test_guideway_track_draws_the_gap_change_on_the_beam(guideway):
+    tr = guideway.track()
+    sim = guideway.result.sim
+    assert not tr.periodic and tr.duration == pytest.approx(sim.t[-1] - sim.t[0])
+    # magnet minus beam is the gap's change from nominal
+    gap = np.interp(tr.t, sim.t, sim.gap)
+    np.testing.assert_allclose(tr.z_e - tr.z_g, gap - 0.010, atol=1e-5)

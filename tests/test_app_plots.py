@@ -1,0 +1,164 @@
+"""app.plots: layer merging for uPlot, runs, stems, pole maps (pure functions)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from app import plots as P
+
+
+def _points_of(pd: P.PlotData, k: int) -> tuple[np.ndarray, np.ndarray]:
+    x = pd.data[0]
+    y = pd.data[k + 1]
+    m = np.isfinite(y)
+    return x[m], y[m]
+
+
+def test_compose_sorts_x_and_keeps_every_point_of_every_layer():
+    rng = np.random.default_rng(1)
+    a = P.Layer(np.linspace(0, 10, 37), rng.normal(size=37), color=P.BLUE)
+    b = P.Layer(np.linspace(2, 7, 11), rng.normal(size=11), color=P.RED)
+    pd = P.compose([a, b])
+    x = pd.data[0]
+    assert np.all(np.diff(x) >= 0), "uPlot's aligned mode needs ascending x"
+    assert len(pd.series) == len(pd.data) == 3
+    for k, layer in enumerate((a, b)):
+        xs, ys = _points_of(pd, k)
+        # the densified layer contains the original points and lies on its segments
+        assert np.all(np.isin(layer.x, xs))
+        np.testing.assert_allclose(ys, np.interp(xs, layer.x, layer.y), rtol=0, atol=1e-12)
+
+
+def test_x_window_is_strictly_wider_than_the_data():
+    pd = P.compose([P.Layer([1.0, 2.0, 3.0], [0.0, 1.0, 0.0])], x_range=(1.0, 3.0))
+    lo, hi = pd.x_range
+    assert lo < 1.0 and hi > 3.0
+    assert hi - lo == pytest.approx(2.0, rel=1e-5)
+
+
+def test_y_range_pads_and_includes_zero_when_asked():
+    pd = P.compose([P.Layer([0, 1], [2.0, 4.0])])
+    lo, hi = pd.y_range
+    assert lo < 2.0 and hi > 4.0
+    pd0 = P.compose([P.Layer([0, 1], [2.0, 4.0])], include_zero=True)
+    assert pd0.y_range[0] < 0.0 < pd0.y_range[1]
+
+
+def test_empty_compose_still_gives_valid_uplot_data():
+    pd = P.compose([])
+    assert len(pd.data) == 2 and pd.data[0].size == 1
+    assert pd.y_range == (0.0, 1.0)
+
+
+def test_folded_curve_is_split_into_monotone_pieces_that_cover_it():
+    # a curve that goes right, turns back (fold), then goes right again
+    x = np.concatenate([np.linspace(0, 2, 21), np.linspace(2, 1, 11)[1:], np.linspace(1, 3, 21)[1:]])
+    y = np.arange(x.size, dtype=float)
+    pieces = P.monotone_pieces(P.Layer(x, y))
+    assert len(pieces) == 3
+    for p in pieces:
+        assert np.all(np.diff(p.x) >= 0)
+    # every original point is in some piece with its own y
+    got = {(float(a), float(b)) for p in pieces for a, b in zip(p.x, p.y)}
+    assert {(float(a), float(b)) for a, b in zip(x, y)} <= got
+
+
+def test_densify_inserts_points_on_the_straight_segments_only():
+    layer = P.Layer([0.0, 1.0, 1.05, 3.0], [0.0, 2.0, 2.1, -1.0])
+    d = P.densify(layer, step=0.1)
+    assert np.all(np.diff(d.x) > 0)
+    assert np.max(np.diff(d.x)) <= 0.1 + 1e-12
+    np.testing.assert_allclose(d.y, np.interp(d.x, layer.x, layer.y), atol=1e-12)
+
+
+def test_runs_share_boundary_points():
+    mask = np.array([True, True, False, False, True])
+    r = P.runs(mask)
+    assert r == [(0, 3, True), (2, 5, False), (4, 5, True)]
+
+
+def test_branch_layers_style_unstable_runs_dashed_red():
+    x = np.linspace(0, 1, 6)
+    layers = P.branch_layers(x, x**2, np.array([1, 1, 0, 0, 1, 1], bool), color=P.BLUE)
+    assert [lay.color for lay in layers] == [P.BLUE, P.RED, P.BLUE]
+    assert layers[1].dash is not None and layers[0].dash is None
+
+
+def test_pole_layers_put_right_half_plane_poles_in_the_unstable_layer():
+    poles = np.array([-1 + 2j, -1 - 2j, 0.5, -3.0])
+    zeros = np.array([-0.2 + 8j, -0.2 - 8j])
+    layers = {lay.label: lay for lay in P.pole_layers(poles, zeros)}
+    np.testing.assert_array_equal(layers["unstable poles"].x, [0.5])
+    assert sorted(layers["poles"].x.tolist()) == [-3.0, -1.0, -1.0]
+    assert layers["zeros"].hollow
+    # the imaginary axis is drawn taller than every pole and zero
+    assert layers["Re = 0"].y.max() > 8.0
+
+
+def test_masked_layers_only_draw_stable_runs():
+    x = np.arange(8.0)
+    y = x * 2
+    ok = np.array([1, 1, 0, 1, 1, 1, 0, 1], bool)
+    layers = P.masked_layers(x, y, ok, color=P.BLUE, label="alpha")
+    assert [lay.x.tolist() for lay in layers] == [[0, 1], [3, 4, 5], [7]]
+
+
+class _Sol:
+    """A hand-made periodic solution: s = a0 + c1 cos(wt) + s2 sin(2wt)."""
+
+    def __init__(self):
+        self.f = 2.0
+        self.omega = 2 * np.pi * 2.0
+        self.a0 = np.array([0.0, 0.0, -3e-4])
+        self.cos = np.zeros((3, 3))
+        self.sin = np.zeros((3, 3))
+        self.cos[2, 0] = 2e-3
+        self.sin[2, 1] = 5e-4
+
+    @property
+    def amplitude(self):
+        return np.hypot(self.cos, self.sin)
+
+    def displacement(self, t):
+        t = np.asarray(t)
+        k = np.arange(1, 4)[:, None]
+        ph = self.omega * k * t[None, :]
+        return self.a0[:, None] + self.cos @ np.cos(ph) + self.sin @ np.sin(ph)
+
+
+def test_period_trace_and_spectrum_match_the_fourier_series():
+    sol = _Sol()
+    t, q = P.period_trace(sol, n=101)
+    assert t[-1] == pytest.approx(0.5)
+    np.testing.assert_allclose(q[2], -3e-4 + 2e-3 * np.cos(4 * np.pi * t) + 5e-4 * np.sin(8 * np.pi * t), atol=1e-15)
+    # the spectrum recovered by an FFT of the sampled trace equals the one plotted
+    t2 = np.linspace(0, 0.5, 64, endpoint=False)
+    s = sol.displacement(t2)[2]
+    fft = np.fft.rfft(s) / s.size
+    k, amp = P.spectrum(sol, 2)
+    np.testing.assert_allclose(amp, [abs(fft[0]), 2 * abs(fft[1]), 2 * abs(fft[2]), 2 * abs(fft[3])], atol=1e-12)
+    assert k.tolist() == [0, 1, 2, 3]
+
+
+class _Curve:
+    def __init__(self, values, stable):
+        self.values = np.asarray(values, float)
+        self.stable = np.asarray(stable, dtype=object)
+
+
+def test_nearest_point_prefers_a_stable_point_at_the_same_frequency():
+    # a fold: f = 1.0 appears on an unstable (index 2) and a stable branch (index 4)
+    c = _Curve([0.8, 0.95, 1.0, 0.97, 1.0, 1.2], [True, True, False, False, True, True])
+    assert P.nearest_point(c, 1.0) == 4
+    assert P.nearest_point(c, 0.79) == 0
+    with pytest.raises(ValueError):
+        P.nearest_point(_Curve([], []), 1.0)
+
+
+def test_stem_layers_draw_one_vertical_stem_per_harmonic():
+    layers = P.stem_layers(np.array([0.0, 1.0, 2.0]), np.array([0.1, 2.0, 0.3]))
+    stems = [lay for lay in layers if not lay.markers]
+    assert len(stems) == 3
+    for k, lay in enumerate(stems):
+        assert lay.x.tolist() == [k, k] and lay.y[0] == 0.0
