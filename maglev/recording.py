@@ -683,6 +683,8 @@ def _lift_notes(solution, curve, sim, ex, periods, t_start) -> str:
     msg = _get(solution, "message")
     if msg:
         lines.append(f"- solver: {msg}")
+    if _get(solution, "converged", True) is False:
+        lines.append("- **warning:** the harmonic balance did not converge: the orbit shown is not a solution")
     lines.append(f"- shown over {periods} periods from t = {t_start:.6g} s, {SAMPLES_PER_PERIOD} samples per period")
     lines.append(f"- 3D displacements exaggerated {ex:.4g}x")
     val = _get(solution, "validity")

@@ -362,3 +362,11 @@ def test_springs_match_the_geometry_frame_by_frame():
         assert len(got) == len(want) == 4
         for g, w in zip(got, want):
             np.testing.assert_allclose(np.asarray(g, dtype=float), w, atol=2e-6)  # stored as float32
+
+
+def test_a_solution_that_did_not_converge_is_recorded_with_a_warning():
+    sol = FakeSolution()
+    sol.converged = False
+    sol.message = "no periodic solution found"
+    notes = str(rec.read_recording(rec.lift_recording(sol, FakeParams()))["/info/notes"].static["TextDocument:text"][0])
+    assert "converged: False" in notes and "did not converge" in notes and "no periodic solution found" in notes
