@@ -132,6 +132,7 @@ def lift_recording(
     import rerun as rr
 
     rec, stream = _new_stream(LIFT_APP_ID)
+    rec.send_recording_name(f"Study A: f = {f:g} Hz{_gains(params, ('kp', 'kd', 'C_L'))}")
     rec.send_blueprint(_lift_blueprint(curve is not None), make_active=True, make_default=True)
 
     # time series of the periodic solution
@@ -202,6 +203,9 @@ def guideway_recording(sim: Any, params: Any, *, exaggeration: float | None = No
     import rerun as rr
 
     rec, stream = _new_stream(GUIDEWAY_APP_ID)
+    K = _get(sim, "K")
+    gains = "" if K is None else ", K = " + _fmt(K)
+    rec.send_recording_name(f"Study B: {_get(sim, 'scenario', 'simulation')}{gains}")
     rec.send_blueprint(_guideway_blueprint(), make_active=True, make_default=True)
 
     _series(rec, "series/gap/gap", t, cols["gap"], "gap z = z_e − z_g [m]", (200, 60, 50))
@@ -368,6 +372,11 @@ def _finite_positive(v: Any, what: str) -> float:
     if not math.isfinite(x) or x <= 0:
         raise ParameterError(f"{what} must be positive and finite, not {v!r}")
     return x
+
+
+def _gains(params: Any, names: tuple[str, ...]) -> str:
+    parts = [f"{n} = {_fmt(getattr(params, n))}" for n in names if hasattr(params, n)]
+    return (", " + ", ".join(parts)) if parts else ""
 
 
 def _positive_or(v: Any, default: Any) -> Any:

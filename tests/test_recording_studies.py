@@ -53,6 +53,8 @@ def test_guideway_recording_of_a_real_liftoff(gw_sim):
     assert "| `C` | 0.00131917 | H*m | derived |" in text
     notes = str(ents["/info/notes"].static["TextDocument:text"][0])
     assert "scenario: liftoff" in notes and "α =" in notes
+    name = str(ents["/__properties"].static["RecordingInfo:name"][0])
+    assert name == "Study B: liftoff, K = [4835.6, 80, -5290.8, -97.4]"  # the paper's K1
 
 
 def test_guideway_recording_with_the_coil_logs_the_voltage():
