@@ -10,7 +10,7 @@ curve from ``lam0`` towards ``lam_end``:
 - adaptive step (grows after quick convergence, halves after failure or a
   too sharp turn of the tangent);
 - turning points (folds) detected by a sign change of the tangent's
-  ``lam`` component and located by Hermite interpolation;
+  ``lam`` component and located by regula falsi along the arc;
 - a ``check(y, lam)`` hook that may stop the run with a reason (leaving a
   physical region), a per-point ``on_point(point, progress)`` hook that may
   cancel it by returning ``False``, a point limit;
@@ -141,6 +141,41 @@ def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
     return None
 
 
+def _locate_fold(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, t_new: np.ndarray, s: Settings) -> float:
+    """Parameter value where the tangent's ``lam`` component vanishes between ``u`` and ``u + h t``.
+
+    Regula falsi on the arclength ``sigma`` (each trial is one corrector
+    solve); falls back to Hermite interpolation if a corrector fails.
+    """
+    n = u.size - 1
+    a, fa = 0.0, float(t[n])
+    b, fb = h, float(t_new[n])
+    lam_best = float(u[n]) + fa * (h * fa / (fa - fb)) + (fb - fa) / (2 * h) * (h * fa / (fa - fb)) ** 2
+    for _ in range(12):
+        sig = a - fa * (b - a) / (fb - fa)
+        res = _corrector(fun, u + sig * t, t, s)
+        if res is None:
+            break
+        uc, _, _, J, Jl = res
+        try:
+            tc = _tangent(J, Jl, t)
+        except np.linalg.LinAlgError:
+            break
+        fc = float(tc[n])
+        lam_best = float(uc[n])
+        if abs(fc) < 1e-10:
+            break
+        if fc * fa > 0:
+            a, fa = sig, fc
+            fb *= 0.5  # Illinois modification keeps both ends moving
+        else:
+            b, fb = sig, fc
+            fa *= 0.5
+        if abs(b - a) < 1e-12 * max(1.0, h):
+            break
+    return lam_best
+
+
 def continue_curve(
     fun: Fun,
     y0: np.ndarray,
@@ -229,11 +264,9 @@ def continue_curve(
             out.reason = "stopped"
             return out
         if t_new[n] * t[n] < 0.0:
-            tl0, tl1 = t[n], t_new[n]
-            sig = h * tl0 / (tl0 - tl1)
-            lam_f = float(u[n]) + tl0 * sig + (tl1 - tl0) / (2 * h) * sig * sig
+            lam_f = _locate_fold(fun, u, t, h, t_new, s)
             out.folds.append(
-                Fold(index=len(out.points), value=lam_f, direction="max" if tl0 * direction > 0 else "min")
+                Fold(index=len(out.points), value=lam_f, direction="max" if t[n] > 0 else "min")
             )
         if not emit(ContinuationPoint(u_new[:n].copy(), lam_new, t_new, it, rn, J)):
             out.message, out.reason = "cancelled", "cancelled"

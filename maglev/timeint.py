@@ -100,16 +100,28 @@ def simulate(sysm: ForcedSystem, omega: float, t_end: float, y0: Sequence[float]
     kw = {}
     if method in ("Radau", "BDF", "LSODA"):
         kw["jac"] = jac
-    sol = solve_ivp(rhs, (0.0, t_end), np.asarray(y0, float), method=method, t_eval=t_eval, events=evs or None,
-                    rtol=rtol, atol=atol if atol is not None else 1e-12, max_step=max_step,
-                    dense_output=dense_output, **kw)
+    with np.errstate(over="ignore", invalid="ignore"):
+        try:
+            sol = solve_ivp(rhs, (0.0, t_end), np.asarray(y0, float), method=method, t_eval=t_eval,
+                            events=evs or None, rtol=rtol, atol=atol if atol is not None else 1e-12,
+                            max_step=max_step, dense_output=dense_output, **kw)
+        except ValueError as exc:  # event root finding on a diverging solution
+            empty = np.zeros((n, 0))
+            return SimResult(np.zeros(0), empty, empty, False, f"the integration diverged ({exc})")
     hit = []
     if sol.t_events is not None:
         for ev, te in zip(events, sol.t_events):
             if len(te):
                 hit.append({"name": ev.name, "t": float(te[0]), "message": ev.message or ev.name})
     ok = bool(sol.status >= 0) and not hit
-    msg = sol.message if not hit else f"{hit[0]['message']} at t = {hit[0]['t']:.4g} s"
+    if hit:
+        msg = f"{hit[0]['message']} at t = {hit[0]['t']:.4g} s"
+    elif sol.status < 0:
+        t_fail = float(sol.t[-1]) if sol.t.size else 0.0
+        msg = (f"the integration failed at t = {t_fail:.4g} s ({sol.message.rstrip('.')}): the solution "
+               "blows up there")
+    else:
+        msg = sol.message
     y = sol.y
     finite = np.all(np.isfinite(y), axis=0)
     if not np.all(finite):

@@ -1,9 +1,54 @@
-"""``maglev duffing ...`` subcommands (being written)."""
+"""``maglev duffing frc``: the Duffing oscillator's frequency response (teaching, engine check).
+
+``m x'' + c x' + k x + k3 x^3 = F cos(w t)``; frequencies in rad/s. The
+JSON has ``points`` (``omega``, ``a0``, ``amplitude1``, ``stable``, ...),
+``folds``, ``complete``, ``message``, ``seconds`` and, with ``--closed-form``,
+the single-harmonic closed-form amplitudes at the same frequencies.
+"""
 
 from __future__ import annotations
 
 import argparse
 
+import numpy as np
+
+from ..models.duffing import DuffingParams, single_harmonic_amplitudes
+from .common import add_output_options, add_parameter_options, emit, parameters_from_args
+from .lift import _number
+
+
+def _cmd_frc(args) -> int:
+    from ..studies.duffing import frequency_response
+
+    params = parameters_from_args(DuffingParams(), args)
+    H = _number(args.harmonics, "harmonics", positive=True, integer=True)
+    curve = frequency_response(params, _number(args.wmin, "wmin", positive=True),
+                               _number(args.wmax, "wmax", positive=True), harmonics=H,
+                               stability=not args.no_stability)
+    d = curve.to_dict()
+    d["parameters"] = params.as_dict()
+    lines = [f"{len(curve.points)} points in {curve.seconds * 1e3:.0f} ms (H = {H}): {curve.message}"]
+    for fd in curve.folds:
+        lines.append(f"fold ({fd['direction']}) at omega = {fd['omega']:.5g} rad/s")
+    header = ["omega [rad/s]", "a0 [m]", "amplitude1 [m]", "stable"]
+    cols = [curve.omega, [p.a0 for p in curve.points], curve.amplitude1,
+            [np.nan if s is None else float(bool(s)) for s in curve.stable]]
+    if args.closed_form:
+        d["closed_form"] = [{"omega": w, "amplitudes": single_harmonic_amplitudes(params, w)} for w in curve.omega]
+    emit(args, d, "\n".join(lines), (header, cols))
+    return 0
+
 
 def register(sub: argparse._SubParsersAction) -> None:
-    sub.add_parser("duffing", help="(not yet available)")
+    duff = sub.add_parser("duffing", help="the forced Duffing oscillator (harmonic balance, teaching)",
+                          description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    dsub = duff.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    p = dsub.add_parser("frc", help="amplitude-frequency curve by arc-length continuation")
+    p.add_argument("--wmin", default="0.5", metavar="RAD_S", help="start frequency [rad/s] (default 0.5)")
+    p.add_argument("--wmax", default="3.0", metavar="RAD_S", help="end frequency [rad/s] (default 3)")
+    p.add_argument("--harmonics", default="1", metavar="H", help="harmonics (default 1: closed-form comparable)")
+    p.add_argument("--no-stability", action="store_true", help="skip the Floquet multipliers")
+    p.add_argument("--closed-form", action="store_true", help="add the single-harmonic closed form to the JSON")
+    add_parameter_options(p)
+    add_output_options(p)
+    p.set_defaults(func=_cmd_frc)

@@ -1,11 +1,11 @@
 """Stability of harmonic-balance solutions: Floquet multipliers (default) and Hill's method.
 
 Default (:func:`floquet_stability`): the monodromy matrix of the variational
-equations about the HB orbit as the ordered product of exact matrix
-exponentials of the Jacobian frozen at the midpoints of ``steps`` equal
-sub-intervals of the period (the exponential midpoint rule, 2nd order; the
-linear, stiff part is integrated exactly, so the 8e7 N/m primary spring
-needs no small steps). All sub-interval exponentials are computed in one
+equations about the HB orbit, integrated over one period by the fourth-order
+commutator-free Magnus method (Blanes & Moan 2006: per step two matrix
+exponentials of the Jacobian sampled at the Gauss nodes); the exponentials
+treat the stiff linear part exactly, so the 8e7 N/m primary spring needs no
+small steps. All sub-interval exponentials are computed in one
 batched call and multiplied by a pairwise tree. Tests compare it with a
 monodromy matrix from adaptive time integration.
 
@@ -27,14 +27,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm
 
 from .residual import HBResidual
 
 STABILITY_TOL = 1e-7  # |multiplier| may exceed 1 by this much and still count as stable (fold points)
 
 
-FLOQUET_STEPS = 64
+FLOQUET_STEPS = 32
 
 
 @dataclass
@@ -165,19 +164,24 @@ def _linear_state_matrix(sysm) -> np.ndarray:
 
 
 def floquet_stability(res: HBResidual, a: np.ndarray, omega: float, steps: int = FLOQUET_STEPS) -> HillResult:
-    """Floquet multipliers of the HB orbit ``a`` from a piecewise-exponential monodromy matrix."""
+    """Floquet multipliers of the HB orbit ``a`` from a piecewise-exponential monodromy matrix.
+
+    Fourth-order commutator-free Magnus integrator (two exponentials per step
+    at the Gauss nodes), vectorised over the ``steps`` steps of one period.
+    """
     sysm = res.system
     n = sysm.n
     T = 2.0 * np.pi / omega
     A0 = getattr(res, "_A_lin", None)
     if A0 is None:
         A0 = res._A_lin = _linear_state_matrix(sysm)
-    A = np.broadcast_to(A0, (steps, 2 * n, 2 * n)).copy()
+    r3 = math.sqrt(3.0) / 6.0
+    nodes = np.concatenate([(np.arange(steps) + 0.5 - r3), (np.arange(steps) + 0.5 + r3)]) / steps
+    A = np.broadcast_to(A0, (2 * steps, 2 * n, 2 * n)).copy()
     if sysm.g is not None:
         j = sysm.nl_dof
         a0, cos, sin = res.unpack(a)
-        tau = 2.0 * np.pi * (np.arange(steps) + 0.5) / steps
-        kt = np.outer(tau, np.arange(1, res.H + 1))
+        kt = np.outer(2.0 * np.pi * nodes, np.arange(1, res.H + 1))
         ck, sk = np.cos(kt), np.sin(kt)
         x = a0[j] + ck @ cos[j] + sk @ sin[j]
         kw = np.arange(1, res.H + 1) * omega
@@ -189,12 +193,44 @@ def floquet_stability(res: HBResidual, a: np.ndarray, omega: float, steps: int =
         mj = np.linalg.inv(sysm.M)[:, j]
         A[:, n:, j] -= gx[:, None] * mj[None, :]
         A[:, n:, n + j] -= gv[:, None] * mj[None, :]
+    A1, A2 = A[:steps], A[steps:]
+    b1, b2 = 0.25 + r3, 0.25 - r3
+    dt = T / steps
+    X = np.concatenate([dt * (b1 * A1 + b2 * A2), dt * (b2 * A1 + b1 * A2)])
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        return _product_multipliers(A, T, steps, n)
+        E = expm_batched(X)
+        E = E[steps:] @ E[:steps]  # per step: first exp(dt(b1 A1 + b2 A2)), then the other
+        return _product_multipliers(E, T, n)
 
 
-def _product_multipliers(A: np.ndarray, T: float, steps: int, n: int) -> HillResult:
-    E = expm(A * (T / steps))
+_PADE6 = [math.factorial(12 - k) * math.factorial(6) / (math.factorial(12) * math.factorial(k) * math.factorial(6 - k))
+          for k in range(7)]
+
+
+def expm_batched(X: np.ndarray) -> np.ndarray:
+    """``exp`` of a stack of small matrices ``(N, n, n)``: Pade(6,6) with scaling and squaring.
+
+    Vectorised over the stack (one solve, a few batched products); accurate to
+    round-off once the scaled norm is <= 0.5.
+    """
+    nrm = float(np.max(np.sum(np.abs(X), axis=-2))) if X.size else 0.0
+    sq = max(0, int(math.ceil(math.log2(nrm / 0.5)))) if nrm > 0.5 else 0
+    Y = X / (2.0**sq)
+    I = np.broadcast_to(np.eye(X.shape[-1]), X.shape)
+    P = I.copy()
+    Nm = I * _PADE6[0]
+    Dm = I * _PADE6[0]
+    for k in range(1, 7):
+        P = P @ Y
+        Nm = Nm + _PADE6[k] * P
+        Dm = Dm + ((-1) ** k) * _PADE6[k] * P
+    E = np.linalg.solve(Dm, Nm)
+    for _ in range(sq):
+        E = E @ E
+    return E
+
+
+def _product_multipliers(E: np.ndarray, T: float, n: int) -> HillResult:
     logscale = 0.0
     while E.shape[0] > 1:  # ordered product E[-1] @ ... @ E[0] by pairs, renormalised against overflow
         if E.shape[0] % 2:

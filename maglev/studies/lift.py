@@ -581,3 +581,88 @@ __all__ = [
     "linear_modes", "periodic_solution", "frequency_response", "parameter_sweep", "time_simulation",
     "LiftSimResult", "validity", "LiftHB",
 ]
+
+
+# --------------------------------------------------------------------------- time integration
+
+@dataclass
+class LiftSimResult:
+    """A time integration of the lift model (``q``, ``v`` per DOF ``z_c, z_f, s``)."""
+
+    t: np.ndarray  # [s]
+    q: np.ndarray  # (3, n) [m]
+    v: np.ndarray  # (3, n) [m/s]
+    current: np.ndarray  # total coil current [A]
+    force: np.ndarray  # total magnet force [N]
+    success: bool
+    message: str
+    events: list
+    gap_closed: bool
+    steady: Optional[dict]  # a0, cos, sin, amplitude of the last period (None if it stopped early)
+    f: float = 0.0
+    force_model: str = "taylor3"
+    seconds: float = 0.0
+
+    def to_dict(self) -> dict:
+        return {
+            "f": self.f, "force": self.force_model, "dofs": list(DOFS), "success": self.success,
+            "message": self.message, "events": self.events, "gap_closed": self.gap_closed,
+            "steady": self.steady, "seconds": self.seconds, "samples": int(self.t.size),
+        }
+
+
+def time_simulation(params: LiftParams, f: float, *, periods: float = 200, force: str = "taylor3",
+                    initial: Optional[PeriodicSolution] = None, harmonics: int = 5,
+                    samples_per_period: int = 32, rtol: float = 1e-8, method: str = "Radau") -> LiftSimResult:
+    """Integrate the lift model at lift frequency ``f`` [Hz] for ``periods`` periods (solve_ivp).
+
+    Starts at rest, or on the orbit of ``initial`` (a :class:`PeriodicSolution`).
+    Stops when the gap closes (``delta0 + s <= 0``) or the magnet escapes
+    (``|s| > 5 delta0``). ``steady`` holds the Fourier coefficients of the last period.
+    """
+    from ..timeint import Event, simulate, steady_state_coefficients
+
+    t0 = time.perf_counter()
+    f = _check_frequency(f)
+    try:
+        periods = float(periods)
+    except (TypeError, ValueError):
+        raise ParameterError(f"periods must be a number, not {periods!r}") from None
+    if not math.isfinite(periods) or periods <= 0 or periods > 1e5:
+        raise ParameterError(f"periods = {periods!r} must be positive (at most 1e5)")
+    if int(harmonics) != harmonics or not 1 <= harmonics <= 50:
+        raise ParameterError(f"harmonics must be an integer between 1 and 50, not {harmonics!r}")
+    check_force_model(force)
+    require_stable_equilibrium(params)
+    sysm, mf = lift_system(params, force)
+    omega = 2 * math.pi * f
+    T = 2 * math.pi / omega
+    t_end = periods * T
+    if initial is not None:
+        y0 = np.concatenate([initial.displacement(0.0)[:, 0], initial.velocity(0.0)[:, 0]])
+    else:
+        y0 = np.zeros(6)
+    d0 = params.delta0
+    events = [
+        Event("gap_closed", lambda t, y: d0 + y[2], -1.0, "the air gap closed (the magnet hit the guideway)"),
+        Event("escaped", lambda t, y: 5 * d0 - abs(y[2]), -1.0, "the magnet left the model's range (|s| > 5 delta0)"),
+    ]
+    n_out = int(min(max(samples_per_period * periods, 200), 200000))
+    t_eval = np.linspace(0.0, t_end, n_out + 1)
+    scale = np.abs(np.linalg.solve(sysm.K, np.array([max(params.A0, 1.0), 0, 0])))
+    atol = np.concatenate([scale, scale * max(omega, 1.0)]) * 1e-9
+    sim = simulate(sysm, omega, t_end, y0, t_eval=t_eval, events=events, method=method, rtol=rtol, atol=atol,
+                   dense_output=True, max_step=T / 8)
+    s, v = sim.q[2], sim.v[2]
+    gap_closed = any(e["name"] == "gap_closed" for e in sim.events)
+    steady = None
+    if sim.success and sim.sol is not None and periods >= 1:
+        a0, c, sn = steady_state_coefficients(sim.sol, t_end, omega, harmonics, 3)
+        steady = {"a0": a0, "cos": c, "sin": sn, "amplitude": np.hypot(c, sn)}
+    with np.errstate(invalid="ignore"):
+        cur = mf.current(s, v)
+        frc = mf.total(s, v)
+    return LiftSimResult(t=sim.t, q=sim.q, v=sim.v, current=cur, force=frc, success=sim.success,
+                         message=sim.message if not sim.success else f"integrated {periods:g} periods",
+                         events=sim.events, gap_closed=gap_closed, steady=steady, f=f, force_model=force,
+                         seconds=time.perf_counter() - t0)

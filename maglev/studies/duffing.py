@@ -1,0 +1,124 @@
+"""Duffing study: frequency response by harmonic balance and continuation (teaching and engine check).
+
+Same engine as the lift study: :class:`maglev.hb.residual.HBResidual`,
+:func:`maglev.continuation.continue_curve`, Floquet stability. Frequencies
+are angular (rad/s): the oscillator's natural unit. Unknowns are scaled by
+the linear resonance amplitude ``F/(c w_n)`` (at most ``10 F/k``), ``omega`` by ``sqrt(k/m)``, the residual by ``F``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Optional
+
+import numpy as np
+
+from ..continuation import ContinuationPoint, Settings, continue_curve, newton
+from ..errors import ParameterError
+from ..hb.residual import HBResidual
+from ..hb.stability import floquet_stability
+from ..models.duffing import DuffingParams, duffing_system
+
+
+@dataclass
+class DuffingPoint:
+    omega: float  # [rad/s]
+    a0: float
+    cos: np.ndarray  # (H,)
+    sin: np.ndarray  # (H,)
+    stable: Optional[bool]
+    multipliers: np.ndarray
+
+    @property
+    def amplitude(self) -> np.ndarray:
+        return np.hypot(self.cos, self.sin)
+
+    def to_dict(self) -> dict:
+        return {"omega": self.omega, "a0": self.a0, "cos": self.cos, "sin": self.sin,
+                "amplitude": self.amplitude, "amplitude1": float(self.amplitude[0]), "stable": self.stable}
+
+
+@dataclass
+class DuffingCurve:
+    points: list
+    folds: list  # [{"index", "omega", "direction"}]
+    complete: bool
+    success: bool
+    message: str
+    seconds: float
+    harmonics: int
+
+    @property
+    def omega(self) -> np.ndarray:
+        return np.array([p.omega for p in self.points])
+
+    @property
+    def amplitude1(self) -> np.ndarray:
+        return np.array([p.amplitude[0] for p in self.points])
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.array([p.stable for p in self.points], dtype=object)
+
+    def to_dict(self) -> dict:
+        return {"parameter": "omega", "unit": "rad/s", "harmonics": self.harmonics,
+                "points": [p.to_dict() for p in self.points], "folds": self.folds, "complete": self.complete,
+                "success": self.success, "message": self.message, "seconds": self.seconds}
+
+
+def frequency_response(params: DuffingParams, wmin: float = 0.5, wmax: float = 3.0, *, harmonics: int = 1,
+                       stability: bool = True, callback: Optional[Callable[[DuffingPoint, float], Any]] = None,
+                       max_points: int = 3000) -> DuffingCurve:
+    """Amplitude-frequency curve of the Duffing oscillator from ``wmin`` to ``wmax`` [rad/s]."""
+    t0 = time.perf_counter()
+    for name, w in (("wmin", wmin), ("wmax", wmax)):
+        if not isinstance(w, (int, float)) or not math.isfinite(w) or w <= 0:
+            raise ParameterError(f"{name} must be a positive frequency in rad/s, not {w!r}")
+    if wmax <= wmin:
+        raise ParameterError(f"wmax ({wmax:g}) must be larger than wmin ({wmin:g})")
+    if int(harmonics) != harmonics or not 1 <= harmonics <= 50:
+        raise ParameterError(f"harmonics must be an integer between 1 and 50, not {harmonics!r}")
+    if params.F <= 0:
+        raise ParameterError("F must be > 0 for a forced response")
+    sysm = duffing_system(params)
+    res = HBResidual(sysm, int(harmonics))
+    wref = math.sqrt(params.k / params.m)
+    # amplitude scale: the linear resonance peak F/(c w_n) (or 10 F/k without damping), capped by the static one
+    peak = params.F / (params.c * wref) if params.c > 0 else 10 * params.F / params.k
+    xs = np.full(res.size, min(peak, 10 * params.F / params.k))
+    Fr = params.F
+
+    def fun(y, lam):
+        R, J, Jw = res.evaluate(y * xs, lam * wref)
+        return R / Fr, J * (xs / Fr), Jw * (wref / Fr)
+
+    points: list[DuffingPoint] = []
+
+    def on_point(pt: ContinuationPoint, progress: float):
+        w = pt.lam * wref
+        a = pt.y * xs
+        a0, c, s = res.unpack(a)
+        st, mult = None, np.zeros(0, complex)
+        if stability:
+            hr = floquet_stability(res, a, w)
+            st, mult = hr.stable, hr.multipliers
+        p = DuffingPoint(w, float(a0[0]), c[0].copy(), s[0].copy(), st, mult)
+        points.append(p)
+        return callback(p, progress) if callback else None
+
+    def check(y, lam):
+        if lam <= 0:
+            return "the curve turned back to omega <= 0"
+        return None
+
+    a_lin = res.linear_solution(wmin)
+    cr = continue_curve(fun, a_lin / xs, wmin / wref, wmax / wref,
+                        settings=Settings(step=0.02, max_step=0.1, max_points=max_points), check=check,
+                        on_point=on_point)
+    folds = [{"index": f.index, "omega": f.value * wref, "direction": f.direction} for f in cr.folds]
+    msg = cr.message
+    if cr.reason == "done":
+        msg = f"reached wmax = {wmax:g} rad/s with {len(points)} points and {len(folds)} folds"
+    return DuffingCurve(points, folds, cr.complete, cr.success, msg, time.perf_counter() - t0, int(harmonics))
