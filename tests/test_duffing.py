@@ -51,7 +51,7 @@ def test_unstable_middle_branch_leaves_in_time_integration_and_stable_ones_stay(
     sysm = duffing_system(p)
     for q in pts:
         k = np.arange(1, 8)
-        x0 = (q.a0 + np.sum(q.cos)) * (1 + 1e-4)  # start on the orbit, slightly perturbed
+        x0 = (q.a0 + np.sum(q.cos)) * (1 + 1e-3)  # start on the orbit, slightly perturbed
         v0 = np.sum(q.sin * k * q.omega)
         T = 2 * math.pi / q.omega
         sim = simulate(sysm, q.omega, 50 * T, [x0, v0], dense_output=True, method="DOP853", rtol=1e-9,
