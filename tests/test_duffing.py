@@ -57,11 +57,13 @@ def test_unstable_middle_branch_leaves_in_time_integration_and_stable_ones_stay(
         sim = simulate(sysm, q.omega, 50 * T, [x0, v0], dense_output=True, method="DOP853", rtol=1e-9,
                        atol=1e-12)
         a0, cs, sn = steady_state_coefficients(sim.sol, 50 * T, q.omega, 1, 1)
-        rel = abs(math.hypot(cs[0, 0], sn[0, 0]) - q.amplitude[0]) / q.amplitude[0]
+        final = math.hypot(cs[0, 0], sn[0, 0])
+        rel = abs(final - q.amplitude[0]) / q.amplitude[0]
         if q.stable:
             assert rel < 1e-4
-        else:
-            assert rel > 0.1  # left its branch for one of the stable ones
+        else:  # left its branch, towards one of the stable ones
+            to_stable = min(abs(final - pts[0].amplitude[0]), abs(final - pts[2].amplitude[0]))
+            assert rel > 0.05 and to_stable < 0.2 * abs(final - q.amplitude[0])
 
 
 def test_floquet_multipliers_agree_with_monodromy_from_time_integration():
