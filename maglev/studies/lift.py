@@ -613,7 +613,7 @@ class LiftSimResult:
 
 def time_simulation(params: LiftParams, f: float, *, periods: float = 200, force: str = "taylor3",
                     initial: Optional[PeriodicSolution] = None, harmonics: int = 5,
-                    samples_per_period: int = 32, rtol: float = 1e-8, method: str = "Radau") -> LiftSimResult:
+                    samples_per_period: int = 32, rtol: float = 1e-8, method: str = "LSODA") -> LiftSimResult:
     """Integrate the lift model at lift frequency ``f`` [Hz] for ``periods`` periods (solve_ivp).
 
     Starts at rest, or on the orbit of ``initial`` (a :class:`PeriodicSolution`).
