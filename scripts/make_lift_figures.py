@@ -84,82 +84,119 @@ def _steady_a0(sim, dof: int) -> float:
 # ---------------------------------------------------------------------------
 
 
-def fig_ihb_vs_ti(out: Path, params: LiftParams) -> None:
-    """Paper Fig. 2: IHB against time integration."""
+F_TI = (0.3, 0.6, 0.8, 0.9, 0.95, 1.0, 1.05, 1.1, 1.3, 1.7, 2.5, 4.0, 8.0, 15.0, 25.0)
+
+
+def _validation(params: LiftParams) -> dict:
+    """HB curve and time integrations from rest at F_TI for one parameter set."""
     t0 = time.perf_counter()
     curve = frequency_response(params, 0.2, 30.0, harmonics=5, stability=True)
     t_hb = time.perf_counter() - t0
-    f = np.asarray(curve.values)
-    amp = curve.amplitude1[:, S] * MM
-    a0 = curve.a0[:, S] * MM
-    stable = _stable_mask(curve)
-    f_ti = np.array([0.3, 0.6, 0.8, 0.9, 1.0, 1.1, 1.3, 1.6, 2.0, 3.0, 5.0, 8.0, 12.0, 18.0, 25.0])
-    ti_amp, ti_a0, hb_amp_at, hb_a0_at = [], [], [], []
+    rows = []
     t1 = time.perf_counter()
-    for fi in f_ti:
+    for fi in F_TI:
+        hb = periodic_solution(params, float(fi), harmonics=5)
         sim = time_simulation(params, float(fi), periods=_periods(params, fi))
-        ti_amp.append(_steady_amplitude(sim, S, 0) * MM)
-        ti_a0.append(_steady_a0(sim, S) * MM)
-        p = periodic_solution(params, float(fi), harmonics=5)
-        hb_amp_at.append(float(p.amplitude[S, 0]) * MM)
-        hb_a0_at.append(float(p.a0[S]) * MM)
+        ok = sim.success and sim.steady is not None
+        rows.append({
+            "f": float(fi),
+            "hb_amp_mm": float(hb.amplitude[S, 0]) * MM,
+            "hb_a0_mm": float(hb.a0[S]) * MM,
+            "hb_stable": hb.stable,
+            "hb_valid": hb.validity.ok,
+            "ti_settled": bool(ok),
+            "ti_amp_mm": _steady_amplitude(sim, S, 0) * MM if ok else None,
+            "ti_a0_mm": _steady_a0(sim, S) * MM if ok else None,
+            "ti_message": sim.message,
+        })
     t_ti = time.perf_counter() - t1
-    ti_amp, ti_a0 = np.array(ti_amp), np.array(ti_a0)
-    hb_amp_at, hb_a0_at = np.array(hb_amp_at), np.array(hb_a0_at)
-    rel = np.abs(ti_amp - hb_amp_at) / hb_amp_at
-    NUMBERS["fig2"] = {
-        "points": len(f),
-        "hb_seconds": t_hb,
-        "ti_seconds": t_ti,
-        "ti_frequencies": f_ti.tolist(),
-        "max_rel_amplitude_diff": float(rel.max()),
-        "max_abs_a0_diff_mm": float(np.max(np.abs(ti_a0 - hb_a0_at))),
-        "peak_amplitude_mm": float(amp.max()),
-        "peak_frequency_hz": float(f[int(np.argmax(amp))]),
-        "all_stable": bool(stable.all()),
+    settled = [r for r in rows if r["ti_settled"]]
+    rel = [abs(r["ti_amp_mm"] - r["hb_amp_mm"]) / r["hb_amp_mm"] for r in settled]
+    da0 = [abs(r["ti_a0_mm"] - r["hb_a0_mm"]) for r in settled]
+    amp = curve.amplitude1[:, S] * MM
+    return {
+        "curve": curve,
+        "rows": rows,
+        "summary": {
+            "A0": params.A0,
+            "points": len(curve.points),
+            "curve_message": curve.message,
+            "hb_seconds": t_hb,
+            "ti_seconds": t_ti,
+            "ti_settled": f"{len(settled)}/{len(rows)}",
+            "ti_escaped_at_hz": [r["f"] for r in rows if not r["ti_settled"]],
+            "max_rel_amplitude_diff": max(rel) if rel else None,
+            "max_abs_a0_diff_mm": max(da0) if da0 else None,
+            "peak_amplitude_mm": float(amp.max()),
+            "peak_frequency_hz": float(curve.values[int(np.argmax(amp))]),
+            "unstable_hb_points_hz": [float(x) for x, st in zip(curve.values, _stable_mask(curve)) if not st],
+            "invalid_hb_points": int(sum(not q.validity.ok for q in curve.points)),
+        },
     }
 
-    fig, axs = plt.subplots(1, 3, figsize=(15, 4.2))
-    ax = axs[0]
-    _plot_curve(ax, f, amp, stable, "C0", "IHB, H = 5 (dotted: unstable)")
-    ax.plot(f_ti, ti_amp, "o", mfc="none", color="C3", label="time integration (steady state)")
-    ax.set_xscale("log")
-    ax.set_xlabel("lift frequency f [Hz]")
-    ax.set_ylabel("magnet first-harmonic amplitude |s1| [mm]")
-    ax.set_title("Amplitude-frequency curve (paper Fig. 2)")
-    ax.legend(fontsize=8)
-    ax.grid(True, which="both", alpha=0.3)
 
-    ax = axs[1]
-    _plot_curve(ax, f, a0, stable, "C0", "IHB a30")
-    ax.plot(f_ti, ti_a0, "o", mfc="none", color="C3", label="time integration (mean of last period)")
-    ax.axhline(0, color="k", lw=0.5)
-    ax.set_xscale("log")
-    ax.set_xlabel("lift frequency f [Hz]")
-    ax.set_ylabel("magnet vibration centre a30 [mm] (+ = gap opens)")
-    ax.set_title("Offset of the vibration centre")
-    ax.legend(fontsize=8)
-    ax.grid(True, which="both", alpha=0.3)
-
-    ax = axs[2]
-    f_tr = 1.0
-    p = periodic_solution(params, f_tr, harmonics=5)
-    sim = time_simulation(params, f_tr, periods=_periods(params, f_tr))
-    T = 1.0 / f_tr
+def _trace(ax, params: LiftParams, f: float, title: str) -> dict:
+    p = periodic_solution(params, f, harmonics=5)
+    sim = time_simulation(params, f, periods=_periods(params, f))
     t = np.asarray(sim.t)
-    keep = t >= t[-1] - 3 * T
+    T = 1.0 / f
+    if sim.success:
+        keep = t >= t[-1] - 3 * T
+    else:  # show the run up to where it failed
+        keep = t >= max(0.0, t[-1] - 4 * T)
     tt = t[keep]
-    ax.plot(tt - tt[0], np.asarray(sim.q)[S, keep] * MM, color="C3", lw=2.5, alpha=0.5, label="time integration")
-    ax.plot(tt - tt[0], p.displacement(tt)[S] * MM, "--", color="C0", lw=1.2, label="IHB (H = 5)")
-    ax.set_xlabel("t - t0 [s] (last 3 periods)")
+    ax.plot(tt, np.asarray(sim.q)[S, keep] * MM, color="C3", lw=2.5, alpha=0.5,
+            label="time integration from rest" + ("" if sim.success else " (escapes)"))
+    ax.plot(tt, p.displacement(tt)[S] * MM, "--", color="C0", lw=1.2,
+            label=f"IHB, H = 5 ({'stable' if p.stable else 'unstable'})")
+    ax.set_xlabel("t [s]")
     ax.set_ylabel("magnet displacement s [mm]")
-    ax.set_title(f"Time trace at f = {f_tr:g} Hz")
+    ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    NUMBERS["fig2"]["trace_max_abs_diff_mm"] = float(
-        np.max(np.abs(np.asarray(sim.q)[S, keep] - p.displacement(tt)[S])) * MM
-    )
-    fig.suptitle(_param_caption(params), fontsize=8)
+    out = {"f": f, "ti_success": bool(sim.success), "ti_message": sim.message, "hb_stable": p.stable,
+           "hb_validity_warnings": p.validity.warnings}
+    if sim.success:
+        out["max_abs_diff_mm"] = float(np.max(np.abs(np.asarray(sim.q)[S, keep] - p.displacement(tt)[S])) * MM)
+        out["hb_peak_to_peak_mm"] = float(np.ptp(p.displacement(tt)[S]) * MM)
+    return out
+
+
+def fig_ihb_vs_ti(out: Path, params: LiftParams) -> None:
+    """Paper Fig. 2: IHB against time integration, at a forcing inside the model's validity and at the paper's."""
+    cases = {"A0 = 15 kN": params.replace(A0=15000.0), "A0 = 25 kN (paper)": params}
+    fig, axs = plt.subplots(2, 2, figsize=(13, 8.5))
+    NUMBERS["fig2"] = {}
+    for (label, p), color in zip(cases.items(), ("C0", "C2")):
+        v = _validation(p)
+        NUMBERS["fig2"][label] = {"summary": v["summary"], "rows": v["rows"]}
+        c = v["curve"]
+        f = np.asarray(c.values)
+        st = _stable_mask(c)
+        for ax, y, key in ((axs[0, 0], c.amplitude1[:, S] * MM, "amp"), (axs[0, 1], c.a0[:, S] * MM, "a0")):
+            _plot_curve(ax, f, y, st, color, f"IHB, {label}")
+            ok = [r for r in v["rows"] if r["ti_settled"]]
+            bad = [r for r in v["rows"] if not r["ti_settled"]]
+            ax.plot([r["f"] for r in ok], [r[f"ti_{key}_mm"] for r in ok], "o", mfc="none", color="C3", ms=7,
+                    label=f"time integration, {label}")
+            if bad:
+                ax.plot([r["f"] for r in bad], [r[f"hb_{key}_mm"] for r in bad], "x", color="k", ms=8,
+                        label="time integration from rest escapes")
+    for ax in axs[0]:
+        ax.set_xscale("log")
+        ax.set_xlabel("lift frequency f [Hz]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    axs[0, 0].set_ylabel("magnet first-harmonic amplitude [mm]")
+    axs[0, 0].set_title("Amplitude-frequency curve: IHB vs time integration (paper Fig. 2)", fontsize=10)
+    axs[0, 1].set_ylabel("magnet vibration centre a30 [mm] (+ = gap opens)")
+    axs[0, 1].set_title("Offset a30: IHB vs mean of the last integrated period", fontsize=10)
+    axs[0, 1].axhline(0, color="k", lw=0.5)
+    NUMBERS["fig2"]["trace_15kN"] = _trace(axs[1, 0], cases["A0 = 15 kN"], 1.0,
+                                           "f = 1 Hz, A0 = 15 kN: last 3 periods")
+    NUMBERS["fig2"]["trace_25kN"] = _trace(axs[1, 1], params, 1.0,
+                                           "f = 1 Hz, A0 = 25 kN (paper): the truncated model escapes")
+    fig.suptitle(_param_caption(params) + "   (dotted: Floquet-unstable)", fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "lift_ihb_vs_ti.png", dpi=110)
     plt.close(fig)
@@ -221,43 +258,69 @@ def fig_linear_vs_nonlinear(out: Path, params: LiftParams) -> None:
     plt.close(fig)
 
 
+A0_CASES = {"": 25000.0, "_A0_5kN": 5000.0}  # file suffix -> lift amplitude [N] (paper: 25 kN)
+
+
+def _mark_invalid(ax, x, y, curve):
+    bad = np.array([not q.validity.ok for q in curve.points])
+    if np.any(bad):
+        ax.plot(np.asarray(x)[bad], np.asarray(y)[bad], ".", color="0.4", ms=3)
+
+
 def _family(out: Path, params: LiftParams, name: str, values, fname: str, title: str, base: dict) -> None:
-    fig, axs = plt.subplots(2, len(CL_CASES), figsize=(15, 7), sharex=True)
-    numbers = {}
-    for j, cl in enumerate(CL_CASES):
-        for i, v in enumerate(values):
-            p = params.replace(**base, C_L=cl, **{name: v})
-            curve = frequency_response(p, 0.2, 30.0, harmonics=5, stability=True)
-            f = np.asarray(curve.values)
-            st = _stable_mask(curve)
-            a0 = curve.a0[:, S] * MM
-            amp = curve.amplitude1[:, S] * MM
-            _plot_curve(axs[0, j], f, a0, st, f"C{i}", f"{name}={v:g}")
-            _plot_curve(axs[1, j], f, amp, st, f"C{i}", f"{name}={v:g}")
-            ipk = int(np.argmax(amp))
-            numbers[f"C_L={cl:g},{name}={v:g}"] = {
-                "peak_frequency_hz": float(f[ipk]),
-                "peak_amplitude_mm": float(amp[ipk]),
-                "a0_at_peak_mm": float(a0[ipk]),
-                "a0_max_abs_mm": float(a0[int(np.argmax(np.abs(a0)))]),
-                "complete": bool(curve.complete),
-                "all_stable": bool(st.all()),
-                "message": curve.message,
-            }
-        axs[0, j].set_title(f"C_L = {cl:g}")
-        axs[0, j].axhline(0, color="k", lw=0.5)
-        axs[1, j].set_xlabel("lift frequency f [Hz]")
-        for ax in axs[:, j]:
-            ax.set_xscale("log")
-            ax.grid(True, which="both", alpha=0.3)
-    axs[0, 0].set_ylabel("offset a30 [mm] (+ = gap opens)")
-    axs[1, 0].set_ylabel("first-harmonic amplitude [mm]")
-    axs[0, 0].legend(fontsize=8)
-    fig.suptitle(title + "    " + _param_caption(params.replace(**base)), fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / fname, dpi=110)
-    plt.close(fig)
-    NUMBERS[fname.removesuffix(".png")] = numbers
+    for suffix, A0 in A0_CASES.items():
+        fig, axs = plt.subplots(2, len(CL_CASES), figsize=(15, 7.5), sharex=True)
+        numbers = {}
+        for j, cl in enumerate(CL_CASES):
+            for i, v in enumerate(values):
+                p = params.replace(**base, A0=A0, C_L=cl, **{name: v})
+                curve = frequency_response(p, 0.2, 30.0, harmonics=5, stability=True)
+                key = f"C_L={cl:g},{name}={v:g}"
+                if not curve.points:
+                    numbers[key] = {"message": curve.message}
+                    continue
+                f = np.asarray(curve.values)
+                st = _stable_mask(curve)
+                a0 = curve.a0[:, S] * MM
+                amp = curve.amplitude1[:, S] * MM
+                _plot_curve(axs[0, j], f, a0, st, f"C{i}", f"{name}={v:g}")
+                _plot_curve(axs[1, j], f, amp, st, f"C{i}", f"{name}={v:g}")
+                _mark_invalid(axs[0, j], f, a0, curve)
+                _mark_invalid(axs[1, j], f, amp, curve)
+                if not curve.complete:
+                    axs[1, j].plot(f[-1], amp[-1], "|", color=f"C{i}", ms=14, mew=2)
+                ipk = int(np.argmax(amp))
+                i1 = int(np.argmin(np.abs(f - 1.0)))
+                numbers[key] = {
+                    "points": len(f),
+                    "f_end_hz": float(f[-1]),
+                    "peak_frequency_hz": float(f[ipk]),
+                    "peak_amplitude_mm": float(amp[ipk]),
+                    "a0_at_peak_mm": float(a0[ipk]),
+                    "f_nearest_1hz": float(f[i1]),
+                    "amp_at_1hz_mm": float(amp[i1]) if abs(f[i1] - 1.0) < 0.1 else None,
+                    "a0_at_1hz_mm": float(a0[i1]) if abs(f[i1] - 1.0) < 0.1 else None,
+                    "complete": bool(curve.complete),
+                    "unstable_points": int(np.sum(~st)),
+                    "invalid_points": int(sum(not q.validity.ok for q in curve.points)),
+                    "message": curve.message,
+                }
+            axs[0, j].set_title(f"C_L = {cl:g}")
+            axs[0, j].axhline(0, color="k", lw=0.5)
+            axs[1, j].set_xlabel("lift frequency f [Hz]")
+            for ax in axs[:, j]:
+                ax.set_xscale("log")
+                ax.grid(True, which="both", alpha=0.3)
+        axs[0, 0].set_ylabel("offset a30 [mm] (+ = gap opens)")
+        axs[1, 0].set_ylabel("first-harmonic amplitude [mm]")
+        axs[0, 0].legend(fontsize=8)
+        fig.suptitle(f"{title}, A0 = {A0 / 1e3:g} kN    (dotted: unstable; grey dots: outside the model's validity;"
+                     f" bar: curve stopped)\n" + _param_caption(params.replace(**base, A0=A0)), fontsize=9)
+        fig.tight_layout()
+        name_out = fname.removesuffix(".png") + suffix + ".png"
+        fig.savefig(out / name_out, dpi=110)
+        plt.close(fig)
+        NUMBERS[name_out.removesuffix(".png")] = numbers
 
 
 def fig_kp_family(out: Path, params: LiftParams) -> None:
@@ -265,44 +328,61 @@ def fig_kp_family(out: Path, params: LiftParams) -> None:
 
 
 def fig_kd_family(out: Path, params: LiftParams) -> None:
-    _family(out, params, "kd", KD_FAMILY, "lift_kd_family.png", "kd family (paper Figs. 8-10), kp = 1000", {"kp": 1000.0})
+    _family(out, params, "kd", KD_FAMILY, "lift_kd_family.png", "kd family (paper Figs. 8-10), kp = 1000",
+            {"kp": 1000.0})
 
 
 def fig_cl_sweep(out: Path, params: LiftParams) -> None:
-    """Paper Figs. 11-14: offset and amplitude against C_L at f = 1 Hz."""
-    fig, axs = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
-    numbers = {}
-    for col, (name, values, base) in enumerate(
-        (("kp", KP_FAMILY, {"kd": 10.0}), ("kd", KD_FAMILY, {"kp": 1000.0}))
-    ):
-        for i, v in enumerate(values):
-            p = params.replace(**base, **{name: v})
-            curve = parameter_sweep(p, "C_L", -1.6, 1.6, f=1.0, harmonics=5, stability=True)
-            x = np.asarray(curve.values)
-            st = _stable_mask(curve)
-            _plot_curve(axs[0, col], x, curve.a0[:, S] * MM, st, f"C{i}", f"{name}={v:g}")
-            _plot_curve(axs[1, col], x, curve.amplitude1[:, S] * MM, st, f"C{i}", f"{name}={v:g}")
-            numbers[f"{name}={v:g}"] = {
-                "C_L": [float(x[0]), float(x[-1])],
-                "a0_mm": [float(curve.a0[0, S] * MM), float(curve.a0[-1, S] * MM)],
-                "amp_mm": [float(curve.amplitude1[0, S] * MM), float(curve.amplitude1[-1, S] * MM)],
-                "complete": bool(curve.complete),
-                "message": curve.message,
-            }
-        fixed = ", ".join(f"{k} = {v:g}" for k, v in base.items())
-        axs[0, col].set_title(f"varying {name} ({fixed}), f = 1 Hz")
-        axs[1, col].set_xlabel("lift coefficient C_L (> 0: upward)")
-        axs[0, col].axhline(0, color="k", lw=0.5)
-        axs[0, col].legend(fontsize=8)
-        for ax in axs[:, col]:
-            ax.grid(True, alpha=0.3)
-    axs[0, 0].set_ylabel("offset a30 [mm] (+ = gap opens)")
-    axs[1, 0].set_ylabel("first-harmonic amplitude [mm]")
-    fig.suptitle("C_L sweeps (paper Figs. 11-14)    " + _param_caption(params), fontsize=9)
-    fig.tight_layout()
-    fig.savefig(out / "lift_cl_sweep.png", dpi=110)
-    plt.close(fig)
-    NUMBERS["lift_cl_sweep"] = numbers
+    """Paper Figs. 11-14: offset and amplitude against C_L at f = 1 Hz (and both lift conventions)."""
+    for suffix, A0 in A0_CASES.items():
+        fig, axs = plt.subplots(2, 3, figsize=(16, 7.5), sharex=True)
+        numbers = {}
+        cols = (("kp", KP_FAMILY, {"kd": 10.0}, "physical"), ("kd", KD_FAMILY, {"kp": 1000.0}, "physical"),
+                ("kp", (1000.0, 5000.0), {"kd": 10.0}, "paper"))
+        for col, (name, values, base, conv) in enumerate(cols):
+            for i, v in enumerate(values):
+                p = params.replace(**base, A0=A0, lift_convention=conv, **{name: v})
+                curve = parameter_sweep(p, "C_L", -1.6, 1.6, f=1.0, harmonics=5, stability=True)
+                key = f"{conv},{name}={v:g}"
+                if not curve.points:
+                    numbers[key] = {"message": curve.message}
+                    continue
+                x = np.asarray(curve.values)
+                st = _stable_mask(curve)
+                a0 = curve.a0[:, S] * MM
+                amp = curve.amplitude1[:, S] * MM
+                ls = "C%d" % (i if conv == "physical" else i + 5)
+                _plot_curve(axs[0, col], x, a0, st, ls, f"{name}={v:g}")
+                _plot_curve(axs[1, col], x, amp, st, ls, f"{name}={v:g}")
+                _mark_invalid(axs[0, col], x, a0, curve)
+                _mark_invalid(axs[1, col], x, amp, curve)
+                i0 = int(np.argmin(np.abs(x)))
+                numbers[key] = {
+                    "C_L_range": [float(x.min()), float(x.max())],
+                    "a0_mm_at_CL_min_0_max": [float(a0[int(np.argmin(x))]), float(a0[i0]), float(a0[int(np.argmax(x))])],
+                    "amp_mm_at_CL_min_0_max": [float(amp[int(np.argmin(x))]), float(amp[i0]),
+                                               float(amp[int(np.argmax(x))])],
+                    "C_L_of_max_amp": float(x[int(np.argmax(amp))]),
+                    "complete": bool(curve.complete),
+                    "invalid_points": int(sum(not q.validity.ok for q in curve.points)),
+                    "message": curve.message,
+                }
+            fixed = ", ".join(f"{k} = {v:g}" for k, v in base.items())
+            axs[0, col].set_title(f"varying {name} ({fixed}), lift convention: {conv}", fontsize=10)
+            axs[1, col].set_xlabel("lift coefficient C_L (> 0: upward)")
+            axs[0, col].axhline(0, color="k", lw=0.5)
+            axs[0, col].legend(fontsize=8)
+            for ax in axs[:, col]:
+                ax.grid(True, alpha=0.3)
+        axs[0, 0].set_ylabel("offset a30 [mm] (+ = gap opens)")
+        axs[1, 0].set_ylabel("first-harmonic amplitude [mm]")
+        fig.suptitle(f"C_L sweeps at f = 1 Hz (paper Figs. 11-14), A0 = {A0 / 1e3:g} kN   "
+                     "(dotted: unstable; grey dots: outside validity)\n" + _param_caption(params.replace(A0=A0)),
+                     fontsize=9)
+        fig.tight_layout()
+        fig.savefig(out / f"lift_cl_sweep{suffix}.png", dpi=110)
+        plt.close(fig)
+        NUMBERS[f"lift_cl_sweep{suffix}"] = numbers
 
 
 def fig_harmonics(out: Path, params: LiftParams) -> None:
