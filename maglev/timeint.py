@@ -152,7 +152,7 @@ def steady_state_coefficients(sol: Callable, t_end: float, omega: float, harmoni
 
 
 def monodromy(sysm: ForcedSystem, omega: float, state: Callable[[np.ndarray], np.ndarray], *,
-              rtol: float = 1e-10) -> np.ndarray:
+              rtol: float = 1e-10, method: str = "LSODA") -> np.ndarray:
     """Monodromy matrix of the variational equations along the orbit ``state(t) -> (q, v)``.
 
     Integrates ``Phi' = A(t) Phi`` over one period with ``A`` the Jacobian of
@@ -169,5 +169,5 @@ def monodromy(sysm: ForcedSystem, omega: float, state: Callable[[np.ndarray], np
     def fj(t, y):
         return np.kron(jac(t, state(t)), np.eye(n2))
 
-    sol = solve_ivp(f, (0.0, T), np.eye(n2).ravel(), method="Radau", jac=fj, rtol=rtol, atol=1e-12)
+    sol = solve_ivp(f, (0.0, T), np.eye(n2).ravel(), method=method, jac=fj, rtol=rtol, atol=1e-12)
     return sol.y[:, -1].reshape(n2, n2)

@@ -33,7 +33,9 @@ from .residual import HBResidual
 STABILITY_TOL = 1e-7  # |multiplier| may exceed 1 by this much and still count as stable (fold points)
 
 
-FLOQUET_STEPS = 32
+FLOQUET_STEPS = 64
+REFINE_BAND = (0.8, 1.25)  # |multiplier| range where the decision is refined with 4x the steps
+REFINE_STEPS = 256
 
 
 @dataclass
@@ -163,12 +165,28 @@ def _linear_state_matrix(sysm) -> np.ndarray:
     return A
 
 
-def floquet_stability(res: HBResidual, a: np.ndarray, omega: float, steps: int = FLOQUET_STEPS) -> HillResult:
+def floquet_stability(res: HBResidual, a: np.ndarray, omega: float, steps: int | None = None) -> HillResult:
     """Floquet multipliers of the HB orbit ``a`` from a piecewise-exponential monodromy matrix.
 
     Fourth-order commutator-free Magnus integrator (two exponentials per step
-    at the Gauss nodes), vectorised over the ``steps`` steps of one period.
+    at the Gauss nodes), vectorised over the steps of one period. With
+    ``steps=None`` it uses :data:`FLOQUET_STEPS` and repeats with
+    :data:`REFINE_STEPS` when the largest multiplier lies in
+    :data:`REFINE_BAND`, where the stable/unstable decision is sensitive, and
+    half the steps give a visibly different answer (strongly nonlinear orbits
+    near folds need the finer grid).
     """
+    if steps is None:
+        r = _floquet(res, a, omega, FLOQUET_STEPS)
+        if REFINE_BAND[0] < r.max_abs_multiplier < REFINE_BAND[1]:
+            coarse = _floquet(res, a, omega, FLOQUET_STEPS // 2)
+            if abs(coarse.max_abs_multiplier - r.max_abs_multiplier) > 1e-4:
+                r = _floquet(res, a, omega, REFINE_STEPS)
+        return r
+    return _floquet(res, a, omega, int(steps))
+
+
+def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillResult:
     sysm = res.system
     n = sysm.n
     T = 2.0 * np.pi / omega
