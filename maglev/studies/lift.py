@@ -284,8 +284,10 @@ class LiftHB:
         return R * inv, J * (self.xs * inv), Jw * (omega * inv)
 
     def gap_samples(self, y: np.ndarray) -> np.ndarray:
+        """The gap change ``s`` on a fine grid (128 samples per period) for scaled unknowns ``y``."""
         c = (y * self.xs)[self.res.sl]
-        return self.res.basis.E @ c
+        Ec, Es = _validity_grid(self.H)
+        return c[0] + Ec @ c[1 : self.H + 1] + Es @ c[self.H + 1 :]
 
     def solution(self, a: np.ndarray, omega: float, *, stability: bool, residual: float,
                  converged: bool, message: str = "") -> PeriodicSolution:
@@ -469,6 +471,8 @@ def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0
     settings = Settings(step=0.05, min_step=1e-7, max_step=0.4, max_points=int(max_points or 3000))
     cr = continue_curve(hb.fun_logomega, a / hb.xs, lam0, lam1, settings=settings, check=check, on_point=on_point)
     folds = [Fold(fd.index, OMEGA_REF * math.exp(fd.value) / (2 * math.pi), fd.kind, fd.direction) for fd in cr.folds]
+    if cr.reason == "step_collapse" and points:
+        cr.message = f"step size collapsed after f = {points[-1].f:.5g} Hz (no converged solution with a smaller step)"
     if cr.reason == "done":
         cr.message = f"reached fmax = {fmax:g} Hz with {len(points)} points and {len(folds)} folds"
     return _make_curve("f", "Hz", force, hb.H, points, cr, folds, t0)
@@ -542,15 +546,19 @@ def parameter_sweep(params: LiftParams, name: str, start: float, stop: float, *,
         return _make_curve(name, SWEEP_UNITS[name], force, prob.H, points, cr, [], t0)
     ref = prob.ref
 
+    lo, hi = min(start, stop), max(start, stop)
+
     def check(y, lam):
         val = lam * scale
+        if not (lo - 0.5 * (hi - lo) <= val <= hi + 0.5 * (hi - lo)):
+            return f"the branch turned back and left the sweep range at {name} = {val:.4g} (it folded)"
         try:
             p = params.replace(**{name: val})
         except MaglevError as exc:
             return f"stopped at {name} = {val:.4g}: {exc}"
         if np.max(equilibrium_eigenvalues(p).real) >= 0:
             return f"stopped at {name} = {val:.4g}: the equilibrium becomes unstable"
-        peak = float(np.max(np.abs(ref.res.basis.E @ (y * ref.xs)[ref.res.sl])))
+        peak = float(np.max(np.abs(ref.gap_samples(y))))
         if peak >= params.delta0:
             return (f"stopped at {name} = {val:.4g}: the orbit leaves the physical gap "
                     f"(peak |s| = {peak * 1e3:.3g} mm >= delta0)")
@@ -571,6 +579,9 @@ def parameter_sweep(params: LiftParams, name: str, start: float, stop: float, *,
     cr = continue_curve(prob.fun, a / ref.xs, start / scale, stop / scale, settings=settings, check=check,
                         on_point=on_point)
     folds = [Fold(fd.index, fd.value * scale, fd.kind, fd.direction) for fd in cr.folds]
+    if cr.reason == "step_collapse" and points:
+        cr.message = (f"step size collapsed after {name} = {getattr(points[-1].params, name):.5g} "
+                      "(no converged solution with a smaller step)")
     if cr.reason == "done":
         cr.message = f"reached {name} = {stop:g} with {len(points)} points and {len(folds)} folds"
     return _make_curve(name, SWEEP_UNITS[name], force, prob.H, points, cr, folds, t0)
