@@ -1,0 +1,64 @@
+"""Time integration helpers: steady state against the closed form, monodromy against expm, gap-closing event."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.linalg import expm
+
+from maglev.hb.residual import ForcedSystem
+from maglev.models.lift import LiftParams
+from maglev.studies.lift import time_simulation
+from maglev.timeint import monodromy, simulate, steady_state_coefficients
+
+
+def _sdof(m=2.0, c=0.8, k=50.0, F=3.0):
+    return ForcedSystem(M=np.array([[m]]), C=np.array([[c]]), K=np.array([[k]]), f_cos=np.array([0.0]),
+                        f_sin=np.array([F]))
+
+
+def test_steady_state_of_a_linear_oscillator_matches_the_closed_form():
+    sysm = _sdof()
+    w = 4.0
+    T = 2 * math.pi / w
+    # the transient decays like exp(-c t / 2m) = exp(-0.2 t): 150 periods (236 s) leave e^-47 of it
+    sim = simulate(sysm, w, 150 * T, [0.01, 0.0], dense_output=True, method="DOP853", rtol=1e-11, atol=1e-13)
+    assert sim.success
+    a0, c, s = steady_state_coefficients(sim.sol, 150 * T, w, 3, 1)
+    X = 3.0 / (50.0 - 2.0 * w * w + 1j * 0.8 * w)  # response to F sin = Re(-i F e^{iwt})
+    X = -1j * X
+    assert abs(c[0, 0] - X.real) < 1e-9 and abs(s[0, 0] + X.imag) < 1e-9
+    assert abs(a0[0]) < 1e-10 and np.all(np.abs(c[0, 1:]) < 1e-10)
+
+
+def test_monodromy_of_a_linear_system_is_the_matrix_exponential():
+    sysm = _sdof()
+    w = 3.0
+    Phi = monodromy(sysm, w, lambda t: np.zeros(2))
+    A = np.array([[0.0, 1.0], [-25.0, -0.4]])
+    np.testing.assert_allclose(Phi, expm(A * 2 * math.pi / w), rtol=1e-7, atol=1e-10)
+
+
+def test_gap_closing_stops_the_integration_with_an_event_and_no_nan():
+    # kp = 700 barely above I0/delta0 at the heaviest load: 25 kN of lift closes the 10 mm gap
+    p = LiftParams(kp=700, kd=10, C_L=-1.6)
+    sim = time_simulation(p, 0.3, periods=30, force="linear")
+    assert not sim.success
+    assert sim.gap_closed and sim.events and sim.events[0]["name"] == "gap_closed"
+    assert "gap closed" in sim.message
+    assert np.all(np.isfinite(sim.q)) and np.all(np.isfinite(sim.force))
+    assert sim.t[-1] < 30 / 0.3 and np.min(sim.q[2]) > -p.delta0 - 1e-6
+    assert sim.steady is None
+    # the exact force at the same point lets the magnet fall away instead: stopped by the range event
+    sim = time_simulation(p, 0.2, periods=10, force="exact")
+    assert not sim.success and sim.events[0]["name"] == "escaped" and "range" in sim.message
+
+
+def test_time_simulation_outputs_are_consistent():
+    p = LiftParams()
+    sim = time_simulation(p, 2.0, periods=4, force="exact")
+    assert sim.success and sim.q.shape == (3, sim.t.size) and sim.v.shape == sim.q.shape
+    d = p.derived()
+    np.testing.assert_allclose(sim.current, d.I0 + p.kp * sim.q[2] + p.kd * sim.v[2])
+    np.testing.assert_allclose(sim.force, d.G * sim.current**2 / (p.delta0 + sim.q[2]) ** 2)
