@@ -94,3 +94,75 @@ def test_02_lift_frequency_response(monkeypatch, capsys):
             assert a0 > 0
         elif kp > 1.25 * kp_switch:
             assert a0 < 0
+
+
+def test_03_lift_validate_by_time_integration(monkeypatch, capsys):
+    out = run_example("03_lift_validate_by_time_integration.py", monkeypatch, capsys)
+    assert "converged" in out
+    rows = {m.group(1): [float(v) for v in m.groups()[1:]] for m in re.finditer(
+        r"^\s*(z_c|z_f|s)\s+([\d.]+) mm\s+([\d.]+) mm\s+([\d.e+-]+)\s+([+-][\d.]+) mm\s+([+-][\d.]+) mm", out, re.M)}
+    assert set(rows) == {"z_c", "z_f", "s"}
+    for name, (hb, ti, rel, a0_hb, a0_ti) in rows.items():
+        # the integration (solve_ivp from rest) reproduces the harmonic-balance orbit
+        assert ti == pytest.approx(hb, rel=1e-3)
+        assert rel == pytest.approx(abs(ti - hb) / hb, rel=0.05, abs=1e-6)
+    # at 2 Hz, above the first mode, the car body moves nearly as a mass on the secondary spring
+    # over a stiff support: amplitude ~ A0 / |k_s - m_c w^2| (closed form, within 20 %)
+    from maglev.models.lift import LiftParams
+
+    p = LiftParams()
+    w = 2 * np.pi * 2.0
+    assert rows["z_c"][0] * 1e-3 == pytest.approx(p.A0 / abs(p.k_s - p.m_c * w**2), rel=0.2)
+
+
+def _duffing_fold_frequencies(m, c, k, k3, F):
+    """Where the one-harmonic cubic (9/16 k3^2) z^3 + (3/2 k3 d) z^2 + (d^2 + c^2 w^2) z - F^2 changes root count."""
+    def count(w):
+        d = k - m * w * w
+        z = np.roots([9 / 16 * k3**2, 1.5 * k3 * d, d * d + (c * w) ** 2, -F * F])
+        return int(np.sum((np.abs(z.imag) < 1e-9) & (z.real > 0)))
+
+    grid = np.linspace(0.5, 3.0, 2001)
+    counts = np.array([count(w) for w in grid])
+    folds = []
+    for j in np.nonzero(np.diff(counts))[0]:
+        lo, hi = grid[j], grid[j + 1]
+        for _ in range(50):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if count(mid) == counts[j] else (lo, mid)
+        folds.append(0.5 * (lo + hi))
+    return folds
+
+
+def test_01_duffing_jump(monkeypatch, capsys):
+    out = run_example("01_duffing_jump.py", monkeypatch, capsys)
+    folds = sorted(_floats(r"fold at omega = ([\d.]+) rad/s", out))
+    want = _duffing_fold_frequencies(1.0, 0.05, 1.0, 1.0, 0.1)
+    assert len(want) == 2
+    np.testing.assert_allclose(folds, want, atol=2e-3)
+    peak, w_peak = (float(x) for x in re.search(r"peak amplitude ([\d.]+) m at omega = ([\d.]+)", out).groups())
+    # lightly damped: at the peak the damping force balances the forcing, c w A = F
+    assert peak == pytest.approx(0.1 / (0.05 * w_peak), rel=0.01)
+    assert w_peak == pytest.approx(want[1], abs=2e-3)  # the peak is the upper fold
+    n_stable, n_unstable = (int(x) for x in re.search(r"(\d+) stable and (\d+) unstable", out).groups())
+    assert n_stable > 0 and n_unstable > 0
+    assert _floats(r"closed form: ([\d.e+-]+) m", out)[0] < 1e-8
+
+
+def test_06_record_to_rrd(monkeypatch, capsys, tmp_path):
+    from rerun.chunk import RrdReader
+
+    out = run_example("06_record_to_rrd.py", monkeypatch, capsys, str(tmp_path))
+    lift_file, gw_file = tmp_path / "maglev-lift.rrd", tmp_path / "maglev-guideway.rrd"
+    assert [r.application_id for r in RrdReader(lift_file).recordings()] == ["maglev-lift"]
+    assert [r.application_id for r in RrdReader(gw_file).recordings()] == ["maglev-guideway"]
+    # the printed row counts are the ones rerun's reader finds
+    counts = {}
+    for chunk in RrdReader(gw_file).stream().to_chunks():
+        rb = chunk.to_record_batch()
+        if "t" in rb.schema.names:
+            counts[str(chunk.entity_path)] = counts.get(str(chunk.entity_path), 0) + rb.num_rows
+    assert int(re.search(r"/series/gap/gap\s+(\d+) rows", out).group(1)) == counts["/series/gap/gap"] == 3001
+    rec_gap, sim_gap = (float(x) for x in re.search(r"final gap ([\d.]+) mm .*simulation: ([\d.]+) mm", out).groups())
+    assert rec_gap == sim_gap and rec_gap == pytest.approx(10.0, abs=1.0)  # lift-off to the 10 mm reference
+    assert _floats(r"max \|s - solution\| = ([\d.e+-]+) m", out)[0] < 1e-9
