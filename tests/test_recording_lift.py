@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 
 from maglev import recording as rec
-
-lift = pytest.importorskip("maglev.studies.lift")
-from maglev.models.lift import LiftParams  # noqa: E402
+from maglev.cli import main
+from maglev.models.lift import LiftParams
+from maglev.studies import lift
 
 
 @pytest.fixture(scope="module")
@@ -85,24 +85,7 @@ def test_recorded_curve_peaks_at_the_car_body_mode():
     assert "| `m_c` | 4875 | kg | paper |" in text and "| `I0` |" in text
 
 
-def _lift_record_registered() -> bool:
-    from maglev.cli import build_parser
-
-    parser = build_parser()
-    try:
-        parser.parse_args(["lift", "record", "--f", "1"])
-    except SystemExit:
-        return False
-    return True
-
-
-needs_cli = pytest.mark.skipif(not _lift_record_registered(), reason="maglev lift CLI not in this checkout")
-
-
-@needs_cli
 def test_cli_lift_record_matches_the_study(tmp_path, capsys):
-    from maglev.cli import main
-
     out = tmp_path / "lift.rrd"
     argv = ["lift", "record", "--f", "2", "--set", "kd=70", "--fmax", "3", "--show-periods", "2", "--out", str(out)]
     assert main(argv) == 0
@@ -118,10 +101,7 @@ def test_cli_lift_record_matches_the_study(tmp_path, capsys):
     assert not any("simulation" in k for k in ents)
 
 
-@needs_cli
 def test_cli_lift_record_with_time_integration_and_no_curve(tmp_path, capsys):
-    from maglev.cli import main
-
     out = tmp_path / "lift.rrd"
     argv = ["lift", "record", "--f", "2", "--set", "kd=70", "--no-curve", "--sim", "--periods", "10",
             "--from-hb", "--out", str(out), "--json", "-"]
@@ -142,15 +122,12 @@ def test_cli_lift_record_with_time_integration_and_no_curve(tmp_path, capsys):
     assert np.max(np.abs(sim.scalars()[win] - interp)) < 0.02 * amp
 
 
-@needs_cli
 @pytest.mark.parametrize("extra, message", [
     (["--f", "-1"], "--f must be > 0"),
     (["--f", "2", "--show-periods", "0"], "periods"),
     (["--f", "2", "--out", "lift.txt"], "must end in .rrd"),
 ])
 def test_cli_lift_record_bad_input(tmp_path, capsys, extra, message):
-    from maglev.cli import main
-
     argv = ["lift", "record", "--no-curve"] + extra
     if "--out" not in extra:
         argv += ["--out", str(tmp_path / "x.rrd")]
