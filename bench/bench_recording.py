@@ -9,8 +9,8 @@ Cases, each the median of repeated runs in this process:
 
 1. ``guideway_recording`` of the default Study B lift-off (K1, 3 s, 3001
    samples, 301 3D frames).
-2. ``lift_recording`` of a Study A periodic solution, with its
-   amplitude-frequency curve when the Study A engine can compute one.
+2. ``lift_recording`` of a Study A periodic solution at 2 Hz with the default
+   0.2-30 Hz amplitude-frequency curve.
 3. **baseline**: the Study B run's six time series alone, logged the naive
    way (``set_time`` + ``rr.log`` per sample) into a private stream.
 
@@ -69,7 +69,8 @@ def main(argv=None) -> None:
 
     from maglev import recording
     from maglev.models.guideway import GuidewayParams
-    from maglev.studies import guideway
+    from maglev.models.lift import LiftParams
+    from maglev.studies import guideway, lift
 
     print(f"python {platform.python_version()} on {platform.machine()}, {platform.processor() or 'cpu'}")
     gp = GuidewayParams()
@@ -78,18 +79,12 @@ def main(argv=None) -> None:
     t_gw = median_time(lambda: recording.guideway_recording(sim, gp), repeat)
     rows.append((f"guideway_recording ({sim.t.size} samples)", t_gw, len(recording.guideway_recording(sim, gp))))
 
-    try:
-        from maglev.models.lift import LiftParams
-        from maglev.studies import lift
-
-        lp = LiftParams()
-        sol = lift.periodic_solution(lp, 1.0)
-        curve = lift.frequency_response(lp)
-        t_lift = median_time(lambda: recording.lift_recording(sol, lp, curve=curve), repeat)
-        rows.append((f"lift_recording (3 periods, curve of {len(curve.points)} points)", t_lift,
-                     len(recording.lift_recording(sol, lp, curve=curve))))
-    except ImportError as exc:  # the Study A engine is not installed in this checkout
-        print(f"lift_recording skipped: {exc}")
+    lp = LiftParams()
+    sol = lift.periodic_solution(lp, 2.0)
+    curve = lift.frequency_response(lp)
+    t_lift = median_time(lambda: recording.lift_recording(sol, lp, curve=curve), repeat)
+    rows.append((f"lift_recording (3 periods, curve of {len(curve.points)} points)", t_lift,
+                 len(recording.lift_recording(sol, lp, curve=curve))))
 
     t_naive = median_time(lambda: naive_series(sim), max(1, repeat // 2))
     rows.append(("baseline: 6 series, one rr.log per sample", t_naive, len(naive_series(sim))))
