@@ -17,6 +17,7 @@ how to open the file later. The file is written either way.
 from __future__ import annotations
 
 import argparse
+import copy
 import os
 import shutil
 import subprocess
@@ -158,7 +159,9 @@ def register_lift(lift_sub: argparse._SubParsersAction) -> None:
     time integration of ``--periods`` periods (``--from-hb`` starts it on the
     orbit); ``--show-periods`` sets how many periods of the solution are drawn.
     """
-    parents = [lift_sub.choices[n] for n in LIFT_PARENTS if n in lift_sub.choices]
+    # deep copies: conflict_handler="resolve" strips option strings from the parents' (shared) actions,
+    # which would break `maglev lift periodic/frc/timesim` themselves
+    parents = [copy.deepcopy(lift_sub.choices[n]) for n in LIFT_PARENTS if n in lift_sub.choices]
     p = lift_sub.add_parser(
         "record", parents=parents, add_help=not parents, conflict_handler="resolve",
         help="periodic solution (+ curve, + time integration) as a rerun recording (.rrd)",
