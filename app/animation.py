@@ -58,7 +58,7 @@ class Track:
 class Animator:
     """Play/pause, speed, time slider and exaggeration for one client's scene."""
 
-    def __init__(self, client, scene: VehicleScene, *, exaggeration: float = 100.0) -> None:
+    def __init__(self, client, scene: VehicleScene, *, exaggeration: float = 100.0, autoplay: bool = True) -> None:
         self.client = client
         self.scene = scene
         gui = client.gui
@@ -66,7 +66,7 @@ class Animator:
         self._tracks: dict[str, Track] = {}
         self._active = "lift"
         self._t = 0.0
-        self._playing = True
+        self._playing = bool(autoplay)
         self._setting_slider = False
         self._stop = threading.Event()
         self._dirty = True
@@ -77,7 +77,7 @@ class Animator:
 
         with gui.add_folder("3D animation", expand_by_default=True):
             self.info = gui.add_markdown("*No motion yet.*")
-            self.play = gui.add_button("Pause", icon=None, hint="play or pause the animation")
+            self.play = gui.add_button("Pause" if autoplay else "Play", hint="play or pause the animation")
             self.speed = gui.add_slider("speed", min=0.05, max=2.0, step=0.05, initial_value=1.0, hint="playback speed")
             self.time = gui.add_slider("time [s]", min=0.0, max=1.0, step=0.001, initial_value=0.0, hint="position in the run (drag to scrub)")
             self.exaggeration = gui.add_slider(

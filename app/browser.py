@@ -42,11 +42,11 @@ def launch(playwright) -> Any:
 
 
 @contextmanager
-def running_dashboard(host: str = "127.0.0.1") -> Iterator[Any]:
-    """A :class:`app.dashboard.Dashboard` on a free port, stopped afterwards."""
+def running_dashboard(host: str = "127.0.0.1", *, autoplay: bool = False) -> Iterator[Any]:
+    """A :class:`app.dashboard.Dashboard` on a free port, stopped afterwards (animation paused by default)."""
     from .dashboard import Dashboard
 
-    dash = Dashboard(host=host, port=0)
+    dash = Dashboard(host=host, port=0, autoplay=autoplay)
     try:
         yield dash
     finally:
@@ -82,7 +82,7 @@ def press_slider(page, label: str, key: str = "ArrowRight", times: int = 1) -> f
     s = slider(page, label)
     s.focus()
     for _ in range(times):
-        s.press(key)
+        page.keyboard.press(key)  # no actionability wait: the slider has focus
     return float(s.get_attribute("aria-valuenow"))
 
 

@@ -33,7 +33,7 @@ PLOT_PANEL_WIDTH = 560
 class Session:
     """The per-browser state: panels, scene, animation."""
 
-    def __init__(self, client: viser.ClientHandle) -> None:
+    def __init__(self, client: viser.ClientHandle, *, autoplay: bool = True) -> None:
         self.client = client
         self._closed = False
         gui = client.gui
@@ -42,13 +42,13 @@ class Session:
                 "buttons": None,
                 "image": {"image_url_light": data_url("logo.svg"), "image_url_dark": None, "image_alt": "Maglev Studio", "href": None},
             },
-            control_layout="fixed",
             control_width="large",
             dark_mode=False,
             show_logo=False,
             show_share_button=False,
             brand_color=BRAND,
         )
+        gui.main_panel.dock_right()
         client.camera.position = (geo.SPAN / 2 + 9.0, -13.0, 3.6)
         client.camera.look_at = (geo.SPAN / 2 - 2.0, 0.0, -1.2)
         client.camera.up_direction = (0.0, 0.0, 1.0)
@@ -65,7 +65,7 @@ class Session:
             panel.set_width(PLOT_PANEL_WIDTH)
         self.lift = LiftPanel(gui, tab_a, on_track=lambda tr: self._track("lift", tr), send_file=self._send, exaggeration=self._ex)
         self.guideway = GuidewayPanel(gui, tab_b, on_track=lambda tr: self._track("guideway", tr), send_file=self._send, exaggeration=self._ex, visible=False)
-        self.animator = Animator(client, self.scene, exaggeration=100.0)
+        self.animator = Animator(client, self.scene, exaggeration=100.0, autoplay=autoplay)
         self.study.on_click(lambda e: self.open(e.target.value))
         self.active = STUDY_A
         self.lift.request_curve()
@@ -75,7 +75,7 @@ class Session:
         return float(self.animator.exaggeration.value)
 
     def _send(self, name: str, data: bytes) -> None:
-        self.client.send_file_download(name, data)
+        self.client.send_file_download(name, data, save_immediately=True)
 
     def _track(self, study: str, track) -> None:
         animator = getattr(self, "animator", None)
@@ -106,7 +106,9 @@ class Session:
 class Dashboard:
     """The server and its sessions."""
 
-    def __init__(self, host: str = "0.0.0.0", port: int = 8080, *, on_session: Callable[[Session], None] | None = None) -> None:
+    def __init__(self, host: str = "0.0.0.0", port: int = 8080, *, autoplay: bool = True, on_session: Callable[[Session], None] | None = None) -> None:
+        """``autoplay=False`` starts each client's animation paused (tests and benchmarks:
+        software WebGL redrawing at 30 fps competes with the solvers for the CPU)."""
         self.server = viser.ViserServer(host=host, port=port, label="Maglev Studio")
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
@@ -115,7 +117,7 @@ class Dashboard:
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
             try:
-                session = Session(client)
+                session = Session(client, autoplay=autoplay)
             except Exception:  # noqa: BLE001 - one broken client must not stop the server
                 log.exception("could not set up the dashboard for client %s", client.client_id)
                 return

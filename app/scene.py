@@ -77,6 +77,18 @@ def beam_vertices(z_g: float, a: float, exaggeration: float, span: float = geo.S
     return verts
 
 
+def _look_down() -> tuple[float, float, float, float]:
+    """Orientation of the key light: from the front-left, above (a rotation of -z towards the scene)."""
+    # three.js directional lights shine along their local -z; tilt 40 deg about x and 25 deg about z
+    ax, az = np.radians(-40.0), np.radians(25.0)
+    qx = np.array([np.cos(ax / 2), np.sin(ax / 2), 0.0, 0.0])
+    qz = np.array([np.cos(az / 2), 0.0, 0.0, np.sin(az / 2)])
+    w1, x1, y1, z1 = qz
+    w2, x2, y2, z2 = qx
+    q = (w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2, w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2)
+    return tuple(float(v) for v in q)
+
+
 def _segments(poly: np.ndarray) -> np.ndarray:
     return np.stack([poly[:-1], poly[1:]], axis=1).astype(np.float32)
 
@@ -89,6 +101,12 @@ class VehicleScene:
         self.a = float(a)
         self.span = float(span)
         self.root = root
+        # shadows double the cost of every frame (and software WebGL is common on servers)
+        # and an environment map costs ~2x per frame: plain lights instead
+        scene.configure_environment_map(None)
+        scene.configure_default_lights(enabled=False, cast_shadow=False)
+        scene.add_light_hemisphere(f"{root}/sky", sky_color=(255, 255, 255), ground_color=(110, 115, 125), intensity=2.2)
+        scene.add_light_directional(f"{root}/sun", intensity=2.0, wxyz=_look_down(), cast_shadow=False)
         ground_z = geo.BEAM_TOP - geo.BEAM_DEPTH - geo.PIER_HEIGHT
         scene.add_grid(
             f"{root}/ground",
@@ -105,6 +123,8 @@ class VehicleScene:
                 color=pier.color,
                 dimensions=tuple(2 * h for h in pier.half_size),
                 position=pier.center,
+                cast_shadow=False,
+                receive_shadow=False,
             )
         self.beam = scene.add_mesh_simple(
             f"{root}/beam",
@@ -113,6 +133,8 @@ class VehicleScene:
             color=BEAM_COLOR,
             flat_shading=True,
             side="double",
+            cast_shadow=False,
+            receive_shadow=False,
         )
         self.boxes = {}
         for name, box in geo.bodies(a=self.a).items():
@@ -121,6 +143,8 @@ class VehicleScene:
                 color=box.color,
                 dimensions=tuple(2 * h for h in box.half_size),
                 position=box.center,
+                cast_shadow=False,
+                receive_shadow=False,
             )
         self.springs = {}
         for name, poly in geo.suspension_lines(geo.bodies(a=self.a)):
@@ -155,7 +179,7 @@ class VehicleScene:
         car = boxes["car"]
         self.label.position = (self.a, 0.0, car.center[2] + car.half_size[2] + 0.6)
         if ex != self.exaggeration:
-            self.label.text = f"displacements x{ex:g} (exaggerated)"
+            self.label.text = "displacements at true scale" if ex == 1 else f"displacements x{ex:g} (exaggerated)"
         self.pose = pose
         self.exaggeration = ex
 

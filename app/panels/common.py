@@ -16,14 +16,15 @@ class PlotWidget:
     ``version`` counts redraws (tests and the benchmark read it).
     """
 
-    def __init__(self, gui, title: str, x_label: str, y_label: str, *, aspect: float = 1.7, legend: Sequence[tuple[str, str, bool]] = ()) -> None:
+    def __init__(self, gui, title: str, x_label: str, y_label: str, *, aspect: float = 1.7, legend: Sequence[tuple[str, str, bool]] = (), log_x: bool = False) -> None:
+        self.log_x = log_x
         self.title = title
         self.x_label = x_label
         self.y_label = y_label
         self.version = 0
         self.last: plots.PlotData | None = None
         self.legend = gui.add_html(plots.legend_html(legend), visible=bool(legend))
-        empty = plots.compose([], x_label=x_label)
+        empty = plots.compose([], x_label=x_label, x_range=(0.2, 30.0) if log_x else None)
         self.handle = gui.add_uplot(
             empty.data,
             empty.series,
@@ -41,12 +42,11 @@ class PlotWidget:
             {"label": self.y_label, "labelSize": 20, "size": 56},
         )
 
-    @staticmethod
-    def _scales(pd: plots.PlotData) -> dict[str, Any]:
-        return {
-            "x": {"time": False, "auto": False, "range": pd.x_range},
-            "y": {"auto": False, "range": pd.y_range},
-        }
+    def _scales(self, pd: plots.PlotData) -> dict[str, Any]:
+        x: dict[str, Any] = {"time": False, "auto": False, "range": pd.x_range}
+        if self.log_x and pd.x_range[0] > 0:
+            x.update(distr=3, log=10)
+        return {"x": x, "y": {"auto": False, "range": pd.y_range}}
 
     def show(self, pd: plots.PlotData, *, title: str | None = None) -> None:
         h = self.handle

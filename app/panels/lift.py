@@ -115,8 +115,8 @@ class LiftPanel:
                 self.export = gui.add_button_group("export", ("CSV", "JSON", "Recording (.rrd)"), hint="download the plotted curves (units in the headers) or a rerun recording")
                 self.export_info = gui.add_html("")
         with plot_area:
-            self.amp_plot = PlotWidget(gui, "First-harmonic amplitude", "f [Hz]", "amplitude [mm]", legend=self._legend())
-            self.offset_plot = PlotWidget(gui, "Vibration-centre offset a0", "f [Hz]", "a0 [mm]")
+            self.amp_plot = PlotWidget(gui, "First-harmonic amplitude", "f [Hz] (log)", "amplitude [mm]", legend=self._legend(), log_x=True)
+            self.offset_plot = PlotWidget(gui, "Vibration-centre offset a0", "f [Hz] (log)", "a0 [mm]", log_x=True)
             self.trace_plot = PlotWidget(gui, "One period", "t [s]", "displacement [mm]", aspect=2.0)
             self.spectrum_plot = PlotWidget(gui, "Harmonic spectrum of s", "harmonic k", "amplitude [mm]", aspect=2.4)
             with gui.add_folder("Parameter curves (Figs. 11-14)", expand_by_default=True):
@@ -385,7 +385,8 @@ class LiftPanel:
         self.pick_info.content = self._solution_html(sol, res)
         v = sol.validity
         if v is not None and not v.ok:
-            self.warnings.content = status_html("<b>Outside the model's range:</b> " + " ".join(esc(w) for w in v.warnings), "warn")
+            items = "".join(f"<li>{esc(w)}</li>" for w in v.warnings)
+            self.warnings.content = status_html(f"<b>Outside the model's range:</b><ul style='margin:2px 0 0 16px;padding:0'>{items}</ul>", "warn")
             self.warnings.visible = True
         else:
             self.warnings.visible = False
