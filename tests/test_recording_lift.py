@@ -134,3 +134,18 @@ def test_cli_lift_record_bad_input(tmp_path, capsys, extra, message):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("maglev: error:") and message in err and "\n" not in err
+
+
+def test_registering_record_leaves_the_lift_commands_intact():
+    """``record`` copies the options of periodic/frc/timesim without taking them away from those commands."""
+    from maglev.cli import build_parser
+
+    parser = build_parser()
+    for argv in (["lift", "periodic", "--f", "2", "--set", "kd=70", "--harmonics", "3", "--force", "exact"],
+                 ["lift", "frc", "--fmin", "0.5", "--fmax", "3", "--no-stability", "--json", "-"],
+                 ["lift", "timesim", "--f", "2", "--periods", "5", "--from-hb", "--harmonics", "3"],
+                 ["lift", "record", "--f", "2", "--fmax", "3", "--periods", "5", "--sim", "--harmonics", "3"]):
+        args = parser.parse_args(argv)
+        assert args.command == argv[1]
+    args = parser.parse_args(["lift", "record", "--f", "2"])
+    assert (args.fmin, args.fmax, args.periods, args.show_periods, args.out) == ("0.2", "30", "50", 3, "maglev-lift.rrd")
