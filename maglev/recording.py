@@ -133,7 +133,8 @@ def lift_recording(
 
     rec, stream = _new_stream(LIFT_APP_ID)
     rec.send_recording_name(f"Study A: f = {f:g} Hz{_gains(params, ('kp', 'kd', 'C_L'))}")
-    rec.send_blueprint(_lift_blueprint(curve is not None), make_active=True, make_default=True)
+    curve_timeline = _curve_timeline(str(getattr(curve, "parameter", "f"))) if curve is not None else None
+    rec.send_blueprint(_lift_blueprint(curve_timeline), make_active=True, make_default=True)
 
     # time series of the periodic solution
     for k, name in enumerate(dofs):
@@ -577,7 +578,7 @@ def _log_curve(rec, curve: Any, dofs: tuple[str, ...]) -> None:
             rec.log("curve/stable", rr.SeriesPoints(names="stable (1) / unstable (0)", marker_sizes=[2.0]), static=True)
 
 
-def _lift_blueprint(with_curve: bool):
+def _lift_blueprint(curve_timeline: str | None):
     import rerun.blueprint as rrb
 
     left = rrb.Vertical(
@@ -593,9 +594,9 @@ def _lift_blueprint(with_curve: bool):
         rrb.TextDocumentView(origin="/info/notes", name="notes"),
         rrb.TextDocumentView(origin="/info/parameters", name="parameters"),
     ]
-    if with_curve:
+    if curve_timeline is not None:
         tabs.insert(0, rrb.TimeSeriesView(origin="/curve/amplitude1",
-                                          name="first-harmonic amplitude [m] (select the timeline f_mHz)"))
+                                          name=f"first-harmonic amplitude [m] (select the timeline {curve_timeline})"))
     right = rrb.Vertical(rrb.Spatial3DView(origin="/world", name="3D (exaggerated)"), rrb.Tabs(*tabs), row_shares=[3, 2])
     return rrb.Blueprint(rrb.Horizontal(left, right), rrb.TimePanel(timeline="t"), collapse_panels=False)
 
@@ -728,6 +729,10 @@ def _lift_notes(solution, curve, sim, ex, periods, t_start) -> str:
         )
         if _get(sim, "message"):
             lines.append(f"- {_get(sim, 'message')}")
+        f_sim = _positive_or(_get(sim, "f"), None)
+        if f_sim is not None and abs(f_sim - float(solution.f)) > 1e-9 * float(solution.f):
+            lines.append(f"- **warning:** the simulation ran at f = {f_sim:g} Hz, the periodic solution is at "
+                         f"{_fmt(solution.f)} Hz: the two do not overlap")
         if not np.all(np.isfinite(np.asarray(sim.q, dtype=float))):
             lines.append("- **warning:** the simulation holds non-finite values (it diverged)")
     return "\n".join(lines) + "\n"

@@ -370,3 +370,17 @@ def test_a_solution_that_did_not_converge_is_recorded_with_a_warning():
     sol.message = "no periodic solution found"
     notes = str(rec.read_recording(rec.lift_recording(sol, FakeParams()))["/info/notes"].static["TextDocument:text"][0])
     assert "converged: False" in notes and "did not converge" in notes and "no periodic solution found" in notes
+
+
+def test_a_parameter_sweep_curve_gets_its_own_timeline_and_a_mismatched_sim_a_warning():
+    curve = FakeCurve()
+    curve.parameter, curve.unit = "kp", "A/m"
+    curve.values = np.array([700.0, 1000.0, 2000.0, 3500.5, 5000.0, 6000.0, 7000.0])
+    sim = FakeLiftSim(f=1.25)
+    sim.f = 2.0
+    ents = rec.read_recording(rec.lift_recording(FakeSolution(f=1.25), FakeParams(), curve=curve, sim=sim))
+    e = ents["/curve/amplitude1/s"]
+    np.testing.assert_array_equal(e.times["kp_x1000"], np.round(curve.values * 1000).astype(np.int64))
+    assert "f_mHz" not in e.times
+    notes = str(ents["/info/notes"].static["TextDocument:text"][0])
+    assert "do not overlap" in notes and "over `kp` [A/m]" in notes
