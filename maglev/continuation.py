@@ -7,8 +7,9 @@ curve from ``lam0`` towards ``lam_end``:
 
 - tangent predictor, Newton corrector on the residual plus the
   pseudo-arclength condition ``t · (u - u_pred) = 0``;
-- adaptive step (grows after quick convergence, halves after failure or a
-  too sharp turn of the tangent);
+- adaptive step (grows after quick convergence, halves after a failure or a
+  sharp turn of the tangent; a step whose tangent turns by more than twice
+  ``max_angle`` is rejected, since it may have jumped to another branch);
 - turning points (folds) detected by a sign change of the tangent's
   ``lam`` component and located by regula falsi along the arc;
 - a ``check(y, lam)`` hook that may stop the run with a reason (leaving a
@@ -151,7 +152,7 @@ def _locate_fold(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, t_new: np.nda
     a, fa = 0.0, float(t[n])
     b, fb = h, float(t_new[n])
     lam_best = float(u[n]) + fa * (h * fa / (fa - fb)) + (fb - fa) / (2 * h) * (h * fa / (fa - fb)) ** 2
-    for _ in range(12):
+    for _ in range(8):
         sig = a - fa * (b - a) / (fb - fa)
         res = _corrector(fun, u + sig * t, t, s)
         if res is None:
@@ -163,7 +164,7 @@ def _locate_fold(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, t_new: np.nda
             break
         fc = float(tc[n])
         lam_best = float(uc[n])
-        if abs(fc) < 1e-10:
+        if abs(fc) < 1e-8:
             break
         if fc * fa > 0:
             a, fa = sig, fc
@@ -171,7 +172,7 @@ def _locate_fold(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, t_new: np.nda
         else:
             b, fb = sig, fc
             fa *= 0.5
-        if abs(b - a) < 1e-12 * max(1.0, h):
+        if abs(b - a) < 1e-9 * h:
             break
     return lam_best
 
@@ -236,8 +237,13 @@ def continue_curve(
                 t_new = _tangent(J, Jl, t)
             except np.linalg.LinAlgError:
                 t_new = None
-            if t_new is not None and float(t_new @ t) < math.cos(s.max_angle) and h > s.min_step * 4:
-                t_new = None  # turned too sharply: the step may have jumped branches
+            sharp = False
+            if t_new is not None:
+                c = float(t_new @ t)
+                if c < math.cos(2 * s.max_angle) and h > s.min_step * 4:
+                    t_new = None  # turned too sharply: the step may have jumped branches
+                elif c < math.cos(s.max_angle):
+                    sharp = True  # accepted, but the next step is shorter
         if t_new is None:
             h *= s.shrink
             if h < s.min_step:
@@ -277,7 +283,9 @@ def continue_curve(
             out.reason = "done"
             return out
         u, t = u_new, t_new
-        if it <= 2:
+        if sharp:
+            h = max(h * s.shrink, s.min_step)
+        elif it <= 2:
             h = min(h * s.grow, s.max_step)
         elif it >= 5:
             h = max(h * 0.7, s.min_step)

@@ -77,7 +77,8 @@ def _rhs_factory(sysm: ForcedSystem, omega: float):
         if g is not None:
             _, gx, gv = g(np.array([y[j]]), np.array([y[n + j]]))
             Jm[n:, j] -= Minv_j * float(gx[0])
-            Jm[n:, n + j] -= Minv_j * float(gv[0])
+            if gv is not None:
+                Jm[n:, n + j] -= Minv_j * float(gv[0])
         return Jm
 
     return rhs, jac

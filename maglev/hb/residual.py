@@ -24,7 +24,7 @@ import numpy as np
 
 from .basis import HarmonicBasis, alias_free_samples, generous_samples
 
-# g(x, v) -> (g, dg/dx, dg/dv), each an array like x
+# g(x, v) -> (g, dg/dx, dg/dv), each an array like x (dg/dv may be None: no velocity dependence)
 NonlinearForce = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 
@@ -116,8 +116,11 @@ class HBResidual:
             b = self.basis
             x, xt, g, gx, gv = nl
             R[self.sl] += b.P @ g
-            J[self.sl, self.sl] += b.P @ (gx[:, None] * b.E + (omega * gv)[:, None] * b.ED)
-            Jw[self.sl] += b.P @ (gv * xt)
+            if gv is None:  # force independent of the velocity (e.g. Duffing)
+                J[self.sl, self.sl] += b.P @ (gx[:, None] * b.E)
+            else:
+                J[self.sl, self.sl] += b.P @ (gx[:, None] * b.E + (omega * gv)[:, None] * b.ED)
+                Jw[self.sl] += b.P @ (gv * xt)
         return R, J, Jw
 
     def linear_solution(self, omega: float, extra_K: np.ndarray | None = None) -> np.ndarray:

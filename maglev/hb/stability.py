@@ -67,7 +67,7 @@ def hill_matrix(res: HBResidual, a: np.ndarray, omega: float, J: np.ndarray | No
         _, J, _ = res.evaluate(a, omega)
     D1 = D1c + omega * D1m
     nl = res.nonlinear_samples(a, omega)
-    if nl is not None:
+    if nl is not None and nl[4] is not None:
         gv = nl[4]
         b = res.basis
         D1[res.sl, res.sl] += b.P @ (gv[:, None] * b.E)
@@ -88,7 +88,8 @@ def averaged_exponents(res: HBResidual, a: np.ndarray, omega: float) -> np.ndarr
     if nl is not None:
         j = sysm.nl_dof
         K[j, j] += float(np.mean(nl[3]))
-        C[j, j] += float(np.mean(nl[4]))
+        if nl[4] is not None:
+            C[j, j] += float(np.mean(nl[4]))
     n = sysm.n
     Minv = np.linalg.inv(sysm.M)
     A = np.zeros((2 * n, 2 * n))
@@ -205,6 +206,8 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
         kw = np.arange(1, res.H + 1) * omega
         v = ck @ (kw * sin[j]) - sk @ (kw * cos[j])
         _, gx, gv = sysm.g(x, v)
+        if gv is None:
+            gv = np.zeros_like(gx)
         if not (np.all(np.isfinite(gx)) and np.all(np.isfinite(gv))):
             nan = np.full(2 * n, np.nan + 0j)
             return HillResult(nan, nan, False, float("nan"))

@@ -31,7 +31,7 @@ def duffing_system(p: DuffingParams) -> ForcedSystem:
     k3 = p.k3
 
     def g(x, v):
-        return k3 * x**3, 3.0 * k3 * x * x, np.zeros_like(x)
+        return k3 * x**3, 3.0 * k3 * x * x, None  # no velocity dependence
 
     return ForcedSystem(
         M=np.array([[p.m]]), C=np.array([[p.c]]), K=np.array([[p.k]]),
