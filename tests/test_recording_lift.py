@@ -149,3 +149,38 @@ def test_registering_record_leaves_the_lift_commands_intact():
         assert args.command == argv[1]
     args = parser.parse_args(["lift", "record", "--f", "2"])
     assert (args.fmin, args.fmax, args.periods, args.show_periods, args.out) == ("0.2", "30", "50", 3, "maglev-lift.rrd")
+
+
+def _documented_entities(section: str) -> set[str]:
+    """Entity paths of one table in docs/recordings.md, with ``{a,b}`` expanded."""
+    import itertools
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "recordings.md").read_text(encoding="utf-8")
+    body = text.split(section, 1)[1].split("\n## ", 1)[0]
+    out = set()
+    for line in body.splitlines():
+        m = re.match(r"\| `(/[^`]*)` \|", line)
+        if not m:
+            continue
+        parts = re.split(r"\{([^}]*)\}", m.group(1))
+        choices = [[p] if i % 2 == 0 else p.split(",") for i, p in enumerate(parts)]
+        out |= {"".join(c) for c in itertools.product(*choices)}
+    return out
+
+
+def test_docs_list_exactly_the_entities_of_full_recordings():
+    from maglev.models.guideway import GuidewayParams
+    from maglev.studies import guideway
+
+    lp = LiftParams(kd=70.0)
+    sol = lift.periodic_solution(lp, 2.0)
+    curve = lift.frequency_response(lp, 0.2, 3.0)
+    sim = lift.time_simulation(lp, 2.0, periods=4)
+    lift_ents = set(rec.read_recording(rec.lift_recording(sol, lp, curve=curve, sim=sim))) - {"/__properties"}
+    assert lift_ents == _documented_entities("## Study A")
+    gp = GuidewayParams()
+    run = guideway.simulate(gp, "K1", current="coil", t_end=0.6)
+    gw_ents = set(rec.read_recording(rec.guideway_recording(run, gp))) - {"/__properties"}
+    assert gw_ents == _documented_entities("## Study B")
