@@ -138,15 +138,21 @@ def _validation(params: LiftParams) -> dict:
 def _trace(ax, params: LiftParams, f: float, title: str) -> dict:
     p = periodic_solution(params, f, harmonics=5)
     sim = time_simulation(params, f, periods=_periods(params, f))
-    t = np.asarray(sim.t)
+    full = sim
     T = 1.0 / f
-    if sim.success:
+    if not sim.success and np.asarray(sim.t).size < 2:
+        # the run failed and kept no samples: show its first 3 periods instead
+        sim = time_simulation(params, f, periods=3)
+    t = np.asarray(sim.t)
+    if full.success:
         keep = t >= t[-1] - 3 * T
     else:  # show the run up to where it failed
         keep = t >= max(0.0, t[-1] - 4 * T)
     tt = t[keep]
-    ax.plot(tt, np.asarray(sim.q)[S, keep] * MM, color="C3", lw=2.5, alpha=0.5,
-            label="time integration from rest" + ("" if sim.success else " (escapes)"))
+    label = "time integration from rest"
+    if not full.success:
+        label += f" (first {t[-1]:.0f} s shown;\nthe full {_periods(params, f)}-period run diverges)"
+    ax.plot(tt, np.asarray(sim.q)[S, keep] * MM, color="C3", lw=2.5, alpha=0.5, label=label)
     ax.plot(tt, p.displacement(tt)[S] * MM, "--", color="C0", lw=1.2,
             label=f"IHB, H = 5 ({'stable' if p.stable else 'unstable'})")
     ax.set_xlabel("t [s]")
@@ -154,9 +160,9 @@ def _trace(ax, params: LiftParams, f: float, title: str) -> dict:
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    out = {"f": f, "ti_success": bool(sim.success), "ti_message": sim.message, "hb_stable": p.stable,
+    out = {"f": f, "ti_success": bool(full.success), "ti_message": full.message, "hb_stable": p.stable,
            "hb_validity_warnings": p.validity.warnings}
-    if sim.success:
+    if full.success:
         out["max_abs_diff_mm"] = float(np.max(np.abs(np.asarray(sim.q)[S, keep] - p.displacement(tt)[S])) * MM)
         out["hb_peak_to_peak_mm"] = float(np.ptp(p.displacement(tt)[S]) * MM)
     return out
@@ -208,51 +214,55 @@ def _periods(params, f: float) -> int:
     return int(max(30, np.ceil(np.log(1e5) / sigma * f) + 10))
 
 
-def _param_caption(params: LiftParams, **extra) -> str:
+def _param_caption(params: LiftParams, skip: tuple = ()) -> str:
     d = params.as_dict()
-    d.update(extra)
-    keys = ("kp", "kd", "C_L", "A0", "delta0", "m_e", "lift_convention")
+    keys = [k for k in ("kp", "kd", "C_L", "A0", "delta0", "m_e", "pole_area", "turns", "lift_convention")
+            if k not in skip]
     return "  ".join(f"{k}={d[k]:g}" if isinstance(d[k], float) else f"{k}={d[k]}" for k in keys)
 
 
 def fig_linear_vs_nonlinear(out: Path, params: LiftParams) -> None:
-    """Paper Figs. 3-4: the linear model has no offset and no higher harmonics."""
-    p0 = params.replace(kp=1000.0, kd=10.0, C_L=0.0)
+    """Paper Figs. 3-4 (C_L = 0, kp = 1000, kd = 10, f = 1): the linear model has no offset, no higher harmonics."""
     f = 1.0
-    sol = {m: periodic_solution(p0, f, force=m, harmonics=5) for m in ("linear", "taylor3", "exact")}
-    NUMBERS["linear_vs_nonlinear"] = {
-        m: {
-            "a0_mm": float(s.a0[S] * MM),
-            "harmonics_mm": (s.amplitude[S] * MM).tolist(),
-            "validity": {
+    fig, axs = plt.subplots(2, 2, figsize=(12, 8))
+    NUMBERS["linear_vs_nonlinear"] = {}
+    for row, A0 in enumerate((25000.0, 5000.0)):
+        p0 = params.replace(kp=1000.0, kd=10.0, C_L=0.0, A0=A0)
+        sol = {m: periodic_solution(p0, f, force=m, harmonics=5) for m in ("linear", "taylor3", "exact")}
+        NUMBERS["linear_vs_nonlinear"][f"A0={A0:g}"] = {
+            m: {
+                "converged": s.converged,
+                "stable": s.stable,
+                "a0_mm": float(s.a0[S] * MM),
+                "harmonics_mm": (s.amplitude[S] * MM).tolist(),
                 "peak_gap_ratio": s.validity.peak_gap_ratio,
                 "peak_current_ratio": s.validity.peak_current_ratio,
+                "current_reverses": s.validity.current_reverses,
                 "taylor_error": s.validity.taylor_error,
-            },
+            }
+            for m, s in sol.items()
         }
-        for m, s in sol.items()
-    }
-    fig, axs = plt.subplots(1, 2, figsize=(11, 4))
-    t = np.linspace(0, 2.0 / f, 400)
-    for (m, s), c in zip(sol.items(), ("C2", "C0", "C1")):
-        axs[0].plot(t, s.displacement(t)[S] * MM, color=c, label=m)
-        k = np.arange(0, s.harmonics + 1)
-        amps = np.concatenate([[abs(s.a0[S])], s.amplitude[S]]) * MM
-        off = {"linear": -0.25, "taylor3": 0.0, "exact": 0.25}[m]
-        axs[1].bar(k + off, amps, width=0.25, color=c, label=m)
-    axs[0].axhline(0, color="k", lw=0.5)
-    axs[0].set_xlabel("t [s]")
-    axs[0].set_ylabel("magnet displacement s [mm]")
-    axs[0].set_title(f"Magnet motion, f = {f:g} Hz")
-    axs[0].legend(fontsize=8)
-    axs[0].grid(True, alpha=0.3)
-    axs[1].set_yscale("log")
-    axs[1].set_xlabel("harmonic order k (0 = |a30|, the offset)")
-    axs[1].set_ylabel("amplitude [mm]")
-    axs[1].set_title("Spectrum (paper Figs. 3-4)")
-    axs[1].legend(fontsize=8)
-    axs[1].grid(True, alpha=0.3, which="both")
-    fig.suptitle(_param_caption(p0), fontsize=8)
+        t = np.linspace(0, 2.0 / f, 400)
+        for (m, s), c in zip(sol.items(), ("C2", "C0", "C1")):
+            axs[row, 0].plot(t, s.displacement(t)[S] * MM, color=c, label=m)
+            k = np.arange(0, s.harmonics + 1)
+            amps = np.concatenate([[abs(s.a0[S])], s.amplitude[S]]) * MM
+            off = {"linear": -0.25, "taylor3": 0.0, "exact": 0.25}[m]
+            axs[row, 1].bar(k + off, amps, width=0.25, color=c, label=m)
+        axs[row, 0].axhline(0, color="k", lw=0.5)
+        axs[row, 0].set_xlabel("t [s]")
+        axs[row, 0].set_ylabel("magnet displacement s [mm]")
+        warn = "" if sol["taylor3"].validity.ok else " - taylor3 outside its validity"
+        axs[row, 0].set_title(f"A0 = {A0 / 1e3:g} kN, f = {f:g} Hz{warn}", fontsize=10)
+        axs[row, 0].legend(fontsize=8)
+        axs[row, 0].grid(True, alpha=0.3)
+        axs[row, 1].set_yscale("log")
+        axs[row, 1].set_xlabel("harmonic order k (0 = |a30|, the offset)")
+        axs[row, 1].set_ylabel("amplitude [mm]")
+        axs[row, 1].set_title(f"Spectrum (paper Figs. 3-4), A0 = {A0 / 1e3:g} kN", fontsize=10)
+        axs[row, 1].legend(fontsize=8)
+        axs[row, 1].grid(True, alpha=0.3, which="both")
+    fig.suptitle(_param_caption(params.replace(kp=1000.0, kd=10.0, C_L=0.0), skip=("A0",)), fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "lift_linear_vs_nonlinear.png", dpi=110)
     plt.close(fig)
@@ -315,7 +325,7 @@ def _family(out: Path, params: LiftParams, name: str, values, fname: str, title:
         axs[1, 0].set_ylabel("first-harmonic amplitude [mm]")
         axs[0, 0].legend(fontsize=8)
         fig.suptitle(f"{title}, A0 = {A0 / 1e3:g} kN    (dotted: unstable; grey dots: outside the model's validity;"
-                     f" bar: curve stopped)\n" + _param_caption(params.replace(**base, A0=A0)), fontsize=9)
+                     f" bar: curve stopped)\n" + _param_caption(params.replace(**base, A0=A0), skip=(name, "C_L")), fontsize=9)
         fig.tight_layout()
         name_out = fname.removesuffix(".png") + suffix + ".png"
         fig.savefig(out / name_out, dpi=110)
@@ -340,6 +350,7 @@ def fig_cl_sweep(out: Path, params: LiftParams) -> None:
         cols = (("kp", KP_FAMILY, {"kd": 10.0}, "physical"), ("kd", KD_FAMILY, {"kp": 1000.0}, "physical"),
                 ("kp", (1000.0, 5000.0), {"kd": 10.0}, "paper"))
         for col, (name, values, base, conv) in enumerate(cols):
+            drawn = 0
             for i, v in enumerate(values):
                 p = params.replace(**base, A0=A0, lift_convention=conv, **{name: v})
                 curve = parameter_sweep(p, "C_L", -1.6, 1.6, f=1.0, harmonics=5, stability=True)
@@ -351,6 +362,7 @@ def fig_cl_sweep(out: Path, params: LiftParams) -> None:
                 st = _stable_mask(curve)
                 a0 = curve.a0[:, S] * MM
                 amp = curve.amplitude1[:, S] * MM
+                drawn += 1
                 ls = "C%d" % (i if conv == "physical" else i + 5)
                 _plot_curve(axs[0, col], x, a0, st, ls, f"{name}={v:g}")
                 _plot_curve(axs[1, col], x, amp, st, ls, f"{name}={v:g}")
@@ -369,15 +381,21 @@ def fig_cl_sweep(out: Path, params: LiftParams) -> None:
                 }
             fixed = ", ".join(f"{k} = {v:g}" for k, v in base.items())
             axs[0, col].set_title(f"varying {name} ({fixed}), lift convention: {conv}", fontsize=10)
+            if drawn < len(values):
+                missing = ", ".join(f"{name}={v:g}" for v in values if "C_L_range" not in numbers[f"{conv},{name}={v:g}"])
+                axs[1, col].text(0.02, 0.98, f"no periodic orbit inside the gap at C_L = -1.6 for {missing}",
+                                 transform=axs[1, col].transAxes, va="top", fontsize=8, wrap=True)
             axs[1, col].set_xlabel("lift coefficient C_L (> 0: upward)")
             axs[0, col].axhline(0, color="k", lw=0.5)
             axs[0, col].legend(fontsize=8)
             for ax in axs[:, col]:
                 ax.grid(True, alpha=0.3)
+                ax.set_xlim(-1.7, 1.7)  # a sweep that folds back may run past the requested range
         axs[0, 0].set_ylabel("offset a30 [mm] (+ = gap opens)")
         axs[1, 0].set_ylabel("first-harmonic amplitude [mm]")
         fig.suptitle(f"C_L sweeps at f = 1 Hz (paper Figs. 11-14), A0 = {A0 / 1e3:g} kN   "
-                     "(dotted: unstable; grey dots: outside validity)\n" + _param_caption(params.replace(A0=A0)),
+                     "(dotted: unstable; grey dots: outside validity)\n"
+                     + _param_caption(params.replace(A0=A0), skip=("kp", "kd", "C_L", "lift_convention")),
                      fontsize=9)
         fig.tight_layout()
         fig.savefig(out / f"lift_cl_sweep{suffix}.png", dpi=110)
