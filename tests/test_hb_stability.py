@@ -68,3 +68,23 @@ def test_batched_expm_matches_scipy():
     X = rng.normal(size=(20, 6, 6)) * np.logspace(-3, 1.5, 20)[:, None, None]
     ref = np.array([expm(x) for x in X])
     np.testing.assert_allclose(expm_batched(X), ref, rtol=1e-9, atol=1e-12 * np.max(np.abs(ref)))
+
+
+def test_hill_method_agrees_with_floquet_on_the_duffing_curve():
+    from maglev.hb.residual import HBResidual
+    from maglev.hb.stability import floquet_stability, hill_stability
+    from maglev.models.duffing import DuffingParams, duffing_system
+    from maglev.studies.duffing import frequency_response
+
+    p = DuffingParams()
+    res = HBResidual(duffing_system(p), 7)
+    c = frequency_response(p, harmonics=7, stability=False)
+    decisions = []
+    for q in c.points:
+        a = res.pack([q.a0], q.cos[None], q.sin[None])
+        h, f = hill_stability(res, a, q.omega), floquet_stability(res, a, q.omega)
+        assert h.stable == f.stable
+        decisions.append(f.stable)
+        if f.stable and f.max_abs_multiplier < 0.85:  # away from the folds the exponents themselves agree
+            assert abs(np.max(h.exponents.real) - np.max(f.exponents.real)) < 1e-6
+    assert decisions.count(False) > 5 and decisions.count(True) > 30

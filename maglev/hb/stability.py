@@ -9,7 +9,11 @@ small steps. All sub-interval exponentials are computed in one
 batched call and multiplied by a pairwise tree. Tests compare it with a
 monodromy matrix from adaptive time integration.
 
-Alternative (:func:`hill_stability`), Hill's method:
+Alternative (:func:`hill_stability`, for comparison; the studies use the
+Floquet route), Hill's method. It agrees with the Floquet route on the
+Duffing oscillator (tested) but its eigenvalue selection is fragile for the
+lift model, whose stiff magnet modes (~40-270 Hz) lie far above H times the
+forcing frequency:
 
 A perturbation ``e^{lambda t} p(t)`` (``p`` periodic) of the orbit satisfies
 the quadratic eigenproblem ``(lambda^2 D2 + lambda D1 + J) p = 0`` in
