@@ -595,8 +595,9 @@ def _lift_blueprint(curve_timeline: str | None):
         rrb.TextDocumentView(origin="/info/parameters", name="parameters"),
     ]
     if curve_timeline is not None:
-        tabs.insert(0, rrb.TimeSeriesView(origin="/curve/amplitude1",
-                                          name=f"first-harmonic amplitude [m] (select the timeline {curve_timeline})"))
+        tabs.insert(0, rrb.TimeSeriesView(
+            origin="/curve/amplitude1", contents=["+ /curve/amplitude1/s", "+ /curve/amplitude1/z_f"],
+            name=f"first-harmonic amplitude of s and z_f [m] (select the timeline {curve_timeline})"))
     right = rrb.Vertical(rrb.Spatial3DView(origin="/world", name="3D (exaggerated)"), rrb.Tabs(*tabs), row_shares=[3, 2])
     return rrb.Blueprint(rrb.Horizontal(left, right), rrb.TimePanel(timeline="t"), collapse_panels=False)
 
