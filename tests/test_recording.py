@@ -232,11 +232,11 @@ def test_parameters_and_notes_documents():
     assert "a test warning" in notes and "f = 1.25 Hz" in notes and "7 points" in notes
 
 
-def test_guideway_recording_series_and_frames():
+def test_guideway_recording_series_and_frames(tmp_path):
     sim = FakeGuidewaySim()
     ex = 100.0
     data = rec.guideway_recording(sim, FakeParams(), exaggeration=ex)
-    reader_apps = [r.application_id for r in RrdReader(rec.save_recording(data, _tmp_file())).recordings()]
+    reader_apps = [r.application_id for r in RrdReader(rec.save_recording(data, tmp_path / "gw.rrd")).recordings()]
     assert reader_apps == [rec.GUIDEWAY_APP_ID]
     ents = rec.read_recording(data)
     for path, values in (
@@ -274,17 +274,6 @@ def test_guideway_recording_series_and_frames():
         assert top[0, 2] == pytest.approx(0.0, abs=1e-7) and top[-1, 2] == pytest.approx(0.0, abs=1e-7)
     notes = str(ents["/info/notes"].static["TextDocument:text"][0])
     assert "settling time: 0.2 s" in notes and "α = 0.001" in notes
-
-
-_TMP = []
-
-
-def _tmp_file():
-    import tempfile
-
-    d = tempfile.mkdtemp()
-    _TMP.append(d)
-    return f"{d}/x.rrd"
 
 
 def test_recordings_from_threads_are_independent():
