@@ -106,9 +106,12 @@ def simulate(sysm: ForcedSystem, omega: float, t_end: float, y0: Sequence[float]
             sol = solve_ivp(rhs, (0.0, t_end), np.asarray(y0, float), method=method, t_eval=t_eval,
                             events=evs or None, rtol=rtol, atol=atol if atol is not None else 1e-12,
                             max_step=max_step, dense_output=dense_output, **kw)
-        except ValueError as exc:  # event root finding on a diverging solution
-            empty = np.zeros((n, 0))
-            return SimResult(np.zeros(0), empty, empty, False, f"the integration diverged ({exc})")
+        except ValueError as exc:  # LSODA's event root finding on a diverging solution: retry with Radau
+            if method == "Radau":
+                empty = np.zeros((n, 0))
+                return SimResult(np.zeros(0), empty, empty, False, f"the integration diverged ({exc})")
+            return simulate(sysm, omega, t_end, y0, t_eval=t_eval, events=events, method="Radau", rtol=rtol,
+                            atol=atol, max_step=max_step, dense_output=dense_output)
     hit = []
     if sol.t_events is not None:
         for ev, te in zip(events, sol.t_events):
