@@ -207,8 +207,11 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
     unstable (Floquet) are not used for the timing; they are integrated once to
     show that the integration indeed leaves the orbit (the check below).
     """
+    import inspect
+
     from maglev.studies.lift import time_simulation
 
+    method = inspect.signature(time_simulation).parameters["method"].default
     values = np.asarray(curve.values)
     stable = np.array([p.stable is not False for p in curve.points])
     cand = np.flatnonzero(stable)
@@ -242,7 +245,7 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
             n,
             per_point * n,
             per_point,
-            f"timed {len(idx)} freqs ({min(periods_used)}-{max(periods_used)} periods, Radau), "
+            f"timed {len(idx)} freqs ({min(periods_used)}-{max(periods_used)} periods, {method}), "
             f"extrapolated to {n}",
             per_point / hb_per_point,
         )

@@ -232,6 +232,7 @@ def fig_linear_vs_nonlinear(out: Path, params: LiftParams) -> None:
         NUMBERS["linear_vs_nonlinear"][f"A0={A0:g}"] = {
             m: {
                 "converged": s.converged,
+                "message": s.message,
                 "stable": s.stable,
                 "a0_mm": float(s.a0[S] * MM),
                 "harmonics_mm": (s.amplitude[S] * MM).tolist(),
@@ -243,7 +244,14 @@ def fig_linear_vs_nonlinear(out: Path, params: LiftParams) -> None:
             for m, s in sol.items()
         }
         t = np.linspace(0, 2.0 / f, 400)
+        failed = [m for m, s in sol.items() if not s.converged]
+        if failed:
+            axs[row, 1].text(0.3, 0.95, "no periodic solution found (not plotted) for: " + ", ".join(failed)
+                             + "\n(messages in lift_numbers.json)", transform=axs[row, 1].transAxes, va="top",
+                             fontsize=8)
         for (m, s), c in zip(sol.items(), ("C2", "C0", "C1")):
+            if not s.converged:
+                continue
             axs[row, 0].plot(t, s.displacement(t)[S] * MM, color=c, label=m)
             k = np.arange(0, s.harmonics + 1)
             amps = np.concatenate([[abs(s.a0[S])], s.amplitude[S]]) * MM
@@ -252,7 +260,7 @@ def fig_linear_vs_nonlinear(out: Path, params: LiftParams) -> None:
         axs[row, 0].axhline(0, color="k", lw=0.5)
         axs[row, 0].set_xlabel("t [s]")
         axs[row, 0].set_ylabel("magnet displacement s [mm]")
-        warn = "" if sol["taylor3"].validity.ok else " - taylor3 outside its validity"
+        warn = " - taylor3 and exact: no periodic orbit found" if failed else ""
         axs[row, 0].set_title(f"A0 = {A0 / 1e3:g} kN, f = {f:g} Hz{warn}", fontsize=10)
         axs[row, 0].legend(fontsize=8)
         axs[row, 0].grid(True, alpha=0.3)
