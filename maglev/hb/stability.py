@@ -191,21 +191,33 @@ def floquet_stability(res: HBResidual, a: np.ndarray, omega: float, steps: int |
     return _floquet(res, a, omega, int(steps))
 
 
+def _floquet_grid(res: HBResidual, steps: int):
+    """Cached per residual and step count: Gauss nodes' trig tables and the linear state matrix."""
+    cache = getattr(res, "_floquet_cache", None)
+    if cache is None:
+        cache = res._floquet_cache = {}
+    grid = cache.get(steps)
+    if grid is None:
+        sysm = res.system
+        r3 = math.sqrt(3.0) / 6.0
+        nodes = np.concatenate([(np.arange(steps) + 0.5 - r3), (np.arange(steps) + 0.5 + r3)]) / steps
+        kt = np.outer(2.0 * np.pi * nodes, np.arange(1, res.H + 1))
+        A0 = _linear_state_matrix(sysm)
+        mj = np.linalg.inv(sysm.M)[:, sysm.nl_dof]
+        grid = cache[steps] = (np.cos(kt), np.sin(kt), A0, mj)
+    return grid
+
+
 def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillResult:
     sysm = res.system
     n = sysm.n
     T = 2.0 * np.pi / omega
-    A0 = getattr(res, "_A_lin", None)
-    if A0 is None:
-        A0 = res._A_lin = _linear_state_matrix(sysm)
+    ck, sk, A0, mj = _floquet_grid(res, steps)
     r3 = math.sqrt(3.0) / 6.0
-    nodes = np.concatenate([(np.arange(steps) + 0.5 - r3), (np.arange(steps) + 0.5 + r3)]) / steps
     A = np.broadcast_to(A0, (2 * steps, 2 * n, 2 * n)).copy()
     if sysm.g is not None:
         j = sysm.nl_dof
         a0, cos, sin = res.unpack(a)
-        kt = np.outer(2.0 * np.pi * nodes, np.arange(1, res.H + 1))
-        ck, sk = np.cos(kt), np.sin(kt)
         x = a0[j] + ck @ cos[j] + sk @ sin[j]
         kw = np.arange(1, res.H + 1) * omega
         v = ck @ (kw * sin[j]) - sk @ (kw * cos[j])
@@ -215,7 +227,6 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
         if not (np.all(np.isfinite(gx)) and np.all(np.isfinite(gv))):
             nan = np.full(2 * n, np.nan + 0j)
             return HillResult(nan, nan, False, float("nan"))
-        mj = np.linalg.inv(sysm.M)[:, j]
         A[:, n:, j] -= gx[:, None] * mj[None, :]
         A[:, n:, n + j] -= gv[:, None] * mj[None, :]
     A1, A2 = A[:steps], A[steps:]
@@ -257,6 +268,13 @@ def expm_batched(X: np.ndarray) -> np.ndarray:
 
 def _product_multipliers(E: np.ndarray, T: float, n: int) -> HillResult:
     logscale = 0.0
+    P = E
+    while P.shape[0] > 1:  # plain pairwise product first; renormalise only if it overflows
+        if P.shape[0] % 2:
+            P = np.concatenate([P[:-2], (P[-1] @ P[-2])[None]])
+        P = P[1::2] @ P[0::2]
+    if np.all(np.isfinite(P)) and np.max(np.abs(P)) < 1e250:
+        E = P
     while E.shape[0] > 1:  # ordered product E[-1] @ ... @ E[0] by pairs, renormalised against overflow
         if E.shape[0] % 2:
             E = np.concatenate([E[:-2], (E[-1] @ E[-2])[None]])
