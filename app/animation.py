@@ -180,17 +180,22 @@ class Animator:
         dur = tr.duration if tr is not None else 1.0
         self._setting_slider = True
         try:
-            self.time.max = max(dur, 1e-3)
-            self.time.step = max(dur / 500.0, 1e-4)
-            self.time.value = 0.0
+            mx = float(f"{max(dur, 1e-3):.4g}")
+            if abs(float(self.time.max) - mx) > 1e-9:
+                self.time.max = mx
+                self.time.step = float(f"{max(dur / 500.0, 1e-4):.3g}")
+            if self.time.value != 0.0:
+                self.time.value = 0.0
         finally:
             self._setting_slider = False
         if tr is None:
-            self.info.content = "*No motion yet.*"
+            text = "*No motion yet.*"
         elif tr.periodic:
-            self.info.content = f"{tr.title} - one period looped, played in {PERIOD_SECONDS:g} s at speed 1."
+            text = f"{tr.title} - one period looped, played in {PERIOD_SECONDS:g} s at speed 1."
         else:
-            self.info.content = f"{tr.title} - {tr.duration:.2f} s run, speed 1 is real time."
+            text = f"{tr.title} - {tr.duration:.2f} s run, speed 1 is real time."
+        if self.info.content != text:
+            self.info.content = text
 
     def _run(self) -> None:
         dt = 1.0 / FPS

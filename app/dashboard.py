@@ -49,21 +49,21 @@ class Session:
             brand_color=BRAND,
         )
         gui.main_panel.dock_right()
-        client.camera.position = (geo.SPAN / 2 + 9.0, -13.0, 3.6)
-        client.camera.look_at = (geo.SPAN / 2 - 2.0, 0.0, -1.2)
+        client.camera.position = (geo.SPAN / 2 + 7.0, -28.0, 6.5)
+        client.camera.look_at = (geo.SPAN / 2, 0.0, -2.5)
         client.camera.up_direction = (0.0, 0.0, 1.0)
 
         self.scene = VehicleScene(client.scene, a=geo.SPAN / 2)
         self.study = gui.add_button_group("study", (STUDY_A, STUDY_B), hint="Study A: two-stage suspension under aerodynamic lift; Study B: elastic guideway and full-state feedback")
         # plots live in a panel docked on the left; controls stay in the main panel on the right
         self.plots_a = gui.add_panel()
-        tab_a = self.plots_a.add_tab("Study A - curves and periodic solution")
+        tab_a = self.plots_a.add_tab("Study A plots")
         self.plots_b = gui.add_panel(visible=False)
-        tab_b = self.plots_b.add_tab("Study B - lift-off run and poles")
+        tab_b = self.plots_b.add_tab("Study B plots")
         for panel in (self.plots_a, self.plots_b):
             panel.dock_left()
             panel.set_width(PLOT_PANEL_WIDTH)
-        self.lift = LiftPanel(gui, tab_a, on_track=lambda tr: self._track("lift", tr), send_file=self._send, exaggeration=self._ex)
+        self.lift = LiftPanel(gui, tab_a, on_track=lambda tr: self._track("lift", tr), send_file=self._send, exaggeration=self._ex, flush=client.flush)
         self.guideway = GuidewayPanel(gui, tab_b, on_track=lambda tr: self._track("guideway", tr), send_file=self._send, exaggeration=self._ex, visible=False)
         self.animator = Animator(client, self.scene, exaggeration=100.0, autoplay=autoplay)
         self.study.on_click(lambda e: self.open(e.target.value))

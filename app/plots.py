@@ -26,7 +26,7 @@ GREY = "#9aa3ad"
 DARK = "#2b3138"
 
 MM = 1e3  # metres to millimetres for display
-DENSIFY_COLUMNS = 500  # sparse polylines get a point at least every 1/500 of the x range
+DENSIFY_COLUMNS = 150  # sparse polylines get a point at least every 1/150 of the x range
 
 
 @dataclass
@@ -65,7 +65,22 @@ class PlotData:
         return int(self.data[0].size)
 
 
-def _range(values: np.ndarray, pad: float = 0.06, fixed: tuple[float, float] | None = None) -> tuple[float, float]:
+def nice_step(span: float) -> float:
+    """A 1-2-5 step of about a fifth of ``span``."""
+    raw = span / 5.0
+    mag = 10.0 ** np.floor(np.log10(raw))
+    for m in (1.0, 2.0, 5.0, 10.0):
+        if raw <= m * mag:
+            return float(m * mag)
+    return float(10.0 * mag)
+
+
+def _range(values: np.ndarray, pad: float = 0.04, fixed: tuple[float, float] | None = None) -> tuple[float, float]:
+    """Padded data range rounded out to a 1-2-5 step.
+
+    Rounding keeps the range unchanged for small changes of the data, so a
+    redraw usually sends new data only (a changed range rebuilds the chart).
+    """
     if fixed is not None:
         return (float(fixed[0]), float(fixed[1]))
     v = values[np.isfinite(values)]
@@ -75,8 +90,14 @@ def _range(values: np.ndarray, pad: float = 0.06, fixed: tuple[float, float] | N
     span = hi - lo
     if span <= 1e-12 * max(1.0, abs(hi)):
         span = max(abs(hi), 1.0) * 0.1
-        return (lo - span, hi + span)
-    return (lo - pad * span, hi + pad * span)
+        lo, hi = lo - span, hi + span
+        span = hi - lo
+    nonneg, nonpos = lo >= 0.0, hi <= 0.0
+    lo, hi = lo - pad * span, hi + pad * span
+    step = nice_step(hi - lo)
+    lo, hi = float(np.floor(lo / step) * step), float(np.ceil(hi / step) * step)
+    # amplitudes never get a negative axis (nor negative data a positive one)
+    return (0.0 if nonneg and lo < 0 else lo, 0.0 if nonpos and hi > 0 else hi)
 
 
 def _x_window(xs: np.ndarray, fixed: tuple[float, float] | None) -> tuple[float, float]:
@@ -169,6 +190,8 @@ def compose(
     that fold back are split first (:func:`monotone_pieces`).
     """
     given = [layer for layer in layers if layer.x.size > 0]
+    if given and all(not g.markers for g in given) and all(np.array_equal(g.x, given[0].x) for g in given[1:]) and np.all(np.diff(given[0].x) >= 0):
+        return _aligned(given, x_label=x_label, x_range=x_range, y_range=y_range, include_zero=include_zero)
     pieces: list[Layer] = []
     for layer in given:
         pieces += monotone_pieces(layer)
@@ -189,24 +212,7 @@ def compose(
         mine = owner == k
         y[mine] = ys_all[mine]
         data.append(y)
-        s: dict[str, Any] = {"label": layer.label or "series", "spanGaps": False}
-        if layer.markers:
-            s["stroke"] = "rgba(0,0,0,0)"
-            s["width"] = 0.0
-            s["points"] = {
-                "show": True,
-                "size": layer.marker_size,
-                "stroke": layer.color,
-                "fill": "#ffffff" if layer.hollow else layer.color,
-                "width": 2.0,
-                "space": 0,
-            }
-        else:
-            s["stroke"] = layer.color
-            s["width"] = layer.width
-            s["points"] = {"show": False}
-            if layer.dash:
-                s["dash"] = tuple(layer.dash)
+        s = _series_style(layer)
         series.append(s)
     ys = ys_all if not include_zero else np.concatenate([ys_all, [0.0]])
     return PlotData(
@@ -215,6 +221,66 @@ def compose(
         x_range=_x_window(xs, x_range),
         y_range=_range(ys, fixed=y_range),
         layers=list(given),
+    )
+
+
+def decimate(x: np.ndarray, y: np.ndarray, max_points: int = 800) -> tuple[np.ndarray, np.ndarray]:
+    """Min-max decimation for display: at most ``max_points`` samples, every bucket's extremes kept.
+
+    A plot a few hundred pixels wide cannot show more; keeping each bucket's
+    minimum and maximum (in time order) preserves peaks and ripple amplitudes.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    n = x.size
+    if n <= max_points:
+        return x, y
+    buckets = max(max_points // 2 - 1, 1)
+    edges = np.linspace(1, n - 1, buckets + 1).astype(int)  # first and last samples kept apart
+    keep = [0]
+    for a, b in zip(edges[:-1], edges[1:]):
+        if b <= a:
+            continue
+        seg = y[a:b]
+        i, j = a + int(np.argmin(seg)), a + int(np.argmax(seg))
+        keep += sorted({i, j})
+    keep.append(n - 1)
+    idx = np.unique(np.asarray(keep))
+    return x[idx], y[idx]
+
+
+def _series_style(layer: Layer) -> dict[str, Any]:
+    s: dict[str, Any] = {"label": layer.label or "series", "spanGaps": False}
+    if layer.markers:
+        s["stroke"] = "rgba(0,0,0,0)"
+        s["width"] = 0.0
+        s["points"] = {
+            "show": True,
+            "size": layer.marker_size,
+            "stroke": layer.color,
+            "fill": "#ffffff" if layer.hollow else layer.color,
+            "width": 2.0,
+            "space": 0,
+        }
+    else:
+        s["stroke"] = layer.color
+        s["width"] = layer.width
+        s["points"] = {"show": False}
+        if layer.dash:
+            s["dash"] = tuple(layer.dash)
+    return s
+
+
+def _aligned(layers: list[Layer], *, x_label: str, x_range, y_range, include_zero: bool) -> PlotData:
+    """Layers that share one ascending x array: plain aligned data, no NaN padding."""
+    x = layers[0].x
+    ys = np.concatenate([lay.y for lay in layers] + ([np.array([0.0])] if include_zero else []))
+    return PlotData(
+        data=(x, *[lay.y for lay in layers]),
+        series=({"label": x_label}, *[_series_style(lay) for lay in layers]),
+        x_range=_x_window(x, x_range),
+        y_range=_range(ys, fixed=y_range),
+        layers=list(layers),
     )
 
 
@@ -360,13 +426,13 @@ def pole_layers(poles: np.ndarray, zeros: np.ndarray, *, open_poles: np.ndarray 
     if open_poles is not None and len(open_poles):
         op = np.asarray(open_poles, dtype=complex)
         layers.append(Layer(op.real, op.imag, color=GREY, markers=True, marker_size=6.0, label="open-loop poles"))
+    if zeros.size:  # hollow rings first, so a pole sitting on a zero shows as a dot inside its ring
+        layers.append(Layer(zeros.real, zeros.imag, color=GREEN, markers=True, marker_size=13.0, hollow=True, label="zeros"))
     lhp = poles.real < 0
     if lhp.any():
-        layers.append(Layer(poles.real[lhp], poles.imag[lhp], color=BLUE, markers=True, marker_size=9.0, label="poles"))
+        layers.append(Layer(poles.real[lhp], poles.imag[lhp], color=BLUE, markers=True, marker_size=7.0, label="poles"))
     if (~lhp).any():
-        layers.append(Layer(poles.real[~lhp], poles.imag[~lhp], color=RED, markers=True, marker_size=11.0, label="unstable poles"))
-    if zeros.size:
-        layers.append(Layer(zeros.real, zeros.imag, color=GREEN, markers=True, marker_size=12.0, hollow=True, label="zeros"))
+        layers.append(Layer(poles.real[~lhp], poles.imag[~lhp], color=RED, markers=True, marker_size=10.0, label="unstable poles"))
     return layers
 
 

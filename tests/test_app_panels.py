@@ -209,11 +209,14 @@ def test_default_run_is_preset_K_and_matches_the_engine(guideway):
     for key in ("alpha", "beta", "gamma"):
         assert res.sim.indices[key] == pytest.approx(direct.indices[key], rel=1e-9)
     assert "alpha" in guideway.indices.content
-    # the drawn gap is the simulated gap in mm
+    # the drawn gap is the simulated gap in mm (decimated: samples of it, extremes kept)
     pd = guideway.gap_plot.last
-    y = pd.data[2]
+    gap_mm = np.asarray(direct.gap) * 1e3
+    k = [i for i, s in enumerate(pd.series[1:]) if s["label"] == "gap"][0]
+    y = pd.data[k + 1]
     m = np.isfinite(y)
-    np.testing.assert_allclose(y[m][:: 50], (np.asarray(direct.gap) * 1e3)[:: 50])
+    np.testing.assert_allclose(y[m], np.interp(pd.data[0][m], direct.t, gap_mm), atol=1e-9)
+    assert y[m].max() == pytest.approx(gap_mm.max()) and y[m].min() == pytest.approx(gap_mm.min())
 
 
 def test_a_preset_sets_the_sliders_and_runs_once(guideway):

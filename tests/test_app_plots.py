@@ -42,7 +42,14 @@ def test_y_range_pads_and_includes_zero_when_asked():
     lo, hi = pd.y_range
     assert lo < 2.0 and hi > 4.0
     pd0 = P.compose([P.Layer([0, 1], [2.0, 4.0])], include_zero=True)
-    assert pd0.y_range[0] < 0.0 < pd0.y_range[1]
+    assert pd0.y_range[0] == 0.0 < 4.0 < pd0.y_range[1]  # non-negative data: the axis starts at 0
+    neg = P.compose([P.Layer([0, 1], [-3.0, 1.0])])
+    lo, hi = neg.y_range
+    assert lo < -3.0 and hi > 1.0
+    # the bounds are multiples of a 1-2-5 step, so small data changes keep the range
+    step = P.nice_step(hi - lo)
+    assert lo / step == pytest.approx(round(lo / step)) and hi / step == pytest.approx(round(hi / step))
+    assert P.compose([P.Layer([0, 1], [-3.01, 1.0])]).y_range == neg.y_range
 
 
 def test_empty_compose_still_gives_valid_uplot_data():
@@ -162,3 +169,16 @@ def test_stem_layers_draw_one_vertical_stem_per_harmonic():
     assert len(stems) == 3
     for k, lay in enumerate(stems):
         assert lay.x.tolist() == [k, k] and lay.y[0] == 0.0
+
+
+def test_decimate_keeps_endpoints_and_every_buckets_extremes():
+    t = np.linspace(0, 3, 3001)
+    y = np.exp(-t) * np.cos(40 * t) + 1e-3 * np.sin(900 * t)
+    tx, ty = P.decimate(t, y, 400)
+    assert tx.size <= 400 and tx[0] == 0 and tx[-1] == 3
+    assert np.all(np.diff(tx) > 0)
+    np.testing.assert_array_equal(ty, y[np.searchsorted(t, tx)])  # only original samples
+    assert ty.max() == y.max() and ty.min() == y.min()
+    # short series pass through unchanged
+    sx, sy = P.decimate(t[:10], y[:10], 400)
+    np.testing.assert_array_equal(sx, t[:10])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import html
+import threading
 from typing import Any, Sequence
 
 import numpy as np
@@ -25,6 +26,8 @@ class PlotWidget:
         self.last: plots.PlotData | None = None
         self.legend = gui.add_html(plots.legend_html(legend), visible=bool(legend))
         empty = plots.compose([], x_label=x_label, x_range=(0.2, 30.0) if log_x else None)
+        self._sent_series = empty.series
+        self._sent_scales = self._scales(empty)
         self.handle = gui.add_uplot(
             empty.data,
             empty.series,
@@ -49,9 +52,15 @@ class PlotWidget:
         return {"x": x, "y": {"auto": False, "range": pd.y_range}}
 
     def show(self, pd: plots.PlotData, *, title: str | None = None) -> None:
+        """Send new data; series and scales only when they changed (a change rebuilds the chart)."""
         h = self.handle
-        h.series = pd.series
-        h.scales = self._scales(pd)
+        scales = self._scales(pd)
+        if pd.series != self._sent_series:
+            h.series = pd.series
+            self._sent_series = pd.series
+        if scales != self._sent_scales:
+            h.scales = scales
+            self._sent_scales = scales
         h.data = pd.data
         if title is not None and title != h.title:
             h.title = title
@@ -59,8 +68,56 @@ class PlotWidget:
         self.version += 1
 
     def set_legend(self, items: Sequence[tuple[str, str, bool]]) -> None:
-        self.legend.content = plots.legend_html(items)
-        self.legend.visible = bool(items)
+        assign(self.legend, content=plots.legend_html(items), visible=bool(items))
+
+
+class DelayedProgress:
+    """A progress bar that appears only when a job runs longer than ``delay`` seconds.
+
+    Showing and hiding it re-lays out the whole panel in the browser, which
+    costs more than a fast job itself.
+    """
+
+    def __init__(self, handle, delay: float = 0.25) -> None:
+        self.handle = handle
+        self.delay = delay
+        self._lock = threading.Lock()
+        self._busy = False
+        self._timer: threading.Timer | None = None
+
+    def busy(self, busy: bool) -> None:
+        with self._lock:
+            self._busy = busy
+            if self._timer is not None:
+                self._timer.cancel()
+                self._timer = None
+            if busy:
+                self._timer = threading.Timer(self.delay, self._show)
+                self._timer.daemon = True
+                self._timer.start()
+        if not busy and self.handle.visible:
+            self.handle.visible = False
+
+    def _show(self) -> None:
+        with self._lock:
+            if not self._busy:
+                return
+        self.handle.value = max(float(self.handle.value), 2.0)
+        self.handle.visible = True
+
+    def progress(self, fraction: float) -> None:
+        with self._lock:
+            shown = self._busy
+        if shown:
+            self.handle.value = max(2.0, 100.0 * fraction)
+
+
+def assign(handle, **props) -> None:
+    """Set handle properties that differ from their current value (each assignment is a message
+    and re-renders the widget in every browser of this client)."""
+    for name, value in props.items():
+        if getattr(handle, name) != value:
+            setattr(handle, name, value)
 
 
 def status_html(text: str, kind: str = "info") -> str:

@@ -24,7 +24,7 @@ from maglev.studies import guideway as study
 from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker
-from .common import PlotWidget, esc, fmt, status_html, table_html
+from .common import DelayedProgress, PlotWidget, esc, fmt, status_html, table_html
 
 GAINS = ("f1", "f2", "f3", "f4")
 # slider ranges: the paper's one-at-a-time sweeps (Sec. 4.3), widened where a preset lies outside
@@ -37,6 +37,7 @@ GAIN_RANGES = {
 CANCEL = "Pole-zero cancel"
 PRESET_BUTTONS = ("K", "K1", "K2", "K3", CANCEL)
 CURRENT_MODELS = ("ideal", "coil")
+DISPLAY_POINTS = 700  # samples per time plot after min-max decimation (the plots are ~450 px wide)
 
 
 @dataclass
@@ -94,7 +95,8 @@ class GuidewayPanel:
                 self.t_end = gui.add_slider("duration [s]", min=0.5, max=6.0, step=0.5, initial_value=3.0)
                 self.current = gui.add_dropdown("current", CURRENT_MODELS, initial_value="ideal", hint="ideal: the current follows the command; coil: inner current loop on the coil equation")
                 self.coil = gui.add_dropdown("coil equation", COIL_MODELS, initial_value="paper", hint="paper: as printed; complete: with the motional term")
-            self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
+            self.progress = gui.add_progress_bar(50.0, visible=False, animated=True)
+            self._progress = DelayedProgress(self.progress, delay=0.25)
             self.status = gui.add_html(status_html("Simulating preset K ..."))
             self.warning = gui.add_html("", visible=False)
             self.indices = gui.add_html("")
@@ -110,13 +112,13 @@ class GuidewayPanel:
 
         with plot_area:
             self.gap_plot = PlotWidget(gui, "Air gap z = z_e - z_g", "t [s]", "gap [mm]", aspect=2.3)
-            self.ze_plot = PlotWidget(gui, "Magnet displacement z_e", "t [s]", "z_e [mm]", aspect=2.3)
-            self.zg_plot = PlotWidget(gui, "Beam displacement z_g at the magnet", "t [s]", "z_g [mm]", aspect=2.3)
-            self.i_plot = PlotWidget(gui, "Coil current", "t [s]", "i [A]", aspect=2.3)
             self.pole_plot = PlotWidget(
                 gui, "Closed-loop poles and zeros", "Re [1/s]", "Im [rad/s]", aspect=1.5,
                 legend=[(plots.BLUE, "poles", False), (plots.RED, "unstable poles", False), (plots.GREEN, "zeros (hollow)", False), (plots.GREY, "open loop", False)],
             )
+            self.ze_plot = PlotWidget(gui, "Magnet displacement z_e", "t [s]", "z_e [mm]", aspect=2.3)
+            self.zg_plot = PlotWidget(gui, "Beam displacement z_g at the magnet", "t [s]", "z_g [mm]", aspect=2.3)
+            self.i_plot = PlotWidget(gui, "Coil current", "t [s]", "i [A]", aspect=2.3)
             with gui.add_folder("Index sweep (stable gains only)", expand_by_default=True):
                 self.sweep_plot = PlotWidget(
                     gui, "Indices against the gain (stable gains only)", "f1", "index [mm·s]", aspect=1.6,
@@ -217,8 +219,7 @@ class GuidewayPanel:
 
     # -- worker callbacks ----------------------------------------------------------
     def _busy(self, busy: bool) -> None:
-        self.progress.visible = busy
-        self.progress.value = 50.0
+        self._progress.busy(busy)
 
     def _sim_done(self, res: GuidewayResult, seconds: float) -> None:
         res.seconds = seconds
@@ -226,8 +227,8 @@ class GuidewayPanel:
             self.last_loop = res
             if res.sim is not None:
                 self.result = res
-        self._draw_poles(res)
         if res.sim is None:
+            self._draw_poles(res)
             worst = max(res.loop.poles, key=lambda p: p.real)
             self.warning.content = status_html(
                 f"<b>Unstable gain vector:</b> the closed loop has a pole at {worst.real:+.3g} {worst.imag:+.3g}j "
@@ -245,6 +246,7 @@ class GuidewayPanel:
             text += f" {esc(sim.message)}"
         self.status.content = status_html(text, "ok" if ok else "warn")
         self._draw_sim(res)
+        self._draw_poles(res)
         if self._on_track is not None:
             self._on_track(self.track())
 
@@ -284,13 +286,19 @@ class GuidewayPanel:
         t = np.asarray(sim.t, dtype=float)
         xr = (float(t[0]), float(t[-1]))
         z0 = res.request.params.z0
-        ref = plots.Layer(np.array(xr), np.array([z0, z0]) * plots.MM, color=plots.GREY, dash=(4.0, 4.0), width=1.0, label="target")
-        self.gap_plot.show(plots.compose([ref, plots.Layer(t, np.asarray(sim.gap) * plots.MM, color=plots.BLUE, label="gap")], x_label="t [s]", x_range=xr))
-        self.ze_plot.show(plots.compose([plots.Layer(t, np.asarray(sim.z_e) * plots.MM, color=plots.PURPLE, label="z_e")], x_label="t [s]", x_range=xr))
         g0 = res.request.params.derived().static_deflection
-        zg_ref = plots.Layer(np.array(xr), np.array([g0, g0]) * plots.MM, color=plots.GREY, dash=(4.0, 4.0), width=1.0, label="static sag")
-        self.zg_plot.show(plots.compose([zg_ref, plots.Layer(t, np.asarray(sim.z_g) * plots.MM, color=plots.ORANGE, label="z_g")], x_label="t [s]", x_range=xr))
-        self.i_plot.show(plots.compose([plots.Layer(t, np.asarray(sim.current), color=plots.GREEN, label="i")], x_label="t [s]", x_range=xr))
+
+        def series(y, scale, color, label, ref=None):
+            tx, ty = plots.decimate(t, np.asarray(y, dtype=float) * scale, DISPLAY_POINTS)
+            layers = [plots.Layer(tx, ty, color=color, label=label)]
+            if ref is not None:  # a constant reference on the same abscissae (cheap for uPlot)
+                layers.append(plots.Layer(tx, np.full(tx.size, ref * scale), color=plots.GREY, dash=(4.0, 4.0), width=1.0, label="reference"))
+            return plots.compose(layers, x_label="t [s]", x_range=xr)
+
+        self.gap_plot.show(series(sim.gap, plots.MM, plots.BLUE, "gap", ref=z0))
+        self.ze_plot.show(series(sim.z_e, plots.MM, plots.PURPLE, "z_e"))
+        self.zg_plot.show(series(sim.z_g, plots.MM, plots.ORANGE, "z_g", ref=g0))
+        self.i_plot.show(series(sim.current, 1.0, plots.GREEN, "i"))
         ind, rip = sim.indices, sim.ripple
         K = res.request.K
         rows = [

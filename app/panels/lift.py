@@ -23,7 +23,7 @@ from maglev.studies import lift as study
 from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker
-from .common import PlotWidget, esc, fmt, status_html, table_html
+from .common import DelayedProgress, PlotWidget, assign, esc, fmt, status_html, table_html
 
 DOFS = ("z_c", "z_f", "s")  # order of the engine's DOF axis
 S, ZF, ZC = 2, 1, 0
@@ -69,10 +69,11 @@ class LiftState:
 class LiftPanel:
     """Widgets, state and workers of Study A for one client."""
 
-    def __init__(self, gui, plot_area, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None) -> None:
+    def __init__(self, gui, plot_area, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None, flush: Callable[[], None] | None = None) -> None:
         self._lock = threading.Lock()
         self.state = LiftState()
         self._on_track = on_track
+        self._flush = flush or (lambda: None)
         self._send_file = send_file
         self._exaggeration = exaggeration or (lambda: 100.0)
         defaults = LiftParams()
@@ -98,6 +99,7 @@ class LiftPanel:
                 self.show_bodies = gui.add_checkbox("show frame and car body", False)
                 self.pin = gui.add_button_group("reference curves", ("Pin curve", "Clear pins"), hint="keep the current curve as a grey reference")
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
+            self._progress = DelayedProgress(self.progress, delay=0.15)
             self.status = gui.add_html(status_html("Tracing the first curve ..."))
             self.warnings = gui.add_html("", visible=False)
             with gui.add_folder("Selected periodic solution"):
@@ -208,12 +210,10 @@ class LiftPanel:
 
     # -- worker callbacks (worker threads) -----------------------------------------
     def _curve_busy(self, busy: bool) -> None:
-        self.progress.visible = busy
-        if busy:
-            self.progress.value = 2.0
+        self._progress.busy(busy)
 
     def _curve_progress(self, fraction: float) -> None:
-        self.progress.value = max(2.0, 100.0 * fraction)
+        self._progress.progress(fraction)
 
     def _curve_done(self, result: LiftResult, seconds: float) -> None:
         result.seconds = seconds
@@ -231,6 +231,7 @@ class LiftPanel:
             kind = "warn"
         self.status.content = status_html(text, kind)
         self._redraw_curves()
+        self._flush()  # the curves go out first; the selected solution's details follow
         self._select(float(self.f_pick.value))
 
     def _curve_failed(self, message: str) -> None:
@@ -329,7 +330,7 @@ class LiftPanel:
                 layers.append(plots.fold_layer(curve, quantity, S))
             widget.show(plots.compose(layers, x_label="f [Hz]", x_range=x_range, include_zero=(quantity == "a0")))
         self.amp_plot.set_legend(self._legend())
-        self.f_pick.min, self.f_pick.max = float(x_range[0]), float(x_range[1])
+        assign(self.f_pick, min=float(x_range[0]), max=float(x_range[1]))
 
     def _pin(self, which: str) -> None:
         with self._lock:
@@ -356,7 +357,7 @@ class LiftPanel:
             if changed:
                 self.state.check = None
         if changed:
-            self.check_info.content = ""
+            assign(self.check_info, content="")
         self._draw_selected()
         if self._on_track is not None:
             self._on_track(self.track())
@@ -382,14 +383,13 @@ class LiftPanel:
         self.trace_plot.set_legend(legend)
         k, amp = plots.spectrum(sol, S)
         self.spectrum_plot.show(plots.compose(plots.stem_layers(k, amp * plots.MM), x_label="k", x_range=(-0.5, k[-1] + 0.5), include_zero=True))
-        self.pick_info.content = self._solution_html(sol, res)
+        assign(self.pick_info, content=self._solution_html(sol, res))
         v = sol.validity
         if v is not None and not v.ok:
             items = "".join(f"<li>{esc(w)}</li>" for w in v.warnings)
-            self.warnings.content = status_html(f"<b>Outside the model's range:</b><ul style='margin:2px 0 0 16px;padding:0'>{items}</ul>", "warn")
-            self.warnings.visible = True
+            assign(self.warnings, content=status_html(f"<b>Outside the model's range:</b><ul style='margin:2px 0 0 16px;padding:0'>{items}</ul>", "warn"), visible=True)
         else:
-            self.warnings.visible = False
+            assign(self.warnings, visible=False)
 
     def _solution_html(self, sol, res: LiftResult) -> str:
         v = sol.validity

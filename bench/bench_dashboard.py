@@ -1,0 +1,166 @@
+"""Dashboard latency in a real headless Chromium: slider change -> new curve drawn.
+
+For Study A a key press on the ``kp`` slider (one step, alternating up and
+down) and for Study B on the ``f1`` gain slider is timed in the page, from
+the ``keydown`` event to the first animation frame after the chart received
+new data (the request went to the server, the worker computed, the new data
+came back and uPlot drew it). The baseline, run in the same process, is the
+engine call alone for the same parameters; the report gives the median
+latency, its ratio to the baseline and the targets of issue 4 (Study A
+<= 300 ms median with default settings, Study B simulation <= 200 ms).
+
+    python bench/bench_dashboard.py [--n 15] [--autoplay] [--json out.json]
+
+``--autoplay`` keeps the 3D animation playing (software WebGL redraws at
+30 fps on the same cores); by default it is paused, as on a loaded page
+whose viewer is idle.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from app import browser as B  # noqa: E402
+from maglev.models.guideway import GuidewayParams  # noqa: E402
+from maglev.models.lift import LiftParams  # noqa: E402
+from maglev.studies import guideway as gstudy  # noqa: E402
+from maglev.studies import lift as lstudy  # noqa: E402
+
+TARGET_A_MS = 300.0
+TARGET_B_MS = 200.0
+
+_ARM = """
+(title) => {
+  const find = () => Object.values((window.__viserTestpoints || {}).uplots || {})
+      .map(tp => tp.chart)
+      .find(u => u.root.offsetParent !== null && (u.root.querySelector('.u-title') || {}).textContent?.startsWith(title));
+  if (!window.__maglevKeyHook) {
+    document.addEventListener('keydown', () => { window.__maglevKeyT0 = performance.now(); }, true);
+    window.__maglevKeyHook = true;
+  }
+  window.__maglevResult = null;
+  window.__maglevKeyT0 = null;
+  const u0 = find();
+  const d0 = u0 ? u0.data : null;
+  const poll = () => {
+    const u = find();
+    if (u && u.data !== d0 && window.__maglevKeyT0 !== null) {
+      requestAnimationFrame(() => { window.__maglevResult = performance.now() - window.__maglevKeyT0; });
+    } else {
+      setTimeout(poll, 1);
+    }
+  };
+  poll();
+}
+"""
+
+
+def measure(page, slider_label: str, plot_title: str, n: int, settle) -> list[float]:
+    """``n`` one-step slider changes; each returns the in-page latency in ms."""
+    s = B.slider(page, slider_label)
+    out = []
+    for i in range(n):
+        settle()
+        page.evaluate(_ARM, plot_title)
+        s.focus()
+        page.keyboard.press("ArrowRight" if i % 2 == 0 else "ArrowLeft")
+        page.wait_for_function("window.__maglevResult !== null", timeout=30000)
+        out.append(float(page.evaluate("window.__maglevResult")))
+    return out
+
+
+def baseline_lift(n: int) -> list[float]:
+    p = LiftParams()
+    out = []
+    for i in range(n):
+        kp = p.kp + (50.0 if i % 2 == 0 else 0.0)
+        t0 = time.perf_counter()
+        lstudy.frequency_response(p.replace(kp=kp), 0.2, 30.0, force="taylor3", harmonics=5, stability=True)
+        out.append(1e3 * (time.perf_counter() - t0))
+    return out
+
+
+def baseline_guideway(n: int, K) -> list[float]:
+    p = GuidewayParams()
+    out = []
+    for i in range(n):
+        k = K.copy()
+        k[0] += 1.0 if i % 2 == 0 else 0.0
+        t0 = time.perf_counter()
+        gstudy.closed_loop(p, k)
+        gstudy.open_loop(p)
+        gstudy.simulate(p, k, scenario="liftoff", initial_gap=0.015, t_end=3.0)
+        out.append(1e3 * (time.perf_counter() - t0))
+    return out
+
+
+def summary(name: str, ui: list[float], base: list[float], target: float) -> dict:
+    med, base_med = statistics.median(ui), statistics.median(base)
+    q = sorted(ui)
+    return {
+        "case": name,
+        "n": len(ui),
+        "median_ms": round(med, 1),
+        "p90_ms": round(q[min(len(q) - 1, int(0.9 * len(q)))], 1),
+        "baseline_engine_median_ms": round(base_med, 1),
+        "ratio_to_engine": round(med / base_med, 2) if base_med > 0 else None,
+        "target_ms": target,
+        "meets_target": med <= target,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=15, help="slider changes per study (default 15)")
+    ap.add_argument("--autoplay", action="store_true", help="keep the 3D animation playing")
+    ap.add_argument("--json", help="write the results as JSON")
+    args = ap.parse_args(argv)
+    from playwright.sync_api import sync_playwright
+
+    results = []
+    with B.running_dashboard(autoplay=args.autoplay) as dash, sync_playwright() as pw:
+        browser = B.launch(pw)
+        page = B.open_dashboard(browser, f"http://127.0.0.1:{dash.port}")
+        session = next(iter(dash.sessions.values()))
+
+        def idle_a():
+            session.lift.curve_worker.wait_idle(30)
+            page.wait_for_timeout(400)  # let the browser finish the previous update (scene, animation slider)
+
+        def idle_b():
+            session.guideway.sim_worker.wait_idle(30)
+            page.wait_for_timeout(400)  # let the browser finish the previous update (scene, animation slider)
+
+        ui_a = measure(page, "kp [A/m]", "First-harmonic amplitude", args.n, idle_a)
+        idle_a()
+        base_a = baseline_lift(args.n)
+        results.append(summary("Study A: kp step -> amplitude-frequency curve redrawn", ui_a, base_a, TARGET_A_MS))
+
+        page.get_by_role("button", name="B - Guideway").click()
+        B.wait_for_plot(page, "Air gap", min_points=100)
+        ui_b = measure(page, "f1", "Air gap", args.n, idle_b)
+        idle_b()
+        base_b = baseline_guideway(args.n, session.guideway.K)
+        results.append(summary("Study B: f1 step -> lift-off simulation redrawn", ui_b, base_b, TARGET_B_MS))
+        browser.close()
+
+    for r in results:
+        flag = "OK " if r["meets_target"] else "MISS"
+        print(
+            f"[{flag}] {r['case']}: median {r['median_ms']:.0f} ms (p90 {r['p90_ms']:.0f} ms, n={r['n']}), "
+            f"engine alone {r['baseline_engine_median_ms']:.0f} ms -> x{r['ratio_to_engine']}; target <= {r['target_ms']:.0f} ms"
+        )
+    if args.json:
+        Path(args.json).write_text(json.dumps({"autoplay": args.autoplay, "results": results}, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
