@@ -76,9 +76,15 @@ def test_two_browsers_have_independent_state(chromium, url, dashboard):
         assert float(B.slider(p2, "kd [A·s/m]").get_attribute("aria-valuenow")) == LiftParams().kd
         kds = sorted(s.lift.kd.value for s in list(dashboard.sessions.values()))
         assert LiftParams().kd in kds and LiftParams().kd + 10 in kds
+        sessions = list(dashboard.sessions.values())
     finally:
         p1.close()
         p2.close()
+    # closing the tabs disconnects the clients: their workers and animation threads stop
+    assert B.wait_until(lambda: not dashboard.sessions, 20)
+    for s in sessions:
+        assert not s.animator._thread.is_alive()
+        assert not s.lift.curve_worker._thread.is_alive() and not s.guideway.sim_worker._thread.is_alive()
 
 
 def test_a_reload_starts_clean(page):
