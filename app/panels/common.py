@@ -83,6 +83,8 @@ class DelayedProgress:
         self.delay = delay
         self._lock = threading.Lock()
         self._busy = False
+        self._shown = False
+        self._last = -1.0
         self._timer: threading.Timer | None = None
 
     def busy(self, busy: bool) -> None:
@@ -92,24 +94,35 @@ class DelayedProgress:
                 self._timer.cancel()
                 self._timer = None
             if busy:
+                self._last = -1.0
+            if busy:
                 self._timer = threading.Timer(self.delay, self._show)
                 self._timer.daemon = True
                 self._timer.start()
-        if not busy and self.handle.visible:
+            hide = not busy and self._shown
+            if hide:
+                self._shown = False
+        if hide:
             self.handle.visible = False
 
     def _show(self) -> None:
         with self._lock:
             if not self._busy:
                 return
-        self.handle.value = max(float(self.handle.value), 2.0)
+            self._shown = True
+        self.handle.value = max(self._last, 2.0)
         self.handle.visible = True
 
     def progress(self, fraction: float) -> None:
+        """Record progress; messages go out only while the bar is shown and in 2 % steps."""
+        value = max(2.0, 100.0 * fraction)
         with self._lock:
-            shown = self._busy
-        if shown:
-            self.handle.value = max(2.0, 100.0 * fraction)
+            shown = self._shown
+            step = abs(value - self._last) >= 2.0
+            if step:
+                self._last = value
+        if shown and step:
+            self.handle.value = value
 
 
 def assign(handle, **props) -> None:

@@ -99,7 +99,7 @@ class LiftPanel:
                 self.show_bodies = gui.add_checkbox("show frame and car body", False)
                 self.pin = gui.add_button_group("reference curves", ("Pin curve", "Clear pins"), hint="keep the current curve as a grey reference")
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
-            self._progress = DelayedProgress(self.progress, delay=0.15)
+            self._progress = DelayedProgress(self.progress, delay=0.4)
             self.status = gui.add_html(status_html("Tracing the first curve ..."))
             self.warnings = gui.add_html("", visible=False)
             with gui.add_folder("Selected periodic solution"):
