@@ -37,6 +37,7 @@ class PlotWidget:
             axes=self._axes(),
             legend={"show": False},
             cursor={"drag": {"x": False, "y": False}},
+            padding=(12, 24, 0, 0),  # room for the top tick label
         )
 
     def _axes(self) -> tuple[dict[str, Any], ...]:

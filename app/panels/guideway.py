@@ -310,6 +310,7 @@ class GuidewayPanel:
             ("gap ripple", fmt(_get(rip, "gap") * 1e3 if _get(rip, "gap") is not None else None, 3, "mm")),
             ("settling time", fmt(sim.settling_time, 3, "s")),
             ("stability margin", fmt(res.loop.stability_margin, 3, "1/s")),
+            ("current source", esc(res.request.current)),
             ("coil equation", esc(res.request.params.coil_model)),
         ]
         self.indices.content = table_html(rows)

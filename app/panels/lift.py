@@ -131,7 +131,7 @@ class LiftPanel:
 
         for h in (self.kp, self.kd, self.C_L, self.A0, self.frange, self.harmonics, self.force, self.linear_overlay):
             h.on_update(lambda _e: self.request_curve())
-        self.show_bodies.on_update(lambda _e: self._redraw_curves())
+        self.show_bodies.on_update(lambda _e: (self._redraw_curves(), self._draw_selected()))
         self.f_pick.on_update(lambda _e: self._select(float(self.f_pick.value)))
         self.pin.on_click(lambda e: self._pin(e.target.value))
         self.check_button.on_click(lambda _e: self.request_check())
@@ -368,12 +368,14 @@ class LiftPanel:
         if sol is None or res is None:
             return
         t, q = plots.period_trace(sol, n=240)
-        layers = [
-            plots.Layer(t, q[ZC] * plots.MM, color=plots.ORANGE, label="car body z_c"),
-            plots.Layer(t, q[ZF] * plots.MM, color=plots.PURPLE, label="frame z_f"),
-            plots.Layer(t, q[S] * plots.MM, color=plots.BLUE, width=2.5, label="magnet s"),
-        ]
-        legend = [(plots.BLUE, "magnet s", False), (plots.PURPLE, "frame z_f", False), (plots.ORANGE, "car z_c", False)]
+        layers = [plots.Layer(t, q[S] * plots.MM, color=plots.BLUE, width=2.5, label="magnet s")]
+        legend = [(plots.BLUE, "magnet s", False)]
+        if self.show_bodies.value:  # the car body moves far more than the magnet: only on request
+            layers = [
+                plots.Layer(t, q[ZC] * plots.MM, color=plots.ORANGE, label="car body z_c"),
+                plots.Layer(t, q[ZF] * plots.MM, color=plots.PURPLE, label="frame z_f"),
+            ] + layers
+            legend += [(plots.PURPLE, "frame z_f", False), (plots.ORANGE, "car z_c", False)]
         if sim is not None:
             tt, qq = _last_period(sim, sol)
             if tt.size:
