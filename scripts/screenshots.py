@@ -5,7 +5,7 @@
 Starts the dashboard on a free port, opens it, sets a few controls through
 the client's session (the same handles the GUI drives) and saves
 ``study_a.png`` (a kp family: the default curve pinned as a grey reference
-under the curve for a larger kp, with the periodic solution at 1 Hz) and
+under the curve for a smaller kp, with the periodic solution at 1 Hz) and
 ``study_b.png`` (preset K1 lift-off run, pole map, the 3D scene mid-run).
 """
 
@@ -43,10 +43,10 @@ def main(argv: list[str] | None = None) -> int:
         session = next(iter(dash.sessions.values()))
         lift = session.lift
 
-        # Study A: pin the default curve, then raise kp (the paper's figures are such families)
+        # Study A: pin the default curve, then lower kp (the paper's figures are such families)
         settle(page, lift.curve_worker)
         lift._pin("Pin curve")
-        lift.kp.value = float(lift.kp.value) + 1500.0
+        lift.kp.value = float(lift.kp.value) - 500.0
         settle(page, lift.curve_worker)
         lift.f_pick.value = 1.0
         session.animator.time.value = 0.25 * session.animator.time.max
