@@ -308,3 +308,42 @@ def test_guideway_track_draws_the_gap_change_on_the_beam(guideway):
     # magnet minus beam is the gap's change from nominal
     gap = np.interp(tr.t, sim.t, sim.gap)
     np.testing.assert_allclose(tr.z_e - tr.z_g, gap - 0.010, atol=1e-5)
+
+
+def test_a_stale_curve_is_cancelled_inside_the_engine():
+    """The worker's ticket reaches the continuation: an overtaken trace stops early."""
+    import threading
+
+    from app.jobs import LatestWorker
+
+    started = threading.Event()
+    returned = []
+    delivered = []
+    w = LatestWorker("t", lambda r, s: delivered.append(r), lambda m: delivered.append(m))
+
+    def first(ticket):
+        def cb(point, progress):
+            started.set()
+            return ticket.callback(point, progress)
+
+        curve = lstudy.frequency_response(LiftParams(), 0.2, 30.0, callback=cb)
+        returned.append(curve)
+        return curve
+
+    w.submit(first)
+    assert started.wait(30)
+    w.submit(lambda t: "newer")
+    assert w.wait_idle(60)
+    w.close()
+    assert delivered == ["newer"]
+    assert returned and returned[0].complete is False and returned[0].message == "cancelled"
+
+
+def test_rapid_slider_moves_end_on_the_last_value(lift):
+    kp0 = LiftParams().kp
+    done0 = lift.curve_worker.completed
+    for k in range(1, 6):
+        lift.kp.value = kp0 + 100.0 * k
+    assert lift.curve_worker.wait_idle(60)
+    assert lift.state.result.request.params.kp == kp0 + 500.0
+    assert lift.curve_worker.completed - done0 <= 2  # stale requests were dropped, not traced

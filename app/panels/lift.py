@@ -301,8 +301,10 @@ class LiftPanel:
         items.append((plots.RED, "unstable", True))
         if getattr(self, "linear_overlay", None) is not None and self.linear_overlay.value:
             items.append((plots.GREEN, "linear model", True))
-        items.append((plots.DARK, "o fold", False))
         with self._lock:
+            res = self.state.result
+            if res is not None and len(getattr(res.curve, "folds", [])):
+                items.append((plots.DARK, "o fold", False))
             if self.state.pins:
                 items.append((plots.GREY, f"pinned ({len(self.state.pins)})", False))
         return items
