@@ -217,15 +217,23 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
     cand = np.flatnonzero(stable)
     # a spread of the HB curve's own (stable) frequencies
     idx = np.unique(cand[np.linspace(0, len(cand) - 1, n_freq).round().astype(int)])
-    times, errs, periods_used = [], [], []
+    from maglev.studies.lift import frequency_response
+
+    H = curve.points[0].harmonics
+    fmin, fmax = float(values[0]), float(values[-1])
+    times, hb_pp, errs, periods_used = [], [], [], []
     for i in idx:
         f = float(values[i])
+        # the HB curve is timed again right before each integration, so that the ratio
+        # compares runs made under the same machine load (other jobs share the 2 cores)
+        t0 = time.perf_counter()
+        c = frequency_response(params, fmin, fmax, harmonics=H, stability=True)
+        t_hb = (time.perf_counter() - t0) / len(c.points)
         # quick mode: a shorter (less settled) run, checked with a looser tolerance
         periods = settle_periods(params, f, tol=1e-2 if quick else 1e-4, minimum=5 if quick else 10)
         t0 = time.perf_counter()
         sim = time_simulation(params, f, periods=periods, harmonics=curve.points[i].harmonics)
-        times.append(time.perf_counter() - t0)
-        periods_used.append(periods)
+        t_bf = time.perf_counter() - t0
         hb_amp = float(curve.points[i].amplitude[2, 0])
         if not sim.success or sim.steady is None:
             # the truncated (taylor3) model can escape in finite time during the transient
@@ -233,11 +241,19 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
             # does not contain the rest state. HB does not need a basin.
             report.notes.append(
                 f"brute force from rest at {f:.4g} Hz did not reach the (Floquet-stable) HB orbit: {sim.message}"
+                " (not timed)"
             )
             continue
+        times.append(t_bf)
+        hb_pp.append(t_hb)
+        periods_used.append(periods)
         ts_amp = float(np.asarray(sim.steady["amplitude"])[2, 0])
         errs.append(abs(ts_amp - hb_amp) / max(abs(hb_amp), 1e-12))
+    if not times:
+        report.check("brute force settled at some frequency", False, "every integration from rest failed")
+        return math.nan
     per_point = float(np.mean(times))
+    ratio = float(np.sum(times) / np.sum(hb_pp))
     n = len(values)
     report.rows.append(
         Row(
@@ -245,9 +261,9 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
             n,
             per_point * n,
             per_point,
-            f"timed {len(idx)} freqs ({min(periods_used)}-{max(periods_used)} periods, {method}), "
-            f"extrapolated to {n}",
-            per_point / hb_per_point,
+            f"{len(times)} freqs timed ({min(periods_used)}-{max(periods_used)} periods, {method}), "
+            f"extrapolated to {n}; ratio vs HB curves timed in between",
+            ratio,
         )
     )
     worst = max(errs) if errs else math.inf
@@ -270,7 +286,7 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
             f"{len(unstable)} unstable HB point(s) on the curve; time integration from rest: "
             + ("settled on it (contradicts Floquet)" if settled else sim.message),
         )
-    return per_point
+    return ratio
 
 
 # ---------------------------------------------------------------------------
@@ -339,6 +355,16 @@ def pyharm_input(case: DuffingCase, nti: int, ds0: float, ds_max: float) -> dict
         "analysis": {
             "frf": {
                 "study": "frf",
+                # pyHarm's defaults (tangent predictor, arc-length corrector, scipy root). Of the
+                # other combinations tried, secant + pseudo-arc-length was ~20 % faster per point
+                # at a smaller step but cycles forever at the upper fold at this step, so it is
+                # not used; NewtonRaphson and MoorePenrose were slower.
+                "predictor": "tangent",
+                "corrector": "arc_length",
+                "solver": "scipyroot",
+                # a cap on the number of points, so that a stuck continuation cannot hang the run
+                "stopper": "solnumber",
+                "stopper_options": {"max_solutions": MAX_PYHARM_POINTS},
                 "puls_inf": case.wmin,
                 "puls_sup": case.wmax,
                 "ds0": ds0,
@@ -351,6 +377,9 @@ def pyharm_input(case: DuffingCase, nti: int, ds0: float, ds_max: float) -> dict
     }
 
 
+MAX_PYHARM_POINTS = 3000
+
+
 def run_pyharm(case: DuffingCase, nti: int, ds0: float, ds_max: float) -> DuffingCurve:
     import pyHarm
 
@@ -358,7 +387,10 @@ def run_pyharm(case: DuffingCase, nti: int, ds0: float, ds_max: float) -> Duffin
     maestro = pyHarm.Maestro(pyharm_input(case, nti, ds0, ds_max))
     maestro.operate()
     seconds = time.perf_counter() - t0
-    sols = [s for s in maestro.nls["frf"].SolList if s.flag_accepted]
+    sol_list = maestro.nls["frf"].SolList
+    if len(sol_list) >= MAX_PYHARM_POINTS:
+        raise RuntimeError(f"pyHarm did not reach wmax within {MAX_PYHARM_POINTS} points")
+    sols = [s for s in sol_list if s.flag_accepted]
     x = np.array([s.x for s in sols])
     # dof layout: [a0, a1, b1, a2, b2, ..., omega]
     omega = x[:, -1]
@@ -449,10 +481,13 @@ def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: 
         t_jit = time.perf_counter()
         run_pyharm(case, nti, ds_max / 5, ds_max)  # numba JIT compilation, not timed
         t_jit = time.perf_counter() - t_jit
-        times, ph = [], None
+        # interleaved with maglev runs, so that each pair sees the same machine load
+        times, pair_ratios, ph = [], [], None
         for _ in range(max(1, repeats)):
+            m = run_maglev_duffing(case, stability=False)
             ph = run_pyharm(case, nti, ds_max / 5, ds_max)
             times.append(ph.seconds)
+            pair_ratios.append((ph.seconds / ph.points) / (m.seconds / m.points))
     logging.disable(logging.NOTSET)
     med = statistics.median(times)
     # the curves must be the same problem before times are compared
@@ -476,15 +511,16 @@ def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: 
         ph.points,
         med,
         med / ph.points,
-        f"median of {len(times)}, nti={nti}; first run with numba JIT {t_jit:.1f} s not counted",
+        f"median of {len(times)}, nti={nti}, pyHarm defaults; numba JIT run ({t_jit:.1f} s) not counted; "
+        "ratio: median over maglev/pyHarm pairs run back to back",
     )
     report.rows.append(row)
     maglev_pp = med_ns / mg.points
-    row.ratio = row.per_point_s / maglev_pp
     for r in report.rows:
         if r.case.startswith("maglev Duffing"):
             r.ratio = r.per_point_s / maglev_pp
-    ratio = row.per_point_s / maglev_pp
+    ratio = float(statistics.median(pair_ratios))
+    row.ratio = ratio
     report.targets.append(
         (
             f">= {TARGET_PYHARM_RATIO:g}x faster than pyHarm per point (Duffing, both without stability)",
@@ -512,8 +548,8 @@ def print_report(report: Report, file=None) -> None:
     for r in report.rows:
         ratio = "" if r.ratio is None else f"{r.ratio:8.1f}x"
         p(f"{r.case:<48} {r.points:>6} {fmt_s(r.total_s):>15} {fmt_s(r.per_point_s):>12} {ratio:>9}  {r.note}")
-    p("(ratio: time per point / time per point of the maglev HB curve of the same problem with stability,")
-    p(" for the Duffing rows: / maglev Duffing without stability, as pyHarm computes none)")
+    p("(ratio: time per point / time per point of maglev on the same problem: the lift HB curve with stability")
+    p(" for the lift rows, the Duffing curve without stability for the Duffing rows, as pyHarm computes none)")
     p("")
     p("checks (the compared curves must be the same problem):")
     for what, ok, detail in report.checks:
@@ -557,12 +593,12 @@ def run(quick: bool = False, repeats: int | None = None, no_pyharm: bool = False
                 f"{hb_total * 1e3:.1f} ms for {len(curve.points)} points",
             )
         )
-    bf_pp = bench_brute_force(params, curve, brute_freqs or (1 if quick else 8), hb_pp, report, quick)
+    bf_ratio = bench_brute_force(params, curve, brute_freqs or (1 if quick else 8), hb_pp, report, quick)
     report.targets.append(
         (
             f">= {TARGET_BRUTE_RATIO:g}x faster than brute force per point",
-            None if quick else bf_pp / hb_pp >= TARGET_BRUTE_RATIO,
-            f"{bf_pp / hb_pp:.0f}x" + (" (quick mode: shortened integrations)" if quick else ""),
+            None if quick else bf_ratio >= TARGET_BRUTE_RATIO,
+            f"{bf_ratio:.0f}x" + (" (quick mode: shortened integrations)" if quick else ""),
         )
     )
     case = DuffingCase.from_defaults(harmonics=5)
