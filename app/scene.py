@@ -14,10 +14,13 @@ import numpy as np
 
 from maglev import geometry as geo
 
+from .assets import read_asset
+
 BEAM_SECTIONS = 49  # cross-sections along the span (mesh resolution)
 DECK_DEPTH = geo.BEAM_DEPTH * 0.35  # the deck slab reaches down to the magnets' reaction rail
 WEB_HALF_WIDTH = 0.65  # m, assumed: box web narrower than the deck so magnets and frames fit under the overhang
 BEAM_COLOR = (176, 182, 190)
+CAR_MESH = "car_section.obj"  # static/, written by scripts/make_car_mesh.py
 SPRING_COLORS = {"primary": (230, 140, 30), "secondary": (40, 160, 90)}
 
 
@@ -75,6 +78,21 @@ def beam_vertices(z_g: float, a: float, exaggeration: float, span: float = geo.S
         verts[i * k : (i + 1) * k, 1] = _SECTION[:, 0]
         verts[i * k : (i + 1) * k, 2] = z + _SECTION[:, 1]
     return verts
+
+
+def load_obj(name: str) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (n, 3) and triangles (m, 3) of a triangulated OBJ asset (``v`` and ``f`` lines only)."""
+    verts, faces = [], []
+    for line in read_asset(name).decode("utf-8").splitlines():
+        parts = line.split()
+        if not parts:
+            continue
+        if parts[0] == "v":
+            verts.append([float(p) for p in parts[1:4]])
+        elif parts[0] == "f":
+            idx = [int(p.split("/")[0]) - 1 for p in parts[1:]]
+            faces += [(idx[0], idx[i], idx[i + 1]) for i in range(1, len(idx) - 1)]
+    return np.asarray(verts, dtype=np.float32), np.asarray(faces, dtype=np.uint32)
 
 
 def _look_down() -> tuple[float, float, float, float]:
@@ -137,7 +155,14 @@ class VehicleScene:
             receive_shadow=False,
         )
         self.boxes = {}
+        car_v, car_f = load_obj(CAR_MESH)
         for name, box in geo.bodies(a=self.a).items():
+            if name == "car":  # a section mesh (static/) instead of a box, see-through to show the magnets
+                self.boxes[name] = scene.add_mesh_simple(
+                    f"{root}/{name}", vertices=car_v, faces=car_f, color=box.color, opacity=0.55,
+                    flat_shading=True, side="double", position=box.center, cast_shadow=False, receive_shadow=False,
+                )
+                continue
             self.boxes[name] = scene.add_box(
                 f"{root}/{name}",
                 color=box.color,

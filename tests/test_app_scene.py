@@ -122,3 +122,20 @@ def test_assets_load_from_an_installed_layout(tmp_path):
     where, size = out.stdout.split()
     assert Path(where).resolve() == (site / "app" / "static").resolve()
     assert int(size) == len((ROOT / "static" / "logo.svg").read_bytes())
+
+
+def test_car_section_mesh_fits_the_car_box_and_reaches_around_the_beam():
+    from app.scene import CAR_MESH, load_obj
+
+    v, f = load_obj(CAR_MESH)
+    hx, hy, hz = geo.CAR_HALF
+    assert f.max() < len(v) and f.shape[1] == 3
+    assert np.abs(v[:, 0]).max() <= hx + 1e-4 and np.abs(v[:, 1]).max() <= hy + 1e-4
+    assert v[:, 2].max() == pytest.approx(hz, abs=1e-3)  # the roof is the box's top
+    # the skirts reach below the magnet frames (drawn relative to the car centre)
+    rest = geo.bodies()
+    frame_bottom = rest["frame_left"].center[2] - rest["frame_left"].half_size[2]
+    assert rest["car"].center[2] + v[:, 2].min() < frame_bottom
+    # and the regenerating script reproduces the checked-in asset
+    out = subprocess.run([sys.executable, str(ROOT / "scripts" / "make_car_mesh.py")], capture_output=True, text=True, check=True)
+    assert Path(out.stdout.strip()).read_bytes() == (ROOT / "static" / CAR_MESH).read_bytes()
