@@ -131,7 +131,7 @@ def test_car_section_mesh_fits_the_car_box_and_reaches_around_the_beam():
     hx, hy, hz = geo.CAR_HALF
     assert f.max() < len(v) and f.shape[1] == 3
     assert np.abs(v[:, 0]).max() <= hx + 1e-4 and np.abs(v[:, 1]).max() <= hy + 1e-4
-    assert v[:, 2].max() == pytest.approx(hz, abs=1e-3)  # the roof is the box's top
+    assert v[:, 2].max() == pytest.approx(hz, abs=0.01)  # the roof (a sampled arc) reaches the box top
     # the skirts reach below the magnet frames (drawn relative to the car centre)
     rest = geo.bodies()
     frame_bottom = rest["frame_left"].center[2] - rest["frame_left"].half_size[2]
