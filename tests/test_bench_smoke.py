@@ -59,3 +59,43 @@ def test_pyharm_input_describes_the_same_duffing(bench):
     assert inp["connectors"]["force"]["amp"] == case.F
     assert inp["system"]["nh"] == 5
     assert (inp["analysis"]["frf"]["puls_inf"], inp["analysis"]["frf"]["puls_sup"]) == (case.wmin, case.wmax)
+
+
+@pytest.mark.slow
+def test_pyharm_and_maglev_agree_on_the_duffing_curve(bench):
+    """An external harmonic-balance code (pyHarm, bench extra) gives the same curve as maglev."""
+    pytest.importorskip("numba")
+    if bench.pyharm_available() is not None:
+        pytest.skip("pyHarm is a benchmark-only dependency: pip install pyharm-os")
+    import logging
+    import warnings
+
+    case = bench.DuffingCase.from_defaults(harmonics=5)
+    mg = bench.run_maglev_duffing(case, stability=False)
+    logging.disable(logging.CRITICAL)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ph = bench.run_pyharm(case, nti=4 * case.harmonics + 1, ds0=0.01, ds_max=0.05)
+    finally:
+        logging.disable(logging.NOTSET)
+    a_mg, w_mg = mg.peak
+    a_ph, w_ph = ph.peak
+    assert a_ph == pytest.approx(a_mg, rel=2e-3)
+    assert w_ph == pytest.approx(w_mg, rel=2e-3)
+    assert len(ph.folds) == len(mg.folds) == 2
+    for a, b in zip(sorted(ph.folds), sorted(mg.folds)):
+        assert a == pytest.approx(b, rel=2e-3)
+    # away from the folds, the two curves agree point for point (interpolated in omega on the
+    # lower branch below the first fold, where the curve is single-valued)
+    lo = min(mg.folds)
+    sel_mg = mg.omega < 0.95 * lo
+    sel_ph = ph.omega < 0.95 * lo
+    from scipy.interpolate import CubicSpline
+
+    i_mg = np.argsort(mg.omega[sel_mg])
+    spline = CubicSpline(mg.omega[sel_mg][i_mg], mg.amp1[sel_mg][i_mg])
+    inside = ph.omega[sel_ph] >= mg.omega[sel_mg].min()
+    interp = spline(ph.omega[sel_ph][inside])
+    sel_ph[np.flatnonzero(sel_ph)[~inside]] = False
+    assert np.max(np.abs(interp - ph.amp1[sel_ph]) / ph.amp1[sel_ph]) < 2e-3
