@@ -6,12 +6,13 @@
 Writes ``docs/figures/lift_*.png`` and prints the numbers quoted in the report
 (also written as ``docs/figures/lift_numbers.json``):
 
-- ``lift_ihb_vs_ti.png``   paper Fig. 2: IHB amplitude-frequency curve of the magnet with
-                            time-integration (solve_ivp) steady states overlaid, and a time trace.
-- ``lift_linear_vs_nonlinear.png``  paper Figs. 3-4: magnet motion and spectrum, linear vs taylor3.
-- ``lift_kp_family.png``   paper Figs. 5-7: offset a30 and first-harmonic amplitude vs f for kp.
-- ``lift_kd_family.png``   paper Figs. 8-10: the same for kd.
-- ``lift_cl_sweep.png``    paper Figs. 11-14: a30 and amplitude vs C_L at f = 1 Hz.
+- ``lift_ihb_vs_ti.png``   paper Fig. 2: IHB amplitude-frequency curves of the magnet (A0 = 15 kN and the
+                            paper's 25 kN) with time-integration steady states overlaid, and time traces.
+- ``lift_linear_vs_nonlinear.png``  paper Figs. 3-4: magnet motion and spectrum, linear / taylor3 / exact.
+- ``lift_kp_family[_A0_5kN].png``   paper Figs. 5-7: offset a30 and amplitude vs f for kp (A0 = 25 / 5 kN).
+- ``lift_kd_family[_A0_5kN].png``   paper Figs. 8-10: the same for kd.
+- ``lift_cl_sweep[_A0_5kN].png``    paper Figs. 11-14: a30 and amplitude vs C_L at f = 1 Hz, both lift
+                            conventions.
 - ``lift_harmonics.png``   claim 3: harmonics 1-3 and |a30| against the lift amplitude A0.
 
 Every curve is computed with the public API of ``maglev.studies.lift``; nothing is
