@@ -347,3 +347,25 @@ def test_rapid_slider_moves_end_on_the_last_value(lift):
     assert lift.curve_worker.wait_idle(60)
     assert lift.state.result.request.params.kp == kp0 + 500.0
     assert lift.curve_worker.completed - done0 <= 2  # stale requests were dropped, not traced
+
+
+def test_progress_bar_appears_for_long_jobs_only(server):
+    from app.browser import wait_until
+    from app.panels.common import DelayedProgress
+
+    bar = server.gui.add_progress_bar(0.0, visible=False)
+    quick = DelayedProgress(bar, delay=60.0)
+    quick.busy(True)
+    quick.progress(0.5)
+    quick.busy(False)
+    assert not bar.visible and bar.value == 0.0  # a fast job sends nothing at all
+    slow = DelayedProgress(bar, delay=0.0)
+    slow.busy(True)
+    assert wait_until(lambda: bar.visible, 10)
+    slow.progress(0.3)
+    assert bar.value == pytest.approx(30.0)
+    slow.progress(0.305)  # below the 2 % step: no message
+    assert bar.value == pytest.approx(30.0)
+    slow.busy(False)
+    assert not bar.visible
+    bar.remove()
