@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import threading
 
 from .dashboard import Dashboard
@@ -17,6 +18,9 @@ def serve(host: str = "0.0.0.0", port: int = 8080, *, stop: threading.Event | No
     shown = "localhost" if host in ("0.0.0.0", "::", "") else host
     print(f"Maglev Studio dashboard: http://{shown}:{dash.port}  (Ctrl+C to stop)", flush=True)
     stop = stop or threading.Event()
+    if threading.current_thread() is threading.main_thread():
+        # `docker stop` and service managers send SIGTERM: shut down like Ctrl+C
+        signal.signal(signal.SIGTERM, lambda *_: stop.set())
     try:
         while not stop.wait(0.5):
             pass
