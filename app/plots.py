@@ -358,11 +358,24 @@ DOF_LABELS = {"s": "magnet s", "z_f": "frame z_f", "z_c": "car body z_c"}
 
 
 def curve_layers(curve: Any, quantity: str, dof: int, *, color: str, label: str, grey: bool = False) -> list[Layer]:
-    """Amplitude (``"amplitude1"``) or offset (``"a0"``) of one DOF against the curve's parameter, mm."""
+    """Amplitude (``"amplitude1"``) or offset (``"a0"``) of one DOF against the curve's parameter, mm.
+
+    A curve traced from both ends (``curve.segments()``: the run from the
+    start and the run back from the end) gives separate layers per branch, so
+    no line is drawn across the gap between them.
+    """
     values = np.asarray(curve.values, dtype=float)
-    y = np.asarray(getattr(curve, quantity), dtype=float)[:, dof] * MM
+    y = np.asarray(getattr(curve, quantity), dtype=float).reshape(values.size, -1)[:, dof] * MM
     stable = None if grey else _stable_or_none(curve)
-    return branch_layers(values, y, stable, color=color, unstable_color=(color if grey else RED), label=label, width=(1.5 if grey else 2.0))
+    segments = curve.segments() if callable(getattr(curve, "segments", None)) else [np.arange(values.size)]
+    out: list[Layer] = []
+    for idx in segments:
+        idx = np.asarray(idx, dtype=int)
+        if idx.size == 0:
+            continue
+        out += branch_layers(values[idx], y[idx], None if stable is None else stable[idx], color=color,
+                             unstable_color=(color if grey else RED), label=label, width=(1.5 if grey else 2.0))
+    return out
 
 
 def _stable_or_none(curve: Any) -> np.ndarray | None:

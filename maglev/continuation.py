@@ -15,7 +15,11 @@ curve from ``lam0`` towards ``lam_end``:
 - a ``check(y, lam)`` hook that may stop the run with a reason (leaving a
   physical region), a per-point ``on_point(point, progress)`` hook that may
   cancel it by returning ``False``, a point limit;
-- the last point is solved exactly at ``lam_end``.
+- the last point is solved exactly at ``lam_end``;
+- with ``stop_on_turn`` the run ends at its first fold (reason
+  ``turned_back``, the point just past the fold included), for a caller that
+  traces a curve from both ends and wants each run to stop where its branch
+  turns away from the other end.
 
 Every run ends with ``complete``/``success``/``message`` and keeps the points
 found, like ``scipy.integrate.solve_ivp``.
@@ -59,7 +63,8 @@ class ContinuationResult:
     complete: bool = False
     success: bool = False
     message: str = ""
-    reason: str = ""  # machine-readable: done, cancelled, step_collapse, stopped, max_points, start_failed
+    reason: str = ""  # machine-readable: done, cancelled, step_collapse, stopped, max_points, start_failed,
+    # turned_back (only with stop_on_turn)
 
 
 @dataclass
@@ -186,6 +191,7 @@ def continue_curve(
     settings: Settings | None = None,
     check: Optional[Callable[[np.ndarray, float], Optional[str]]] = None,
     on_point: Optional[Callable[[ContinuationPoint, float], Any]] = None,
+    stop_on_turn: bool = False,
 ) -> ContinuationResult:
     """Follow ``R(y, lam) = 0`` from ``(y0, lam0)`` to ``lam = lam_end`` (see module doc)."""
     s = settings or Settings()
@@ -276,6 +282,10 @@ def continue_curve(
             )
         if not emit(ContinuationPoint(u_new[:n].copy(), lam_new, t_new, it, rn, J)):
             out.message, out.reason = "cancelled", "cancelled"
+            return out
+        if stop_on_turn and out.folds:
+            out.message = f"the branch turned back at a fold near parameter {out.folds[-1].value:.6g}"
+            out.reason = "turned_back"
             return out
         if passed:
             out.complete = out.success = True

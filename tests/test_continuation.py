@@ -70,3 +70,23 @@ def test_step_collapse_and_start_failure_are_reported():
 
     r = continue_curve(no_root, np.array([0.5]), 0.0, 1.0)
     assert r.reason == "start_failed" and not r.points
+
+
+def test_stop_on_turn_ends_the_run_at_the_first_fold():
+    import math as _m
+
+    import numpy as _np
+
+    from maglev.continuation import continue_curve as _cc
+
+    def circle(y, lam):  # y^2 + lam^2 = 1: lam has a maximum (fold) at lam = 1
+        return _np.array([y[0] ** 2 + lam**2 - 1.0]), _np.array([[2.0 * y[0]]]), _np.array([2.0 * lam])
+
+    y0 = _np.array([-_m.sqrt(0.75)])
+    free = _cc(circle, y0, -0.5, 2.0)
+    assert not free.complete and free.folds  # goes round the circle (and on) without the option
+    stop = _cc(circle, y0, -0.5, 2.0, stop_on_turn=True)
+    assert stop.reason == "turned_back" and not stop.complete and len(stop.folds) == 1
+    assert abs(stop.folds[0].value - 1.0) < 1e-6 and stop.folds[0].direction == "max"
+    assert stop.points[-1].lam < 1.0 and stop.points[-1].y[0] > 0  # the point just past the fold
+    assert len(stop.points) < len(free.points)

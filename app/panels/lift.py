@@ -226,9 +226,13 @@ class LiftPanel:
         nst = int(np.sum([bool(s) for s in curve.stable if s is not None])) if n else 0
         text = f"{n} points in {seconds * 1e3:.0f} ms, {folds} fold{'s' if folds != 1 else ''}, {nst} stable / {n - nst} unstable."
         kind = "ok"
+        two = _two_branches(curve)
         if not getattr(curve, "complete", True) or not getattr(curve, "success", True):
-            text += f" The continuation stopped early: {esc(curve.message)}"
+            lead = " Traced from both ends (two branches):" if two else " The continuation stopped early:"
+            text += f"{lead} {esc(curve.message)}"
             kind = "warn"
+        elif two:
+            text += f" Traced from both ends (two branches): {esc(curve.message)}"
         self.status.content = status_html(text, kind)
         self._redraw_curves()
         self._flush()  # the curves go out first; the selected solution's details follow
@@ -284,7 +288,8 @@ class LiftPanel:
         self.sweep_offset_plot.set_legend([(DOF_COLORS[S], "magnet s", False), (DOF_COLORS[ZF], "frame z_f", False), (plots.RED, "unstable", True)])
         msg = f"{len(curve.values)} points in {seconds:.2f} s."
         if not getattr(curve, "complete", True):
-            msg += f" Stopped early: {esc(curve.message)}"
+            lead = "Traced from both ends (two branches):" if _two_branches(curve) else "Stopped early:"
+            msg += f" {lead} {esc(curve.message)}"
         self.sweep_info.content = status_html(msg, "ok" if getattr(curve, "complete", True) else "warn")
 
     def _sweep_failed(self, message: str) -> None:
@@ -526,3 +531,9 @@ def curve_json(res: LiftResult, sol) -> dict:
     if sol is not None:
         out["selected"] = sol.to_dict() if hasattr(sol, "to_dict") else None
     return out
+
+
+def _two_branches(curve) -> bool:
+    """Whether a curve was traced from both ends of its range (``Curve.segments()``)."""
+    seg = getattr(curve, "segments", None)
+    return callable(seg) and len(seg()) > 1

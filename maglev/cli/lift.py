@@ -122,6 +122,8 @@ def _curve_table(curve):
         cols.append(curve.amplitude1[:, j] if len(curve.points) else np.zeros(0))
     header.append("stable")
     cols.append([np.nan if s is None else float(bool(s)) for s in curve.stable])
+    header.append("branch")  # 0: traced from the start of the range, 1: traced back from its end
+    cols.append(np.asarray(curve.branch, dtype=float))
     return header, cols
 
 

@@ -149,7 +149,15 @@ class Fold:
 
 @dataclass
 class Curve:
-    """A branch of periodic solutions against ``f`` or a swept parameter."""
+    """Periodic solutions against ``f`` or a swept parameter, in one or two branches.
+
+    ``branch[i]`` is 0 for points traced from the start of the range (``fmin``
+    or ``start``) and 1 for points traced back from its end, used when the
+    first run cannot reach the end; :meth:`segments` gives the index arrays of
+    the branches, each in continuation order. ``complete`` means the union of
+    the branches covers the range; otherwise ``gap`` is the uncovered
+    ``(low, high)`` interval (or ``None``) and ``message`` says why.
+    """
 
     parameter: str
     unit: str
@@ -161,6 +169,19 @@ class Curve:
     seconds: float
     force: str = "taylor3"
     harmonics: int = 5
+    branch: Optional[np.ndarray] = None
+    gap: Optional[tuple] = None
+
+    def __post_init__(self) -> None:
+        if self.branch is None:
+            self.branch = np.zeros(len(self.points), dtype=int)
+        self.branch = np.asarray(self.branch, dtype=int).reshape(-1)
+        if self.branch.size != len(self.points):
+            raise ValueError("Curve.branch needs one entry per point")
+
+    def segments(self) -> list:
+        """Index arrays of the branches (0 first), each in continuation order; empty branches omitted."""
+        return [np.flatnonzero(self.branch == b) for b in np.unique(self.branch)]
 
     @property
     def values(self) -> np.ndarray:
@@ -182,7 +203,7 @@ class Curve:
 
     def to_dict(self) -> dict:
         pts = []
-        for p, v in zip(self.points, self.values):
+        for p, v, b in zip(self.points, self.values, self.branch):
             pts.append({
                 self.parameter: float(v),
                 "f": p.f,
@@ -190,6 +211,7 @@ class Curve:
                 "amplitude1": p.amplitude[:, 0],
                 "amplitude": p.amplitude,
                 "stable": p.stable,
+                "branch": int(b),
                 "validity_ok": p.validity.ok,
                 "peak_gap_ratio": p.validity.peak_gap_ratio,
             })
@@ -202,6 +224,7 @@ class Curve:
             "points": pts,
             "folds": [f.to_dict() for f in self.folds],
             "complete": self.complete,
+            "gap": None if self.gap is None else [float(self.gap[0]), float(self.gap[1])],
             "success": self.success,
             "message": self.message,
             "seconds": self.seconds,
@@ -289,6 +312,15 @@ class LiftHB:
         Ec, Es = _validity_grid(self.H)
         return c[0] + Ec @ c[1 : self.H + 1] + Es @ c[self.H + 1 :]
 
+    def current_reverses(self, a: np.ndarray, omega: float) -> bool:
+        """Whether the coil current ``I0 + kp s + kd s'`` becomes negative on the orbit of coefficients ``a`` [m]."""
+        c = a[self.res.sl]
+        Ec, Es = _validity_grid(self.H)
+        k = np.arange(1, self.H + 1) * omega
+        s = c[0] + Ec @ c[1 : self.H + 1] + Es @ c[self.H + 1 :]
+        v = Ec @ (k * c[self.H + 1 :]) - Es @ (k * c[1 : self.H + 1])
+        return bool(np.min(self.mf.I0 + self.params.kp * s + self.params.kd * v) < 0)
+
     def solution(self, a: np.ndarray, omega: float, *, stability: bool, residual: float,
                  converged: bool, message: str = "") -> PeriodicSolution:
         a0, cos, sin = self.res.unpack(a)
@@ -374,6 +406,23 @@ def _check_frequency(f: float, name: str = "f") -> float:
     return f
 
 
+class _TurnBack:
+    """For a ``check`` hook: is the run moving away from its end (between a fold and the next)?
+
+    ``check`` is called once per accepted point, in order, so comparing with
+    the previous call's parameter tells the direction of travel.
+    """
+
+    def __init__(self, lam0: float, lam_end: float):
+        self.d = 1.0 if lam_end >= lam0 else -1.0
+        self.last = lam0
+
+    def backwards(self, lam: float) -> bool:
+        back = self.d * (lam - self.last) < 0
+        self.last = lam
+        return back
+
+
 def _solve_point(hb: LiftHB, omega: float, a_guess: Optional[np.ndarray]):
     """Newton at fixed omega from a guess; falls back to a homotopy in A0 from the linear response."""
     lam = omega / OMEGA_REF
@@ -396,9 +445,14 @@ def _solve_point(hb: LiftHB, omega: float, a_guess: Optional[np.ndarray]):
         R = R + (1.0 - mu) * res.F
         return R / hb.F_ref, J * (hb.xs / hb.F_ref), Jl / hb.F_ref
 
+    turn = _TurnBack(0.0, 1.0)
+
     def check(yy, mu):
         if np.max(np.abs(hb.gap_samples(yy))) >= p.delta0:
             return f"the orbit leaves the physical gap (|s| >= delta0) at {100 * mu:.0f} % of A0"
+        if turn.backwards(mu) and hb.current_reverses(yy * hb.xs, omega):
+            return (f"the branch turned back at {100 * mu:.0f} % of A0 onto orbits whose coil current "
+                    "reverses (I0 + i < 0)")
         return None
 
     cr = continue_curve(fun, np.zeros(res.size), 0.0, 1.0, settings=Settings(step=0.1, max_step=0.25, max_points=400),
@@ -428,11 +482,81 @@ def _make_curve(parameter, unit, hb_force, H, points, cr, folds, t0) -> Curve:
                  force=hb_force, harmonics=H)
 
 
+@dataclass
+class _Run:
+    """One continuation run of a two-sided curve: its solutions, folds (caller's units) and engine result."""
+
+    points: list
+    folds: list
+    cr: Any
+    message: str
+
+
+def _first_warning(points: list, values: np.ndarray, fmt) -> str:
+    """Where a run's orbits first stop being physical (current reversal, leaving the gap), as a phrase."""
+    for p, v in zip(points, values):
+        if p.validity.peak_gap_ratio >= 1.0:
+            return f"the orbit leaves the gap from {fmt(v)} on"
+        if p.validity.current_reverses:
+            return f"the coil current I0 + i reverses from {fmt(v)} on"
+    return ""
+
+
+def _two_sided(trace: Callable[[int, float, float, Optional[float]], _Run], value_of, start: float, stop: float,
+               fmt, end_names: tuple[str, str]) -> tuple[list, list, np.ndarray, bool, str, Optional[tuple]]:
+    """Trace from ``start`` to ``stop``; if that run cannot reach ``stop``, trace a second run from ``stop`` back.
+
+    ``trace(branch, from, to, reach)`` runs one continuation (``reach``: the
+    value the first run got to, at which the second one may stop). Returns
+    ``(points, folds, branch, complete, message, gap)``; ``gap`` is
+    ``(low, high)`` of the uncovered interval or ``None``.
+    """
+    d = 1.0 if stop > start else -1.0
+    r0 = trace(0, start, stop, None)
+    branch0 = np.zeros(len(r0.points), dtype=int)
+    if r0.cr.complete or r0.cr.reason == "cancelled":
+        return r0.points, r0.folds, branch0, r0.cr.complete, r0.message, None
+    v0 = np.array([value_of(p) for p in r0.points])
+    reach = float(v0[np.argmax(d * v0)]) if v0.size else None
+    r1 = trace(1, stop, start, reach)
+    points = r0.points + r1.points
+    folds = r0.folds + [Fold(fd.index + len(r0.points), fd.value, fd.kind, fd.direction) for fd in r1.folds]
+    branch = np.concatenate([branch0, np.ones(len(r1.points), dtype=int)])
+    v1 = np.array([value_of(p) for p in r1.points])
+    lo_name, hi_name = end_names
+    if r1.cr.reason == "cancelled":
+        return points, folds, branch, False, "cancelled", None
+    reach1 = float(v1[np.argmin(d * v1)]) if v1.size else stop
+    covered = r1.cr.complete or getattr(r1.cr, "overlap", False) or (reach is not None and d * reach >= d * reach1)
+    if covered:
+        msg = (f"covered {fmt(start)} to {fmt(stop)} in two branches: from {lo_name} {r0.message}; "
+               f"the rest was traced from {hi_name}")
+        return points, folds, branch, True, msg, None
+    a = start if reach is None else reach
+    gap = (min(a, reach1), max(a, reach1))
+    why0 = _first_warning(r0.points, v0, fmt) if r0.points else ""
+    why1 = _first_warning(r1.points, v1, fmt)
+    msg = (f"no physical periodic solution found between {fmt(gap[0])} and {fmt(gap[1])}: "
+           f"from {lo_name}, {r0.message}" + (f" ({why0})" if why0 else "")
+           + f"; from {hi_name}, {r1.message}" + (f" ({why1})" if why1 else ""))
+    return points, folds, branch, False, msg, gap
+
+
 def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0, *, force: str = "taylor3",
                        harmonics: int = 5, stability: bool = True,
                        callback: Optional[Callable[[PeriodicSolution, float], Any]] = None,
                        max_points: int | None = None) -> Curve:
-    """Amplitude-frequency curve from ``fmin`` to ``fmax`` [Hz] by pseudo-arclength continuation."""
+    """Amplitude-frequency curve from ``fmin`` to ``fmax`` [Hz] by pseudo-arclength continuation.
+
+    If the run from ``fmin`` cannot reach ``fmax`` (it folds back, leaves the
+    physical gap, the step collapses...), a second run goes from ``fmax``
+    downwards and stops at its own first fold, at the frequency the first run
+    reached, or for the same reasons; the curve then has two branches
+    (``Curve.branch``, ``Curve.segments()``) and ``message`` says where the
+    gap between them is and why.
+    """
+    from ..continuation import ContinuationResult
+
     t0 = time.perf_counter()
     fmin = _check_frequency(fmin, "fmin")
     fmax = _check_frequency(fmax, "fmax")
@@ -440,42 +564,74 @@ def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0
         raise ParameterError(f"fmax ({fmax:g} Hz) must be larger than fmin ({fmin:g} Hz)")
     require_stable_equilibrium(params)
     hb = LiftHB(params, force, harmonics)
-    omega0 = 2 * math.pi * fmin
-    a, rn, ok, msg = _solve_point(hb, omega0, None)
-    points: list[PeriodicSolution] = []
-    if not ok:
-        from ..continuation import ContinuationResult
-
-        cr = ContinuationResult(message=f"no solution at fmin = {fmin:g} Hz: {msg}", reason="start_failed")
-        return _make_curve("f", "Hz", force, hb.H, points, cr, [], t0)
-    def check(y, lam):
-        omega = OMEGA_REF * math.exp(lam)
-        if omega < 0.5 * omega0:
-            return f"the branch turned back below fmin/2 = {fmin / 2:g} Hz (it folded back near resonance)"
-        peak = float(np.max(np.abs(hb.gap_samples(y))))
-        if peak >= params.delta0:
-            return (f"stopped at f = {omega / (2 * math.pi):.4g} Hz: the orbit leaves the physical gap "
-                    f"(peak |s| = {peak * 1e3:.3g} mm >= delta0 = {params.delta0 * 1e3:.3g} mm)")
-        return None
-
-    def on_point(pt: ContinuationPoint, progress: float):
-        omega = OMEGA_REF * math.exp(pt.lam)
-        sol = hb.solution(pt.y * hb.xs, omega, stability=stability, residual=pt.residual * hb.F_ref,
-                          converged=True)
-        points.append(sol)
-        if callback is not None:
-            return callback(sol, progress)
-        return None
-
-    lam0, lam1 = math.log(omega0 / OMEGA_REF), math.log(2 * math.pi * fmax / OMEGA_REF)
     settings = Settings(step=0.05, min_step=1e-7, max_step=0.4, max_points=int(max_points or 3000))
-    cr = continue_curve(hb.fun_logomega, a / hb.xs, lam0, lam1, settings=settings, check=check, on_point=on_point)
-    folds = [Fold(fd.index, OMEGA_REF * math.exp(fd.value) / (2 * math.pi), fd.kind, fd.direction) for fd in cr.folds]
-    if cr.reason == "step_collapse" and points:
-        cr.message = f"step size collapsed after f = {points[-1].f:.5g} Hz (no converged solution with a smaller step)"
-    if cr.reason == "done":
-        cr.message = f"reached fmax = {fmax:g} Hz with {len(points)} points and {len(folds)} folds"
-    return _make_curve("f", "Hz", force, hb.H, points, cr, folds, t0)
+    progress_done = [0.0]
+    hz = lambda v: f"{v:.4g} Hz"  # noqa: E731
+
+    def trace(branch: int, f_from: float, f_to: float, reach: Optional[float]) -> _Run:
+        omega0 = 2 * math.pi * f_from
+        a, rn, ok, msg = _solve_point(hb, omega0, None)
+        points: list[PeriodicSolution] = []
+        end = "fmin" if branch == 0 else "fmax"
+        if not ok:
+            cr = ContinuationResult(message=f"no solution at {end} = {f_from:g} Hz: {msg}", reason="start_failed")
+            return _Run(points, [], cr, cr.message)
+        overlap = [False]
+
+        def check(y, lam):
+            omega = OMEGA_REF * math.exp(lam)
+            if branch == 0 and omega < 0.5 * omega0:
+                return f"the branch turned back below fmin/2 = {f_from / 2:g} Hz (it folded back near resonance)"
+            if branch == 1 and omega > 2.0 * omega0:
+                return f"the branch turned back above 2 fmax = {2 * f_from:g} Hz"
+            peak = float(np.max(np.abs(hb.gap_samples(y))))
+            if peak >= params.delta0:
+                return (f"stopped at f = {omega / (2 * math.pi):.4g} Hz: the orbit leaves the physical gap "
+                        f"(peak |s| = {peak * 1e3:.3g} mm >= delta0 = {params.delta0 * 1e3:.3g} mm)")
+            if reach is not None and omega / (2 * math.pi) < reach:
+                overlap[0] = True
+                return f"met the branch traced from fmin at {reach:.4g} Hz"
+            return None
+
+        def on_point(pt: ContinuationPoint, progress: float):
+            omega = OMEGA_REF * math.exp(pt.lam)
+            sol = hb.solution(pt.y * hb.xs, omega, stability=stability, residual=pt.residual * hb.F_ref,
+                              converged=True)
+            points.append(sol)
+            if branch == 0:
+                progress_done[0] = max(progress_done[0], progress)
+            else:
+                progress = progress_done[0] + (1.0 - progress_done[0]) * progress
+            if callback is not None:
+                return callback(sol, progress)
+            return None
+
+        lam0, lam1 = math.log(omega0 / OMEGA_REF), math.log(2 * math.pi * f_to / OMEGA_REF)
+        cr = continue_curve(hb.fun_logomega, a / hb.xs, lam0, lam1, settings=settings, check=check,
+                            on_point=on_point, stop_on_turn=(branch == 1))
+        cr.overlap = overlap[0]
+        folds = [Fold(fd.index, OMEGA_REF * math.exp(fd.value) / (2 * math.pi), fd.kind, fd.direction)
+                 for fd in cr.folds]
+        message = cr.message
+        if cr.reason == "step_collapse" and points:
+            message = f"the step size collapsed after f = {points[-1].f:.5g} Hz (no converged solution with a smaller step)"
+        elif cr.reason == "turned_back" and folds:
+            message = f"the branch turned back at a fold at {folds[-1].value:.4g} Hz"
+        elif cr.reason == "done":
+            message = f"reached {'fmax' if branch == 0 else 'fmin'} = {f_to:g} Hz with {len(points)} points and {len(folds)} folds"
+        if branch == 0 and folds and cr.reason == "stopped":
+            if "turned back below" in message:
+                message = f"the branch turned back at a fold at {folds[0].value:.4g} Hz (then unstable, it does not come back)"
+            else:
+                message = f"the branch folds at {folds[0].value:.4g} Hz, then {message}"
+        return _Run(points, folds, cr, message)
+
+    points, folds, branch, complete, message, gap = _two_sided(
+        trace, lambda p: p.f, fmin, fmax, hz, ("fmin", "fmax"))
+    return Curve(parameter="f", unit="Hz", points=points, folds=folds, complete=complete, success=complete,
+                 message=message, seconds=time.perf_counter() - t0, force=force, harmonics=hb.H,
+                 branch=branch, gap=gap)
+
 
 
 class _SweepProblem:
@@ -485,6 +641,24 @@ class _SweepProblem:
         self.base, self.name, self.force, self.H, self.omega, self.scale = params, name, force, H, omega, scale
         self.ref = LiftHB(params, force, H)
         self._cache: dict[float, LiftHB] = {}
+
+    def rescale(self, values) -> None:
+        """Scale the unknowns by the response's size over the sweep, not by the static deflection.
+
+        Near a resonance the orbit is many times the static deflection, so
+        with static scales the arclength is almost all coefficient change and
+        the parameter advances by tiny steps (an A0 sweep at 1 Hz took ~1000
+        points). Per DOF, the largest coefficient of the linear response at
+        the sweep's ends (at least the static deflection) is used.
+        """
+        ref = self.ref
+        scale = ref.dof_scale.copy()
+        for v in values:
+            hb = self.hb(v / self.scale)
+            lin = np.abs(hb.res.linear_solution(self.omega)).reshape(ref.res.n, ref.res.m)
+            scale = np.maximum(scale, lin.max(axis=1))
+        ref.dof_scale = scale
+        ref.xs = np.repeat(scale, ref.res.m)
 
     def hb(self, lam: float) -> LiftHB:
         hb = self._cache.get(lam)
@@ -515,7 +689,13 @@ def parameter_sweep(params: LiftParams, name: str, start: float, stop: float, *,
                     force: str = "taylor3", harmonics: int = 5, stability: bool = True,
                     callback: Optional[Callable[[PeriodicSolution, float], Any]] = None,
                     max_points: int | None = None) -> Curve:
-    """Periodic solutions at fixed ``f`` while ``name`` (``C_L kp kd A0``) goes from ``start`` to ``stop``."""
+    """Periodic solutions at fixed ``f`` while ``name`` (``C_L kp kd A0``) goes from ``start`` to ``stop``.
+
+    Like :func:`frequency_response`, a run that cannot reach ``stop`` is
+    followed by a second run from ``stop`` back towards ``start``.
+    """
+    from ..continuation import ContinuationResult
+
     t0 = time.perf_counter()
     if name not in SWEEP_SCALES:
         raise ParameterError(f"cannot sweep {name!r}: choose one of {', '.join(SWEEP_SCALES)}")
@@ -536,55 +716,84 @@ def parameter_sweep(params: LiftParams, name: str, start: float, stop: float, *,
     scale = SWEEP_SCALES[name]
     p0 = params.replace(**{name: start})
     prob = _SweepProblem(p0, name, force, int(harmonics), omega, scale)
-    hb0 = prob.hb(start / scale)
-    a, rn, ok, msg = _solve_point(hb0, omega, None)
-    points: list[PeriodicSolution] = []
-    if not ok:
-        from ..continuation import ContinuationResult
-
-        cr = ContinuationResult(message=f"no solution at {name} = {start:g}: {msg}", reason="start_failed")
-        return _make_curve(name, SWEEP_UNITS[name], force, prob.H, points, cr, [], t0)
+    prob.rescale((start, stop))
     ref = prob.ref
-
     lo, hi = min(start, stop), max(start, stop)
-
-    def check(y, lam):
-        val = lam * scale
-        if not (lo - 0.5 * (hi - lo) <= val <= hi + 0.5 * (hi - lo)):
-            return f"the branch turned back and left the sweep range at {name} = {val:.4g} (it folded)"
-        try:
-            p = params.replace(**{name: val})
-        except MaglevError as exc:
-            return f"stopped at {name} = {val:.4g}: {exc}"
-        if np.max(equilibrium_eigenvalues(p).real) >= 0:
-            return f"stopped at {name} = {val:.4g}: the equilibrium becomes unstable"
-        peak = float(np.max(np.abs(ref.gap_samples(y))))
-        if peak >= params.delta0:
-            return (f"stopped at {name} = {val:.4g}: the orbit leaves the physical gap "
-                    f"(peak |s| = {peak * 1e3:.3g} mm >= delta0)")
-        return None
-
-    def on_point(pt: ContinuationPoint, progress: float):
-        hb = prob.hb(pt.lam)
-        sol = hb.solution(pt.y * ref.xs, omega, stability=stability, residual=pt.residual * ref.F_ref,
-                          converged=True)
-        points.append(sol)
-        if callback is not None:
-            return callback(sol, progress)
-        return None
-
     span = abs(stop - start) / scale
     settings = Settings(step=min(0.05, span / 20), min_step=1e-7 * max(span, 1e-3), max_step=max(span / 15, 1e-3),
                         max_points=max_points or 3000)
-    cr = continue_curve(prob.fun, a / ref.xs, start / scale, stop / scale, settings=settings, check=check,
-                        on_point=on_point)
-    folds = [Fold(fd.index, fd.value * scale, fd.kind, fd.direction) for fd in cr.folds]
-    if cr.reason == "step_collapse" and points:
-        cr.message = (f"step size collapsed after {name} = {getattr(points[-1].params, name):.5g} "
-                      "(no converged solution with a smaller step)")
-    if cr.reason == "done":
-        cr.message = f"reached {name} = {stop:g} with {len(points)} points and {len(folds)} folds"
-    return _make_curve(name, SWEEP_UNITS[name], force, prob.H, points, cr, folds, t0)
+    unit = SWEEP_UNITS[name]
+    fmt = lambda v: f"{name} = {v:.4g}"  # noqa: E731
+    progress_done = [0.0]
+
+    def trace(branch: int, v_from: float, v_to: float, reach: Optional[float]) -> _Run:
+        d = 1.0 if v_to > v_from else -1.0
+        hb0 = prob.hb(v_from / scale)
+        a, rn, ok, msg = _solve_point(hb0, omega, None)
+        points: list[PeriodicSolution] = []
+        if not ok:
+            cr = ContinuationResult(message=f"no solution at {name} = {v_from:g}: {msg}", reason="start_failed")
+            return _Run(points, [], cr, cr.message)
+        overlap = [False]
+        turn = _TurnBack(v_from / scale, v_to / scale)
+
+        def check(y, lam):
+            val = lam * scale
+            if not (lo - 0.5 * (hi - lo) <= val <= hi + 0.5 * (hi - lo)):
+                return f"the branch turned back and left the sweep range at {name} = {val:.4g} (it folded)"
+            try:
+                p = params.replace(**{name: val})
+            except MaglevError as exc:
+                return f"stopped at {name} = {val:.4g}: {exc}"
+            if np.max(equilibrium_eigenvalues(p).real) >= 0:
+                return f"stopped at {name} = {val:.4g}: the equilibrium becomes unstable"
+            peak = float(np.max(np.abs(ref.gap_samples(y))))
+            if peak >= params.delta0:
+                return (f"stopped at {name} = {val:.4g}: the orbit leaves the physical gap "
+                        f"(peak |s| = {peak * 1e3:.3g} mm >= delta0)")
+            if turn.backwards(lam) and prob.hb(lam).current_reverses(y * ref.xs, omega):
+                # winding back and forth through folds on orbits no magnet can produce costs
+                # thousands of points and means nothing: stop at the first such turn
+                return (f"the branch turned back at {name} = {val:.4g} onto orbits whose coil current "
+                        "reverses (I0 + i < 0)")
+            if reach is not None and d * (val - reach) > 0:
+                overlap[0] = True
+                return f"met the branch traced from start at {name} = {reach:.4g}"
+            return None
+
+        def on_point(pt: ContinuationPoint, progress: float):
+            hb = prob.hb(pt.lam)
+            sol = hb.solution(pt.y * ref.xs, omega, stability=stability, residual=pt.residual * ref.F_ref,
+                              converged=True)
+            points.append(sol)
+            if branch == 0:
+                progress_done[0] = max(progress_done[0], progress)
+            else:
+                progress = progress_done[0] + (1.0 - progress_done[0]) * progress
+            if callback is not None:
+                return callback(sol, progress)
+            return None
+
+        cr = continue_curve(prob.fun, a / ref.xs, v_from / scale, v_to / scale, settings=settings, check=check,
+                            on_point=on_point, stop_on_turn=(branch == 1))
+        cr.overlap = overlap[0]
+        folds = [Fold(fd.index, fd.value * scale, fd.kind, fd.direction) for fd in cr.folds]
+        message = cr.message
+        if cr.reason == "step_collapse" and points:
+            message = (f"the step size collapsed after {name} = {getattr(points[-1].params, name):.5g} "
+                       "(no converged solution with a smaller step)")
+        elif cr.reason == "turned_back" and folds:
+            message = f"the branch turned back at a fold at {name} = {folds[-1].value:.4g}"
+        elif cr.reason == "done":
+            message = f"reached {name} = {v_to:g} with {len(points)} points and {len(folds)} folds"
+        return _Run(points, folds, cr, message)
+
+    points, folds, branch, complete, message, gap = _two_sided(
+        trace, lambda p: float(getattr(p.params, name)), start, stop, fmt, ("start", "stop"))
+    return Curve(parameter=name, unit=unit, points=points, folds=folds, complete=complete, success=complete,
+                 message=message, seconds=time.perf_counter() - t0, force=force, harmonics=prob.H,
+                 branch=branch, gap=gap)
+
 
 
 __all__ = [

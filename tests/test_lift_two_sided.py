@@ -1,0 +1,122 @@
+"""Curves traced from both ends: a run from fmin that folds back is completed by a run from fmax."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from app import plots
+from maglev.models.lift import LiftParams
+from maglev.studies.lift import Curve, LiftHB, frequency_response, parameter_sweep, time_simulation
+
+
+@pytest.fixture(scope="module")
+def two_sided():
+    # kp = 2500 used to stop at the softening fold near 0.94 Hz ("turned back below fmin/2")
+    p = LiftParams(kp=2500.0, A0=25000.0)
+    return p, frequency_response(p, 0.2, 30.0, force="taylor3", harmonics=5, stability=True)
+
+
+def test_curve_that_used_to_stop_covers_both_ends_in_two_branches(two_sided):
+    p, c = two_sided
+    seg = c.segments()
+    assert len(seg) == 2 and set(np.unique(c.branch)) == {0, 1}
+    v = c.values
+    first, second = v[seg[0]], v[seg[1]]
+    assert first[0] == pytest.approx(0.2) and second[0] == pytest.approx(30.0)
+    # each segment in continuation order: upward from fmin, downward from fmax
+    assert first[1] > first[0] and second[1] < second[0]
+    assert np.all(c.branch[seg[0]] == 0) and np.all(c.branch[seg[1]] == 1)
+    assert np.concatenate(seg).tolist() == list(range(len(c.points)))
+    # the gap is around the resonance and the message says where and why
+    assert not c.complete and c.gap is not None
+    lo, hi = c.gap
+    assert 0.85 < lo < hi < 1.5
+    assert lo == pytest.approx(np.max(first)) and hi == pytest.approx(np.min(second))
+    assert "no physical periodic solution found between" in c.message
+    assert f"{lo:.4g} Hz" in c.message and f"{hi:.4g} Hz" in c.message
+    assert "current" in c.message and "turned back" in c.message
+    # the second run stops at its own fold (the low branch's jump point), it does not wander
+    assert len(seg[1]) < 150
+    assert any(fd.index in set(seg[1].tolist()) for fd in c.folds)
+    fold1 = [fd for fd in c.folds if fd.index >= seg[1][0]][0]
+    assert fold1.direction == "min" and fold1.value == pytest.approx(hi, rel=0.02)
+
+
+def test_every_point_of_both_branches_is_a_harmonic_balance_solution(two_sided):
+    p, c = two_sided
+    hb = LiftHB(p, "taylor3", 5)
+    for q in c.points:
+        a = hb.res.pack(q.a0, q.cos, q.sin)
+        R = hb.res.evaluate(a, q.omega, jacobian=False)
+        assert np.max(np.abs(R)) < 1e-5 * p.A0, q.f  # force residual, independent of the continuation
+        assert q.stable is not None
+
+
+def test_stable_point_on_the_second_branch_agrees_with_time_integration(two_sided):
+    p, c = two_sided
+    seg = c.segments()[1]
+    cand = [i for i in seg if 1.5 < c.values[i] < 3.0 and c.points[i].stable]
+    assert cand
+    sol = c.points[cand[len(cand) // 2]]
+    sim = time_simulation(p, sol.f, periods=60, initial=sol, harmonics=5)
+    assert sim.success and sim.steady is not None
+    amp = np.asarray(sim.steady["amplitude"])
+    np.testing.assert_allclose(amp[:, 0], sol.amplitude[:, 0], rtol=5e-3)
+    np.testing.assert_allclose(np.asarray(sim.steady["a0"])[2], sol.a0[2], rtol=0.02, atol=1e-6)
+
+
+def test_json_points_carry_their_branch(two_sided):
+    _, c = two_sided
+    d = json.loads(json.dumps(c.to_dict(), default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
+    assert [pt["branch"] for pt in d["points"]] == c.branch.tolist()
+    assert d["gap"] == [pytest.approx(c.gap[0]), pytest.approx(c.gap[1])]
+
+
+def test_plot_layers_do_not_draw_across_the_gap(two_sided):
+    _, c = two_sided
+    lo, hi = c.gap
+    layers = plots.curve_layers(c, "amplitude1", 2, color=plots.BLUE, label="s")
+    for lay in layers:
+        x = lay.x
+        assert not (np.min(x) < lo + 1e-9 and np.max(x) > hi - 1e-9), "a line spans the gap"
+    pd = plots.compose(layers, x_label="f")
+    assert pd.n_points >= len(c.points)
+
+
+def test_complete_curve_has_one_branch():
+    c = frequency_response(LiftParams(), stability=False)
+    assert c.complete and c.gap is None
+    assert len(c.segments()) == 1 and np.all(c.branch == 0)
+    empty = Curve("f", "Hz", [], [], False, False, "x", 0.0)
+    assert empty.segments() == [] and empty.branch.size == 0
+
+
+@pytest.mark.parametrize("f", [1.0, 2.0])
+def test_lift_coefficient_sweep_stays_short(f):
+    # at 1 Hz the run used to wind back and forth through ~20 folds on orbits whose current
+    # reverses and hit the 3000-point limit; it must finish or stop early with a reason
+    c = parameter_sweep(LiftParams(), "C_L", -1.6, 1.6, f=f, stability=False)
+    assert len(c.points) < 100, (len(c.points), c.message)
+    assert c.message
+    if f == 2.0:
+        assert c.complete and c.values[-1] == pytest.approx(1.6)
+    else:
+        assert not c.complete and c.gap is not None and "current" in c.message
+
+
+def test_amplitude_sweep_near_resonance_takes_reasonable_steps():
+    # unknowns scaled by the response size: the A0 sweep at 1 Hz used ~1000 points
+    c = parameter_sweep(LiftParams(), "A0", 1000, 25000, f=1.0, stability=False)
+    assert c.complete and len(c.points) < 100
+    direct = frequency_response(LiftParams(), 0.9, 1.1, stability=False)
+    # the sweep's last point (A0 = 25 kN, f = 1 Hz) lies on the default frequency curve
+    i = int(np.argmin(np.abs(direct.values - 1.0)))
+    assert abs(direct.values[i] - 1.0) < 0.05
+    from maglev.studies.lift import periodic_solution
+
+    ref = periodic_solution(LiftParams(), 1.0, initial=direct.points[i])
+    np.testing.assert_allclose(c.points[-1].amplitude[:, 0], ref.amplitude[:, 0], rtol=1e-6)
