@@ -156,7 +156,7 @@ def bench_lift_hb(params, fmin: float, fmax: float, harmonics: int, repeats: int
     report.check(
         "maglev HB curve complete",
         bool(curve.success and curve.complete),
-        f"{n} points, {curve.values[0]:.3g}-{curve.values[-1]:.3g} Hz, message: {curve.message}",
+        f"{n} points, {np.min(curve.values):.3g}-{np.max(curve.values):.3g} Hz, message: {curve.message}",
     )
     stab = np.array([p.stable is not None for p in curve.points])
     report.check("stability computed on every point", bool(stab.all()), f"{int(stab.sum())}/{n} points")
@@ -220,7 +220,7 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
     from maglev.studies.lift import frequency_response
 
     H = curve.points[0].harmonics
-    fmin, fmax = float(values[0]), float(values[-1])
+    fmin, fmax = float(np.min(values)), float(np.max(values))  # the curve's range (it may have two branches)
     times, hb_pp, errs, periods_used = [], [], [], []
     for i in idx:
         f = float(values[i])

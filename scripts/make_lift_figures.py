@@ -61,13 +61,21 @@ def _stable_mask(curve) -> np.ndarray:
     return np.array([bool(p.stable) if p.stable is not None else True for p in curve.points])
 
 
-def _plot_curve(ax, x, y, stable, color, label):
-    """Solid where stable, dotted where unstable (like the usual FRC convention)."""
-    y_st = np.where(stable, y, np.nan)
-    y_un = np.where(~stable, y, np.nan)
-    ax.plot(x, y_st, "-", color=color, lw=1.5, label=label)
-    if np.any(~stable):
-        ax.plot(x, y_un, ":", color=color, lw=1.5)
+def _segments(curve, n: int) -> list:
+    """Index arrays of a curve's branches (a curve may be traced from both ends of its range)."""
+    if curve is not None and hasattr(curve, "segments"):
+        return [np.asarray(seg) for seg in curve.segments() if len(seg)]
+    return [np.arange(n)]
+
+
+def _plot_curve(ax, x, y, stable, color, label, curve=None):
+    """Solid where stable, dotted where unstable (like the usual FRC convention); one line per branch."""
+    x, y, stable = np.asarray(x), np.asarray(y), np.asarray(stable, dtype=bool)
+    for k, seg in enumerate(_segments(curve, len(x))):
+        xs, ys, st = x[seg], y[seg], stable[seg]
+        ax.plot(xs, np.where(st, ys, np.nan), "-", color=color, lw=1.5, label=label if k == 0 else None)
+        if np.any(~st):
+            ax.plot(xs, np.where(~st, ys, np.nan), ":", color=color, lw=1.5)
 
 
 def _steady_amplitude(sim, dof: int, k: int) -> float:
@@ -152,7 +160,10 @@ def _trace(ax, params: LiftParams, f: float, title: str) -> dict:
     tt = t[keep]
     label = "time integration from rest"
     if not full.success:
-        label += f" (first {t[-1]:.0f} s shown;\nthe full {_periods(params, f)}-period run diverges)"
+        if sim is full:
+            label += f"\n(diverges at t = {t[-1]:.2f} s)"
+        else:
+            label += f" (first {t[-1]:.0f} s shown;\nthe full {_periods(params, f)}-period run diverges)"
     ax.plot(tt, np.asarray(sim.q)[S, keep] * MM, color="C3", lw=2.5, alpha=0.5, label=label)
     ax.plot(tt, p.displacement(tt)[S] * MM, "--", color="C0", lw=1.2,
             label=f"IHB, H = 5 ({'stable' if p.stable else 'unstable'})")
@@ -181,7 +192,7 @@ def fig_ihb_vs_ti(out: Path, params: LiftParams) -> None:
         f = np.asarray(c.values)
         st = _stable_mask(c)
         for ax, y, key in ((axs[0, 0], c.amplitude1[:, S] * MM, "amp"), (axs[0, 1], c.a0[:, S] * MM, "a0")):
-            _plot_curve(ax, f, y, st, color, f"IHB, {label}")
+            _plot_curve(ax, f, y, st, color, f"IHB, {label}", c)
             ok = [r for r in v["rows"] if r["ti_settled"]]
             bad = [r for r in v["rows"] if not r["ti_settled"]]
             ax.plot([r["f"] for r in ok], [r[f"ti_{key}_mm"] for r in ok], "o", mfc="none", color="C3", ms=7,
@@ -302,17 +313,21 @@ def _family(out: Path, params: LiftParams, name: str, values, fname: str, title:
                 st = _stable_mask(curve)
                 a0 = curve.a0[:, S] * MM
                 amp = curve.amplitude1[:, S] * MM
-                _plot_curve(axs[0, j], f, a0, st, f"C{i}", f"{name}={v:g}")
-                _plot_curve(axs[1, j], f, amp, st, f"C{i}", f"{name}={v:g}")
+                _plot_curve(axs[0, j], f, a0, st, f"C{i}", f"{name}={v:g}", curve)
+                _plot_curve(axs[1, j], f, amp, st, f"C{i}", f"{name}={v:g}", curve)
                 _mark_invalid(axs[0, j], f, a0, curve)
                 _mark_invalid(axs[1, j], f, amp, curve)
-                if not curve.complete:
-                    axs[1, j].plot(f[-1], amp[-1], "|", color=f"C{i}", ms=14, mew=2)
+                if not curve.complete:  # a bar where each branch stopped
+                    for seg in _segments(curve, len(f)):
+                        axs[1, j].plot(f[seg[-1]], amp[seg[-1]], "|", color=f"C{i}", ms=14, mew=2)
                 ipk = int(np.argmax(amp))
                 i1 = int(np.argmin(np.abs(f - 1.0)))
+                seg0 = _segments(curve, len(f))[0]
                 numbers[key] = {
                     "points": len(f),
-                    "f_end_hz": float(f[-1]),
+                    "branches": len(_segments(curve, len(f))),
+                    "gap_hz": None if getattr(curve, "gap", None) is None else [float(g) for g in curve.gap],
+                    "f_end_hz": float(f[seg0[-1]]),
                     "peak_frequency_hz": float(f[ipk]),
                     "peak_amplitude_mm": float(amp[ipk]),
                     "a0_at_peak_mm": float(a0[ipk]),
@@ -373,8 +388,8 @@ def fig_cl_sweep(out: Path, params: LiftParams) -> None:
                 amp = curve.amplitude1[:, S] * MM
                 drawn += 1
                 ls = "C%d" % (i if conv == "physical" else i + 5)
-                _plot_curve(axs[0, col], x, a0, st, ls, f"{name}={v:g}")
-                _plot_curve(axs[1, col], x, amp, st, ls, f"{name}={v:g}")
+                _plot_curve(axs[0, col], x, a0, st, ls, f"{name}={v:g}", curve)
+                _plot_curve(axs[1, col], x, amp, st, ls, f"{name}={v:g}", curve)
                 _mark_invalid(axs[0, col], x, a0, curve)
                 _mark_invalid(axs[1, col], x, amp, curve)
                 i0 = int(np.argmin(np.abs(x)))
@@ -416,9 +431,10 @@ def fig_harmonics(out: Path, params: LiftParams) -> None:
     """Claim 3: higher harmonics and offset grow faster than the first harmonic."""
     p = params.replace(kp=1000.0, kd=10.0, C_L=0.0)
     curve = parameter_sweep(p, "A0", 2000.0, 40000.0, f=1.0, harmonics=5, stability=True)
-    A0 = np.asarray(curve.values)
-    amps = np.array([pt.amplitude[S] for pt in curve.points]) * MM
-    a0 = np.abs(curve.a0[:, S]) * MM
+    seg0 = _segments(curve, len(curve.points))[0]  # the branch traced from the small A0
+    A0 = np.asarray(curve.values)[seg0]
+    amps = np.array([curve.points[i].amplitude[S] for i in seg0]) * MM
+    a0 = np.abs(curve.a0[seg0, S]) * MM
     fig, axs = plt.subplots(1, 2, figsize=(11, 4))
     for k in range(3):
         axs[0].loglog(A0, amps[:, k], label=f"harmonic {k + 1}")
