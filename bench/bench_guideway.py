@@ -26,28 +26,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
-import statistics
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:  # run as a script from a checkout without installing
-    sys.path.insert(0, str(ROOT))
-
-
-def median_time(fn, repeat: int) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+from _common import machine_line, median_time  # noqa: E402  (also puts the checkout on sys.path)
 
 
 def plain_rk45(params, K, t_end, rtol=1e-3, atol=1e-6):
@@ -80,13 +65,11 @@ def main(argv=None) -> int:
     repeat = args.repeats or (2 if args.quick else 9)
     n_gains = 20 if args.quick else 200
 
-    import scipy
 
     from maglev.models.guideway import PRESETS, GuidewayParams
     from maglev.studies import guideway as gw
 
-    print(f"python {platform.python_version()}, numpy {np.__version__}, scipy {scipy.__version__}, "
-          f"{os.cpu_count()} cores, {platform.processor() or platform.machine()}")
+    print(machine_line())
     p = GuidewayParams()
     K = PRESETS["K"]
 

@@ -23,27 +23,10 @@ start-up (~0.5 s) and is excluded by a warm-up run.
 from __future__ import annotations
 
 import argparse
-import platform
-import statistics
-import sys
-import time
-from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:  # run as a script from a checkout without installing
-    sys.path.insert(0, str(ROOT))
-
-
-def median_time(fn, repeat: int) -> float:
-    fn()  # warm-up
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+from _common import machine_line, median_time  # noqa: E402  (also puts the checkout on sys.path)
 
 
 def naive_series(sim) -> bytes:
@@ -72,7 +55,7 @@ def main(argv=None) -> None:
     from maglev.models.lift import LiftParams
     from maglev.studies import guideway, lift
 
-    print(f"python {platform.python_version()} on {platform.machine()}, {platform.processor() or 'cpu'}")
+    print(machine_line())
     gp = GuidewayParams()
     sim = guideway.simulate(gp, "K1", t_end=1.0 if args.quick else 3.0)
     rows = []
