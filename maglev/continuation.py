@@ -33,7 +33,25 @@ from typing import Any, Callable, Optional
 
 import numpy as np
 
+from scipy.linalg.lapack import dgesv as _dgesv
+
 Fun = Callable[[np.ndarray, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``A x = b`` by LAPACK ``dgesv`` (LU with partial pivoting, as ``numpy.linalg.solve``).
+
+    Called directly: for the small dense systems of a continuation step the
+    wrapper of ``numpy.linalg.solve`` costs more than the factorisation.
+    """
+    _, _, x, info = _dgesv(A, b)
+    if info != 0:
+        raise np.linalg.LinAlgError("singular matrix")
+    return x
+
+
+def _maxabs(R: np.ndarray) -> float:
+    return float(np.abs(R).max()) if R.size else 0.0
 
 
 @dataclass
@@ -87,19 +105,19 @@ def newton(fun: Fun, y: np.ndarray, lam: float, settings: Settings = Settings())
     rn = math.inf
     for it in range(settings.max_iter + 4):
         R, J, Jl = fun(y, lam)
-        rn = float(np.max(np.abs(R))) if R.size else 0.0
+        rn = _maxabs(R)
         if not math.isfinite(rn):
             return y, False, it, rn, J, Jl
         if rn <= settings.rtol:
             return y, True, it, rn, J, Jl
         try:
-            dy = np.linalg.solve(J, -R)
+            dy = _solve(J, -R)
         except np.linalg.LinAlgError:
             return y, False, it, rn, J, Jl
         y = y + dy
-        if np.max(np.abs(dy)) <= settings.xtol * (1.0 + np.max(np.abs(y))):
+        if _maxabs(dy) <= settings.xtol * (1.0 + _maxabs(y)):
             R, J, Jl = fun(y, lam)
-            rn = float(np.max(np.abs(R)))
+            rn = _maxabs(R)
             return y, bool(rn <= 1e3 * settings.rtol), it + 1, rn, J, Jl
     return y, False, settings.max_iter + 4, rn, J, Jl
 
@@ -112,8 +130,8 @@ def _tangent(J: np.ndarray, Jl: np.ndarray, t_prev: np.ndarray) -> np.ndarray:
     A[n, :] = t_prev
     rhs = np.zeros(n + 1)
     rhs[n] = 1.0
-    t = np.linalg.solve(A, rhs)
-    return t / np.linalg.norm(t)
+    t = _solve(A, rhs)
+    return t / math.sqrt(float(t @ t))
 
 
 def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
@@ -123,7 +141,7 @@ def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
     rhs = np.empty(n + 1)
     for it in range(s.max_iter):
         R, J, Jl = fun(u[:n], float(u[n]))
-        rn = float(np.max(np.abs(R)))
+        rn = _maxabs(R)
         if not math.isfinite(rn):
             return None
         A[:n, :n] = J
@@ -134,13 +152,13 @@ def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
         rhs[:n] = -R
         rhs[n] = -float(t @ (u - u_pred))
         try:
-            du = np.linalg.solve(A, rhs)
+            du = _solve(A, rhs)
         except np.linalg.LinAlgError:
             return None
         u = u + du
-        if np.max(np.abs(du)) <= s.xtol * (1.0 + np.max(np.abs(u))):
+        if _maxabs(du) <= s.xtol * (1.0 + _maxabs(u)):
             R, J, Jl = fun(u[:n], float(u[n]))
-            rn = float(np.max(np.abs(R)))
+            rn = _maxabs(R)
             if rn <= 1e3 * s.rtol:
                 return u, it + 1, rn, J, Jl
             return None

@@ -102,25 +102,31 @@ class HBResidual:
 
     def evaluate(self, a: np.ndarray, omega: float, jacobian: bool = True):
         """``R`` (and ``dR/da``, ``dR/dw`` if ``jacobian``) at coefficients ``a`` and ``omega``."""
-        L = self.LK + omega * self.LC + (omega * omega) * self.LM
-        R = L @ a - self.F
+        L = self.LC * omega
+        L += self.LK
+        L += (omega * omega) * self.LM
+        R = L @ a
+        R -= self.F
         if not jacobian:
             nl = self.nonlinear_samples(a, omega)
             if nl is not None:
                 R[self.sl] += self.basis.P @ nl[2]
             return R
         J = L
-        Jw = (self.LC + (2.0 * omega) * self.LM) @ a
+        Jw = self.LC @ a
+        Jw += (2.0 * omega) * (self.LM @ a)
         nl = self.nonlinear_samples(a, omega)
         if nl is not None:
             b = self.basis
             x, xt, g, gx, gv = nl
-            R[self.sl] += b.P @ g
+            sl = self.sl
+            R[sl] += b.P @ g
+            # P diag(g_x) E (+ w P diag(g_v) E D): the sample weights go on P's columns (m x N)
             if gv is None:  # force independent of the velocity (e.g. Duffing)
-                J[self.sl, self.sl] += b.P @ (gx[:, None] * b.E)
+                J[sl, sl] += (b.P * gx) @ b.E
             else:
-                J[self.sl, self.sl] += b.P @ (gx[:, None] * b.E + (omega * gv)[:, None] * b.ED)
-                Jw[self.sl] += b.P @ (gv * xt)
+                J[sl, sl] += (b.P * gx) @ b.E + (b.P * (omega * gv)) @ b.ED
+                Jw[sl] += b.P @ (gv * xt)
         return R, J, Jw
 
     def linear_solution(self, omega: float, extra_K: np.ndarray | None = None) -> np.ndarray:

@@ -5,8 +5,9 @@ equations about the HB orbit, integrated over one period by the fourth-order
 commutator-free Magnus method (Blanes & Moan 2006: per step two matrix
 exponentials of the Jacobian sampled at the Gauss nodes); the exponentials
 treat the stiff linear part exactly, so the 8e7 N/m primary spring needs no
-small steps. All sub-interval exponentials are computed in one
-batched call and multiplied by a pairwise tree. Tests compare it with a
+small steps. The state is balanced by a diagonal similarity (positions
+against velocities), all sub-interval exponentials are computed in one
+batched call (Taylor, scaling and squaring) and multiplied by a pairwise tree. Tests compare it with a
 monodromy matrix from adaptive time integration.
 
 Alternative (:func:`hill_stability`, for comparison; the studies use the
@@ -204,7 +205,13 @@ def _floquet_grid(res: HBResidual, steps: int):
         kt = np.outer(2.0 * np.pi * nodes, np.arange(1, res.H + 1))
         A0 = _linear_state_matrix(sysm)
         mj = np.linalg.inv(sysm.M)[:, sysm.nl_dof]
-        grid = cache[steps] = (np.cos(kt), np.sin(kt), A0, mj)
+        # diagonal similarity D^-1 A D balancing positions against velocities: the multipliers are
+        # unchanged, the exponentials' norms (and so the squarings) drop by ~100x for the lift model
+        from scipy.linalg import matrix_balance
+
+        _, (sc, _) = matrix_balance(A0, permute=False, separate=True)
+        W = sc[None, :] / sc[:, None]
+        grid = cache[steps] = (np.cos(kt), np.sin(kt), A0 * W, mj, W)
     return grid
 
 
@@ -212,7 +219,7 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
     sysm = res.system
     n = sysm.n
     T = 2.0 * np.pi / omega
-    ck, sk, A0, mj = _floquet_grid(res, steps)
+    ck, sk, A0, mj, W = _floquet_grid(res, steps)
     r3 = math.sqrt(3.0) / 6.0
     A = np.broadcast_to(A0, (2 * steps, 2 * n, 2 * n)).copy()
     if sysm.g is not None:
@@ -227,8 +234,8 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
         if not (np.all(np.isfinite(gx)) and np.all(np.isfinite(gv))):
             nan = np.full(2 * n, np.nan + 0j)
             return HillResult(nan, nan, False, float("nan"))
-        A[:, n:, j] -= gx[:, None] * mj[None, :]
-        A[:, n:, n + j] -= gv[:, None] * mj[None, :]
+        A[:, n:, j] -= gx[:, None] * (mj * W[n:, j])[None, :]
+        A[:, n:, n + j] -= gv[:, None] * (mj * W[n:, n + j])[None, :]
     A1, A2 = A[:steps], A[steps:]
     b1, b2 = 0.25 + r3, 0.25 - r3
     dt = T / steps
@@ -239,28 +246,37 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
         return _product_multipliers(E, T, n)
 
 
-_PADE6 = [math.factorial(12 - k) * math.factorial(6) / (math.factorial(12) * math.factorial(k) * math.factorial(6 - k))
-          for k in range(7)]
+_TAYLOR = np.array([1.0 / math.factorial(k) for k in range(17)])
+_TAYLOR_BLOCKS = _TAYLOR[:16].reshape(4, 4)  # row i: coefficients of Y^0..Y^3 in block i (times Y^(4i))
 
 
 def expm_batched(X: np.ndarray) -> np.ndarray:
-    """``exp`` of a stack of small matrices ``(N, n, n)``: Pade(6,6) with scaling and squaring.
+    """``exp`` of a stack of small matrices ``(N, n, n)``: degree-16 Taylor with scaling and squaring.
 
-    Vectorised over the stack (one solve, a few batched products); accurate to
-    round-off once the scaled norm is <= 0.5.
+    The stack is scaled to 1-norm <= 1 (where the truncation error
+    ``1/17!`` is below round-off) and the polynomial is evaluated by
+    Paterson-Stockmeyer (six batched products, no linear solve: a batched
+    solve of small matrices costs ~20 products in numpy), then squared back.
     """
-    nrm = float(np.max(np.sum(np.abs(X), axis=-2))) if X.size else 0.0
-    sq = max(0, int(math.ceil(math.log2(nrm / 0.5)))) if nrm > 0.5 else 0
-    Y = X / (2.0**sq)
-    I = np.broadcast_to(np.eye(X.shape[-1]), X.shape)
-    P = I.copy()
-    Nm = I * _PADE6[0]
-    Dm = I * _PADE6[0]
-    for k in range(1, 7):
-        P = P @ Y
-        Nm = Nm + _PADE6[k] * P
-        Dm = Dm + ((-1) ** k) * _PADE6[k] * P
-    E = np.linalg.solve(Dm, Nm)
+    N, n = X.shape[0], X.shape[-1]
+    if N == 0:
+        return X.copy()
+    nrm = float((np.ones(n) @ np.abs(X)).max())  # largest column sum over the stack
+    if not math.isfinite(nrm):
+        return np.full_like(X, np.nan)
+    sq = max(0, int(math.ceil(math.log2(nrm)))) if nrm > 1.0 else 0
+    Y = X * (0.5**sq) if sq else X
+    Pw = np.empty((4, N, n, n))
+    Pw[0] = np.eye(n)
+    Pw[1] = Y
+    np.matmul(Y, Y, out=Pw[2])
+    np.matmul(Pw[2], Y, out=Pw[3])
+    Y4 = Pw[2] @ Pw[2]
+    B = (_TAYLOR_BLOCKS @ Pw.reshape(4, -1)).reshape(4, N, n, n)
+    E = _TAYLOR[16] * Y4 + B[3]
+    for i in (2, 1, 0):
+        E = E @ Y4
+        E += B[i]
     for _ in range(sq):
         E = E @ E
     return E
