@@ -221,7 +221,11 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
     T = 2.0 * np.pi / omega
     ck, sk, A0, mj, W = _floquet_grid(res, steps)
     r3 = math.sqrt(3.0) / 6.0
-    A = np.broadcast_to(A0, (2 * steps, 2 * n, 2 * n)).copy()
+    b1, b2 = 0.25 + r3, 0.25 - r3
+    dt = T / steps
+    # per step the exponents dt (b1 A1 + b2 A2) and dt (b2 A1 + b1 A2), A_i = A(t_i) at the Gauss nodes;
+    # A(t) = A0 - e_v(mj) (g_x e_j + g_v e_{n+j})^T, so only columns j and n + j vary (b1 + b2 = 1/2)
+    X = np.broadcast_to((0.5 * dt) * A0, (2 * steps, 2 * n, 2 * n)).copy()
     if sysm.g is not None:
         j = sysm.nl_dof
         a0, cos, sin = res.unpack(a)
@@ -234,12 +238,10 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
         if not (np.all(np.isfinite(gx)) and np.all(np.isfinite(gv))):
             nan = np.full(2 * n, np.nan + 0j)
             return HillResult(nan, nan, False, float("nan"))
-        A[:, n:, j] -= gx[:, None] * (mj * W[n:, j])[None, :]
-        A[:, n:, n + j] -= gv[:, None] * (mj * W[n:, n + j])[None, :]
-    A1, A2 = A[:steps], A[steps:]
-    b1, b2 = 0.25 + r3, 0.25 - r3
-    dt = T / steps
-    X = np.concatenate([dt * (b1 * A1 + b2 * A2), dt * (b2 * A1 + b1 * A2)])
+        for col, gg in ((j, gx), (n + j, gv)):
+            g1, g2 = gg[:steps], gg[steps:]
+            w = dt * np.concatenate([b1 * g1 + b2 * g2, b2 * g1 + b1 * g2])
+            X[:, n:, col] -= w[:, None] * (mj * W[n:, col])[None, :]
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         E = expm_batched(X)
         E = E[steps:] @ E[:steps]  # per step: first exp(dt(b1 A1 + b2 A2)), then the other

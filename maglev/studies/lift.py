@@ -352,17 +352,35 @@ def _validity_grid(H: int):
     return g
 
 
+_BASES: dict[int, np.ndarray] = {}
+
+
+def _validity_basis(H: int) -> np.ndarray:
+    """``[1, cos k tau, sin k tau]`` on the validity grid, shape (VALIDITY_SAMPLES, 2H + 1)."""
+    G = _BASES.get(H)
+    if G is None:
+        Ec, Es = _validity_grid(H)
+        G = _BASES[H] = np.hstack([np.ones((VALIDITY_SAMPLES, 1)), Ec, Es])
+    return G
+
+
 def validity(params: LiftParams, mf: MagnetForce, a0, cos, sin, omega: float) -> Validity:
     """Validity indicators of an orbit (peak gap and current ratios, current reversal, Taylor error)."""
-    Ec, Es = _validity_grid(cos.shape[-1])
-    s = a0[2] + Ec @ cos[2] + Es @ sin[2]
-    k = np.arange(1, cos.shape[-1] + 1) * omega
-    v = Ec @ (k * sin[2]) - Es @ (k * cos[2])
+    H = cos.shape[-1]
+    G = _validity_basis(H)
+    k = np.arange(1, H + 1) * omega
+    # s and s' on the grid in one product: rows [a0, cos, sin] and [0, k sin, -k cos]
+    C = np.empty((2 * H + 1, 2))
+    C[0] = (a0[2], 0.0)
+    C[1:H + 1, 0], C[H + 1:, 0] = cos[2], sin[2]
+    C[1:H + 1, 1], C[H + 1:, 1] = k * sin[2], -k * cos[2]
+    sv = G @ C
+    s, v = sv[:, 0], sv[:, 1]
     i = params.kp * s + params.kd * v
     I0 = mf.I0
-    gap = float(np.max(np.abs(s)) / params.delta0)
-    cur = float(np.max(np.abs(i)) / I0) if I0 > 0 else math.inf
-    rev = bool(np.min(I0 + i) < 0)
+    gap = float(np.abs(s).max() / params.delta0)
+    cur = float(np.abs(i).max() / I0) if I0 > 0 else math.inf
+    rev = bool(i.min() < -I0)
     terr = None
     warns = []
     if gap >= 1.0:
@@ -372,11 +390,11 @@ def validity(params: LiftParams, mf: MagnetForce, a0, cos, sin, omega: float) ->
     if rev:
         warns.append("the coil current I0 + i becomes negative, which a real magnet cannot do")
     if mf.kind == "taylor3":
-        if np.min(params.delta0 + s) > 0:
+        if s.min() > -params.delta0:
             ex = mf.exact_delta(s, v)
             ta = mf.taylor_delta(s, v)
-            den = float(np.max(np.abs(ex)))
-            terr = float(np.max(np.abs(ta - ex)) / den) if den > 0 else 0.0
+            den = float(np.abs(ex).max())
+            terr = float(np.abs(ta - ex).max() / den) if den > 0 else 0.0
         else:
             terr = math.inf
         if terr > 0.1:
