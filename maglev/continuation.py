@@ -33,6 +33,7 @@ from typing import Any, Callable, Optional
 
 import numpy as np
 
+from scipy.linalg.blas import dasum as _dasum, idamax as _idamax
 from scipy.linalg.lapack import dgesv as _dgesv
 
 Fun = Callable[[np.ndarray, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
@@ -51,7 +52,12 @@ def _solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _maxabs(R: np.ndarray) -> float:
-    return float(np.abs(R).max()) if R.size else 0.0
+    """``max |R|`` (NaN or inf if ``R`` has one): BLAS ``idamax``, a tenth of numpy's reduction overhead."""
+    if R.size == 0:
+        return 0.0
+    if not math.isfinite(_dasum(R)):  # sum |R_i| propagates NaN/inf, which idamax may skip
+        return float(np.abs(R).max())
+    return abs(float(R[_idamax(R)]))
 
 
 @dataclass

@@ -84,6 +84,15 @@ class HBResidual:
         self.F = F
         j = system.nl_dof
         self.sl = slice(j * m, (j + 1) * m)
+        # stacked copies for evaluate(): L(w) = [1, w, w^2] . [LK, LC, LM] in one product, and
+        # [LC a; LM a] in one; AFT samples [x; x_tau] = [E; ED] c and the nonlinear Jacobian block
+        # [P diag(g_x), P diag(w g_v)] [E; ED] in one product each
+        N = n * m
+        self._L3 = np.stack([self.LK, self.LC, self.LM]).reshape(3, N * N)
+        self._LCM = np.concatenate([self.LC, self.LM])
+        b = self.basis
+        self._EE = np.concatenate([b.E, b.ED])
+        self._PP = np.concatenate([b.P, b.P], axis=1)
 
     @property
     def size(self) -> int:
@@ -102,9 +111,8 @@ class HBResidual:
 
     def evaluate(self, a: np.ndarray, omega: float, jacobian: bool = True):
         """``R`` (and ``dR/da``, ``dR/dw`` if ``jacobian``) at coefficients ``a`` and ``omega``."""
-        L = self.LC * omega
-        L += self.LK
-        L += (omega * omega) * self.LM
+        N = a.size
+        L = (np.array((1.0, omega, omega * omega)) @ self._L3).reshape(N, N)
         R = L @ a
         R -= self.F
         if not jacobian:
@@ -113,19 +121,21 @@ class HBResidual:
                 R[self.sl] += self.basis.P @ nl[2]
             return R
         J = L
-        Jw = self.LC @ a
-        Jw += (2.0 * omega) * (self.LM @ a)
-        nl = self.nonlinear_samples(a, omega)
-        if nl is not None:
+        Y = self._LCM @ a
+        Jw = Y[:N] + (2.0 * omega) * Y[N:]
+        if self.system.g is not None:
             b = self.basis
-            x, xt, g, gx, gv = nl
             sl = self.sl
+            Ns = b.N
+            xx = self._EE @ a[sl]
+            x, xt = xx[:Ns], xx[Ns:]
+            g, gx, gv = self.system.g(x, omega * xt)
             R[sl] += b.P @ g
             # P diag(g_x) E (+ w P diag(g_v) E D): the sample weights go on P's columns (m x N)
             if gv is None:  # force independent of the velocity (e.g. Duffing)
                 J[sl, sl] += (b.P * gx) @ b.E
             else:
-                J[sl, sl] += (b.P * gx) @ b.E + (b.P * (omega * gv)) @ b.ED
+                J[sl, sl] += (self._PP * np.concatenate([gx, omega * gv])) @ self._EE
                 Jw[sl] += b.P @ (gv * xt)
         return R, J, Jw
 

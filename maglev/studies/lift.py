@@ -494,12 +494,6 @@ def periodic_solution(params: LiftParams, f: float, *, force: str = "taylor3", h
     return hb.solution(a, omega, stability=stability, residual=rn, converged=ok, message=msg)
 
 
-def _make_curve(parameter, unit, hb_force, H, points, cr, folds, t0) -> Curve:
-    return Curve(parameter=parameter, unit=unit, points=points, folds=folds, complete=cr.complete,
-                 success=cr.success, message=cr.message, seconds=time.perf_counter() - t0,
-                 force=hb_force, harmonics=H)
-
-
 @dataclass
 class _Run:
     """One continuation run of a two-sided curve: its solutions, folds (caller's units) and engine result."""
@@ -508,6 +502,7 @@ class _Run:
     folds: list
     cr: Any
     message: str
+    overlap: bool = False  # stopped because it reached the part of the range the other run covers
 
 
 def _first_warning(points: list, values: np.ndarray, fmt) -> str:
@@ -545,7 +540,7 @@ def _two_sided(trace: Callable[[int, float, float, Optional[float]], _Run], valu
     if r1.cr.reason == "cancelled":
         return points, folds, branch, False, "cancelled", None
     reach1 = float(v1[np.argmin(d * v1)]) if v1.size else stop
-    covered = r1.cr.complete or getattr(r1.cr, "overlap", False) or (reach is not None and d * reach >= d * reach1)
+    covered = r1.cr.complete or r1.overlap or (reach is not None and d * reach >= d * reach1)
     if covered:
         msg = (f"covered {fmt(start)} to {fmt(stop)} in two branches: from {lo_name} {r0.message}; "
                f"the rest was traced from {hi_name}")
@@ -627,7 +622,6 @@ def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0
         lam0, lam1 = math.log(omega0 / OMEGA_REF), math.log(2 * math.pi * f_to / OMEGA_REF)
         cr = continue_curve(hb.fun_logomega, a / hb.xs, lam0, lam1, settings=settings, check=check,
                             on_point=on_point, stop_on_turn=(branch == 1))
-        cr.overlap = overlap[0]
         folds = [Fold(fd.index, OMEGA_REF * math.exp(fd.value) / (2 * math.pi), fd.kind, fd.direction)
                  for fd in cr.folds]
         message = cr.message
@@ -642,7 +636,7 @@ def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0
                 message = f"the branch turned back at a fold at {folds[0].value:.4g} Hz (then unstable, it does not come back)"
             else:
                 message = f"the branch folds at {folds[0].value:.4g} Hz, then {message}"
-        return _Run(points, folds, cr, message)
+        return _Run(points, folds, cr, message, overlap[0])
 
     points, folds, branch, complete, message, gap = _two_sided(
         trace, lambda p: p.f, fmin, fmax, hz, ("fmin", "fmax"))
@@ -794,7 +788,6 @@ def parameter_sweep(params: LiftParams, name: str, start: float, stop: float, *,
 
         cr = continue_curve(prob.fun, a / ref.xs, v_from / scale, v_to / scale, settings=settings, check=check,
                             on_point=on_point, stop_on_turn=(branch == 1))
-        cr.overlap = overlap[0]
         folds = [Fold(fd.index, fd.value * scale, fd.kind, fd.direction) for fd in cr.folds]
         message = cr.message
         if cr.reason == "step_collapse" and points:
@@ -804,7 +797,7 @@ def parameter_sweep(params: LiftParams, name: str, start: float, stop: float, *,
             message = f"the branch turned back at a fold at {name} = {folds[-1].value:.4g}"
         elif cr.reason == "done":
             message = f"reached {name} = {v_to:g} with {len(points)} points and {len(folds)} folds"
-        return _Run(points, folds, cr, message)
+        return _Run(points, folds, cr, message, overlap[0])
 
     points, folds, branch, complete, message, gap = _two_sided(
         trace, lambda p: float(getattr(p.params, name)), start, stop, fmt, ("start", "stop"))
