@@ -203,6 +203,7 @@ def _floquet_grid(res: HBResidual, steps: int):
         r3 = math.sqrt(3.0) / 6.0
         nodes = np.concatenate([(np.arange(steps) + 0.5 - r3), (np.arange(steps) + 0.5 + r3)]) / steps
         kt = np.outer(2.0 * np.pi * nodes, np.arange(1, res.H + 1))
+        G = np.hstack([np.ones((2 * steps, 1)), np.cos(kt), np.sin(kt)])  # samples of [1, cos, sin]
         A0 = _linear_state_matrix(sysm)
         mj = np.linalg.inv(sysm.M)[:, sysm.nl_dof]
         # diagonal similarity D^-1 A D balancing positions against velocities: the multipliers are
@@ -211,7 +212,10 @@ def _floquet_grid(res: HBResidual, steps: int):
 
         _, (sc, _) = matrix_balance(A0, permute=False, separate=True)
         W = sc[None, :] / sc[:, None]
-        grid = cache[steps] = (np.cos(kt), np.sin(kt), A0 * W, mj, W)
+        j = sysm.nl_dof
+        n = sysm.n
+        mjw = np.stack([mj * W[n:, j], mj * W[n:, n + j]], axis=1)  # (n, 2): columns j and n + j
+        grid = cache[steps] = (G, A0 * W, mjw)
     return grid
 
 
@@ -219,7 +223,7 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
     sysm = res.system
     n = sysm.n
     T = 2.0 * np.pi / omega
-    ck, sk, A0, mj, W = _floquet_grid(res, steps)
+    G, A0, mjw = _floquet_grid(res, steps)
     r3 = math.sqrt(3.0) / 6.0
     b1, b2 = 0.25 + r3, 0.25 - r3
     dt = T / steps
@@ -228,20 +232,26 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
     X = np.broadcast_to((0.5 * dt) * A0, (2 * steps, 2 * n, 2 * n)).copy()
     if sysm.g is not None:
         j = sysm.nl_dof
-        a0, cos, sin = res.unpack(a)
-        x = a0[j] + ck @ cos[j] + sk @ sin[j]
-        kw = np.arange(1, res.H + 1) * omega
-        v = ck @ (kw * sin[j]) - sk @ (kw * cos[j])
-        _, gx, gv = sysm.g(x, v)
+        H = res.H
+        c = a[res.sl]
+        kw = np.arange(1, H + 1) * omega
+        C = np.empty((2 * H + 1, 2))  # coefficients of x and x' = d/dt x
+        C[:, 0] = c
+        C[0, 1] = 0.0
+        C[1 : H + 1, 1] = kw * c[H + 1 :]
+        C[H + 1 :, 1] = -kw * c[1 : H + 1]
+        xv = G @ C
+        _, gx, gv = sysm.g(xv[:, 0], xv[:, 1])
         if gv is None:
             gv = np.zeros_like(gx)
-        if not (np.all(np.isfinite(gx)) and np.all(np.isfinite(gv))):
+        gg = np.stack([gx, gv], axis=1)  # (2 steps, 2)
+        if not np.all(np.isfinite(gg)):
             nan = np.full(2 * n, np.nan + 0j)
             return HillResult(nan, nan, False, float("nan"))
-        for col, gg in ((j, gx), (n + j, gv)):
-            g1, g2 = gg[:steps], gg[steps:]
-            w = dt * np.concatenate([b1 * g1 + b2 * g2, b2 * g1 + b1 * g2])
-            X[:, n:, col] -= w[:, None] * (mj * W[n:, col])[None, :]
+        g1, g2 = gg[:steps], gg[steps:]
+        w = np.concatenate([b1 * g1 + b2 * g2, b2 * g1 + b1 * g2])
+        w *= dt
+        X[:, n:, [j, n + j]] -= w[:, None, :] * mjw[None, :, :]
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         E = expm_batched(X)
         E = E[steps:] @ E[:steps]  # per step: first exp(dt(b1 A1 + b2 A2)), then the other
