@@ -120,3 +120,35 @@ def test_amplitude_sweep_near_resonance_takes_reasonable_steps():
 
     ref = periodic_solution(LiftParams(), 1.0, initial=direct.points[i])
     np.testing.assert_allclose(c.points[-1].amplitude[:, 0], ref.amplitude[:, 0], rtol=1e-6)
+
+
+def test_run_stopped_by_the_point_limit_is_completed_from_the_other_end():
+    # the first run stops after 40 points; the run from fmax meets it, so the union covers the range
+    c = frequency_response(LiftParams(), 0.2, 30.0, stability=False, max_points=40)
+    seg = c.segments()
+    assert len(seg) == 2 and len(seg[0]) == 40
+    assert c.complete and c.success and c.gap is None
+    assert "two branches" in c.message and "maximum of 40 points" in c.message
+    # with too few points for both runs, the message says the middle is not covered (not "no solution")
+    short = frequency_response(LiftParams(), 0.2, 30.0, stability=False, max_points=10)
+    assert not short.complete and short.gap is not None and "not covered" in short.message
+    reach = np.max(c.values[seg[0]])
+    assert np.min(c.values[seg[1]]) <= reach * 1.5 and c.values[seg[1]][0] == pytest.approx(30.0)
+    # the two runs agree where they meet (same branch of the default, single-valued curve)
+    full = frequency_response(LiftParams(), 0.2, 30.0, stability=False)
+    j = seg[1][-1]
+    ref = full.points[int(np.argmin(np.abs(full.values - c.values[j])))]
+    assert abs(ref.f - c.values[j]) < 0.05 * c.values[j]
+
+
+def test_sweep_stopped_by_the_point_limit_is_completed_from_stop():
+    c = parameter_sweep(LiftParams(), "A0", 1000, 25000, f=2.0, stability=False, max_points=14)
+    seg = c.segments()
+    assert len(seg) == 2 and c.complete and c.gap is None
+    assert c.values[seg[1]][0] == pytest.approx(25000.0) and np.all(np.diff(c.values[seg[1]]) < 0)
+    # each point is the periodic solution at its own A0 (checked by a direct solve)
+    from maglev.studies.lift import periodic_solution
+
+    q = c.points[seg[1][-1]]
+    direct = periodic_solution(q.params, 2.0)
+    np.testing.assert_allclose(q.amplitude[:, 0], direct.amplitude[:, 0], rtol=1e-7)

@@ -42,6 +42,14 @@ class MagnetForce:
 
     def __post_init__(self):
         check_force_model(self.kind)
+        m1, m2, m3, m4, m5, m6, m7, m8 = self.mu
+        # rows g, dg/ds, dg/dv of the taylor3 remainder over the monomials s, v, s^2, s v, v^2, s^3, s^2 v, v^2 s
+        P = np.array([
+            [0.0, 0.0, m3, m4, m5, m6, m7, m8],
+            [2 * m3, m4, 3 * m6, 2 * m7, m8, 0.0, 0.0, 0.0],
+            [m4, 2 * m5, m7, 2 * m8, 0.0, 0.0, 0.0, 0.0],
+        ])
+        object.__setattr__(self, "_poly", P)
 
     @property
     def F0(self) -> float:
@@ -97,12 +105,24 @@ class MagnetForce:
             z = np.zeros_like(s)
             return z, z, z
         if self.kind == "taylor3":
-            ss = s * s
-            vv = v * v
-            g = m3 * ss + m4 * s * v + m5 * vv + m6 * ss * s + m7 * ss * v + m8 * vv * s
-            gs = 2 * m3 * s + m4 * v + 3 * m6 * ss + 2 * m7 * s * v + m8 * vv
-            gv = m4 * s + 2 * m5 * v + m7 * ss + 2 * m8 * v * s
-            return g, gs, gv
+            # g = m3 s^2 + m4 s v + m5 v^2 + m6 s^3 + m7 s^2 v + m8 v^2 s and its partials, as one product
+            s = np.asarray(s, dtype=float)
+            v = np.asarray(v, dtype=float)
+            if s.ndim == 0 or s.shape != v.shape:
+                s0, v0 = np.broadcast_arrays(s, v)
+                g, gs, gv = self.remainder(np.array(s0, ndmin=1), np.array(v0, ndmin=1))
+                shape = s0.shape
+                return g.reshape(shape), gs.reshape(shape), gv.reshape(shape)
+            mon = np.empty((8,) + s.shape)
+            mon[0], mon[1] = s, v
+            np.multiply(s, s, out=mon[2])
+            np.multiply(s, v, out=mon[3])
+            np.multiply(v, v, out=mon[4])
+            np.multiply(mon[2], s, out=mon[5])
+            np.multiply(mon[2], v, out=mon[6])
+            np.multiply(mon[4], s, out=mon[7])
+            out = np.tensordot(self._poly, mon, axes=(1, 0)) if s.ndim != 1 else self._poly @ mon
+            return out[0], out[1], out[2]
         w = self.delta0 + s
         u = self.I0 + self.kp * s + self.kd * v
         with np.errstate(divide="ignore", invalid="ignore"):

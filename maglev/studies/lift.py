@@ -391,8 +391,13 @@ def validity(params: LiftParams, mf: MagnetForce, a0, cos, sin, omega: float) ->
         warns.append("the coil current I0 + i becomes negative, which a real magnet cannot do")
     if mf.kind == "taylor3":
         if s.min() > -params.delta0:
-            ex = mf.exact_delta(s, v)
-            ta = mf.taylor_delta(s, v)
+            # inline (same formulas as MagnetForce.exact_delta / taylor_delta: the gap is open here)
+            u = I0 + i
+            w = params.delta0 + s
+            ex = mf.G * (u / w) ** 2 - mf.F0
+            m1, m2, m3, m4, m5, m6, m7, m8 = mf.mu
+            ss, vv = s * s, v * v
+            ta = m1 * s + m2 * v + ss * (m3 + m6 * s) + (s * v) * (m4 + m7 * s) + vv * (m5 + m8 * s)
             den = float(np.abs(ex).max())
             terr = float(np.abs(ta - ex).max() / den) if den > 0 else 0.0
         else:
@@ -549,7 +554,9 @@ def _two_sided(trace: Callable[[int, float, float, Optional[float]], _Run], valu
     gap = (min(a, reach1), max(a, reach1))
     why0 = _first_warning(r0.points, v0, fmt) if r0.points else ""
     why1 = _first_warning(r1.points, v1, fmt)
-    msg = (f"no physical periodic solution found between {fmt(gap[0])} and {fmt(gap[1])}: "
+    physical = {r0.cr.reason, r1.cr.reason} & {"stopped", "turned_back", "start_failed"}
+    lead = "no physical periodic solution found" if physical else "not covered (limits of the continuation)"
+    msg = (f"{lead} between {fmt(gap[0])} and {fmt(gap[1])}: "
            f"from {lo_name}, {r0.message}" + (f" ({why0})" if why0 else "")
            + f"; from {hi_name}, {r1.message}" + (f" ({why1})" if why1 else ""))
     return points, folds, branch, False, msg, gap
