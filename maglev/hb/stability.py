@@ -220,6 +220,16 @@ def _floquet_grid(res: HBResidual, steps: int):
 
 
 def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillResult:
+    n = res.system.n
+    m = _monodromy(res, a, omega, steps)
+    if m is None:
+        nan = np.full(2 * n, np.nan + 0j)
+        return HillResult(nan, nan, False, float("nan"))
+    return _multipliers(m[0], m[1], 2.0 * np.pi / omega, n)
+
+
+def _monodromy(res: HBResidual, a: np.ndarray, omega: float, steps: int):
+    """``(Phi, logscale)``: the balanced monodromy matrix ``exp(logscale) Phi`` (None if the orbit is not finite)."""
     sysm = res.system
     n = sysm.n
     T = 2.0 * np.pi / omega
@@ -246,8 +256,7 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
             gv = np.zeros_like(gx)
         gg = np.stack([gx, gv], axis=1)  # (2 steps, 2)
         if not np.all(np.isfinite(gg)):
-            nan = np.full(2 * n, np.nan + 0j)
-            return HillResult(nan, nan, False, float("nan"))
+            return None
         g1, g2 = gg[:steps], gg[steps:]
         w = np.concatenate([b1 * g1 + b2 * g2, b2 * g1 + b1 * g2])
         w *= dt
@@ -255,7 +264,7 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         E = expm_batched(X)
         E = E[steps:] @ E[:steps]  # per step: first exp(dt(b1 A1 + b2 A2)), then the other
-        return _product_multipliers(E, T, n)
+        return _ordered_product(E)
 
 
 _TAYLOR = np.array([1.0 / math.factorial(k) for k in range(17)])
@@ -295,6 +304,12 @@ def expm_batched(X: np.ndarray) -> np.ndarray:
 
 
 def _product_multipliers(E: np.ndarray, T: float, n: int) -> HillResult:
+    Phi, logscale = _ordered_product(E)
+    return _multipliers(Phi, logscale, T, n)
+
+
+def _ordered_product(E: np.ndarray) -> tuple[np.ndarray, float]:
+    """``E[-1] @ ... @ E[0]`` as ``(Phi, logscale)`` with the product ``= exp(logscale) Phi``."""
     logscale = 0.0
     P = E
     while P.shape[0] > 1:  # plain pairwise product first; renormalise only if it overflows
@@ -311,10 +326,14 @@ def _product_multipliers(E: np.ndarray, T: float, n: int) -> HillResult:
         nrm = np.where(nrm > 0, nrm, 1.0)
         logscale += float(np.sum(np.log(nrm)))
         E = E / nrm[:, None, None]
-    if not np.all(np.isfinite(E)):
+    return E[0], logscale
+
+
+def _multipliers(Phi: np.ndarray, logscale: float, T: float, n: int) -> HillResult:
+    if not np.all(np.isfinite(Phi)):
         nan = np.full(2 * n, np.nan + 0j)
         return HillResult(nan, nan, False, float("nan"))
-    mu = np.linalg.eigvals(E[0]).astype(complex)
+    mu = np.linalg.eigvals(Phi).astype(complex)
     mu = mu[np.argsort(-np.abs(mu))]
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
         exps = (np.log(mu) + logscale) / T
