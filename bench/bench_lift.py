@@ -32,7 +32,6 @@ import json
 import logging
 import math
 import os
-import platform
 import statistics
 import sys
 import time
@@ -46,6 +45,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # run as a script from a checkout without installing
     sys.path.insert(0, str(ROOT))
+if str(ROOT / "bench") not in sys.path:  # for bench/_common.py when loaded by file path (tests)
+    sys.path.insert(0, str(ROOT / "bench"))
 
 # Targets of issue 2 (on the 2-core reference machine).
 TARGET_CURVE_SECONDS = 0.150  # full maglev curve with stability
@@ -83,29 +84,7 @@ class Report:
         return bool(ok)
 
 
-def machine_info() -> dict[str, Any]:
-    import scipy
-
-    try:
-        nproc = len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        nproc = os.cpu_count()
-    cpu = platform.processor() or ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:  # pragma: no cover
-        pass
-    return {
-        "nproc": nproc,
-        "cpu": cpu,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "platform": platform.platform(),
-    }
+from _common import machine_info  # noqa: E402  (bench/ is on sys.path, see above)
 
 
 def timed(fn: Callable[[], Any], repeats: int) -> tuple[float, list[float], Any]:

@@ -171,3 +171,25 @@ def table_html(rows: Sequence[tuple[str, str]]) -> str:
         for k, v in rows
     )
     return f'<table style="font-size:0.82em;border-collapse:collapse;margin:2px 4px">{cells}</table>'
+
+
+def send_export(produce, info, send_file, empty_message: str) -> tuple[str, bytes] | None:
+    """Run a panel's export: ``produce()`` gives ``(file name, bytes)`` or ``None``.
+
+    The outcome is written in words into the ``info`` HTML handle (sent, nothing
+    to export yet, or why it failed) and the bytes go to ``send_file`` (the
+    client's download); returns what was sent.
+    """
+    try:
+        out = produce()
+    except Exception as exc:  # noqa: BLE001 - reported in words
+        info.content = status_html(f"<b>Export failed:</b> {esc(exc)}", "error")
+        return None
+    if out is None:
+        info.content = status_html(empty_message, "warn")
+        return None
+    name, data = out
+    if send_file is not None:
+        send_file(name, data)
+    info.content = status_html(f"Sent {esc(name)} ({len(data) / 1024:.1f} KiB).", "ok")
+    return out

@@ -24,7 +24,7 @@ from maglev.studies import guideway as study
 from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker
-from .common import DelayedProgress, PlotWidget, esc, fmt, status_html, table_html
+from .common import DelayedProgress, PlotWidget, esc, fmt, send_export, status_html, table_html
 
 GAINS = ("f1", "f2", "f3", "f4")
 # slider ranges: the paper's one-at-a-time sweeps (Sec. 4.3), widened where a preset lies outside
@@ -333,19 +333,9 @@ class GuidewayPanel:
 
     # -- export ------------------------------------------------------------------------
     def export_as(self, kind: str) -> tuple[str, bytes] | None:
-        try:
-            out = self._export_bytes(kind)
-        except Exception as exc:  # noqa: BLE001
-            self.export_info.content = status_html(f"<b>Export failed:</b> {esc(exc)}", "error")
-            return None
-        if out is None:
-            self.export_info.content = status_html("Nothing to export yet: wait for a stable run.", "warn")
-            return None
-        name, data = out
-        if self._send_file is not None:
-            self._send_file(name, data)
-        self.export_info.content = status_html(f"Sent {esc(name)} ({len(data) / 1024:.1f} KiB).", "ok")
-        return out
+        """Build the download for ``kind`` ("CSV", "JSON", "Recording (.rrd)") and send it."""
+        return send_export(lambda: self._export_bytes(kind), self.export_info, self._send_file,
+                           "Nothing to export yet: wait for a stable run.")
 
     def _export_bytes(self, kind: str) -> tuple[str, bytes] | None:
         with self._lock:

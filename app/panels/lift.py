@@ -23,7 +23,7 @@ from maglev.studies import lift as study
 from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker
-from .common import DelayedProgress, PlotWidget, assign, esc, fmt, status_html, table_html
+from .common import DelayedProgress, PlotWidget, assign, esc, fmt, send_export, status_html, table_html
 
 DOFS = ("z_c", "z_f", "s")  # order of the engine's DOF axis
 S, ZF, ZC = 2, 1, 0
@@ -438,19 +438,8 @@ class LiftPanel:
     # -- export ------------------------------------------------------------------------
     def export_as(self, kind: str) -> tuple[str, bytes] | None:
         """Build the download for ``kind`` ("CSV", "JSON", "Recording (.rrd)") and send it."""
-        try:
-            out = self._export_bytes(kind)
-        except Exception as exc:  # noqa: BLE001 - reported in words
-            self.export_info.content = status_html(f"<b>Export failed:</b> {esc(exc)}", "error")
-            return None
-        if out is None:
-            self.export_info.content = status_html("Nothing to export yet: wait for the first curve.", "warn")
-            return None
-        name, data = out
-        if self._send_file is not None:
-            self._send_file(name, data)
-        self.export_info.content = status_html(f"Sent {esc(name)} ({len(data) / 1024:.1f} KiB).", "ok")
-        return out
+        return send_export(lambda: self._export_bytes(kind), self.export_info, self._send_file,
+                           "Nothing to export yet: wait for the first curve.")
 
     def _export_bytes(self, kind: str) -> tuple[str, bytes] | None:
         with self._lock:
