@@ -81,10 +81,13 @@ def test_two_browsers_have_independent_state(chromium, url, dashboard):
         p1.close()
         p2.close()
     # closing the tabs disconnects the clients: their workers and animation threads stop
+    # (a session leaves the dict before its close() has joined the threads, so wait for those too;
+    # a running curve is cancelled through the engine's callback, which must not take long)
     assert B.wait_until(lambda: not dashboard.sessions, 20)
-    for s in sessions:
-        assert not s.animator._thread.is_alive()
-        assert not s.lift.curve_worker._thread.is_alive() and not s.guideway.sim_worker._thread.is_alive()
+    threads = [t for s in sessions
+               for t in (s.animator._thread, s.lift.curve_worker._thread, s.guideway.sim_worker._thread)]
+    assert B.wait_until(lambda: not any(t.is_alive() for t in threads), 20), \
+        [t.name for t in threads if t.is_alive()]
 
 
 def test_a_reload_starts_clean(page):
