@@ -562,6 +562,29 @@ def _two_sided(trace: Callable[[int, float, float, Optional[float]], _Run], valu
     return points, folds, branch, False, msg, gap
 
 
+def _point_collector(points: list, branch: int, progress_done: list, callback, make_solution):
+    """The continuation's per-point hook for one branch of a two-sided run.
+
+    Builds the :class:`PeriodicSolution` of each accepted point, keeps it, and
+    reports overall progress to the user's ``callback`` (branch 0 covers the
+    range up to where it got, branch 1 the rest); the callback's ``False``
+    cancels the run.
+    """
+
+    def on_point(pt: ContinuationPoint, progress: float):
+        sol = make_solution(pt)
+        points.append(sol)
+        if branch == 0:
+            progress_done[0] = max(progress_done[0], progress)
+        else:
+            progress = progress_done[0] + (1.0 - progress_done[0]) * progress
+        if callback is not None:
+            return callback(sol, progress)
+        return None
+
+    return on_point
+
+
 def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0, *, force: str = "taylor3",
                        harmonics: int = 5, stability: bool = True,
                        callback: Optional[Callable[[PeriodicSolution, float], Any]] = None,
@@ -613,18 +636,10 @@ def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0
                 return f"met the branch traced from fmin at {reach:.4g} Hz"
             return None
 
-        def on_point(pt: ContinuationPoint, progress: float):
-            omega = OMEGA_REF * math.exp(pt.lam)
-            sol = hb.solution(pt.y * hb.xs, omega, stability=stability, residual=pt.residual * hb.F_ref,
-                              converged=True)
-            points.append(sol)
-            if branch == 0:
-                progress_done[0] = max(progress_done[0], progress)
-            else:
-                progress = progress_done[0] + (1.0 - progress_done[0]) * progress
-            if callback is not None:
-                return callback(sol, progress)
-            return None
+        on_point = _point_collector(
+            points, branch, progress_done, callback,
+            lambda pt: hb.solution(pt.y * hb.xs, OMEGA_REF * math.exp(pt.lam), stability=stability,
+                                   residual=pt.residual * hb.F_ref, converged=True))
 
         lam0, lam1 = math.log(omega0 / OMEGA_REF), math.log(2 * math.pi * f_to / OMEGA_REF)
         cr = continue_curve(hb.fun_logomega, a / hb.xs, lam0, lam1, settings=settings, check=check,
@@ -780,18 +795,10 @@ def parameter_sweep(params: LiftParams, name: str, start: float, stop: float, *,
                 return f"met the branch traced from start at {name} = {reach:.4g}"
             return None
 
-        def on_point(pt: ContinuationPoint, progress: float):
-            hb = prob.hb(pt.lam)
-            sol = hb.solution(pt.y * ref.xs, omega, stability=stability, residual=pt.residual * ref.F_ref,
-                              converged=True)
-            points.append(sol)
-            if branch == 0:
-                progress_done[0] = max(progress_done[0], progress)
-            else:
-                progress = progress_done[0] + (1.0 - progress_done[0]) * progress
-            if callback is not None:
-                return callback(sol, progress)
-            return None
+        on_point = _point_collector(
+            points, branch, progress_done, callback,
+            lambda pt: prob.hb(pt.lam).solution(pt.y * ref.xs, omega, stability=stability,
+                                                residual=pt.residual * ref.F_ref, converged=True))
 
         cr = continue_curve(prob.fun, a / ref.xs, v_from / scale, v_to / scale, settings=settings, check=check,
                             on_point=on_point, stop_on_turn=(branch == 1))
