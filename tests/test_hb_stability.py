@@ -88,3 +88,16 @@ def test_hill_method_agrees_with_floquet_on_the_duffing_curve():
         if f.stable and f.max_abs_multiplier < 0.85:  # away from the folds the exponents themselves agree
             assert abs(np.max(h.exponents.real) - np.max(f.exponents.real)) < 1e-6
     assert decisions.count(False) > 5 and decisions.count(True) > 30
+
+
+def test_batched_expm_other_sizes_and_non_finite_input():
+    from scipy.linalg import expm
+
+    rng = np.random.default_rng(5)
+    for n in (1, 2, 3, 5, 7):  # the identity terms sit on the flattened diagonal (stride n + 1)
+        X = rng.normal(size=(3, n, n)) * np.array([0.1, 2.0, 40.0])[:, None, None]
+        ref = np.array([expm(x) for x in X])
+        np.testing.assert_allclose(expm_batched(X), ref, rtol=1e-9, atol=1e-12 * np.max(np.abs(ref)))
+    X = rng.normal(size=(4, 6, 6))
+    X[2, 1, 3] = np.nan
+    assert np.all(np.isnan(expm_batched(X)))

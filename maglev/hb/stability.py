@@ -32,6 +32,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dgeev as _dgeev
 
 from .residual import HBResidual
 
@@ -215,7 +216,17 @@ def _floquet_grid(res: HBResidual, steps: int):
         j = sysm.nl_dof
         n = sysm.n
         mjw = np.stack([mj * W[n:, j], mj * W[n:, n + j]], axis=1)  # (n, 2): columns j and n + j
-        grid = cache[steps] = (G, A0 * W, mjw)
+        # flattened: exponent / dt = A0h + wx Qx + wv Qv with the two varying columns in Q (2, 4 n^2)
+        N2 = 2 * n
+        Q = np.zeros((2, N2, N2))
+        Q[0, n:, j] = -mjw[:, 0]
+        Q[1, n:, n + j] = -mjw[:, 1]
+        H = res.H
+        Dk = np.zeros((2 * H + 1, 2 * H + 1))  # d/dt of [1, cos, sin] coefficients, per unit omega
+        Dk[1 : H + 1, H + 1 :] = np.diag(np.arange(1.0, H + 1))
+        Dk[H + 1 :, 1 : H + 1] = -np.diag(np.arange(1.0, H + 1))
+        GG = np.concatenate([G, G @ Dk])  # samples of x and x' / omega from the coefficients
+        grid = cache[steps] = (GG, A0 * W, mjw, (0.5 * A0 * W).ravel(), Q.reshape(2, N2 * N2))
     return grid
 
 
@@ -231,40 +242,38 @@ def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int) -> HillRe
 def _monodromy(res: HBResidual, a: np.ndarray, omega: float, steps: int):
     """``(Phi, logscale)``: the balanced monodromy matrix ``exp(logscale) Phi`` (None if the orbit is not finite)."""
     sysm = res.system
-    n = sysm.n
+    n2 = 2 * sysm.n
     T = 2.0 * np.pi / omega
-    G, A0, mjw = _floquet_grid(res, steps)
-    r3 = math.sqrt(3.0) / 6.0
-    b1, b2 = 0.25 + r3, 0.25 - r3
+    G, _, _, A0h, Q = _floquet_grid(res, steps)
     dt = T / steps
     # per step the exponents dt (b1 A1 + b2 A2) and dt (b2 A1 + b1 A2), A_i = A(t_i) at the Gauss nodes;
     # A(t) = A0 - e_v(mj) (g_x e_j + g_v e_{n+j})^T, so only columns j and n + j vary (b1 + b2 = 1/2)
-    X = np.broadcast_to((0.5 * dt) * A0, (2 * steps, 2 * n, 2 * n)).copy()
     if sysm.g is not None:
-        j = sysm.nl_dof
-        H = res.H
-        c = a[res.sl]
-        kw = np.arange(1, H + 1) * omega
-        C = np.empty((2 * H + 1, 2))  # coefficients of x and x' = d/dt x
-        C[:, 0] = c
-        C[0, 1] = 0.0
-        C[1 : H + 1, 1] = kw * c[H + 1 :]
-        C[H + 1 :, 1] = -kw * c[1 : H + 1]
-        xv = G @ C
-        _, gx, gv = sysm.g(xv[:, 0], xv[:, 1])
+        xx = G @ a[res.sl]
+        s2 = 2 * steps
+        _, gx, gv = sysm.g(xx[:s2], omega * xx[s2:])
+        gg = np.empty((2, 2, steps))  # (g_x | g_v, first | second Gauss node, step)
+        gg[0] = np.reshape(gx, (2, steps))
         if gv is None:
-            gv = np.zeros_like(gx)
-        gg = np.stack([gx, gv], axis=1)  # (2 steps, 2)
-        if not np.all(np.isfinite(gg)):
+            gg[1] = 0.0
+        else:
+            gg[1] = np.reshape(gv, (2, steps))
+        w = (_GAUSS_MIX @ gg).reshape(2, 2 * steps)  # (g_x | g_v, exponential): the weighted node values
+        if not math.isfinite(float(np.abs(w).max())):
             return None
-        g1, g2 = gg[:steps], gg[steps:]
-        w = np.concatenate([b1 * g1 + b2 * g2, b2 * g1 + b1 * g2])
-        w *= dt
-        X[:, n:, [j, n + j]] -= w[:, None, :] * mjw[None, :, :]
+        X = w.T @ Q
+        X += A0h
+    else:
+        X = np.broadcast_to(A0h, (2 * steps, A0h.size)).copy()
+    X *= dt
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        E = expm_batched(X)
+        E = _expm_flat(X, n2)
         E = E[steps:] @ E[:steps]  # per step: first exp(dt(b1 A1 + b2 A2)), then the other
         return _ordered_product(E)
+
+
+_R3 = math.sqrt(3.0) / 6.0
+_GAUSS_MIX = np.array([[0.25 + _R3, 0.25 - _R3], [0.25 - _R3, 0.25 + _R3]])  # rows: the two exponents of a step
 
 
 _TAYLOR = np.array([1.0 / math.factorial(k) for k in range(17)])
@@ -279,21 +288,35 @@ def expm_batched(X: np.ndarray) -> np.ndarray:
     Paterson-Stockmeyer (six batched products, no linear solve: a batched
     solve of small matrices costs ~20 products in numpy), then squared back.
     """
+    X = np.asarray(X, dtype=float)
     N, n = X.shape[0], X.shape[-1]
     if N == 0:
         return X.copy()
-    nrm = float((np.ones(n) @ np.abs(X)).max())  # largest column sum over the stack
+    return _expm_flat(X.reshape(N, n * n), n)
+
+
+_COLSUM: dict[int, np.ndarray] = {}
+
+
+def _expm_flat(Xf: np.ndarray, n: int) -> np.ndarray:
+    """:func:`expm_batched` of a stack given flattened ``(N, n*n)`` (row-major); returns ``(N, n, n)``."""
+    N = Xf.shape[0]
+    S = _COLSUM.get(n)
+    if S is None:
+        S = _COLSUM[n] = np.tile(np.eye(n), (n, 1))  # flattened entry (r, c) -> column c
+    nrm = float((np.abs(Xf) @ S).max())  # largest column sum over the stack
     if not math.isfinite(nrm):
-        return np.full_like(X, np.nan)
+        return np.full((N, n, n), np.nan)
     sq = max(0, int(math.ceil(math.log2(nrm)))) if nrm > 1.0 else 0
-    Y = X * (0.5**sq) if sq else X
-    Pw = np.empty((4, N, n, n))
-    Pw[0] = np.eye(n)
-    Pw[1] = Y
-    np.matmul(Y, Y, out=Pw[2])
-    np.matmul(Pw[2], Y, out=Pw[3])
-    Y4 = Pw[2] @ Pw[2]
-    B = (_TAYLOR_BLOCKS @ Pw.reshape(4, -1)).reshape(4, N, n, n)
+    Y = (Xf * (0.5**sq) if sq else Xf).reshape(N, n, n)
+    Pw = np.empty((3, N, n, n))  # Y, Y^2, Y^3
+    Pw[0] = Y
+    np.matmul(Y, Y, out=Pw[1])
+    np.matmul(Pw[1], Y, out=Pw[2])
+    Y4 = Pw[1] @ Pw[1]
+    B = (_TAYLOR_BLOCKS[:, 1:] @ Pw.reshape(3, -1)).reshape(4, N, n * n)
+    B[:, :, :: n + 1] += _TAYLOR_BLOCKS[:, :1, None]  # the identity terms
+    B = B.reshape(4, N, n, n)
     E = _TAYLOR[16] * Y4 + B[3]
     for i in (2, 1, 0):
         E = E @ Y4
@@ -316,7 +339,7 @@ def _ordered_product(E: np.ndarray) -> tuple[np.ndarray, float]:
         if P.shape[0] % 2:
             P = np.concatenate([P[:-2], (P[-1] @ P[-2])[None]])
         P = P[1::2] @ P[0::2]
-    if np.all(np.isfinite(P)) and np.max(np.abs(P)) < 1e250:
+    if float(np.abs(P).max()) < 1e250:  # (False for inf and NaN)
         E = P
     while E.shape[0] > 1:  # ordered product E[-1] @ ... @ E[0] by pairs, renormalised against overflow
         if E.shape[0] % 2:
@@ -330,10 +353,14 @@ def _ordered_product(E: np.ndarray) -> tuple[np.ndarray, float]:
 
 
 def _multipliers(Phi: np.ndarray, logscale: float, T: float, n: int) -> HillResult:
-    if not np.all(np.isfinite(Phi)):
+    if not math.isfinite(float(np.abs(Phi).max())):
         nan = np.full(2 * n, np.nan + 0j)
         return HillResult(nan, nan, False, float("nan"))
-    mu = np.linalg.eigvals(Phi).astype(complex)
+    wr, wi, _, _, info = _dgeev(Phi, compute_vl=0, compute_vr=0)  # LAPACK geev as np.linalg.eigvals, less overhead
+    if info != 0:
+        mu = np.linalg.eigvals(Phi).astype(complex)  # (raises LinAlgError as before)
+    else:
+        mu = wr + 1j * wi
     mu = mu[np.argsort(-np.abs(mu))]
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
         exps = (np.log(mu) + logscale) / T
