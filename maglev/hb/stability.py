@@ -277,7 +277,7 @@ _GAUSS_MIX = np.array([[0.25 + _R3, 0.25 - _R3], [0.25 - _R3, 0.25 + _R3]])  # r
 
 
 _TAYLOR = np.array([1.0 / math.factorial(k) for k in range(17)])
-_TAYLOR_BLOCKS = _TAYLOR[:16].reshape(4, 4)  # row i: coefficients of Y^0..Y^3 in block i (times Y^(4i))
+_TAYLOR_BLOCKS = _TAYLOR[1:].reshape(4, 4)  # row i: coefficients of Y^1..Y^4 in block i (times Y^(4i))
 
 
 def expm_batched(X: np.ndarray) -> np.ndarray:
@@ -309,18 +309,19 @@ def _expm_flat(Xf: np.ndarray, n: int) -> np.ndarray:
         return np.full((N, n, n), np.nan)
     sq = max(0, int(math.ceil(math.log2(nrm)))) if nrm > 1.0 else 0
     Y = (Xf * (0.5**sq) if sq else Xf).reshape(N, n, n)
-    Pw = np.empty((3, N, n, n))  # Y, Y^2, Y^3
+    Pw = np.empty((4, N, n, n))  # Y, Y^2, Y^3, Y^4
     Pw[0] = Y
     np.matmul(Y, Y, out=Pw[1])
     np.matmul(Pw[1], Y, out=Pw[2])
-    Y4 = Pw[1] @ Pw[1]
-    B = (_TAYLOR_BLOCKS[:, 1:] @ Pw.reshape(3, -1)).reshape(4, N, n * n)
-    B[:, :, :: n + 1] += _TAYLOR_BLOCKS[:, :1, None]  # the identity terms
-    B = B.reshape(4, N, n, n)
-    E = _TAYLOR[16] * Y4 + B[3]
+    np.matmul(Pw[1], Pw[1], out=Pw[3])
+    Y4 = Pw[3]
+    # exp(Y) ~ I + sum_i Y4^i B_i with B_i = sum_k c_(4i+k) Y^k, k = 1..4 (Horner in Y4; the identity added once)
+    B = (_TAYLOR_BLOCKS @ Pw.reshape(4, -1)).reshape(4, N, n, n)
+    E = B[3]
     for i in (2, 1, 0):
         E = E @ Y4
         E += B[i]
+    E.reshape(N, n * n)[:, :: n + 1] += 1.0
     for _ in range(sq):
         E = E @ E
     return E
