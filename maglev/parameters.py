@@ -144,6 +144,25 @@ class ParameterSet:
 P = TypeVar("P", bound=ParameterSet)
 
 
+def positive_number(value: Any, name: str, unit: str = "") -> float:
+    """``value`` as a float, or :class:`ParameterError` unless it is a finite number > 0.
+
+    For run arguments that are not parameters (frequencies, exaggeration
+    factors, ...); ``unit`` is named in the message, e.g. ``"Hz"``.
+    """
+    if isinstance(value, bool):
+        x = math.nan
+    else:
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            x = math.nan
+    if not math.isfinite(x) or x <= 0:
+        in_unit = f" in {unit}" if unit else ""
+        raise ParameterError(f"{name} must be a positive, finite number{in_unit}, not {value!r}")
+    return x
+
+
 def _coerce(name: str, value: Any, inf: ParamInfo) -> Any:
     if inf.choices is not None:
         return str(value)

@@ -32,6 +32,7 @@ import numpy as np
 
 from . import geometry
 from .errors import ParameterError
+from .parameters import positive_number
 
 LIFT_APP_ID = "maglev-lift"
 GUIDEWAY_APP_ID = "maglev-guideway"
@@ -107,7 +108,7 @@ def lift_recording(
     if curve is not None:
         _require(curve, ("values", "amplitude1"), "curve", "Curve")
     periods = _check_periods(periods)
-    f = _finite_positive(getattr(solution, "f"), "solution.f (Hz)")
+    f = positive_number(getattr(solution, "f"), "solution.f", "Hz")
     period = 1.0 / f
 
     t_start = 0.0
@@ -365,16 +366,6 @@ def _check_periods(periods: Any) -> int:
     return int(periods)
 
 
-def _finite_positive(v: Any, what: str) -> float:
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{what} must be a number, not {v!r}") from None
-    if not math.isfinite(x) or x <= 0:
-        raise ParameterError(f"{what} must be positive and finite, not {v!r}")
-    return x
-
-
 def _gains(params: Any, names: tuple[str, ...]) -> str:
     parts = [f"{n} = {_fmt(getattr(params, n))}" for n in names if hasattr(params, n)]
     return (", " + ", ".join(parts)) if parts else ""
@@ -390,7 +381,7 @@ def _positive_or(v: Any, default: Any) -> Any:
 
 def _exaggeration(exaggeration: float | None, arrays: list[np.ndarray]) -> float:
     if exaggeration is not None:
-        return _finite_positive(exaggeration, "exaggeration")
+        return positive_number(exaggeration, "exaggeration")
     peak = 0.0
     for arr in arrays:
         a = np.asarray(arr, dtype=float)

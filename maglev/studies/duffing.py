@@ -10,16 +10,17 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable, Optional
 
 import numpy as np
 
-from ..continuation import ContinuationPoint, Settings, continue_curve, newton
+from ..continuation import ContinuationPoint, Settings, continue_curve
 from ..errors import ParameterError
 from ..hb.residual import HBResidual
 from ..hb.stability import floquet_stability
 from ..models.duffing import DuffingParams, duffing_system
+from ..parameters import positive_number
 
 
 @dataclass
@@ -73,9 +74,7 @@ def frequency_response(params: DuffingParams, wmin: float = 0.5, wmax: float = 3
                        max_points: int = 3000) -> DuffingCurve:
     """Amplitude-frequency curve of the Duffing oscillator from ``wmin`` to ``wmax`` [rad/s]."""
     t0 = time.perf_counter()
-    for name, w in (("wmin", wmin), ("wmax", wmax)):
-        if not isinstance(w, (int, float)) or not math.isfinite(w) or w <= 0:
-            raise ParameterError(f"{name} must be a positive frequency in rad/s, not {w!r}")
+    wmin, wmax = positive_number(wmin, "wmin", "rad/s"), positive_number(wmax, "wmax", "rad/s")
     if wmax <= wmin:
         raise ParameterError(f"wmax ({wmax:g}) must be larger than wmin ({wmin:g})")
     if int(harmonics) != harmonics or not 1 <= harmonics <= 50:

@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -482,7 +482,7 @@ def _make_rhs(s: _Setup):
     r_time, r_value = s.r_time, s.r_value
     d_start, d_end, d_value = s.d_start, s.d_end, s.d_value
     coil = s.coil
-    omc, L0, R2C = pl.omega_c, pl.L0, 2.0 * pl.C
+    R2C = 2.0 * pl.C
     kc = pl.omega_c * pl.L0 - pl.R
     R = pl.R
     complete = pl.complete_coil

@@ -28,6 +28,7 @@ from ..models.lift import (
     DOFS, LiftParams, equilibrium_eigenvalues, lift_system, require_stable_equilibrium,
 )
 from ..models.magnet_force import FORCE_MODELS, MagnetForce, check_force_model
+from ..parameters import positive_number
 
 OMEGA_REF = 2.0 * math.pi  # rad/s: frequency scale of the continuation (1 Hz)
 SWEEP_SCALES = {"C_L": 1.0, "kp": 1000.0, "kd": 10.0, "A0": 1.0e4}
@@ -420,13 +421,7 @@ def _initial_coefficients(hb: LiftHB, initial: Optional[PeriodicSolution]) -> np
 
 
 def _check_frequency(f: float, name: str = "f") -> float:
-    try:
-        f = float(f)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be a number, not {f!r}") from None
-    if not math.isfinite(f) or f <= 0:
-        raise ParameterError(f"{name} = {f!r} Hz must be a positive frequency")
-    return f
+    return positive_number(f, name, "Hz")
 
 
 class _TurnBack:
