@@ -136,14 +136,7 @@ class VehicleScene:
             section_color=(180, 188, 196),
         )
         for pier in geo.piers(span):
-            scene.add_box(
-                f"{root}/{pier.name}",
-                color=pier.color,
-                dimensions=tuple(2 * h for h in pier.half_size),
-                position=pier.center,
-                cast_shadow=False,
-                receive_shadow=False,
-            )
+            _add_box(scene, f"{root}/{pier.name}", pier)
         self.beam = scene.add_mesh_simple(
             f"{root}/beam",
             vertices=beam_vertices(0.0, self.a, 1.0, span),
@@ -163,14 +156,7 @@ class VehicleScene:
                     flat_shading=True, side="double", position=box.center, cast_shadow=False, receive_shadow=False,
                 )
                 continue
-            self.boxes[name] = scene.add_box(
-                f"{root}/{name}",
-                color=box.color,
-                dimensions=tuple(2 * h for h in box.half_size),
-                position=box.center,
-                cast_shadow=False,
-                receive_shadow=False,
-            )
+            self.boxes[name] = _add_box(scene, f"{root}/{name}", box)
         self.springs = {}
         for name, poly in geo.suspension_lines(geo.bodies(a=self.a)):
             kind = name.split("_")[0]
@@ -211,3 +197,15 @@ class VehicleScene:
     def set_magnet_position(self, a: float) -> None:
         self.a = float(a)
         self.show(self.pose, self.exaggeration)
+
+
+def _add_box(scene, path: str, box: geo.Box):
+    """A ``maglev.geometry.Box`` as a viser box (no shadows: software WebGL is slow with them)."""
+    return scene.add_box(
+        path,
+        color=box.color,
+        dimensions=tuple(2 * h for h in box.half_size),
+        position=box.center,
+        cast_shadow=False,
+        receive_shadow=False,
+    )
