@@ -82,3 +82,44 @@ def write_csv(path: str | Path, header: Sequence[str], columns: Iterable[Sequenc
         print(text, end="")
     else:
         Path(path).write_text(text, encoding="utf-8")
+
+
+@dataclasses.dataclass(frozen=True)
+class Column:
+    """One column of a result table: a name, its SI unit ("" for none) and the values."""
+
+    name: str
+    unit: str
+    values: np.ndarray
+
+    @property
+    def header(self) -> str:
+        return f"{self.name} [{self.unit}]" if self.unit else self.name
+
+
+@dataclasses.dataclass(frozen=True)
+class Table:
+    """The one tabular form of a result, shared by the CLI's ``--csv`` and the dashboard's CSV.
+
+    Every result type that has rows (curves, time runs, sweeps) provides
+    ``table() -> Table``; the CSV text is :meth:`csv`, so both front ends write
+    byte-for-byte the same columns.
+    """
+
+    columns: tuple[Column, ...]
+
+    @property
+    def header(self) -> list[str]:
+        return [c.header for c in self.columns]
+
+    def column(self, name: str) -> np.ndarray:
+        for c in self.columns:
+            if c.name == name:
+                return c.values
+        raise KeyError(name)
+
+    def csv(self) -> str:
+        return csv_text(self.header, [c.values for c in self.columns])
+
+    def write(self, path: str | Path) -> None:
+        write_csv(path, self.header, [c.values for c in self.columns])
