@@ -24,7 +24,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .hb.basis import fourier_coefficients
-from .hb.residual import ForcedSystem
+from .models.system import ForcedSystem
 
 
 @dataclass
@@ -59,6 +59,7 @@ def _rhs_factory(sysm: ForcedSystem, omega: float):
     MinvK = Minv @ K
     MinvC = Minv @ C
     Minv_j = Minv[:, j]
+    A_lin = sysm.first_order()
 
     def rhs(t, y):
         q = y[:n]
@@ -70,10 +71,7 @@ def _rhs_factory(sysm: ForcedSystem, omega: float):
         return np.concatenate([v, a])
 
     def jac(t, y):
-        Jm = np.zeros((2 * n, 2 * n))
-        Jm[:n, n:] = np.eye(n)
-        Jm[n:, :n] = -MinvK
-        Jm[n:, n:] = -MinvC
+        Jm = A_lin.copy()
         if g is not None:
             _, gx, gv = g(np.array([y[j]]), np.array([y[n + j]]))
             Jm[n:, j] -= Minv_j * float(gx[0])

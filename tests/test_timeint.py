@@ -7,7 +7,7 @@ import math
 import numpy as np
 from scipy.linalg import expm
 
-from maglev.hb.residual import ForcedSystem
+from maglev.models.system import ForcedSystem
 from maglev.models.lift import LiftParams
 from maglev.studies.lift import time_simulation
 from maglev.timeint import monodromy, simulate, steady_state_coefficients

@@ -22,35 +22,8 @@ from typing import Callable, Optional
 
 import numpy as np
 
+from ..models.system import ForcedSystem, NonlinearForce  # noqa: F401  (the model description the residual solves)
 from .basis import HarmonicBasis, alias_free_samples, generous_samples
-
-# g(x, v) -> (g, dg/dx, dg/dv), each an array like x (dg/dv may be None: no velocity dependence)
-NonlinearForce = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
-
-
-@dataclass
-class ForcedSystem:
-    """``M q'' + C q' + K q + e_j g(q_j, q_j') = f_cos cos(wt) + f_sin sin(wt)``.
-
-    ``degree`` is the polynomial degree of ``g`` (sets the alias-free sample
-    count) or ``None`` for a non-polynomial force (a generous count is used).
-    ``g = None`` means the system is linear.
-    """
-
-    M: np.ndarray
-    C: np.ndarray
-    K: np.ndarray
-    f_cos: np.ndarray
-    f_sin: np.ndarray
-    nl_dof: int = 0
-    g: Optional[NonlinearForce] = None
-    degree: Optional[int] = None
-    dof_names: tuple[str, ...] = field(default_factory=tuple)
-
-    @property
-    def n(self) -> int:
-        return self.M.shape[0]
-
 
 class HBResidual:
     """Residual ``R(a, w)`` of :class:`ForcedSystem` with ``H`` harmonics and its Jacobians."""

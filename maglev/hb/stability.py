@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg.lapack import dgeev as _dgeev
 
+from ..models.system import companion_matrix
 from .residual import HBResidual
 
 STABILITY_TOL = 1e-7  # |multiplier| may exceed 1 by this much and still count as stable (fold points)
@@ -96,13 +97,7 @@ def averaged_exponents(res: HBResidual, a: np.ndarray, omega: float) -> np.ndarr
         K[j, j] += float(np.mean(nl[3]))
         if nl[4] is not None:
             C[j, j] += float(np.mean(nl[4]))
-    n = sysm.n
-    Minv = np.linalg.inv(sysm.M)
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -Minv @ K
-    A[n:, n:] = -Minv @ C
-    return np.linalg.eigvals(A)
+    return np.linalg.eigvals(companion_matrix(sysm.M, C, K))
 
 
 def select_exponents(lam: np.ndarray, vecs: np.ndarray, res: HBResidual, count: int) -> np.ndarray:
@@ -163,13 +158,7 @@ def hill_stability(res: HBResidual, a: np.ndarray, omega: float, J: np.ndarray |
 
 
 def _linear_state_matrix(sysm) -> np.ndarray:
-    n = sysm.n
-    Minv = np.linalg.inv(sysm.M)
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = -Minv @ sysm.K
-    A[n:, n:] = -Minv @ sysm.C
-    return A
+    return sysm.first_order()
 
 
 def floquet_stability(res: HBResidual, a: np.ndarray, omega: float, steps: int | None = None) -> HillResult:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..hb.residual import ForcedSystem
+from .system import ForcedSystem
 from ..parameters import ParameterSet, param
 
 

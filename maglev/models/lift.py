@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, UnstableEquilibriumError
-from ..hb.residual import ForcedSystem
+from .system import ForcedSystem
 from ..parameters import ParameterSet, param
 from .magnet_force import FORCE_MODELS, MagnetForce, check_force_model
 
