@@ -16,22 +16,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from maglev import geometry as geo
+
 from .scene import Pose, VehicleScene
 
 FPS = 30.0
 PERIOD_SECONDS = 2.0  # wall-clock duration of one Study A period at speed 1
-DRAWN_MOTION = 0.4  # m: the automatic exaggeration draws the largest excursion about this large
-EX_MIN, EX_MAX = 1.0, 500.0
+EX_MIN, EX_MAX = geo.EXAGGERATION_MIN, geo.EXAGGERATION_MAX
 
 
-def auto_exaggeration(track: "Track") -> float:
-    """A round factor that draws the track's largest excursion about :data:`DRAWN_MOTION` large."""
-    span = max(float(np.ptp(a)) for a in (track.z_c, track.z_f, track.z_e, track.z_g))
-    if not np.isfinite(span) or span <= 0:
-        return 100.0
-    raw = DRAWN_MOTION / span
-    nice = np.array([1, 2, 5, 10, 20, 50, 100, 200, 500], dtype=float)
-    return float(np.clip(nice[nice <= raw].max() if (nice <= raw).any() else 1.0, EX_MIN, EX_MAX))
+def auto_exaggeration(track: Track) -> float:
+    """The exaggeration of :func:`maglev.geometry.auto_exaggeration` for the track's displacements."""
+    return geo.auto_exaggeration((track.z_c, track.z_f, track.z_e, track.z_g))
 
 
 @dataclass

@@ -17,9 +17,6 @@ from maglev import geometry as geo
 from .assets import read_asset
 
 BEAM_SECTIONS = 49  # cross-sections along the span (mesh resolution)
-DECK_DEPTH = geo.BEAM_DEPTH * 0.35  # the deck slab reaches down to the magnets' reaction rail
-WEB_HALF_WIDTH = 0.65  # m, assumed: box web narrower than the deck so magnets and frames fit under the overhang
-BEAM_COLOR = (176, 182, 190)
 CAR_MESH = "car_section.obj"  # static/, written by scripts/make_car_mesh.py
 SPRING_COLORS = {"primary": (230, 140, 30), "secondary": (40, 160, 90)}
 
@@ -52,19 +49,7 @@ def _prism_faces(n: int, k: int) -> np.ndarray:
 
 
 # cross-section of the beam: a deck slab on a web (y, z offsets from the top centre), counter-clockwise
-_HALF_DECK = geo.BEAM_WIDTH / 2
-_SECTION = np.array(
-    [
-        (-_HALF_DECK, 0.0),
-        (_HALF_DECK, 0.0),
-        (_HALF_DECK, -DECK_DEPTH),
-        (WEB_HALF_WIDTH, -DECK_DEPTH),
-        (WEB_HALF_WIDTH, -geo.BEAM_DEPTH),
-        (-WEB_HALF_WIDTH, -geo.BEAM_DEPTH),
-        (-WEB_HALF_WIDTH, -DECK_DEPTH),
-        (-_HALF_DECK, -DECK_DEPTH),
-    ]
-)
+_SECTION = geo.beam_section()
 BEAM_FACES = _prism_faces(BEAM_SECTIONS, len(_SECTION))
 
 
@@ -141,7 +126,7 @@ class VehicleScene:
             f"{root}/beam",
             vertices=beam_vertices(0.0, self.a, 1.0, span),
             faces=BEAM_FACES,
-            color=BEAM_COLOR,
+            color=geo.BEAM_COLOR,
             flat_shading=True,
             side="double",
             cast_shadow=False,

@@ -29,6 +29,16 @@ MAGNET_Y = BEAM_WIDTH / 2 - 0.1  # magnets run under the beam's side overhang
 FRAME_DROP = 0.45  # m, frame centre below the magnet centre
 CAR_CLEARANCE = 0.35  # m, car floor above the beam top
 
+# beam cross-section: a deck slab on a narrower web (drawn by the dashboard and the recordings)
+DECK_DEPTH = BEAM_DEPTH * 0.35  # m, the deck slab reaches down to the magnets' reaction rail
+WEB_HALF_WIDTH = 0.65  # m, assumed: the web is narrower than the deck so magnets and frames fit under it
+BEAM_COLOR = (176, 182, 190)
+
+# exaggeration of the drawn displacements (dashboard and recordings)
+DRAWN_DISPLACEMENT = 0.4  # m: the automatic exaggeration draws the largest displacement about this large
+EXAGGERATION_MIN, EXAGGERATION_MAX = 1.0, 500.0
+ROUND_EXAGGERATIONS = (1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0)
+
 
 @dataclass(frozen=True)
 class Box:
@@ -38,6 +48,39 @@ class Box:
     center: tuple[float, float, float]
     half_size: tuple[float, float, float]
     color: tuple[int, int, int]
+
+
+def beam_section() -> np.ndarray:
+    """The beam's cross-section (8, 2): (y, z) offsets from the top centre, counter-clockwise.
+
+    A deck slab ``BEAM_WIDTH`` wide and ``DECK_DEPTH`` deep on a web
+    ``2 * WEB_HALF_WIDTH`` wide, ``BEAM_DEPTH`` deep in all.
+    """
+    hd, hw = BEAM_WIDTH / 2, WEB_HALF_WIDTH
+    return np.array([
+        (-hd, 0.0), (hd, 0.0), (hd, -DECK_DEPTH), (hw, -DECK_DEPTH),
+        (hw, -BEAM_DEPTH), (-hw, -BEAM_DEPTH), (-hw, -DECK_DEPTH), (-hd, -DECK_DEPTH),
+    ])
+
+
+def auto_exaggeration(displacements) -> float:
+    """The round factor that draws the largest displacement about :data:`DRAWN_DISPLACEMENT` large.
+
+    ``displacements`` is an iterable of arrays (m, any sign; non-finite values
+    are ignored). The factor is the largest of :data:`ROUND_EXAGGERATIONS` that
+    draws the peak ``|displacement|`` at most ``DRAWN_DISPLACEMENT``, so never
+    below :data:`EXAGGERATION_MIN`; all-zero displacements give 1 (true scale).
+    """
+    peak = 0.0
+    for arr in displacements:
+        a = np.asarray(arr, dtype=float)
+        a = a[np.isfinite(a)]
+        if a.size:
+            peak = max(peak, float(np.max(np.abs(a))))
+    if peak <= 0:
+        return 1.0
+    fits = [x for x in ROUND_EXAGGERATIONS if x * peak <= DRAWN_DISPLACEMENT]
+    return float(np.clip(max(fits, default=EXAGGERATION_MIN), EXAGGERATION_MIN, EXAGGERATION_MAX))
 
 
 def _up(displacement_down: float, exaggeration: float) -> float:
@@ -92,7 +135,7 @@ def bodies(
     * exaggeration``.
     """
     ex = exaggeration
-    beam_under = BEAM_TOP - BEAM_DEPTH * 0.35  # underside of the side overhang
+    beam_under = BEAM_TOP - DECK_DEPTH  # underside of the side overhang
     magnet_z0 = beam_under - NOMINAL_GAP - MAGNET_HALF[2]
     frame_z0 = magnet_z0 - FRAME_DROP
     car_z0 = BEAM_TOP + CAR_CLEARANCE + CAR_HALF[2]
