@@ -2,8 +2,9 @@
 
 ``maglev lift ...``, ``maglev guideway ...``, ``maglev duffing ...`` and
 ``maglev dashboard``. Each study registers its subcommands from its own module
-(:mod:`maglev.cli.lift`, :mod:`maglev.cli.guideway`, ...); this module only
-dispatches and turns every expected error into one line on stderr and a
+(:mod:`maglev.cli.lift`, :mod:`maglev.cli.guideway`, ...), and
+:mod:`maglev.cli.record` adds ``record`` to the subcommands the lift and
+guideway modules return; this module only dispatches and turns every expected error into one line on stderr and a
 non-zero exit code (never a traceback).
 """
 
@@ -13,7 +14,7 @@ import argparse
 import sys
 
 from ..errors import MaglevError
-from . import dashboard, duffing, guideway, lift
+from . import dashboard, duffing, guideway, lift, record
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
@@ -25,8 +26,8 @@ def build_parser() -> argparse.ArgumentParser:
         description="Maglev Studio: parameter studies of EMS maglev vehicle dynamics.",
     )
     sub = parser.add_subparsers(dest="study", metavar="STUDY", required=True)
-    lift.register(sub)
-    guideway.register(sub)
+    record.register_lift(lift.register(sub))
+    record.register_guideway(guideway.register(sub))
     duffing.register(sub)
     dashboard.register(sub)
     return parser

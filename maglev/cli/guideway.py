@@ -58,7 +58,8 @@ def _gain_option(p: argparse.ArgumentParser, required: bool = False, default: st
                    help=f"gain vector: a preset ({', '.join(PRESETS)}) or four numbers")
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
+    """Add ``maglev guideway`` and its commands; returns the guideway sub-subparsers."""
     gp = sub.add_parser("guideway", help="Study B: elastic guideway, LQR full-state feedback, nonlinear closed loop",
                         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     gsub = gp.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -125,14 +126,24 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dt", type=float, default=2e-3, metavar="S", help="fixed step of the batched integrator")
     _common(p, csv=True)
     p.set_defaults(func=cmd_sweep)
-
-    from . import record
-
-    record.register_guideway(gsub)
+    return gsub
 
 
 def _params(args) -> GuidewayParams:
     return parameters_from_args(GuidewayParams(), args)
+
+
+guideway_params = _params
+
+
+def simulate_kwargs(args) -> dict:
+    """The keyword arguments of :func:`maglev.studies.guideway.simulate` from the ``sim`` options."""
+    return dict(
+        scenario=args.scenario, initial_gap=args.initial_gap, t_end=args.t_end,
+        current=args.current, i_max=args.i_max, u_max=args.u_max, reference_step=args.step,
+        disturbance=args.disturbance, disturbance_start=args.disturbance_start,
+        disturbance_duration=args.disturbance_duration, ripple_start=args.ripple_start,
+    )
 
 
 def cmd_params(args) -> int:
@@ -208,12 +219,7 @@ def cmd_place(args) -> int:
 
 def cmd_sim(args) -> int:
     params = _params(args)
-    s = study.simulate(
-        params, args.gain, scenario=args.scenario, initial_gap=args.initial_gap, t_end=args.t_end,
-        current=args.current, i_max=args.i_max, u_max=args.u_max, reference_step=args.step,
-        disturbance=args.disturbance, disturbance_start=args.disturbance_start,
-        disturbance_duration=args.disturbance_duration, ripple_start=args.ripple_start,
-    )
+    s = study.simulate(params, args.gain, **simulate_kwargs(args))
     st = "n/a" if s.settling_time is None else f"{s.settling_time:.3f} s"
     rt = "n/a" if s.reach_time is None else f"{s.reach_time:.3f} s"
     summary = (

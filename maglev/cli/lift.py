@@ -10,7 +10,6 @@ Subcommands: ``modes``, ``periodic --f HZ``, ``frc --fmin --fmax``,
 from __future__ import annotations
 
 import argparse
-import math
 
 import numpy as np
 
@@ -18,22 +17,7 @@ from ..errors import NotConvergedError, ParameterError
 from ..models.lift import DOFS, LiftParams
 from ..models.magnet_force import FORCE_MODELS
 from .common import add_output_options, add_parameter_options, emit, parameters_from_args
-
-
-def _number(value, name: str, *, positive: bool = False, integer: bool = False) -> float:
-    try:
-        x = float(str(value).strip())
-    except (TypeError, ValueError):
-        raise ParameterError(f"--{name} must be a number, not {value!r}") from None
-    if not math.isfinite(x):
-        raise ParameterError(f"--{name} must be finite, not {value!r}")
-    if positive and x <= 0:
-        raise ParameterError(f"--{name} must be > 0, not {value!r}")
-    if integer:
-        if x != int(x):
-            raise ParameterError(f"--{name} must be an integer, not {value!r}")
-        return int(x)
-    return x
+from .common import number as _number
 
 
 def _common(p: argparse.ArgumentParser, *, hb: bool = True) -> None:
@@ -195,7 +179,8 @@ def _cmd_timesim(args) -> int:
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
+    """Add ``maglev lift`` and its commands; returns the lift sub-subparsers (``record`` is added to them)."""
     lift = sub.add_parser("lift", help="Study A: two-stage suspension under aerodynamic lift (harmonic balance)",
                           description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     lsub = lift.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -233,7 +218,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--from-hb", action="store_true", help="start on the harmonic-balance orbit (validates it)")
     _common(p)
     p.set_defaults(func=_cmd_timesim)
+    return lsub
 
-    from . import record
 
-    record.register_lift(lsub)
+# public names for the other CLI modules (maglev.cli.record)
+lift_params = _params
+harmonics = _harmonics
+add_lift_options = _common
+solution_summary = _solution_summary
+curve_summary = _curve_summary
+curve_table = _curve_table

@@ -1,10 +1,11 @@
 """``maglev lift record`` and ``maglev guideway record``: write rerun ``.rrd`` files.
 
-The study CLIs (:mod:`maglev.cli.lift`, :mod:`maglev.cli.guideway`) call
-:func:`register_lift` / :func:`register_guideway` with their own subparsers
-action so that ``record`` takes the same options as the study commands: the
-``record`` parser inherits every option of the study's own command
-(``argparse`` parents), and adds ``--out PATH`` and ``--spawn``.
+:mod:`maglev.cli` hands :func:`register_lift` / :func:`register_guideway`
+the subparsers that :func:`maglev.cli.lift.register` and
+:func:`maglev.cli.guideway.register` return, so that ``record`` takes the
+same options as the study commands: the ``record`` parser inherits every
+option of the study's own command (``argparse`` parents), and adds
+``--out PATH``, ``--spawn`` and ``--exaggeration X``.
 
     maglev guideway record [every option of `maglev guideway sim`] [--out PATH] [--spawn]
     maglev lift record     [every option of the lift study commands] [--out PATH] [--spawn]
@@ -12,6 +13,9 @@ action so that ``record`` takes the same options as the study commands: the
 ``--spawn`` opens the file in the rerun viewer when one can be started (the
 ``rerun`` executable of rerun-sdk and a display); otherwise it says so and
 how to open the file later. The file is written either way.
+
+The study and recording modules are imported inside the commands: they load
+numpy, scipy and rerun, which ``maglev --help`` does not need.
 """
 
 from __future__ import annotations
@@ -24,7 +28,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-from ..errors import ParameterError
+from ..errors import NotConvergedError, ParameterError
+from ..geometry import DRAWN_DISPLACEMENT
+from . import guideway as guideway_cli
+from . import lift as lift_cli
+from .common import emit, number, stdout_taken
 
 DEFAULT_LIFT_OUT = "maglev-lift.rrd"
 DEFAULT_GUIDEWAY_OUT = "maglev-guideway.rrd"
@@ -40,7 +48,8 @@ def _add_record_options(p: argparse.ArgumentParser, default_out: str) -> None:
     g.add_argument("--spawn", action="store_true",
                    help="open the recording in the rerun viewer when one is available")
     g.add_argument("--exaggeration", type=float, default=None, metavar="X",
-                   help="multiply the drawn 3D displacements by X (default: the largest drawn 0.25 m)")
+                   help="multiply the drawn 3D displacements by X (default: a round factor drawing "
+                        f"the largest {DRAWN_DISPLACEMENT:g} m)")
 
 
 def _out_path(args) -> Path:
@@ -87,22 +96,10 @@ def _write(args, data: bytes) -> Path:
     from ..recording import save_recording
 
     out = save_recording(data, _out_path(args))
-    print(f"wrote {out} ({len(data) / 1024:.0f} KiB)", file=sys.stderr if _stdout_taken(args) else sys.stdout)
+    print(f"wrote {out} ({len(data) / 1024:.0f} KiB)", file=sys.stderr if stdout_taken(args) else sys.stdout)
     if args.spawn:
         print(spawn_viewer(out), file=sys.stderr)
     return out
-
-
-def _stdout_taken(args) -> bool:
-    return getattr(args, "json_path", None) == "-" or getattr(args, "csv_path", None) == "-"
-
-
-def _inherit(sub: argparse._SubParsersAction, name: str, *, help: str, description: str):
-    """A ``record`` parser with every option of the existing subcommand ``name`` (if registered)."""
-    parent = sub.choices.get(name)
-    parents = [parent] if parent is not None else []
-    return sub.add_parser("record", parents=parents, add_help=parent is None, help=help, description=description,
-                          formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
 # --------------------------------------------------------------------------- Study B
@@ -110,8 +107,9 @@ def _inherit(sub: argparse._SubParsersAction, name: str, *, help: str, descripti
 
 def register_guideway(guideway_sub: argparse._SubParsersAction) -> None:
     """Add ``record`` under ``maglev guideway`` with the options of ``maglev guideway sim``."""
-    p = _inherit(
-        guideway_sub, "sim",
+    p = guideway_sub.add_parser(
+        "record", parents=[guideway_sub.choices["sim"]], add_help=False,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
         help="run the nonlinear closed-loop simulation and write it as a rerun recording (.rrd)",
         description="Run `maglev guideway sim` with the same options and write the run as a rerun "
                     "recording: gap, magnet and beam displacement, current, force, the 3D replay, "
@@ -122,20 +120,12 @@ def register_guideway(guideway_sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_guideway_record(args) -> int:
-    from ..models.guideway import GuidewayParams
     from ..recording import guideway_recording
     from ..studies import guideway as study
-    from .common import emit, parameters_from_args
 
     _out_path(args)  # fail on a bad --out before integrating
-    params = parameters_from_args(GuidewayParams(), args)
-    # the same call as `maglev guideway sim` (maglev/cli/guideway.py: cmd_sim)
-    s = study.simulate(
-        params, args.gain, scenario=args.scenario, initial_gap=args.initial_gap, t_end=args.t_end,
-        current=args.current, i_max=args.i_max, u_max=args.u_max, reference_step=args.step,
-        disturbance=args.disturbance, disturbance_start=args.disturbance_start,
-        disturbance_duration=args.disturbance_duration, ripple_start=args.ripple_start,
-    )
+    params = guideway_cli.guideway_params(args)
+    s = study.simulate(params, args.gain, **guideway_cli.simulate_kwargs(args))
     data = guideway_recording(s, params, exaggeration=args.exaggeration)
     _write(args, data)
     table = (["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"],
@@ -161,21 +151,15 @@ def register_lift(lift_sub: argparse._SubParsersAction) -> None:
     """
     # deep copies: conflict_handler="resolve" strips option strings from the parents' (shared) actions,
     # which would break `maglev lift periodic/frc/timesim` themselves
-    parents = [copy.deepcopy(lift_sub.choices[n]) for n in LIFT_PARENTS if n in lift_sub.choices]
+    parents = [copy.deepcopy(lift_sub.choices[n]) for n in LIFT_PARENTS]
     p = lift_sub.add_parser(
-        "record", parents=parents, add_help=not parents, conflict_handler="resolve",
+        "record", parents=parents, add_help=False, conflict_handler="resolve",
         help="periodic solution (+ curve, + time integration) as a rerun recording (.rrd)",
         description="Compute the periodic solution at --f (as `maglev lift periodic`), its amplitude-frequency "
                     "curve (as `maglev lift frc`) and, with --sim, a time integration (as `maglev lift timesim`), "
                     "and write them as a rerun recording (entity layout: docs/recordings.md).",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    if not parents:  # the lift commands are not registered: the minimal options
-        from .common import add_output_options, add_parameter_options
-
-        p.add_argument("--f", required=True, metavar="HZ", help="lift frequency [Hz]")
-        add_parameter_options(p)
-        add_output_options(p)
     g = p.add_argument_group("what to record")
     g.add_argument("--no-curve", action="store_true", help="leave out the amplitude-frequency curve")
     g.add_argument("--sim", action="store_true", help="add the time integration (--periods, --from-hb)")
@@ -186,43 +170,38 @@ def register_lift(lift_sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_lift_record(args) -> int:
-    from ..errors import NotConvergedError
-    from ..models.lift import LiftParams
     from ..recording import lift_recording
     from ..results import to_jsonable
     from ..studies import lift as study
-    from . import lift as lift_cli
-    from .common import emit, parameters_from_args
 
     _out_path(args)
-    params = parameters_from_args(LiftParams(), args)
-    f = lift_cli._number(args.f, "f", positive=True)
-    force = getattr(args, "force", "taylor3")
-    H = lift_cli._harmonics(args) if hasattr(args, "harmonics") else 5
-    stability = not getattr(args, "no_stability", False)
-    sol = study.periodic_solution(params, f, force=force, harmonics=H, stability=stability)
+    params = lift_cli.lift_params(args)
+    f = number(args.f, "f", positive=True)
+    H = lift_cli.harmonics(args)
+    stability = not args.no_stability
+    sol = study.periodic_solution(params, f, force=args.force, harmonics=H, stability=stability)
     if not sol.converged:
         raise NotConvergedError(f"no periodic solution at f = {f:g} Hz to record: {sol.message}")
     curve = None
     if not args.no_curve:
-        fmin = lift_cli._number(getattr(args, "fmin", "0.2"), "fmin", positive=True)
-        fmax = lift_cli._number(getattr(args, "fmax", "30"), "fmax", positive=True)
-        curve = study.frequency_response(params, fmin, fmax, force=force, harmonics=H, stability=stability)
+        fmin = number(args.fmin, "fmin", positive=True)
+        fmax = number(args.fmax, "fmax", positive=True)
+        curve = study.frequency_response(params, fmin, fmax, force=args.force, harmonics=H, stability=stability)
     sim = None
     if args.sim:
-        periods = lift_cli._number(getattr(args, "periods", "50"), "periods", positive=True)
-        sim = study.time_simulation(params, f, periods=periods, force=force, harmonics=H,
-                                    initial=sol if getattr(args, "from_hb", False) else None)
+        periods = number(args.periods, "periods", positive=True)
+        sim = study.time_simulation(params, f, periods=periods, force=args.force, harmonics=H,
+                                    initial=sol if args.from_hb else None)
     data = lift_recording(sol, params, curve=curve, sim=sim, periods=args.show_periods,
                           exaggeration=args.exaggeration)
     _write(args, data)
     result = {"periodic": sol.to_dict(), "parameters": params.as_dict(), "derived": params.derived().to_dict()}
-    lines = [lift_cli._solution_summary(sol)]
+    lines = [lift_cli.solution_summary(sol)]
     table = None
     if curve is not None:
         result["curve"] = curve.to_dict()
-        lines.append(lift_cli._curve_summary(curve))
-        table = lift_cli._curve_table(curve)
+        lines.append(lift_cli.curve_summary(curve))
+        table = lift_cli.curve_table(curve)
     if sim is not None:
         result["simulation"] = sim.to_dict()
         lines.append(f"time integration: {sim.message} ({sim.t.size} samples)")
