@@ -6,7 +6,10 @@ Shows:
 - ``guideway_recording``: a Study B lift-off;
 - ``save_recording`` and ``read_recording`` (rerun's own ``RrdReader`` under
   the hood): entity paths, sample counts and values, as a script would use
-  them. The entity layout is in ``docs/recordings.md``.
+  them. The entity layout is in ``docs/recordings.md``;
+- ``MemoryRecording`` and the writers ``write_lift`` / ``write_guideway``:
+  both runs in one recording, each below its own entity path prefix
+  (``/runs/0/...``, ``/runs/1/...``).
 
 Open the files with ``rerun maglev-lift.rrd`` (the viewer ships with
 rerun-sdk). Run: ``python examples/06_record_to_rrd.py [OUT_DIR]`` (a few
@@ -57,6 +60,16 @@ def main() -> None:
     s = recording.read_recording(lift_path)["/series/displacement/periodic/s"]
     print(f"lift: periodic s over t = {s.times['t'][0]:.3f}..{s.times['t'][-1]:.3f} s, "
           f"max |s - solution| = {np.max(np.abs(s.scalars() - sol.displacement(s.times['t'])[2])):.1e} m")
+
+
+    # several runs in one recording: each writer logs below the prefix it is handed
+    both = recording.MemoryRecording("maglev-runs", "Study A and Study B")
+    recording.write_lift(both.stream.at("runs/0"), sol, lp, curve=curve)
+    recording.write_guideway(both.stream.at("runs/1"), run, gp)
+    runs_path = recording.save_recording(both.bytes(), out_dir / "maglev-runs.rrd")
+    ents = recording.read_recording(runs_path)
+    for n in (0, 1):
+        print(f"{runs_path.name}: /runs/{n} holds {sum(p.startswith(f'/runs/{n}/') for p in ents)} entities")
 
 
 if __name__ == "__main__":

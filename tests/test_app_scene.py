@@ -34,6 +34,26 @@ def test_beam_bends_in_the_first_mode_shape():
     np.testing.assert_allclose(depth, geo.BEAM_DEPTH, atol=1e-5)
 
 
+def test_scene_and_recordings_draw_one_beam_section():
+    """The dashboard's beam mesh and the recordings' deck and web boxes come from one section in geometry."""
+    from maglev.recording.scene3d import beam_boxes, beam_half_sizes
+
+    v = beam_vertices(0.0, 12.5, 1.0).reshape(BEAM_SECTIONS, -1, 3)
+    np.testing.assert_allclose(v[0, :, 1:], geo.beam_section(), atol=1e-6)
+    ys, zs = geo.beam_section().T
+    assert zs.min() == -geo.BEAM_DEPTH and -geo.DECK_DEPTH in zs
+    assert ys.max() == geo.BEAM_WIDTH / 2 and geo.WEB_HALF_WIDTH in ys
+    # the recordings' boxes fill the same outline: deck and web half sizes and depths
+    halves, centers = beam_half_sizes(geo.SPAN), beam_boxes(0.0, 12.5, 1.0, geo.SPAN)
+    deck, web = halves[0], halves[-1]
+    assert deck[1:] == pytest.approx([geo.BEAM_WIDTH / 2, geo.DECK_DEPTH / 2])
+    assert web[1] == pytest.approx(geo.WEB_HALF_WIDTH)
+    assert centers[-1, 2] - web[2] == pytest.approx(-geo.BEAM_DEPTH)
+    # the magnets hang a nominal gap below the deck's underside
+    mag = geo.bodies()["magnet_left"]
+    assert mag.center[2] + mag.half_size[2] == pytest.approx(-geo.DECK_DEPTH - geo.NOMINAL_GAP)
+
+
 def test_track_pose_interpolates_linearly():
     t = np.array([0.0, 1.0, 2.0])
     tr = Track(t=t, z_c=np.array([0.0, 1.0, 0.0]), z_f=t * 0, z_e=np.array([0.0, 2.0, 4.0]), z_g=t * 0, periodic=False)

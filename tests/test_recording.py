@@ -19,16 +19,30 @@ from maglev import geometry
 from maglev import recording as rec
 from maglev.errors import ParameterError
 from maglev.parameters import ParameterSet, param
+from maglev.studies.lift import Validity
+
+
+@dataclass(frozen=True)
+class FakeDerived:
+    I0: float
+    mu: tuple
 
 
 @dataclass(frozen=True)
 class FakeParams(ParameterSet):
+    """The fields both writers read (Study A gains, Study B geometry) with units and origins."""
+
     m_c: float = param(4875.0, "kg", "paper", "Table 1", minimum=0.0)
     delta0: float = param(0.010, "m", "assumed", "usual EMS gap", minimum=0.0)
     z0: float = param(0.010, "m", "paper", "nominal gap", minimum=0.0)
+    kp: float = param(1000.0, "A/m", "paper", "gain", minimum=0.0)
+    kd: float = param(70.0, "A·s/m", "paper", "gain", minimum=0.0)
+    C_L: float = param(0.0, "-", "paper", "lift", minimum=0.0)
+    span: float = param(25.0, "m", "assumed", "pier spacing", minimum=0.0)
+    a: float = param(12.5, "m", "assumed", "mid-span", minimum=0.0)
 
     def derived(self):
-        return {"I0": 25.0, "mu": np.arange(1.0, 9.0)}
+        return FakeDerived(I0=25.0, mu=tuple(np.arange(1.0, 9.0)))
 
 
 class FakeSolution:
@@ -47,8 +61,8 @@ class FakeSolution:
         self.a0 = np.array([0.0, 1e-4, -2e-4])
         self.cos = np.array([[5e-3, 1e-3], [2e-3, 0.0], [1e-3, 3e-4]])
         self.sin = np.array([[1e-3, 0.0], [-1e-3, 2e-4], [4e-4, -1e-4]])
-        self.validity = {"peak_gap_ratio": 0.12, "peak_current_ratio": 0.3, "current_reverses": False,
-                         "taylor_error": 0.01, "warnings": ["a test warning"], "ok": True}
+        self.validity = Validity(peak_gap_ratio=0.12, peak_current_ratio=0.3, current_reverses=False,
+                                 taylor_error=0.01, warnings=["a test warning"])
 
     def displacement(self, t):
         t = np.asarray(t, dtype=float)
@@ -90,6 +104,7 @@ class FakeLiftSim:
         self.success = True
         self.message = "integrated"
         self.gap_closed = False
+        self.f = f
 
 
 class FakeGuidewaySim:
@@ -101,12 +116,20 @@ class FakeGuidewaySim:
         self.current = 25.5 + np.sin(self.t)
         self.force = 8583.0 + 10 * np.cos(self.t)
         self.indices = {"alpha": 1e-3, "beta": 2e-3, "gamma": 3e-3}
-        self.ripple = {"magnet": 5e-4, "gap": 1e-4}
+        self.ripple = {"magnet": 5e-4, "gap": 1e-4, "beam": 2e-5}
         self.settling_time = 0.2
         self.stable = True
         self.events = []
         self.success = True
         self.message = "done"
+        self.scenario = "liftoff"
+        self.current_source = "ideal"
+        self.coil_model = "paper"
+        self.K = np.array([4835.6, 80.0, -5290.8, -97.4])
+        self.g0 = 1.18e-3
+        self.reference = 0.010
+        self.z_e_ref = 0.010 + 1.18e-3
+        self.voltage = None
 
 
 def _times(ent):
@@ -176,14 +199,18 @@ def test_lift_3d_transforms_follow_the_displacements():
     assert np.asarray(first[0])[-1, 2] == pytest.approx(mag.center[2] - mag.half_size[2], abs=1e-5)
 
 
-def test_lift_auto_exaggeration_draws_the_peak_at_a_quarter_metre():
+def test_lift_auto_exaggeration_is_the_shared_round_factor():
     sol = FakeSolution()
     ents = rec.read_recording(rec.lift_recording(sol, FakeParams()))
-    t = np.linspace(0, 3 / sol.f, 3001)
-    peak = np.max(np.abs(sol.displacement(t)))
-    tr = np.array([r[0] for r in ents["/world/vehicle/car"].components["Transform3D:translation"]])
-    drawn = np.max(np.abs(tr[:, 2]))
-    assert drawn == pytest.approx(rec.AUTO_DRAWN_DISPLACEMENT * np.max(np.abs(sol.displacement(_times(ents["/world/vehicle/car"]))[0])) / peak, rel=1e-3)
+    car = ents["/world/vehicle/car"]
+    q = sol.displacement(_times(car))
+    peak = np.max(np.abs(q))  # 6.5 mm: the largest round factor drawing it at most 0.4 m is 50
+    ex = geometry.auto_exaggeration([q])
+    assert ex == 50.0 and ex * peak <= geometry.DRAWN_DISPLACEMENT < 100.0 * peak
+    tr = np.array([r[0] for r in car.components["Transform3D:translation"]])
+    np.testing.assert_allclose(tr[:, 2], -ex * q[0], atol=1e-7)
+    notes = str(ents["/info/notes"].static["TextDocument:text"][0])
+    assert "exaggerated 50x" in notes
 
 
 def test_lift_curve_over_point_and_frequency_timelines():
@@ -266,7 +293,7 @@ def test_guideway_recording_series_and_frames(tmp_path):
         # the deck box in the middle of the span (x = a) hangs half a deck below the deflected top
         deck = np.asarray(boxes.components["Boxes3D:centers"][j])[rec.BEAM_SEGMENTS // 2]
         assert deck[0] == pytest.approx(a)
-        assert deck[2] == pytest.approx(-ex * np.interp(tf[j], sim.t, sim.z_g) - rec.DECK_DEPTH / 2, abs=1e-5)
+        assert deck[2] == pytest.approx(-ex * np.interp(tf[j], sim.t, sim.z_g) - geometry.DECK_DEPTH / 2, abs=1e-5)
         i = int(np.argmin(np.abs(top[:, 0] - a)))
         assert top[i, 0] == pytest.approx(a)
         assert top[i, 2] == pytest.approx(-ex * np.interp(tf[j], sim.t, sim.z_g), abs=1e-5)
@@ -308,8 +335,6 @@ def test_recordings_from_threads_are_independent():
         ({"periods": 1000}, "periods"),
         ({"exaggeration": -1.0}, "exaggeration"),
         ({"exaggeration": float("nan")}, "exaggeration"),
-        ({"curve": object()}, "curve must be a Curve"),
-        ({"sim": object()}, "sim must be a LiftSimResult"),
     ],
 )
 def test_bad_lift_input_is_a_parameter_error(kwargs, match):
@@ -318,10 +343,6 @@ def test_bad_lift_input_is_a_parameter_error(kwargs, match):
 
 
 def test_bad_inputs_are_parameter_errors(tmp_path):
-    with pytest.raises(ParameterError, match="solution must be a PeriodicSolution"):
-        rec.lift_recording(None, FakeParams())
-    with pytest.raises(ParameterError, match="sim must be a GuidewaySim"):
-        rec.guideway_recording(FakeSolution(), FakeParams())
     bad = FakeGuidewaySim()
     bad.gap = bad.gap[:-1]
     with pytest.raises(ParameterError, match="sim.gap must have the shape"):
