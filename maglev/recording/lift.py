@@ -47,8 +47,8 @@ def lift_recording(solution: PeriodicSolution, params: LiftParams, *, curve: Cur
     ``exaggeration`` multiplies the drawn displacements (``None``:
     :func:`maglev.geometry.auto_exaggeration`).
     """
-    gains = ", ".join(f"{n} = {fmt(getattr(params, n))}" for n in ("kp", "kd", "C_L"))
-    out = MemoryRecording(LIFT_APP_ID, f"Study A: f = {solution.f:g} Hz, {gains}")
+    name = f"Study A: f = {solution.f:g} Hz, kp = {fmt(params.kp)}, kd = {fmt(params.kd)}, C_L = {fmt(params.C_L)}"
+    out = MemoryRecording(LIFT_APP_ID, name)
     out.blueprint(lift_blueprint(curve_timeline(curve.parameter) if curve is not None else None))
     write_lift(out.stream, solution, params, curve=curve, sim=sim, periods=periods, exaggeration=exaggeration)
     return out.bytes()
@@ -139,7 +139,8 @@ def log_curve(out: Stream, curve: Curve, dofs: tuple[str, ...]) -> None:
         for group, arr, label in (("amplitude1", amp, "first-harmonic amplitude"), ("offset", a0, "offset a0")):
             path = f"curve/{group}/{name}"
             out.columns(path, idx, rr.Scalars.columns(scalars=arr[:, k]))
-            out.static(path, rr.SeriesPoints(names=f"{name} {label} [m]", colors=[DOF_COLORS[name]], marker_sizes=[2.0]))
+            style = rr.SeriesPoints(names=f"{name} {label} [m]", colors=[DOF_COLORS[name]], marker_sizes=[2.0])
+            out.static(path, style)
     out.columns("curve/parameter", idx, rr.Scalars.columns(scalars=values))
     out.static("curve/parameter", rr.SeriesLines(names=f"{curve.parameter} [{curve.unit}]"))
     st = np.array([np.nan if v is None else float(bool(v)) for v in np.asarray(curve.stable, dtype=object).reshape(-1)])
@@ -167,7 +168,8 @@ def lift_blueprint(timeline: str | None) -> rrb.Blueprint:
         tabs.insert(0, rrb.TimeSeriesView(
             origin="/curve/amplitude1", contents=["+ /curve/amplitude1/s", "+ /curve/amplitude1/z_f"],
             name=f"first-harmonic amplitude of s and z_f [m] (select the timeline {timeline})"))
-    right = rrb.Vertical(rrb.Spatial3DView(origin="/world", name="3D (exaggerated)"), rrb.Tabs(*tabs), row_shares=[3, 2])
+    right = rrb.Vertical(rrb.Spatial3DView(origin="/world", name="3D (exaggerated)"), rrb.Tabs(*tabs),
+                         row_shares=[3, 2])
     return rrb.Blueprint(rrb.Horizontal(left, right), rrb.TimePanel(timeline="t"), collapse_panels=False)
 
 

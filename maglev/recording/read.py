@@ -50,6 +50,26 @@ def read_recording(source: str | Path | bytes) -> dict[str, EntityData]:
     name). Only the recording store is read (the blueprint is a separate store
     in the same file).
     """
+    temporal: dict[str, list] = {}
+    static: dict[str, dict[str, Any]] = {}
+    for ch in _chunks(source):
+        rb = ch.to_record_batch()
+        names = [n for n in rb.schema.names if n != "rerun.controls.RowId"]
+        timelines = [n for n in names if ":" not in n]
+        comps = [n for n in names if ":" in n]
+        ent = str(ch.entity_path)
+        if timelines:
+            temporal.setdefault(ent, []).append(
+                ({tl: _arrow_times(rb.column(tl)) for tl in timelines}, {c: _arrow_rows(rb.column(c)) for c in comps})
+            )
+        else:
+            static.setdefault(ent, {}).update({c: _arrow_rows(rb.column(c))[-1] for c in comps})
+    return {ent: _entity(ent, temporal.get(ent, []), static.get(ent, {}))
+            for ent in sorted(set(temporal) | set(static))}
+
+
+def _chunks(source: str | Path | bytes) -> list:
+    """The chunks of a recording file or of ``.rrd`` bytes (through a temporary file)."""
     from rerun.chunk import RrdReader
 
     tmp = None
@@ -63,50 +83,34 @@ def read_recording(source: str | Path | bytes) -> dict[str, EntityData]:
         if not Path(path).is_file():
             raise ParameterError(f"recording {path!r} does not exist")
     try:
-        try:
-            chunks = list(RrdReader(path).stream().to_chunks())
-        except Exception as exc:  # rerun raises its own error types
-            raise ParameterError(f"cannot read recording {str(source)[:80]!r}: {exc}") from None
+        return list(RrdReader(path).stream().to_chunks())
+    except Exception as exc:  # rerun raises its own error types
+        raise ParameterError(f"cannot read recording {str(source)[:80]!r}: {exc}") from None
     finally:
         if tmp is not None:
             os.unlink(tmp)
-    temporal: dict[str, list] = {}
-    static: dict[str, dict[str, Any]] = {}
-    for ch in chunks:
-        rb = ch.to_record_batch()
-        names = [n for n in rb.schema.names if n != "rerun.controls.RowId"]
-        timelines = [n for n in names if ":" not in n]
-        comps = [n for n in names if ":" in n]
-        ent = str(ch.entity_path)
-        if not timelines:
-            st = static.setdefault(ent, {})
-            for c in comps:
-                st[c] = _arrow_rows(rb.column(c))[-1]
-            continue
-        temporal.setdefault(ent, []).append(
-            ({tl: _arrow_times(rb.column(tl)) for tl in timelines}, {c: _arrow_rows(rb.column(c)) for c in comps})
-        )
-    out: dict[str, EntityData] = {}
-    for ent in sorted(set(temporal) | set(static)):
-        times: dict[str, list] = {}
-        comps: dict[str, list] = {}
-        for tl_map, comp_map in temporal.get(ent, []):
-            for k, v in tl_map.items():
-                times.setdefault(k, []).append(v)
-            for k, v in comp_map.items():
-                comps.setdefault(k, []).append(v)
-        tarr = {k: np.concatenate(v) for k, v in times.items()}
-        carr: dict[str, Any] = {k: [x for part in v for x in part] for k, v in comps.items()}
-        if tarr:
-            first = next((k for k in ("t", "point") if k in tarr), sorted(tarr)[0])
-            order = np.argsort(tarr[first], kind="stable")
-            tarr = {k: v[order] for k, v in tarr.items()}
-            carr = {k: [v[i] for i in order] if len(v) == len(order) else v for k, v in carr.items()}
-        for k, v in list(carr.items()):
-            if v and all(isinstance(x, np.ndarray) and x.shape == (1,) for x in v):
-                carr[k] = np.array([x[0] for x in v])
-        out[ent] = EntityData(ent, tarr, carr, static.get(ent, {}))
-    return out
+
+
+def _entity(ent: str, parts: list, static: dict[str, Any]) -> EntityData:
+    """One entity from its temporal chunks (timelines, components), rows in time order."""
+    times: dict[str, list] = {}
+    comps: dict[str, list] = {}
+    for tl_map, comp_map in parts:
+        for k, v in tl_map.items():
+            times.setdefault(k, []).append(v)
+        for k, v in comp_map.items():
+            comps.setdefault(k, []).append(v)
+    tarr = {k: np.concatenate(v) for k, v in times.items()}
+    carr: dict[str, Any] = {k: [x for part in v for x in part] for k, v in comps.items()}
+    if tarr:
+        first = next((k for k in ("t", "point") if k in tarr), sorted(tarr)[0])
+        order = np.argsort(tarr[first], kind="stable")
+        tarr = {k: v[order] for k, v in tarr.items()}
+        carr = {k: [v[i] for i in order] if len(v) == len(order) else v for k, v in carr.items()}
+    for k, v in list(carr.items()):
+        if v and all(isinstance(x, np.ndarray) and x.shape == (1,) for x in v):
+            carr[k] = np.array([x[0] for x in v])
+    return EntityData(ent, tarr, carr, static)
 
 
 def _arrow_times(col) -> np.ndarray:

@@ -104,7 +104,8 @@ def _log_bodies(out: Stream, t: np.ndarray, rest: Mapping[str, geometry.Box],
     strips = spring_frames(rest, frames)
     per_frame = strips.shape[1]
     strips = strips.reshape(-1, strips.shape[2], 3)
-    out.columns("world/vehicle/springs", idx, rr.LineStrips3D.columns(strips=strips).partition([per_frame] * len(frames)))
+    cols = rr.LineStrips3D.columns(strips=strips).partition([per_frame] * len(frames))
+    out.columns("world/vehicle/springs", idx, cols)
     out.static("world/vehicle/springs", rr.LineStrips3D.from_fields(colors=[SPRING_COLOR], radii=[0.02]))
 
 
