@@ -109,3 +109,32 @@ def test_auto_exaggeration_is_the_largest_round_factor_within_the_drawn_size():
         ex = geometry.auto_exaggeration([np.array([peak])])
         assert ex in geometry.ROUND_EXAGGERATIONS
         assert ex * peak <= d or ex == geometry.EXAGGERATION_MIN
+
+
+def _origins(node):
+    if hasattr(node, "origin"):
+        yield str(node.origin)
+        return
+    for child in getattr(node, "contents", None) or []:
+        yield from _origins(child)
+
+
+@pytest.mark.parametrize("root", ["", "runs/2"])
+def test_every_view_of_the_layouts_shows_logged_entities(gw, lifted, root):
+    from maglev.recording.guideway import guideway_blueprint
+    from maglev.recording.lift import lift_blueprint
+
+    (gp, run), (lp, sol) = gw, lifted
+    curve = lift.frequency_response(lp, 1.5, 2.5, harmonics=3, stability=False)
+    for write, bp in (
+        (lambda s: rec.write_lift(s, sol, lp, curve=curve), lift_blueprint("f_mHz", root=root)),
+        (lambda s: rec.write_guideway(s, run, gp), guideway_blueprint(root=root)),
+    ):
+        out = rec.MemoryRecording("maglev-test", "layout")
+        write(out.stream.at(root))
+        paths = set(rec.read_recording(out.bytes()))
+        origins = list(_origins(bp.root_container))
+        assert len(origins) >= 7
+        for origin in origins:
+            assert origin.startswith(f"/{root}/" if root else "/")
+            assert any(p == origin or p.startswith(origin + "/") for p in paths), origin

@@ -16,7 +16,7 @@ from ..errors import ParameterError
 from ..parameters import positive_number
 from .params import fmt, log_parameters
 from .scene3d import log_scene
-from .stream import MemoryRecording, Stream
+from .stream import MemoryRecording, Stream, root_path
 
 if TYPE_CHECKING:
     from ..models.guideway import GuidewayParams
@@ -98,19 +98,23 @@ def _frames(t: np.ndarray, z_mag: np.ndarray, z_g: np.ndarray) -> tuple[np.ndarr
     return tf, np.interp(tf, t[finite], z_mag[finite]), np.interp(tf, t[finite], z_g[finite])
 
 
-def guideway_blueprint() -> rrb.Blueprint:
-    """Time series on the left; the 3D view, notes and parameters on the right."""
+def guideway_blueprint(root: str = "") -> rrb.Blueprint:
+    """Time series on the left; the 3D view, notes and parameters on the right.
+
+    ``root`` is the entity path prefix the writer logged under (``""``: the recording's root).
+    """
+    r = root_path(root)
     left = rrb.Vertical(
-        rrb.TimeSeriesView(origin="/series/gap", name="air gap z [m]"),
-        rrb.TimeSeriesView(origin="/series/displacement", name="magnet z_e and beam z_g [m]"),
-        rrb.TimeSeriesView(origin="/series/current", name="coil current i [A]"),
-        rrb.TimeSeriesView(origin="/series/force", name="magnet force F_e [N]"),
+        rrb.TimeSeriesView(origin=f"{r}/series/gap", name="air gap z [m]"),
+        rrb.TimeSeriesView(origin=f"{r}/series/displacement", name="magnet z_e and beam z_g [m]"),
+        rrb.TimeSeriesView(origin=f"{r}/series/current", name="coil current i [A]"),
+        rrb.TimeSeriesView(origin=f"{r}/series/force", name="magnet force F_e [N]"),
     )
     right = rrb.Vertical(
-        rrb.Spatial3DView(origin="/world", name="3D (exaggerated)"),
+        rrb.Spatial3DView(origin=f"{r}/world", name="3D (exaggerated)"),
         rrb.Tabs(
-            rrb.TextDocumentView(origin="/info/notes", name="notes"),
-            rrb.TextDocumentView(origin="/info/parameters", name="parameters"),
+            rrb.TextDocumentView(origin=f"{r}/info/notes", name="notes"),
+            rrb.TextDocumentView(origin=f"{r}/info/parameters", name="parameters"),
         ),
         row_shares=[3, 2],
     )

@@ -19,7 +19,7 @@ from ..errors import ParameterError
 from ..parameters import positive_number
 from .params import fmt, log_parameters
 from .scene3d import log_scene
-from .stream import MemoryRecording, Stream
+from .stream import MemoryRecording, Stream, root_path
 
 if TYPE_CHECKING:
     from ..models.lift import LiftParams
@@ -149,26 +149,30 @@ def log_curve(out: Stream, curve: Curve, dofs: tuple[str, ...]) -> None:
         out.static("curve/stable", rr.SeriesPoints(names="stable (1) / unstable (0)", marker_sizes=[2.0]))
 
 
-def lift_blueprint(timeline: str | None) -> rrb.Blueprint:
-    """Time series on the left; the 3D view, the curve (if any), notes and parameters on the right."""
+def lift_blueprint(timeline: str | None, root: str = "") -> rrb.Blueprint:
+    """Time series on the left; the 3D view, the curve (if any), notes and parameters on the right.
+
+    ``root`` is the entity path prefix the writer logged under (``""``: the recording's root).
+    """
+    r = root_path(root)
     runs = ("periodic", "simulation")
     left = rrb.Vertical(
-        rrb.TimeSeriesView(origin="/series/displacement", name="car body z_c [m]",
-                           contents=[f"+ /series/displacement/{k}/z_c" for k in runs]),
-        rrb.TimeSeriesView(origin="/series/displacement", name="magnet frame z_f and magnet s (gap change) [m]",
-                           contents=[f"+ /series/displacement/{k}/{d}" for k in runs for d in ("z_f", "s")]),
-        rrb.TimeSeriesView(origin="/series/current", name="coil current I0 + i [A]"),
-        rrb.TimeSeriesView(origin="/series/force", name="magnet force F [N]"),
+        rrb.TimeSeriesView(origin=f"{r}/series/displacement", name="car body z_c [m]",
+                           contents=[f"+ {r}/series/displacement/{k}/z_c" for k in runs]),
+        rrb.TimeSeriesView(origin=f"{r}/series/displacement", name="magnet frame z_f and magnet s (gap change) [m]",
+                           contents=[f"+ {r}/series/displacement/{k}/{d}" for k in runs for d in ("z_f", "s")]),
+        rrb.TimeSeriesView(origin=f"{r}/series/current", name="coil current I0 + i [A]"),
+        rrb.TimeSeriesView(origin=f"{r}/series/force", name="magnet force F [N]"),
     )
     tabs = [
-        rrb.TextDocumentView(origin="/info/notes", name="notes"),
-        rrb.TextDocumentView(origin="/info/parameters", name="parameters"),
+        rrb.TextDocumentView(origin=f"{r}/info/notes", name="notes"),
+        rrb.TextDocumentView(origin=f"{r}/info/parameters", name="parameters"),
     ]
     if timeline is not None:
         tabs.insert(0, rrb.TimeSeriesView(
-            origin="/curve/amplitude1", contents=["+ /curve/amplitude1/s", "+ /curve/amplitude1/z_f"],
+            origin=f"{r}/curve/amplitude1", contents=[f"+ {r}/curve/amplitude1/s", f"+ {r}/curve/amplitude1/z_f"],
             name=f"first-harmonic amplitude of s and z_f [m] (select the timeline {timeline})"))
-    right = rrb.Vertical(rrb.Spatial3DView(origin="/world", name="3D (exaggerated)"), rrb.Tabs(*tabs),
+    right = rrb.Vertical(rrb.Spatial3DView(origin=f"{r}/world", name="3D (exaggerated)"), rrb.Tabs(*tabs),
                          row_shares=[3, 2])
     return rrb.Blueprint(rrb.Horizontal(left, right), rrb.TimePanel(timeline="t"), collapse_panels=False)
 

@@ -31,6 +31,12 @@ def time_column(t: np.ndarray, name: str = "t") -> rr.TimeColumn:
     return rr.TimeColumn(name, duration=np.asarray(t, dtype=float))
 
 
+def root_path(prefix: str) -> str:
+    """The absolute entity path of a prefix, for blueprint origins: ``"runs/3"`` -> ``"/runs/3"``, ``""`` -> ``""``."""
+    prefix = prefix.strip("/")
+    return f"/{prefix}" if prefix else ""
+
+
 @dataclass(frozen=True)
 class Stream:
     """A recording stream and the entity path prefix a writer logs under (``""``: the root)."""
