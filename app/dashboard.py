@@ -9,8 +9,9 @@ a reload is a new client and starts clean on the embedded defaults
 from __future__ import annotations
 
 import logging
+import socket
 import threading
-from typing import Callable
+from collections.abc import Callable
 
 import viser
 
@@ -23,6 +24,37 @@ from .panels.lift import LiftPanel
 from .scene import VehicleScene
 
 log = logging.getLogger(__name__)
+
+DEFAULT_HOST = "127.0.0.1"  # this machine only; "0.0.0.0" shares the dashboard on the network
+DEFAULT_PORT = 8080
+
+
+class PortInUseError(OSError):
+    """The requested port is taken (viser would silently move to the next one)."""
+
+
+def ensure_port_free(host: str, port: int) -> None:
+    """Raise :class:`PortInUseError` (one line) when ``host:port`` cannot be listened on.
+
+    ``port=0`` (any free port) is always fine. The probe binds the way the
+    server does (``SO_REUSEADDR``), so a port left in TIME_WAIT counts as free.
+    """
+    if port == 0:
+        return
+    try:
+        family, kind, proto, _, addr = socket.getaddrinfo(host or None, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)[0]
+    except socket.gaierror as exc:
+        raise PortInUseError(f"cannot listen on host {host!r}: {exc.strerror}") from exc
+    with socket.socket(family, kind, proto) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            probe.bind(addr)
+        except OSError as exc:
+            raise PortInUseError(_busy(host, port)) from exc
+
+
+def _busy(host: str, port: int) -> str:
+    return f"port {port} on {host or '0.0.0.0'} is already in use (another dashboard?): stop it or choose another --port"
 
 STUDY_A = "A - Lift"
 STUDY_B = "B - Guideway"
@@ -106,10 +138,17 @@ class Session:
 class Dashboard:
     """The server and its sessions."""
 
-    def __init__(self, host: str = "0.0.0.0", port: int = 8080, *, autoplay: bool = True, on_session: Callable[[Session], None] | None = None) -> None:
-        """``autoplay=False`` starts each client's animation paused (tests and benchmarks:
-        software WebGL redrawing at 30 fps competes with the solvers for the CPU)."""
+    def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, autoplay: bool = True, on_session: Callable[[Session], None] | None = None) -> None:
+        """Listen on ``host:port`` exactly: a taken port raises :class:`PortInUseError`.
+
+        ``autoplay=False`` starts each client's animation paused (tests and benchmarks:
+        software WebGL redrawing at 30 fps competes with the solvers for the CPU).
+        """
+        ensure_port_free(host, port)
         self.server = viser.ViserServer(host=host, port=port, label="Maglev Studio")
+        if port != 0 and self.server.get_port() != port:  # taken between the probe and the start
+            self.server.stop()
+            raise PortInUseError(_busy(host, port))
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
         self._on_session = on_session

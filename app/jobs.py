@@ -19,8 +19,9 @@ import logging
 import threading
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 from maglev.errors import MaglevError
 
@@ -32,7 +33,7 @@ class Ticket:
     """Handed to the job function: progress reporting and cancellation."""
 
     generation: int
-    _worker: "LatestWorker" = field(repr=False)
+    _worker: LatestWorker = field(repr=False)
 
     @property
     def cancelled(self) -> bool:

@@ -5,18 +5,22 @@ from __future__ import annotations
 import signal
 import threading
 
-from .dashboard import Dashboard
+from .dashboard import DEFAULT_HOST, DEFAULT_PORT, Dashboard
+
+ALL_INTERFACES = ("0.0.0.0", "::", "")
 
 
-def serve(host: str = "0.0.0.0", port: int = 8080, *, stop: threading.Event | None = None) -> None:
+def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, stop: threading.Event | None = None) -> None:
     """Run the dashboard until interrupted (or until ``stop`` is set).
 
-    A busy port makes viser take the next free one; the address actually
-    used is printed.
+    Listens on this machine only unless ``host`` says otherwise; a busy port
+    raises :class:`app.dashboard.PortInUseError` before anything is served.
     """
     dash = Dashboard(host=host, port=port)
-    shown = "localhost" if host in ("0.0.0.0", "::", "") else host
-    print(f"Maglev Studio dashboard: http://{shown}:{dash.port}  (Ctrl+C to stop)", flush=True)
+    shared = host in ALL_INTERFACES
+    shown = "localhost" if shared else host
+    where = "  (shared on the network: every interface)" if shared else ""
+    print(f"Maglev Studio dashboard: http://{shown}:{dash.port}{where}  (Ctrl+C to stop)", flush=True)
     stop = stop or threading.Event()
     if threading.current_thread() is threading.main_thread():
         # `docker stop` and service managers send SIGTERM: shut down like Ctrl+C

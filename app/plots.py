@@ -11,8 +11,9 @@ computed here because uPlot cannot auto-range data that contain NaN.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Sequence
+from typing import Any
 
 import numpy as np
 

@@ -18,7 +18,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from app import browser as B  # noqa: E402
+from tests.support import browser as B  # noqa: E402
 
 HIDE_NOTICES = ".mantine-Notifications-root { display: none !important; }"
 

@@ -22,9 +22,11 @@ import viser
 
 from app import plots as P
 from app.panels.guideway import GAINS, GuidewayPanel
-from app.panels.lift import S, LiftPanel
+from app.panels.lift import LiftPanel, S
+from app.panels.lift.agreement import last_period
 from maglev.models.guideway import PRESETS, GuidewayParams, matrices4
 from maglev.models.lift import LiftParams
+from maglev.status import Status
 from maglev.studies import guideway as gstudy
 from maglev.studies import lift as lstudy
 
@@ -49,7 +51,7 @@ def lift(server):
     panel.downloads = dl
     panel.tracks = tracks
     panel.request_curve()
-    assert panel.curve_worker.wait_idle(60)
+    assert panel.curve.worker.wait_idle(60)
     yield panel
     panel.close()
     panel.folder.remove()
@@ -71,13 +73,13 @@ def guideway(server):
 
 
 def test_default_curve_is_the_engines_and_is_what_is_plotted(lift):
-    res = lift.state.result
+    res = lift.curve.result
     assert res is not None and res.request.params == LiftParams()
     direct = lstudy.frequency_response(LiftParams(), 0.2, 30.0, force="taylor3", harmonics=5)
     np.testing.assert_allclose(res.curve.values, direct.values, rtol=1e-9)
     np.testing.assert_allclose(res.curve.amplitude1, direct.amplitude1, rtol=1e-9, atol=1e-12)
     # every computed (f, amplitude of s) pair is on the plotted magnet curve
-    pd = lift.amp_plot.last
+    pd = lift.curve.amp_plot.last
     x = pd.data[0]
     on_plot = set()
     for k, s in enumerate(pd.series[1:]):
@@ -87,17 +89,17 @@ def test_default_curve_is_the_engines_and_is_what_is_plotted(lift):
             on_plot |= {(round(a, 9), round(b, 9)) for a, b in zip(x[m], y[m])}
     for f, a in zip(direct.values, direct.amplitude1[:, S] * 1e3):
         assert (round(f, 9), round(a, 9)) in on_plot
-    assert "points in" in lift.status.content
+    assert "points in" in lift.curve.status.content
 
 
 def test_moving_kp_traces_a_new_curve_with_that_gain(lift):
-    before = lift.amp_plot.version
+    before = lift.curve.amp_plot.version
     kp = LiftParams().kp + 1000.0
-    lift.kp.value = kp  # runs on_update -> request_curve on this thread
-    assert lift.curve_worker.wait_idle(60)
-    res = lift.state.result
+    lift.controls.kp.value = kp  # runs on_update -> request_curve on this thread
+    assert lift.curve.worker.wait_idle(60)
+    res = lift.curve.result
     assert res.request.params.kp == kp
-    assert lift.amp_plot.version > before
+    assert lift.curve.amp_plot.version > before
     direct = lstudy.frequency_response(LiftParams(kp=kp), 0.2, 30.0)
     np.testing.assert_allclose(res.curve.amplitude1[:, S], direct.amplitude1[:, S], rtol=1e-9, atol=1e-12)
     # the paper's claim 4: a larger kp lowers the magnet's resonant amplitude
@@ -106,32 +108,32 @@ def test_moving_kp_traces_a_new_curve_with_that_gain(lift):
 
 
 def test_an_unstable_gain_is_reported_in_words_and_the_old_curve_stays(lift):
-    good = lift.state.result
-    lift.kp.value = 300.0  # below I0/delta0
-    assert lift.curve_worker.wait_idle(60)
-    assert lift.state.result is good
-    assert "Cannot trace" in lift.status.content and "I0/delta0" in lift.status.content
-    assert "previous curve is still shown" in lift.status.content
+    good = lift.curve.result
+    lift.controls.kp.value = 300.0  # below I0/delta0
+    assert lift.curve.worker.wait_idle(60)
+    assert lift.curve.result is good
+    assert "Cannot trace" in lift.curve.status.content and "I0/delta0" in lift.curve.status.content
+    assert "previous curve is still shown" in lift.curve.status.content
 
 
 def test_pin_keeps_a_grey_reference_and_clear_removes_it(lift):
-    lift._pin("Pin curve")
-    lift.kd.value = LiftParams().kd + 20.0
-    assert lift.curve_worker.wait_idle(60)
-    colors = [s.get("stroke") for s in lift.amp_plot.last.series[1:]]
+    lift.curve.pin_curve("Pin curve")
+    lift.controls.kd.value = LiftParams().kd + 20.0
+    assert lift.curve.worker.wait_idle(60)
+    colors = [s.get("stroke") for s in lift.curve.amp_plot.last.series[1:]]
     assert P.GREY in colors
-    lift._pin("Clear pins")
-    assert P.GREY not in [s.get("stroke") for s in lift.amp_plot.last.series[1:]]
+    lift.curve.pin_curve("Clear pins")
+    assert P.GREY not in [s.get("stroke") for s in lift.curve.amp_plot.last.series[1:]]
 
 
 def test_picking_a_frequency_shows_that_periodic_solution(lift):
-    lift.f_pick.value = 0.6
-    sol = lift.state.selected
-    curve = lift.state.result.curve
+    lift.selection.f_pick.value = 0.6
+    sol = lift.selection.selected
+    curve = lift.curve.result.curve
     assert sol is curve.points[P.nearest_point(curve, 0.6)]
-    assert f"{sol.f:.5g}" in lift.pick_info.content
+    assert f"{sol.f:.5g}" in lift.selection.pick_info.content
     # the trace spans exactly one period T = 1/f
-    x = lift.trace_plot.last.data[0]
+    x = lift.selection.trace_plot.last.data[0]
     assert x.max() == pytest.approx(1.0 / sol.f, rel=1e-9)
     # the 3D animation got a looping track of that orbit
     tr = lift.tracks[-1]
@@ -140,47 +142,53 @@ def test_picking_a_frequency_shows_that_periodic_solution(lift):
 
 
 def test_check_by_time_integration_agrees_with_harmonic_balance(lift):
-    lift.f_pick.value = 3.0
-    lift.request_check()
-    assert lift.check_worker.wait_idle(120)
-    sim = lift.state.check
+    lift.selection.f_pick.value = 3.0
+    lift.selection.request_check()
+    assert lift.selection.worker.wait_idle(120)
+    sim = lift.selection.state.check
     assert sim is not None
-    assert "agrees with" in lift.check_info.content, lift.check_info.content
-    dev = lift._check_deviation(lift.state.selected, sim)
-    assert dev < 0.05
-    labels = [s["label"] for s in lift.trace_plot.last.series]
+    assert "agrees with" in lift.selection.check_info.content, lift.selection.check_info.content
+    agreement = lift.selection.state.agreement
+    assert agreement.agrees and agreement.status is Status.COMPLETE
+    # the last integrated period of s, against the orbit evaluated independently at the same instants
+    sol = lift.selection.selected
+    tt, qq = last_period(sim, sol)
+    ref = sol.displacement(tt)[S]
+    dev = np.max(np.abs(qq[S] - ref)) / np.max(np.abs(ref - ref.mean()))
+    assert dev < 0.05 and agreement.relative_difference[S] == pytest.approx(dev)
+    labels = [s["label"] for s in lift.selection.trace_plot.last.series]
     assert "time integration s" in labels
 
 
 def test_validity_warnings_appear_in_words(lift):
     # a large lift amplitude near the car-body mode drives the orbit out of the model's range
-    lift.A0.value = 45000.0
-    assert lift.curve_worker.wait_idle(60)
-    lift.f_pick.value = 1.0
-    v = lift.state.selected.validity
+    lift.controls.A0.value = 45000.0
+    assert lift.curve.worker.wait_idle(60)
+    lift.selection.f_pick.value = 1.0
+    v = lift.selection.selected.validity
     assert not v.ok and v.warnings
-    assert lift.warnings.visible and "Outside the model's range" in lift.warnings.content
+    assert lift.selection.warnings.visible and "Outside the model's range" in lift.selection.warnings.content
     for w in v.warnings:
-        assert html.escape(w) in lift.warnings.content
+        assert html.escape(w) in lift.selection.warnings.content
     # a small amplitude far from resonance is inside it: no warning
-    lift.A0.value = 2000.0
-    assert lift.curve_worker.wait_idle(60)
-    lift.f_pick.value = 12.0
-    assert lift.state.selected.validity.ok
-    assert not lift.warnings.visible
+    lift.controls.A0.value = 2000.0
+    assert lift.curve.worker.wait_idle(60)
+    lift.selection.f_pick.value = 12.0
+    assert lift.selection.selected.validity.ok
+    assert not lift.selection.warnings.visible
 
 
 def test_parameter_sweep_against_C_L(lift):
-    lift.sweep_name.value = "C_L"
-    assert tuple(lift.sweep_range.value) == (-1.6, 1.6)
-    lift.sweep_f.value = 2.0
-    lift.request_sweep()
-    assert lift.sweep_worker.wait_idle(120)
-    curve = lift.state.sweep
+    lift.sweep.name.value = "C_L"
+    assert tuple(lift.sweep.range.value) == (-1.6, 1.6)
+    lift.sweep.f.value = 2.0
+    lift.sweep.request()
+    assert lift.sweep.worker.wait_idle(120)
+    curve = lift.sweep.curve
     assert curve.parameter == "C_L"
-    direct = lstudy.parameter_sweep(lift.params(), "C_L", -1.6, 1.6, f=2.0)
+    direct = lstudy.parameter_sweep(lift.controls.params(), "C_L", -1.6, 1.6, f=2.0)
     np.testing.assert_allclose(curve.a0[:, S], direct.a0[:, S], rtol=1e-9, atol=1e-12)
-    assert lift.sweep_offset_plot.version >= 1
+    assert lift.sweep.offset_plot.version >= 1
 
 
 def test_exports_carry_units_and_the_curves_numbers(lift):
@@ -190,11 +198,11 @@ def test_exports_carry_units_and_the_curves_numbers(lift):
     assert rows[0][0] == "f [Hz]" and "amplitude1_s [m]" in rows[0] and "a0_s [m]" in rows[0]
     col = rows[0].index("amplitude1_s [m]")
     got = np.array([float(r[col]) for r in rows[1:]])
-    np.testing.assert_allclose(got, lift.state.result.curve.amplitude1[:, S], rtol=1e-9)
+    np.testing.assert_allclose(got, lift.curve.result.curve.amplitude1[:, S], rtol=1e-9)
     name, data = lift.export_as("JSON")
     doc = json.loads(data)
-    assert doc["units"]["f"] == "Hz" and doc["parameters"]["kp"] == lift.kp.value
-    assert len(doc["curve"]["values"]) == len(lift.state.result.curve.values)
+    assert doc["units"]["f"] == "Hz" and doc["parameters"]["kp"] == lift.controls.kp.value
+    assert len(doc["curve"]["values"]) == len(lift.curve.result.curve.values)
     name, data = lift.export_as("Recording (.rrd)")
     assert name.endswith(".rrd") and data[:4] == b"RRF2"
 
@@ -341,17 +349,17 @@ def test_a_stale_curve_is_cancelled_inside_the_engine():
 
 def test_rapid_slider_moves_end_on_the_last_value(lift):
     kp0 = LiftParams().kp
-    done0 = lift.curve_worker.completed
+    done0 = lift.curve.worker.completed
     for k in range(1, 6):
-        lift.kp.value = kp0 + 100.0 * k
-    assert lift.curve_worker.wait_idle(60)
-    assert lift.state.result.request.params.kp == kp0 + 500.0
-    assert lift.curve_worker.completed - done0 <= 2  # stale requests were dropped, not traced
+        lift.controls.kp.value = kp0 + 100.0 * k
+    assert lift.curve.worker.wait_idle(60)
+    assert lift.curve.result.request.params.kp == kp0 + 500.0
+    assert lift.curve.worker.completed - done0 <= 2  # stale requests were dropped, not traced
 
 
 def test_progress_bar_appears_for_long_jobs_only(server):
-    from app.browser import wait_until
     from app.panels.common import DelayedProgress
+    from tests.support.browser import wait_until
 
     bar = server.gui.add_progress_bar(0.0, visible=False)
     quick = DelayedProgress(bar, delay=60.0)

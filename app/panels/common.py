@@ -4,11 +4,22 @@ from __future__ import annotations
 
 import html
 import threading
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
 from .. import plots
+
+
+def succeeded(result: Any) -> bool:
+    """Whether a panel shows ``result`` as a plain success: the one place that decides it.
+
+    Today every result carries ``success``; once every result carries
+    ``status`` (a :class:`maglev.status.Status`), this becomes
+    ``maglev.status.is_good(result.status)``.
+    """
+    return bool(result.success)
 
 
 class PlotWidget:
@@ -39,6 +50,18 @@ class PlotWidget:
             cursor={"drag": {"x": False, "y": False}},
             padding=(12, 24, 0, 0),  # room for the top tick label
         )
+
+    def set_x_label(self, label: str) -> None:
+        """Change the x-axis label (sent only when it changed)."""
+        if label != self.x_label:
+            self.x_label = label
+            self.handle.axes = self._axes()
+
+    def set_y_label(self, label: str) -> None:
+        """Change the y-axis label (sent only when it changed)."""
+        if label != self.y_label:
+            self.y_label = label
+            self.handle.axes = self._axes()
 
     def _axes(self) -> tuple[dict[str, Any], ...]:
         return (

@@ -11,22 +11,37 @@ is simulated for the lift-off scenario and its indices are shown.
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
 
 import numpy as np
 
-from maglev.errors import UnstableEquilibriumError
 from maglev.models.guideway import COIL_MODELS, PRESETS, GuidewayParams
-from maglev.results import csv_text, dumps
+from maglev.results import dumps
 from maglev.studies import guideway as study
 
 from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker
-from .common import DelayedProgress, PlotWidget, esc, fmt, send_export, status_html, table_html
+from .common import (
+    DelayedProgress,
+    PlotWidget,
+    esc,
+    fmt,
+    send_export,
+    status_html,
+    succeeded,
+    table_html,
+)
+from .guideway_run import (
+    GuidewayRequest,
+    GuidewayResult,
+    analyse_and_simulate,
+    sim_csv,
+    sim_json,
+)
 
-GAINS = ("f1", "f2", "f3", "f4")
+GAINS = study.GAIN_NAMES
 # slider ranges: the paper's one-at-a-time sweeps (Sec. 4.3), widened where a preset lies outside
 GAIN_RANGES = {
     "f1": (-900.0, 10000.0, 1.0),
@@ -36,26 +51,15 @@ GAIN_RANGES = {
 }
 CANCEL = "Pole-zero cancel"
 PRESET_BUTTONS = ("K", "K1", "K2", "K3", CANCEL)
-CURRENT_MODELS = ("ideal", "coil")
 DISPLAY_POINTS = 700  # samples per time plot after min-max decimation (the plots are ~450 px wide)
+GAIN_STATES = ("z_g", "dz_g/dt", "z_e", "dz_e/dt")  # the state each gain multiplies
 
 
 @dataclass
-class GuidewayRequest:
-    params: GuidewayParams
-    K: np.ndarray
-    initial_gap: float
-    t_end: float
-    current: str
-
-
-@dataclass
-class GuidewayResult:
-    request: GuidewayRequest
-    loop: Any  # ClosedLoopAnalysis
-    sim: Any | None  # GuidewaySim, None when unstable
-    open_poles: np.ndarray
-    seconds: float = 0.0
+class GuidewayState:
+    result: GuidewayResult | None = None  #: last stable, simulated result
+    last_loop: GuidewayResult | None = None  #: last analysis (may be unstable)
+    sweep: tuple[str, study.GainSweep] | None = None  #: (gain name, sweep)
 
 
 class GuidewayPanel:
@@ -63,71 +67,19 @@ class GuidewayPanel:
 
     def __init__(self, gui, plot_area, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None, visible: bool = True) -> None:
         self._lock = threading.Lock()
+        self.state = GuidewayState()
         self._on_track = on_track
         self._send_file = send_file
         self._exaggeration = exaggeration or (lambda: 100.0)
         self.defaults = GuidewayParams()
-        self.result: GuidewayResult | None = None  # last stable, simulated result
-        self.last_loop: GuidewayResult | None = None  # last analysis (may be unstable)
-        self.sweep: Any | None = None
         self._suspend = False
         self.folder = gui.add_folder("Study B - elastic guideway", expand_by_default=True, visible=visible)
         with self.folder:
-            gui.add_markdown(
-                "One magnet under a simply supported beam (first mode), full-state feedback "
-                "`u' = -K x` with `x = (z_g, z_g', z_e, z_e')` and precompensation for the 10 mm gap."
-            )
-            with gui.add_folder("Gain vector K"):
-                self.preset = gui.add_button_group("preset", PRESET_BUTTONS, hint="the paper's gain vectors; pole-zero cancellation moves the two poles nearest the zeros onto them")
-                K = PRESETS["K"]
-                self.gains = {}
-                for j, name in enumerate(GAINS):
-                    lo, hi, step = GAIN_RANGES[name]
-                    self.gains[name] = gui.add_slider(name, min=lo, max=hi, step=step, initial_value=float(round(K[j], 1)), hint=f"gain on {('z_g', 'dz_g/dt', 'z_e', 'dz_e/dt')[j]}")
-            with gui.add_folder("LQR designer", expand_by_default=False):
-                self.q_diag = gui.add_vector3("Q diag z_g, z_g', z_e", (1e5, 1.0, 1e5), hint="state weights of z_g, z_g', z_e")
-                self.q4 = gui.add_number("Q diag z_e'", 1.0, min=0.0)
-                self.r = gui.add_number("R", 1e-2, min=1e-9)
-                self.lqr_button = gui.add_button("Design LQR and set the gains")
-                self.lqr_info = gui.add_html("")
-            with gui.add_folder("Scenario"):
-                self.initial_gap = gui.add_slider("initial gap [mm]", min=10.5, max=20.0, step=0.5, initial_value=15.0, hint="lift-off: the magnet starts at rest at this gap, the beam unloaded")
-                self.t_end = gui.add_slider("duration [s]", min=0.5, max=6.0, step=0.5, initial_value=3.0)
-                self.current = gui.add_dropdown("current", CURRENT_MODELS, initial_value="ideal", hint="ideal: the current follows the command; coil: inner current loop on the coil equation")
-                self.coil = gui.add_dropdown("coil equation", COIL_MODELS, initial_value="paper", hint="paper: as printed; complete: with the motional term")
-            self.progress = gui.add_progress_bar(50.0, visible=False, animated=True)
-            self._progress = DelayedProgress(self.progress, delay=0.25)
-            self.status = gui.add_html(status_html("Simulating preset K ..."))
-            self.warning = gui.add_html("", visible=False)
-            self.indices = gui.add_html("")
-            with gui.add_folder("Index sweep against one gain", expand_by_default=False):
-                self.sweep_gain = gui.add_dropdown("gain", GAINS, initial_value="f1")
-                self.sweep_range = gui.add_vector2("start, stop", GAIN_RANGES["f1"][:2])
-                self.sweep_n = gui.add_slider("points", min=5, max=80, step=1, initial_value=30)
-                self.sweep_button = gui.add_button("Sweep")
-                self.sweep_info = gui.add_html("")
-            with gui.add_folder("Export", expand_by_default=False):
-                self.export = gui.add_button_group("export", ("CSV", "JSON", "Recording (.rrd)"), hint="download the simulated series (units in the headers) or a rerun recording")
-                self.export_info = gui.add_html("")
-
+            self._build_controls(gui)
         with plot_area:
-            self.gap_plot = PlotWidget(gui, "Air gap z = z_e - z_g", "t [s]", "gap [mm]", aspect=2.3)
-            self.pole_plot = PlotWidget(
-                gui, "Closed-loop poles and zeros", "Re [1/s]", "Im [rad/s]", aspect=1.5,
-                legend=[(plots.BLUE, "poles", False), (plots.RED, "unstable poles", False), (plots.GREEN, "zeros (hollow)", False), (plots.GREY, "open loop", False)],
-            )
-            self.ze_plot = PlotWidget(gui, "Magnet displacement z_e", "t [s]", "z_e [mm]", aspect=2.3)
-            self.zg_plot = PlotWidget(gui, "Beam displacement z_g at the magnet", "t [s]", "z_g [mm]", aspect=2.3)
-            self.i_plot = PlotWidget(gui, "Coil current", "t [s]", "i [A]", aspect=2.3)
-            with gui.add_folder("Index sweep (stable gains only)", expand_by_default=True):
-                self.sweep_plot = PlotWidget(
-                    gui, "Indices against the gain (stable gains only)", "f1", "index [mm·s]", aspect=1.6,
-                    legend=[(plots.BLUE, "alpha (gap)", False), (plots.PURPLE, "beta (magnet)", False), (plots.ORANGE, "gamma (beam)", False)],
-                )
-
-        self.sim_worker = LatestWorker("guideway-sim", self._sim_done, self._sim_failed, None, self._busy)
+            self._build_plots(gui)
+        self.sim_worker = LatestWorker("guideway-sim", self._sim_done, self._sim_failed, None, self._progress.busy)
         self.sweep_worker = LatestWorker("guideway-sweep", self._sweep_done, self._sweep_failed)
-
         for h in list(self.gains.values()) + [self.initial_gap, self.t_end, self.current, self.coil]:
             h.on_update(lambda _e: self.request_simulation())
         self.preset.on_click(lambda e: self.apply_preset(e.target.value))
@@ -135,6 +87,76 @@ class GuidewayPanel:
         self.sweep_button.on_click(lambda _e: self.request_sweep())
         self.sweep_gain.on_update(lambda _e: self._sweep_gain_changed())
         self.export.on_click(lambda e: self.export_as(e.target.value))
+
+    @property
+    def result(self) -> GuidewayResult | None:
+        """The last stable, simulated result."""
+        with self._lock:
+            return self.state.result
+
+    @property
+    def last_loop(self) -> GuidewayResult | None:
+        """The last analysis (its loop may be unstable, then ``sim`` is ``None``)."""
+        with self._lock:
+            return self.state.last_loop
+
+    @property
+    def sweep(self) -> tuple[str, study.GainSweep] | None:
+        with self._lock:
+            return self.state.sweep
+
+    def _build_controls(self, gui) -> None:
+        gui.add_markdown(
+            "One magnet under a simply supported beam (first mode), full-state feedback "
+            "`u' = -K x` with `x = (z_g, z_g', z_e, z_e')` and precompensation for the 10 mm gap."
+        )
+        with gui.add_folder("Gain vector K"):
+            self.preset = gui.add_button_group("preset", PRESET_BUTTONS, hint="the paper's gain vectors; pole-zero cancellation moves the two poles nearest the zeros onto them")
+            K = PRESETS["K"]
+            self.gains = {}
+            for j, name in enumerate(GAINS):
+                lo, hi, step = GAIN_RANGES[name]
+                self.gains[name] = gui.add_slider(name, min=lo, max=hi, step=step, initial_value=float(round(K[j], 1)), hint=f"gain on {GAIN_STATES[j]}")
+        with gui.add_folder("LQR designer", expand_by_default=False):
+            self.q_diag = gui.add_vector3("Q diag z_g, z_g', z_e", (1e5, 1.0, 1e5), hint="state weights of z_g, z_g', z_e")
+            self.q4 = gui.add_number("Q diag z_e'", 1.0, min=0.0)
+            self.r = gui.add_number("R", 1e-2, min=1e-9)
+            self.lqr_button = gui.add_button("Design LQR and set the gains")
+            self.lqr_info = gui.add_html("")
+        with gui.add_folder("Scenario"):
+            self.initial_gap = gui.add_slider("initial gap [mm]", min=10.5, max=20.0, step=0.5, initial_value=15.0, hint="lift-off: the magnet starts at rest at this gap, the beam unloaded")
+            self.t_end = gui.add_slider("duration [s]", min=0.5, max=6.0, step=0.5, initial_value=3.0)
+            self.current = gui.add_dropdown("current", study.CURRENT_SOURCES, initial_value="ideal", hint="ideal: the current follows the command; coil: inner current loop on the coil equation")
+            self.coil = gui.add_dropdown("coil equation", COIL_MODELS, initial_value="paper", hint="paper: as printed; complete: with the motional term")
+        self.progress = gui.add_progress_bar(50.0, visible=False, animated=True)
+        self._progress = DelayedProgress(self.progress, delay=0.25)
+        self.status = gui.add_html(status_html("Simulating preset K ..."))
+        self.warning = gui.add_html("", visible=False)
+        self.indices = gui.add_html("")
+        with gui.add_folder("Index sweep against one gain", expand_by_default=False):
+            self.sweep_gain = gui.add_dropdown("gain", GAINS, initial_value="f1")
+            self.sweep_range = gui.add_vector2("start, stop", GAIN_RANGES["f1"][:2])
+            self.sweep_n = gui.add_slider("points", min=5, max=80, step=1, initial_value=30)
+            self.sweep_button = gui.add_button("Sweep")
+            self.sweep_info = gui.add_html("")
+        with gui.add_folder("Export", expand_by_default=False):
+            self.export = gui.add_button_group("export", ("CSV", "JSON", "Recording (.rrd)"), hint="download the simulated series (units in the headers) or a rerun recording")
+            self.export_info = gui.add_html("")
+
+    def _build_plots(self, gui) -> None:
+        self.gap_plot = PlotWidget(gui, "Air gap z = z_e - z_g", "t [s]", "gap [mm]", aspect=2.3)
+        self.pole_plot = PlotWidget(
+            gui, "Closed-loop poles and zeros", "Re [1/s]", "Im [rad/s]", aspect=1.5,
+            legend=[(plots.BLUE, "poles", False), (plots.RED, "unstable poles", False), (plots.GREEN, "zeros (hollow)", False), (plots.GREY, "open loop", False)],
+        )
+        self.ze_plot = PlotWidget(gui, "Magnet displacement z_e", "t [s]", "z_e [mm]", aspect=2.3)
+        self.zg_plot = PlotWidget(gui, "Beam displacement z_g at the magnet", "t [s]", "z_g [mm]", aspect=2.3)
+        self.i_plot = PlotWidget(gui, "Coil current", "t [s]", "i [A]", aspect=2.3)
+        with gui.add_folder("Index sweep (stable gains only)", expand_by_default=True):
+            self.sweep_plot = PlotWidget(
+                gui, "Indices against the gain (stable gains only)", "f1", "index [mm·s]", aspect=1.6,
+                legend=[(plots.BLUE, "alpha (gap)", False), (plots.PURPLE, "beta (magnet)", False), (plots.ORANGE, "gamma (beam)", False)],
+            )
 
     # -- gains ---------------------------------------------------------------------
     def params(self) -> GuidewayParams:
@@ -190,19 +212,7 @@ class GuidewayPanel:
             self._sim_failed(str(exc))
             return
 
-        def job(_ticket):
-            loop = study.closed_loop(req.params, req.K, current=req.current)
-            ol = study.open_loop(req.params)
-            open_poles = np.asarray(ol.poles4 if req.current == "ideal" else ol.poles)
-            if not loop.stable:
-                return GuidewayResult(req, loop, None, open_poles)
-            try:
-                sim = study.simulate(req.params, req.K, scenario="liftoff", initial_gap=req.initial_gap, t_end=req.t_end, current=req.current)
-            except UnstableEquilibriumError:  # e.g. stable on the ideal current source, unstable with the coil
-                return GuidewayResult(req, loop, None, open_poles)
-            return GuidewayResult(req, loop, sim, open_poles)
-
-        self.sim_worker.submit(job)
+        self.sim_worker.submit(lambda _ticket: analyse_and_simulate(req))
 
     def request_sweep(self) -> None:
         name = str(self.sweep_gain.value)
@@ -218,15 +228,12 @@ class GuidewayPanel:
         self.sweep_worker.submit(lambda _t: (name, study.gain_sweep(params, K, index, start, stop, n)))
 
     # -- worker callbacks ----------------------------------------------------------
-    def _busy(self, busy: bool) -> None:
-        self._progress.busy(busy)
-
     def _sim_done(self, res: GuidewayResult, seconds: float) -> None:
         res.seconds = seconds
         with self._lock:
-            self.last_loop = res
+            self.state.last_loop = res
             if res.sim is not None:
-                self.result = res
+                self.state.result = res
         if res.sim is None:
             self._draw_poles(res)
             worst = max(res.loop.poles, key=lambda p: p.real)
@@ -240,7 +247,7 @@ class GuidewayPanel:
             return
         self.warning.visible = False
         sim = res.sim
-        ok = bool(getattr(sim, "success", True))
+        ok = succeeded(sim)
         text = f"Lift-off from {res.request.initial_gap * 1e3:g} mm simulated in {seconds * 1e3:.0f} ms."
         if not ok:
             text += f" {esc(sim.message)}"
@@ -257,14 +264,13 @@ class GuidewayPanel:
     def _sweep_done(self, out, seconds: float) -> None:
         name, sw = out
         with self._lock:
-            self.sweep = (name, sw)
+            self.state.sweep = (name, sw)
         x = np.asarray(sw.values, dtype=float)
         ok = np.asarray(sw.stable, dtype=bool)
         layers = []
         for key, color in (("alpha", plots.BLUE), ("beta", plots.PURPLE), ("gamma", plots.ORANGE)):
             layers += plots.masked_layers(x, np.ma.filled(np.ma.asarray(getattr(sw, key), dtype=float), np.nan) * 1e3, ok, color=color, label=key)
-        self.sweep_plot.x_label = name
-        self.sweep_plot.handle.axes = self.sweep_plot._axes()
+        self.sweep_plot.set_x_label(name)
         self.sweep_plot.show(plots.compose(layers, x_label=name, x_range=(float(x.min()), float(x.max())), include_zero=True))
         self.sweep_info.content = status_html(f"{int(ok.sum())} of {ok.size} gains stable; {seconds:.1f} s.", "ok")
 
@@ -303,11 +309,11 @@ class GuidewayPanel:
         K = res.request.K
         rows = [
             ("K", "[" + ", ".join(f"{k:.1f}" for k in K) + "]"),
-            ("alpha = int |z - z0| dt", fmt(_get(ind, "alpha") * 1e3 if _get(ind, "alpha") is not None else None, 4, "mm·s")),
-            ("beta = int |z_e - z_e,ref| dt", fmt(_get(ind, "beta") * 1e3 if _get(ind, "beta") is not None else None, 4, "mm·s")),
-            ("gamma = int |z_g - g0| dt", fmt(_get(ind, "gamma") * 1e3 if _get(ind, "gamma") is not None else None, 4, "mm·s")),
-            ("magnet ripple", fmt(_get(rip, "magnet") * 1e3 if _get(rip, "magnet") is not None else None, 3, "mm")),
-            ("gap ripple", fmt(_get(rip, "gap") * 1e3 if _get(rip, "gap") is not None else None, 3, "mm")),
+            ("alpha = int |z - z0| dt", _milli(ind, "alpha", 4, "mm·s")),
+            ("beta = int |z_e - z_e,ref| dt", _milli(ind, "beta", 4, "mm·s")),
+            ("gamma = int |z_g - g0| dt", _milli(ind, "gamma", 4, "mm·s")),
+            ("magnet ripple", _milli(rip, "magnet", 3, "mm")),
+            ("gap ripple", _milli(rip, "gap", 3, "mm")),
             ("settling time", fmt(sim.settling_time, 3, "s")),
             ("stability margin", fmt(res.loop.stability_margin, 3, "1/s")),
             ("current source", esc(res.request.current)),
@@ -317,8 +323,7 @@ class GuidewayPanel:
 
     # -- animation ---------------------------------------------------------------------
     def track(self) -> Track | None:
-        with self._lock:
-            res = self.result
+        res = self.result
         if res is None:
             return None
         sim = res.sim
@@ -338,44 +343,23 @@ class GuidewayPanel:
                            "Nothing to export yet: wait for a stable run.")
 
     def _export_bytes(self, kind: str) -> tuple[str, bytes] | None:
-        with self._lock:
-            res = self.result
+        res = self.result
         if res is None:
             return None
-        sim = res.sim
         if kind == "CSV":
-            text = csv_text(
-                ["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"],
-                [sim.t, sim.gap, sim.z_e, sim.z_g, sim.current, sim.force],
-            )
-            return ("guideway_liftoff.csv", text.encode())
+            return ("guideway_liftoff.csv", sim_csv(res.sim).encode())
         if kind == "JSON":
-            data = {
-                "study": "B (elastic guideway)",
-                "parameters": res.request.params.as_dict(),
-                "K": res.request.K,
-                "scenario": {"name": "liftoff", "initial_gap_m": res.request.initial_gap, "t_end_s": res.request.t_end, "current": res.request.current},
-                "units": {"t": "s", "gap": "m", "z_e": "m", "z_g": "m", "current": "A", "force": "N", "alpha": "m·s", "beta": "m·s", "gamma": "m·s"},
-                "poles": np.asarray(res.loop.poles),
-                "zeros": np.asarray(res.loop.zeros),
-                "indices": sim.indices,
-                "ripple": sim.ripple,
-                "settling_time": sim.settling_time,
-                "series": {"t": sim.t, "gap": sim.gap, "z_e": sim.z_e, "z_g": sim.z_g, "current": sim.current, "force": sim.force},
-            }
-            return ("guideway_liftoff.json", dumps(data).encode())
+            return ("guideway_liftoff.json", dumps(sim_json(res)).encode())
         from maglev.recording import guideway_recording
 
-        return ("guideway.rrd", guideway_recording(sim, res.request.params, exaggeration=self._exaggeration()))
+        return ("guideway.rrd", guideway_recording(res.sim, res.request.params, exaggeration=self._exaggeration()))
 
     def close(self) -> None:
         self.sim_worker.close()
         self.sweep_worker.close()
 
 
-def _get(obj: Any, key: str) -> Any:
-    if obj is None:
-        return None
-    if isinstance(obj, dict):
-        return obj.get(key)
-    return getattr(obj, key, None)
+def _milli(values: dict, key: str, digits: int, unit: str) -> str:
+    """``values[key]`` (SI, may be ``None`` when not measured) in thousandths, for a table cell."""
+    v = values[key]
+    return fmt(None if v is None else 1e3 * v, digits, unit)

@@ -7,8 +7,9 @@ import argparse
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("dashboard", help="start the browser dashboard (http://localhost:8080)")
-    p.add_argument("--host", default="0.0.0.0", help="address to listen on (default 0.0.0.0)")
-    p.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="address to listen on (default 127.0.0.1: this machine only; 0.0.0.0 shares it on the network)")
+    p.add_argument("--port", type=int, default=8080, help="port (default 8080; a port in use is an error, not silently changed)")
     p.set_defaults(func=run)
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from app import browser as B
+from tests.support import browser as B
 
 
 @pytest.fixture(scope="session")

@@ -7,9 +7,9 @@ import io
 import numpy as np
 import pytest
 
-from app import browser as B
 from maglev.models.guideway import PRESETS
 from maglev.models.lift import LiftParams
+from tests.support import browser as B
 
 pytestmark = pytest.mark.browser
 

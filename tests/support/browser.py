@@ -1,4 +1,4 @@
-"""Drive the dashboard in a real headless Chromium (tests, benchmark, screenshot script).
+"""Drive the dashboard in a real headless Chromium (tests, benchmark, screenshot script; not shipped).
 
 Uses Debian's ``/usr/bin/chromium`` through the ``playwright`` Python
 package (a test dependency, imported lazily; no browser download). Selectors
@@ -11,8 +11,9 @@ from __future__ import annotations
 import os
 import shutil
 import time
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any, Iterator
+from typing import Any
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [

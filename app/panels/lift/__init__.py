@@ -1,0 +1,63 @@
+"""Study A panel: amplitude-frequency curves of the two-stage suspension under aerodynamic lift.
+
+:class:`LiftPanel` only arranges its sub-panels, each of which owns its
+widgets, state and worker:
+
+- :mod:`.controls` - the parameter, numerics and display widgets (``LiftControls``);
+- :mod:`.curve` - the traced curve, its plots and the reference pins (``CurvePanel``);
+- :mod:`.selection` - the picked periodic solution and its time-integration check (``SelectionPanel``);
+- :mod:`.sweep` - parameter curves at a fixed frequency (``SweepPanel``);
+- :mod:`.export` - CSV, JSON and rerun downloads (``ExportPanel``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from ...animation import Track
+from .controls import DOF_COLORS, DOF_NAMES, ZC, ZF, LiftControls, LiftRequest, S
+from .curve import CurvePanel, LiftResult, two_branches
+from .export import ExportPanel, curve_csv, curve_json
+from .selection import SelectionPanel
+from .sweep import SweepPanel
+
+__all__ = [
+    "LiftPanel", "LiftControls", "LiftRequest", "LiftResult", "CurvePanel", "SelectionPanel", "SweepPanel",
+    "ExportPanel", "curve_csv", "curve_json", "two_branches", "S", "ZF", "ZC", "DOF_COLORS", "DOF_NAMES",
+]
+
+_two_branches = two_branches  # the name older callers import
+
+
+class LiftPanel:
+    """Study A for one client: the folder with its sub-panels, and the plot area."""
+
+    def __init__(self, gui, plot_area, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None, flush: Callable[[], None] | None = None) -> None:
+        self.folder = gui.add_folder("Study A - aerodynamic lift", expand_by_default=True)
+        with self.folder:
+            gui.add_markdown(
+                "Car body, magnet frame and electromagnet under periodic lift "
+                "`F_L0 + A0 sin(2 pi f t)`, PD-controlled magnet current. Curves by incremental "
+                "harmonic balance with arc-length continuation."
+            )
+            self.controls = LiftControls(gui)
+            self.curve = CurvePanel(gui, plot_area, self.controls, flush=flush)
+            self.selection = SelectionPanel(gui, plot_area, self.controls, self.curve, on_track=on_track)
+            self.sweep = SweepPanel(gui, plot_area, self.controls)
+            self.export = ExportPanel(gui, self.curve, self.selection, send_file=send_file, exaggeration=exaggeration)
+        self._parts = (self.curve, self.selection, self.sweep)
+
+    def request_curve(self) -> None:
+        """Trace the curve of the current controls (non-blocking)."""
+        self.curve.request()
+
+    def track(self) -> Track | None:
+        """The picked solution's animation track (``None`` before the first curve)."""
+        return self.selection.track()
+
+    def export_as(self, kind: str) -> tuple[str, bytes] | None:
+        return self.export.export_as(kind)
+
+    def close(self) -> None:
+        for part in self._parts:
+            part.close()

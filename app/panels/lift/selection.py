@@ -1,0 +1,187 @@
+"""Study A selection: the periodic solution nearest to a picked frequency, and its check.
+
+Picking a frequency shows the periodic solution nearest to it (time trace
+over one period, harmonic spectrum, validity in words) and hands it to the 3D
+animation; "Check by time integration" integrates from that state on this
+sub-panel's worker and overlays the result.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from maglev.studies import lift as study
+
+from ... import plots
+from ...animation import Track
+from ...jobs import LatestWorker
+from ..common import PlotWidget, assign, esc, fmt, status_html, table_html
+from .agreement import Agreement, compare_with_time_integration, last_period
+from .controls import ZC, ZF, LiftControls, S
+from .curve import CurvePanel, LiftResult
+
+CHECK_PERIODS = 30
+
+
+@dataclass
+class SelectionState:
+    selected: study.PeriodicSolution | None = None
+    check: study.LiftSimResult | None = None  # the run of "check by time integration"
+    agreement: Agreement | None = None
+
+
+class SelectionPanel:
+    """The picked solution's widgets, plots, time-integration check and worker."""
+
+    def __init__(self, gui, plot_area, controls: LiftControls, curve: CurvePanel, *, on_track: Callable[[Track | None], None] | None = None) -> None:
+        self._lock = threading.Lock()
+        self.state = SelectionState()
+        self.controls = controls
+        self.curve = curve
+        self._on_track = on_track
+        self.warnings = gui.add_html("", visible=False)
+        with gui.add_folder("Selected periodic solution"):
+            self.f_pick = gui.add_slider("f [Hz]", min=0.2, max=30.0, step=0.01, initial_value=1.0, hint="pick a frequency on the curve")
+            self.pick_info = gui.add_html("")
+            self.check_button = gui.add_button("Check by time integration", hint="integrate the equations of motion from this state and overlay the result")
+            self.check_info = gui.add_html("")
+        with plot_area:
+            self.trace_plot = PlotWidget(gui, "One period", "t [s]", "displacement [mm]", aspect=2.0)
+            self.spectrum_plot = PlotWidget(gui, "Harmonic spectrum of s", "harmonic k", "amplitude [mm]", aspect=2.4)
+        self.worker = LatestWorker("lift-check", self._check_done, self._check_failed)
+        curve.on_curve(self._curve_changed)
+        controls.on_display(self.redraw)
+        self.f_pick.on_update(lambda _e: self.select(float(self.f_pick.value)))
+        self.check_button.on_click(lambda _e: self.request_check())
+
+    @property
+    def selected(self) -> study.PeriodicSolution | None:
+        with self._lock:
+            return self.state.selected
+
+    def picked(self) -> tuple[study.PeriodicSolution | None, study.LiftSimResult | None]:
+        """The selected solution and its time-integration check (either may be ``None``)."""
+        with self._lock:
+            return self.state.selected, self.state.check
+
+    # -- selection -----------------------------------------------------------------
+    def _curve_changed(self, result: LiftResult) -> None:
+        assign(self.f_pick, min=float(result.request.fmin), max=float(result.request.fmax))
+        self.select(float(self.f_pick.value))
+
+    def select(self, f: float) -> None:
+        """Show the periodic solution of the current curve nearest to ``f`` [Hz]."""
+        res = self.curve.result
+        if res is None or len(res.curve.values) == 0:
+            return
+        sol = res.curve.points[plots.nearest_point(res.curve, f)]
+        with self._lock:
+            changed = sol is not self.state.selected
+            self.state.selected = sol
+            if changed:
+                self.state.check = self.state.agreement = None
+        if changed:
+            assign(self.check_info, content="")
+        self.redraw()
+        if self._on_track is not None:
+            self._on_track(self.track())
+
+    # -- check by time integration ---------------------------------------------------
+    def request_check(self) -> None:
+        res, sol = self.curve.result, self.selected
+        if res is None or sol is None:
+            self.check_info.content = status_html("Trace a curve and pick a frequency first.", "warn")
+            return
+        req = res.request
+        self.check_info.content = status_html(f"Integrating from the periodic state at f = {sol.f:.3f} Hz ...")
+
+        def job(_ticket):
+            sim = study.time_simulation(req.params, float(sol.f), periods=CHECK_PERIODS, force=req.force, initial=sol, harmonics=req.harmonics)
+            return sol, sim, compare_with_time_integration(sol, sim, CHECK_PERIODS)
+
+        self.worker.submit(job)
+
+    def _check_done(self, out, seconds: float) -> None:
+        sol, sim, agreement = out
+        with self._lock:
+            if self.state.selected is not sol:
+                return  # the selection moved on meanwhile
+            self.state.check, self.state.agreement = sim, agreement
+        self.redraw()
+        text = esc(agreement.message)
+        if agreement.agrees:
+            text += f" Computed in {seconds:.2f} s."
+        self.check_info.content = status_html(text, "ok" if agreement.agrees else "warn")
+
+    def _check_failed(self, message: str) -> None:
+        self.check_info.content = status_html(f"<b>Time integration failed:</b> {esc(message)}", "error")
+
+    # -- drawing -------------------------------------------------------------------
+    def redraw(self) -> None:
+        res = self.curve.result
+        with self._lock:
+            sol, sim = self.state.selected, self.state.check
+        if sol is None or res is None:
+            return
+        self._draw_trace(sol, sim)
+        k, amp = plots.spectrum(sol, S)
+        self.spectrum_plot.show(plots.compose(plots.stem_layers(k, amp * plots.MM), x_label="k", x_range=(-0.5, k[-1] + 0.5), include_zero=True))
+        assign(self.pick_info, content=solution_html(sol))
+        v = sol.validity
+        if v is not None and not v.ok:
+            items = "".join(f"<li>{esc(w)}</li>" for w in v.warnings)
+            assign(self.warnings, content=status_html(f"<b>Outside the model's range:</b><ul style='margin:2px 0 0 16px;padding:0'>{items}</ul>", "warn"), visible=True)
+        else:
+            assign(self.warnings, visible=False)
+
+    def _draw_trace(self, sol: study.PeriodicSolution, sim: study.LiftSimResult | None) -> None:
+        t, q = plots.period_trace(sol, n=240)
+        layers = [plots.Layer(t, q[S] * plots.MM, color=plots.BLUE, width=2.5, label="magnet s")]
+        legend = [(plots.BLUE, "magnet s", False)]
+        if self.controls.bodies:  # the car body moves far more than the magnet: only on request
+            layers = [
+                plots.Layer(t, q[ZC] * plots.MM, color=plots.ORANGE, label="car body z_c"),
+                plots.Layer(t, q[ZF] * plots.MM, color=plots.PURPLE, label="frame z_f"),
+            ] + layers
+            legend += [(plots.PURPLE, "frame z_f", False), (plots.ORANGE, "car z_c", False)]
+        if sim is not None:
+            tt, qq = last_period(sim, sol)
+            if tt.size:
+                layers.append(plots.Layer(tt, qq[S] * plots.MM, color=plots.DARK, dash=(3.0, 3.0), width=1.5, label="time integration s"))
+                legend.append((plots.DARK, "time integration", True))
+        self.trace_plot.show(plots.compose(layers, x_label="t [s]", x_range=(0.0, float(t[-1]))), title=f"One period at f = {sol.f:.3f} Hz")
+        self.trace_plot.set_legend(legend)
+
+    # -- animation ---------------------------------------------------------------------
+    def track(self) -> Track | None:
+        sol = self.selected
+        if sol is None:
+            return None
+        t, q = plots.period_trace(sol, n=121)
+        return Track(t=t, z_c=q[ZC], z_f=q[ZF], z_e=q[S], z_g=np.zeros_like(t), periodic=True, title=f"Study A, f = {sol.f:.3f} Hz")
+
+    def close(self) -> None:
+        self.worker.close()
+
+
+def solution_html(sol: study.PeriodicSolution) -> str:
+    """The picked solution's numbers as a small table."""
+    v = sol.validity
+    stable = {True: "stable", False: "unstable", None: "not computed"}[sol.stable if sol.stable is None else bool(sol.stable)]
+    rows = [
+        ("f (nearest point)", fmt(sol.f, 5, "Hz")),
+        ("stability (Floquet)", stable),
+        ("magnet amplitude (k=1)", fmt(sol.amplitude[S][0] * plots.MM, 4, "mm")),
+        ("magnet offset a0", fmt(sol.a0[S] * plots.MM, 4, "mm")),
+        ("frame offset a0", fmt(sol.a0[ZF] * plots.MM, 4, "mm")),
+        ("peak |s| / delta0", fmt(v.peak_gap_ratio, 3) if v else "-"),
+        ("peak |i| / I0", fmt(v.peak_current_ratio, 3) if v else "-"),
+        ("current reverses", ("yes" if v.current_reverses else "no") if v else "-"),
+        ("Taylor vs exact force", (fmt(100 * v.taylor_error, 3, "%") if v and v.taylor_error is not None else "-")),
+        ("HB residual", fmt(sol.residual, 3)),
+    ]
+    return table_html(rows)
