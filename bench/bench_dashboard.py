@@ -131,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
         session = next(iter(dash.sessions.values()))
 
         def idle_a():
-            session.lift.curve_worker.wait_idle(30)
+            session.lift.curve.worker.wait_idle(30)
             page.wait_for_timeout(400)  # let the browser finish the previous update (scene, animation slider)
 
         def idle_b():

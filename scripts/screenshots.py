@@ -44,11 +44,11 @@ def main(argv: list[str] | None = None) -> int:
         lift = session.lift
 
         # Study A: pin the default curve, then lower kp (the paper's figures are such families)
-        settle(page, lift.curve_worker)
-        lift._pin("Pin curve")
-        lift.kp.value = float(lift.kp.value) - 500.0
-        settle(page, lift.curve_worker)
-        lift.f_pick.value = 1.0
+        settle(page, lift.curve.worker)
+        lift.curve.pin_curve("Pin curve")
+        lift.controls.set_values(kp=float(lift.controls.kp.value) - 500.0)
+        settle(page, lift.curve.worker)
+        lift.selection.f_pick.value = 1.0
         session.animator.time.value = 0.25 * session.animator.time.max
         page.wait_for_timeout(1500)
         page.screenshot(path=str(out / "study_a.png"))

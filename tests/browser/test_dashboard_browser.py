@@ -74,7 +74,7 @@ def test_two_browsers_have_independent_state(chromium, url, dashboard):
         p2.wait_for_timeout(500)
         assert B.plot(p2, AMP)["checksum"] == c2["checksum"]
         assert float(B.slider(p2, "kd [A·s/m]").get_attribute("aria-valuenow")) == LiftParams().kd
-        kds = sorted(s.lift.kd.value for s in list(dashboard.sessions.values()))
+        kds = sorted(s.lift.controls.kd.value for s in list(dashboard.sessions.values()))
         assert LiftParams().kd in kds and LiftParams().kd + 10 in kds
         sessions = list(dashboard.sessions.values())
     finally:
@@ -85,7 +85,7 @@ def test_two_browsers_have_independent_state(chromium, url, dashboard):
     # a running curve is cancelled through the engine's callback, which must not take long)
     assert B.wait_until(lambda: not dashboard.sessions, 20)
     threads = [t for s in sessions
-               for t in (s.animator._thread, s.lift.curve_worker._thread, s.guideway.sim_worker._thread)]
+               for t in (s.animator._thread, s.lift.curve.worker._thread, s.guideway.sim_worker._thread)]
     assert B.wait_until(lambda: not any(t.is_alive() for t in threads), 20), \
         [t.name for t in threads if t.is_alive()]
 

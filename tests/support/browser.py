@@ -45,7 +45,7 @@ def launch(playwright) -> Any:
 @contextmanager
 def running_dashboard(host: str = "127.0.0.1", *, autoplay: bool = False) -> Iterator[Any]:
     """A :class:`app.dashboard.Dashboard` on a free port, stopped afterwards (animation paused by default)."""
-    from .dashboard import Dashboard
+    from app.dashboard import Dashboard
 
     dash = Dashboard(host=host, port=0, autoplay=autoplay)
     try:
