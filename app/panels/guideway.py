@@ -283,8 +283,7 @@ class GuidewayPanel:
     # -- drawing -------------------------------------------------------------------
     def _draw_poles(self, res: GuidewayResult) -> None:
         layers = plots.pole_layers(np.asarray(res.loop.poles), np.asarray(res.loop.zeros), open_poles=res.open_poles)
-        margin = getattr(res.loop, "stability_margin", None)
-        title = "Closed-loop poles and zeros" + (f" (margin {margin:.3g} 1/s)" if margin is not None else "")
+        title = f"Closed-loop poles and zeros (margin {res.loop.stability_margin:.3g} 1/s)"
         self.pole_plot.show(plots.compose(layers, x_label="Re"), title=title)
 
     def _draw_sim(self, res: GuidewayResult) -> None:

@@ -14,7 +14,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from app.main import serve  # the GUI is imported only here: maglev itself has no GUI imports
+    # the GUI is imported only here: maglev itself has no GUI imports
+    from app.main import serve
 
     serve(host=args.host, port=args.port)
     return 0
