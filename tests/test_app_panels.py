@@ -11,6 +11,7 @@ harmonic balance).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import html
 import io
 import json
@@ -23,7 +24,7 @@ import viser
 from app import plots as P
 from app.panels.guideway import GAINS, GuidewayPanel
 from app.panels.lift import LiftPanel, S
-from app.panels.lift.agreement import last_period
+from app.panels.lift.agreement import compare_with_time_integration, last_period
 from maglev.models.guideway import PRESETS, GuidewayParams, matrices4
 from maglev.models.lift import LiftParams
 from maglev.status import Status
@@ -160,6 +161,35 @@ def test_check_by_time_integration_agrees_with_harmonic_balance(lift):
     assert "time integration s" in labels
 
 
+def test_a_disagreeing_integration_is_not_reported_as_agreement(lift):
+    lift.selection.f_pick.value = 3.0
+    lift.selection.request_check()
+    assert lift.selection.worker.wait_idle(120)
+    sol, sim = lift.selection.picked()
+    # shift the integrated magnet by 20 % of the orbit's peak: the verdict must turn
+    ref = sol.displacement(np.asarray(sim.t))[S]
+    shift = 0.2 * np.max(np.abs(ref - ref.mean()))
+    q = np.array(sim.q, dtype=float)
+    q[S] += shift
+    moved = dataclasses.replace(sim, q=q)
+    verdict = compare_with_time_integration(sol, moved, 30)
+    assert not verdict.agrees and verdict.status is not Status.COMPLETE and not verdict.success
+    assert verdict.relative_difference[S] == pytest.approx(0.2, abs=0.05)
+    # the other DOFs were not moved: their difference is the honest one
+    np.testing.assert_allclose(verdict.relative_difference[:S], lift.selection.state.agreement.relative_difference[:S])
+
+
+def test_set_values_moves_several_sliders_and_traces_one_curve(lift):
+    done = lift.curve.worker.completed
+    lift.controls.set_values(kp=LiftParams().kp + 500.0, C_L=0.5)
+    assert lift.curve.worker.wait_idle(60)
+    assert lift.curve.worker.completed == done + 1
+    p = lift.curve.result.request.params
+    assert (p.kp, p.C_L) == (LiftParams().kp + 500.0, 0.5)
+    with pytest.raises(KeyError):
+        lift.controls.set_values(mass=1.0)
+
+
 def test_validity_warnings_appear_in_words(lift):
     # a large lift amplitude near the car-body mode drives the orbit out of the model's range
     lift.controls.A0.value = 45000.0
@@ -189,6 +219,14 @@ def test_parameter_sweep_against_C_L(lift):
     direct = lstudy.parameter_sweep(lift.controls.params(), "C_L", -1.6, 1.6, f=2.0)
     np.testing.assert_allclose(curve.a0[:, S], direct.a0[:, S], rtol=1e-9, atol=1e-12)
     assert lift.sweep.offset_plot.version >= 1
+    # the axes name the swept parameter with the engine's unit
+    lift.sweep.name.value = "kp"
+    lift.sweep.range.value = (1500.0, 2000.0)
+    lift.sweep.request()
+    assert lift.sweep.worker.wait_idle(120)
+    assert lift.sweep.curve.parameter == "kp"
+    for w in (lift.sweep.offset_plot, lift.sweep.amp_plot):
+        assert w.handle.axes[0]["label"] == f"kp [{lift.sweep.curve.unit}]" == "kp [A/m]"
 
 
 def test_exports_carry_units_and_the_curves_numbers(lift):
@@ -355,6 +393,17 @@ def test_rapid_slider_moves_end_on_the_last_value(lift):
     assert lift.curve.worker.wait_idle(60)
     assert lift.curve.result.request.params.kp == kp0 + 500.0
     assert lift.curve.worker.completed - done0 <= 2  # stale requests were dropped, not traced
+
+
+def test_plot_axis_labels_change_through_the_widget(server):
+    from app.panels.common import PlotWidget
+
+    w = PlotWidget(server.gui, "title", "x", "y")
+    w.set_x_label("kp [A/m]")
+    w.set_y_label("a0 [mm]")
+    assert [a["label"] for a in w.handle.axes] == ["kp [A/m]", "a0 [mm]"]
+    w.handle.remove()
+    w.legend.remove()
 
 
 def test_progress_bar_appears_for_long_jobs_only(server):

@@ -112,9 +112,7 @@ class SelectionPanel:
                 return  # the selection moved on meanwhile
             self.state.check, self.state.agreement = sim, agreement
         self.redraw()
-        text = esc(agreement.message)
-        if agreement.agrees:
-            text += f" Computed in {seconds:.2f} s."
+        text = f"{esc(agreement.message)} Computed in {seconds:.2f} s."
         self.check_info.content = status_html(text, "ok" if agreement.agrees else "warn")
 
     def _check_failed(self, message: str) -> None:
