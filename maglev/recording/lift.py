@@ -17,6 +17,7 @@ import rerun.blueprint as rrb
 from .. import geometry
 from ..errors import ParameterError
 from ..parameters import positive_number
+from .curve2d import log_curve_2d
 from .params import fmt, log_parameters
 from .scene3d import log_scene
 from .stream import MemoryRecording, Stream, root_path
@@ -86,6 +87,7 @@ def write_lift(out: Stream, solution: PeriodicSolution, params: LiftParams, *, c
     log_scene(out, t, z_c=q[0], z_f=q[1], z_e=q[2], z_g=None, a=geometry.SPAN / 2, exaggeration=ex)
     if curve is not None:
         log_curve(out, curve, dofs)
+        log_curve_2d(out, curve)
     log_parameters(out, params)
     out.text("info/notes", lift_notes(solution, curve, sim, ex, periods, t_start))
     return ex
@@ -149,6 +151,12 @@ def log_curve(out: Stream, curve: Curve, dofs: tuple[str, ...]) -> None:
         out.static("curve/stable", rr.SeriesPoints(names="stable (1) / unstable (0)", marker_sizes=[2.0]))
 
 
+def curve_view_name(timeline: str) -> str:
+    """The 2D curve view's title: what is drawn against what."""
+    x = "log10 f" if timeline == "f_mHz" else timeline.removesuffix("_x1000")
+    return f"amplitude of z_c, z_f, s [mm] against {x} (pale: unstable)"
+
+
 def lift_blueprint(timeline: str | None, root: str = "") -> rrb.Blueprint:
     """Time series on the left; the 3D view, the curve (if any), notes and parameters on the right.
 
@@ -169,9 +177,12 @@ def lift_blueprint(timeline: str | None, root: str = "") -> rrb.Blueprint:
         rrb.TextDocumentView(origin=f"{r}/info/parameters", name="parameters"),
     ]
     if timeline is not None:
-        tabs.insert(0, rrb.TimeSeriesView(
-            origin=f"{r}/curve/amplitude1", contents=[f"+ {r}/curve/amplitude1/s", f"+ {r}/curve/amplitude1/z_f"],
-            name=f"first-harmonic amplitude of s and z_f [m] (select the timeline {timeline})"))
+        tabs[:0] = [
+            rrb.Spatial2DView(origin=f"{r}/curve2d", name=curve_view_name(timeline)),
+            rrb.TimeSeriesView(
+                origin=f"{r}/curve/amplitude1", contents=[f"+ {r}/curve/amplitude1/s", f"+ {r}/curve/amplitude1/z_f"],
+                name=f"curve numbers [m] (select the timeline {timeline})"),
+        ]
     right = rrb.Vertical(rrb.Spatial3DView(origin=f"{r}/world", name="3D (exaggerated)"), rrb.Tabs(*tabs),
                          row_shares=[3, 2])
     return rrb.Blueprint(rrb.Horizontal(left, right), rrb.TimePanel(timeline="t"), collapse_panels=False)
