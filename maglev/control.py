@@ -20,6 +20,7 @@ from .errors import DesignError
 __all__ = [
     "state_space", "ranks", "zeros", "lqr_gain", "place_gain", "precompensation",
     "closed_loop_poles", "closed_loop_poles_batch", "stability_margin", "as_weight",
+    "step_states",
 ]
 
 
@@ -194,3 +195,14 @@ def closed_loop_poles_batch(A, B, Ks) -> np.ndarray:
     Ks = np.atleast_2d(np.asarray(Ks, dtype=float))
     Acl = A[None, :, :] - B[None, :, :] @ Ks[:, None, :]
     return np.linalg.eigvals(Acl)
+
+
+def step_states(A, B, t, u: float = 0.0, x0=None) -> np.ndarray:
+    """States (n, len(t)) of ``x' = A x + B u`` with a constant input ``u`` (``ct.forced_response``)."""
+    A = np.atleast_2d(np.asarray(A, dtype=float))
+    n = A.shape[0]
+    t = np.asarray(t, dtype=float)
+    x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
+    sys = ct.ss(A, np.asarray(B, dtype=float).reshape(n, -1), np.eye(n), np.zeros((n, 1)))
+    res = ct.forced_response(sys, T=t, U=np.full(t.size, float(u)), X0=x0)
+    return np.asarray(res.states)

@@ -6,6 +6,9 @@ balance solves. Provides:
 
 - :func:`simulate`: integrate from an initial state, with terminal events
   (for example a closing air gap) and dense output;
+- :func:`integrate`: the generic driver for any first-order ``y' = f(t, y)``:
+  piecewise over time discontinuities (``breaks``), terminal :class:`Event`
+  objects, output on a fixed grid, a :class:`SimResult` with a status code;
 - :func:`steady_state_coefficients`: Fourier coefficients of the last period;
 - :func:`monodromy`: the monodromy matrix of the variational equations about
   a given periodic orbit (the reference for Floquet multipliers).
@@ -25,6 +28,7 @@ from scipy.integrate import solve_ivp
 
 from .hb.basis import fourier_coefficients
 from .models.system import ForcedSystem
+from .status import Status
 
 
 @dataclass
@@ -35,6 +39,7 @@ class Event:
     fun: Callable[[float, np.ndarray], float]
     direction: float = -1.0
     message: str = ""
+    status: Status = Status.FAILED  #: the status of a run this event ends
 
 
 @dataclass
@@ -47,6 +52,12 @@ class SimResult:
     events: list = field(default_factory=list)  # [{"name", "t", "message"}]
     sol: Optional[Callable] = None  # dense output
     nfev: int = 0
+    status: Status | None = None  #: why the run ended; None: COMPLETE if success else FAILED
+    y: np.ndarray | None = None  #: all states (n_states, n) of a first-order run (:func:`integrate`)
+
+    def __post_init__(self) -> None:
+        if self.status is None:
+            self.status = Status.COMPLETE if self.success else Status.FAILED
 
 
 def _rhs_factory(sysm: ForcedSystem, omega: float):
@@ -135,6 +146,83 @@ def simulate(sysm: ForcedSystem, omega: float, t_end: float, y0: Sequence[float]
         t = sol.t
     return SimResult(t=t, q=y[:n], v=y[n:], success=ok, message=msg, events=hit,
                      sol=sol.sol if dense_output else None, nfev=int(sol.nfev))
+
+
+def _solve_piece(rhs, a: float, b: float, y, grid: np.ndarray, events: Sequence[Event], **kw):
+    evs = []
+    for ev in events:
+        def f(t, y, _ev=ev):
+            return _ev.fun(t, y)
+        f.terminal = True
+        f.direction = ev.direction
+        evs.append(f)
+    with np.errstate(over="ignore", invalid="ignore"):
+        return solve_ivp(rhs, (a, b), y, t_eval=None if grid is None else np.union1d(grid, [b]),
+                         events=evs or None, **kw)
+
+
+def integrate(rhs: Callable[[float, np.ndarray], Sequence[float]], y0: Sequence[float], t_end: float, *,
+              jac: Callable | None = None, breaks: Sequence[float] = (), events: Sequence[Event] = (),
+              t_eval: np.ndarray | None = None, method: str = "RK45", rtol: float = 1e-6,
+              atol: float | np.ndarray = 1e-10, max_step: float = math.inf, ndof: int | None = None) -> SimResult:
+    """Integrate a first-order system ``y' = rhs(t, y)`` from ``y(0) = y0`` over ``[0, t_end]``.
+
+    The interval is cut at ``breaks`` (times where ``rhs`` jumps, e.g. a
+    reference step) and integrated piece by piece, so no step straddles a
+    discontinuity. ``events`` are terminal: the first one crossed ends the
+    run, its time and state are the last output sample, and the result's
+    ``status`` is the event's ``status``. Output on ``t_eval`` (default: the
+    solver's own steps). A solver failure gives
+    ``Status.FAILED``, a non-finite state ``Status.DIVERGED`` (the non-finite
+    samples are dropped, never returned as NaN).
+
+    ``SimResult.y`` holds all states; ``q``/``v`` split them at ``ndof``
+    (default: ``q`` all states, ``v`` empty).
+    """
+    y = np.asarray(y0, dtype=float)
+    edges = [0.0] + sorted({float(b) for b in breaks if 0.0 < b < t_end}) + [float(t_end)]
+    kw = {"method": method, "rtol": rtol, "atol": atol, "max_step": max_step}
+    if jac is not None and method in ("Radau", "BDF", "LSODA"):
+        kw["jac"] = jac
+    ts, ys, hit = [], [], []
+    status, message, nfev, last = Status.COMPLETE, "the run reached t_end", 0, -1.0
+    for a, b in zip(edges[:-1], edges[1:]):
+        grid = None if t_eval is None else t_eval[(t_eval > last) & (t_eval <= b)]
+        try:
+            sol = _solve_piece(rhs, a, b, y, grid, events, **kw)
+        except ValueError as exc:  # e.g. event root finding on a diverging solution
+            status, message = Status.DIVERGED, f"the integration diverged at t = {a:.4g} s ({exc})"
+            break
+        nfev += int(sol.nfev)
+        keep = np.isin(sol.t, grid) if grid is not None else (sol.t > last)
+        ts.append(sol.t[keep])
+        ys.append(sol.y[:, keep])
+        if sol.status < 0:
+            t_fail = float(sol.t[-1]) if sol.t.size else a
+            status, message = Status.FAILED, f"the integration failed at t = {t_fail:.4g} s ({sol.message.rstrip('.')})"
+            break
+        if sol.status == 1:
+            for ev, te, ye in zip(events, sol.t_events, sol.y_events):
+                if te.size:
+                    hit.append({"name": ev.name, "t": float(te[0]), "message": ev.message or ev.name,
+                                "status": ev.status, "y": np.array(ye[0])})
+                    if grid is not None:  # without t_eval the solver's last step ends on the event
+                        ts.append(np.array([float(te[0])]))
+                        ys.append(np.array(ye[0])[:, None])
+                    break
+            status, message = hit[0]["status"], f"{hit[0]['message']} at t = {hit[0]['t']:.4g} s"
+            break
+        y = sol.y[:, -1]
+        last = b
+    t = np.concatenate(ts) if ts else np.zeros(0)
+    Y = np.concatenate(ys, axis=1) if ys else np.zeros((y.size, 0))
+    finite = np.all(np.isfinite(Y), axis=0)
+    if not finite.all():
+        t, Y = t[finite], Y[:, finite]
+        status, message = Status.DIVERGED, "the integration diverged (non-finite state)"
+    nq = Y.shape[0] if ndof is None else int(ndof)
+    return SimResult(t=t, q=Y[:nq], v=Y[nq:], success=status == Status.COMPLETE, message=message,
+                     events=hit, nfev=nfev, status=status, y=Y)
 
 
 def steady_state_coefficients(sol: Callable, t_end: float, omega: float, harmonics: int, ndof: int,

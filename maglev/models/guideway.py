@@ -1,8 +1,7 @@
 """Study B model: one EMS levitation point under an elastic guideway beam.
 
-Seed paper 001 ("Vehicle-guideway coupling vibration suppression based on
-precompensation and full-state feedback control"), eq. (11)-(22); restated in
-``shared/SPEC.md`` (Study B).
+After "Vehicle-guideway coupling vibration suppression based on
+precompensation and full-state feedback control", eq. (11)-(22).
 
 Coordinates are positive **downward**. ``z_g`` is the beam displacement at the
 magnet position ``a`` (0 = unloaded beam), ``z_e`` the magnet position measured
@@ -11,15 +10,26 @@ equilibrium the beam sags by ``g0 = phi(a)^2 F0 / omega1^2``, the magnet sits at
 ``z0 + g0`` and the coil carries ``i0``.
 
 This module holds the parameters (with provenance), the derived operating
-point, the paper's linear matrices and the nonlinear right-hand side in two
-forms: plain floats for one run (fast under ``solve_ivp``) and numpy arrays over
-a batch of gains (for the vectorised sweeps). Controller design and
-simulations live in :mod:`maglev.control` and :mod:`maglev.studies.guideway`.
+point, the paper's linear matrices and the nonlinear physics, each written
+once:
+
+- :func:`command_current`: the full-state feedback ``i0 + u'`` with
+  ``u' = -K x + pre r``, limited to ``[0, i_max]``;
+- :func:`magnet_force`: ``F = C i^2 / z^2``;
+- :func:`coil_voltage`: the inner proportional current loop's voltage;
+- :func:`closed_loop_rhs`: the closed-loop right-hand side on plain floats
+  (one run under ``solve_ivp``), ideal current source or coil;
+- :func:`rhs_batch`: the ideal-current right-hand side and its Jacobian over a
+  batch of gains (numpy arrays, for the vectorised sweeps).
+
+Controller design and simulations live in :mod:`maglev.control` and
+:mod:`maglev.studies.guideway`.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,7 +43,7 @@ SRC = "seed 001 (Study B paper)"
 PAPER_LAMBDA5 = -11.3708
 
 #: C derived from the paper's own pole: C = R z0 / (2 * 11.3708) = 1.3191684e-3 H*m.
-#: The paper prints C = 0.0013 (rounded); SPEC.md quotes 1.3192e-3 (this value to
+#: The paper prints C = 0.0013 (rounded); the specification quotes 1.3192e-3 (this value to
 #: 5 significant digits). The full value reproduces lambda_5 to the printed digits.
 C_FROM_POLE = 3.0 * 0.010 / (2.0 * -PAPER_LAMBDA5)
 
@@ -207,3 +217,109 @@ class Plant:
 def magnet_force(C: float, current, gap):
     """``F = C i^2 / z^2`` [N] (works on floats and arrays)."""
     return C * current * current / (gap * gap)
+
+
+def command_current(plant: Plant, K, pre: float, x, r=0.0, i_max: float = math.inf):
+    """Coil current commanded by the full-state feedback [A].
+
+    ``i = i0 - (f1 (z_g - g0) + f2 z_g' + f3 (z_e - z0 - g0) + f4 z_e') + pre r``
+    limited to ``[0, i_max]``, with ``x = (z_g, z_g', z_e, z_e')`` absolute
+    states and ``r`` the gap reference step [m]. Works on floats (``K`` four
+    numbers, ``x`` four floats) and on a batch (``K`` (4, n), ``x`` (4, n)).
+    """
+    ic = plant.i0 - (K[0] * (x[0] - plant.g0) + K[1] * x[1] + K[2] * (x[2] - plant.z0 - plant.g0)
+                     + K[3] * x[3]) + pre * r
+    if isinstance(ic, float):
+        return 0.0 if ic < 0.0 else (i_max if ic > i_max else ic)
+    return np.clip(ic, 0.0, i_max)
+
+
+def coil_voltage(plant: Plant, ic, i, u_max: float = math.inf):
+    """Voltage of the inner current loop ``u = R ic + (omega_c L0 - R)(ic - i)``, limited to ``±u_max`` [V].
+
+    The loop gain makes the linearised current follow ``ic`` with bandwidth
+    ``omega_c``. Works on floats and arrays.
+    """
+    u = plant.R * ic + (plant.omega_c * plant.L0 - plant.R) * (ic - i)
+    if isinstance(u, float):
+        return u_max if u > u_max else (-u_max if u < -u_max else u)
+    return np.clip(u, -u_max, u_max)
+
+
+def _coil_rate(plant: Plant, i: float, u: float, gap: float, gap_rate: float, i_max: float) -> float:
+    """``di/dt`` of the coil ``u = R i + (2C/z) di/dt [- (2 C i / z^2) dz/dt]``, held at the current limits."""
+    di = (u - plant.R * i) * gap / (2.0 * plant.C)
+    if plant.complete_coil:
+        di += i * gap_rate / gap
+    if (i <= 0.0 and di < 0.0) or (i >= i_max and di > 0.0):
+        di = 0.0
+    return di
+
+
+def closed_loop_rhs(plant: Plant, K, pre: float, *, coil: bool = False, i_max: float = math.inf,
+                    u_max: float = math.inf, reference: Callable[[float], float] | None = None,
+                    disturbance: Callable[[float], float] | None = None):
+    """The nonlinear closed loop ``y' = f(t, y)`` on plain floats (fast under ``solve_ivp``).
+
+    States ``y = (z_g, z_g', z_e, z_e')`` (absolute, SI), plus the coil
+    current ``i`` when ``coil``. ``reference(t)`` is the gap reference step [m]
+    and ``disturbance(t)`` a force on the magnet [N, positive down]; both 0 if
+    None. Beam: ``z_g'' = -2 eta omega1 z_g' - omega1^2 z_g + phi^2 F``;
+    magnet: ``m_e z_e'' = (m_e + m_b/4) g - F + d``.
+    """
+    Kf = tuple(float(k) for k in K)
+    ref = reference or (lambda t: 0.0)
+    dist = disturbance or (lambda t: 0.0)
+    C, phi2, tw, w2, me, wt = plant.C, plant.phi2, plant.two_eta_w, plant.w2, plant.m_e, plant.weight
+
+    def rhs(t, y):
+        zg, vg, ze, ve = y[0], y[1], y[2], y[3]
+        ic = command_current(plant, Kf, pre, (zg, vg, ze, ve), ref(t), i_max)
+        gap = ze - zg
+        if coil:
+            i = y[4]
+            di = _coil_rate(plant, i, coil_voltage(plant, ic, i, u_max), gap, ve - vg, i_max)
+        else:
+            i = ic
+        F = magnet_force(C, i, gap)
+        out = [vg, -tw * vg - w2 * zg + phi2 * F, ve, (wt - F + dist(t)) / me]
+        if coil:
+            out.append(di)
+        return out
+
+    return rhs
+
+
+def rhs_batch(plant: Plant, Y: np.ndarray, KT: np.ndarray, pre, r: float = 0.0, d: float = 0.0,
+              i_max: float = math.inf, want_jac: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
+    """Ideal-current closed loop on a batch: ``Y`` (4, n) states, ``KT`` (4, n) gains, ``pre`` (n,).
+
+    Returns ``f`` (4, n) and, with ``want_jac``, the Jacobian ``J`` (n, 4, 4)
+    (the current is frozen where it sits on a limit).
+    """
+    zg, vg, ze, ve = Y
+    gap = ze - zg
+    i = command_current(plant, KT, pre, Y, r, i_max)
+    F = magnet_force(plant.C, i, gap)
+    f = np.empty_like(Y)
+    f[0] = vg
+    f[1] = -plant.two_eta_w * vg - plant.w2 * zg + plant.phi2 * F
+    f[2] = ve
+    f[3] = (plant.weight - F + d) / plant.m_e
+    if not want_jac:
+        return f, None
+    inv = 1.0 / gap
+    Fi = np.where((i > 0.0) & (i < i_max), 2.0 * plant.C * i * inv * inv, 0.0)
+    Fg = -2.0 * F * inv
+    # dF/dx_j = Fi * (-K_j) + Fg * dgap/dx_j, dgap/d(zg, vg, ze, ve) = (-1, 0, 1, 0)
+    dF = -Fi[None, :] * KT
+    dF[0] -= Fg
+    dF[2] += Fg
+    J = np.zeros((Y.shape[1], 4, 4))
+    J[:, 0, 1] = 1.0
+    J[:, 1, :] = plant.phi2 * dF.T
+    J[:, 1, 0] -= plant.w2
+    J[:, 1, 1] -= plant.two_eta_w
+    J[:, 2, 3] = 1.0
+    J[:, 3, :] = -dF.T / plant.m_e
+    return f, J
