@@ -55,12 +55,13 @@ def test_sim_json_and_csv(capsys, tmp_path):
     for key in ("t", "gap", "z_e", "z_g", "current", "indices", "ripple", "stable", "events", "message"):
         assert key in d
     assert set(d["indices"]) >= {"alpha", "beta", "gamma"} and set(d["ripple"]) >= {"magnet", "gap"}
-    assert d["stable"] is True and d["events"] == []
+    assert d["stable"] is True and d["events"] == [] and d["status"] == "complete"
     ref = gw.simulate(GuidewayParams(), "K3", t_end=1.0)
     assert d["indices"]["alpha"] == pytest.approx(ref.indices["alpha"], rel=1e-12)
     rows = list(csv.reader(path.open()))
-    assert rows[0][:3] == ["t [s]", "gap [m]", "z_e [m]"]
+    assert rows[0] == ref.table().header == ["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"]
     assert len(rows) == 1 + len(d["t"])
+    assert path.read_text() == ref.table().csv()  # byte for byte the result's one table
 
 
 def test_sim_options(capsys):
@@ -76,12 +77,13 @@ def test_sim_event_gives_nonzero_exit_and_json(capsys):
     code, out, err = run(capsys, "sim", "--scenario", "disturbance", "--disturbance", "-20000", "--json", "-")
     d = json.loads(out)
     assert code == 3 and d["stable"] is False and d["events"][0]["kind"] == "gap_closed"
+    assert d["status"] == "gap_closed" and d["success"] is False
 
 
 def test_lqr_place_cancel(capsys):
     code, out, _ = run(capsys, "lqr", "--Q", "1e6,1,1e6,1", "--R", "1e-3", "--json", "-")
     d = json.loads(out)
-    assert code == 0 and d["stable"] and len(d["K"]) == 4
+    assert code == 0 and d["stable"] and len(d["K"]) == 4 and d["status"] == "complete"
     ref = gw.lqr_design(GuidewayParams(), [1e6, 1, 1e6, 1], 1e-3)
     np.testing.assert_allclose(d["K"], ref.K, rtol=1e-10)
     code, out, _ = run(capsys, "place", "--poles=-60,-70,-0.3+8j,-0.3-8j", "--json", "-")
@@ -100,7 +102,9 @@ def test_sweep_csv_and_json(capsys, tmp_path):
     assert code == 0 and d["index"] == 3 and d["name"] == "f3" and len(d["values"]) == 20
     assert any(a is None for a in d["alpha"]) and any(a is not None for a in d["alpha"])
     rows = list(csv.reader(path.open()))
-    assert rows[0][0] == "f3 [-]" and len(rows) == 21
+    assert rows[0][0] == "f3 [A/m]" and len(rows) == 21
+    assert rows[0] == gw.gain_sweep(GuidewayParams(), "K", 2, -9000, 900, 2, t_end=0.1).table().header
+    assert d["status"] == "complete"
 
 
 def test_params_listing(capsys):
@@ -108,6 +112,37 @@ def test_params_listing(capsys):
     d = json.loads(out)
     names = [r["name"] for r in d["parameters"]]
     assert code == 0 and "phi_a" in names and "static_deflection" in d["derived"]
+    assert d["status"] == "complete"
+
+
+def test_unstable_gain_in_poles_json_carries_the_status(capsys):
+    code, out, _ = run(capsys, "poles", "--gain", "1,1,1,1", "--json", "-")
+    d = json.loads(out)
+    assert code == 0 and d["status"] == "unstable" and d["stable"] is False
+
+
+def test_public_helpers_for_other_commands():
+    """guideway_params / add_sim_options / simulate_kwargs: one place for the simulate options."""
+    import argparse
+
+    from maglev.cli import guideway as cli
+    from maglev.cli.common import add_parameter_options
+
+    parser = argparse.ArgumentParser()
+    sub = parser.add_subparsers(dest="study")
+    gsub = cli.register(sub)
+    assert isinstance(gsub, argparse._SubParsersAction) and "sim" in gsub.choices and "record" not in gsub.choices
+    p = argparse.ArgumentParser()
+    cli.add_sim_options(p)
+    add_parameter_options(p)
+    args = p.parse_args(["--scenario", "step", "--step", "0.002", "--t-end", "0.4", "--gain", "K1",
+                         "--set", "z0=0.011"])
+    kw = cli.simulate_kwargs(args)
+    assert kw["scenario"] == "step" and kw["reference_step"] == 0.002 and kw["t_end"] == 0.4
+    params = cli.guideway_params(args)
+    assert params.z0 == 0.011
+    s = gw.simulate(params, args.gain, **kw)
+    assert s.reference == pytest.approx(0.013) and s.t[-1] == pytest.approx(0.4)
 
 
 @pytest.mark.parametrize(

@@ -9,6 +9,7 @@ import pytest
 
 from maglev.errors import DesignError, ParameterError, UnstableEquilibriumError
 from maglev.models.guideway import PRESETS, GuidewayParams, matrices4, matrices5
+from maglev.status import Status
 from maglev.studies import guideway as gw
 
 P = GuidewayParams()
@@ -103,7 +104,7 @@ def test_paper_gains_are_stable(name):
 def test_unstable_gain_reported():
     cl = gw.closed_loop(P, [1.0, 1.0, 1.0, 1.0])
     assert not cl.stable and cl.stability_margin < 0
-    assert "unstable" in cl.message
+    assert cl.status == Status.UNSTABLE and not cl.success
 
 
 def test_precompensation_closed_form():

@@ -10,6 +10,7 @@ import pytest
 from maglev.errors import ParameterError, UnstableEquilibriumError
 from maglev.models.guideway import PRESETS, GuidewayParams
 from maglev.results import dumps
+from maglev.status import Status
 from maglev.studies import guideway as gw
 
 P = GuidewayParams()
@@ -30,6 +31,7 @@ def test_defaults_work_and_are_strict_json():
     for key in ("t", "gap", "z_e", "z_g", "current", "indices", "ripple", "stable", "events", "message"):
         assert key in d
     assert set(d["indices"]) >= {"alpha", "beta", "gamma"} and set(d["ripple"]) >= {"magnet", "gap"}
+    assert s.status == Status.COMPLETE and d["status"] == "complete"
 
 
 def test_arrays_are_consistent():
@@ -133,7 +135,8 @@ def test_gap_closing_is_an_event_not_nan():
     assert s.t[-1] == pytest.approx(s.events[0]["t"])
     assert s.gap[-1] == pytest.approx(1e-3, abs=1e-9)
     assert np.all(np.isfinite(s.gap)) and np.all(np.isfinite(s.current))
-    assert "closed" in s.message
+    assert s.status == Status.GAP_CLOSED
+    assert json.loads(dumps(s))["status"] == "gap_closed"
     # an event before the ripple window leaves the ripple undefined (None), not 0 or NaN
     early = gw.simulate(P, "K", scenario="disturbance", disturbance=-20000.0, disturbance_start=0.1)
     assert early.t[-1] < early.ripple_start and early.ripple["gap"] is None
@@ -144,6 +147,7 @@ def test_current_limit_and_lost_levitation():
     s = gw.simulate(P, "K", initial_gap=0.04, i_max=30.0)
     assert s.current.max() <= 30.0 + 1e-12
     assert s.events and s.events[0]["kind"] == "levitation_lost"
+    assert s.status == Status.STOPPED and not s.success
     # closed form: lifting off from gap z needs i > z sqrt(F0 / C) (40.8 A at 16 mm)
     i_lift = gw.DEFAULT_INITIAL_GAP * np.sqrt(P.derived().F0 / P.C)
     low = gw.simulate(P, "K", i_max=0.98 * i_lift)
@@ -168,8 +172,8 @@ def test_linearisation_matches_the_nonlinear_rhs(current, coil_model):
     """The closed-loop matrix of closed_loop() is the Jacobian of the nonlinear rhs at equilibrium."""
     params = P.replace(coil_model=coil_model)
     K = PRESETS["K2"]
-    s = gw._scenario_setup(params, K, "step", None, current, None, None, 0.0, 0.0, None, 0.5, None)
-    rhs, _ = gw._make_rhs(s)
+    s = gw.scenario_setup(params, K, "step", None, current, None, None, 0.0, 0.0, None, 0.5, None)
+    rhs = s.rhs()
     y0 = s.y0.copy()
     n = y0.size
     J = np.zeros((n, n))
@@ -198,3 +202,47 @@ def test_disturbance_scenario():
     before = s.t < 0.5
     assert np.max(np.abs(s.gap[before] - P.z0)) < 1e-12  # starts in equilibrium
     assert s.ripple["gap"] > 1e-5  # the gust moves the gap
+
+
+def test_table_is_the_one_export():
+    s = gw.simulate(P, "K", t_end=0.5)
+    tab = s.table()
+    assert tab.header == ["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"]
+    np.testing.assert_array_equal(tab.column("gap"), s.gap)
+    rows = tab.csv().splitlines()
+    assert len(rows) == s.t.size + 1
+    coil = gw.simulate(P, "K", t_end=0.5, current="coil")
+    assert coil.table().header[-1] == "voltage [V]"
+    np.testing.assert_array_equal(coil.table().column("voltage"), coil.voltage)
+
+
+def test_analyse_and_simulate_refuses_an_unstable_gain():
+    bad = gw.analyse_and_simulate(P, [1.0, 1.0, 1.0, 1.0])
+    assert bad.status == Status.UNSTABLE and not bad.success and bad.sim is None
+    assert bad.loop.status == Status.UNSTABLE
+    assert json.loads(dumps(bad))["status"] == "unstable"
+    # the same refusal as simulate(), which raises
+    with pytest.raises(UnstableEquilibriumError):
+        gw.simulate(P, [1.0, 1.0, 1.0, 1.0])
+    good = gw.analyse_and_simulate(P, "K1", t_end=0.5, current="coil")
+    assert good.status == Status.COMPLETE and good.success and good.loop.current == "coil"
+    np.testing.assert_array_equal(good.sim.gap, gw.simulate(P, "K1", t_end=0.5, current="coil").gap)
+    assert good.open_poles.size == 5  # the coil loop is closed on the 5th-order model
+    assert gw.analyse_and_simulate(P, "K", t_end=0.5).open_poles.size == 4
+    closed = gw.analyse_and_simulate(P, "K", scenario="disturbance", disturbance=-20000.0)
+    assert closed.status == Status.GAP_CLOSED and not closed.success
+
+
+def test_indices_match_a_direct_quadrature():
+    """RunIndices against the definitions evaluated here on the run's own samples."""
+    s = gw.simulate(P, "K2", scenario="step", t_end=1.0)
+    g0 = P.derived().static_deflection
+    ref = P.z0 + np.where(s.t >= 0.0, 1e-3, 0.0)
+    dt = np.diff(s.t)
+    trap = lambda y: float(np.sum(0.5 * dt * (y[1:] + y[:-1])))  # noqa: E731
+    assert s.indices["alpha"] == pytest.approx(trap(np.abs(s.gap - ref)), rel=1e-12)
+    assert s.indices["beta"] == pytest.approx(trap(np.abs(s.z_e - ref - g0)), rel=1e-12)
+    assert s.indices["gamma"] == pytest.approx(trap(np.abs(s.z_g - g0)), rel=1e-12)
+    inside = np.abs(s.gap - ref) <= s.settle_band
+    assert s.reach_time == s.t[np.argmax(inside)]
+    assert np.all(inside[s.t >= s.settling_time])

@@ -10,6 +10,7 @@ import pytest
 from maglev.errors import ParameterError
 from maglev.models.guideway import PRESETS, GuidewayParams
 from maglev.results import dumps
+from maglev.status import Status
 from maglev.studies import guideway as gw
 
 P = GuidewayParams()
@@ -31,17 +32,17 @@ def reference():
 
 def test_batched_integrator_matches_solve_ivp(reference):
     out = gw.integrate_batch(P, GAINS, Y0, 3.0, 2e-3)
-    assert out["ok"].all()
+    assert out.ok.all()
     for j, ref in enumerate(reference):
         for name in ("alpha", "beta", "gamma"):
-            assert out[name][j] == pytest.approx(ref[name], rel=1e-2), (j, name)
+            assert getattr(out, name)[j] == pytest.approx(ref[name], rel=1e-2), (j, name)
 
 
 def test_batched_integrator_is_second_order(reference):
     errs = []
     for dt in (4e-3, 2e-3, 1e-3):
         out = gw.integrate_batch(P, GAINS[:4], Y0, 3.0, dt)
-        errs.append(max(abs(out["alpha"][j] / reference[j]["alpha"] - 1) for j in range(4)))
+        errs.append(max(abs(out.alpha[j] / reference[j]["alpha"] - 1) for j in range(4)))
     order = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
     assert np.all(order > 1.5), order
 
@@ -49,8 +50,8 @@ def test_batched_integrator_is_second_order(reference):
 def test_batched_trajectory_matches_solve_ivp():
     out = gw.integrate_batch(P, GAINS[2:3], Y0, 1.0, 1e-3, record=True)
     s = gw.simulate(P, GAINS[2], t_end=1.0, rtol=1e-10, atol=1e-13, method="LSODA")
-    gap = out["states"][:, 2, 0] - out["states"][:, 0, 0]
-    assert out["t"].shape == s.t.shape
+    gap = out.states[:, 2, 0] - out.states[:, 0, 0]
+    assert out.t.shape == s.t.shape
     assert np.max(np.abs(gap - s.gap)) < 1.5e-5  # 0.25 % of the 6 mm transient (order 2, h = 1 ms)
 
 
@@ -75,7 +76,7 @@ def test_paper_sweeps_mark_unstable_gains(index):
 def test_f3_sweep_has_an_unstable_band():
     sw = gw.gain_sweep(P, "K", "f3", -9000.0, 900.0, 100, t_end=0.5)
     assert sw.stable.any() and (~sw.stable).any()
-    assert "unstable (not integrated)" in sw.message
+    assert sw.status == Status.COMPLETE and sw.success
 
 
 def test_sweep_entry_equals_a_single_simulation():
@@ -110,3 +111,31 @@ def test_bad_sweep_input(kwargs, text):
     args.update(kwargs)
     with pytest.raises(ParameterError, match=text):
         gw.gain_sweep(P, "K", args.pop("index"), args.pop("start"), args.pop("stop"), args.pop("n"), **args)
+
+
+def test_sweep_status_codes():
+    allbad = gw.gain_sweep(P, "K", "f3", 500.0, 900.0, 3, t_end=0.2)
+    assert not allbad.stable.any()
+    assert allbad.status == Status.UNSTABLE and not allbad.success
+    i_lift = gw.DEFAULT_INITIAL_GAP * np.sqrt(P.derived().F0 / P.C)
+    lost = gw.gain_sweep(P, "K", 0, 4000.0, 6000.0, 3, t_end=0.5, i_max=0.9 * i_lift)
+    assert lost.status == Status.STOPPED
+    assert json.loads(dumps(lost))["status"] == "stopped"
+
+
+def test_sweep_table():
+    sw = gw.gain_sweep(P, "K", "f3", -9000.0, 900.0, 12, t_end=0.3)
+    tab = sw.table()
+    assert tab.header == ["f3 [A/m]", "alpha [m*s]", "beta [m*s]", "gamma [m*s]", "stable", "levitated",
+                          "stability_margin [1/s]"]
+    alpha = tab.column("alpha")
+    assert np.all(np.isnan(alpha[~sw.valid])) and np.all(alpha[sw.valid] == sw.alpha.compressed())
+    np.testing.assert_array_equal(tab.column("stable") == 1.0, sw.stable)
+
+
+def test_batch_result_is_typed():
+    out = gw.integrate_batch(P, GAINS[:2], Y0, 0.2, 2e-3)
+    assert isinstance(out, gw.BatchIndices)
+    assert out.status == Status.COMPLETE and out.success
+    low = gw.integrate_batch(P, GAINS[:2], Y0, 0.5, 2e-3, i_max=10.0)  # too little current: the magnet drops
+    assert not low.ok.any() and low.status == Status.STOPPED and not low.success

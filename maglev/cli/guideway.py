@@ -22,6 +22,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..models.guideway import PRESETS, GuidewayParams
+from ..status import Status
 from ..studies import guideway as study
 from .common import add_output_options, add_parameter_options, emit, parameters_from_args
 
@@ -58,7 +59,8 @@ def _gain_option(p: argparse.ArgumentParser, required: bool = False, default: st
                    help=f"gain vector: a preset ({', '.join(PRESETS)}) or four numbers")
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
+    """Add ``maglev guideway ...``; returns the guideway subcommands (``record`` is added to them by the caller)."""
     gp = sub.add_parser("guideway", help="Study B: elastic guideway, LQR full-state feedback, nonlinear closed loop",
                         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     gsub = gp.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -92,6 +94,27 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=cmd_place)
 
     p = gsub.add_parser("sim", help="nonlinear closed-loop simulation")
+    add_sim_options(p)
+    _common(p, csv=True)
+    p.set_defaults(func=cmd_sim)
+
+    p = gsub.add_parser("sweep", help="one gain swept, the others held: indices alpha, beta, gamma")
+    p.add_argument("--index", required=True, metavar="1..4|f1..f4", help="which gain (paper numbering)")
+    p.add_argument("--from", dest="start", type=float, required=True, metavar="A")
+    p.add_argument("--to", dest="stop", type=float, required=True, metavar="B")
+    p.add_argument("--n", type=int, default=200, metavar="N", help="number of gains (default 200)")
+    _gain_option(p, default="K")
+    p.add_argument("--scenario", choices=("liftoff", "step"), default="liftoff")
+    p.add_argument("--initial-gap", type=float, default=None, metavar="M")
+    p.add_argument("--t-end", type=float, default=3.0, metavar="S")
+    p.add_argument("--dt", type=float, default=2e-3, metavar="S", help="fixed step of the batched integrator")
+    _common(p, csv=True)
+    p.set_defaults(func=cmd_sweep)
+    return gsub
+
+
+def add_sim_options(p: argparse.ArgumentParser) -> None:
+    """The options of a nonlinear run, shared by ``guideway sim`` and ``guideway record`` (see :func:`simulate_kwargs`)."""
     _gain_option(p, default="K")
     p.add_argument("--scenario", choices=study.SCENARIOS, default="liftoff")
     p.add_argument("--initial-gap", type=float, default=None, metavar="M",
@@ -110,33 +133,29 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--u-max", type=float, default=None, metavar="V", help="coil voltage limit (--current coil)")
     p.add_argument("--ripple-start", type=float, default=None, metavar="S",
                    help="ripple is measured from this time on (default 0.5 s, or t_end/2 if shorter)")
-    _common(p, csv=True)
-    p.set_defaults(func=cmd_sim)
-
-    p = gsub.add_parser("sweep", help="one gain swept, the others held: indices alpha, beta, gamma")
-    p.add_argument("--index", required=True, metavar="1..4|f1..f4", help="which gain (paper numbering)")
-    p.add_argument("--from", dest="start", type=float, required=True, metavar="A")
-    p.add_argument("--to", dest="stop", type=float, required=True, metavar="B")
-    p.add_argument("--n", type=int, default=200, metavar="N", help="number of gains (default 200)")
-    _gain_option(p, default="K")
-    p.add_argument("--scenario", choices=("liftoff", "step"), default="liftoff")
-    p.add_argument("--initial-gap", type=float, default=None, metavar="M")
-    p.add_argument("--t-end", type=float, default=3.0, metavar="S")
-    p.add_argument("--dt", type=float, default=2e-3, metavar="S", help="fixed step of the batched integrator")
-    _common(p, csv=True)
-    p.set_defaults(func=cmd_sweep)
-
-    from . import record
-
-    record.register_guideway(gsub)
 
 
-def _params(args) -> GuidewayParams:
+def simulate_kwargs(args: argparse.Namespace) -> dict:
+    """Keyword arguments of :func:`maglev.studies.guideway.simulate` (after ``params, K``) from :func:`add_sim_options`."""
+    return {
+        "scenario": args.scenario, "initial_gap": args.initial_gap, "t_end": args.t_end,
+        "current": args.current, "i_max": args.i_max, "u_max": args.u_max, "reference_step": args.step,
+        "disturbance": args.disturbance, "disturbance_start": args.disturbance_start,
+        "disturbance_duration": args.disturbance_duration, "ripple_start": args.ripple_start,
+    }
+
+
+def guideway_params(args: argparse.Namespace) -> GuidewayParams:
+    """The parameters from ``--params FILE`` and ``--set NAME=VALUE`` over the defaults."""
     return parameters_from_args(GuidewayParams(), args)
 
 
+def _csv(table) -> tuple[list[str], list]:
+    return table.header, [c.values for c in table.columns]
+
+
 def cmd_params(args) -> int:
-    params = _params(args)
+    params = guideway_params(args)
     d = params.derived()
     info = params.info()
     rows = []
@@ -149,12 +168,12 @@ def cmd_params(args) -> int:
 
     lines = [f"{r['name']:>11} = {val(r['value']):<14} {r['unit']:<8} {r['origin']}" for r in rows]
     lines += [f"{k:>17} = {v:.7g} (derived)" for k, v in derived.items()]
-    emit(args, {"parameters": rows, "derived": derived}, "\n".join(lines))
+    emit(args, {"status": Status.COMPLETE.value, "parameters": rows, "derived": derived}, "\n".join(lines))
     return 0
 
 
 def cmd_poles(args) -> int:
-    params = _params(args)
+    params = guideway_params(args)
     ol = study.open_loop(params)
     out = ol.to_dict()
     out["derived"] = {k: getattr(params.derived(), k) for k in params.derived().__dataclass_fields__}
@@ -165,8 +184,8 @@ def cmd_poles(args) -> int:
     ]
     if args.gain:
         cl = study.closed_loop(params, args.gain, current=args.current)
-        out.update({"K": cl.K, "closed_loop_poles": cl.poles, "stable": cl.stable,
-                    "stability_margin": cl.stability_margin, "current": cl.current})
+        out.update({"status": cl.status.value, "success": cl.success, "K": cl.K, "closed_loop_poles": cl.poles,
+                    "stable": cl.stable, "stability_margin": cl.stability_margin, "current": cl.current})
         lines.append(f"closed loop ({cl.current} current) K = {_fmt_K(cl.K)}: "
                      + ", ".join(_fmt_c(p) for p in cl.poles) + f"; {cl.message}")
     emit(args, out, "\n".join(lines))
@@ -179,7 +198,7 @@ def _design_summary(d) -> str:
 
 
 def cmd_lqr(args) -> int:
-    params = _params(args)
+    params = guideway_params(args)
     q = _numbers(args.Q, "--Q")
     if len(q) == 16:
         Q = np.array(q).reshape(4, 4)
@@ -196,7 +215,7 @@ def cmd_lqr(args) -> int:
 
 
 def cmd_place(args) -> int:
-    params = _params(args)
+    params = guideway_params(args)
     if args.cancel_zeros:
         d = study.cancel_zeros(params, args.gain)
     else:
@@ -207,13 +226,8 @@ def cmd_place(args) -> int:
 
 
 def cmd_sim(args) -> int:
-    params = _params(args)
-    s = study.simulate(
-        params, args.gain, scenario=args.scenario, initial_gap=args.initial_gap, t_end=args.t_end,
-        current=args.current, i_max=args.i_max, u_max=args.u_max, reference_step=args.step,
-        disturbance=args.disturbance, disturbance_start=args.disturbance_start,
-        disturbance_duration=args.disturbance_duration, ripple_start=args.ripple_start,
-    )
+    params = guideway_params(args)
+    s = study.simulate(params, args.gain, **simulate_kwargs(args))
     st = "n/a" if s.settling_time is None else f"{s.settling_time:.3f} s"
     rt = "n/a" if s.reach_time is None else f"{s.reach_time:.3f} s"
     summary = (
@@ -224,14 +238,12 @@ def cmd_sim(args) -> int:
         f"gap {_mm(s.ripple['gap'])}, beam {_mm(s.ripple['beam'])} "
         f"(static deflection {s.g0 * 1e3:.3f} mm)\n{s.message}"
     )
-    table = (["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"],
-             [s.t, s.gap, s.z_e, s.z_g, s.current, s.force])
-    emit(args, s, summary, table)
+    emit(args, s, summary, _csv(s.table()))
     return 0 if s.success else 3
 
 
 def cmd_sweep(args) -> int:
-    params = _params(args)
+    params = guideway_params(args)
     idx = args.index.strip().lower()
     if idx in ("1", "2", "3", "4"):
         j = int(idx) - 1
@@ -248,8 +260,5 @@ def cmd_sweep(args) -> int:
         for name in ("alpha", "beta", "gamma"):
             a = np.asarray(getattr(sw, name).data)[v]
             lines.append(f"{name}: {a.min():.4g} .. {a.max():.4g} m*s")
-    table = ([f"{sw.name} [-]", "alpha [m*s]", "beta [m*s]", "gamma [m*s]", "stable", "levitated"],
-             [sw.values, sw.alpha.filled(np.nan), sw.beta.filled(np.nan), sw.gamma.filled(np.nan),
-              sw.stable.astype(float), sw.levitated.astype(float)])
-    emit(args, sw, "\n".join(lines), table)
+    emit(args, sw, "\n".join(lines), _csv(sw.table()))
     return 0
