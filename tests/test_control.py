@@ -114,3 +114,10 @@ def test_closed_loop_poles_batch_matches_loop():
         np.testing.assert_allclose(np.sort_complex(e), np.sort_complex(ctl.closed_loop_poles(A, B, k)),
                                    rtol=1e-10)
     assert ctl.stability_margin([-1.0 + 2j, -0.5]) == pytest.approx(0.5)
+
+
+def test_step_states_match_the_closed_form():
+    a, b, u, x0 = -2.0, 3.0, 0.5, 1.0
+    t = np.linspace(0.0, 3.0, 61)
+    x = ctl.step_states([[a]], [[b]], t, u, [x0])
+    np.testing.assert_allclose(x[0], (x0 + b * u / a) * np.exp(a * t) - b * u / a, rtol=1e-6, atol=1e-9)

@@ -205,3 +205,54 @@ def test_lqr_reproduces_the_papers_gains(name):
     # printed as 1e3 * [x.xxxx ...]: one unit of the last digit is 0.1 (1 for K3's -12.871)
     unit = np.array([0.1, 0.1, 1.0 if name == "K3" else 0.1, 0.1])
     assert np.all(np.abs(d.K - printed) <= 2.5 * unit), (d.K, printed)
+
+
+# --------------------------------------------------------------------------- the nonlinear plant (written once)
+
+
+def _plant_and_gain(name="K2"):
+    from maglev.models.guideway import Plant
+
+    pl = Plant.of(P)
+    K = PRESETS[name]
+    N, M = gw.precompensation(P)
+    return pl, K, M + float(K @ N)
+
+
+def test_equilibrium_current_and_force():
+    from maglev.models.guideway import command_current, magnet_force
+
+    pl, K, pre = _plant_and_gain()
+    x_eq = (pl.g0, 0.0, pl.z0 + pl.g0, 0.0)
+    i = command_current(pl, K, pre, x_eq)
+    assert i == pytest.approx(pl.i0, rel=1e-14)
+    assert magnet_force(P.C, i, P.z0) == pytest.approx(pl.weight, rel=1e-12)  # F0 = (m_e + m_b/4) g
+    # the limits clip (f3 < 0: a small gap asks for less current, a large one for more)
+    assert command_current(pl, K, pre, (pl.g0, 0.0, pl.g0 + 1e-3, 0.0)) == 0.0
+    assert command_current(pl, K, pre, (pl.g0, 0.0, pl.g0 + 0.02, 0.0), i_max=30.0) == 30.0
+    batch = command_current(pl, np.tile(K, (3, 1)).T, np.full(3, pre),
+                            np.array([[pl.g0] * 3, [0.0] * 3, [pl.g0 + 1e-3, pl.z0 + pl.g0, pl.g0 + 0.02], [0.0] * 3]),
+                            0.0, 30.0)
+    np.testing.assert_allclose(batch, [0.0, pl.i0, 30.0], rtol=1e-14)
+
+
+def test_batched_rhs_equals_the_scalar_rhs_and_its_jacobian_is_exact():
+    from maglev.models.guideway import closed_loop_rhs, rhs_batch
+
+    pl, _, _ = _plant_and_gain()
+    rng = np.random.default_rng(1)
+    Ks = np.array([PRESETS[k] for k in ("K", "K1", "K2", "K3")])
+    N, M = gw.precompensation(P)
+    pre = M + Ks @ N
+    Y = np.array([pl.g0, 0.0, pl.z0 + pl.g0, 0.0])[:, None] + rng.normal(0, [[1e-4], [1e-3], [1e-3], [1e-2]], (4, 4))
+    f, J = rhs_batch(pl, Y, Ks.T, pre, r=1e-3, d=50.0)
+    for j in range(4):
+        scalar = closed_loop_rhs(pl, Ks[j], pre[j], reference=lambda t: 1e-3, disturbance=lambda t: 50.0)
+        np.testing.assert_allclose(scalar(0.0, Y[:, j]), f[:, j], rtol=1e-12, atol=1e-12)
+        for k in range(4):
+            h = 1e-7 * max(1e-3, abs(Y[k, j]))
+            Yp, Ym = Y.copy(), Y.copy()
+            Yp[k, j] += h
+            Ym[k, j] -= h
+            fd = (rhs_batch(pl, Yp, Ks.T, pre, 1e-3, 50.0)[0][:, j] - rhs_batch(pl, Ym, Ks.T, pre, 1e-3, 50.0)[0][:, j]) / (2 * h)
+            np.testing.assert_allclose(J[j, :, k], fd, rtol=1e-5, atol=1e-6 * np.max(np.abs(J[j])))

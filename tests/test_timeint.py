@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from scipy.linalg import expm
 
 from maglev.models.system import ForcedSystem
@@ -62,3 +63,52 @@ def test_time_simulation_outputs_are_consistent():
     d = p.derived()
     np.testing.assert_allclose(sim.current, d.I0 + p.kp * sim.q[2] + p.kd * sim.v[2])
     np.testing.assert_allclose(sim.force, d.G * sim.current**2 / (p.delta0 + sim.q[2]) ** 2)
+
+
+# --------------------------------------------------------------------------- integrate (generic driver)
+
+
+def test_integrate_across_a_jump_matches_the_closed_form():
+    """y' = -y + u(t), u stepping from 0 to 1 at t = 1: integrated piecewise at the break."""
+    from maglev.status import Status
+    from maglev.timeint import integrate
+
+    t_eval = np.linspace(0.0, 3.0, 301)
+    run = integrate(lambda t, y: [-y[0] + (1.0 if t >= 1.0 else 0.0)], [1.0], 3.0, breaks=[1.0],
+                    t_eval=t_eval, rtol=1e-10, atol=1e-12)
+    assert run.status == Status.COMPLETE and run.success
+    np.testing.assert_array_equal(run.t, t_eval)
+    t = run.t
+    exact = np.where(t < 1.0, np.exp(-t), 1.0 + (math.exp(-1.0) - 1.0) * np.exp(-(t - 1.0)))
+    assert np.max(np.abs(run.y[0] - exact)) < 1e-8
+    assert run.q.shape == (1, t.size) and run.v.shape == (0, t.size)
+
+
+def test_integrate_stops_on_an_event_with_its_status():
+    from maglev.status import Status
+    from maglev.timeint import Event, integrate
+
+    half = Event("half", lambda t, y: y[0] - 0.5, -1.0, "y fell to 0.5", Status.STOPPED)
+    for t_eval in (np.linspace(0.0, 2.0, 201), None):
+        run = integrate(lambda t, y: [-y[0]], [1.0], 2.0, events=[half], t_eval=t_eval, rtol=1e-10, atol=1e-12)
+        assert run.status == Status.STOPPED and not run.success
+        assert run.events[0]["name"] == "half" and run.events[0]["status"] == Status.STOPPED
+        assert run.t[-1] == pytest.approx(math.log(2.0), rel=1e-8)  # y = exp(-t) = 1/2
+        assert run.y[0, -1] == pytest.approx(0.5, rel=1e-8)
+        assert np.all(np.diff(run.t) > 0)
+
+
+def test_integrate_reports_a_blow_up_without_nan():
+    from maglev.status import Status
+    from maglev.timeint import integrate
+
+    run = integrate(lambda t, y: [y[0] * y[0]], [1.0], 2.0)  # y = 1/(1 - t) blows up at t = 1
+    assert not run.success and run.status in (Status.FAILED, Status.DIVERGED)
+    assert np.all(np.isfinite(run.y)) and run.t[-1] < 1.0 + 1e-3
+
+
+def test_simulate_results_carry_a_status():
+    from maglev.status import Status
+
+    sim = simulate(_sdof(), 4.0, 1.0, [0.01, 0.0])
+    assert sim.success and sim.status == Status.COMPLETE
