@@ -186,7 +186,7 @@ def integrate(rhs: Callable[[float, np.ndarray], Sequence[float]], y0: Sequence[
         kw["jac"] = jac
     ts, ys, hit = [], [], []
     status, message, nfev, last = Status.COMPLETE, "the run reached t_end", 0, -1.0
-    for a, b in zip(edges[:-1], edges[1:]):
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
         grid = None if t_eval is None else t_eval[(t_eval > last) & (t_eval <= b)]
         try:
             sol = _solve_piece(rhs, a, b, y, grid, events, **kw)
@@ -202,7 +202,7 @@ def integrate(rhs: Callable[[float, np.ndarray], Sequence[float]], y0: Sequence[
             status, message = Status.FAILED, f"the integration failed at t = {t_fail:.4g} s ({sol.message.rstrip('.')})"
             break
         if sol.status == 1:
-            for ev, te, ye in zip(events, sol.t_events, sol.y_events):
+            for ev, te, ye in zip(events, sol.t_events, sol.y_events, strict=True):
                 if te.size:
                     hit.append({"name": ev.name, "t": float(te[0]), "message": ev.message or ev.name,
                                 "status": ev.status, "y": np.array(ye[0])})

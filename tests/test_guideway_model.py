@@ -254,5 +254,6 @@ def test_batched_rhs_equals_the_scalar_rhs_and_its_jacobian_is_exact():
             Yp, Ym = Y.copy(), Y.copy()
             Yp[k, j] += h
             Ym[k, j] -= h
-            fd = (rhs_batch(pl, Yp, Ks.T, pre, 1e-3, 50.0)[0][:, j] - rhs_batch(pl, Ym, Ks.T, pre, 1e-3, 50.0)[0][:, j]) / (2 * h)
+            fp, fm = rhs_batch(pl, Yp, Ks.T, pre, 1e-3, 50.0)[0], rhs_batch(pl, Ym, Ks.T, pre, 1e-3, 50.0)[0]
+            fd = (fp[:, j] - fm[:, j]) / (2 * h)
             np.testing.assert_allclose(J[j, :, k], fd, rtol=1e-5, atol=1e-6 * np.max(np.abs(J[j])))

@@ -114,7 +114,10 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
 
 
 def add_sim_options(p: argparse.ArgumentParser) -> None:
-    """The options of a nonlinear run, shared by ``guideway sim`` and ``guideway record`` (see :func:`simulate_kwargs`)."""
+    """Options of a nonlinear run, shared by ``guideway sim`` and ``guideway record``.
+
+    :func:`simulate_kwargs` turns them into :func:`~maglev.studies.guideway.simulate` arguments.
+    """
     _gain_option(p, default="K")
     p.add_argument("--scenario", choices=study.SCENARIOS, default="liftoff")
     p.add_argument("--initial-gap", type=float, default=None, metavar="M",
@@ -136,7 +139,10 @@ def add_sim_options(p: argparse.ArgumentParser) -> None:
 
 
 def simulate_kwargs(args: argparse.Namespace) -> dict:
-    """Keyword arguments of :func:`maglev.studies.guideway.simulate` (after ``params, K``) from :func:`add_sim_options`."""
+    """Keyword arguments of :func:`~maglev.studies.guideway.simulate` (after ``params, K``).
+
+    The one place that maps the options of :func:`add_sim_options` to the call.
+    """
     return {
         "scenario": args.scenario, "initial_gap": args.initial_gap, "t_end": args.t_end,
         "current": args.current, "i_max": args.i_max, "u_max": args.u_max, "reference_step": args.step,

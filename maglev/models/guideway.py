@@ -113,7 +113,7 @@ class GuidewayParams(ParameterSet):
                     f"set {name}=0 to derive it or change C, z0, m_e, m_b"
                 )
 
-    def derived(self) -> "GuidewayDerived":
+    def derived(self) -> GuidewayDerived:
         """The operating point and the values that follow from the parameters."""
         F0 = (self.m_e + self.m_b / 4.0) * self.g
         i0 = self.z0 * math.sqrt(F0 / self.C)
@@ -207,7 +207,7 @@ class Plant:
     complete_coil: bool
 
     @classmethod
-    def of(cls, p: GuidewayParams) -> "Plant":
+    def of(cls, p: GuidewayParams) -> Plant:
         d = p.derived()
         return cls(two_eta_w=2.0 * p.eta * p.omega1, w2=p.omega1**2, phi2=p.phi_a**2, C=p.C, R=p.R,
                    m_e=p.m_e, weight=d.F0, g0=d.static_deflection, z0=p.z0, i0=d.i0,

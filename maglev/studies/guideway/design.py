@@ -39,7 +39,7 @@ GAIN_UNITS = {"f1": "A/m", "f2": "A*s/m", "f3": "A/m", "f4": "A*s/m"}
 SWEEP_UNITS = {**GAIN_UNITS, "alpha": "m*s", "beta": "m*s", "gamma": "m*s", "stability_margin": "1/s"}
 
 #: The state each gain multiplies.
-GAIN_STATES = dict(zip(GAIN_NAMES, STATES4))
+GAIN_STATES = dict(zip(GAIN_NAMES, STATES4, strict=True))
 
 #: Gain ranges for sliders and sweeps (min, max, step): the paper's sweep ranges
 #: (Figs. 13-16), f3 widened to -13000 so that K3 (f3 = -12871) lies inside.
@@ -132,7 +132,8 @@ class GainDesign:
         self.success = self.status == Status.COMPLETE
 
     def to_dict(self) -> dict:
-        return {"status": self.status.value, "success": self.success, "K": self.K, "closed_loop_poles": self.poles, "method": self.method,
+        return {"status": self.status.value, "success": self.success, "K": self.K,
+                "closed_loop_poles": self.poles, "method": self.method,
                 "stable": self.stable, "stability_margin": self.stability_margin,
                 "message": self.message}
 
