@@ -220,7 +220,8 @@ def test_analyse_and_simulate_refuses_an_unstable_gain():
     bad = gw.analyse_and_simulate(P, [1.0, 1.0, 1.0, 1.0])
     assert bad.status == Status.UNSTABLE and not bad.success and bad.sim is None
     assert bad.loop.status == Status.UNSTABLE
-    assert json.loads(dumps(bad))["status"] == "unstable"
+    d = json.loads(dumps(bad))
+    assert d["status"] == "unstable" and d["sim"] is None and d["parameters"]["z0"] == P.z0
     # the same refusal as simulate(), which raises
     with pytest.raises(UnstableEquilibriumError):
         gw.simulate(P, [1.0, 1.0, 1.0, 1.0])

@@ -59,6 +59,7 @@ from .design import (
 from .metrics import RunIndices
 from .simulation import (
     EVENT_STATUS,
+    SIM_UNITS,
     GuidewayRun,
     GuidewaySim,
     Scenario,
@@ -76,7 +77,7 @@ __all__ = [
     "resolve_gain", "simulate", "gain_sweep", "linear_response", "SWEEP_RANGES", "PAPER_LQR_WEIGHTS",
     "integrate_batch", "gain_index",
     # added with the package split
-    "GAIN_NAMES", "GAIN_UNITS", "GAIN_STATES", "GAIN_RANGES", "SWEEP_UNITS", "EVENT_STATUS",
+    "GAIN_NAMES", "GAIN_UNITS", "GAIN_STATES", "GAIN_RANGES", "SWEEP_UNITS", "SIM_UNITS", "EVENT_STATUS",
     "RunIndices", "Scenario", "scenario_setup", "gap_events", "GuidewayRun", "analyse_and_simulate",
     "BatchIndices",
 ]

@@ -35,6 +35,10 @@ from .design import (
 )
 from .metrics import RunIndices
 
+#: Units of the run's series and indices (the JSON forms name them; the table carries them in its header).
+SIM_UNITS = {"t": "s", "gap": "m", "z_e": "m", "z_g": "m", "current": "A", "force": "N", "voltage": "V",
+             "alpha": "m*s", "beta": "m*s", "gamma": "m*s", "ripple": "m", "settling_time": "s", "reach_time": "s"}
+
 #: Event kinds that end a run, with the status they give it.
 EVENT_STATUS = {"gap_closed": Status.GAP_CLOSED, "levitation_lost": Status.STOPPED,
                 "solver_failed": Status.FAILED, "diverged": Status.DIVERGED}
@@ -369,6 +373,7 @@ class GuidewayRun:
     status: Status  #: UNSTABLE, or the run's status
     success: bool
     message: str
+    params: GuidewayParams | None = None
 
     @property
     def open_poles(self) -> np.ndarray:
@@ -376,7 +381,9 @@ class GuidewayRun:
         return np.asarray(self.open_loop.poles4 if self.loop.current == "ideal" else self.open_loop.poles)
 
     def to_dict(self) -> dict:
+        """The one JSON form of an analysed run: parameters, units, loop, open-loop poles and the run."""
         return {"status": self.status.value, "success": self.success, "message": self.message,
+                "parameters": self.params.as_dict() if self.params is not None else None, "units": SIM_UNITS,
                 "loop": self.loop, "open_loop_poles": self.open_poles, "sim": self.sim}
 
 
@@ -389,6 +396,7 @@ def analyse_and_simulate(params: GuidewayParams, K, **sim_kwargs) -> GuidewayRun
     loop = closed_loop(params, K, current=sim_kwargs.get("current", "ideal"))
     ol = open_loop(params)
     if not loop.stable:
-        return GuidewayRun(loop, ol, None, Status.UNSTABLE, False, f"not simulated: closed loop {loop.message}")
+        return GuidewayRun(loop, ol, None, Status.UNSTABLE, False, f"not simulated: closed loop {loop.message}",
+                           params)
     sim = simulate(params, loop.K, **sim_kwargs)
-    return GuidewayRun(loop, ol, sim, sim.status, sim.success, sim.message)
+    return GuidewayRun(loop, ol, sim, sim.status, sim.success, sim.message, params)
