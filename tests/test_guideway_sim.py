@@ -88,7 +88,7 @@ def test_trade_off_from_K1_to_K3():
     assert mag[0] > mag[1] > mag[2]
     assert gap[0] < gap[1] < gap[2]
     # the paper's figures: magnet ripple 0.8 / 0.4 / 0.1 mm, gap ripple ~1 mm for K3
-    for got, paper in zip(mag, (0.8e-3, 0.4e-3, 0.1e-3)):
+    for got, paper in zip(mag, (0.8e-3, 0.4e-3, 0.1e-3), strict=True):
         assert abs(got - paper) < 0.1e-3
     assert abs(gap[2] - 1.0e-3) < 0.1e-3
 

@@ -70,7 +70,7 @@ def test_paper_sweeps_mark_unstable_gains(index):
         np.testing.assert_array_equal(a.mask, ~sw.valid)
         assert np.all(a.compressed() > 0)
     d = json.loads(dumps(sw))
-    assert all((x is None) == (not ok) for x, ok in zip(d["alpha"], sw.valid))
+    assert all((x is None) == (not ok) for x, ok in zip(d["alpha"], sw.valid, strict=True))
 
 
 def test_f3_sweep_has_an_unstable_band():
