@@ -41,10 +41,15 @@ def guideway_recording(sim: GuidewaySim, params: GuidewayParams, *, exaggeration
     multiplies the drawn displacements (``None``:
     :func:`maglev.geometry.auto_exaggeration`).
     """
-    out = MemoryRecording(GUIDEWAY_APP_ID, f"Study B: {sim.scenario}, K = {fmt(sim.K)}")
+    out = MemoryRecording(GUIDEWAY_APP_ID, guideway_title(sim))
     out.blueprint(guideway_blueprint())
     write_guideway(out.stream, sim, params, exaggeration=exaggeration)
     return out.bytes()
+
+
+def guideway_title(sim: GuidewaySim) -> str:
+    """The recording's name: the study, the scenario and the gains."""
+    return f"Study B: {sim.scenario}, K = {fmt(sim.K)}"
 
 
 def _columns(sim: GuidewaySim) -> tuple[np.ndarray, dict[str, np.ndarray]]:

@@ -48,11 +48,15 @@ def lift_recording(solution: PeriodicSolution, params: LiftParams, *, curve: Cur
     ``exaggeration`` multiplies the drawn displacements (``None``:
     :func:`maglev.geometry.auto_exaggeration`).
     """
-    name = f"Study A: f = {solution.f:g} Hz, kp = {fmt(params.kp)}, kd = {fmt(params.kd)}, C_L = {fmt(params.C_L)}"
-    out = MemoryRecording(LIFT_APP_ID, name)
+    out = MemoryRecording(LIFT_APP_ID, lift_title(solution, params))
     out.blueprint(lift_blueprint(curve_timeline(curve.parameter) if curve is not None else None))
     write_lift(out.stream, solution, params, curve=curve, sim=sim, periods=periods, exaggeration=exaggeration)
     return out.bytes()
+
+
+def lift_title(solution: PeriodicSolution, params: LiftParams) -> str:
+    """The recording's name: the study and its main settings."""
+    return f"Study A: f = {solution.f:g} Hz, kp = {fmt(params.kp)}, kd = {fmt(params.kd)}, C_L = {fmt(params.C_L)}"
 
 
 def write_lift(out: Stream, solution: PeriodicSolution, params: LiftParams, *, curve: Curve | None = None,

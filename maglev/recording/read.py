@@ -25,7 +25,8 @@ class EntityData:
     timelines, integers for sequences); ``components`` maps a component
     column name such as ``"Scalars:scalars"`` to one entry per row (a float
     array of shape (rows,) for single scalars, else a list of per-row arrays).
-    ``static`` holds the static components the same way, with their last value.
+    ``static`` holds the static components the same way, with their last value
+    (in a session recording, also what a run logged once at ``t = 0``).
     """
 
     path: str
@@ -58,7 +59,7 @@ def read_recording(source: str | Path | bytes) -> dict[str, EntityData]:
         timelines = [n for n in names if ":" not in n]
         comps = [n for n in names if ":" in n]
         ent = str(ch.entity_path)
-        if timelines:
+        if timelines and not _logged_as_static(rb, timelines):
             temporal.setdefault(ent, []).append(
                 ({tl: _arrow_times(rb.column(tl)) for tl in timelines}, {c: _arrow_rows(rb.column(c)) for c in comps})
             )
@@ -66,6 +67,12 @@ def read_recording(source: str | Path | bytes) -> dict[str, EntityData]:
             static.setdefault(ent, {}).update({c: _arrow_rows(rb.column(c))[-1] for c in comps})
     return {ent: _entity(ent, temporal.get(ent, []), static.get(ent, {}))
             for ent in sorted(set(temporal) | set(static))}
+
+
+def _logged_as_static(rb, timelines: list[str]) -> bool:
+    """A session run's would-be static data: one row at ``t = 0`` on the ``run`` timeline
+    (see :class:`~maglev.recording.stream.Stream` ``droppable``); read back as static."""
+    return set(timelines) == {"t", "run"} and rb.num_rows == 1 and _arrow_times(rb.column("t"))[0] == 0.0
 
 
 def _chunks(source: str | Path | bytes) -> list:

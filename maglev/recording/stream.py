@@ -39,10 +39,18 @@ def root_path(prefix: str) -> str:
 
 @dataclass(frozen=True)
 class Stream:
-    """A recording stream and the entity path prefix a writer logs under (``""``: the root)."""
+    """A recording stream and the entity path prefix a writer logs under (``""``: the root).
+
+    ``droppable=True`` logs what a writer calls static (styles, boxes at rest,
+    parameters, notes) at the stream's current time instead (a live session
+    sets ``t = 0`` and ``run = n``): rerun never drops static data, so in a
+    long session only temporal data lets the server's memory limit drop the
+    oldest runs whole.
+    """
 
     rec: rr.RecordingStream
     prefix: str = ""
+    droppable: bool = False
 
     def path(self, entity: str) -> str:
         """The full entity path of ``entity`` below :attr:`prefix`."""
@@ -51,10 +59,10 @@ class Stream:
 
     def at(self, prefix: str) -> Stream:
         """The same stream with ``prefix`` appended to the entity path prefix."""
-        return Stream(self.rec, self.path(prefix))
+        return Stream(self.rec, self.path(prefix), self.droppable)
 
     def static(self, entity: str, *archetypes) -> None:
-        self.rec.log(self.path(entity), *archetypes, static=True)
+        self.rec.log(self.path(entity), *archetypes, static=not self.droppable)
 
     def columns(self, entity: str, indexes: list, columns) -> None:
         self.rec.send_columns(self.path(entity), indexes=indexes, columns=columns)
