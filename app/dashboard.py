@@ -21,6 +21,7 @@ from .animation import Animator
 from .assets import data_url
 from .panels.guideway import GuidewayPanel
 from .panels.lift import LiftPanel
+from .rerun_session import add_controls, open_session_log, wire_panels
 from .scene import VehicleScene
 
 log = logging.getLogger(__name__)
@@ -65,7 +66,7 @@ PLOT_PANEL_WIDTH = 560
 class Session:
     """The per-browser state: panels, scene, animation."""
 
-    def __init__(self, client: viser.ClientHandle, *, autoplay: bool = True) -> None:
+    def __init__(self, client: viser.ClientHandle, *, autoplay: bool = True, rerun=None, rerun_note: str | None = None) -> None:
         self.client = client
         self._closed = False
         gui = client.gui
@@ -99,6 +100,9 @@ class Session:
         self.guideway = GuidewayPanel(gui, tab_b, on_track=lambda tr: self._track("guideway", tr), send_file=self._send, exaggeration=self._ex, visible=False)
         self.animator = Animator(client, self.scene, exaggeration=100.0, autoplay=autoplay)
         self.study.on_click(lambda e: self.open(e.target.value))
+        self.session_log = open_session_log(rerun, client.client_id)  # the rerun lab notebook (NO_LOG when off)
+        wire_panels(self.session_log, self.lift, self.guideway)
+        add_controls(gui, self.session_log, rerun, self._send, rerun_note)
         self.active = STUDY_A
         self.lift.request_curve()
         self.guideway.request_simulation()
@@ -133,16 +137,19 @@ class Session:
         self.animator.close()
         self.lift.close()
         self.guideway.close()
+        self.session_log.close()
 
 
 class Dashboard:
     """The server and its sessions."""
 
-    def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, autoplay: bool = True, on_session: Callable[[Session], None] | None = None) -> None:
+    def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, autoplay: bool = True, on_session: Callable[[Session], None] | None = None, rerun=None, rerun_note: str | None = None) -> None:
         """Listen on ``host:port`` exactly: a taken port raises :class:`PortInUseError`.
 
         ``autoplay=False`` starts each client's animation paused (tests and benchmarks:
         software WebGL redrawing at 30 fps competes with the solvers for the CPU).
+        ``rerun`` (a :class:`maglev.recording.live.LiveViewer`) logs every browser's runs to its own
+        recording; ``rerun_note`` says why rerun logging is off when it is ``None``.
         """
         ensure_port_free(host, port)
         self.server = viser.ViserServer(host=host, port=port, label="Maglev Studio")
@@ -156,7 +163,7 @@ class Dashboard:
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
             try:
-                session = Session(client, autoplay=autoplay)
+                session = Session(client, autoplay=autoplay, rerun=rerun, rerun_note=rerun_note)
             except Exception:  # noqa: BLE001 - one broken client must not stop the server
                 log.exception("could not set up the dashboard for client %s", client.client_id)
                 return

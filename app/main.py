@@ -10,13 +10,34 @@ from .dashboard import DEFAULT_HOST, DEFAULT_PORT, Dashboard
 ALL_INTERFACES = ("0.0.0.0", "::", "")
 
 
-def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, stop: threading.Event | None = None) -> None:
+def start_rerun(host: str, grpc_port: int, web_port: int, memory_limit: str):
+    """The live rerun viewer, or ``(None, why)`` when its ports are taken (one line, printed)."""
+    from maglev.recording.live import ViewerPortError, serve_viewer
+
+    try:
+        viewer = serve_viewer(host, grpc_port, web_port, memory_limit)
+    except ViewerPortError as exc:
+        note = f"{exc}; the dashboard runs without rerun logging"
+        print(f"rerun logging off: {note}", flush=True)
+        return None, note
+    print(f"rerun viewer: {viewer.web_url}  (every browser session is its own recording; "
+          f"server memory limit {viewer.memory_limit})", flush=True)
+    return viewer, None
+
+
+def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, stop: threading.Event | None = None,
+          rerun: bool = False, rerun_grpc_port: int = 9876, rerun_web_port: int = 9090,
+          rerun_memory_limit: str = "512MiB") -> None:
     """Run the dashboard until interrupted (or until ``stop`` is set).
 
     Listens on this machine only unless ``host`` says otherwise; a busy port
     raises :class:`app.dashboard.PortInUseError` before anything is served.
+    ``rerun=True`` also serves a rerun viewer on ``rerun_grpc_port`` /
+    ``rerun_web_port`` and logs each browser's runs to it; when those ports
+    are taken, the dashboard starts anyway without rerun logging and says so.
     """
-    dash = Dashboard(host=host, port=port)
+    viewer, note = start_rerun(host, rerun_grpc_port, rerun_web_port, rerun_memory_limit) if rerun else (None, None)
+    dash = Dashboard(host=host, port=port, rerun=viewer, rerun_note=note)
     shared = host in ALL_INTERFACES
     shown = "localhost" if shared else host
     where = "  (shared on the network: every interface)" if shared else ""
@@ -32,6 +53,8 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, stop: threading
         pass
     finally:
         dash.stop()
+        if viewer is not None:
+            viewer.close()
 
 
 if __name__ == "__main__":  # pragma: no cover

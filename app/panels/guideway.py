@@ -23,6 +23,7 @@ from maglev.studies import guideway as study
 from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker
+from ..rerun_session import NO_LOG
 from .common import (
     DelayedProgress,
     PlotWidget,
@@ -64,6 +65,8 @@ class GuidewayState:
 
 class GuidewayPanel:
     """Widgets, state and workers of Study B for one client."""
+
+    session_log = NO_LOG  #: the browser session's rerun log (app.rerun_session); logs each finished run
 
     def __init__(self, gui, plot_area, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None, visible: bool = True) -> None:
         self._lock = threading.Lock()
@@ -234,6 +237,7 @@ class GuidewayPanel:
             self.state.last_loop = res
             if res.sim is not None:
                 self.state.result = res
+        self.session_log.log("guideway-run", res)
         if res.sim is None:
             self._draw_poles(res)
             worst = max(res.loop.poles, key=lambda p: p.real)
@@ -265,6 +269,7 @@ class GuidewayPanel:
         name, sw = out
         with self._lock:
             self.state.sweep = (name, sw)
+        self.session_log.log("guideway-sweep", sw)
         x = np.asarray(sw.values, dtype=float)
         ok = np.asarray(sw.stable, dtype=bool)
         layers = []

@@ -4,18 +4,42 @@ from __future__ import annotations
 
 import argparse
 
+from ..errors import ParameterError
+
+DEFAULT_RERUN_GRPC_PORT = 9876
+DEFAULT_RERUN_WEB_PORT = 9090
+DEFAULT_RERUN_MEMORY = "512MiB"
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("dashboard", help="start the browser dashboard (http://localhost:8080)")
     p.add_argument("--host", default="127.0.0.1",
                    help="address to listen on (default 127.0.0.1: this machine only; 0.0.0.0 shares it on the network)")
     p.add_argument("--port", type=int, default=8080, help="port (default 8080; a port in use is an error, not silently changed)")
+    g = p.add_argument_group("rerun lab notebook")
+    g.add_argument("--rerun", action="store_true",
+                   help="also serve a rerun web viewer and log every finished run of each browser session "
+                        "to its own recording (off by default)")
+    g.add_argument("--rerun-grpc-port", type=int, default=DEFAULT_RERUN_GRPC_PORT, metavar="P",
+                   help=f"port of rerun's gRPC server (default {DEFAULT_RERUN_GRPC_PORT}; 0: any free port)")
+    g.add_argument("--rerun-web-port", type=int, default=DEFAULT_RERUN_WEB_PORT, metavar="P",
+                   help=f"port of rerun's web viewer (default {DEFAULT_RERUN_WEB_PORT}; 0: any free port)")
+    g.add_argument("--rerun-memory-limit", default=DEFAULT_RERUN_MEMORY, metavar="SIZE",
+                   help=f"memory the rerun server keeps for the viewer, e.g. 256MiB, 2GiB, 10%% (default "
+                        f"{DEFAULT_RERUN_MEMORY}); beyond it rerun drops the oldest runs")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..recording.live import check_memory_limit
+
+    check_memory_limit(args.rerun_memory_limit)
+    for flag, port in (("--rerun-grpc-port", args.rerun_grpc_port), ("--rerun-web-port", args.rerun_web_port)):
+        if not 0 <= port <= 65535:
+            raise ParameterError(f"{flag} {port} must be a port number 0..65535")
     # the GUI is imported only here: maglev itself has no GUI imports
     from app.main import serve
 
-    serve(host=args.host, port=args.port)
+    serve(host=args.host, port=args.port, rerun=args.rerun, rerun_grpc_port=args.rerun_grpc_port,
+          rerun_web_port=args.rerun_web_port, rerun_memory_limit=args.rerun_memory_limit)
     return 0

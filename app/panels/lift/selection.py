@@ -19,6 +19,7 @@ from maglev.studies import lift as study
 from ... import plots
 from ...animation import Track
 from ...jobs import LatestWorker
+from ...rerun_session import NO_LOG
 from ..common import PlotWidget, assign, esc, fmt, status_html, table_html
 from .agreement import Agreement, compare_with_time_integration, last_period
 from .controls import ZC, ZF, LiftControls, S
@@ -36,6 +37,8 @@ class SelectionState:
 
 class SelectionPanel:
     """The picked solution's widgets, plots, time-integration check and worker."""
+
+    session_log = NO_LOG  #: the browser session's rerun log (app.rerun_session); logs each finished run
 
     def __init__(self, gui, plot_area, controls: LiftControls, curve: CurvePanel, *, on_track: Callable[[Track | None], None] | None = None) -> None:
         self._lock = threading.Lock()
@@ -112,6 +115,7 @@ class SelectionPanel:
                 return  # the selection moved on meanwhile
             self.state.check, self.state.agreement = sim, agreement
         self.redraw()
+        self.session_log.log("lift-check", sol, sim)
         text = f"{esc(agreement.message)} Computed in {seconds:.2f} s."
         self.check_info.content = status_html(text, "ok" if agreement.agrees else "warn")
 

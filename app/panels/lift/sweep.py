@@ -8,6 +8,7 @@ from maglev.studies import lift as study
 
 from ... import plots
 from ...jobs import LatestWorker
+from ...rerun_session import NO_LOG
 from ..common import PlotWidget, esc, status_html, succeeded
 from .controls import DOF_COLORS, DOF_NAMES, PARAMETERS, ZF, LiftControls, S
 from .curve import two_branches
@@ -18,6 +19,8 @@ SWEEP_RANGES = {"C_L": (-1.6, 1.6), "kp": (700.0, 7000.0), "kd": (10.0, 100.0), 
 
 class SweepPanel:
     """The parameter-curve widgets, plots and worker."""
+
+    session_log = NO_LOG  #: the browser session's rerun log (app.rerun_session); logs each finished run
 
     def __init__(self, gui, plot_area, controls: LiftControls) -> None:
         self._lock = threading.Lock()
@@ -74,6 +77,7 @@ class SweepPanel:
             lead = "Traced from both ends (two branches):" if two_branches(curve) else "Stopped early:"
             msg += f" {lead} {esc(curve.message)}"
         self.info.content = status_html(msg, "ok" if ok else "warn")
+        self.session_log.log("lift-sweep", curve)
 
     def _failed(self, message: str) -> None:
         self.info.content = status_html(f"<b>Cannot trace the parameter curve:</b> {esc(message)}", "error")
