@@ -1,0 +1,172 @@
+"""The session recording: runs below /runs/{n}, read back with rerun's reader; the per-browser log."""
+
+from __future__ import annotations
+
+import json
+import socket
+import types
+import warnings
+
+import numpy as np
+import pytest
+
+from maglev.models.guideway import GuidewayParams
+from maglev.models.lift import LiftParams
+from maglev.recording import read_recording
+from maglev.recording.live import ViewerPortError, check_memory_limit, serve_viewer
+from maglev.recording.session import SessionRecording
+from maglev.studies import guideway, lift
+
+pytestmark = pytest.mark.filterwarnings("ignore:RRD file has no footer")
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """A curve, a solution with its time integration (Study A) and a closed-loop run (Study B)."""
+    lp = LiftParams(kd=70.0)
+    curve = lift.frequency_response(lp, 0.5, 3.0, harmonics=3)
+    sol = curve.points[len(curve.points) // 2]
+    sim = lift.time_simulation(lp, float(sol.f), periods=4, initial=sol, harmonics=3)
+    gp = GuidewayParams()
+    return lp, curve, sol, sim, gp, guideway.simulate(gp, "K1", t_end=0.6)
+
+
+def _store_ids(data: bytes, tmp_path) -> list[str]:
+    from rerun.chunk import RrdReader
+
+    p = tmp_path / "s.rrd"
+    p.write_bytes(data)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return [s.recording_id for s in RrdReader(str(p)).recordings()]
+
+
+def test_three_runs_read_back_below_runs_0_1_2(runs, tmp_path):
+    lp, curve, sol, sim, gp, gsim = runs
+    s = SessionRecording("unit session", "unit-session-1", folder=str(tmp_path))
+    s.log_lift("lift-curve", "a curve", sol, lp, curve=curve)
+    s.log_lift("lift-check", "a check", sol, lp, sim=sim)
+    s.log_guideway("guideway-run", "a lift-off", gsim, gp)
+    data = s.export()
+    ents = read_recording(data)
+    # run 0: the curve's numbers and its 2D picture, the picked solution over one time axis
+    np.testing.assert_allclose(ents["/runs/0/curve/amplitude1/s"].scalars(), curve.amplitude1[:, 2])
+    np.testing.assert_allclose(ents["/runs/0/curve/parameter"].scalars(), curve.values)
+    assert "LineStrips2D:strips" in ents["/runs/0/curve2d/s/stable"].static
+    t0 = ents["/runs/0/series/displacement/periodic/s"].times["t"]
+    np.testing.assert_allclose(ents["/runs/0/series/displacement/periodic/s"].scalars(), sol.displacement(t0)[2], atol=1e-9)  # t is stored in ns
+    # run 1: the time integration on its own time axis, with the solution overlaid
+    e = ents["/runs/1/series/displacement/simulation/s"]
+    np.testing.assert_allclose(e.times["t"], sim.t)
+    np.testing.assert_allclose(e.scalars(), sim.q[2])
+    assert "/runs/1/curve/parameter" not in ents
+    # run 2: Study B at full resolution
+    g = ents["/runs/2/series/gap/gap"]
+    np.testing.assert_allclose(g.times["t"], gsim.t)
+    np.testing.assert_allclose(g.scalars(), gsim.gap)
+    # parameters with units and origins, per run
+    for n, params in ((0, lp), (1, lp), (2, gp)):
+        doc = json.loads(str(ents[f"/runs/{n}/info/parameters_json"].static["TextDocument:text"][0]))
+        for name, inf in params.info().items():
+            assert doc["parameters"][name]["value"] == pytest.approx(getattr(params, name))
+            assert doc["parameters"][name]["unit"] == inf.unit and doc["parameters"][name]["origin"] == inf.origin
+        assert "| origin |" in str(ents[f"/runs/{n}/info/parameters"].static["TextDocument:text"][0])
+    # the run timeline: one log line per run, numbered 0..2
+    log = ents["/session/runs"]
+    np.testing.assert_array_equal(log.times["run"], [0, 1, 2])
+    assert [str(x) for x in log.components["TextLog:text"]] == ["run 0: a curve", "run 1: a check", "run 2: a lift-off"]
+    assert _store_ids(data, tmp_path) == ["unit-session-1"]
+    s.close()
+    assert not s.path.exists()
+
+
+def test_a_session_layout_opens_on_the_latest_run_and_compares_runs(runs, tmp_path):
+    lp, curve, sol, sim, gp, gsim = runs
+    s = SessionRecording("layout", "layout-1", folder=str(tmp_path))
+    s.log_guideway("guideway-run", "first", gsim, gp)
+    s.log_lift("lift-check", "second", sol, lp, sim=sim)
+    tabs = s.blueprint().root_container
+    latest, compare = tabs.contents[0], tabs.contents[1]
+    assert tabs.active_tab is not None
+    origins = [str(v.origin) for v in _views(latest)]
+    assert origins and all(o.startswith("/runs/1/") for o in origins)
+    compared = [str(c) for v in _views(compare) for c in v.contents]
+    assert "+ /runs/0/series/gap/gap" in compared and "+ /runs/1/series/displacement/simulation/s" in compared
+    s.close()
+
+
+def _views(node):
+    if hasattr(node, "origin"):
+        yield node
+        return
+    for child in getattr(node, "contents", None) or []:
+        yield from _views(child)
+
+
+def test_the_browser_log_writes_queued_runs_and_two_browsers_get_two_recordings(runs, tmp_path):
+    from app.rerun_session import NO_LOG, SessionLog
+
+    lp, curve, sol, sim, gp, gsim = runs
+    a, b = SessionLog(None, 1, folder=str(tmp_path)), SessionLog(None, 2, folder=str(tmp_path))
+    try:
+        assert a.recording_id != b.recording_id and a.recording_id.startswith("maglev-session-")
+        req = types.SimpleNamespace(params=lp, fmin=0.5, fmax=3.0, force="taylor3", harmonics=3)
+        a.log("lift-curve", types.SimpleNamespace(curve=curve, request=req), sol)
+        a.log("lift-check", sol, sim)
+        b.log("guideway-run", types.SimpleNamespace(sim=gsim, loop=None, params=gp))
+        ea, eb = read_recording(a.export()), read_recording(b.export())
+        assert a.runs == 2 and b.runs == 1 and a.failures == b.failures == 0
+        assert "/runs/1/series/displacement/simulation/s" in ea and "/runs/1" not in {k[:7] for k in eb}
+        np.testing.assert_allclose(eb["/runs/0/series/gap/gap"].scalars(), gsim.gap)
+        assert _store_ids(a.export(), tmp_path) == [a.recording_id]
+        with pytest.raises(KeyError):
+            a.log("no-such-run")
+    finally:
+        a.close()
+        b.close()
+    NO_LOG.log("lift-check", sol, sim)  # off: nothing happens
+
+
+def test_an_unstable_loop_is_logged_as_its_poles(tmp_path):
+    from app.rerun_session import SessionLog
+
+    gp = GuidewayParams()
+    loop = guideway.closed_loop(gp, np.array([4835.6, 80.0, 900.0, -97.4]))
+    assert not loop.stable
+    res = types.SimpleNamespace(sim=None, loop=loop, params=gp, request=types.SimpleNamespace(K=loop.K if hasattr(loop, "K") else None))
+    log = SessionLog(None, 3, folder=str(tmp_path))
+    try:
+        log.log("guideway-run", res)
+        ents = read_recording(log.export())
+        poles = np.asarray(loop.poles, dtype=complex)
+        np.testing.assert_allclose(np.sort(ents["/runs/0/table/Re"].scalars()), np.sort(poles.real))
+        assert ents["/runs/0/table/Re"].scalars().max() > 0
+        assert "/runs/0/info/parameters" in ents
+    finally:
+        log.close()
+
+
+def test_memory_limits_are_checked():
+    assert check_memory_limit("256MiB") == "256MiB" and check_memory_limit("10%") == "10%"
+    from maglev.errors import ParameterError
+
+    for bad in ("lots", "0MiB", "-5MiB", ""):
+        with pytest.raises(ParameterError):
+            check_memory_limit(bad)
+
+
+def test_a_taken_port_is_one_clear_error_and_the_dashboard_starts_without_rerun(capsys):
+    from app.main import start_rerun
+
+    with socket.socket() as held:
+        held.bind(("0.0.0.0", 0))
+        held.listen()
+        port = held.getsockname()[1]
+        with pytest.raises(ViewerPortError, match=f"port {port} is already in use.*--rerun-grpc-port"):
+            serve_viewer(grpc_port=port, web_port=0)
+        with pytest.raises(ViewerPortError, match="--rerun-web-port"):
+            serve_viewer(grpc_port=0, web_port=port)
+        viewer, note = start_rerun("127.0.0.1", port, 0, "64MiB")
+    assert viewer is None and "without rerun logging" in note
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1 and out[0].startswith("rerun logging off:")
