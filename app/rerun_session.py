@@ -27,7 +27,7 @@ import numpy as np
 
 from maglev.recording.live import LiveViewer
 from maglev.recording.params import fmt
-from maglev.recording.session import SessionRecording
+from maglev.recording.session import LAYOUT_INTERVAL, SessionRecording
 
 log = logging.getLogger(__name__)
 
@@ -88,12 +88,18 @@ class SessionLog:
 
     def _work(self) -> None:
         while True:
-            item = self._queue.get()
+            try:
+                item = self._queue.get(timeout=LAYOUT_INTERVAL)
+            except queue.Empty:
+                self.recording.send_layout()  # the runs that came within the last interval
+                continue
             try:
                 if item is None:
                     return
                 kind, payload = item
                 WRITERS[kind](self.recording, *payload)
+                if self._queue.empty():
+                    self.recording.send_layout()
             except Exception:  # noqa: BLE001 - a run that cannot be logged must not stop the session
                 self.failures += 1
                 log.exception("could not log a %s run to the session recording", item[0] if item else "?")

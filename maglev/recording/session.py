@@ -7,13 +7,14 @@ study writers (:func:`~maglev.recording.lift.write_lift`,
 its own ``t`` timeline, and what the writers would log as static is logged
 at ``t = 0`` on the ``run`` sequence timeline (``run = n``), so that a
 server's memory limit can drop the oldest runs whole. ``/session/runs`` is a
-text log with one line per run on the ``run`` timeline. After each run the
-layout is sent again: its first tab shows the latest run, the second
-overlays the runs' time series to compare them.
+text log with one line per run on the ``run`` timeline. :meth:`SessionRecording.send_layout`
+sends the layout again after new runs: its first tab shows the latest run,
+the second overlays the runs' time series to compare them (throttled: see
+:data:`MAX_LAYOUTS`).
 
 The recording streams to a live viewer (:func:`~maglev.recording.live.serve_viewer`)
 when given one, and always to a file, whose bytes :meth:`SessionRecording.export`
-returns (the session download). Not thread-safe: log from one thread.
+returns (the session download). Log from one thread (the dashboard has one per session).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from __future__ import annotations
 import os
 import tempfile
 import threading
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -41,6 +43,10 @@ if TYPE_CHECKING:
 SESSION_APP_ID = "maglev-studio"
 #: runs overlaid in the layout's "compare" tab (the newest ones)
 COMPARE_RUNS = 12
+#: least seconds between two layouts sent (runs finishing faster share one)
+LAYOUT_INTERVAL = 2.0
+#: most layouts one session sends: rerun-sdk 0.46 keeps about 0.3 MB per blueprint sent, for good
+MAX_LAYOUTS = 100
 
 
 @dataclass(frozen=True)
@@ -69,7 +75,10 @@ class SessionRecording:
         self.name = name
         self.recording_id = recording_id
         self.runs: list[RunEntry] = []
-        self._lock = threading.Lock()
+        self.layouts_sent = 0
+        self._layout_due = False
+        self._layout_time = -float("inf")
+        self._lock = threading.RLock()
         self.rec = rr.RecordingStream(SESSION_APP_ID, recording_id=recording_id, send_properties=False)
         sinks = [rr.FileSink(str(self.path))]
         if viewer is not None:
@@ -92,8 +101,26 @@ class SessionRecording:
                               columns=rr.TextLog.columns(text=[f"run {entry.n}: {entry.title}"]))
         self.rec.reset_time()
         self.runs.append(entry)
-        self.rec.send_blueprint(self.blueprint(), make_active=True, make_default=True)
+        self._layout_due = True
         return entry
+
+    def send_layout(self, *, now: bool = False) -> bool:
+        """Send the layout on the latest run, if a run came since the last one; returns whether it was sent.
+
+        Sent at most every :data:`LAYOUT_INTERVAL` seconds (``now=True``: at
+        once) and at most :data:`MAX_LAYOUTS` times per session; after that the
+        viewer keeps the last layout (its "all runs" tab still lists every run).
+        """
+        with self._lock:
+            if not self._layout_due or self.layouts_sent >= MAX_LAYOUTS:
+                return False
+            if not now and time.monotonic() - self._layout_time < LAYOUT_INTERVAL:
+                return False
+            self.rec.send_blueprint(self.blueprint(), make_active=True, make_default=True)
+            self.layouts_sent += 1
+            self._layout_due = False
+            self._layout_time = time.monotonic()
+            return True
 
     def log_lift(self, kind: str, title: str, solution, params, *, curve=None, sim=None, notes: str = "") -> RunEntry:
         """A Study A run: a curve (with the solution it shows in 3D) or a solution and its time integration."""
@@ -144,6 +171,7 @@ class SessionRecording:
     def export(self) -> bytes:
         """The ``.rrd`` bytes of the whole session so far."""
         with self._lock:
+            self.send_layout(now=True)
             self.rec.flush()
             return self.path.read_bytes()
 
