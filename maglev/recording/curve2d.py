@@ -28,9 +28,10 @@ if TYPE_CHECKING:
 
 #: height / width of the drawn plot
 ASPECT = 0.6
-#: the curve's DOFs in column order, and their colours (those of the time series)
+#: the curve's DOFs in column order
 CURVE_DOFS = ("z_c", "z_f", "s")
-DRAWN_DOFS = {"z_c": (235, 160, 40), "z_f": (70, 110, 190), "s": (200, 60, 50)}
+#: the DOFs drawn (those the paper's curves show; the car body's much larger amplitude would flatten them)
+DRAWN_DOFS = {"z_f": (70, 110, 190), "s": (200, 60, 50)}
 AXIS_COLOR = (60, 60, 60)
 LINE = rr.Radius.ui_points(1.5)
 THIN = rr.Radius.ui_points(0.75)
@@ -102,6 +103,16 @@ def nice_ticks(lo: float, hi: float, count: int = 5) -> np.ndarray:
     return np.arange(np.ceil(lo / step) * step, hi + 0.5 * step, step)
 
 
+def log_ticks(lo: float, hi: float) -> np.ndarray:
+    """Ticks of a log10 axis at 1, 2, 5 x 10^k (only the decades when the range spans more than two)."""
+    if not np.isfinite(lo) or not np.isfinite(hi) or hi <= lo:
+        return nice_ticks(lo, hi)
+    mantissas = (1.0,) if hi - lo > 2.0 else (1.0, 2.0, 5.0)
+    ticks = [np.log10(m) + e for e in range(int(np.floor(lo)), int(np.ceil(hi)) + 1) for m in mantissas]
+    ticks = np.array([t for t in ticks if lo - 1e-9 <= t <= hi + 1e-9])
+    return ticks if ticks.size >= 2 else nice_ticks(lo, hi)
+
+
 def log_curve_2d(out: Stream, curve: Curve, entity: str = "curve2d") -> None:
     """Draw ``curve`` below ``out`` at ``entity`` (static geometry for a 2D view)."""
     x, x_title = curve_x(curve)
@@ -109,9 +120,11 @@ def log_curve_2d(out: Stream, curve: Curve, entity: str = "curve2d") -> None:
     if n == 0:
         return
     amp_mm = np.asarray(curve.amplitude1, dtype=float).reshape(n, -1) * 1e3
+    drawn = [CURVE_DOFS.index(name) for name in DRAWN_DOFS]
+    amp_mm = amp_mm[:, drawn]
     k = _scale(amp_mm, x)
     stable = np.asarray(curve.stable, dtype=object).reshape(-1)
-    for col, name in enumerate(CURVE_DOFS):
+    for col, name in enumerate(DRAWN_DOFS):
         y = -k * amp_mm[:, col]
         for group, want in GROUPS:
             strips = [np.column_stack([x[r], y[r]]) for seg in branches(curve, n) for r in stretches(stable, seg, want)]
@@ -127,9 +140,10 @@ def log_curve_2d(out: Stream, curve: Curve, entity: str = "curve2d") -> None:
 def _log_folds(out: Stream, curve: Curve, x: np.ndarray, y: np.ndarray, entity: str) -> None:
     idx = [int(fd.index) for fd in curve.folds if 0 <= int(fd.index) < x.size]
     unit = "Hz" if curve.parameter == "f" else curve.unit
-    pos = np.array([(x[i], y[i, col]) for i in idx for col in (1, 2)], dtype=float).reshape(-1, 2)
+    cols = range(y.shape[1])
+    pos = np.array([(x[i], y[i, col]) for i in idx for col in cols], dtype=float).reshape(-1, 2)
     labels = [f"fold {fd.direction} at {fd.value:.4g} {unit}".rstrip() for fd in curve.folds
-              if 0 <= int(fd.index) < x.size for _ in (1, 2)]
+              if 0 <= int(fd.index) < x.size for _ in cols]
     out.static(f"{entity}/folds", rr.Points2D(pos, radii=[DOT], colors=[(20, 20, 20)], labels=labels, show_labels=False))
 
 
@@ -138,19 +152,20 @@ def _log_axes(out: Stream, x: np.ndarray, amp_mm: np.ndarray, k: float, x_title:
     x0, x1 = (float(fx.min()), float(fx.max())) if fx.size else (0.0, 1.0)
     finite = amp_mm[np.isfinite(amp_mm)]
     top = float(finite.max()) if finite.size and finite.max() > 0 else 1.0
-    xt = nice_ticks(x0, x1)
+    log_f = x_title.startswith("log10")
+    xt = log_ticks(x0, x1) if log_f else nice_ticks(x0, x1)
     yt = nice_ticks(0.0, top)
     tick = 0.015 * max(x1 - x0, 1e-9)
     strips = [[(x0, 0.0), (x1, 0.0)], [(x0, 0.0), (x0, -k * float(yt[-1]))]]
     strips += [[(v, 0.0), (v, tick)] for v in xt if x0 <= v <= x1]
     strips += [[(x0, -k * v), (x0 - tick, -k * v)] for v in yt]
     out.static(f"{entity}/axes/lines", rr.LineStrips2D(strips, colors=[AXIS_COLOR], radii=[THIN]))
-    xl = [f"{v:g}" + (f" ({10 ** v:.3g} Hz)" if x_title.startswith("log10") else "") for v in xt if x0 <= v <= x1]
+    xl = [f"{10 ** v:.3g} Hz" if log_f else f"{v:g}" for v in xt if x0 <= v <= x1]
     xs = [(v, 3 * tick) for v in xt if x0 <= v <= x1]
     out.static(f"{entity}/axes/x_ticks", rr.Points2D(xs, radii=[THIN], colors=[AXIS_COLOR], labels=xl, show_labels=True))
     ys = [(x0 - 2 * tick, -k * v) for v in yt]
     out.static(f"{entity}/axes/y_ticks", rr.Points2D(ys, radii=[THIN], colors=[AXIS_COLOR],
-                                                      labels=[f"{v:g} mm" for v in yt], show_labels=True))
+                                                      labels=[f"{v:g}" for v in yt], show_labels=True))
     titles = [((x0 + x1) / 2, 8 * tick), (x0, -k * float(yt[-1]) - 3 * tick)]
     out.static(f"{entity}/axes/titles", rr.Points2D(titles, radii=[THIN], colors=[AXIS_COLOR],
                                                      labels=[x_title, "first-harmonic amplitude [mm]"], show_labels=True))

@@ -158,7 +158,7 @@ def log_curve(out: Stream, curve: Curve, dofs: tuple[str, ...]) -> None:
 def curve_view_name(timeline: str) -> str:
     """The 2D curve view's title: what is drawn against what."""
     x = "log10 f" if timeline == "f_mHz" else timeline.removesuffix("_x1000")
-    return f"amplitude of z_c, z_f, s [mm] against {x} (pale: unstable)"
+    return f"amplitude of z_f and s [mm] against {x} (pale: unstable)"
 
 
 def lift_blueprint(timeline: str | None, root: str = "") -> rrb.Blueprint:

@@ -118,6 +118,7 @@ def serve_viewer(host: str = "127.0.0.1", grpc_port: int = DEFAULT_GRPC_PORT, we
     web_port = web_port or free_port()
     # the server lives as long as the recording stream it is attached to; this one logs nothing itself
     holder = rr.RecordingStream("maglev-viewer-server", recording_id=uuid.uuid4(), send_properties=False)
+    holder.send_recording_name("the server itself (no data)")
     url = rr.serve_grpc(grpc_port=grpc_port, recording=holder, server_memory_limit=limit)
     port = int(urllib.parse.urlsplit(url.replace("rerun+", "", 1)).port)
     if grpc_port and port != grpc_port:  # taken between the probe and the start: rerun moved it

@@ -40,7 +40,6 @@ from .stream import Stream
 if TYPE_CHECKING:
     from .live import LiveViewer
 
-SESSION_APP_ID = "maglev-studio"
 #: runs overlaid in the layout's "compare" tab (the newest ones)
 COMPARE_RUNS = 12
 #: least seconds between two layouts sent (runs finishing faster share one)
@@ -79,7 +78,9 @@ class SessionRecording:
         self._layout_due = False
         self._layout_time = -float("inf")
         self._lock = threading.RLock()
-        self.rec = rr.RecordingStream(SESSION_APP_ID, recording_id=recording_id, send_properties=False)
+        # its own application id too: a rerun viewer keeps one layout per application,
+        # so two sessions sharing one would switch each other's layout
+        self.rec = rr.RecordingStream(recording_id, recording_id=recording_id, send_properties=False)
         sinks = [rr.FileSink(str(self.path))]
         if viewer is not None:
             sinks.insert(0, rr.GrpcSink(viewer.grpc_url))
