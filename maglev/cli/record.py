@@ -12,7 +12,10 @@ option of the study's own command (``argparse`` parents), and adds
 
 ``--spawn`` opens the file in the rerun viewer when one can be started (the
 ``rerun`` executable of rerun-sdk and a display); otherwise it says so and
-how to open the file later. The file is written either way.
+how to open the file later. ``--serve`` streams the recording to rerun's web
+viewer served from this process (``--grpc-port``, ``--web-port``) and keeps
+it open until Ctrl-C; a taken port is a one-line error. The file is written
+either way.
 
 The study and recording modules are imported inside the commands: they load
 numpy, scipy and rerun, which ``maglev --help`` does not need.
@@ -26,6 +29,8 @@ import os
 import shutil
 import subprocess
 import sys
+import threading
+from collections.abc import Callable
 from pathlib import Path
 
 from ..errors import NotConvergedError, ParameterError
@@ -47,6 +52,12 @@ def _add_record_options(p: argparse.ArgumentParser, default_out: str) -> None:
                    help=f"write the rerun recording to PATH (default {default_out})")
     g.add_argument("--spawn", action="store_true",
                    help="open the recording in the rerun viewer when one is available")
+    g.add_argument("--serve", action="store_true",
+                   help="also stream the recording to rerun's web viewer, served from here until Ctrl-C")
+    g.add_argument("--grpc-port", type=int, default=9876, metavar="P",
+                   help="with --serve: port of rerun's gRPC server (default 9876; 0: any free port)")
+    g.add_argument("--web-port", type=int, default=9090, metavar="P",
+                   help="with --serve: port of the web viewer (default 9090; 0: any free port)")
     g.add_argument("--exaggeration", type=float, default=None, metavar="X",
                    help="multiply the drawn 3D displacements by X (default: a round factor drawing "
                         f"the largest {DRAWN_DISPLACEMENT:g} m)")
@@ -102,6 +113,27 @@ def _write(args, data: bytes) -> Path:
     return out
 
 
+def serve(args, app_id: str, name: str, blueprint, write: Callable, *, stop: threading.Event | None = None) -> None:
+    """Stream one recording (``write(stream)``) to a served web viewer; return on Ctrl-C (or ``stop``)."""
+    from ..recording.live import live_stream, serve_viewer
+
+    viewer = serve_viewer("127.0.0.1", args.grpc_port, args.web_port, grpc_flag="--grpc-port", web_flag="--web-port")
+    rec, stream = live_stream(viewer, app_id, name)
+    rec.send_blueprint(blueprint, make_active=True, make_default=True)
+    write(stream)
+    rec.flush()
+    print(f"rerun web viewer: {viewer.web_url}  (Ctrl+C to stop)", file=sys.stderr, flush=True)
+    stop = stop or threading.Event()
+    try:
+        while not stop.wait(0.5):
+            pass
+    except KeyboardInterrupt:
+        pass
+    finally:
+        rec.disconnect()
+        viewer.close()
+
+
 # --------------------------------------------------------------------------- Study B
 
 
@@ -120,7 +152,8 @@ def register_guideway(guideway_sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_guideway_record(args) -> int:
-    from ..recording import guideway_recording
+    from ..recording import guideway_recording, write_guideway
+    from ..recording.guideway import GUIDEWAY_APP_ID, guideway_blueprint, guideway_title
     from ..studies import guideway as study
 
     _out_path(args)  # fail on a bad --out before integrating
@@ -131,6 +164,9 @@ def cmd_guideway_record(args) -> int:
     table = (["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"],
              [s.t, s.gap, s.z_e, s.z_g, s.current, s.force])
     emit(args, s, f"{s.message}", table)
+    if args.serve:
+        serve(args, GUIDEWAY_APP_ID, guideway_title(s), guideway_blueprint(),
+              lambda out: write_guideway(out, s, params, exaggeration=args.exaggeration))
     return 0 if s.success else 3
 
 
@@ -170,7 +206,8 @@ def register_lift(lift_sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_lift_record(args) -> int:
-    from ..recording import lift_recording
+    from ..recording import lift_recording, write_lift
+    from ..recording.lift import LIFT_APP_ID, curve_timeline, lift_blueprint, lift_title
     from ..results import to_jsonable
     from ..studies import lift as study
 
@@ -206,4 +243,9 @@ def cmd_lift_record(args) -> int:
         result["simulation"] = sim.to_dict()
         lines.append(f"time integration: {sim.message} ({sim.t.size} samples)")
     emit(args, to_jsonable(result), "\n".join(lines), table)
+    if args.serve:
+        serve(args, LIFT_APP_ID, lift_title(sol, params),
+              lift_blueprint(curve_timeline(curve.parameter) if curve is not None else None),
+              lambda out: write_lift(out, sol, params, curve=curve, sim=sim, periods=args.show_periods,
+                                     exaggeration=args.exaggeration))
     return 0
