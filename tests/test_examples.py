@@ -166,3 +166,23 @@ def test_06_record_to_rrd(monkeypatch, capsys, tmp_path):
     rec_gap, sim_gap = (float(x) for x in re.search(r"final gap ([\d.]+) mm .*simulation: ([\d.]+) mm", out).groups())
     assert rec_gap == sim_gap and rec_gap == pytest.approx(10.0, abs=1.0)  # lift-off to the 10 mm reference
     assert _floats(r"max \|s - solution\| = ([\d.e+-]+) m", out)[0] < 1e-9
+
+
+def test_07_notebook_rerun(monkeypatch, capsys, tmp_path):
+    from maglev.models.lift import LiftParams
+    from maglev.recording import read_recording
+    from maglev.studies import lift
+
+    out = tmp_path / "nb.rrd"
+    text = run_example("07_notebook_rerun.py", monkeypatch, capsys, str(out))
+    ents = read_recording(out)
+    # the printed peak is the recorded curve's, and the library's own curve for the same settings
+    peak = _floats(r"peak s amplitude ([\d.]+) mm", text)[0]
+    amp = ents["/runs/0/curve/amplitude1/s"].scalars()
+    assert 1e3 * amp.max() == pytest.approx(peak, abs=1e-4)
+    ref = lift.frequency_response(LiftParams(kd=70.0), 0.2, 10.0, harmonics=3)
+    np.testing.assert_allclose(amp, ref.amplitude1[:, 2], rtol=1e-9)
+    assert "/runs/0/curve2d/s/stable" in ents
+    gap = ents["/runs/1/series/gap/gap"].scalars()
+    assert 1e3 * gap[-1] == pytest.approx(_floats(r"lift-off: gap ([\d.]+) mm", text)[0], abs=1e-4)
+    assert abs(gap[-1] - 0.010) < 5e-4  # the paper's lift-off settles at the 10 mm reference
