@@ -16,13 +16,15 @@ curve from ``lam0`` towards ``lam_end``:
   physical region), a per-point ``on_point(point, progress)`` hook that may
   cancel it by returning ``False``, a point limit;
 - the last point is solved exactly at ``lam_end``;
-- with ``stop_on_turn`` the run ends at its first fold (reason
-  ``turned_back``, the point just past the fold included), for a caller that
+- with ``stop_on_turn`` the run ends at its first fold (status
+  ``TURNED_BACK``, the point just past the fold included), for a caller that
   traces a curve from both ends and wants each run to stop where its branch
   turns away from the other end.
 
-Every run ends with ``complete``/``success``/``message`` and keeps the points
-found, like ``scipy.integrate.solve_ivp``.
+Every run ends with ``status`` (a :class:`maglev.status.Status`),
+``complete``/``success`` and a human ``message``, and keeps the points found,
+like ``scipy.integrate.solve_ivp``. A ``check`` hook returns ``None``, a
+message (status ``STOPPED``) or a ``(Status, message)`` pair.
 """
 
 from __future__ import annotations
@@ -35,6 +37,8 @@ import numpy as np
 
 from scipy.linalg.blas import dasum as _dasum, idamax as _idamax
 from scipy.linalg.lapack import dgesv as _dgesv
+
+from .status import Status
 
 Fun = Callable[[np.ndarray, float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
@@ -87,8 +91,21 @@ class ContinuationResult:
     complete: bool = False
     success: bool = False
     message: str = ""
-    reason: str = ""  # machine-readable: done, cancelled, step_collapse, stopped, max_points, start_failed,
-    # turned_back (only with stop_on_turn)
+    # COMPLETE, CANCELLED, STEP_COLLAPSE, STOPPED (or the code a check returned), POINT_LIMIT,
+    # START_FAILED, TURNED_BACK (only with stop_on_turn)
+    status: Status = Status.FAILED
+
+
+Check = Callable[[np.ndarray, float], "str | tuple[Status, str] | None"]
+
+
+def _stop(out: ContinuationResult, verdict) -> ContinuationResult:
+    """End ``out`` with a check's verdict: a message (``STOPPED``) or a ``(Status, message)`` pair."""
+    if isinstance(verdict, tuple):
+        out.status, out.message = Status(verdict[0]), verdict[1]
+    else:
+        out.status, out.message = Status.STOPPED, verdict
+    return out
 
 
 @dataclass
@@ -213,7 +230,7 @@ def continue_curve(
     lam_end: float,
     *,
     settings: Settings | None = None,
-    check: Optional[Callable[[np.ndarray, float], Optional[str]]] = None,
+    check: Check | None = None,
     on_point: Optional[Callable[[ContinuationPoint, float], Any]] = None,
     stop_on_turn: bool = False,
 ) -> ContinuationResult:
@@ -226,7 +243,7 @@ def continue_curve(
     y, ok, it, rn, J, Jl = newton(fun, y0, lam0, s)
     if not ok:
         out.message = f"no converged solution at the start (residual {rn:.3g})"
-        out.reason = "start_failed"
+        out.status = Status.START_FAILED
         return out
     n = y.size
     t0 = np.zeros(n + 1)
@@ -242,13 +259,11 @@ def continue_curve(
         progress = min(1.0, max(0.0, direction * (p.lam - lam0) / span))
         return on_point(p, progress) is not False
 
-    reason = check(y, lam0) if check else None
-    if reason:
-        out.message = reason
-        out.reason = "stopped"
-        return out
+    verdict = check(y, lam0) if check else None
+    if verdict:
+        return _stop(out, verdict)
     if not emit(ContinuationPoint(y, lam0, t, it, rn, J)):
-        out.message, out.reason = "cancelled", "cancelled"
+        out.message, out.status = "cancelled", Status.CANCELLED
         return out
 
     u = np.concatenate([y, [lam0]])
@@ -256,7 +271,7 @@ def continue_curve(
     while True:
         if len(out.points) >= s.max_points:
             out.message = f"stopped after the maximum of {s.max_points} points"
-            out.reason = "max_points"
+            out.status = Status.POINT_LIMIT
             return out
         u_pred = u + h * t
         res = _corrector(fun, u_pred, t, s)
@@ -279,7 +294,7 @@ def continue_curve(
             if h < s.min_step:
                 lam = float(u[n])
                 out.message = f"step size collapsed near parameter {lam:.6g} (no convergence with a smaller step)"
-                out.reason = "step_collapse"
+                out.status = Status.STEP_COLLAPSE
                 return out
             continue
         lam_new = float(u_new[n])
@@ -294,27 +309,25 @@ def continue_curve(
                 u_new, it, rn, J, Jl = np.concatenate([yf, [lam_end]]), itf, rnf, Jf, Jlf
                 t_new = _tangent(J, Jl, t)
             lam_new = float(u_new[n])
-        reason = check(u_new[:n], lam_new) if check else None
-        if reason:
-            out.message = reason
-            out.reason = "stopped"
-            return out
+        verdict = check(u_new[:n], lam_new) if check else None
+        if verdict:
+            return _stop(out, verdict)
         if t_new[n] * t[n] < 0.0:
             lam_f = _locate_fold(fun, u, t, h, t_new, s)
             out.folds.append(
                 Fold(index=len(out.points), value=lam_f, direction="max" if t[n] > 0 else "min")
             )
         if not emit(ContinuationPoint(u_new[:n].copy(), lam_new, t_new, it, rn, J)):
-            out.message, out.reason = "cancelled", "cancelled"
+            out.message, out.status = "cancelled", Status.CANCELLED
             return out
         if stop_on_turn and out.folds:
             out.message = f"the branch turned back at a fold near parameter {out.folds[-1].value:.6g}"
-            out.reason = "turned_back"
+            out.status = Status.TURNED_BACK
             return out
         if passed:
             out.complete = out.success = True
             out.message = "reached the end of the range"
-            out.reason = "done"
+            out.status = Status.COMPLETE
             return out
         u, t = u_new, t_new
         if sharp:

@@ -163,6 +163,59 @@ def positive_number(value: Any, name: str, unit: str = "") -> float:
     return x
 
 
+MAX_HARMONICS = 50
+
+
+def number(value: Any, name: str, *, positive: bool = False, integer: bool = False,
+           maximum: float | None = None) -> float:
+    """``value`` (a number or its text) as a float (an int with ``integer``), checked.
+
+    The one number check for run arguments (the CLI passes ``name="--f"``, the
+    studies ``"f"``): :class:`ParameterError` unless it is a finite number,
+    ``> 0`` with ``positive``, whole with ``integer`` and ``<= maximum``.
+    """
+    if isinstance(value, bool):
+        raise ParameterError(f"{name} must be a number, not {value!r}")
+    try:
+        x = float(str(value).strip()) if isinstance(value, str) else float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, not {value!r}") from None
+    if not math.isfinite(x):
+        raise ParameterError(f"{name} must be finite, not {value!r}")
+    if positive and x <= 0:
+        raise ParameterError(f"{name} must be > 0, not {value!r}")
+    if maximum is not None and x > maximum:
+        raise ParameterError(f"{name} must be at most {maximum:g}, not {value!r}")
+    if integer:
+        if x != int(x):
+            raise ParameterError(f"{name} must be an integer, not {value!r}")
+        return int(x)
+    return x
+
+
+def harmonics_count(value: Any, name: str = "harmonics") -> int:
+    """The number of harmonics of a harmonic balance: an integer in ``1..MAX_HARMONICS``."""
+    if isinstance(value, bool):
+        value = math.nan
+    try:
+        x = float(str(value).strip()) if isinstance(value, str) else float(value)
+    except (TypeError, ValueError):
+        x = math.nan
+    if not (math.isfinite(x) and x == int(x) and 1 <= x <= MAX_HARMONICS):
+        raise ParameterError(f"{name} must be an integer between 1 and {MAX_HARMONICS}, not {value!r}")
+    return int(x)
+
+
+def frequency_range(low: Any, high: Any, unit: str = "Hz", names: tuple[str, str] = ("fmin", "fmax")
+                    ) -> tuple[float, float]:
+    """Two positive frequencies with ``low < high`` (e.g. ``fmin``, ``fmax`` in Hz)."""
+    lo = positive_number(low, names[0], unit)
+    hi = positive_number(high, names[1], unit)
+    if hi <= lo:
+        raise ParameterError(f"{names[1]} ({hi:g} {unit}) must be larger than {names[0]} ({lo:g} {unit})")
+    return lo, hi
+
+
 def _coerce(name: str, value: Any, inf: ParamInfo) -> Any:
     if inf.choices is not None:
         return str(value)

@@ -15,16 +15,19 @@ linear system and ask this module only for the remainder
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from ..errors import ParameterError
 
 FORCE_MODELS = ("linear", "taylor3", "exact")
 
 
 def check_force_model(force: str) -> str:
     if force not in FORCE_MODELS:
-        raise ValueError(f"unknown force model {force!r} (choose one of {', '.join(FORCE_MODELS)})")
+        raise ParameterError(f"unknown force model {force!r} (choose one of {', '.join(FORCE_MODELS)})")
     return force
 
 
@@ -64,9 +67,23 @@ class MagnetForce:
     def is_linear(self) -> bool:
         return self.kind == "linear"
 
+    def control_current(self, s, v):
+        """The controller's current change ``i = kp s + kd s'`` [A] (the only place the PD law is written)."""
+        return self.kp * np.asarray(s) + self.kd * np.asarray(v)
+
     def current(self, s, v):
         """Total coil current ``I0 + kp s + kd s'`` [A]."""
-        return self.I0 + self.kp * np.asarray(s) + self.kd * np.asarray(v)
+        return self.I0 + self.control_current(s, v)
+
+    def current_reverses(self, s, v) -> bool:
+        """Whether the coil current ``I0 + i`` becomes negative somewhere on the samples ``s, s'``."""
+        return bool(np.min(self.current(s, v)) < 0)
+
+    def _exact_open(self, s: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """``F - F0`` of the rational force where the gap is open everywhere (no guard: the fast path)."""
+        u = self.current(s, v)
+        w = self.delta0 + s
+        return self.G * (u / w) ** 2 - self.F0
 
     def exact_delta(self, s, v):
         """``F - F0`` of the rational force [N] (NaN where the gap is closed)."""
@@ -78,12 +95,23 @@ class MagnetForce:
         return F - self.F0
 
     def taylor_delta(self, s, v):
-        """``F - F0`` of the third-order expansion [N]."""
+        """``F - F0`` of the third-order expansion [N] (paper eq. 6/7)."""
         s = np.asarray(s, dtype=float)
         v = np.asarray(v, dtype=float)
         m1, m2, m3, m4, m5, m6, m7, m8 = self.mu
-        return (m1 * s + m2 * v + m3 * s * s + m4 * s * v + m5 * v * v
-                + m6 * s**3 + m7 * s * s * v + m8 * v * v * s)
+        return m1 * s + m2 * v + (s * s) * (m3 + m6 * s) + (s * v) * (m4 + m7 * s) + (v * v) * (m5 + m8 * s)
+
+    def taylor_error(self, s, v) -> float:
+        """``max |dF_taylor - dF_exact| / max |dF_exact|`` on the samples ``s, s'`` (inf if the gap closes)."""
+        s = np.asarray(s, dtype=float)
+        v = np.asarray(v, dtype=float)
+        if s.size == 0:
+            return 0.0
+        if s.min() <= -self.delta0:
+            return math.inf
+        ex = self._exact_open(s, v)
+        den = float(np.abs(ex).max())
+        return float(np.abs(self.taylor_delta(s, v) - ex).max() / den) if den > 0 else 0.0
 
     def delta(self, s, v):
         """``F - F0`` of this model [N]."""
@@ -124,7 +152,7 @@ class MagnetForce:
             out = np.tensordot(self._poly, mon, axes=(1, 0)) if s.ndim != 1 else self._poly @ mon
             return out[0], out[1], out[2]
         w = self.delta0 + s
-        u = self.I0 + self.kp * s + self.kd * v
+        u = self.current(s, v)
         with np.errstate(divide="ignore", invalid="ignore"):
             inv = np.where(w > 0, 1.0 / w, np.nan)
         inv2 = inv * inv

@@ -1,0 +1,193 @@
+"""The scaled harmonic-balance problem of the lift model, and the validity of an orbit.
+
+Scaling: unknowns are the Fourier coefficients divided by a per-DOF length
+(the static deflection of that DOF under ``max(A0, 1 % F0)`` on the car body;
+the car body moves ~60-100x more than the magnet), frequency curves continue
+in ``ln(omega / OMEGA_REF)`` and the residual is divided by that force. Swept
+parameters are divided by a typical magnitude (``SWEEP_SCALES``), and a
+sweep's unknowns by the size of the linear response over the sweep.
+
+Every physical quantity of an orbit (current, force, Taylor error) is asked of
+the model's :class:`~maglev.models.magnet_force.MagnetForce`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...errors import MaglevError
+from ...hb.residual import HBResidual
+from ...hb.stability import floquet_stability
+from ...models.lift import LiftParams, lift_system
+from ...models.magnet_force import MagnetForce, check_force_model
+from ...parameters import harmonics_count
+from .results import PeriodicSolution, Validity
+
+OMEGA_REF = 2.0 * math.pi  # rad/s: frequency scale of the continuation (1 Hz)
+SWEEP_SCALES = {"C_L": 1.0, "kp": 1000.0, "kd": 10.0, "A0": 1.0e4}
+SWEEP_UNITS = {"C_L": "-", "kp": "A/m", "kd": "A s/m", "A0": "N"}
+VALIDITY_SAMPLES = 128
+
+_BASES: dict[int, np.ndarray] = {}
+
+
+def _validity_basis(H: int) -> np.ndarray:
+    """``[1, cos k tau, sin k tau]`` on the validity grid (128 samples a period), shape (128, 2H + 1)."""
+    G = _BASES.get(H)
+    if G is None:
+        tau = 2 * math.pi * np.arange(VALIDITY_SAMPLES) / VALIDITY_SAMPLES
+        kt = np.outer(tau, np.arange(1, H + 1))
+        G = _BASES[H] = np.hstack([np.ones((VALIDITY_SAMPLES, 1)), np.cos(kt), np.sin(kt)])
+    return G
+
+
+def orbit_samples(a0: float, cos: np.ndarray, sin: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray]:
+    """``s`` and ``s'`` of one DOF's series on the validity grid, in one matrix product."""
+    H = cos.shape[-1]
+    k = np.arange(1, H + 1) * omega
+    C = np.empty((2 * H + 1, 2))  # rows [a0, cos, sin] and [0, k sin, -k cos]
+    C[0] = (a0, 0.0)
+    C[1:H + 1, 0], C[H + 1:, 0] = cos, sin
+    C[1:H + 1, 1], C[H + 1:, 1] = k * sin, -k * cos
+    sv = _validity_basis(H) @ C
+    return sv[:, 0], sv[:, 1]
+
+
+def assess_validity(params: LiftParams, mf: MagnetForce, a0, cos, sin, omega: float) -> Validity:
+    """Validity indicators of an orbit (peak gap and current ratios, current reversal, Taylor error)."""
+    s, v = orbit_samples(a0[2], cos[2], sin[2], omega)
+    i = mf.control_current(s, v)
+    gap = float(np.abs(s).max() / params.delta0)
+    cur = float(np.abs(i).max() / mf.I0) if mf.I0 > 0 else math.inf
+    rev = mf.current_reverses(s, v)
+    warns = []
+    if gap >= 1.0:
+        warns.append(f"peak |s| is {gap:.2f} delta0: the orbit leaves the physical gap")
+    elif gap > 0.5:
+        warns.append(f"peak |s| is {gap:.2f} delta0: far outside small-gap linearisation")
+    if rev:
+        warns.append("the coil current I0 + i becomes negative, which a real magnet cannot do")
+    terr = None
+    if mf.kind == "taylor3":
+        terr = mf.taylor_error(s, v)
+        if terr > 0.1:
+            warns.append(f"the third-order force differs from the exact one by {100 * min(terr, 99.99):.0f} % "
+                         "on this orbit")
+    return Validity(gap, cur, rev, terr, warns)
+
+
+class LiftHB:
+    """Scaled HB problem of the lift model at fixed parameters (used by every HB function here).
+
+    ``dof_scale`` (per DOF [m]) overrides the static-deflection scale of the unknowns.
+    """
+
+    def __init__(self, params: LiftParams, force: str, harmonics: int, n_samples: int | None = None,
+                 dof_scale: np.ndarray | None = None):
+        check_force_model(force)
+        self.params = params
+        self.force = force
+        self.H = harmonics_count(harmonics)
+        self.system, self.mf = lift_system(params, force)
+        self.res = HBResidual(self.system, self.H, n_samples)
+        d = params.derived()
+        self.F_ref = max(params.A0, 0.01 * d.F0)
+        if dof_scale is None:
+            static = np.abs(np.linalg.solve(self.system.K, np.array([self.F_ref, 0.0, 0.0])))
+            dof_scale = np.maximum(static, 1e-12)
+        self.dof_scale = np.asarray(dof_scale, dtype=float)
+        self.xs = np.repeat(self.dof_scale, self.res.m)
+
+    def fun_omega(self, y: np.ndarray, lam: float):
+        """Scaled residual with ``lam = omega / OMEGA_REF``."""
+        R, J, Jw = self.res.evaluate(y * self.xs, lam * OMEGA_REF)
+        inv = 1.0 / self.F_ref
+        return R * inv, J * (self.xs * inv), Jw * (OMEGA_REF * inv)
+
+    def fun_logomega(self, y: np.ndarray, lam: float):
+        """Scaled residual with ``lam = ln(omega / OMEGA_REF)`` (the frequency-continuation parameter)."""
+        omega = OMEGA_REF * math.exp(lam)
+        R, J, Jw = self.res.evaluate(y * self.xs, omega)
+        inv = 1.0 / self.F_ref
+        return R * inv, J * (self.xs * inv), Jw * (omega * inv)
+
+    def _magnet_series(self, a: np.ndarray):
+        c = a[self.res.sl]
+        return c[0], c[1:self.H + 1], c[self.H + 1:]
+
+    def gap_samples(self, y: np.ndarray) -> np.ndarray:
+        """The gap change ``s`` on a fine grid (128 samples per period) for scaled unknowns ``y``."""
+        a0, c, s = self._magnet_series(y * self.xs)
+        return _validity_basis(self.H) @ np.r_[a0, c, s]
+
+    def current_reverses(self, a: np.ndarray, omega: float) -> bool:
+        """Whether the coil current becomes negative on the orbit of coefficients ``a`` [m] (asks the model)."""
+        s, v = orbit_samples(*self._magnet_series(a), omega)
+        return self.mf.current_reverses(s, v)
+
+    def solution(self, a: np.ndarray, omega: float, *, stability: bool, residual: float,
+                 converged: bool, message: str = "") -> PeriodicSolution:
+        a0, cos, sin = self.res.unpack(a)
+        exps = np.zeros(0, complex)
+        mult = np.zeros(0, complex)
+        stable = None
+        if stability and converged:
+            hr = floquet_stability(self.res, a, omega)
+            exps, mult, stable = hr.exponents, hr.multipliers, hr.stable
+        val = assess_validity(self.params, self.mf, a0, cos, sin, omega)
+        return PeriodicSolution(
+            f=omega / (2 * math.pi), omega=omega, harmonics=self.H, force=self.force,
+            a0=np.array(a0), cos=np.array(cos), sin=np.array(sin), stable=stable,
+            multipliers=mult, validity=val, residual=residual, converged=converged,
+            message=message or ("converged" if converged else "not converged"),
+            params=self.params, exponents=exps,
+        )
+
+
+class SweepProblem:
+    """Residual of the lift HB at fixed omega as a function of one parameter (scaled by ``scale``).
+
+    The unknowns are scaled by the response's size over the sweep, not by the
+    static deflection: near a resonance the orbit is many times the static
+    deflection, so with static scales the arclength is almost all coefficient
+    change and the parameter advances by tiny steps (an A0 sweep at 1 Hz took
+    ~1000 points). Per DOF, the largest coefficient of the linear response at
+    the sweep's ends ``values`` (at least the static deflection) is used.
+    """
+
+    def __init__(self, params: LiftParams, name: str, force: str, H: int, omega: float, scale: float,
+                 values: tuple[float, ...] = ()):
+        self.base, self.name, self.force, self.H, self.omega, self.scale = params, name, force, H, omega, scale
+        self._cache: dict[float, LiftHB] = {}
+        static = LiftHB(params, force, H)
+        dof_scale = static.dof_scale.copy()
+        for v in values:
+            lin = np.abs(self.hb(v / scale).res.linear_solution(omega)).reshape(static.res.n, static.res.m)
+            dof_scale = np.maximum(dof_scale, lin.max(axis=1))
+        self.ref = LiftHB(params, force, H, dof_scale=dof_scale)
+
+    def hb(self, lam: float) -> LiftHB:
+        hb = self._cache.get(lam)
+        if hb is None:
+            if len(self._cache) > 8:
+                self._cache.clear()
+            p = self.base.replace(**{self.name: lam * self.scale})
+            hb = LiftHB(p, self.force, self.H)
+            self._cache[lam] = hb
+        return hb
+
+    def fun(self, y: np.ndarray, lam: float):
+        ref = self.ref
+        a = y * ref.xs
+        try:
+            hb = self.hb(lam)
+            R, J, _ = hb.res.evaluate(a, self.omega)
+            dl = 1e-6 * max(1.0, abs(lam))
+            R2 = self.hb(lam + dl).res.evaluate(a, self.omega, jacobian=False)
+        except MaglevError:
+            n = y.size
+            return np.full(n, np.nan), np.full((n, n), np.nan), np.full(n, np.nan)
+        inv = 1.0 / ref.F_ref
+        return R * inv, J * (ref.xs * inv), (R2 - R) / dl * inv

@@ -1,0 +1,282 @@
+"""Result types of Study A (plain dataclasses with units, a status code and one table each)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...continuation import Fold
+from ...hb.basis import evaluate_series, evaluate_series_derivative
+from ...models.lift import DOFS, LiftParams, magnet_force
+from ...models.magnet_force import MagnetForce
+from ...results import Column, Table
+from ...status import Status, is_good
+
+
+@dataclass
+class Validity:
+    """Whether a periodic solution lies where the model means something."""
+
+    peak_gap_ratio: float  # peak |s| / delta0
+    peak_current_ratio: float  # peak |i| / I0
+    current_reverses: bool  # I0 + i < 0 somewhere on the orbit
+    taylor_error: float | None  # max |dF_taylor - dF_exact| / max |dF_exact| (taylor3 only)
+    warnings: list = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.warnings
+
+    def to_dict(self) -> dict:
+        return {
+            "peak_gap_ratio": self.peak_gap_ratio,
+            "peak_current_ratio": self.peak_current_ratio,
+            "current_reverses": self.current_reverses,
+            "taylor_error": self.taylor_error,
+            "warnings": list(self.warnings),
+            "ok": self.ok,
+        }
+
+
+@dataclass
+class PeriodicSolution:
+    """A periodic response ``q(t) = a0 + sum cos_k cos(k w t) + sin_k sin(k w t)`` [m].
+
+    ``status`` is ``COMPLETE`` for a converged orbit inside the model's range,
+    ``INVALID`` for a converged one outside it (see ``validity``) and
+    ``NOT_CONVERGED`` otherwise; ``success`` is true only for ``COMPLETE``.
+    """
+
+    f: float  # [Hz]
+    omega: float  # [rad/s]
+    harmonics: int
+    force: str
+    a0: np.ndarray  # (3,) [m]
+    cos: np.ndarray  # (3, H) [m]
+    sin: np.ndarray  # (3, H) [m]
+    stable: bool | None
+    multipliers: np.ndarray
+    validity: Validity
+    residual: float  # [N]
+    converged: bool
+    message: str
+    params: LiftParams
+    exponents: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))
+    dofs: tuple = DOFS
+    status: Status | None = None  # derived from converged / validity when not given
+
+    def __post_init__(self) -> None:
+        if self.status is None:
+            self.status = (Status.NOT_CONVERGED if not self.converged
+                           else Status.COMPLETE if self.validity.ok else Status.INVALID)
+
+    @property
+    def success(self) -> bool:
+        return is_good(self.status)
+
+    @property
+    def amplitude(self) -> np.ndarray:
+        return np.hypot(self.cos, self.sin)
+
+    @property
+    def period(self) -> float:
+        return 2.0 * math.pi / self.omega
+
+    def _force_model(self) -> MagnetForce:
+        return magnet_force(self.params, self.force)
+
+    def displacement(self, t) -> np.ndarray:
+        """``q(t)``, shape (3, n) [m]."""
+        return evaluate_series(self.a0, self.cos, self.sin, self.omega, t)
+
+    def velocity(self, t) -> np.ndarray:
+        """``q'(t)``, shape (3, n) [m/s]."""
+        return evaluate_series_derivative(self.cos, self.sin, self.omega, t)
+
+    def current(self, t) -> np.ndarray:
+        """Total coil current ``I0 + kp s + kd s'`` [A]."""
+        return self._force_model().current(self.displacement(t)[2], self.velocity(t)[2])
+
+    def magnet_force(self, t) -> np.ndarray:
+        """Total magnet force ``F0 + dF`` of this solution's force model [N]."""
+        return self._force_model().total(self.displacement(t)[2], self.velocity(t)[2])
+
+    def table(self) -> Table:
+        """Fourier coefficients per harmonic (row 0: the offset ``a0``)."""
+        cols = [Column("harmonic", "", np.arange(0, self.harmonics + 1))]
+        amp = self.amplitude
+        for j, d in enumerate(self.dofs):
+            cols += [Column(f"{d} cos", "m", np.r_[self.a0[j], self.cos[j]]),
+                     Column(f"{d} sin", "m", np.r_[0.0, self.sin[j]]),
+                     Column(f"{d} amplitude", "m", np.r_[abs(self.a0[j]), amp[j]])]
+        return Table(tuple(cols))
+
+    def to_dict(self) -> dict:
+        return {
+            "f": self.f, "omega": self.omega, "harmonics": self.harmonics, "force": self.force,
+            "dofs": list(self.dofs), "a0": self.a0, "cos": self.cos, "sin": self.sin,
+            "amplitude": self.amplitude, "stable": self.stable, "multipliers": self.multipliers,
+            "validity": self.validity.to_dict(), "residual": self.residual, "converged": self.converged,
+            "status": self.status.value, "success": self.success, "message": self.message,
+        }
+
+
+@dataclass
+class Curve:
+    """Periodic solutions against ``f`` or a swept parameter, in one or two branches.
+
+    ``branch[i]`` is 0 for points traced from the start of the range (``fmin``
+    or ``start``) and 1 for points traced back from its end, used when the
+    first run cannot reach the end; :meth:`segments` gives the index arrays of
+    the branches, each in continuation order. ``complete`` means the union of
+    the branches covers the range; otherwise ``gap`` is the uncovered
+    ``(low, high)`` interval (or ``None``), ``status`` says why in a code and
+    ``message`` in words. ``folds`` are :class:`maglev.continuation.Fold` in
+    the curve's unit.
+    """
+
+    parameter: str
+    unit: str
+    points: list
+    folds: list
+    complete: bool
+    success: bool
+    message: str
+    seconds: float
+    force: str = "taylor3"
+    harmonics: int = 5
+    branch: np.ndarray | None = None
+    gap: tuple | None = None
+    status: Status | None = None  # COMPLETE when complete and not given
+
+    def __post_init__(self) -> None:
+        if self.branch is None:
+            self.branch = np.zeros(len(self.points), dtype=int)
+        self.branch = np.asarray(self.branch, dtype=int).reshape(-1)
+        if self.branch.size != len(self.points):
+            raise ValueError("Curve.branch needs one entry per point")
+        if self.status is None:
+            self.status = Status.COMPLETE if self.complete else Status.FAILED
+
+    def segments(self) -> list:
+        """Index arrays of the branches (0 first), each in continuation order; empty branches omitted."""
+        return [np.flatnonzero(self.branch == b) for b in np.unique(self.branch)]
+
+    @property
+    def values(self) -> np.ndarray:
+        if self.parameter == "f":
+            return np.array([p.f for p in self.points])
+        return np.array([getattr(p.params, self.parameter) for p in self.points])
+
+    @property
+    def amplitude1(self) -> np.ndarray:
+        return np.array([p.amplitude[:, 0] for p in self.points]).reshape(-1, 3)
+
+    @property
+    def a0(self) -> np.ndarray:
+        return np.array([p.a0 for p in self.points]).reshape(-1, 3)
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.array([p.stable for p in self.points], dtype=object)
+
+    def table(self) -> Table:
+        """The curve's one table: parameter, offsets, first-harmonic amplitudes, stability, branch.
+
+        ``stable`` is 1/0 (empty where not computed); ``branch`` is 0 for
+        points traced from the start of the range, 1 for those traced back
+        from its end. The CLI's ``--csv`` and the dashboard write exactly this.
+        """
+        a0, a1 = self.a0, self.amplitude1
+        cols = [Column(self.parameter, self.unit, self.values)]
+        cols += [Column(f"{d} a0", "m", a0[:, j]) for j, d in enumerate(DOFS)]
+        cols += [Column(f"{d} amplitude1", "m", a1[:, j]) for j, d in enumerate(DOFS)]
+        cols.append(Column("stable", "", np.array([np.nan if s is None else float(bool(s)) for s in self.stable])))
+        cols.append(Column("branch", "", np.asarray(self.branch, dtype=float)))
+        return Table(tuple(cols))
+
+    def to_dict(self) -> dict:
+        pts = []
+        for p, v, b in zip(self.points, self.values, self.branch):
+            pts.append({
+                self.parameter: float(v), "f": p.f, "a0": p.a0, "amplitude1": p.amplitude[:, 0],
+                "amplitude": p.amplitude, "stable": p.stable, "branch": int(b),
+                "validity_ok": p.validity.ok, "peak_gap_ratio": p.validity.peak_gap_ratio,
+            })
+        return {
+            "parameter": self.parameter, "unit": self.unit, "force": self.force, "harmonics": self.harmonics,
+            "dofs": list(DOFS), "points": pts,
+            "folds": [{"index": f.index, "value": f.value, "kind": f.kind, "direction": f.direction}
+                      for f in self.folds],
+            "complete": self.complete,
+            "gap": None if self.gap is None else [float(self.gap[0]), float(self.gap[1])],
+            "status": self.status.value, "success": self.success, "message": self.message, "seconds": self.seconds,
+        }
+
+
+@dataclass
+class LiftModes:
+    eigenvalues: np.ndarray  # (6,) complex [1/s], sorted by magnitude
+    frequencies_hz: np.ndarray  # one per mode (complex pair or real eigenvalue): |lambda| / 2 pi
+    damping_ratios: np.ndarray  # -Re(lambda) / |lambda| (1 for a real, overdamped eigenvalue)
+    stable: bool
+    success: bool
+    message: str
+    kp_min: float  # [A/m]
+    status: Status = Status.COMPLETE  # UNSTABLE for an unstable equilibrium
+
+    def table(self) -> Table:
+        n = len(self.frequencies_hz)
+        return Table((Column("mode", "", np.arange(1, n + 1)), Column("f", "Hz", self.frequencies_hz),
+                      Column("damping ratio", "", self.damping_ratios)))
+
+    def to_dict(self) -> dict:
+        return {
+            "eigenvalues": self.eigenvalues, "frequencies_hz": self.frequencies_hz,
+            "damping_ratios": self.damping_ratios, "stable": self.stable, "status": self.status.value,
+            "success": self.success, "message": self.message, "kp_min": self.kp_min,
+        }
+
+
+@dataclass
+class LiftSimResult:
+    """A time integration of the lift model (``q``, ``v`` per DOF ``z_c, z_f, s``)."""
+
+    t: np.ndarray  # [s]
+    q: np.ndarray  # (3, n) [m]
+    v: np.ndarray  # (3, n) [m/s]
+    current: np.ndarray  # total coil current [A]
+    force: np.ndarray  # total magnet force [N]
+    success: bool
+    message: str
+    events: list
+    gap_closed: bool
+    steady: dict | None  # a0, cos, sin, amplitude of the last period [m] (None if it stopped early)
+    f: float = 0.0  # [Hz]
+    force_model: str = "taylor3"
+    seconds: float = 0.0
+    status: Status | None = None  # COMPLETE, GAP_CLOSED, DIVERGED (escaped) or FAILED
+
+    def __post_init__(self) -> None:
+        if self.status is None:
+            names = {e.get("name") for e in self.events}
+            self.status = (Status.COMPLETE if self.success else Status.GAP_CLOSED if self.gap_closed
+                           else Status.DIVERGED if "escaped" in names else Status.FAILED)
+
+    def table(self) -> Table:
+        cols = [Column("t", "s", self.t)] + [Column(d, "m", self.q[j]) for j, d in enumerate(DOFS)]
+        cols += [Column("current", "A", self.current), Column("force", "N", self.force)]
+        return Table(tuple(cols))
+
+    def to_dict(self) -> dict:
+        return {
+            "f": self.f, "force": self.force_model, "dofs": list(DOFS), "status": self.status.value,
+            "success": self.success, "message": self.message, "events": self.events,
+            "gap_closed": self.gap_closed, "steady": self.steady, "seconds": self.seconds,
+            "samples": int(self.t.size),
+        }
+
+
+__all__ = ["Validity", "PeriodicSolution", "Fold", "Curve", "LiftModes", "LiftSimResult"]
