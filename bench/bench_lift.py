@@ -405,7 +405,7 @@ def run_maglev_duffing(case: DuffingCase, stability: bool) -> DuffingCurve:
     seconds = time.perf_counter() - t0
     if not (curve.success and curve.complete):
         raise RuntimeError(f"maglev Duffing curve failed: {curve.message}")
-    folds = [float(fd["omega"]) for fd in curve.folds]
+    folds = [float(fd.value) for fd in curve.folds]
     return DuffingCurve(curve.omega, curve.amplitude1, folds, len(curve.points), seconds, curve.message)
 
 

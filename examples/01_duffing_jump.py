@@ -30,7 +30,7 @@ def main() -> None:
     i = int(np.argmax(amp))
     print(f"peak amplitude {amp[i]:.4f} m at omega = {curve.omega[i]:.4f} rad/s")
     for fold in curve.folds:
-        print(f"fold at omega = {fold['omega']:.4f} rad/s")
+        print(f"fold at omega = {fold.value:.4f} rad/s")
     stable = np.array([bool(s) for s in curve.stable])
     print(f"{stable.sum()} stable and {(~stable).sum()} unstable points")
     # largest distance of each HB point to the nearest closed-form amplitude at its frequency

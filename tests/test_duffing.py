@@ -21,8 +21,8 @@ def test_single_harmonic_curve_matches_closed_form_with_two_folds():
     for q in c.points:
         closed = single_harmonic_amplitudes(p, q.omega)
         assert np.min(np.abs(closed - q.amplitude[0])) < 1e-8
-    assert [f["direction"] for f in c.folds] == ["max", "min"]
-    w_up, w_dn = c.folds[0]["omega"], c.folds[1]["omega"]
+    assert [f.direction for f in c.folds] == ["max", "min"]
+    w_up, w_dn = c.folds[0].value, c.folds[1].value
     assert w_dn < w_up
     # the jump: three closed-form solutions strictly between the folds, one outside
     assert len(single_harmonic_amplitudes(p, 0.5 * (w_up + w_dn))) == 3
@@ -44,7 +44,7 @@ def _branch_points(curve, omega):
 def test_unstable_middle_branch_leaves_in_time_integration_and_stable_ones_stay():
     p = DuffingParams()
     c = frequency_response(p, 0.5, 3.0, harmonics=7)
-    w_mid = 0.5 * (c.folds[0]["omega"] + c.folds[1]["omega"])
+    w_mid = 0.5 * (c.folds[0].value + c.folds[1].value)
     pts = sorted(_branch_points(c, w_mid), key=lambda q: q.amplitude[0])
     assert len(pts) == 3
     assert [q.stable for q in pts] == [True, False, True]
@@ -71,7 +71,7 @@ def test_floquet_multipliers_agree_with_monodromy_from_time_integration():
     sysm = duffing_system(p)
     c = frequency_response(p, 0.5, 3.0, harmonics=7)
     res = HBResidual(sysm, 7)
-    picks = [c.points[5], c.points[(c.folds[0]["index"] + c.folds[1]["index"]) // 2], c.points[-5]]
+    picks = [c.points[5], c.points[(c.folds[0].index + c.folds[1].index) // 2], c.points[-5]]
     for q in picks:
         a = res.pack([q.a0], q.cos[None], q.sin[None])
         hr = floquet_stability(res, a, q.omega)

@@ -13,7 +13,7 @@ import argparse
 import sys
 
 from ..errors import MaglevError
-from . import dashboard, duffing, guideway, lift
+from . import dashboard, duffing, guideway, lift, record
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
@@ -25,7 +25,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Maglev Studio: parameter studies of EMS maglev vehicle dynamics.",
     )
     sub = parser.add_subparsers(dest="study", metavar="STUDY", required=True)
-    lift.register(sub)
+    record.register_lift(lift.register(sub))
     guideway.register(sub)
     duffing.register(sub)
     dashboard.register(sub)

@@ -10,36 +10,32 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
-
 from ..models.duffing import DuffingParams, single_harmonic_amplitudes
+from ..parameters import frequency_range, harmonics_count
 from .common import add_output_options, add_parameter_options, emit, parameters_from_args
-from .lift import _number
 
 
 def _cmd_frc(args) -> int:
     from ..studies.duffing import frequency_response
 
     params = parameters_from_args(DuffingParams(), args)
-    H = _number(args.harmonics, "harmonics", positive=True, integer=True)
-    curve = frequency_response(params, _number(args.wmin, "wmin", positive=True),
-                               _number(args.wmax, "wmax", positive=True), harmonics=H,
-                               stability=not args.no_stability)
+    H = harmonics_count(args.harmonics, "--harmonics")
+    wmin, wmax = frequency_range(args.wmin, args.wmax, "rad/s", ("--wmin", "--wmax"))
+    curve = frequency_response(params, wmin, wmax, harmonics=H, stability=not args.no_stability)
     d = curve.to_dict()
     d["parameters"] = params.as_dict()
-    lines = [f"{len(curve.points)} points in {curve.seconds * 1e3:.0f} ms (H = {H}): {curve.message}"]
+    lines = [f"{len(curve.points)} points in {curve.seconds * 1e3:.0f} ms (H = {H}, {curve.status.value}): "
+             f"{curve.message}"]
     for fd in curve.folds:
-        lines.append(f"fold ({fd['direction']}) at omega = {fd['omega']:.5g} rad/s")
-    header = ["omega [rad/s]", "a0 [m]", "amplitude1 [m]", "stable"]
-    cols = [curve.omega, [p.a0 for p in curve.points], curve.amplitude1,
-            [np.nan if s is None else float(bool(s)) for s in curve.stable]]
+        lines.append(f"fold ({fd.direction}) at omega = {fd.value:.5g} rad/s")
+    table = curve.table()
     if args.closed_form:
         d["closed_form"] = [{"omega": w, "amplitudes": single_harmonic_amplitudes(params, w)} for w in curve.omega]
-    emit(args, d, "\n".join(lines), (header, cols))
+    emit(args, d, "\n".join(lines), (table.header, [c.values for c in table.columns]))
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     duff = sub.add_parser("duffing", help="the forced Duffing oscillator (harmonic balance, teaching)",
                           description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     dsub = duff.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -52,3 +48,4 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_parameter_options(p)
     add_output_options(p)
     p.set_defaults(func=_cmd_frc)
+    return dsub

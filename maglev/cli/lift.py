@@ -2,7 +2,8 @@
 
 Subcommands: ``modes``, ``periodic --f HZ``, ``frc --fmin --fmax``,
 ``sweep --param NAME --from --to --f HZ``, ``timesim --f HZ --periods N``
-(and ``record``, registered by :mod:`maglev.cli.record`). Every one takes
+(and ``record``, grafted on by :mod:`maglev.cli.record` onto the
+sub-commands :func:`register` returns). Every one takes
 ``--set NAME=VALUE`` (repeatable), ``--params FILE``, ``--force``,
 ``--harmonics``, ``--json PATH|-`` and ``--csv PATH``.
 """
@@ -10,33 +11,19 @@ Subcommands: ``modes``, ``periodic --f HZ``, ``frc --fmin --fmax``,
 from __future__ import annotations
 
 import argparse
-import math
 
 import numpy as np
 
-from ..errors import NotConvergedError, ParameterError
+from ..errors import NotConvergedError
 from ..models.lift import DOFS, LiftParams
 from ..models.magnet_force import FORCE_MODELS
+from ..parameters import harmonics_count, number
+from ..results import Table
 from .common import add_output_options, add_parameter_options, emit, parameters_from_args
 
 
-def _number(value, name: str, *, positive: bool = False, integer: bool = False) -> float:
-    try:
-        x = float(str(value).strip())
-    except (TypeError, ValueError):
-        raise ParameterError(f"--{name} must be a number, not {value!r}") from None
-    if not math.isfinite(x):
-        raise ParameterError(f"--{name} must be finite, not {value!r}")
-    if positive and x <= 0:
-        raise ParameterError(f"--{name} must be > 0, not {value!r}")
-    if integer:
-        if x != int(x):
-            raise ParameterError(f"--{name} must be an integer, not {value!r}")
-        return int(x)
-    return x
-
-
-def _common(p: argparse.ArgumentParser, *, hb: bool = True) -> None:
+def add_lift_options(p: argparse.ArgumentParser, *, hb: bool = True) -> None:
+    """``--set``/``--params``, ``--force``, ``--harmonics`` (with ``hb``), ``--json`` and ``--csv``."""
     add_parameter_options(p)
     p.add_argument("--force", default="taylor3", choices=FORCE_MODELS,
                    help="magnet force model: linear (mu1, mu2), taylor3 (paper eq. 6/7), exact (rational)")
@@ -45,15 +32,19 @@ def _common(p: argparse.ArgumentParser, *, hb: bool = True) -> None:
     add_output_options(p)
 
 
-def _harmonics(args) -> int:
-    H = _number(args.harmonics, "harmonics", positive=True, integer=True)
-    if H > 50:
-        raise ParameterError("--harmonics must be at most 50")
-    return H
+def harmonics(args: argparse.Namespace) -> int:
+    """``--harmonics`` as an integer in 1..50 (one clear error otherwise)."""
+    return harmonics_count(args.harmonics, "--harmonics")
 
 
-def _params(args) -> LiftParams:
+def lift_params(args: argparse.Namespace) -> LiftParams:
+    """The lift parameters: defaults, then ``--params FILE``, then each ``--set``."""
     return parameters_from_args(LiftParams(), args)
+
+
+def _table(table: Table) -> tuple[list[str], list]:
+    """A result's :class:`~maglev.results.Table` in the form :func:`emit` writes."""
+    return table.header, [c.values for c in table.columns]
 
 
 def _with_params(d: dict, params: LiftParams) -> dict:
@@ -64,20 +55,19 @@ def _with_params(d: dict, params: LiftParams) -> dict:
 
 
 def _cmd_modes(args) -> int:
-    from ..studies.lift import linear_modes
+    from ..studies import lift as study
 
-    params = _params(args)
-    m = linear_modes(params)
+    params = lift_params(args)
+    m = study.linear_modes(params)
     lines = [m.message, "mode  f [Hz]     damping ratio"]
     for i, (f, z) in enumerate(zip(m.frequencies_hz, m.damping_ratios), 1):
         lines.append(f"{i:4d}  {f:9.4f}  {z:.4f}")
-    table = (["mode", "f [Hz]", "damping ratio"],
-             [np.arange(1, len(m.frequencies_hz) + 1), m.frequencies_hz, m.damping_ratios])
-    emit(args, _with_params(m.to_dict(), params), "\n".join(lines), table)
+    emit(args, _with_params(m.to_dict(), params), "\n".join(lines), _table(m.table()))
     return 0
 
 
-def _solution_summary(sol) -> str:
+def solution_summary(sol) -> str:
+    """The paragraph printed for a periodic solution."""
     a1 = sol.amplitude[:, 0] * 1e3
     st = {True: "stable", False: "unstable", None: "stability not computed"}[sol.stable]
     lines = [
@@ -91,47 +81,24 @@ def _solution_summary(sol) -> str:
 
 
 def _cmd_periodic(args) -> int:
-    from ..studies.lift import periodic_solution
+    from ..studies import lift as study
 
-    params = _params(args)
-    f = _number(args.f, "f", positive=True)
-    sol = periodic_solution(params, f, force=args.force, harmonics=_harmonics(args),
+    params = lift_params(args)
+    f = number(args.f, "--f", positive=True)
+    sol = study.periodic_solution(params, f, force=args.force, harmonics=harmonics(args),
                             stability=not args.no_stability)
-    H = sol.harmonics
-    cols = [np.arange(0, H + 1)]
-    header = ["harmonic"]
-    for j, d in enumerate(DOFS):
-        header += [f"{d} cos [m]", f"{d} sin [m]", f"{d} amplitude [m]"]
-        cols += [np.r_[sol.a0[j], sol.cos[j]], np.r_[0.0, sol.sin[j]], np.r_[abs(sol.a0[j]), sol.amplitude[j]]]
-    emit(args, _with_params(sol.to_dict(), params), _solution_summary(sol), (header, cols))
+    emit(args, _with_params(sol.to_dict(), params), solution_summary(sol), _table(sol.table()))
     if not sol.converged:
         raise NotConvergedError(sol.message)
     return 0
 
 
-def _curve_table(curve):
-    name = curve.parameter
-    unit = curve.unit
-    header = [f"{name} [{unit}]"]
-    cols = [curve.values]
-    for j, d in enumerate(DOFS):
-        header.append(f"{d} a0 [m]")
-        cols.append(curve.a0[:, j] if len(curve.points) else np.zeros(0))
-    for j, d in enumerate(DOFS):
-        header.append(f"{d} amplitude1 [m]")
-        cols.append(curve.amplitude1[:, j] if len(curve.points) else np.zeros(0))
-    header.append("stable")
-    cols.append([np.nan if s is None else float(bool(s)) for s in curve.stable])
-    header.append("branch")  # 0: traced from the start of the range, 1: traced back from its end
-    cols.append(np.asarray(curve.branch, dtype=float))
-    return header, cols
-
-
-def _curve_summary(curve) -> str:
+def curve_summary(curve) -> str:
+    """The paragraph printed for a frequency or parameter curve."""
     n_unst = sum(1 for s in curve.stable if s is False)
     lines = [
         f"{len(curve.points)} points in {curve.seconds * 1e3:.0f} ms ({curve.force}, H = {curve.harmonics}); "
-        f"{'complete' if curve.complete else 'incomplete'}: {curve.message}",
+        f"{'complete' if curve.complete else 'incomplete'} ({curve.status.value}): {curve.message}",
     ]
     if len(curve.points):
         i = int(np.argmax(curve.amplitude1[:, 2]))
@@ -143,59 +110,59 @@ def _curve_summary(curve) -> str:
 
 
 def _cmd_frc(args) -> int:
-    from ..studies.lift import frequency_response
+    from ..studies import lift as study
 
-    params = _params(args)
-    fmin = _number(args.fmin, "fmin", positive=True)
-    fmax = _number(args.fmax, "fmax", positive=True)
-    curve = frequency_response(params, fmin, fmax, force=args.force, harmonics=_harmonics(args),
+    params = lift_params(args)
+    fmin = number(args.fmin, "--fmin", positive=True)
+    fmax = number(args.fmax, "--fmax", positive=True)
+    curve = study.frequency_response(params, fmin, fmax, force=args.force, harmonics=harmonics(args),
                                stability=not args.no_stability)
-    emit(args, _with_params(curve.to_dict(), params), _curve_summary(curve), _curve_table(curve))
+    emit(args, _with_params(curve.to_dict(), params), curve_summary(curve), _table(curve.table()))
     return 0
 
 
 def _cmd_sweep(args) -> int:
-    from ..studies.lift import parameter_sweep
+    from ..studies import lift as study
 
-    params = _params(args)
-    curve = parameter_sweep(params, args.param, _number(args.start, "from"), _number(args.stop, "to"),
-                            f=_number(args.f, "f", positive=True), force=args.force, harmonics=_harmonics(args),
+    params = lift_params(args)
+    curve = study.parameter_sweep(params, args.param, number(args.start, "--from"), number(args.stop, "--to"),
+                            f=number(args.f, "--f", positive=True), force=args.force, harmonics=harmonics(args),
                             stability=not args.no_stability)
-    emit(args, _with_params(curve.to_dict(), params), _curve_summary(curve), _curve_table(curve))
+    emit(args, _with_params(curve.to_dict(), params), curve_summary(curve), _table(curve.table()))
     return 0
 
 
 def _cmd_timesim(args) -> int:
-    from ..studies.lift import periodic_solution, time_simulation
+    from ..studies import lift as study
 
-    params = _params(args)
-    f = _number(args.f, "f", positive=True)
-    periods = _number(args.periods, "periods", positive=True)
-    H = _harmonics(args)
+    params = lift_params(args)
+    f = number(args.f, "--f", positive=True)
+    periods = number(args.periods, "--periods", positive=True)
+    H = harmonics(args)
     initial = None
     if args.from_hb:
-        initial = periodic_solution(params, f, force=args.force, harmonics=H, stability=False)
+        initial = study.periodic_solution(params, f, force=args.force, harmonics=H, stability=False)
         if not initial.converged:
             raise NotConvergedError(f"no harmonic-balance solution to start from: {initial.message}")
-    sim = time_simulation(params, f, periods=periods, force=args.force, initial=initial, harmonics=H)
+    sim = study.time_simulation(params, f, periods=periods, force=args.force, initial=initial, harmonics=H)
     d = sim.to_dict()
-    if initial is not None and sim.steady is not None:
-        a_hb = initial.amplitude[:, 0]
-        a_ti = sim.steady["amplitude"][:, 0]
-        d["hb_first_harmonic_relative_difference"] = np.abs(a_ti - a_hb) / np.maximum(np.abs(a_hb), 1e-300)
     lines = [f"f = {f:g} Hz, {args.force}: {sim.message} ({sim.seconds:.2f} s, {sim.t.size} samples)"]
+    if initial is not None:
+        agreement = study.compare_with_time_integration(initial, sim)
+        d["agreement"] = agreement.to_dict()
+        d["hb_first_harmonic_relative_difference"] = agreement.first_harmonic_difference
+        lines.append(agreement.message)
     if sim.steady is not None:
         lines.append("last-period first-harmonic amplitude [mm]: " + ", ".join(
             f"{n} {a * 1e3:.4g}" for n, a in zip(DOFS, sim.steady["amplitude"][:, 0])))
         lines.append("last-period offset a0 [mm]: " + ", ".join(
             f"{n} {a * 1e3:.4g}" for n, a in zip(DOFS, sim.steady["a0"])))
-    table = (["t [s]", "z_c [m]", "z_f [m]", "s [m]", "current [A]", "force [N]"],
-             [sim.t, sim.q[0], sim.q[1], sim.q[2], sim.current, sim.force])
-    emit(args, _with_params(d, params), "\n".join(lines), table)
+    emit(args, _with_params(d, params), "\n".join(lines), _table(sim.table()))
     return 0
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
+    """Add ``maglev lift ...``; returns the lift sub-commands (``maglev.cli.record`` adds ``record`` to them)."""
     lift = sub.add_parser("lift", help="Study A: two-stage suspension under aerodynamic lift (harmonic balance)",
                           description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     lsub = lift.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -208,14 +175,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = lsub.add_parser("periodic", help="one periodic solution at a lift frequency")
     p.add_argument("--f", required=True, metavar="HZ", help="lift frequency [Hz]")
     p.add_argument("--no-stability", action="store_true", help="skip the Floquet multipliers")
-    _common(p)
+    add_lift_options(p)
     p.set_defaults(func=_cmd_periodic)
 
     p = lsub.add_parser("frc", help="amplitude-frequency curve by arc-length continuation")
     p.add_argument("--fmin", default="0.2", metavar="HZ", help="start frequency [Hz] (default 0.2)")
     p.add_argument("--fmax", default="30", metavar="HZ", help="end frequency [Hz] (default 30)")
     p.add_argument("--no-stability", action="store_true", help="skip the Floquet multipliers")
-    _common(p)
+    add_lift_options(p)
     p.set_defaults(func=_cmd_frc)
 
     p = lsub.add_parser("sweep", help="continuation in C_L, kp, kd or A0 at a fixed frequency")
@@ -224,16 +191,25 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--to", dest="stop", required=True, metavar="VALUE", help="end value (SI)")
     p.add_argument("--f", default="1.0", metavar="HZ", help="lift frequency [Hz] (default 1)")
     p.add_argument("--no-stability", action="store_true", help="skip the Floquet multipliers")
-    _common(p)
+    add_lift_options(p)
     p.set_defaults(func=_cmd_sweep)
 
     p = lsub.add_parser("timesim", help="time integration (solve_ivp), steady state of the last period")
     p.add_argument("--f", required=True, metavar="HZ", help="lift frequency [Hz]")
     p.add_argument("--periods", default="50", metavar="N", help="number of forcing periods (default 50)")
     p.add_argument("--from-hb", action="store_true", help="start on the harmonic-balance orbit (validates it)")
-    _common(p)
+    add_lift_options(p)
     p.set_defaults(func=_cmd_timesim)
+    return lsub
 
-    from . import record
 
-    record.register_lift(lsub)
+# the names cli/record.py used before the public helpers above existed
+_harmonics, _solution_summary, _curve_summary = harmonics, solution_summary, curve_summary
+
+
+def _number(value, name: str, *, positive: bool = False, integer: bool = False):
+    return number(value, f"--{name}", positive=positive, integer=integer)
+
+
+def _curve_table(curve):
+    return _table(curve.table())

@@ -10,17 +10,20 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable, Optional
+from typing import Any
 
 import numpy as np
 
-from ..continuation import ContinuationPoint, Settings, continue_curve
+from ..continuation import ContinuationPoint, Fold, Settings, continue_curve
 from ..errors import ParameterError
 from ..hb.residual import HBResidual
 from ..hb.stability import floquet_stability
 from ..models.duffing import DuffingParams, duffing_system
-from ..parameters import positive_number
+from ..parameters import frequency_range, harmonics_count
+from ..results import Column, Table
+from ..status import Status
 
 
 @dataclass
@@ -29,7 +32,7 @@ class DuffingPoint:
     a0: float
     cos: np.ndarray  # (H,)
     sin: np.ndarray  # (H,)
-    stable: Optional[bool]
+    stable: bool | None
     multipliers: np.ndarray
 
     @property
@@ -43,13 +46,16 @@ class DuffingPoint:
 
 @dataclass
 class DuffingCurve:
+    """Periodic solutions against ``omega`` [rad/s]; ``folds`` are :class:`maglev.continuation.Fold` in rad/s."""
+
     points: list
-    folds: list  # [{"index", "omega", "direction"}]
+    folds: list
     complete: bool
     success: bool
     message: str
     seconds: float
     harmonics: int
+    status: Status = Status.COMPLETE
 
     @property
     def omega(self) -> np.ndarray:
@@ -63,22 +69,29 @@ class DuffingCurve:
     def stable(self) -> np.ndarray:
         return np.array([p.stable for p in self.points], dtype=object)
 
+    def table(self) -> Table:
+        return Table((
+            Column("omega", "rad/s", self.omega), Column("a0", "m", np.array([p.a0 for p in self.points])),
+            Column("amplitude1", "m", self.amplitude1),
+            Column("stable", "", np.array([np.nan if s is None else float(bool(s)) for s in self.stable])),
+        ))
+
     def to_dict(self) -> dict:
+        folds = [{"index": f.index, "omega": f.value, "value": f.value, "direction": f.direction}
+                 for f in self.folds]
         return {"parameter": "omega", "unit": "rad/s", "harmonics": self.harmonics,
-                "points": [p.to_dict() for p in self.points], "folds": self.folds, "complete": self.complete,
-                "success": self.success, "message": self.message, "seconds": self.seconds}
+                "points": [p.to_dict() for p in self.points], "folds": folds, "complete": self.complete,
+                "status": self.status.value, "success": self.success, "message": self.message,
+                "seconds": self.seconds}
 
 
 def frequency_response(params: DuffingParams, wmin: float = 0.5, wmax: float = 3.0, *, harmonics: int = 1,
-                       stability: bool = True, callback: Optional[Callable[[DuffingPoint, float], Any]] = None,
+                       stability: bool = True, callback: Callable[[DuffingPoint, float], Any] | None = None,
                        max_points: int = 3000) -> DuffingCurve:
     """Amplitude-frequency curve of the Duffing oscillator from ``wmin`` to ``wmax`` [rad/s]."""
     t0 = time.perf_counter()
-    wmin, wmax = positive_number(wmin, "wmin", "rad/s"), positive_number(wmax, "wmax", "rad/s")
-    if wmax <= wmin:
-        raise ParameterError(f"wmax ({wmax:g}) must be larger than wmin ({wmin:g})")
-    if int(harmonics) != harmonics or not 1 <= harmonics <= 50:
-        raise ParameterError(f"harmonics must be an integer between 1 and 50, not {harmonics!r}")
+    wmin, wmax = frequency_range(wmin, wmax, "rad/s", ("wmin", "wmax"))
+    harmonics = harmonics_count(harmonics)
     if params.F <= 0:
         raise ParameterError("F must be > 0 for a forced response")
     sysm = duffing_system(params)
@@ -109,15 +122,16 @@ def frequency_response(params: DuffingParams, wmin: float = 0.5, wmax: float = 3
 
     def check(y, lam):
         if lam <= 0:
-            return "the curve turned back to omega <= 0"
+            return (Status.TURNED_BACK, "the curve turned back to omega <= 0")
         return None
 
     a_lin = res.linear_solution(wmin)
     cr = continue_curve(fun, a_lin / xs, wmin / wref, wmax / wref,
                         settings=Settings(step=0.02, max_step=0.1, max_points=max_points), check=check,
                         on_point=on_point)
-    folds = [{"index": f.index, "omega": f.value * wref, "direction": f.direction} for f in cr.folds]
+    folds = [Fold(f.index, f.value * wref, f.kind, f.direction) for f in cr.folds]
     msg = cr.message
-    if cr.reason == "done":
+    if cr.status is Status.COMPLETE:
         msg = f"reached wmax = {wmax:g} rad/s with {len(points)} points and {len(folds)} folds"
-    return DuffingCurve(points, folds, cr.complete, cr.success, msg, time.perf_counter() - t0, int(harmonics))
+    return DuffingCurve(points, folds, cr.complete, cr.success, msg, time.perf_counter() - t0, harmonics,
+                        cr.status)
