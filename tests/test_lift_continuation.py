@@ -7,9 +7,12 @@ import pytest
 
 from maglev.errors import ParameterError, UnstableEquilibriumError
 from maglev.models.lift import LiftParams
+from maglev.status import Status
 from maglev.studies.lift import frequency_response, parameter_sweep, periodic_solution
 
-REASONS = ("reached fmax", "leaves the physical gap", "turned back", "collapsed", "maximum")
+# how a run of the paper's combinations may end: it reaches fmax, or it stops for a physical reason
+# (leaves the gap, turns back onto current-reversing orbits) or at a limit of the continuation
+RUN_ENDS = {Status.COMPLETE, Status.STOPPED, Status.TURNED_BACK, Status.STEP_COLLAPSE, Status.POINT_LIMIT}
 
 
 @pytest.mark.parametrize("kp", [700, 1000, 2000, 5000, 7000])
@@ -18,12 +21,12 @@ def test_every_paper_combination_finishes_or_stops_with_a_reason(kp):
         for C_L in (-1.6, 0.0, 1.6):
             p = LiftParams(kp=kp, kd=kd, C_L=C_L, A0=25000.0)
             c = frequency_response(p, 0.2, 30.0, force="taylor3", harmonics=5, stability=False)
-            assert c.message and any(r in c.message for r in REASONS), c.message
-            assert len(c.points) < 600
+            assert c.message and len(c.points) < 600
+            assert c.branch_status and set(c.branch_status) <= RUN_ENDS, (c.branch_status, c.message)
             if c.complete:
-                assert c.success and c.values[-1] == pytest.approx(30.0)
+                assert c.success and c.status is Status.COMPLETE and c.values[-1] == pytest.approx(30.0)
             else:
-                assert "reached" not in c.message
+                assert not c.success and c.status in (Status.GAP, Status.LEFT_GAP) and c.gap is not None
             for q in c.points:  # every point is a converged solution
                 assert q.converged and q.residual < 1e-3
                 assert np.max(np.abs(q.displacement(np.linspace(0, q.period, 64))[2])) < p.delta0
@@ -58,14 +61,14 @@ def test_callback_reports_progress_and_cancels():
         return False if len(seen) == 4 else None
 
     c = frequency_response(LiftParams(), callback=cb)
-    assert not c.complete and c.message == "cancelled" and len(c.points) == 4
+    assert not c.complete and c.status is Status.CANCELLED and len(c.points) == 4
     assert [s[0] for s in seen] == [q.f for q in c.points]
     assert all(0 <= s[1] <= 1 for s in seen) and seen[0][1] == 0.0
 
 
 def test_parameter_sweep_points_match_direct_solutions():
     c = parameter_sweep(LiftParams(kd=40), "kp", 2000, 7000, f=2.0, force="exact")
-    assert c.complete and c.parameter == "kp" and c.unit == "A/m"
+    assert c.complete and c.status is Status.COMPLETE and c.branch_status == (Status.COMPLETE,) and c.parameter == "kp" and c.unit == "A/m"
     assert c.values[0] == 2000 and c.values[-1] == pytest.approx(7000)
     # claim 4 at this frequency: larger kp, smaller first-harmonic amplitude and smaller |offset| of the magnet
     assert np.all(np.diff(c.amplitude1[:, 2]) < 0)
@@ -88,7 +91,8 @@ def test_amplitude_sweep_is_linear_for_small_a0():
 
 def test_sweep_that_folds_back_stops_with_reason():
     c = parameter_sweep(LiftParams(kp=5000, kd=10), "C_L", -1.6, 1.6, f=1.0, stability=False)
-    assert not c.complete and c.message and ("turned back" in c.message or "collapsed" in c.message)
+    assert not c.complete and c.status in (Status.GAP, Status.LEFT_GAP) and c.message
+    assert c.branch_status[0] in (Status.TURNED_BACK, Status.STEP_COLLAPSE), c.branch_status
 
 
 def test_bad_requests_are_refused():

@@ -9,6 +9,7 @@ import pytest
 
 from app import plots
 from maglev.models.lift import LiftParams
+from maglev.status import Status
 from maglev.studies.lift import Curve, LiftHB, frequency_response, parameter_sweep, time_simulation
 
 
@@ -35,9 +36,13 @@ def test_curve_that_used_to_stop_covers_both_ends_in_two_branches(two_sided):
     lo, hi = c.gap
     assert 0.85 < lo < hi < 1.5
     assert lo == pytest.approx(np.max(first)) and hi == pytest.approx(np.min(second))
-    assert "no physical periodic solution found between" in c.message
+    assert c.status is Status.GAP and not c.success
+    # both runs turned back at a fold (the one from fmin below fmin/2 on the unstable side)
+    assert c.branch_status == (Status.TURNED_BACK, Status.TURNED_BACK)
+    # and the message says where the gap is, in the curve's unit
     assert f"{lo:.4g} Hz" in c.message and f"{hi:.4g} Hz" in c.message
-    assert "current" in c.message and "turned back" in c.message
+    # the orbits at the gap's edges are not physical: the coil current reverses there
+    assert any(q.validity.current_reverses for q in (c.points[i] for i in seg[0][-5:]))
     # the second run stops at its own fold (the low branch's jump point), it does not wander
     assert len(seg[1]) < 150
     assert any(fd.index in set(seg[1].tolist()) for fd in c.folds)
@@ -107,7 +112,9 @@ def test_lift_coefficient_sweep_stays_short(f):
     if f == 2.0:
         assert c.complete and c.values[-1] == pytest.approx(1.6)
     else:
-        assert not c.complete and c.gap is not None and "current" in c.message
+        assert not c.complete and c.gap is not None and c.status is Status.LEFT_GAP
+        # the run from the start turned back onto current-reversing orbits; none starts at C_L = 1.6
+        assert c.branch_status == (Status.TURNED_BACK, Status.START_FAILED)
 
 
 def test_amplitude_sweep_near_resonance_takes_reasonable_steps():
@@ -129,11 +136,12 @@ def test_run_stopped_by_the_point_limit_is_completed_from_the_other_end():
     c = frequency_response(LiftParams(), 0.2, 30.0, stability=False, max_points=40)
     seg = c.segments()
     assert len(seg) == 2 and len(seg[0]) == 40
-    assert c.complete and c.success and c.gap is None
-    assert "two branches" in c.message and "maximum of 40 points" in c.message
+    assert c.complete and c.success and c.gap is None and c.status is Status.COMPLETE
+    assert c.branch_status[0] is Status.POINT_LIMIT
     # with too few points for both runs, the message says the middle is not covered (not "no solution")
     short = frequency_response(LiftParams(), 0.2, 30.0, stability=False, max_points=10)
-    assert not short.complete and short.gap is not None and "not covered" in short.message
+    assert not short.complete and short.gap is not None and short.status is Status.GAP
+    assert short.branch_status == (Status.POINT_LIMIT, Status.POINT_LIMIT)
     reach = np.max(c.values[seg[0]])
     assert np.min(c.values[seg[1]]) <= reach * 1.5 and c.values[seg[1]][0] == pytest.approx(30.0)
     # the two runs agree where they meet (same branch of the default, single-valued curve)

@@ -127,7 +127,7 @@ def _branch_message(b: _Branches, cr: ContinuationResult, branch: int, v_to: flo
     if cr.status is Status.STEP_COLLAPSE and points:
         return (f"the step size collapsed after {b.at(b.value_of(points[-1]))} "
                 "(no converged solution with a smaller step)")
-    if cr.status is Status.TURNED_BACK and folds:
+    if cr.status is Status.TURNED_BACK and folds and branch == 1:  # stopped at its first fold
         return f"the branch turned back at a fold at {b.fold_at(folds[-1].value)}"
     if cr.status is Status.COMPLETE:
         return f"reached {b.label(1 - branch, v_to)} with {len(points)} points and {len(folds)} folds"
@@ -174,7 +174,8 @@ def _curve(b: _Branches, parameter: str, unit: str, start: float, stop: float, f
     r = two_sided(trace, b.value_of, start, stop, fmt, end_names, why=_first_warning(fmt))
     return Curve(parameter=parameter, unit=unit, points=r.points, folds=r.folds, complete=r.complete,
                  success=r.complete, message=r.message, seconds=time.perf_counter() - t0, force=force,
-                 harmonics=harmonics, branch=r.branch, gap=r.gap, status=r.status)
+                 harmonics=harmonics, branch=r.branch, gap=r.gap, status=r.status,
+                 branch_status=tuple(run.status for run in r.runs))
 
 
 def _frequency_check(hb: LiftHB):
@@ -189,7 +190,7 @@ def _frequency_check(hb: LiftHB):
                 return (Status.TURNED_BACK,
                         f"the branch turned back below fmin/2 = {f_from / 2:g} Hz (it folded back near resonance)")
             if branch == 1 and omega > 2.0 * omega0:
-                return f"the branch turned back above 2 fmax = {2 * f_from:g} Hz"
+                return Status.TURNED_BACK, f"the branch turned back above 2 fmax = {2 * f_from:g} Hz"
             peak = float(np.max(np.abs(hb.gap_samples(y))))
             if peak >= params.delta0:
                 return (f"stopped at f = {omega / (2 * math.pi):.4g} Hz: the orbit leaves the physical gap "
@@ -247,7 +248,8 @@ def _sweep_check(prob: SweepProblem, params: LiftParams, lo: float, hi: float):
         def check(y, lam):
             val = lam * scale
             if not (lo - 0.5 * (hi - lo) <= val <= hi + 0.5 * (hi - lo)):
-                return f"the branch turned back and left the sweep range at {name} = {val:.4g} (it folded)"
+                return (Status.TURNED_BACK,
+                        f"the branch turned back and left the sweep range at {name} = {val:.4g} (it folded)")
             try:
                 p = params.replace(**{name: val})
             except MaglevError as exc:
@@ -261,8 +263,8 @@ def _sweep_check(prob: SweepProblem, params: LiftParams, lo: float, hi: float):
             if turn.backwards(lam) and prob.hb(lam).current_reverses(y * ref.xs, omega):
                 # winding back and forth through folds on orbits no magnet can produce costs
                 # thousands of points and means nothing: stop at the first such turn
-                return (f"the branch turned back at {name} = {val:.4g} onto orbits whose coil current "
-                        "reverses (I0 + i < 0)")
+                return (Status.TURNED_BACK, f"the branch turned back at {name} = {val:.4g} onto orbits whose "
+                        "coil current reverses (I0 + i < 0)")
             if reach is not None and d * (val - reach) > 0:
                 overlap[0] = True
                 return f"met the branch traced from start at {name} = {reach:.4g}"

@@ -132,8 +132,9 @@ class Curve:
     first run cannot reach the end; :meth:`segments` gives the index arrays of
     the branches, each in continuation order. ``complete`` means the union of
     the branches covers the range; otherwise ``gap`` is the uncovered
-    ``(low, high)`` interval (or ``None``), ``status`` says why in a code and
-    ``message`` in words. ``folds`` are :class:`maglev.continuation.Fold` in
+    ``(low, high)`` interval (or ``None``), ``status`` says why in a code
+    (``GAP``, ``LEFT_GAP``, ``CANCELLED``; ``branch_status`` how each run
+    ended) and ``message`` in words. ``folds`` are :class:`maglev.continuation.Fold` in
     the curve's unit.
     """
 
@@ -150,6 +151,7 @@ class Curve:
     branch: np.ndarray | None = None
     gap: tuple | None = None
     status: Status | None = None  # COMPLETE when complete and not given
+    branch_status: tuple = ()  # how each continuation run ended (branch 0, then 1)
 
     def __post_init__(self) -> None:
         if self.branch is None:
@@ -212,7 +214,8 @@ class Curve:
                       for f in self.folds],
             "complete": self.complete,
             "gap": None if self.gap is None else [float(self.gap[0]), float(self.gap[1])],
-            "status": self.status.value, "success": self.success, "message": self.message, "seconds": self.seconds,
+            "status": self.status.value, "branch_status": [Status(b).value for b in self.branch_status],
+            "success": self.success, "message": self.message, "seconds": self.seconds,
         }
 
 
