@@ -196,7 +196,7 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
     cand = np.flatnonzero(stable)
     # a spread of the HB curve's own (stable) frequencies
     idx = np.unique(cand[np.linspace(0, len(cand) - 1, n_freq).round().astype(int)])
-    from maglev.studies.lift import frequency_response
+    from maglev.studies.lift import compare_with_time_integration, frequency_response
 
     H = curve.points[0].harmonics
     fmin, fmax = float(np.min(values)), float(np.max(values))  # the curve's range (it may have two branches)
@@ -213,7 +213,7 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
         t0 = time.perf_counter()
         sim = time_simulation(params, f, periods=periods, harmonics=curve.points[i].harmonics)
         t_bf = time.perf_counter() - t0
-        hb_amp = float(curve.points[i].amplitude[2, 0])
+        agreement = compare_with_time_integration(curve.points[i], sim)
         if not sim.success or sim.steady is None:
             # the truncated (taylor3) model can escape in finite time during the transient
             # from rest although the periodic orbit is locally (Floquet) stable: its basin
@@ -226,8 +226,7 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
         times.append(t_bf)
         hb_pp.append(t_hb)
         periods_used.append(periods)
-        ts_amp = float(np.asarray(sim.steady["amplitude"])[2, 0])
-        errs.append(abs(ts_amp - hb_amp) / max(abs(hb_amp), 1e-12))
+        errs.append(float(agreement.first_harmonic_difference[2]))
     if not times:
         report.check("brute force settled at some frequency", False, "every integration from rest failed")
         return math.nan
@@ -256,9 +255,8 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
         i = int(unstable[len(unstable) // 2])
         f = float(values[i])
         sim = time_simulation(params, f, periods=settle_periods(params, f), harmonics=curve.points[i].harmonics)
-        settled = sim.success and sim.steady is not None and abs(
-            float(np.asarray(sim.steady["amplitude"])[2, 0]) - float(curve.points[i].amplitude[2, 0])
-        ) < 0.01 * float(curve.points[i].amplitude[2, 0])
+        settled = sim.success and sim.steady is not None and bool(
+            compare_with_time_integration(curve.points[i], sim).first_harmonic_difference[2] < 0.01)
         report.check(
             f"brute force does not settle on the unstable HB orbit at {f:.4g} Hz",
             not settled,

@@ -38,7 +38,7 @@ def main() -> None:
         print(f"{kp:6.0f}  {amp[i] * 1e3:15.4f} mm  {curve.values[i]:6.3f} Hz  {curve.a0[i, 2] * 1e3:+10.4f} mm"
               f"  {len(curve.points):6d}  {folds}")
         if not curve.complete:
-            print(f"        ({curve.message})")
+            print(f"        ({curve.status}: {curve.message})")
 
 
 if __name__ == "__main__":

@@ -37,18 +37,19 @@ def main() -> None:
         print("warning:", w)
 
     sim = lift.time_simulation(params, f, periods=periods)
-    print(f"time integration: {sim.message}, {sim.t.size} samples")
+    print(f"time integration: {sim.message} ({sim.status}), {sim.t.size} samples")
+    agreement = lift.compare_with_time_integration(sol, sim)
+    print(f"{agreement.status}: {agreement.message}")
     if sim.steady is None:
-        print("no steady state to compare")
         return
     amp_hb = sol.amplitude[:, 0]
     amp_ti = sim.steady["amplitude"][:, 0]
     print(f"{'dof':>4}  {'HB amplitude':>14}  {'integrated':>14}  {'rel. diff':>9}  {'HB a0':>12}  {'integrated a0':>13}")
     for k, name in enumerate(sol.dofs):
-        rel = abs(amp_ti[k] - amp_hb[k]) / amp_hb[k]
+        rel = agreement.first_harmonic_difference[k]
         print(f"{name:>4}  {amp_hb[k] * 1e3:11.6f} mm  {amp_ti[k] * 1e3:11.6f} mm  {rel:9.2e}"
               f"  {sol.a0[k] * 1e3:+9.6f} mm  {sim.steady['a0'][k] * 1e3:+10.6f} mm")
-    worst = float(np.max(np.abs(amp_ti - amp_hb) / amp_hb))
+    worst = float(np.max(agreement.first_harmonic_difference))
     print(f"largest relative difference of the first harmonic: {worst:.2e}")
 
 

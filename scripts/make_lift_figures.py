@@ -41,6 +41,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from maglev.models.lift import LiftParams  # noqa: E402
 from maglev.studies.lift import (  # noqa: E402
+    compare_with_time_integration,
     frequency_response,
     linear_modes,
     parameter_sweep,
@@ -107,6 +108,7 @@ def _validation(params: LiftParams) -> dict:
         hb = periodic_solution(params, float(fi), harmonics=5)
         sim = time_simulation(params, float(fi), periods=_periods(params, fi))
         ok = sim.success and sim.steady is not None
+        agreement = compare_with_time_integration(hb, sim)
         rows.append({
             "f": float(fi),
             "hb_amp_mm": float(hb.amplitude[S, 0]) * MM,
@@ -117,10 +119,13 @@ def _validation(params: LiftParams) -> dict:
             "ti_amp_mm": _steady_amplitude(sim, S, 0) * MM if ok else None,
             "ti_a0_mm": _steady_a0(sim, S) * MM if ok else None,
             "ti_message": sim.message,
+            "ti_status": sim.status.value,
+            "rel_first_harmonic": float(agreement.first_harmonic_difference[S]) if ok else None,
+            "agrees": agreement.agrees,
         })
     t_ti = time.perf_counter() - t1
     settled = [r for r in rows if r["ti_settled"]]
-    rel = [abs(r["ti_amp_mm"] - r["hb_amp_mm"]) / r["hb_amp_mm"] for r in settled]
+    rel = [r["rel_first_harmonic"] for r in settled]
     da0 = [abs(r["ti_a0_mm"] - r["hb_a0_mm"]) for r in settled]
     amp = curve.amplitude1[:, S] * MM
     return {
@@ -172,8 +177,8 @@ def _trace(ax, params: LiftParams, f: float, title: str) -> dict:
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    out = {"f": f, "ti_success": bool(full.success), "ti_message": full.message, "hb_stable": p.stable,
-           "hb_validity_warnings": p.validity.warnings}
+    out = {"f": f, "ti_success": bool(full.success), "ti_status": full.status.value, "ti_message": full.message,
+           "hb_stable": p.stable, "hb_validity_warnings": p.validity.warnings}
     if full.success:
         out["max_abs_diff_mm"] = float(np.max(np.abs(np.asarray(sim.q)[S, keep] - p.displacement(tt)[S])) * MM)
         out["hb_peak_to_peak_mm"] = float(np.ptp(p.displacement(tt)[S]) * MM)
@@ -335,6 +340,7 @@ def _family(out: Path, params: LiftParams, name: str, values, fname: str, title:
                     "amp_at_1hz_mm": float(amp[i1]) if abs(f[i1] - 1.0) < 0.1 else None,
                     "a0_at_1hz_mm": float(a0[i1]) if abs(f[i1] - 1.0) < 0.1 else None,
                     "complete": bool(curve.complete),
+                    "status": curve.status.value,
                     "unstable_points": int(np.sum(~st)),
                     "invalid_points": int(sum(not q.validity.ok for q in curve.points)),
                     "message": curve.message,
@@ -400,6 +406,7 @@ def fig_cl_sweep(out: Path, params: LiftParams) -> None:
                                                float(amp[int(np.argmax(x))])],
                     "C_L_of_max_amp": float(x[int(np.argmax(amp))]),
                     "complete": bool(curve.complete),
+                    "status": curve.status.value,
                     "invalid_points": int(sum(not q.validity.ok for q in curve.points)),
                     "message": curve.message,
                 }
@@ -469,6 +476,7 @@ def fig_harmonics(out: Path, params: LiftParams) -> None:
         "ratio_s3_s1": [float(amps[0, 2] / a1[0]), float(amps[-1, 2] / a1[-1])],
         "ratio_a0_s1": [float(a0[0] / a1[0]), float(a0[-1] / a1[-1])],
         "complete": bool(curve.complete),
+        "status": curve.status.value,
         "message": curve.message,
     }
 
