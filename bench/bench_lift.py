@@ -48,7 +48,7 @@ if str(ROOT) not in sys.path:  # run as a script from a checkout without install
 if str(ROOT / "bench") not in sys.path:  # for bench/_common.py when loaded by file path (tests)
     sys.path.insert(0, str(ROOT / "bench"))
 
-# Targets of issue 2 (on the 2-core reference machine).
+# Performance targets (on the 2-core reference machine).
 TARGET_CURVE_SECONDS = 0.150  # full maglev curve with stability
 TARGET_PYHARM_RATIO = 10.0  # maglev >= 10x faster than pyHarm per point
 TARGET_BRUTE_RATIO = 1000.0  # maglev >= 1000x faster than brute force per point
@@ -534,7 +534,7 @@ def print_report(report: Report, file=None) -> None:
     for n in report.notes:
         p(f"  [note] {n}")
     p("")
-    p("targets (issue 2, on the 2-core reference machine):")
+    p("targets (on the 2-core reference machine):")
     for what, ok, detail in report.targets:
         state = "n/a" if ok is None else ("met" if ok else "NOT met")
         p(f"  [{state}] {what}: {detail}")

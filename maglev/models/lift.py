@@ -1,4 +1,6 @@
-"""Study A model: two-stage EMS suspension under aerodynamic lift (Wu & Zeng 2021).
+"""Study A model: two-stage EMS suspension under aerodynamic lift.
+
+After "Nonlinear dynamics of maglev vehicle under aerodynamic lift" (J. Mech. Eng., 2021).
 
 Degrees of freedom ``q = (z_c, z_f, s)`` (car body, magnet frame, magnet;
 positive downward; ``s > 0`` opens the gap)::
@@ -16,7 +18,7 @@ The coil was chosen so that every gain of the paper (kp 700..7000 A/m, kd
 
 Lift sign: ``lift_convention = "physical"`` (default) lets upward lift
 (C_L > 0) reduce the force the magnet must supply, ``F0 = W - F_L0``; the
-paper prints ``W + F_L0`` (a sign misprint, see SPEC.md), available as
+paper prints ``W + F_L0`` (a sign misprint: its own text calls C_L > 0 upward lift), available as
 ``lift_convention = "paper"``.
 """
 
@@ -43,7 +45,9 @@ class LiftParams(ParameterSet):
     m_c: float = param(4875.0, "kg", "paper", "Table 1 (1/8 of the car body)", minimum=0.0, exclusive_minimum=True)
     m_f: float = param(1430.0, "kg", "paper", "Table 1 (magnet frame / bogie)", minimum=0.0, exclusive_minimum=True)
     m_e: float = param(600.0, "kg", "assumed",
-                       "Table 2 missing; 600 kg is the high-speed magnet mass of the companion paper (seed 001)",
+                       "Table 2 missing; 600 kg is the high-speed magnet mass of the companion paper "
+                       "(Vehicle-guideway coupling vibration suppression based on precompensation and full-state "
+                       "feedback control)",
                        minimum=0.0, exclusive_minimum=True)
     k_s: float = param(2.05e5, "N/m", "paper", "Table 1 (secondary stiffness)", minimum=0.0, exclusive_minimum=True)
     c_s: float = param(1.0e4, "N s/m", "paper", "Table 1 (secondary damping)", minimum=0.0)
@@ -73,7 +77,7 @@ class LiftParams(ParameterSet):
     A0: float = param(25000.0, "N", "paper", "lift fluctuation amplitude, section 3.1", minimum=0.0)
     lift_convention: str = param("physical", "-", "convention",
                                  "physical: upward lift (C_L > 0) reduces the magnet force, F0 = W - F_L0; "
-                                 "paper: the printed F0 = W + F_L0 (a sign misprint, see SPEC.md)",
+                                 "paper: the printed F0 = W + F_L0 (a sign misprint: the paper calls C_L > 0 upward lift)",
                                  choices=LIFT_CONVENTIONS)
 
     def __post_init__(self) -> None:
