@@ -30,12 +30,13 @@ message (status ``STOPPED``) or a ``(Status, message)`` pair.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable, Optional
+from typing import Any
 
 import numpy as np
-
-from scipy.linalg.blas import dasum as _dasum, idamax as _idamax
+from scipy.linalg.blas import dasum as _dasum
+from scipy.linalg.blas import idamax as _idamax
 from scipy.linalg.lapack import dgesv as _dgesv
 
 from .status import Status
@@ -122,8 +123,9 @@ class Settings:
     shrink: float = 0.5
 
 
-def newton(fun: Fun, y: np.ndarray, lam: float, settings: Settings = Settings()):
+def newton(fun: Fun, y: np.ndarray, lam: float, settings: Settings | None = None):
     """Newton at fixed ``lam``. Returns ``(y, converged, iterations, rnorm, J, J_lam)``."""
+    settings = settings or Settings()
     y = np.array(y, dtype=float)
     rn = math.inf
     for it in range(settings.max_iter + 4):
@@ -231,7 +233,7 @@ def continue_curve(
     *,
     settings: Settings | None = None,
     check: Check | None = None,
-    on_point: Optional[Callable[[ContinuationPoint, float], Any]] = None,
+    on_point: Callable[[ContinuationPoint, float], Any] | None = None,
     stop_on_turn: bool = False,
 ) -> ContinuationResult:
     """Follow ``R(y, lam) = 0`` from ``(y0, lam0)`` to ``lam = lam_end`` (see module doc)."""

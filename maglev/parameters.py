@@ -21,9 +21,10 @@ import dataclasses
 import json
 import math
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping, TypeVar
+from typing import Any, TypeVar
 
 from .errors import ParameterError
 
@@ -126,7 +127,7 @@ class ParameterSet:
     def __post_init__(self) -> None:
         self.validate()
 
-    def replace(self: "P", **changes: Any) -> "P":
+    def replace(self: P, **changes: Any) -> P:
         return with_overrides(self, changes)
 
     @classmethod

@@ -68,7 +68,8 @@ def test_callback_reports_progress_and_cancels():
 
 def test_parameter_sweep_points_match_direct_solutions():
     c = parameter_sweep(LiftParams(kd=40), "kp", 2000, 7000, f=2.0, force="exact")
-    assert c.complete and c.status is Status.COMPLETE and c.branch_status == (Status.COMPLETE,) and c.parameter == "kp" and c.unit == "A/m"
+    assert c.status is Status.COMPLETE and c.branch_status == (Status.COMPLETE,)
+    assert c.complete and c.parameter == "kp" and c.unit == "A/m"
     assert c.values[0] == 2000 and c.values[-1] == pytest.approx(7000)
     # claim 4 at this frequency: larger kp, smaller first-harmonic amplitude and smaller |offset| of the magnet
     assert np.all(np.diff(c.amplitude1[:, 2]) < 0)

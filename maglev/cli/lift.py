@@ -60,7 +60,7 @@ def _cmd_modes(args) -> int:
     params = lift_params(args)
     m = study.linear_modes(params)
     lines = [m.message, "mode  f [Hz]     damping ratio"]
-    for i, (f, z) in enumerate(zip(m.frequencies_hz, m.damping_ratios), 1):
+    for i, (f, z) in enumerate(zip(m.frequencies_hz, m.damping_ratios, strict=True), 1):
         lines.append(f"{i:4d}  {f:9.4f}  {z:.4f}")
     emit(args, _with_params(m.to_dict(), params), "\n".join(lines), _table(m.table()))
     return 0
@@ -72,8 +72,8 @@ def solution_summary(sol) -> str:
     st = {True: "stable", False: "unstable", None: "stability not computed"}[sol.stable]
     lines = [
         f"f = {sol.f:g} Hz, force = {sol.force}, H = {sol.harmonics}: {sol.message}, {st}",
-        "first-harmonic amplitude [mm]: " + ", ".join(f"{d} {a:.4g}" for d, a in zip(DOFS, a1)),
-        "offset a0 [mm]: " + ", ".join(f"{d} {a * 1e3:.4g}" for d, a in zip(DOFS, sol.a0)),
+        "first-harmonic amplitude [mm]: " + ", ".join(f"{d} {a:.4g}" for d, a in zip(DOFS, a1, strict=True)),
+        "offset a0 [mm]: " + ", ".join(f"{d} {a * 1e3:.4g}" for d, a in zip(DOFS, sol.a0, strict=True)),
     ]
     for w in sol.validity.warnings:
         lines.append("warning: " + w)
@@ -154,9 +154,9 @@ def _cmd_timesim(args) -> int:
         lines.append(agreement.message)
     if sim.steady is not None:
         lines.append("last-period first-harmonic amplitude [mm]: " + ", ".join(
-            f"{n} {a * 1e3:.4g}" for n, a in zip(DOFS, sim.steady["amplitude"][:, 0])))
+            f"{n} {a * 1e3:.4g}" for n, a in zip(DOFS, sim.steady["amplitude"][:, 0], strict=True)))
         lines.append("last-period offset a0 [mm]: " + ", ".join(
-            f"{n} {a * 1e3:.4g}" for n, a in zip(DOFS, sim.steady["a0"])))
+            f"{n} {a * 1e3:.4g}" for n, a in zip(DOFS, sim.steady["a0"], strict=True)))
     emit(args, _with_params(d, params), "\n".join(lines), _table(sim.table()))
     return 0
 

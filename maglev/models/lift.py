@@ -30,9 +30,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, UnstableEquilibriumError
-from .system import ForcedSystem
 from ..parameters import ParameterSet, param
 from .magnet_force import FORCE_MODELS, MagnetForce, check_force_model
+from .system import ForcedSystem
 
 DOFS = ("z_c", "z_f", "s")
 LIFT_CONVENTIONS = ("physical", "paper")
@@ -65,7 +65,8 @@ class LiftParams(ParameterSet):
     mu0: float = param(4e-7 * math.pi, "H/m", "physical constant", "vacuum permeability",
                        minimum=0.0, exclusive_minimum=True)
     g: float = param(9.81, "m/s^2", "physical constant", "gravity", minimum=0.0)
-    kp: float = param(2000.0, "A/m", "paper", "one of the gains of Figs. 5-7 (700, 1000, 2000, 5000, 7000)", minimum=0.0)
+    kp: float = param(2000.0, "A/m", "paper", "one of the gains of Figs. 5-7 (700, 1000, 2000, 5000, 7000)",
+                      minimum=0.0)
     kd: float = param(40.0, "A s/m", "paper", "mid-range of the paper's kd = 10..70", minimum=0.0)
     C_L: float = param(0.0, "-", "paper", "lift coefficient, studied in [-1.6, 1.6] (Figs. 5-14)",
                        minimum=-5.0, maximum=5.0)
@@ -77,7 +78,8 @@ class LiftParams(ParameterSet):
     A0: float = param(25000.0, "N", "paper", "lift fluctuation amplitude, section 3.1", minimum=0.0)
     lift_convention: str = param("physical", "-", "convention",
                                  "physical: upward lift (C_L > 0) reduces the magnet force, F0 = W - F_L0; "
-                                 "paper: the printed F0 = W + F_L0 (a sign misprint: the paper calls C_L > 0 upward lift)",
+                                 "paper: the printed F0 = W + F_L0 "
+                                 "(a sign misprint: the paper calls C_L > 0 upward lift)",
                                  choices=LIFT_CONVENTIONS)
 
     def __post_init__(self) -> None:
@@ -89,7 +91,7 @@ class LiftParams(ParameterSet):
                 f"exceeds the weight ({d.weight:.4g} N): the magnet has nothing to carry"
             )
 
-    def derived(self) -> "LiftDerived":
+    def derived(self) -> LiftDerived:
         return LiftDerived.of(self)
 
 
@@ -109,7 +111,7 @@ class LiftDerived:
     kp_min: float  # I0/delta0: kp must exceed it [A/m]
 
     @staticmethod
-    def of(p: LiftParams) -> "LiftDerived":
+    def of(p: LiftParams) -> LiftDerived:
         weight = (p.m_c + p.m_f + p.m_e) * p.g
         F_L0 = 0.5 * p.C_L * p.rho * p.A_v * p.v**2 * p.lift_share
         F0 = weight - F_L0 if p.lift_convention == "physical" else weight + F_L0

@@ -122,7 +122,8 @@ def _branch_message(b: _Branches, cr: ContinuationResult, branch: int, v_to: flo
     """The sentence for how one branch ended (written once for every kind of curve)."""
     if b.fold_prefix and branch == 0 and folds and cr.status in (Status.STOPPED, Status.TURNED_BACK):
         if cr.status is Status.TURNED_BACK:  # the check saw the branch run away below the range
-            return f"the branch turned back at a fold at {b.fold_at(folds[0].value)} (then unstable, it does not come back)"
+            return (f"the branch turned back at a fold at {b.fold_at(folds[0].value)} "
+                    "(then unstable, it does not come back)")
         return f"the branch folds at {b.fold_at(folds[0].value)}, then {cr.message}"
     if cr.status is Status.STEP_COLLAPSE and points:
         return (f"the step size collapsed after {b.at(b.value_of(points[-1]))} "
@@ -154,7 +155,7 @@ def _first_warning(fmt: Callable[[float], str]):
     """Where a run's orbits first stop being physical (current reversal, leaving the gap), as a phrase."""
 
     def why(points: list, values: np.ndarray) -> str:
-        for p, v in zip(points, values):
+        for p, v in zip(points, values, strict=True):
             if p.validity.peak_gap_ratio >= 1.0:
                 return f"the orbit leaves the gap from {fmt(v)} on"
             if p.validity.current_reverses:

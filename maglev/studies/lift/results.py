@@ -201,7 +201,7 @@ class Curve:
 
     def to_dict(self) -> dict:
         pts = []
-        for p, v, b in zip(self.points, self.values, self.branch):
+        for p, v, b in zip(self.points, self.values, self.branch, strict=True):
             pts.append({
                 self.parameter: float(v), "f": p.f, "a0": p.a0, "amplitude1": p.amplitude[:, 0],
                 "amplitude": p.amplitude, "stable": p.stable, "branch": int(b),
