@@ -225,6 +225,55 @@ def _locate_fold(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, t_new: np.nda
     return lam_best
 
 
+def _step(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, s: Settings):
+    """One predictor-corrector step of length ``h``: ``(u_new, t_new, it, rn, J, sharp)`` or ``None`` if rejected.
+
+    Rejected when the corrector fails, the tangent cannot be formed, or the
+    tangent turns by more than ``2 max_angle`` (it may have jumped branches);
+    ``sharp`` marks a turn by more than ``max_angle`` (accepted, next step shorter).
+    """
+    res = _corrector(fun, u + h * t, t, s)
+    if res is None:
+        return None
+    u_new, it, rn, J, Jl = res
+    try:
+        t_new = _tangent(J, Jl, t)
+    except np.linalg.LinAlgError:
+        return None
+    c = float(t_new @ t)
+    if c < math.cos(2 * s.max_angle) and h > s.min_step * 4:
+        return None
+    return u_new, t_new, it, rn, J, c < math.cos(s.max_angle)
+
+
+def _land(fun: Fun, u: np.ndarray, u_new: np.ndarray, t: np.ndarray, t_new: np.ndarray, it: int, rn: float,
+          J: np.ndarray, lam_end: float, s: Settings):
+    """Solve exactly at ``lam_end`` after a step passed it, from linear interpolation (keeps the step if Newton fails)."""
+    n = u.size - 1
+    lam_prev, lam_new = float(u[n]), float(u_new[n])
+    w = (lam_end - lam_prev) / (lam_new - lam_prev) if lam_new != lam_prev else 1.0
+    yf, okf, itf, rnf, Jf, Jlf = newton(fun, u[:n] + w * (u_new[:n] - u[:n]), lam_end, s)
+    if not okf:
+        return u_new, t_new, it, rn, J
+    return np.concatenate([yf, [lam_end]]), _tangent(Jf, Jlf, t), itf, rnf, Jf
+
+
+def _next_step(h: float, sharp: bool, it: int, s: Settings) -> float:
+    if sharp:
+        return max(h * s.shrink, s.min_step)
+    if it <= 2:
+        return min(h * s.grow, s.max_step)
+    if it >= 5:
+        return max(h * 0.7, s.min_step)
+    return h
+
+
+def _end(out: ContinuationResult, status: Status, message: str) -> ContinuationResult:
+    out.status, out.message = status, message
+    out.complete = out.success = status is Status.COMPLETE
+    return out
+
+
 def continue_curve(
     fun: Fun,
     y0: np.ndarray,
@@ -244,9 +293,7 @@ def continue_curve(
 
     y, ok, it, rn, J, Jl = newton(fun, y0, lam0, s)
     if not ok:
-        out.message = f"no converged solution at the start (residual {rn:.3g})"
-        out.status = Status.START_FAILED
-        return out
+        return _end(out, Status.START_FAILED, f"no converged solution at the start (residual {rn:.3g})")
     n = y.size
     t0 = np.zeros(n + 1)
     t0[n] = direction
@@ -265,76 +312,37 @@ def continue_curve(
     if verdict:
         return _stop(out, verdict)
     if not emit(ContinuationPoint(y, lam0, t, it, rn, J)):
-        out.message, out.status = "cancelled", Status.CANCELLED
-        return out
+        return _end(out, Status.CANCELLED, "cancelled")
 
     u = np.concatenate([y, [lam0]])
     h = s.step
     while True:
         if len(out.points) >= s.max_points:
-            out.message = f"stopped after the maximum of {s.max_points} points"
-            out.status = Status.POINT_LIMIT
-            return out
-        u_pred = u + h * t
-        res = _corrector(fun, u_pred, t, s)
-        t_new = None
-        if res is not None:
-            u_new, it, rn, J, Jl = res
-            try:
-                t_new = _tangent(J, Jl, t)
-            except np.linalg.LinAlgError:
-                t_new = None
-            sharp = False
-            if t_new is not None:
-                c = float(t_new @ t)
-                if c < math.cos(2 * s.max_angle) and h > s.min_step * 4:
-                    t_new = None  # turned too sharply: the step may have jumped branches
-                elif c < math.cos(s.max_angle):
-                    sharp = True  # accepted, but the next step is shorter
-        if t_new is None:
+            return _end(out, Status.POINT_LIMIT, f"stopped after the maximum of {s.max_points} points")
+        step = _step(fun, u, t, h, s)
+        if step is None:
             h *= s.shrink
             if h < s.min_step:
-                lam = float(u[n])
-                out.message = f"step size collapsed near parameter {lam:.6g} (no convergence with a smaller step)"
-                out.status = Status.STEP_COLLAPSE
-                return out
+                return _end(out, Status.STEP_COLLAPSE, f"step size collapsed near parameter {float(u[n]):.6g} "
+                            "(no convergence with a smaller step)")
             continue
-        lam_new = float(u_new[n])
-        passed = direction * (lam_new - lam_end) >= 0.0
+        u_new, t_new, it, rn, J, sharp = step
+        passed = direction * (float(u_new[n]) - lam_end) >= 0.0
         if passed:
-            # land exactly on lam_end, starting from linear interpolation
-            lam_prev = float(u[n])
-            w = (lam_end - lam_prev) / (lam_new - lam_prev) if lam_new != lam_prev else 1.0
-            y_guess = u[:n] + w * (u_new[:n] - u[:n])
-            yf, okf, itf, rnf, Jf, Jlf = newton(fun, y_guess, lam_end, s)
-            if okf:
-                u_new, it, rn, J, Jl = np.concatenate([yf, [lam_end]]), itf, rnf, Jf, Jlf
-                t_new = _tangent(J, Jl, t)
-            lam_new = float(u_new[n])
+            u_new, t_new, it, rn, J = _land(fun, u, u_new, t, t_new, it, rn, J, lam_end, s)
+        lam_new = float(u_new[n])
         verdict = check(u_new[:n], lam_new) if check else None
         if verdict:
             return _stop(out, verdict)
         if t_new[n] * t[n] < 0.0:
             lam_f = _locate_fold(fun, u, t, h, t_new, s)
-            out.folds.append(
-                Fold(index=len(out.points), value=lam_f, direction="max" if t[n] > 0 else "min")
-            )
+            out.folds.append(Fold(index=len(out.points), value=lam_f, direction="max" if t[n] > 0 else "min"))
         if not emit(ContinuationPoint(u_new[:n].copy(), lam_new, t_new, it, rn, J)):
-            out.message, out.status = "cancelled", Status.CANCELLED
-            return out
+            return _end(out, Status.CANCELLED, "cancelled")
         if stop_on_turn and out.folds:
-            out.message = f"the branch turned back at a fold near parameter {out.folds[-1].value:.6g}"
-            out.status = Status.TURNED_BACK
-            return out
+            return _end(out, Status.TURNED_BACK,
+                        f"the branch turned back at a fold near parameter {out.folds[-1].value:.6g}")
         if passed:
-            out.complete = out.success = True
-            out.message = "reached the end of the range"
-            out.status = Status.COMPLETE
-            return out
+            return _end(out, Status.COMPLETE, "reached the end of the range")
         u, t = u_new, t_new
-        if sharp:
-            h = max(h * s.shrink, s.min_step)
-        elif it <= 2:
-            h = min(h * s.grow, s.max_step)
-        elif it >= 5:
-            h = max(h * 0.7, s.min_step)
+        h = _next_step(h, sharp, it, s)
