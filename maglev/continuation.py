@@ -248,7 +248,10 @@ def _step(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, s: Settings):
 
 def _land(fun: Fun, u: np.ndarray, u_new: np.ndarray, t: np.ndarray, t_new: np.ndarray, it: int, rn: float,
           J: np.ndarray, lam_end: float, s: Settings):
-    """Solve exactly at ``lam_end`` after a step passed it, from linear interpolation (keeps the step if Newton fails)."""
+    """Solve exactly at ``lam_end`` after a step passed it, from linear interpolation.
+
+    Keeps the step's own point if that Newton solve fails.
+    """
     n = u.size - 1
     lam_prev, lam_new = float(u[n]), float(u_new[n])
     w = (lam_end - lam_prev) / (lam_new - lam_prev) if lam_new != lam_prev else 1.0

@@ -79,12 +79,6 @@ class MagnetForce:
         """Whether the coil current ``I0 + i`` becomes negative somewhere on the samples ``s, s'``."""
         return bool(np.min(self.current(s, v)) < 0)
 
-    def _exact_open(self, s: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """``F - F0`` of the rational force where the gap is open everywhere (no guard: the fast path)."""
-        u = self.current(s, v)
-        w = self.delta0 + s
-        return self.G * (u / w) ** 2 - self.F0
-
     def exact_delta(self, s, v):
         """``F - F0`` of the rational force [N] (NaN where the gap is closed)."""
         s = np.asarray(s, dtype=float)
@@ -105,13 +99,25 @@ class MagnetForce:
         """``max |dF_taylor - dF_exact| / max |dF_exact|`` on the samples ``s, s'`` (inf if the gap closes)."""
         s = np.asarray(s, dtype=float)
         v = np.asarray(v, dtype=float)
-        if s.size == 0:
-            return 0.0
+        return self._taylor_error(s, v, self.current(s, v)) if s.size else 0.0
+
+    def _taylor_error(self, s: np.ndarray, v: np.ndarray, u: np.ndarray) -> float:
         if s.min() <= -self.delta0:
             return math.inf
-        ex = self._exact_open(s, v)
+        w = self.delta0 + s
+        ex = self.G * (u / w) ** 2 - self.F0  # the rational force; the gap is open on every sample
         den = float(np.abs(ex).max())
         return float(np.abs(self.taylor_delta(s, v) - ex).max() / den) if den > 0 else 0.0
+
+    def orbit_checks(self, s: np.ndarray, v: np.ndarray) -> tuple[float, bool, float | None]:
+        """On samples of an orbit: ``(max |i|, current reverses, Taylor error)`` in one pass.
+
+        ``i = kp s + kd s'``; the Taylor error (see :meth:`taylor_error`) only for ``taylor3``, else ``None``.
+        """
+        i = self.kp * s + self.kd * v
+        u = self.I0 + i
+        terr = self._taylor_error(s, v, u) if self.kind == "taylor3" else None
+        return float(np.abs(i).max()), bool(u.min() < 0), terr
 
     def delta(self, s, v):
         """``F - F0`` of this model [N]."""

@@ -58,10 +58,9 @@ def orbit_samples(a0: float, cos: np.ndarray, sin: np.ndarray, omega: float) -> 
 def assess_validity(params: LiftParams, mf: MagnetForce, a0, cos, sin, omega: float) -> Validity:
     """Validity indicators of an orbit (peak gap and current ratios, current reversal, Taylor error)."""
     s, v = orbit_samples(a0[2], cos[2], sin[2], omega)
-    i = mf.control_current(s, v)
+    peak_i, rev, terr = mf.orbit_checks(s, v)
     gap = float(np.abs(s).max() / params.delta0)
-    cur = float(np.abs(i).max() / mf.I0) if mf.I0 > 0 else math.inf
-    rev = mf.current_reverses(s, v)
+    cur = peak_i / mf.I0 if mf.I0 > 0 else math.inf
     warns = []
     if gap >= 1.0:
         warns.append(f"peak |s| is {gap:.2f} delta0: the orbit leaves the physical gap")
@@ -69,12 +68,9 @@ def assess_validity(params: LiftParams, mf: MagnetForce, a0, cos, sin, omega: fl
         warns.append(f"peak |s| is {gap:.2f} delta0: far outside small-gap linearisation")
     if rev:
         warns.append("the coil current I0 + i becomes negative, which a real magnet cannot do")
-    terr = None
-    if mf.kind == "taylor3":
-        terr = mf.taylor_error(s, v)
-        if terr > 0.1:
-            warns.append(f"the third-order force differs from the exact one by {100 * min(terr, 99.99):.0f} % "
-                         "on this orbit")
+    if terr is not None and terr > 0.1:
+        warns.append(f"the third-order force differs from the exact one by {100 * min(terr, 99.99):.0f} % "
+                     "on this orbit")
     return Validity(gap, cur, rev, terr, warns)
 
 
@@ -119,8 +115,7 @@ class LiftHB:
 
     def gap_samples(self, y: np.ndarray) -> np.ndarray:
         """The gap change ``s`` on a fine grid (128 samples per period) for scaled unknowns ``y``."""
-        a0, c, s = self._magnet_series(y * self.xs)
-        return _validity_basis(self.H) @ np.r_[a0, c, s]
+        return _validity_basis(self.H) @ (y * self.xs)[self.res.sl]  # the slice is [a0, cos, sin]
 
     def current_reverses(self, a: np.ndarray, omega: float) -> bool:
         """Whether the coil current becomes negative on the orbit of coefficients ``a`` [m] (asks the model)."""
