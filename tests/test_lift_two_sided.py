@@ -162,3 +162,25 @@ def test_sweep_stopped_by_the_point_limit_is_completed_from_stop():
     q = c.points[seg[1][-1]]
     direct = periodic_solution(q.params, 2.0)
     np.testing.assert_allclose(q.amplitude[:, 0], direct.amplitude[:, 0], rtol=1e-7)
+
+
+def test_the_two_sided_driver_is_generic():
+    """A toy problem (points are plain floats): the driver joins the runs and names the gap, nothing of maglev."""
+    from maglev.studies.two_sided import Run, two_sided
+
+    def trace(reach_of_run0, end_of_run1):
+        def trace_branch(branch, v_from, v_to, reach):
+            if branch == 0:
+                return Run(list(np.linspace(v_from, reach_of_run0, 5)), [], Status.STOPPED, "stopped")
+            assert reach == pytest.approx(reach_of_run0)
+            return Run(list(np.linspace(v_from, end_of_run1, 4)), [], Status.TURNED_BACK, "turned back",
+                       overlap=end_of_run1 <= reach)
+        return trace_branch
+
+    r = two_sided(trace(4.0, 6.0), float, 0.0, 10.0, lambda v: f"{v:g}")
+    assert r.status is Status.GAP and not r.complete and r.gap == (4.0, 6.0)
+    assert r.branch.tolist() == [0] * 5 + [1] * 4
+    assert [x.status for x in r.runs] == [Status.STOPPED, Status.TURNED_BACK]
+    assert "between 4 and 6" in r.message
+    r = two_sided(trace(4.0, 3.0), float, 0.0, 10.0, lambda v: f"{v:g}")
+    assert r.status is Status.COMPLETE and r.complete and r.gap is None
