@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .system import ForcedSystem
 from ..parameters import ParameterSet, param
+from .system import ForcedSystem
 
 
 @dataclass(frozen=True)
