@@ -24,7 +24,7 @@ import viser
 from app import plots as P
 from app.panels.guideway import GAINS, GuidewayPanel
 from app.panels.lift import LiftPanel, S
-from app.panels.lift.agreement import compare_with_time_integration, last_period
+from maglev.studies.lift import compare_with_time_integration, last_period
 from maglev.models.guideway import PRESETS, GuidewayParams, matrices4
 from maglev.models.lift import LiftParams
 from maglev.status import Status
@@ -156,7 +156,7 @@ def test_check_by_time_integration_agrees_with_harmonic_balance(lift):
     tt, qq = last_period(sim, sol)
     ref = sol.displacement(tt)[S]
     dev = np.max(np.abs(qq[S] - ref)) / np.max(np.abs(ref - ref.mean()))
-    assert dev < 0.05 and agreement.relative_difference[S] == pytest.approx(dev)
+    assert dev < 0.05 and agreement.waveform_deviation == pytest.approx(dev)
     labels = [s["label"] for s in lift.selection.trace_plot.last.series]
     assert "time integration s" in labels
 
@@ -172,11 +172,12 @@ def test_a_disagreeing_integration_is_not_reported_as_agreement(lift):
     q = np.array(sim.q, dtype=float)
     q[S] += shift
     moved = dataclasses.replace(sim, q=q)
-    verdict = compare_with_time_integration(sol, moved, 30)
+    verdict = compare_with_time_integration(sol, moved)
     assert not verdict.agrees and verdict.status is not Status.COMPLETE and not verdict.success
-    assert verdict.relative_difference[S] == pytest.approx(0.2, abs=0.05)
-    # the other DOFs were not moved: their difference is the honest one
-    np.testing.assert_allclose(verdict.relative_difference[:S], lift.selection.state.agreement.relative_difference[:S])
+    assert verdict.waveform_deviation == pytest.approx(0.2, abs=0.05)
+    # the other DOFs were not moved: their first-harmonic difference is the honest one
+    np.testing.assert_allclose(verdict.first_harmonic_difference[:S],
+                               lift.selection.state.agreement.first_harmonic_difference[:S])
 
 
 def test_set_values_moves_several_sliders_and_traces_one_curve(lift):

@@ -8,7 +8,7 @@ from typing import Any, TypeVar
 
 from ..errors import ParameterError
 from ..parameters import ParameterSet, load_parameter_file, parse_assignments, with_overrides
-from ..results import write_csv, write_json
+from ..results import Table, write_json
 
 P = TypeVar("P", bound=ParameterSet)
 
@@ -79,14 +79,14 @@ def parameters_from_args(default: P, args: argparse.Namespace) -> P:
     return params
 
 
-def emit(args: argparse.Namespace, result: Any, summary: str, csv_table: tuple[list[str], list] | None = None) -> None:
-    """Write JSON/CSV where asked; print the one-paragraph summary unless JSON goes to stdout."""
+def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | None = None) -> None:
+    """Write JSON/CSV where asked (the CSV is the result's one :class:`~maglev.results.Table`);
+    print the one-paragraph summary unless JSON or CSV goes to stdout."""
     json_path = getattr(args, "json_path", None)
     if json_path:
         write_json(result, json_path)
     csv_path = getattr(args, "csv_path", None)
-    if csv_path and csv_table is not None:
-        header, columns = csv_table
-        write_csv(csv_path, header, columns)
+    if csv_path and table is not None:
+        table.write(csv_path)
     if json_path != "-" and csv_path != "-":
         print(summary)

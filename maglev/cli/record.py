@@ -128,9 +128,7 @@ def cmd_guideway_record(args) -> int:
     s = study.simulate(params, args.gain, **guideway_cli.simulate_kwargs(args))
     data = guideway_recording(s, params, exaggeration=args.exaggeration)
     _write(args, data)
-    table = (["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"],
-             [s.t, s.gap, s.z_e, s.z_g, s.current, s.force])
-    emit(args, s, f"{s.message}", table)
+    emit(args, s, f"{s.message}", s.table())
     return 0 if s.success else 3
 
 
@@ -201,7 +199,7 @@ def cmd_lift_record(args) -> int:
     if curve is not None:
         result["curve"] = curve.to_dict()
         lines.append(lift_cli.curve_summary(curve))
-        table = lift_cli.curve_table(curve)
+        table = curve.table()
     if sim is not None:
         result["simulation"] = sim.to_dict()
         lines.append(f"time integration: {sim.message} ({sim.t.size} samples)")

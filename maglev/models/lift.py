@@ -1,4 +1,6 @@
-"""Study A model: two-stage EMS suspension under aerodynamic lift (Wu & Zeng 2021).
+"""Study A model: two-stage EMS suspension under aerodynamic lift.
+
+After "Nonlinear dynamics of maglev vehicle under aerodynamic lift" (J. Mech. Eng., 2021).
 
 Degrees of freedom ``q = (z_c, z_f, s)`` (car body, magnet frame, magnet;
 positive downward; ``s > 0`` opens the gap)::
@@ -16,7 +18,7 @@ The coil was chosen so that every gain of the paper (kp 700..7000 A/m, kd
 
 Lift sign: ``lift_convention = "physical"`` (default) lets upward lift
 (C_L > 0) reduce the force the magnet must supply, ``F0 = W - F_L0``; the
-paper prints ``W + F_L0`` (a sign misprint, see SPEC.md), available as
+paper prints ``W + F_L0`` (a sign misprint: its own text calls C_L > 0 upward lift), available as
 ``lift_convention = "paper"``.
 """
 
@@ -28,9 +30,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, UnstableEquilibriumError
-from .system import ForcedSystem
 from ..parameters import ParameterSet, param
 from .magnet_force import FORCE_MODELS, MagnetForce, check_force_model
+from .system import ForcedSystem
 
 DOFS = ("z_c", "z_f", "s")
 LIFT_CONVENTIONS = ("physical", "paper")
@@ -43,7 +45,9 @@ class LiftParams(ParameterSet):
     m_c: float = param(4875.0, "kg", "paper", "Table 1 (1/8 of the car body)", minimum=0.0, exclusive_minimum=True)
     m_f: float = param(1430.0, "kg", "paper", "Table 1 (magnet frame / bogie)", minimum=0.0, exclusive_minimum=True)
     m_e: float = param(600.0, "kg", "assumed",
-                       "Table 2 missing; 600 kg is the high-speed magnet mass of the companion paper (seed 001)",
+                       "Table 2 missing; 600 kg is the high-speed magnet mass of the companion paper "
+                       "(Vehicle-guideway coupling vibration suppression based on precompensation and full-state "
+                       "feedback control)",
                        minimum=0.0, exclusive_minimum=True)
     k_s: float = param(2.05e5, "N/m", "paper", "Table 1 (secondary stiffness)", minimum=0.0, exclusive_minimum=True)
     c_s: float = param(1.0e4, "N s/m", "paper", "Table 1 (secondary damping)", minimum=0.0)
@@ -61,7 +65,8 @@ class LiftParams(ParameterSet):
     mu0: float = param(4e-7 * math.pi, "H/m", "physical constant", "vacuum permeability",
                        minimum=0.0, exclusive_minimum=True)
     g: float = param(9.81, "m/s^2", "physical constant", "gravity", minimum=0.0)
-    kp: float = param(2000.0, "A/m", "paper", "one of the gains of Figs. 5-7 (700, 1000, 2000, 5000, 7000)", minimum=0.0)
+    kp: float = param(2000.0, "A/m", "paper", "one of the gains of Figs. 5-7 (700, 1000, 2000, 5000, 7000)",
+                      minimum=0.0)
     kd: float = param(40.0, "A s/m", "paper", "mid-range of the paper's kd = 10..70", minimum=0.0)
     C_L: float = param(0.0, "-", "paper", "lift coefficient, studied in [-1.6, 1.6] (Figs. 5-14)",
                        minimum=-5.0, maximum=5.0)
@@ -73,7 +78,8 @@ class LiftParams(ParameterSet):
     A0: float = param(25000.0, "N", "paper", "lift fluctuation amplitude, section 3.1", minimum=0.0)
     lift_convention: str = param("physical", "-", "convention",
                                  "physical: upward lift (C_L > 0) reduces the magnet force, F0 = W - F_L0; "
-                                 "paper: the printed F0 = W + F_L0 (a sign misprint, see SPEC.md)",
+                                 "paper: the printed F0 = W + F_L0 "
+                                 "(a sign misprint: the paper calls C_L > 0 upward lift)",
                                  choices=LIFT_CONVENTIONS)
 
     def __post_init__(self) -> None:
@@ -85,7 +91,7 @@ class LiftParams(ParameterSet):
                 f"exceeds the weight ({d.weight:.4g} N): the magnet has nothing to carry"
             )
 
-    def derived(self) -> "LiftDerived":
+    def derived(self) -> LiftDerived:
         return LiftDerived.of(self)
 
 
@@ -105,7 +111,7 @@ class LiftDerived:
     kp_min: float  # I0/delta0: kp must exceed it [A/m]
 
     @staticmethod
-    def of(p: LiftParams) -> "LiftDerived":
+    def of(p: LiftParams) -> LiftDerived:
         weight = (p.m_c + p.m_f + p.m_e) * p.g
         F_L0 = 0.5 * p.C_L * p.rho * p.A_v * p.v**2 * p.lift_share
         F0 = weight - F_L0 if p.lift_convention == "physical" else weight + F_L0
