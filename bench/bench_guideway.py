@@ -17,7 +17,7 @@ Cases, each the median of repeated runs:
    **Baseline**: the same 200 gains run one by one through ``simulate`` (run
    once; it takes seconds). The indices of both are compared first.
 
-Targets (issue 3, on the 2-core reference machine): one simulation <= 50 ms,
+Targets (on the 2-core reference machine): one simulation <= 50 ms,
 a 200-gain sweep <= 2 s. The script prints whether each is met; exit code 1 if
 the sweep and the one-by-one runs disagree by more than 1 %.
 """

@@ -37,7 +37,7 @@ import numpy as np
 from ..errors import ParameterError
 from ..parameters import ParameterSet, param
 
-SRC = "seed 001 (Study B paper)"
+SRC = "guideway paper (Liang et al. 2023)"
 
 #: The paper's pole lambda_5 = -R z0 / (2 C), printed as -11.3708 (its eq. 17).
 PAPER_LAMBDA5 = -11.3708
