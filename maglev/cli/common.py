@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import math
 from typing import Any, TypeVar
 
-from ..errors import ParameterError
 from ..parameters import ParameterSet, load_parameter_file, parse_assignments, with_overrides
+from ..parameters import number as check_number
 from ..results import Table, write_json
 
 P = TypeVar("P", bound=ParameterSet)
@@ -16,21 +15,10 @@ P = TypeVar("P", bound=ParameterSet)
 def number(value: Any, name: str, *, positive: bool = False, integer: bool = False) -> float:
     """The option ``--name``'s text as a finite number (``> 0`` with ``positive``; an int with ``integer``).
 
-    Anything else is a :class:`~maglev.errors.ParameterError` naming the option.
+    Anything else is a :class:`~maglev.errors.ParameterError` naming the option
+    (the check itself is :func:`maglev.parameters.number`).
     """
-    try:
-        x = float(str(value).strip())
-    except (TypeError, ValueError):
-        raise ParameterError(f"--{name} must be a number, not {value!r}") from None
-    if not math.isfinite(x):
-        raise ParameterError(f"--{name} must be finite, not {value!r}")
-    if positive and x <= 0:
-        raise ParameterError(f"--{name} must be > 0, not {value!r}")
-    if integer:
-        if x != int(x):
-            raise ParameterError(f"--{name} must be an integer, not {value!r}")
-        return int(x)
-    return x
+    return check_number(value, f"--{name}", positive=positive, integer=integer)
 
 
 def stdout_taken(args: argparse.Namespace) -> bool:
