@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import math
 from typing import Any, TypeVar
 
-from ..errors import ParameterError
 from ..parameters import ParameterSet, load_parameter_file, parse_assignments, with_overrides
-from ..results import write_csv, write_json
+from ..parameters import number as check_number
+from ..results import Table, write_json
 
 P = TypeVar("P", bound=ParameterSet)
 
@@ -16,21 +15,10 @@ P = TypeVar("P", bound=ParameterSet)
 def number(value: Any, name: str, *, positive: bool = False, integer: bool = False) -> float:
     """The option ``--name``'s text as a finite number (``> 0`` with ``positive``; an int with ``integer``).
 
-    Anything else is a :class:`~maglev.errors.ParameterError` naming the option.
+    Anything else is a :class:`~maglev.errors.ParameterError` naming the option
+    (the check itself is :func:`maglev.parameters.number`).
     """
-    try:
-        x = float(str(value).strip())
-    except (TypeError, ValueError):
-        raise ParameterError(f"--{name} must be a number, not {value!r}") from None
-    if not math.isfinite(x):
-        raise ParameterError(f"--{name} must be finite, not {value!r}")
-    if positive and x <= 0:
-        raise ParameterError(f"--{name} must be > 0, not {value!r}")
-    if integer:
-        if x != int(x):
-            raise ParameterError(f"--{name} must be an integer, not {value!r}")
-        return int(x)
-    return x
+    return check_number(value, f"--{name}", positive=positive, integer=integer)
 
 
 def stdout_taken(args: argparse.Namespace) -> bool:
@@ -79,14 +67,14 @@ def parameters_from_args(default: P, args: argparse.Namespace) -> P:
     return params
 
 
-def emit(args: argparse.Namespace, result: Any, summary: str, csv_table: tuple[list[str], list] | None = None) -> None:
-    """Write JSON/CSV where asked; print the one-paragraph summary unless JSON goes to stdout."""
+def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | None = None) -> None:
+    """Write JSON/CSV where asked (the CSV is the result's one :class:`~maglev.results.Table`);
+    print the one-paragraph summary unless JSON or CSV goes to stdout."""
     json_path = getattr(args, "json_path", None)
     if json_path:
         write_json(result, json_path)
     csv_path = getattr(args, "csv_path", None)
-    if csv_path and csv_table is not None:
-        header, columns = csv_table
-        write_csv(csv_path, header, columns)
+    if csv_path and table is not None:
+        table.write(csv_path)
     if json_path != "-" and csv_path != "-":
         print(summary)

@@ -156,10 +156,6 @@ def guideway_params(args: argparse.Namespace) -> GuidewayParams:
     return parameters_from_args(GuidewayParams(), args)
 
 
-def _csv(table) -> tuple[list[str], list]:
-    return table.header, [c.values for c in table.columns]
-
-
 def cmd_params(args) -> int:
     params = guideway_params(args)
     d = params.derived()
@@ -244,7 +240,7 @@ def cmd_sim(args) -> int:
         f"gap {_mm(s.ripple['gap'])}, beam {_mm(s.ripple['beam'])} "
         f"(static deflection {s.g0 * 1e3:.3f} mm)\n{s.message}"
     )
-    emit(args, s, summary, _csv(s.table()))
+    emit(args, s, summary, s.table())
     return 0 if s.success else 3
 
 
@@ -266,5 +262,5 @@ def cmd_sweep(args) -> int:
         for name in ("alpha", "beta", "gamma"):
             a = np.asarray(getattr(sw, name).data)[v]
             lines.append(f"{name}: {a.min():.4g} .. {a.max():.4g} m*s")
-    emit(args, sw, "\n".join(lines), _csv(sw.table()))
+    emit(args, sw, "\n".join(lines), sw.table())
     return 0

@@ -21,7 +21,6 @@ from ...animation import Track
 from ...jobs import LatestWorker
 from ...rerun_session import NO_LOG
 from ..common import PlotWidget, assign, esc, fmt, status_html, table_html
-from .agreement import Agreement, compare_with_time_integration, last_period
 from .controls import ZC, ZF, LiftControls, S
 from .curve import CurvePanel, LiftResult
 
@@ -32,7 +31,7 @@ CHECK_PERIODS = 30
 class SelectionState:
     selected: study.PeriodicSolution | None = None
     check: study.LiftSimResult | None = None  # the run of "check by time integration"
-    agreement: Agreement | None = None
+    agreement: study.Agreement | None = None
 
 
 class SelectionPanel:
@@ -104,7 +103,7 @@ class SelectionPanel:
 
         def job(_ticket):
             sim = study.time_simulation(req.params, float(sol.f), periods=CHECK_PERIODS, force=req.force, initial=sol, harmonics=req.harmonics)
-            return sol, sim, compare_with_time_integration(sol, sim, CHECK_PERIODS)
+            return sol, sim, study.compare_with_time_integration(sol, sim)
 
         self.worker.submit(job)
 
@@ -116,7 +115,9 @@ class SelectionPanel:
             self.state.check, self.state.agreement = sim, agreement
         self.redraw()
         self.session_log.log("lift-check", sol, sim)
-        text = f"{esc(agreement.message)} Computed in {seconds:.2f} s."
+        simulated = float(sim.t[-1] - sim.t[0]) if len(sim.t) else 0.0
+        text = (f"Integration over {CHECK_PERIODS} periods ({simulated:.3g} s simulated, computed in {seconds:.2f} s): "
+                f"{esc(agreement.message)}.")
         self.check_info.content = status_html(text, "ok" if agreement.agrees else "warn")
 
     def _check_failed(self, message: str) -> None:
@@ -151,7 +152,7 @@ class SelectionPanel:
             ] + layers
             legend += [(plots.PURPLE, "frame z_f", False), (plots.ORANGE, "car z_c", False)]
         if sim is not None:
-            tt, qq = last_period(sim, sol)
+            tt, qq = study.last_period(sim, sol)
             if tt.size:
                 layers.append(plots.Layer(tt, qq[S] * plots.MM, color=plots.DARK, dash=(3.0, 3.0), width=1.5, label="time integration s"))
                 legend.append((plots.DARK, "time integration", True))
