@@ -27,6 +27,7 @@ import argparse
 import copy
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import threading
@@ -122,14 +123,18 @@ def serve(args, app_id: str, name: str, blueprint, write: Callable, *, stop: thr
     rec.send_blueprint(blueprint, make_active=True, make_default=True)
     write(stream)
     rec.flush()
-    print(f"rerun web viewer: {viewer.web_url}  (Ctrl+C to stop)", file=sys.stderr, flush=True)
     stop = stop or threading.Event()
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, lambda *_: stop.set()) if main else None  # Ctrl-C: a clean stop
+    print(f"rerun web viewer: {viewer.web_url}  (Ctrl+C to stop)", file=sys.stderr, flush=True)
     try:
         while not stop.wait(0.5):
             pass
     except KeyboardInterrupt:
         pass
     finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
         rec.disconnect()
         viewer.close()
 
