@@ -20,7 +20,7 @@ import logging
 import queue
 import threading
 from collections.abc import Callable
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from typing import Any
 
 import numpy as np
@@ -63,7 +63,7 @@ class SessionLog:
 
     def __init__(self, viewer: LiveViewer | None, client_id: int, *, started: datetime | None = None,
                  folder: str | None = None) -> None:
-        self.started = started or datetime.now(timezone.utc)
+        self.started = started or datetime.now(UTC)
         self.recording_id = session_id(self.started, client_id)
         name = f"Maglev Studio session {self.started:%Y-%m-%d %H:%M:%S} UTC (browser {client_id})"
         self.recording = SessionRecording(name, self.recording_id, viewer=viewer, folder=folder)
@@ -133,7 +133,9 @@ class SessionLog:
 
 def _status(result: Any) -> str:
     status = getattr(result, "status", None)
-    return str(getattr(status, "value", status)) if status is not None else ("ok" if getattr(result, "success", True) else "failed")
+    if status is not None:
+        return str(getattr(status, "value", status))
+    return "ok" if getattr(result, "success", True) else "failed"
 
 
 def _gains(params) -> str:
@@ -196,7 +198,8 @@ def log_guideway_sweep(rec: SessionRecording, sweep) -> None:
 
     cols = {f"{sweep.name} [-]": np.asarray(sweep.values, dtype=float), "alpha [m·s]": filled(sweep.alpha),
             "beta [m·s]": filled(sweep.beta), "gamma [m·s]": filled(sweep.gamma),
-            "stable [1/0]": np.asarray(sweep.stable, dtype=float), "levitated [1/0]": np.asarray(sweep.levitated, dtype=float),
+            "stable [1/0]": np.asarray(sweep.stable, dtype=float),
+            "levitated [1/0]": np.asarray(sweep.levitated, dtype=float),
             "stability_margin [1/s]": np.asarray(sweep.stability_margin, dtype=float)}
     title = f"Study B gain sweep {sweep.name} over {len(sweep.values)} values, K = {fmt(sweep.K)}: {_status(sweep)}"
     rec.log_table("B", "guideway-sweep", title, None, cols, index="sweep_point",
@@ -229,7 +232,8 @@ def wire_panels(session_log: SessionLog | NullLog, lift, guideway) -> None:
         lift.curve.on_curve(lambda res: session_log.log("lift-curve", res, lift.selection.selected))
 
 
-def add_controls(gui, session_log: SessionLog | NullLog, viewer: LiveViewer | None, send_file, note: str | None) -> None:
+def add_controls(gui, session_log: SessionLog | NullLog, viewer: LiveViewer | None, send_file,
+                 note: str | None) -> None:
     """The "Lab notebook (rerun)" folder: the viewer link and the session export, or why it is off."""
     with gui.add_folder("Lab notebook (rerun)", expand_by_default=False):
         if not session_log.enabled or viewer is None:
@@ -239,7 +243,8 @@ def add_controls(gui, session_log: SessionLog | NullLog, viewer: LiveViewer | No
         gui.add_html(f'<a href="{viewer.web_url}" target="_blank" rel="noopener">Open the rerun viewer</a>'
                      f"<br><small>Every finished run is logged to this browser's recording "
                      f"<code>{session_log.recording_id}</code> (one recording per browser).</small>")
-        button = gui.add_button("Export session (.rrd)", hint="download every run of this session as one rerun recording")
+        button = gui.add_button("Export session (.rrd)",
+                                hint="download every run of this session as one rerun recording")
 
         @button.on_click
         def _(_event) -> None:

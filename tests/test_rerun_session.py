@@ -54,7 +54,8 @@ def test_three_runs_read_back_below_runs_0_1_2(runs, tmp_path):
     np.testing.assert_allclose(ents["/runs/0/curve/parameter"].scalars(), curve.values)
     assert "LineStrips2D:strips" in ents["/runs/0/curve2d/s/stable"].static
     t0 = ents["/runs/0/series/displacement/periodic/s"].times["t"]
-    np.testing.assert_allclose(ents["/runs/0/series/displacement/periodic/s"].scalars(), sol.displacement(t0)[2], atol=1e-9)  # t is stored in ns
+    y0 = ents["/runs/0/series/displacement/periodic/s"].scalars()
+    np.testing.assert_allclose(y0, sol.displacement(t0)[2], atol=1e-9)  # t is stored in ns
     # run 1: the time integration on its own time axis, with the solution overlaid
     e = ents["/runs/1/series/displacement/simulation/s"]
     np.testing.assert_allclose(e.times["t"], sim.t)
@@ -133,7 +134,7 @@ def test_an_unstable_loop_is_logged_as_its_poles(tmp_path):
     gp = GuidewayParams()
     loop = guideway.closed_loop(gp, np.array([4835.6, 80.0, 900.0, -97.4]))
     assert not loop.stable
-    res = types.SimpleNamespace(sim=None, loop=loop, params=gp, request=types.SimpleNamespace(K=loop.K if hasattr(loop, "K") else None))
+    res = types.SimpleNamespace(sim=None, loop=loop, params=gp, request=types.SimpleNamespace(K=None))
     log = SessionLog(None, 3, folder=str(tmp_path))
     try:
         log.log("guideway-run", res)

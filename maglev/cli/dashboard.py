@@ -15,7 +15,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("dashboard", help="start the browser dashboard (http://localhost:8080)")
     p.add_argument("--host", default="127.0.0.1",
                    help="address to listen on (default 127.0.0.1: this machine only; 0.0.0.0 shares it on the network)")
-    p.add_argument("--port", type=int, default=8080, help="port (default 8080; a port in use is an error, not silently changed)")
+    p.add_argument("--port", type=int, default=8080,
+                   help="port (default 8080; a port in use is an error, not silently changed)")
     g = p.add_argument_group("rerun lab notebook")
     g.add_argument("--rerun", action="store_true",
                    help="also serve a rerun web viewer and log every finished run of each browser session "

@@ -144,7 +144,8 @@ def _log_folds(out: Stream, curve: Curve, x: np.ndarray, y: np.ndarray, entity: 
     pos = np.array([(x[i], y[i, col]) for i in idx for col in cols], dtype=float).reshape(-1, 2)
     labels = [f"fold {fd.direction} at {fd.value:.4g} {unit}".rstrip() for fd in curve.folds
               if 0 <= int(fd.index) < x.size for _ in cols]
-    out.static(f"{entity}/folds", rr.Points2D(pos, radii=[DOT], colors=[(20, 20, 20)], labels=labels, show_labels=False))
+    out.static(f"{entity}/folds", rr.Points2D(pos, radii=[DOT], colors=[(20, 20, 20)], labels=labels,
+                                              show_labels=False))
 
 
 def _log_axes(out: Stream, x: np.ndarray, amp_mm: np.ndarray, k: float, x_title: str, entity: str) -> None:
@@ -162,10 +163,11 @@ def _log_axes(out: Stream, x: np.ndarray, amp_mm: np.ndarray, k: float, x_title:
     out.static(f"{entity}/axes/lines", rr.LineStrips2D(strips, colors=[AXIS_COLOR], radii=[THIN]))
     xl = [f"{10 ** v:.3g} Hz" if log_f else f"{v:g}" for v in xt if x0 <= v <= x1]
     xs = [(v, 3 * tick) for v in xt if x0 <= v <= x1]
-    out.static(f"{entity}/axes/x_ticks", rr.Points2D(xs, radii=[THIN], colors=[AXIS_COLOR], labels=xl, show_labels=True))
+    out.static(f"{entity}/axes/x_ticks", rr.Points2D(xs, radii=[THIN], colors=[AXIS_COLOR], labels=xl,
+                                                      show_labels=True))
     ys = [(x0 - 2 * tick, -k * v) for v in yt]
     out.static(f"{entity}/axes/y_ticks", rr.Points2D(ys, radii=[THIN], colors=[AXIS_COLOR],
                                                       labels=[f"{v:g}" for v in yt], show_labels=True))
     titles = [((x0 + x1) / 2, 8 * tick), (x0, -k * float(yt[-1]) - 3 * tick)]
-    out.static(f"{entity}/axes/titles", rr.Points2D(titles, radii=[THIN], colors=[AXIS_COLOR],
-                                                     labels=[x_title, "first-harmonic amplitude [mm]"], show_labels=True))
+    out.static(f"{entity}/axes/titles", rr.Points2D(titles, radii=[THIN], colors=[AXIS_COLOR], show_labels=True,
+                                                     labels=[x_title, "first-harmonic amplitude [mm]"]))

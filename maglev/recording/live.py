@@ -96,7 +96,8 @@ def _check_port(host: str, port: int, flag: str) -> int:
     if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
         raise ParameterError(f"{flag} {port!r} must be a port number 0..65535")
     if not port_free(host, port):
-        raise ViewerPortError(f"rerun viewer: port {port} is already in use: stop what holds it or choose another {flag}")
+        raise ViewerPortError(f"rerun viewer: port {port} is already in use: "
+                              f"stop what holds it or choose another {flag}")
     return port
 
 
