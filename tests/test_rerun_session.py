@@ -171,3 +171,27 @@ def test_a_taken_port_is_one_clear_error_and_the_dashboard_starts_without_rerun(
     assert viewer is None and "without rerun logging" in note
     out = capsys.readouterr().out.strip().splitlines()
     assert len(out) == 1 and out[0].startswith("rerun logging off:")
+
+
+def test_a_shared_dashboard_links_the_viewer_by_a_reachable_address():
+    from maglev.recording.live import link_host
+
+    assert link_host("127.0.0.1") == "127.0.0.1" and link_host("10.1.2.3") == "10.1.2.3"
+    shared = link_host("0.0.0.0")
+    assert shared not in ("0.0.0.0", "") and socket.inet_aton(shared)
+    viewer = serve_viewer("0.0.0.0", grpc_port=0, web_port=0)
+    try:
+        assert viewer.host == shared and viewer.grpc_url.startswith(f"rerun+http://{shared}:")
+        assert f"{shared}%3A{viewer.grpc_port}" in viewer.web_url
+    finally:
+        viewer.close()
+
+
+def test_the_compare_tab_names_each_run(runs, tmp_path):
+    lp, curve, sol, sim, gp, gsim = runs
+    s = SessionRecording("compare", "compare-1", folder=str(tmp_path))
+    for _ in range(3):
+        s.log_guideway("guideway-run", "run", gsim, gp)
+    views = list(_views(s.blueprint().root_container.contents[1]))
+    assert [str(c) for c in views[0].contents] == [f"+ /runs/{n}/series/gap/gap" for n in range(3)]
+    s.close()

@@ -106,10 +106,11 @@ def serve_viewer(host: str = "127.0.0.1", grpc_port: int = DEFAULT_GRPC_PORT, we
                  web_flag: str = "--rerun-web-port") -> LiveViewer:
     """Start the gRPC server and the web viewer; ports ``0`` mean any free port.
 
-    ``host`` is the address the links name (the servers listen on every
-    interface). Raises :class:`ViewerPortError` when a port is taken and
-    :class:`ParameterError` on a bad memory limit; the flags name the options
-    the one-line message tells the user to change.
+    ``host`` is the dashboard's address, which the links name (see
+    :func:`link_host`; rerun's servers listen on every interface). Raises
+    :class:`ViewerPortError` when a port is taken and :class:`ParameterError`
+    on a bad memory limit; the flags name the options the one-line message
+    tells the user to change.
     """
     limit = check_memory_limit(memory_limit)
     _check_port(host, grpc_port, grpc_flag)
@@ -120,7 +121,10 @@ def serve_viewer(host: str = "127.0.0.1", grpc_port: int = DEFAULT_GRPC_PORT, we
     # the server lives as long as the recording stream it is attached to; this one logs nothing itself
     holder = rr.RecordingStream("maglev-viewer-server", recording_id=uuid.uuid4(), send_properties=False)
     holder.send_recording_name("the server itself (no data)")
-    url = rr.serve_grpc(grpc_port=grpc_port, recording=holder, server_memory_limit=limit)
+    shown = link_host(host)
+    # the web viewer's page (its origin) must be allowed to call the gRPC server; rerun allows localhost only
+    cors = None if shown in LOCAL_HOSTS else [f"http://{shown}:{web_port}"]
+    url = rr.serve_grpc(grpc_port=grpc_port, recording=holder, server_memory_limit=limit, cors_allow_origin=cors)
     port = int(urllib.parse.urlsplit(url.replace("rerun+", "", 1)).port)
     if grpc_port and port != grpc_port:  # taken between the probe and the start: rerun moved it
         holder.disconnect()
@@ -131,11 +135,23 @@ def serve_viewer(host: str = "127.0.0.1", grpc_port: int = DEFAULT_GRPC_PORT, we
         holder.disconnect()
         raise ViewerPortError(f"rerun viewer: cannot serve the web viewer on port {web_port} ({exc}); "
                               f"choose another {web_flag}") from None
-    return LiveViewer(host=_link_host(host), grpc_port=port, web_port=web_port, memory_limit=limit, _holder=holder)
+    return LiveViewer(host=shown, grpc_port=port, web_port=web_port, memory_limit=limit, _holder=holder)
 
 
-def _link_host(host: str) -> str:
-    return "127.0.0.1" if host in ("", "0.0.0.0", "::", "localhost") else host
+LOCAL_HOSTS = ("127.0.0.1", "localhost", "::1")
+
+
+def link_host(host: str) -> str:
+    """The address a browser uses to reach the servers: ``host``, or for every interface
+    (``0.0.0.0``) this machine's address on the network (``127.0.0.1`` when it has none)."""
+    if host not in ("", "0.0.0.0", "::"):
+        return host
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.connect(("192.0.2.1", 9))  # a documentation address: picks the outgoing interface, sends nothing
+            return str(s.getsockname()[0])
+        except OSError:
+            return "127.0.0.1"
 
 
 def live_stream(viewer: LiveViewer, app_id: str, name: str, recording_id: str | None = None,

@@ -203,15 +203,24 @@ COMPARED = {
 }
 
 
+#: line colours of the compared runs (the newest last), cycled
+PALETTE = ((31, 111, 209), (200, 60, 50), (40, 150, 80), (235, 160, 40), (120, 60, 160), (20, 160, 170),
+           (190, 90, 150), (110, 110, 110))
+
+
 def compare_view(runs: list[RunEntry]) -> rrb.Container:
-    """The newest :data:`COMPARE_RUNS` runs' series overlaid, one view per compared series."""
+    """The newest :data:`COMPARE_RUNS` runs' series overlaid, one view per compared series,
+    each run's line named ``run n`` in its own colour."""
     views = []
     for study, series in COMPARED.items():
         mine = [r for r in runs if r.study == study][-COMPARE_RUNS:]
         for entity, title in series:
             if mine:
-                views.append(rrb.TimeSeriesView(origin="/runs", name=title,
-                                                contents=[f"+ /runs/{r.n}/{entity}" for r in mine]))
+                paths = [f"/runs/{r.n}/{entity}" for r in mine]
+                style = {p: rr.SeriesLines.from_fields(names=f"run {r.n}", colors=[PALETTE[r.n % len(PALETTE)]])
+                         for p, r in zip(paths, mine, strict=True)}
+                views.append(rrb.TimeSeriesView(origin="/runs", name=title, contents=[f"+ {p}" for p in paths],
+                                                overrides=style))
     return rrb.Vertical(*views, name="compare runs") if views else rrb.Vertical(
         rrb.TextLogView(origin="/session/runs", name="runs"), name="compare runs")
 
