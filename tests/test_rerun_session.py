@@ -195,3 +195,69 @@ def test_the_compare_tab_names_each_run(runs, tmp_path):
     views = list(_views(s.blueprint().root_container.contents[1]))
     assert [str(c) for c in views[0].contents] == [f"+ /runs/{n}/series/gap/gap" for n in range(3)]
     s.close()
+
+
+def test_sweeps_are_logged_as_runs(tmp_path):
+    from app.rerun_session import SessionLog
+    from maglev.models.guideway import PRESETS
+
+    lp, gp = LiftParams(kd=70.0), GuidewayParams()
+    psweep = lift.parameter_sweep(lp, "C_L", -0.4, 0.4, f=2.0, harmonics=3, stability=True)
+    gsweep = guideway.gain_sweep(gp, np.asarray(PRESETS["K1"], dtype=float), 0, 3000.0, 4000.0, 5)
+    log = SessionLog(None, 4, folder=str(tmp_path))
+    try:
+        log.log("lift-sweep", psweep)
+        log.log("guideway-sweep", gsweep)
+        ents = read_recording(log.export())
+        assert log.failures == 0 and log.runs == 2
+        np.testing.assert_allclose(ents["/runs/0/curve/parameter"].scalars(), psweep.values)
+        assert "/runs/0/curve2d/s/stable" in ents
+        table = ents["/runs/1/table/alpha"]
+        np.testing.assert_array_equal(table.times["sweep_point"], np.arange(5))
+        np.testing.assert_allclose(table.scalars(), np.ma.filled(np.ma.asarray(gsweep.alpha, dtype=float), np.nan))
+        np.testing.assert_allclose(ents["/runs/1/table/f1"].scalars(), gsweep.values)
+    finally:
+        log.close()
+
+
+class _FakeGui:
+    """Records what a panel adds (the viser GUI calls add_controls makes)."""
+
+    def __init__(self):
+        self.added = []
+
+    def add_folder(self, label, **_kw):
+        import contextlib
+
+        self.added.append(("folder", label))
+        return contextlib.nullcontext()
+
+    def add_markdown(self, text):
+        self.added.append(("markdown", text))
+
+    def add_html(self, html):
+        self.added.append(("html", html))
+
+    def add_button(self, label, **_kw):
+        self.added.append(("button", label))
+        return types.SimpleNamespace(on_click=lambda fn: fn)
+
+
+def test_the_dashboard_says_when_rerun_logging_is_off_and_links_the_viewer_when_on(tmp_path):
+    from app.rerun_session import NO_LOG, SessionLog, add_controls
+
+    off = _FakeGui()
+    add_controls(off, NO_LOG, None, None, "rerun viewer: port 9876 is already in use")
+    kinds = [k for k, _ in off.added]
+    assert kinds == ["folder", "markdown"] and "port 9876" in off.added[1][1]
+    viewer = serve_viewer(grpc_port=0, web_port=0)
+    log = SessionLog(viewer, 5, folder=str(tmp_path))
+    try:
+        on = _FakeGui()
+        add_controls(on, log, viewer, lambda name, data: None, None)
+        html = next(v for k, v in on.added if k == "html")
+        assert f'href="{viewer.web_url}"' in html and 'target="_blank"' in html and log.recording_id in html
+        assert ("button", "Export session (.rrd)") in on.added
+    finally:
+        log.close()
+        viewer.close()

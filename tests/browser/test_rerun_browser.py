@@ -87,6 +87,7 @@ def test_two_slider_changes_are_logged_served_and_exported(chromium, playwright_
         assert len(kp) >= 3  # the first curve and the two changes
         assert _store_ids(path) == [session.session_log.recording_id]
         assert "/session/runs" in ents
+        assert session.session_log.failures == 0
     finally:
         page.close()
 
