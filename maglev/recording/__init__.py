@@ -13,7 +13,12 @@ The rooms:
   stream held in memory) and :func:`save_recording`;
 - :mod:`.lift` and :mod:`.guideway`: one writer per study
   (:func:`write_lift`, :func:`write_guideway`) with its layout and notes;
+- :mod:`.curve2d`: a curve drawn as static 2D geometry (visible at once in a 2D view);
 - :mod:`.scene3d`: the 3D world, beam, bodies and springs shared by both;
+- :mod:`.live`: :func:`~.live.serve_viewer`, rerun's gRPC server (with its memory
+  limit) and web viewer served from this process;
+- :mod:`.session`: :class:`~.session.SessionRecording`, many runs in one recording
+  (``/runs/{n}``, a ``run`` timeline), streamed live and kept in a file;
 - :mod:`.params`: the parameter table and its JSON form;
 - :mod:`.read`: :class:`EntityData` and :func:`read_recording`.
 
