@@ -202,7 +202,7 @@ def log_guideway_sweep(rec: SessionRecording, sweep) -> None:
             "levitated [1/0]": np.asarray(sweep.levitated, dtype=float),
             "stability_margin [1/s]": np.asarray(sweep.stability_margin, dtype=float)}
     title = f"Study B gain sweep {sweep.name} over {len(sweep.values)} values, K = {fmt(sweep.K)}: {_status(sweep)}"
-    rec.log_table("B", "guideway-sweep", title, None, cols, index="sweep_point",
+    rec.log_table("B", "guideway-sweep", title, getattr(sweep, "params", None), cols, index="sweep_point",
                   notes=f"- {sweep.message}\n- NaN: run not valid (unstable or levitation lost)\n")
 
 
