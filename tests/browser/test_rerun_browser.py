@@ -66,6 +66,16 @@ def _kp_of_runs(ents) -> dict[int, float]:
     return out
 
 
+def _pixels_near(png: bytes, rgb: tuple[int, int, int], tol: int = 30) -> int:
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+    return int((np.abs(img - np.array(rgb)).max(axis=2) <= tol).sum())
+
+
 def test_two_slider_changes_are_logged_served_and_exported(chromium, playwright_driver, live, tmp_path):
     dash, viewer = live
     page = B.open_dashboard(chromium, f"http://127.0.0.1:{dash.port}")
@@ -98,7 +108,10 @@ def test_two_slider_changes_are_logged_served_and_exported(chromium, playwright_
         vpage.goto(viewer.web_url)
         vpage.locator("canvas").first.wait_for(timeout=60_000)
         vpage.wait_for_timeout(15_000)  # the first software-rendered frame takes a while
-        assert B.screenshot_not_blank(vpage.screenshot()) > 0.05
+        png = vpage.screenshot()
+        assert B.screenshot_not_blank(png) > 0.05
+        # the session's data is drawn, not only the viewer's own interface: the magnet / air-gap red of the series
+        assert _pixels_near(png, (200, 60, 50)) > 200
     finally:
         browser.close()
 
