@@ -1,7 +1,7 @@
 """Time integration of forced second-order systems with ``scipy.integrate.solve_ivp``.
 
-Works on :class:`maglev.hb.residual.ForcedSystem` (linear matrices plus one
-scalar nonlinear force), so the same model is integrated that harmonic
+Works on :class:`maglev.models.system.ForcedSystem` (linear matrices plus a
+nonlinear force, scalar on one DOF or in the vector form), so the same model is integrated that harmonic
 balance solves. Provides:
 
 - :func:`simulate`: integrate from an initial state, with terminal events
@@ -50,6 +50,8 @@ class SimResult:
 
 
 def _rhs_factory(sysm: ForcedSystem, omega: float):
+    if not sysm.scalar:
+        return _rhs_factory_vector(sysm, omega)
     n = sysm.n
     Minv = np.linalg.inv(sysm.M)
     K, C = sysm.K, sysm.C
@@ -77,6 +79,39 @@ def _rhs_factory(sysm: ForcedSystem, omega: float):
             Jm[n:, j] -= Minv_j * float(gx[0])
             if gv is not None:
                 Jm[n:, n + j] -= Minv_j * float(gv[0])
+        return Jm
+
+    return rhs, jac
+
+
+def _rhs_factory_vector(sysm: ForcedSystem, omega: float):
+    """Right-hand side and Jacobian for the vector-form force ``B g(W q, W q')``."""
+    n = sysm.n
+    Minv = np.linalg.inv(sysm.M)
+    fc, fs = sysm.f_cos, sysm.f_sin
+    g = sysm.g
+    W = sysm.input_matrix()
+    MB = Minv @ sysm.direction_matrix()
+    MinvK = Minv @ sysm.K
+    MinvC = Minv @ sysm.C
+    A_lin = sysm.first_order()
+
+    def rhs(t, y):
+        q = y[:n]
+        v = y[n:]
+        a = Minv @ (fc * math.cos(omega * t) + fs * math.sin(omega * t)) - MinvK @ q - MinvC @ v
+        if g is not None:
+            F, _, _ = g((W @ q)[:, None], (W @ v)[:, None])
+            a = a - MB @ F[:, 0]
+        return np.concatenate([v, a])
+
+    def jac(t, y):
+        Jm = A_lin.copy()
+        if g is not None:
+            _, Fx, Fv = g((W @ y[:n])[:, None], (W @ y[n:])[:, None])
+            Jm[n:, :n] -= MB @ Fx[:, :, 0] @ W
+            if Fv is not None:
+                Jm[n:, n:] -= MB @ Fv[:, :, 0] @ W
         return Jm
 
     return rhs, jac

@@ -1,10 +1,14 @@
 """Harmonic-balance residual of a forced second-order system, with analytic Jacobian.
 
-The system is ``M q'' + C q' + K q + e_j g(q_j, q_j') = f_c cos(wt) + f_s sin(wt)``:
-linear matrices plus one scalar nonlinear force ``g`` acting on DOF ``j``
-(for the maglev lift model only the magnet gap ``s`` is nonlinear; for the
-Duffing oscillator the only DOF). Unknowns are the Fourier coefficients of
-every DOF, stacked DOF by DOF (``n·(2H+1)``), and ``omega``.
+The system is ``M q'' + C q' + K q + B g(W q, W q') = f_c cos(wt) + f_s sin(wt)``
+(:class:`~maglev.models.system.ForcedSystem`): linear matrices plus a
+nonlinear force ``g`` of ``m`` inputs ``u = W q`` entering through the
+directions ``B``. The common case is one scalar force on DOF ``j``
+(``W = B^T = e_j``: the lift model's magnet gap, the Duffing oscillator),
+which has its own fast path; the vector form serves a force on a difference
+of DOFs or one that depends on a state-feedback current. Unknowns are the
+Fourier coefficients of every DOF, stacked DOF by DOF (``n·(2H+1)``), and
+``omega``.
 
 The linear part is exact in coefficient space::
 
@@ -12,18 +16,18 @@ The linear part is exact in coefficient space::
 
 and ``g`` is evaluated by AFT (sample, evaluate, project), which also gives
 the Jacobian ``P diag(g_x) E + w P diag(g_v) E D`` and the derivative with
-respect to ``omega`` ``P (g_v · x_tau)``. The residual is in force units.
+respect to ``omega`` ``P (g_v · x_tau)``; in the vector form the blocks are
+combined by the chain rule, ``sum_{r,p} (B_r W_p^T) ⊗ (P diag(dF_r/du_p) E + ...)``.
+The residual is in force units.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass, field
-from typing import Callable, Optional
 
 import numpy as np
 
 from ..models.system import ForcedSystem, NonlinearForce  # noqa: F401  (the model description the residual solves)
 from .basis import HarmonicBasis, alias_free_samples, generous_samples
+
 
 class HBResidual:
     """Residual ``R(a, w)`` of :class:`ForcedSystem` with ``H`` harmonics and its Jacobians."""
@@ -57,6 +61,9 @@ class HBResidual:
         self.F = F
         j = system.nl_dof
         self.sl = slice(j * m, (j + 1) * m)
+        self.scalar = system.scalar
+        self._W = system.input_matrix()
+        self._B = system.direction_matrix()
         # stacked copies for evaluate(): L(w) = [1, w, w^2] . [LK, LC, LM] in one product, and
         # [LC a; LM a] in one; AFT samples [x; x_tau] = [E; ED] c and the nonlinear Jacobian block
         # [P diag(g_x), P diag(w g_v)] [E; ED] in one product each
@@ -72,9 +79,11 @@ class HBResidual:
         return self.n * self.m
 
     def nonlinear_samples(self, a: np.ndarray, omega: float):
-        """Samples ``x, x_tau, g, g_x, g_v`` of the nonlinear DOF (``None`` if linear)."""
+        """Samples ``x, x_tau, g, g_x, g_v`` of the nonlinear DOF (``None`` if linear; scalar form only)."""
         if self.system.g is None:
             return None
+        if not self.scalar:
+            raise ValueError("nonlinear_samples is for the scalar force; use nonlinear_blocks")
         c = a[self.sl]
         b = self.basis
         x = b.E @ c
@@ -82,12 +91,65 @@ class HBResidual:
         g, gx, gv = self.system.g(x, omega * xt)
         return x, xt, g, gx, gv
 
+    def input_samples(self, a: np.ndarray):
+        """Samples ``(x, x_tau)`` of the inputs ``u = W q`` over one period, each ``(m, N)`` (vector form)."""
+        U = self._W @ a.reshape(self.n, self.m)
+        b = self.basis
+        return U @ b.E.T, U @ b.ED.T
+
+    def nonlinear_blocks(self, a: np.ndarray, omega: float):
+        """``(Kx, Cv)``: Galerkin matrices of ``dF/du`` and ``dF/du'`` mapped by ``B, W`` (``None`` if linear).
+
+        ``Kx = sum B_r W_p^T ⊗ P diag(dF_r/du_p) E`` (and ``Cv`` with
+        ``dF/du'``; ``None`` if the force does not depend on rates): the
+        linearised force on a perturbation ``dq(tau)`` is ``Kx dq + Cv dq'``.
+        """
+        if self.system.g is None:
+            return None
+        x, xt = self.input_samples(a)
+        _, Fx, Fv = self.system.force_jacobians(x, omega * xt)
+        Kx = self._galerkin(Fx, None)
+        Cv = None if Fv is None else self._galerkin(Fv, None)
+        return Kx, Cv
+
+    def _galerkin(self, Fx: np.ndarray, Fv: np.ndarray | None, omega: float = 0.0) -> np.ndarray:
+        """``sum_{r,p} (B_r W_p^T) ⊗ (P diag(Fx_rp) E + w P diag(Fv_rp) E D)`` as an ``(n m, n m)`` matrix."""
+        b = self.basis
+        G = np.einsum("kt,rpt,tl->rpkl", b.P, Fx, b.E)
+        if Fv is not None:
+            G += omega * np.einsum("kt,rpt,tl->rpkl", b.P, Fv, b.ED)
+        N = self.size
+        return np.einsum("ir,pj,rpkl->ikjl", self._B, self._W, G).reshape(N, N)
+
+    def _evaluate_vector(self, a: np.ndarray, omega: float, R: np.ndarray, J: np.ndarray | None,
+                         Jw: np.ndarray | None) -> None:
+        """Add the vector-form nonlinear force (and its Jacobians) to ``R`` (``J``, ``Jw``) in place."""
+        b = self.basis
+        x, xt = self.input_samples(a)
+        F, Fx, Fv = self.system.force_jacobians(x, omega * xt)
+        R += (self._B @ (F @ b.P.T)).reshape(-1)
+        if J is None:
+            return
+        J += self._galerkin(Fx, Fv, omega)
+        if Fv is not None:
+            Jw += (self._B @ (np.einsum("rpt,pt->rt", Fv, xt) @ b.P.T)).reshape(-1)
+
     def evaluate(self, a: np.ndarray, omega: float, jacobian: bool = True):
         """``R`` (and ``dR/da``, ``dR/dw`` if ``jacobian``) at coefficients ``a`` and ``omega``."""
         N = a.size
         L = (np.array((1.0, omega, omega * omega)) @ self._L3).reshape(N, N)
         R = L @ a
         R -= self.F
+        if not self.scalar:
+            if not jacobian:
+                if self.system.g is not None:
+                    self._evaluate_vector(a, omega, R, None, None)
+                return R
+            Y = self._LCM @ a
+            Jw = Y[:N] + (2.0 * omega) * Y[N:]
+            if self.system.g is not None:
+                self._evaluate_vector(a, omega, R, L, Jw)
+            return R, L, Jw
         if not jacobian:
             nl = self.nonlinear_samples(a, omega)
             if nl is not None:

@@ -73,11 +73,16 @@ def hill_matrix(res: HBResidual, a: np.ndarray, omega: float, J: np.ndarray | No
     if J is None:
         _, J, _ = res.evaluate(a, omega)
     D1 = D1c + omega * D1m
-    nl = res.nonlinear_samples(a, omega)
-    if nl is not None and nl[4] is not None:
-        gv = nl[4]
-        b = res.basis
-        D1[res.sl, res.sl] += b.P @ (gv[:, None] * b.E)
+    if res.scalar:
+        nl = res.nonlinear_samples(a, omega)
+        if nl is not None and nl[4] is not None:
+            gv = nl[4]
+            b = res.basis
+            D1[res.sl, res.sl] += b.P @ (gv[:, None] * b.E)
+    else:
+        blocks = res.nonlinear_blocks(a, omega)
+        if blocks is not None and blocks[1] is not None:
+            D1 += blocks[1]
     N = res.size
     A = np.zeros((2 * N, 2 * N))
     A[:N, N:] = I
@@ -91,12 +96,13 @@ def averaged_exponents(res: HBResidual, a: np.ndarray, omega: float) -> np.ndarr
     sysm = res.system
     K = sysm.K.astype(float).copy()
     C = sysm.C.astype(float).copy()
-    nl = res.nonlinear_samples(a, omega)
-    if nl is not None:
-        j = sysm.nl_dof
-        K[j, j] += float(np.mean(nl[3]))
-        if nl[4] is not None:
-            C[j, j] += float(np.mean(nl[4]))
+    if sysm.g is not None:
+        x, xt = res.input_samples(a)
+        _, Fx, Fv = sysm.force_jacobians(x, omega * xt)
+        B, W = res._B, res._W
+        K += B @ Fx.mean(axis=-1) @ W
+        if Fv is not None:
+            C += B @ Fv.mean(axis=-1) @ W
     return np.linalg.eigvals(companion_matrix(sysm.M, C, K))
 
 
@@ -195,6 +201,9 @@ def _floquet_grid(res: HBResidual, steps: int):
         kt = np.outer(2.0 * np.pi * nodes, np.arange(1, res.H + 1))
         G = np.hstack([np.ones((2 * steps, 1)), np.cos(kt), np.sin(kt)])  # samples of [1, cos, sin]
         A0 = _linear_state_matrix(sysm)
+        if not sysm.scalar:
+            grid = cache[steps] = _vector_grid(sysm, A0, G, res.H)
+            return grid
         mj = np.linalg.inv(sysm.M)[:, sysm.nl_dof]
         # diagonal similarity D^-1 A D balancing positions against velocities: the multipliers are
         # unchanged, the exponentials' norms (and so the squarings) drop by ~100x for the lift model
@@ -233,6 +242,8 @@ def _monodromy(res: HBResidual, a: np.ndarray, omega: float, steps: int):
     sysm = res.system
     n2 = 2 * sysm.n
     T = 2.0 * np.pi / omega
+    if not sysm.scalar:
+        return _monodromy_vector(res, a, omega, steps)
     G, _, _, A0h, Q = _floquet_grid(res, steps)
     dt = T / steps
     # per step the exponents dt (b1 A1 + b2 A2) and dt (b2 A1 + b1 A2), A_i = A(t_i) at the Gauss nodes;
@@ -258,6 +269,53 @@ def _monodromy(res: HBResidual, a: np.ndarray, omega: float, steps: int):
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         E = _expm_flat(X, n2)
         E = E[steps:] @ E[:steps]  # per step: first exp(dt(b1 A1 + b2 A2)), then the other
+        return _ordered_product(E)
+
+
+def _derivative_matrix(H: int) -> np.ndarray:
+    """d/dt of ``[1, cos, sin]`` coefficients per unit omega."""
+    Dk = np.zeros((2 * H + 1, 2 * H + 1))
+    Dk[1 : H + 1, H + 1 :] = np.diag(np.arange(1.0, H + 1))
+    Dk[H + 1 :, 1 : H + 1] = -np.diag(np.arange(1.0, H + 1))
+    return Dk
+
+
+def _vector_grid(sysm, A0: np.ndarray, G: np.ndarray, H: int):
+    """The Floquet grid of the vector-form force: Gauss-node samples, balanced ``A0``, ``M^-1 B``, ``W``."""
+    from scipy.linalg import matrix_balance
+
+    _, (sc, _) = matrix_balance(A0, permute=False, separate=True)
+    Wsc = sc[None, :] / sc[:, None]
+    MB = np.linalg.solve(sysm.M, sysm.direction_matrix())  # (n, r)
+    GG = np.concatenate([G, G @ _derivative_matrix(H)])
+    return GG, Wsc, MB, 0.5 * A0 * Wsc, sysm.input_matrix()
+
+
+def _monodromy_vector(res: HBResidual, a: np.ndarray, omega: float, steps: int):
+    """:func:`_monodromy` for the vector-form force: ``A(t) = A0 - [0; M^-1 B] [dF/du W, dF/du' W]``."""
+    sysm = res.system
+    n = sysm.n
+    T = 2.0 * np.pi / omega
+    GG, Wsc, MB, A0h, W = _floquet_grid(res, steps)
+    X = np.broadcast_to(A0h, (2 * steps, 2 * n, 2 * n)).copy()
+    if sysm.g is not None:
+        U = W @ a.reshape(n, res.m)  # (m, 2H + 1)
+        xx = U @ GG.T  # (m, 4 steps): positions at the nodes, then rates / omega
+        s2 = 2 * steps
+        _, Fx, Fv = sysm.force_jacobians(xx[:, :s2], omega * xx[:, s2:])
+        for k, Fk in enumerate((Fx, Fv)):
+            if Fk is None:
+                continue
+            r, m = Fk.shape[:2]
+            nodes = np.moveaxis(Fk, -1, 0).reshape(2, steps, r * m)  # (Gauss node, step, r m)
+            w = np.einsum("ab,bsc->asc", _GAUSS_MIX, nodes).reshape(s2, r, m)
+            if not math.isfinite(float(np.abs(w).max())):
+                return None
+            X[:, n:, k * n:(k + 1) * n] -= (MB @ w @ W) * Wsc[n:, k * n:(k + 1) * n]
+    X *= T / steps
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        E = _expm_flat(X.reshape(2 * steps, -1), 2 * n)
+        E = E[steps:] @ E[:steps]
         return _ordered_product(E)
 
 
