@@ -1,0 +1,432 @@
+"""Study C1 by harmonic balance: periodic solutions, amplitude-frequency curves and parameter sweeps.
+
+The generic HB residual (:mod:`maglev.hb.residual`, vector-form force on the
+gap ``s = z_e - z_g``), Floquet stability (:mod:`maglev.hb.stability`) and
+pseudo-arclength continuation (:mod:`maglev.continuation`) on the model of
+:mod:`maglev.models.coupled`. Scaling as in Study A: unknowns divided by the
+static deflection of each DOF under ``max(A0, 1 % F0)`` on the car body,
+``omega`` by ``2 pi rad/s``, the residual by that force.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from ...continuation import ContinuationResult, Settings, continue_curve, newton
+from ...errors import MaglevError, ParameterError
+from ...hb.residual import HBResidual
+from ...hb.stability import floquet_stability
+from ...models.coupled import (
+    CoupledParams, coupled_system, current_rows, dofs, equilibrium_eigenvalues, gap_row, require_stable_equilibrium,
+)
+from ...models.magnet_force import check_force_model
+from ...parameters import positive_number
+from ...status import Status
+from .results import Curve, Fold, PeriodicSolution, Validity
+
+OMEGA_REF = 2.0 * math.pi
+SWEEP_SCALES = {"C_L": 1.0, "kp": 1000.0, "kd": 10.0, "A0": 1.0e4, "f1": 1000.0, "f2": 10.0, "f3": 1000.0,
+                "f4": 10.0, "omega1": 1.0}
+SWEEP_UNITS = {"C_L": "-", "kp": "A/m", "kd": "A s/m", "A0": "N", "f1": "A/m", "f2": "A s/m", "f3": "A/m",
+               "f4": "A s/m", "omega1": "rad/s"}
+VALIDITY_SAMPLES = 128
+H_CHECK_TOL = 0.01  # relative change of the first-harmonic amplitudes allowed when 2 harmonics are added
+_REASONS = {"done": Status.COMPLETE, "step_collapse": Status.STEP_COLLAPSE, "max_points": Status.POINT_LIMIT,
+            "start_failed": Status.START_FAILED, "stopped": Status.STOPPED, "turned_back": Status.TURNED_BACK,
+            "cancelled": Status.CANCELLED}
+
+
+def check_harmonics(harmonics) -> int:
+    if isinstance(harmonics, bool) or int(harmonics) != harmonics or not 1 <= harmonics <= 50:
+        raise ParameterError(f"harmonics must be an integer between 1 and 50, not {harmonics!r}")
+    return int(harmonics)
+
+
+class CoupledHB:
+    """Scaled HB problem of the coupled model at fixed parameters."""
+
+    def __init__(self, params: CoupledParams, force: str, harmonics: int):
+        check_force_model(force)
+        self.params, self.force, self.H = params, force, check_harmonics(harmonics)
+        self.system, self.mf = coupled_system(params, force)
+        self.res = HBResidual(self.system, self.H)
+        self.dofs = dofs(params)
+        n = self.system.n
+        self.F_ref = max(params.A0, 0.01 * params.derived().F0)
+        load = np.zeros(n)
+        load[0] = self.F_ref
+        self.dof_scale = np.maximum(np.abs(np.linalg.solve(self.system.K, load)), 1e-12)
+        self.xs = np.repeat(self.dof_scale, self.res.m)
+        self.b = gap_row(params)
+        self.cq, self.cv = current_rows(params)
+
+    def fun_omega(self, y: np.ndarray, lam: float):
+        R, J, Jw = self.res.evaluate(y * self.xs, lam * OMEGA_REF)
+        inv = 1.0 / self.F_ref
+        return R * inv, J * (self.xs * inv), Jw * (OMEGA_REF * inv)
+
+    def fun_logomega(self, y: np.ndarray, lam: float):
+        omega = OMEGA_REF * math.exp(lam)
+        R, J, Jw = self.res.evaluate(y * self.xs, omega)
+        inv = 1.0 / self.F_ref
+        return R * inv, J * (self.xs * inv), Jw * (omega * inv)
+
+    def samples(self, a: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(s, s', i)``: gap change, its rate and the current deviation on a 128-point grid over one period."""
+        A = a.reshape(self.res.n, self.res.m)
+        G, GD = _grid(self.H)
+        q, qt = A @ G.T, omega * (A @ GD.T)
+        return self.b @ q, self.b @ qt, self.cq @ q + self.cv @ qt
+
+    def peak_gap(self, y: np.ndarray) -> float:
+        A = (y * self.xs).reshape(self.res.n, self.res.m)
+        return float(np.max(np.abs(self.b @ (A @ _grid(self.H)[0].T))))
+
+    def solution(self, a: np.ndarray, omega: float, *, stability: bool, residual: float, converged: bool,
+                 message: str = "") -> PeriodicSolution:
+        a0, cos, sin = self.res.unpack(a)
+        mult, stable = np.zeros(0, complex), None
+        if stability and converged:
+            hr = floquet_stability(self.res, a, omega)
+            mult, stable = hr.multipliers, hr.stable
+        val = validity(self, a, omega)
+        if not converged:
+            status = Status.NOT_CONVERGED
+        elif not val.ok:
+            status = Status.INVALID
+        else:
+            status = Status.COMPLETE
+        msg = message or ("converged" if converged else "not converged")
+        if converged and not val.ok:
+            msg += "; " + "; ".join(val.warnings)
+        return PeriodicSolution(f=omega / (2 * math.pi), omega=omega, harmonics=self.H, force=self.force,
+                                dofs=self.dofs, a0=np.array(a0), cos=np.array(cos), sin=np.array(sin),
+                                stable=stable, multipliers=mult, validity=val, residual=residual,
+                                converged=converged, status=status, success=status == Status.COMPLETE,
+                                message=msg, params=self.params)
+
+
+_GRIDS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _grid(H: int) -> tuple[np.ndarray, np.ndarray]:
+    """``[1, cos k tau, sin k tau]`` and its tau-derivative on the validity grid."""
+    g = _GRIDS.get(H)
+    if g is None:
+        tau = 2 * math.pi * np.arange(VALIDITY_SAMPLES) / VALIDITY_SAMPLES
+        kt = np.outer(tau, np.arange(1, H + 1))
+        k = np.arange(1, H + 1)
+        G = np.hstack([np.ones((VALIDITY_SAMPLES, 1)), np.cos(kt), np.sin(kt)])
+        GD = np.hstack([np.zeros((VALIDITY_SAMPLES, 1)), -k * np.sin(kt), k * np.cos(kt)])
+        g = _GRIDS[H] = (G, GD)
+    return g
+
+
+def validity(hb: CoupledHB, a: np.ndarray, omega: float) -> Validity:
+    """Peak gap and current ratios, current reversal and (taylor3) the error against the exact force."""
+    p, mf = hb.params, hb.mf
+    s, sd, i = hb.samples(a, omega)
+    I0 = p.derived().I0
+    gap = float(np.abs(s).max() / p.delta0)
+    cur = float(np.abs(i).max() / I0)
+    rev = bool(i.min() < -I0)
+    warns, terr = [], None
+    if gap >= 1.0:
+        warns.append(f"peak |s| is {gap:.2f} delta0: the orbit leaves the physical gap")
+    elif gap > 0.5:
+        warns.append(f"peak |s| is {gap:.2f} delta0: far outside small-gap linearisation")
+    if rev:
+        warns.append("the coil current I0 + i becomes negative, which a real magnet cannot do")
+    if mf.kind == "taylor3":
+        if s.min() > -p.delta0:
+            rate = sd if p.controller == "pd" else i  # the force model's second argument
+            ex, ta = mf.exact_delta(s, rate), mf.taylor_delta(s, rate)
+            den = float(np.abs(ex).max())
+            terr = float(np.abs(ta - ex).max() / den) if den > 0 else 0.0
+        else:
+            terr = math.inf
+        if terr > 0.1:
+            warns.append(f"the third-order force differs from the exact one by {100 * min(terr, 99.99):.0f} % "
+                         "on this orbit")
+    return Validity(gap, cur, rev, terr, warns)
+
+
+def _solve_point(hb: CoupledHB, omega: float, a_guess: np.ndarray | None):
+    """Newton from the linear response (or a guess); else a homotopy in A0 from zero forcing."""
+    if a_guess is None:
+        a_guess = hb.res.linear_solution(omega)
+    y, ok, _, rn, _, _ = newton(hb.fun_omega, a_guess / hb.xs, omega / OMEGA_REF)
+    if ok:
+        return y * hb.xs, rn * hb.F_ref, True, ""
+    res = hb.res
+
+    def fun(yy, mu):
+        R, J, _ = res.evaluate(yy * hb.xs, omega)
+        return (R + (1.0 - mu) * res.F) / hb.F_ref, J * (hb.xs / hb.F_ref), -res.F / hb.F_ref
+
+    def check(yy, mu):
+        if hb.peak_gap(yy) >= hb.params.delta0:
+            return f"the orbit leaves the physical gap at {100 * mu:.0f} % of A0"
+        return None
+
+    cr = continue_curve(fun, np.zeros(res.size), 0.0, 1.0, check=check,
+                        settings=Settings(step=0.1, max_step=0.25, max_points=400))
+    if cr.complete:
+        last = cr.points[-1]
+        return last.y * hb.xs, last.residual * hb.F_ref, True, "converged (homotopy in A0)"
+    a = cr.points[-1].y * hb.xs if cr.points else y * hb.xs
+    return a, math.inf, False, f"no periodic solution found: homotopy in A0 stopped ({cr.message})"
+
+
+def harmonic_change(hb: CoupledHB, a: np.ndarray, omega: float) -> float:
+    """Relative change of the first-harmonic amplitudes when the solution is recomputed with ``H + 2``."""
+    big = CoupledHB(hb.params, hb.force, hb.H + 2)
+    a0, c, s = hb.res.unpack(a)
+    n = hb.res.n
+    pad = np.zeros((n, 2))
+    guess = big.res.pack(a0, np.hstack([c, pad]), np.hstack([s, pad]))
+    y, ok, _, _, _, _ = newton(big.fun_omega, guess / big.xs, omega / OMEGA_REF)
+    if not ok:
+        return math.inf
+    _, c2, s2 = big.res.unpack(y * big.xs)
+    A1, A2 = np.hypot(c[:, 0], s[:, 0]), np.hypot(c2[:, 0], s2[:, 0])
+    return float(np.max(np.abs(A2 - A1) / np.maximum(A2, 1e-12 * max(A2.max(), 1e-300))))
+
+
+def _checked_params(params: CoupledParams) -> None:
+    require_stable_equilibrium(params)
+
+
+def periodic_solution(params: CoupledParams, f: float, *, force: str = "taylor3", harmonics: int = 5,
+                      stability: bool = True, h_check: bool = True,
+                      initial: PeriodicSolution | None = None) -> PeriodicSolution:
+    """The periodic response at lift frequency ``f`` [Hz]; ``h_check`` compares with ``H + 2`` harmonics."""
+    f = positive_number(f, "f", "Hz")
+    _checked_params(params)
+    hb = CoupledHB(params, force, harmonics)
+    omega = 2 * math.pi * f
+    guess = None
+    if initial is not None:
+        h = min(hb.H, initial.harmonics)
+        n = hb.res.n
+        c, s = np.zeros((n, hb.H)), np.zeros((n, hb.H))
+        c[:, :h], s[:, :h] = initial.cos[:, :h], initial.sin[:, :h]
+        guess = hb.res.pack(initial.a0, c, s)
+    a, rn, ok, msg = _solve_point(hb, omega, guess)
+    sol = hb.solution(a, omega, stability=stability, residual=rn, converged=ok, message=msg)
+    if ok and h_check:
+        sol.h_change = harmonic_change(hb, a, omega)
+        if sol.h_change > H_CHECK_TOL and sol.status == Status.COMPLETE:
+            sol.status, sol.success = Status.H_NOT_CONVERGED, False
+            sol.message += f"; {hb.H + 2} harmonics change the amplitudes by {100 * sol.h_change:.2g} %"
+    return sol
+
+
+def _trace(fun, y0, lam0: float, lam1: float, settings: Settings, check, on_point, stop_on_turn: bool):
+    """The one call into the continuation engine (swap here for a shared two-sided driver)."""
+    return continue_curve(fun, y0, lam0, lam1, settings=settings, check=check, on_point=on_point,
+                          stop_on_turn=stop_on_turn)
+
+
+def _two_sided(run: Callable[[int, float, float], tuple[list, list, ContinuationResult]], start: float,
+               stop: float, value_of, fmt):
+    """Run from ``start``; if that cannot reach ``stop``, run from ``stop`` back to its first fold."""
+    pts0, folds0, cr0 = run(0, start, stop)
+    if cr0.complete or cr0.reason == "cancelled":
+        status = _REASONS.get(cr0.reason, Status.FAILED)
+        return pts0, folds0, np.zeros(len(pts0), int), status, cr0.message, None
+    pts1, folds1, cr1 = run(1, stop, start)
+    pts = pts0 + pts1
+    folds = folds0 + [Fold(fd.index + len(pts0), fd.value, fd.direction) for fd in folds1]
+    branch = np.r_[np.zeros(len(pts0), int), np.ones(len(pts1), int)]
+    v0 = [value_of(p) for p in pts0] or [start]
+    v1 = [value_of(p) for p in pts1] or [stop]
+    d = 1.0 if stop > start else -1.0
+    reach0, reach1 = max(v0, key=lambda v: d * v), min(v1, key=lambda v: d * v)
+    if cr1.complete or d * reach0 >= d * reach1:
+        return pts, folds, branch, Status.COMPLETE, (f"covered {fmt(start)} to {fmt(stop)} in two branches "
+                                                     f"(from the start: {cr0.message})"), None
+    gap = (min(reach0, reach1), max(reach0, reach1))
+    msg = (f"no periodic solution traced between {fmt(gap[0])} and {fmt(gap[1])}: from the start, {cr0.message}; "
+           f"from the end, {cr1.message}")
+    return pts, folds, branch, Status.GAP, msg, gap
+
+
+def _finish(curve: Curve, hb_of: Callable[[PeriodicSolution], CoupledHB], h_check: bool) -> Curve:
+    """Validity over the points and the H check at the point of largest gap amplitude set the status."""
+    bad = [p for p in curve.points if not p.validity.ok]
+    if curve.points and h_check:
+        p = curve.points[int(np.argmax(curve.gap_amplitude1))]
+        hb = hb_of(p)
+        a = hb.res.pack(p.a0, p.cos, p.sin)
+        curve.h_change = harmonic_change(hb, a, p.omega)
+    if curve.status == Status.COMPLETE and bad:
+        curve.status = Status.INVALID
+        curve.message += f"; {len(bad)} of {len(curve.points)} orbits are outside the model's validity"
+    if curve.status == Status.COMPLETE and curve.h_change is not None and curve.h_change > H_CHECK_TOL:
+        curve.status = Status.H_NOT_CONVERGED
+        curve.message += f"; at the peak, 2 more harmonics change the amplitudes by {100 * curve.h_change:.2g} %"
+    curve.success = curve.status == Status.COMPLETE
+    curve.complete = curve.status in (Status.COMPLETE, Status.INVALID, Status.H_NOT_CONVERGED)
+    return curve
+
+
+def _collector(points: list, make, callback):
+    def on_point(pt, progress):
+        sol = make(pt)
+        points.append(sol)
+        return None if callback is None else callback(sol, progress)
+
+    return on_point
+
+
+def frequency_response(params: CoupledParams, fmin: float = 0.2, fmax: float = 30.0, *, force: str = "taylor3",
+                       harmonics: int = 5, stability: bool = True, h_check: bool = True,
+                       callback: Callable | None = None, max_points: int | None = None) -> Curve:
+    """Amplitude-frequency curve from ``fmin`` to ``fmax`` [Hz] by pseudo-arclength continuation in ``ln f``."""
+    t0 = time.perf_counter()
+    fmin, fmax = positive_number(fmin, "fmin", "Hz"), positive_number(fmax, "fmax", "Hz")
+    if fmax <= fmin:
+        raise ParameterError(f"fmax ({fmax:g} Hz) must be larger than fmin ({fmin:g} Hz)")
+    _checked_params(params)
+    hb = CoupledHB(params, force, harmonics)
+    settings = Settings(step=0.05, min_step=1e-7, max_step=0.4, max_points=int(max_points or 3000))
+
+    def run(branch: int, f_from: float, f_to: float):
+        omega0 = 2 * math.pi * f_from
+        a, _, ok, msg = _solve_point(hb, omega0, None)
+        if not ok:
+            return [], [], ContinuationResult(message=f"no solution at {f_from:g} Hz: {msg}", reason="start_failed")
+        points: list[PeriodicSolution] = []
+
+        def check(y, lam):
+            omega = OMEGA_REF * math.exp(lam)
+            if not 0.5 * 2 * math.pi * fmin <= omega <= 2.0 * 2 * math.pi * fmax:
+                return f"the branch turned back and left the range at {omega / (2 * math.pi):.4g} Hz"
+            if hb.peak_gap(y) >= params.delta0:
+                return f"the orbit leaves the physical gap at {omega / (2 * math.pi):.4g} Hz"
+            return None
+
+        make = lambda pt: hb.solution(pt.y * hb.xs, OMEGA_REF * math.exp(pt.lam), stability=stability,  # noqa: E731
+                                      residual=pt.residual * hb.F_ref, converged=True)
+        lam0, lam1 = math.log(omega0 / OMEGA_REF), math.log(2 * math.pi * f_to / OMEGA_REF)
+        cr = _trace(hb.fun_logomega, a / hb.xs, lam0, lam1, settings, check, _collector(points, make, callback),
+                    branch == 1)
+        folds = [Fold(fd.index, OMEGA_REF * math.exp(fd.value) / (2 * math.pi), fd.direction) for fd in cr.folds]
+        return points, folds, cr
+
+    pts, folds, branch, status, msg, gap = _two_sided(run, fmin, fmax, lambda p: p.f, lambda v: f"{v:.4g} Hz")
+    curve = Curve("f", "Hz", pts, folds, branch, False, status, False, msg, 0.0, force, hb.H, hb.dofs, gap)
+    curve = _finish(curve, lambda p: hb, h_check)
+    curve.seconds = time.perf_counter() - t0
+    return curve
+
+
+class _SweepProblem:
+    """HB residual at fixed omega as a function of one parameter (scaled by ``SWEEP_SCALES``)."""
+
+    def __init__(self, params: CoupledParams, name: str, force: str, H: int, omega: float):
+        self.base, self.name, self.force, self.H, self.omega = params, name, force, H, omega
+        self.scale = SWEEP_SCALES[name]
+        self.ref = CoupledHB(params, force, H)
+        self._cache: dict[float, CoupledHB] = {}
+
+    def hb(self, lam: float) -> CoupledHB:
+        hb = self._cache.get(lam)
+        if hb is None:
+            if len(self._cache) > 8:
+                self._cache.clear()
+            hb = self._cache[lam] = CoupledHB(self.base.replace(**{self.name: lam * self.scale}), self.force, self.H)
+        return hb
+
+    def rescale(self, values) -> None:
+        """Unknowns scaled by the linear response's size at the sweep's ends (as in Study A)."""
+        ref = self.ref
+        scale = ref.dof_scale.copy()
+        for v in values:
+            lin = np.abs(self.hb(v / self.scale).res.linear_solution(self.omega)).reshape(ref.res.n, ref.res.m)
+            scale = np.maximum(scale, lin.max(axis=1))
+        ref.dof_scale, ref.xs = scale, np.repeat(scale, ref.res.m)
+
+    def fun(self, y: np.ndarray, lam: float):
+        ref = self.ref
+        a = y * ref.xs
+        try:
+            R, J, _ = self.hb(lam).res.evaluate(a, self.omega)
+            dl = 1e-6 * max(1.0, abs(lam))
+            R2 = self.hb(lam + dl).res.evaluate(a, self.omega, jacobian=False)
+        except MaglevError:
+            n = y.size
+            return np.full(n, np.nan), np.full((n, n), np.nan), np.full(n, np.nan)
+        inv = 1.0 / ref.F_ref
+        return R * inv, J * (ref.xs * inv), (R2 - R) / dl * inv
+
+
+def parameter_sweep(params: CoupledParams, name: str, start: float, stop: float, *, f: float,
+                    force: str = "taylor3", harmonics: int = 5, stability: bool = True, h_check: bool = True,
+                    callback: Callable | None = None, max_points: int | None = None) -> Curve:
+    """Periodic solutions at fixed ``f`` [Hz] while ``name`` goes from ``start`` to ``stop``."""
+    t0 = time.perf_counter()
+    if name not in SWEEP_SCALES:
+        raise ParameterError(f"cannot sweep {name!r}: choose one of {', '.join(SWEEP_SCALES)}")
+    f = positive_number(f, "f", "Hz")
+    vals = []
+    for label, val in (("from", start), ("to", stop)):
+        try:
+            val = float(val)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{label} must be a number, not {val!r}") from None
+        if not math.isfinite(val):
+            raise ParameterError(f"{label} must be finite")
+        _checked_params(params.replace(**{name: val}))
+        vals.append(val)
+    start, stop = vals
+    if start == stop:
+        raise ParameterError("the start and the end of a sweep must differ")
+    omega = 2 * math.pi * f
+    prob = _SweepProblem(params.replace(**{name: start}), name, force, check_harmonics(harmonics), omega)
+    prob.rescale((start, stop))
+    ref, scale = prob.ref, prob.scale
+    span = abs(stop - start) / scale
+    lo, hi = min(start, stop), max(start, stop)
+    settings = Settings(step=min(0.05, span / 20), min_step=1e-7 * max(span, 1e-3), max_step=max(span / 15, 1e-3),
+                        max_points=max_points or 3000)
+
+    def run(branch: int, v_from: float, v_to: float):
+        a, _, ok, msg = _solve_point(prob.hb(v_from / scale), omega, None)
+        if not ok:
+            return [], [], ContinuationResult(message=f"no solution at {name} = {v_from:g}: {msg}",
+                                              reason="start_failed")
+        points: list[PeriodicSolution] = []
+
+        def check(y, lam):
+            val = lam * scale
+            if not lo - 0.5 * (hi - lo) <= val <= hi + 0.5 * (hi - lo):
+                return f"the branch turned back and left the sweep range at {name} = {val:.4g}"
+            try:
+                unstable = np.max(equilibrium_eigenvalues(params.replace(**{name: val})).real) >= 0
+            except MaglevError as exc:
+                return f"stopped at {name} = {val:.4g}: {exc}"
+            if unstable:
+                return f"stopped at {name} = {val:.4g}: the equilibrium becomes unstable"
+            if ref.peak_gap(y) >= params.delta0:
+                return f"stopped at {name} = {val:.4g}: the orbit leaves the physical gap"
+            return None
+
+        make = lambda pt: prob.hb(pt.lam).solution(pt.y * ref.xs, omega, stability=stability,  # noqa: E731
+                                                   residual=pt.residual * ref.F_ref, converged=True)
+        cr = _trace(prob.fun, a / ref.xs, v_from / scale, v_to / scale, settings, check,
+                    _collector(points, make, callback), branch == 1)
+        return points, [Fold(fd.index, fd.value * scale, fd.direction) for fd in cr.folds], cr
+
+    pts, folds, branch, status, msg, gap = _two_sided(run, start, stop, lambda p: float(getattr(p.params, name)),
+                                                      lambda v: f"{name} = {v:.4g}")
+    curve = Curve(name, SWEEP_UNITS[name], pts, folds, branch, False, status, False, msg, 0.0, force, prob.H,
+                  ref.dofs, gap)
+    curve = _finish(curve, lambda p: CoupledHB(p.params, force, prob.H), h_check)
+    curve.seconds = time.perf_counter() - t0
+    return curve
