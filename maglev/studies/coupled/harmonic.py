@@ -60,6 +60,11 @@ class CoupledHB:
         load = np.zeros(n)
         load[0] = self.F_ref
         self.dof_scale = np.maximum(np.abs(np.linalg.solve(self.system.K, load)), 1e-12)
+        if params.flexible:
+            # the lightly damped beam mode (eta = 2 %) answers ~25x its static deflection: scaled by the
+            # linear response at its resonance, the arclength is not all beam and the curve needs ~4x fewer points
+            peak = np.abs(self.res.linear_solution(params.omega1)).reshape(n, self.res.m).max(axis=1)
+            self.dof_scale = np.maximum(self.dof_scale, peak)
         self.xs = np.repeat(self.dof_scale, self.res.m)
         self.b = gap_row(params)
         self.cq, self.cv = current_rows(params)
