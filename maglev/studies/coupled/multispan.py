@@ -10,7 +10,8 @@ so the equilibrium current, follows the speed (``LiftParams.v``).
 
 Only the loaded span is coupled to the vehicle, so the integration carries
 the three vehicle DOFs and the ``n_modes`` of that span (the trapezoidal
-rule, A-stable, with Newton on the nonlinear force; the step is fitted so
+rule, A-stable: the linearised magnet force implicitly, its small
+nonlinear remainder by predictor-corrector passes; the step is fitted so
 that every span passage has a whole number of steps). A span the vehicle
 has left vibrates freely; its motion is the closed-form damped free
 vibration from its state at the exit.
@@ -23,7 +24,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg.lapack import dgesv
 
 from ...errors import ParameterError
 from ...models.coupled import CoupledParams, force_model, passive_matrices, require_stable_equilibrium
@@ -132,7 +132,6 @@ class _Guideway:
         self.m_e = p.m_e
         self.pd = p.controller == "pd"
         self.gains = tuple(float(k) for k in p.gains)
-        self.I2 = np.eye(2 * n)
         self.s1, self.r1 = np.zeros(1), np.zeros(1)  # reused one-sample buffers for the force model
 
     def static_sag(self) -> float:
@@ -141,46 +140,36 @@ class _Guideway:
         return float(np.sum(phi**2 * self.F0 / (self.m_b * self.w**2)))
 
 
-def _force(g: _Guideway, y: np.ndarray, phi: np.ndarray, dphi: np.ndarray, v: float):
-    """``(dF, grad dF (2n,), s, w, current deviation)`` at state ``y`` with mode shapes at the vehicle."""
+def _rows(g: _Guideway, phi: np.ndarray, dphi: np.ndarray, v: float):
+    """``(c_s, c_r, u, b)`` at the vehicle's position: ``s = c_s . y``, the force model's second argument
+    ``r = c_r . y`` (``s'`` under PD, the current under state feedback), the force direction ``u`` and the
+    static load ``b = F0 u_beam`` (``y' = A y + u dF + b``)."""
     n, nv = g.n, g.nv
-    grad = np.zeros(2 * n)
+    u = np.zeros(2 * n)
+    u[n + nv:] = phi * (1.0 / g.m_b)
+    bvec = g.F0 * u
+    cs, cr = np.zeros(2 * n), np.zeros(2 * n)
     if not g.vehicle:
-        return 0.0, grad, 0.0, float(phi @ y[:n]), 0.0
-    Q, Qd = y[nv:n], y[n + nv:]
-    w = float(phi @ Q)
-    wd = float(phi @ Qd) + v * float(dphi @ Q)
-    s, sd = y[2] - w, y[n + 2] - wd
-    mf = g.mf
-    if g.pd:
-        r = sd
-        i = mf.kp * s + mf.kd * sd
-    else:
-        f1, f2, f3, f4 = g.gains
-        i = r = -(f1 * w + f2 * wd + f3 * y[2] + f4 * y[n + 2])
-    g.s1[0], g.r1[0] = s, r
-    rem, rs, rr = mf.remainder(g.s1, g.r1)
-    mu1, mu2 = mf.mu[0], mf.mu[1]
-    Fs, Fr = float(rs[0]) + mu1, float(rr[0]) + mu2
-    if g.pd:  # s = z_e - phi.Q, s' = z_e' - phi.Q' - v dphi.Q
-        grad[2], grad[n + 2] = Fs, Fr
-        grad[nv:n] = -Fs * phi - (Fr * v) * dphi
-        grad[n + nv:] = -Fr * phi
+        return cs, cr, u, bvec
+    u[n + 2] = -1.0 / g.m_e
+    cs[2], cs[nv:n] = 1.0, -phi  # s = z_e - phi.Q
+    if g.pd:  # s' = z_e' - phi.Q' - v dphi.Q
+        cr[n + 2], cr[n + nv:], cr[nv:n] = 1.0, -phi, -v * dphi
     else:  # i = -(f1 w + f2 w' + f3 z_e + f4 z_e')
-        grad[2], grad[n + 2] = Fs - f3 * Fr, -f4 * Fr
-        grad[nv:n] = -(Fs + f1 * Fr) * phi - (f2 * Fr * v) * dphi
-        grad[n + nv:] = -(f2 * Fr) * phi
-    return float(rem[0]) + mu1 * s + mu2 * r, grad, s, w, i
+        f1, f2, f3, f4 = g.gains
+        cr[2], cr[n + 2] = -f3, -f4
+        cr[nv:n] = -(f1 * phi + f2 * v * dphi)
+        cr[n + nv:] = -f2 * phi
+    return cs, cr, u, bvec
 
 
-def _rhs(g: _Guideway, y, phi, dphi, v):
-    n, nv = g.n, g.nv
-    dF, grad, s, w, i = _force(g, y, phi, dphi, v)
-    f = g.A @ y
-    f[n + nv:] += phi * ((g.F0 + dF) / g.m_b)
-    if g.vehicle:
-        f[n + 2] -= dF / g.m_e
-    return f, grad, (dF, s, w, i)
+def _remainder(g: _Guideway, y: np.ndarray, cs: np.ndarray, cr: np.ndarray):
+    """``(g, s, r)``: the force model's nonlinear remainder (beyond ``mu1 s + mu2 r``) at state ``y``."""
+    s, r = float(cs @ y), float(cr @ y)
+    if not g.vehicle or g.mf.is_linear:
+        return 0.0, s, r
+    g.s1[0], g.r1[0] = s, r
+    return float(g.mf.remainder(g.s1, g.r1)[0][0]), s, r
 
 
 def _shapes(g: _Guideway, k: int, sps: int, end: bool):
@@ -189,58 +178,80 @@ def _shapes(g: _Guideway, k: int, sps: int, end: bool):
     return np.sin(g.kpi * xi), g.kpi * np.cos(g.kpi * xi)
 
 
-def _newton(g: _Guideway, y, f, phi1, dphi1, v, h):
-    """The trapezoidal step ``z = y + h (f + f(z))`` by Newton; ``(z, f(z), grad, outputs)`` or ``None``."""
-    n, nv = g.n, g.nv
-    z = y
-    for _ in range(8):
-        f1, grad1, out = _rhs(g, z, phi1, dphi1, v)
-        J = g.A.copy()
-        J[n + nv:] += np.outer(phi1 * (1.0 / g.m_b), grad1)
-        if g.vehicle:
-            J[n + 2] -= grad1 * (1.0 / g.m_e)
-        _, _, dz, info = dgesv(g.I2 - h * J, z - y - h * (f + f1))
-        if info != 0 or not math.isfinite(float(dz.sum())):
-            return None
-        z = z - dz
-        if float(np.abs(dz).max()) <= 1e-4 * float(np.abs(z - y).max()) + 1e-300:
-            # quadratic convergence: the error left is ~1e-8 of the step; f(z) differs from f1 by J dz,
-            # far below the step's own truncation error
-            return z, f1, grad1, out
-    return None
+class _Stepper:
+    """Trapezoidal rule for ``y' = A y + u(t) (c(t).y + g(y)) + b(t)``: the linear force implicitly
+    (Sherman-Morrison on the constant ``(I - h A)^-1``), the small remainder ``g`` by a predictor (its
+    value at the step's start) and two corrector passes."""
+
+    def __init__(self, g: _Guideway, h: float):
+        self.g, self.h = g, h
+        self.P = np.linalg.inv(np.eye(2 * g.n) - h * g.A)
+        mu = g.mf.mu
+        self.mu1, self.mu2 = mu[0], mu[1]
+
+    def state(self, y, phi, dphi, v, rem: float | None = None):
+        """Everything of the right-hand side at ``y``: ``(f, rows, outputs (dF, s, w, i), remainder)``."""
+        g = self.g
+        cs, cr, u, b = _rows(g, phi, dphi, v)
+        c = self.mu1 * cs + self.mu2 * cr
+        if rem is None:
+            rem, s, r = _remainder(g, y, cs, cr)
+        else:
+            s, r = float(cs @ y), float(cr @ y)
+        dF = float(c @ y) + rem
+        f = g.A @ y + u * dF + b
+        w = float(phi @ y[g.nv:g.n])
+        i = (g.mf.kp * s + g.mf.kd * r) if g.pd else r
+        return f, (cs, cr, u, b, c), (dF, s, w, i), rem
+
+    def step(self, y, f, rem0, phi1, dphi1, v):
+        g, h, P = self.g, self.h, self.P
+        cs, cr, u, b = _rows(g, phi1, dphi1, v)
+        c = self.mu1 * cs + self.mu2 * cr
+        Pu = P @ u
+        den = 1.0 - h * float(c @ Pu)
+        base = y + h * (f + b)
+        rem = rem0
+        for _ in range(4):
+            x = P @ (base + (h * rem) * u)
+            z = x + Pu * (h * float(c @ x) / den)
+            rem_new, _, _ = _remainder(g, z, cs, cr)
+            if abs(rem_new - rem) <= 1e-7 * (abs(rem_new) + 1e-4 * g.F0):
+                break
+            rem = rem_new
+        return z, rem_new  # (the remainder at z, for the next step)
 
 
 def _step_loop(g: _Guideway, v: float, n_spans: int, sps: int, dt: float):
-    """Trapezoidal rule over all spans; returns the records and the modal state at every span exit."""
+    """All spans in fixed steps; returns the records and the modal state at every span exit."""
     n, nv = g.n, g.nv
     N = n_spans * sps
     rec = np.full((N + 1, 4 + nv), np.nan)  # dF, s, w, i, vehicle DOFs
     modal = np.zeros((N + 1, 2 * g.nm))
     exits = np.zeros((n_spans, 2 * g.nm))
+    st = _Stepper(g, 0.5 * dt)
     y = np.zeros(2 * n)
-    phi, dphi = _shapes(g, 0, sps, False)
-    f, _, out = _rhs(g, y, phi, dphi, v)
+    f, _, out, rem = st.state(y, *_shapes(g, 0, sps, False), v)
     for k in range(N + 1):
         rec[k, :4] = out
         rec[k, 4:] = y[:nv]
         modal[k, :g.nm], modal[k, g.nm:] = y[nv:n], y[n + nv:]
         if g.vehicle and out[1] <= -0.999 * g.mf.delta0:
             return rec[:k + 1], modal[:k + 1], exits, Status.GAP_CLOSED
+        if not math.isfinite(out[0]):
+            return rec[:k + 1], modal[:k + 1], exits, Status.DIVERGED
         if k == N:
             break
         at_pier = (k + 1) % sps == 0
         phi1, dphi1 = _shapes(g, k + 1, sps, at_pier)
-        step = _newton(g, y, f, phi1, dphi1, v, 0.5 * dt)
-        if step is None:
-            return rec[:k + 1], modal[:k + 1], exits, Status.DIVERGED
-        y, f, _, out = step
+        y, rem = st.step(y, f, rem, phi1, dphi1, v)
         if at_pier:  # exit: store the span's state; the next span starts at rest
             exits[(k + 1) // sps - 1] = np.r_[y[nv:n], y[n + nv:]]
-            y = y.copy()
             y[nv:n] = 0.0
             y[n + nv:] = 0.0
-            phi, dphi = _shapes(g, k + 1, sps, False)
-            f, _, out = _rhs(g, y, phi, dphi, v)
+            phi1, dphi1 = _shapes(g, k + 1, sps, False)
+            rem = None
+        f, _, out, rem = st.state(y, phi1, dphi1, v, rem)
     return rec, modal, exits, Status.COMPLETE
 
 
@@ -326,7 +337,8 @@ def speed_sweep(params: CoupledParams, v_from: float = 50.0, v_to: float = 600.0
     if isinstance(n, bool) or int(n) != n or not 1 <= n <= 2000:
         raise ParameterError(f"n must be a whole number between 1 and 2000, not {n!r}")
     speeds = np.linspace(v_from, v_to, int(n))
-    mg, md, mm, sts = (np.full(speeds.size, np.nan) for _ in range(3)) + ([],)
+    mg, md, mm = (np.full(speeds.size, np.nan) for _ in range(3))
+    sts: list[Status] = []
     for k, vk in enumerate(speeds):
         r = travel(params, vk, force=force, dt=dt)
         mg[k], md[k], mm[k] = r.max_gap, r.max_deflection, r.max_midspan
