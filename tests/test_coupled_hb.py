@@ -14,7 +14,11 @@ from maglev.models.lift import LiftParams
 from maglev.status import Status
 from maglev.studies import lift as lift_study
 from maglev.studies.coupled import (
-    CoupledHB, frequency_response, parameter_sweep, periodic_solution, time_simulation,
+    CoupledHB,
+    frequency_response,
+    parameter_sweep,
+    periodic_solution,
+    time_simulation,
 )
 from maglev.timeint import monodromy
 

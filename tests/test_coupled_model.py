@@ -10,7 +10,11 @@ import pytest
 from maglev.errors import ParameterError, UnstableEquilibriumError
 from maglev.models import lift
 from maglev.models.coupled import (
-    CoupledParams, coupled_system, design_plant, equilibrium_eigenvalues, linear_matrices,
+    CoupledParams,
+    coupled_system,
+    design_plant,
+    equilibrium_eigenvalues,
+    linear_matrices,
     require_stable_equilibrium,
 )
 from maglev.models.guideway import GuidewayParams

@@ -13,7 +13,7 @@ import argparse
 import sys
 
 from ..errors import MaglevError
-from . import dashboard, duffing, guideway, lift
+from . import coupled, dashboard, duffing, guideway, lift
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
@@ -27,6 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="study", metavar="STUDY", required=True)
     lift.register(sub)
     guideway.register(sub)
+    coupled.register(sub)
     duffing.register(sub)
     dashboard.register(sub)
     return parser

@@ -28,7 +28,6 @@ exponents: those whose eigenvectors are centred on the lowest harmonics
 from __future__ import annotations
 
 import math
-
 from dataclasses import dataclass
 
 import numpy as np

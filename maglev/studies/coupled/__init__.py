@@ -10,9 +10,29 @@
 """
 
 from .harmonic import CoupledHB, frequency_response, parameter_sweep, periodic_solution
-from .linear import DEFAULT_Q, DEFAULT_R, gain_check, linear_modes, lqr_design, time_simulation
-from .results import CoupledModes, CoupledSimResult, Curve, GainDesign, PeriodicSolution, Validity
-from .multispan import SpeedSweep, TravelResult, moving_force_response, speed_sweep, travel
+from .linear import (
+    DEFAULT_Q,
+    DEFAULT_R,
+    gain_check,
+    linear_modes,
+    lqr_design,
+    time_simulation,
+)
+from .multispan import (
+    SpeedSweep,
+    TravelResult,
+    moving_force_response,
+    speed_sweep,
+    travel,
+)
+from .results import (
+    CoupledModes,
+    CoupledSimResult,
+    Curve,
+    GainDesign,
+    PeriodicSolution,
+    Validity,
+)
 
 __all__ = [
     "CoupledHB", "frequency_response", "parameter_sweep", "periodic_solution", "DEFAULT_Q", "DEFAULT_R",

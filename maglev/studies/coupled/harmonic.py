@@ -21,7 +21,13 @@ from ...errors import MaglevError, ParameterError
 from ...hb.residual import HBResidual
 from ...hb.stability import floquet_stability
 from ...models.coupled import (
-    CoupledParams, coupled_system, current_rows, dofs, equilibrium_eigenvalues, gap_row, require_stable_equilibrium,
+    CoupledParams,
+    coupled_system,
+    current_rows,
+    dofs,
+    equilibrium_eigenvalues,
+    gap_row,
+    require_stable_equilibrium,
 )
 from ...models.magnet_force import check_force_model
 from ...parameters import positive_number
@@ -371,14 +377,8 @@ class _SweepProblem:
         return R * inv, J * (ref.xs * inv), (R2 - R) / dl * inv
 
 
-def parameter_sweep(params: CoupledParams, name: str, start: float, stop: float, *, f: float,
-                    force: str = "taylor3", harmonics: int = 5, stability: bool = True, h_check: bool = True,
-                    callback: Callable | None = None, max_points: int | None = None) -> Curve:
-    """Periodic solutions at fixed ``f`` [Hz] while ``name`` goes from ``start`` to ``stop``."""
-    t0 = time.perf_counter()
-    if name not in SWEEP_SCALES:
-        raise ParameterError(f"cannot sweep {name!r}: choose one of {', '.join(SWEEP_SCALES)}")
-    f = positive_number(f, "f", "Hz")
+def _sweep_ends(params: CoupledParams, name: str, start, stop) -> tuple[float, float]:
+    """The sweep's ends as numbers, each with a stable equilibrium (typed errors otherwise)."""
     vals = []
     for label, val in (("from", start), ("to", stop)):
         try:
@@ -389,9 +389,20 @@ def parameter_sweep(params: CoupledParams, name: str, start: float, stop: float,
             raise ParameterError(f"{label} must be finite")
         _checked_params(params.replace(**{name: val}))
         vals.append(val)
-    start, stop = vals
-    if start == stop:
+    if vals[0] == vals[1]:
         raise ParameterError("the start and the end of a sweep must differ")
+    return vals[0], vals[1]
+
+
+def parameter_sweep(params: CoupledParams, name: str, start: float, stop: float, *, f: float,
+                    force: str = "taylor3", harmonics: int = 5, stability: bool = True, h_check: bool = True,
+                    callback: Callable | None = None, max_points: int | None = None) -> Curve:
+    """Periodic solutions at fixed ``f`` [Hz] while ``name`` goes from ``start`` to ``stop``."""
+    t0 = time.perf_counter()
+    if name not in SWEEP_SCALES:
+        raise ParameterError(f"cannot sweep {name!r}: choose one of {', '.join(SWEEP_SCALES)}")
+    f = positive_number(f, "f", "Hz")
+    start, stop = _sweep_ends(params, name, start, stop)
     omega = 2 * math.pi * f
     prob = _SweepProblem(params.replace(**{name: start}), name, force, check_harmonics(harmonics), omega)
     prob.rescale((start, stop))

@@ -18,14 +18,27 @@ import numpy as np
 from ... import control as ctl
 from ...errors import ParameterError
 from ...models.coupled import (
-    CoupledParams, coupled_system, current_rows, design_plant, dofs, gap_row, linear_matrices,
-    require_stable_equilibrium, state_matrix,
+    CoupledParams,
+    coupled_system,
+    current_rows,
+    design_plant,
+    dofs,
+    gap_row,
+    linear_matrices,
+    require_stable_equilibrium,
+    state_matrix,
 )
 from ...models.magnet_force import check_force_model
 from ...models.system import companion_matrix
 from ...parameters import positive_number
 from ...status import Status
-from .results import CoupledModes, CoupledSimResult, GainDesign, PeriodicSolution, _total_force
+from .results import (
+    CoupledModes,
+    CoupledSimResult,
+    GainDesign,
+    PeriodicSolution,
+    _total_force,
+)
 
 #: Default LQR weights (Bryson's rule): 1 mm of beam or magnet motion, 0.1 m/s of their rates, 5 A of current.
 DEFAULT_Q = (1.0e6, 1.0e2, 1.0e6, 1.0e2)

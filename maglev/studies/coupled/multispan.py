@@ -26,7 +26,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import ParameterError
-from ...models.coupled import CoupledParams, force_model, passive_matrices, require_stable_equilibrium
+from ...models.coupled import (
+    CoupledParams,
+    force_model,
+    passive_matrices,
+    require_stable_equilibrium,
+)
 from ...models.magnet_force import check_force_model
 from ...parameters import positive_number
 from ...results import Column, Table

@@ -1,0 +1,246 @@
+"""``maglev coupled ...``: Study C (Study A's vehicle on Study B's elastic guideway) from the command line.
+
+Subcommands: ``params``, ``modes``, ``lqr``, ``periodic --f HZ``, ``frc --fmin --fmax``,
+``sweep --param NAME --from --to --f HZ``, ``timesim --f HZ``, ``travel --v KMH``,
+``speeds --from --to --n``. Every one takes ``--set NAME=VALUE`` (Study A's
+names plus ``omega1 eta phi_a span n_spans n_modes guideway controller
+f1..f4``), ``--params FILE``, ``--gain f1,f2,f3,f4`` (sets the state-feedback
+gain and ``controller=state_feedback``), ``--json PATH|-`` and ``--csv PATH``;
+the harmonic-balance ones also ``--force`` and ``--harmonics``. JSON carries
+``status`` (its string value) beside ``success`` and ``message``. The exit
+code is 0 for a result with a good status, 1 for a result that was computed
+but is not a plain success (see its status), 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..models.coupled import CoupledParams
+from ..models.magnet_force import FORCE_MODELS
+from ..results import Table
+from ..status import is_good
+from .common import (
+    add_output_options,
+    add_parameter_options,
+    emit,
+    parameters_from_args,
+)
+from .lift import _number
+
+
+def _numbers(text: str, name: str) -> list[float]:
+    try:
+        return [float(x) for x in str(text).split(",") if x.strip()]
+    except ValueError:
+        raise ParameterError(f"{name} must be numbers separated by commas, not {text!r}") from None
+
+
+def _params(args) -> CoupledParams:
+    p = parameters_from_args(CoupledParams(), args)
+    if getattr(args, "gain", None):
+        K = _numbers(args.gain, "--gain")
+        if len(K) != 4:
+            raise ParameterError(f"--gain needs four numbers f1,f2,f3,f4, got {len(K)}")
+        p = p.with_gains(K)
+    return p
+
+
+def _harmonics(args) -> int:
+    H = _number(args.harmonics, "harmonics", positive=True, integer=True)
+    if H > 50:
+        raise ParameterError("--harmonics must be at most 50")
+    return H
+
+
+def _with_params(d: dict, p: CoupledParams) -> dict:
+    out = dict(d)
+    out["parameters"] = p.as_dict()
+    out["derived"] = p.derived().to_dict()
+    out["beam"] = p.beam().to_dict()
+    return out
+
+
+def _table(t: Table) -> tuple[list[str], list]:
+    return t.header, [c.values for c in t.columns]
+
+
+def _finish(args, result, p: CoupledParams, summary: str) -> int:
+    table = _table(result.table()) if hasattr(result, "table") else None
+    emit(args, _with_params(result.to_dict(), p), f"[{result.status.value}] {summary}", table)
+    return 0 if is_good(result.status) else 1
+
+
+def _cmd_params(args) -> int:
+    p = _params(args)
+    info = CoupledParams.info()
+    lines = [f"{n} = {getattr(p, n)} {info[n].unit}  ({info[n].origin}: {info[n].source})" for n in info]
+    bd = p.beam()
+    lines.append(f"beam at the levitation point: m_b = {bd.m_b:.6g} kg, k_b = {bd.k_b:.6g} N/m, "
+                 f"f_beam = {bd.f_beam:.4g} Hz, static sag under F0 = {bd.static_sag * 1e3:.4g} mm")
+    emit(args, _with_params({}, p), "\n".join(lines))
+    return 0
+
+
+def _cmd_modes(args) -> int:
+    from ..studies.coupled import linear_modes
+
+    p = _params(args)
+    m = linear_modes(p)
+    lines = [m.message, "mode  f [Hz]     damping ratio  body"]
+    lines += [f"{i:4d}  {f:9.4f}  {z:.4f}         {b}"
+              for i, (f, z, b) in enumerate(zip(m.frequencies_hz, m.damping_ratios, m.labels), 1)]
+    return _finish(args, m, p, "\n".join(lines))
+
+
+def _cmd_lqr(args) -> int:
+    from ..studies.coupled import DEFAULT_Q, DEFAULT_R, lqr_design
+
+    p = _params(args)
+    Q = _numbers(args.Q, "--Q") if args.Q else list(DEFAULT_Q)
+    if len(Q) not in (1, 4):
+        raise ParameterError(f"--Q needs 1 or 4 numbers, got {len(Q)}")
+    R = _number(args.R, "R", positive=True) if args.R else DEFAULT_R
+    d = lqr_design(p, Q if len(Q) == 4 else Q[0], R)
+    gain = ",".join(f"{k:.6g}" for k in d.K)
+    emit(args, _with_params(d.to_dict(), p), f"[{d.status.value}] {d.message}\nuse it with --gain {gain}")
+    return 0 if is_good(d.status) else 1
+
+
+def _solution_summary(sol) -> str:
+    st = {True: "stable", False: "unstable", None: "stability not computed"}[sol.stable]
+    a1 = sol.amplitude[:, 0] * 1e3
+    _, gc, gs = sol.gap_coefficients
+    return "\n".join([f"f = {sol.f:g} Hz, force = {sol.force}, H = {sol.harmonics}: {sol.message}, {st}",
+                      "first-harmonic amplitude [mm]: " + ", ".join(f"{d} {a:.4g}" for d, a in zip(sol.dofs, a1))
+                      + f", gap s {1e3 * float(np.hypot(gc[0], gs[0])):.4g}"])
+
+
+def _cmd_periodic(args) -> int:
+    from ..studies.coupled import periodic_solution
+
+    p = _params(args)
+    sol = periodic_solution(p, _number(args.f, "f", positive=True), force=args.force, harmonics=_harmonics(args),
+                            stability=not args.no_stability)
+    return _finish(args, sol, p, _solution_summary(sol))
+
+
+def _curve_summary(c) -> str:
+    lines = [f"{len(c.points)} points in {c.seconds * 1e3:.0f} ms ({c.force}, H = {c.harmonics}): {c.message}"]
+    if c.points:
+        A = c.amplitude1
+        for j, d in enumerate(c.dofs):
+            i = int(np.argmax(A[:, j]))
+            lines.append(f"largest {d} amplitude {A[i, j] * 1e3:.4g} mm at {c.parameter} = {c.values[i]:.4g} {c.unit}")
+    lines += [f"fold ({fd.direction}) at {c.parameter} = {fd.value:.5g} {c.unit}" for fd in c.folds]
+    return "\n".join(lines)
+
+
+def _cmd_frc(args) -> int:
+    from ..studies.coupled import frequency_response
+
+    p = _params(args)
+    c = frequency_response(p, _number(args.fmin, "fmin", positive=True), _number(args.fmax, "fmax", positive=True),
+                           force=args.force, harmonics=_harmonics(args), stability=not args.no_stability)
+    return _finish(args, c, p, _curve_summary(c))
+
+
+def _cmd_sweep(args) -> int:
+    from ..studies.coupled import parameter_sweep
+
+    p = _params(args)
+    c = parameter_sweep(p, args.param, _number(args.start, "from"), _number(args.stop, "to"),
+                        f=_number(args.f, "f", positive=True), force=args.force, harmonics=_harmonics(args),
+                        stability=not args.no_stability)
+    return _finish(args, c, p, _curve_summary(c))
+
+
+def _cmd_timesim(args) -> int:
+    from ..studies.coupled import time_simulation
+
+    p = _params(args)
+    r = time_simulation(p, _number(args.f, "f", positive=True), periods=_number(args.periods, "periods", positive=True),
+                        force=args.force, harmonics=_harmonics(args))
+    lines = [f"{r.message} ({r.seconds:.2f} s, {r.t.size} samples)"]
+    if r.steady is not None:
+        lines.append("last-period first-harmonic amplitude [mm]: " + ", ".join(
+            f"{d} {a * 1e3:.4g}" for d, a in zip(r.dofs, r.steady["amplitude"][:, 0])))
+    return _finish(args, r, p, "\n".join(lines))
+
+
+def _cmd_travel(args) -> int:
+    from ..studies.coupled import travel
+
+    p = _params(args)
+    r = travel(p, _number(args.v, "v", positive=True), force=args.force, dt=_number(args.dt, "dt", positive=True))
+    summary = (f"{r.message} ({r.seconds:.2f} s): max |s| = {r.max_gap * 1e3:.4g} mm, max deflection under the "
+               f"vehicle {r.max_deflection * 1e3:.4g} mm, max midspan {r.max_midspan * 1e3:.4g} mm "
+               f"(static sag {r.static_sag * 1e3:.4g} mm)")
+    return _finish(args, r, p, summary)
+
+
+def _cmd_speeds(args) -> int:
+    from ..studies.coupled import speed_sweep
+
+    p = _params(args)
+    sw = speed_sweep(p, _number(args.start, "from", positive=True), _number(args.stop, "to", positive=True),
+                     _number(args.n, "n", positive=True, integer=True), force=args.force,
+                     dt=_number(args.dt, "dt", positive=True))
+    i = int(np.nanargmax(sw.max_gap))
+    res = ", ".join(f"{k} {v:.4g} km/h" for k, v in sw.resonance_kmh.items())
+    summary = (f"{sw.message} ({sw.seconds:.1f} s): largest |s| {sw.max_gap[i] * 1e3:.4g} mm at "
+               f"{sw.v_kmh[i]:.4g} km/h; span-passing resonances v = f L: {res}")
+    return _finish(args, sw, p, summary)
+
+
+def _add(sub, name: str, help_: str, func, *, hb: bool = False, force: bool = False) -> argparse.ArgumentParser:
+    p = sub.add_parser(name, help=help_)
+    add_parameter_options(p)
+    p.add_argument("--gain", metavar="f1,f2,f3,f4", help="state-feedback gain (sets controller=state_feedback)")
+    if hb or force:
+        p.add_argument("--force", default="taylor3", choices=FORCE_MODELS, help="magnet force model")
+    if hb:
+        p.add_argument("--harmonics", default="5", metavar="H", help="harmonics (default 5)")
+        p.add_argument("--no-stability", action="store_true", help="skip the Floquet multipliers")
+    add_output_options(p)
+    p.set_defaults(func=func)
+    return p
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    c = sub.add_parser("coupled", help="Study C: the whole vehicle on the elastic guideway",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    cs = c.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    _add(cs, "params", "parameters with units and origins, and the beam as the magnet sees it", _cmd_params)
+    _add(cs, "modes", "frequencies, damping ratios and stability of the linearised coupled loop", _cmd_modes)
+    p = _add(cs, "lqr", "LQR state-feedback gain on the reduced plant, checked on the whole loop", _cmd_lqr)
+    p.add_argument("--Q", metavar="q1,..,q4", help="state weights on (z_g, z_g', z_e, z_e') (default Bryson's rule)")
+    p.add_argument("--R", metavar="r", help="current weight (default 1/25 1/A^2)")
+    p = _add(cs, "periodic", "one periodic solution at a lift frequency", _cmd_periodic, hb=True)
+    p.add_argument("--f", required=True, metavar="HZ", help="lift frequency [Hz]")
+    p = _add(cs, "frc", "amplitude-frequency curve by arc-length continuation", _cmd_frc, hb=True)
+    p.add_argument("--fmin", default="0.2", metavar="HZ", help="start frequency [Hz] (default 0.2)")
+    p.add_argument("--fmax", default="30", metavar="HZ", help="end frequency [Hz] (default 30)")
+    p = _add(cs, "sweep", "continuation in C_L, kp, kd, A0, f1..f4 or omega1 at a fixed frequency", _cmd_sweep,
+             hb=True)
+    p.add_argument("--param", required=True, metavar="NAME", help="parameter to sweep (C_L kp kd A0 f1..f4 omega1)")
+    p.add_argument("--from", dest="start", required=True, metavar="VALUE", help="start value (SI)")
+    p.add_argument("--to", dest="stop", required=True, metavar="VALUE", help="end value (SI)")
+    p.add_argument("--f", default="1.0", metavar="HZ", help="lift frequency [Hz] (default 1)")
+    p = _add(cs, "timesim", "time integration (solve_ivp) and the steady state of the last period", _cmd_timesim,
+             force=True)
+    p.add_argument("--f", required=True, metavar="HZ", help="lift frequency [Hz]")
+    p.add_argument("--periods", default="50", metavar="N", help="forcing periods (default 50)")
+    p.add_argument("--harmonics", default="5", metavar="H", help="harmonics of the steady state (default 5)")
+    p = _add(cs, "travel", "the vehicle travelling over n_spans spans at one speed", _cmd_travel, force=True)
+    p.add_argument("--v", required=True, metavar="KMH", help="speed [km/h]")
+    p.add_argument("--dt", default="1e-3", metavar="S", help="time step [s] (default 1e-3)")
+    p = _add(cs, "speeds", "travel runs over a range of speeds: the largest gap and beam deflections", _cmd_speeds,
+             force=True)
+    p.add_argument("--from", dest="start", default="50", metavar="KMH", help="lowest speed [km/h] (default 50)")
+    p.add_argument("--to", dest="stop", default="600", metavar="KMH", help="highest speed [km/h] (default 600)")
+    p.add_argument("--n", default="50", metavar="N", help="number of speeds (default 50)")
+    p.add_argument("--dt", default="1e-3", metavar="S", help="time step [s] (default 1e-3)")
