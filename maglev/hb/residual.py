@@ -115,11 +115,17 @@ class HBResidual:
     def _galerkin(self, Fx: np.ndarray, Fv: np.ndarray | None, omega: float = 0.0) -> np.ndarray:
         """``sum_{r,p} (B_r W_p^T) ⊗ (P diag(Fx_rp) E + w P diag(Fv_rp) E D)`` as an ``(n m, n m)`` matrix."""
         b = self.basis
-        G = np.einsum("kt,rpt,tl->rpkl", b.P, Fx, b.E)
-        if Fv is not None:
-            G += omega * np.einsum("kt,rpt,tl->rpkl", b.P, Fv, b.ED)
-        N = self.size
-        return np.einsum("ir,pj,rpkl->ikjl", self._B, self._W, G).reshape(N, N)
+        B, W = self._B, self._W
+        J = None
+        for r in range(B.shape[1]):
+            for p in range(W.shape[0]):
+                if Fv is None:
+                    G = (b.P * Fx[r, p]) @ b.E
+                else:  # [P diag(Fx), P diag(w Fv)] [E; ED] in one product, as the scalar path
+                    G = (self._PP * np.concatenate([Fx[r, p], omega * Fv[r, p]])) @ self._EE
+                term = np.kron(np.outer(B[:, r], W[p]), G)
+                J = term if J is None else J + term
+        return J
 
     def _evaluate_vector(self, a: np.ndarray, omega: float, R: np.ndarray, J: np.ndarray | None,
                          Jw: np.ndarray | None) -> None:

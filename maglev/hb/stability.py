@@ -280,40 +280,52 @@ def _derivative_matrix(H: int) -> np.ndarray:
 
 
 def _vector_grid(sysm, A0: np.ndarray, G: np.ndarray, H: int):
-    """The Floquet grid of the vector-form force: Gauss-node samples, balanced ``A0``, ``M^-1 B``, ``W``."""
+    """The Floquet grid of the vector-form force: Gauss-node samples, ``W``, and the flattened directions.
+
+    ``A(t) = A0 - sum_{r,p} [0; M^-1 B_r] (dF_r/du_p W_p, dF_r/du'_p W_p)``: each product
+    ``(M^-1 B_r) W_p^T`` placed in the position or the velocity columns is one row of ``Q``
+    (flattened, balanced), so that the exponents of all steps are one product ``w Q``.
+    """
     from scipy.linalg import matrix_balance
 
     _, (sc, _) = matrix_balance(A0, permute=False, separate=True)
     Wsc = sc[None, :] / sc[:, None]
     MB = np.linalg.solve(sysm.M, sysm.direction_matrix())  # (n, r)
+    W = sysm.input_matrix()  # (m, n)
+    n = sysm.n
+    r, m = MB.shape[1], W.shape[0]
+    Q = np.zeros((2, r, m, 2 * n, 2 * n))
+    for k in range(2):
+        for i in range(r):
+            for p in range(m):
+                Q[k, i, p, n:, k * n:(k + 1) * n] = -np.outer(MB[:, i], W[p]) * Wsc[n:, k * n:(k + 1) * n]
     GG = np.concatenate([G, G @ _derivative_matrix(H)])
-    return GG, Wsc, MB, 0.5 * A0 * Wsc, sysm.input_matrix()
+    return GG, W, (0.5 * A0 * Wsc).ravel(), Q.reshape(2 * r * m, 4 * n * n)
 
 
 def _monodromy_vector(res: HBResidual, a: np.ndarray, omega: float, steps: int):
-    """:func:`_monodromy` for the vector-form force: ``A(t) = A0 - [0; M^-1 B] [dF/du W, dF/du' W]``."""
+    """:func:`_monodromy` for the vector-form force (the Jacobian's varying part is ``w Q``, see :func:`_vector_grid`)."""
     sysm = res.system
     n = sysm.n
     T = 2.0 * np.pi / omega
-    GG, Wsc, MB, A0h, W = _floquet_grid(res, steps)
-    X = np.broadcast_to(A0h, (2 * steps, 2 * n, 2 * n)).copy()
+    GG, W, A0h, Q = _floquet_grid(res, steps)
+    s2 = 2 * steps
     if sysm.g is not None:
-        U = W @ a.reshape(n, res.m)  # (m, 2H + 1)
-        xx = U @ GG.T  # (m, 4 steps): positions at the nodes, then rates / omega
-        s2 = 2 * steps
+        xx = (W @ a.reshape(n, res.m)) @ GG.T  # (m, 4 steps): inputs at the nodes, then their rates / omega
         _, Fx, Fv = sysm.force_jacobians(xx[:, :s2], omega * xx[:, s2:])
-        for k, Fk in enumerate((Fx, Fv)):
-            if Fk is None:
-                continue
-            r, m = Fk.shape[:2]
-            nodes = np.moveaxis(Fk, -1, 0).reshape(2, steps, r * m)  # (Gauss node, step, r m)
-            w = np.einsum("ab,bsc->asc", _GAUSS_MIX, nodes).reshape(s2, r, m)
-            if not math.isfinite(float(np.abs(w).max())):
-                return None
-            X[:, n:, k * n:(k + 1) * n] -= (MB @ w @ W) * Wsc[n:, k * n:(k + 1) * n]
+        if Fv is None:
+            Fv = np.zeros_like(Fx)
+        F = np.stack([Fx, Fv]).reshape(-1, 2, steps)  # (2 r m, Gauss node, step)
+        w = (_GAUSS_MIX @ F).reshape(F.shape[0], s2)  # (2 r m, exponential)
+        if not math.isfinite(float(np.abs(w).max())):
+            return None
+        X = w.T @ Q
+        X += A0h
+    else:
+        X = np.broadcast_to(A0h, (s2, A0h.size)).copy()
     X *= T / steps
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        E = _expm_flat(X.reshape(2 * steps, -1), 2 * n)
+        E = _expm_flat(X, 2 * n)
         E = E[steps:] @ E[:steps]
         return _ordered_product(E)
 

@@ -93,6 +93,10 @@ class CoupledHB:
         q, qt = A @ G.T, omega * (A @ GD.T)
         return self.b @ q, self.b @ qt, self.cq @ q + self.cv @ qt
 
+    def current_reverses(self, a: np.ndarray, omega: float) -> bool:
+        """Whether the coil current ``I0 + i`` becomes negative on the orbit of coefficients ``a`` [m]."""
+        return bool(np.min(self.samples(a, omega)[2]) < -self.params.derived().I0)
+
     def peak_gap(self, y: np.ndarray) -> float:
         A = (y * self.xs).reshape(self.res.n, self.res.m)
         return float(np.max(np.abs(self.b @ (A @ _grid(self.H)[0].T))))
@@ -313,13 +317,20 @@ def frequency_response(params: CoupledParams, fmin: float = 0.2, fmax: float = 3
         if not ok:
             return [], [], ContinuationResult(message=f"no solution at {f_from:g} Hz: {msg}", reason="start_failed")
         points: list[PeriodicSolution] = []
+        last = [math.log(omega0 / OMEGA_REF)]
+        ahead = 1.0 if f_to > f_from else -1.0
 
         def check(y, lam):
             omega = OMEGA_REF * math.exp(lam)
+            back, last[0] = ahead * (lam - last[0]) < 0, lam
             if not 0.5 * 2 * math.pi * fmin <= omega <= 2.0 * 2 * math.pi * fmax:
                 return f"the branch turned back and left the range at {omega / (2 * math.pi):.4g} Hz"
             if hb.peak_gap(y) >= params.delta0:
                 return f"the orbit leaves the physical gap at {omega / (2 * math.pi):.4g} Hz"
+            if back and hb.current_reverses(y * hb.xs, omega):
+                # winding back through folds on orbits no magnet can produce costs many points and means nothing
+                return (f"the branch turned back at {omega / (2 * math.pi):.4g} Hz onto orbits whose coil current "
+                        "reverses (I0 + i < 0)")
             return None
 
         make = lambda pt: hb.solution(pt.y * hb.xs, OMEGA_REF * math.exp(pt.lam), stability=stability,  # noqa: E731
