@@ -130,7 +130,8 @@ def test_lqr_design_stabilises_and_matches_python_control():
     p = CoupledParams()
     d = lqr_design(p)
     A, B = design_plant(p)
-    K, _, _ = ct.lqr(A, B, np.diag([1e6, 1e2, 1e6, 1e2]), 1 / 25)
+    h, hd = np.array([-1.0, 0, 1, 0]), np.array([0, -1.0, 0, 1])
+    K, _, _ = ct.lqr(A, B, 1e6 * np.outer(h, h) + 4e2 * np.outer(hd, hd) + 1e2 * np.eye(4), 1 / 25)
     assert np.allclose(d.K, np.ravel(K), rtol=1e-8)
     assert d.status == Status.COMPLETE and d.stable
     assert np.all(d.design_poles.real < 0)

@@ -100,11 +100,14 @@ def _cmd_lqr(args) -> int:
     from ..studies.coupled import DEFAULT_Q, DEFAULT_R, lqr_design
 
     p = _params(args)
-    Q = _numbers(args.Q, "--Q") if args.Q else list(DEFAULT_Q)
-    if len(Q) not in (1, 4):
-        raise ParameterError(f"--Q needs 1 or 4 numbers, got {len(Q)}")
+    Q = DEFAULT_Q
+    if args.Q:
+        q = _numbers(args.Q, "--Q")
+        if len(q) not in (1, 4, 16):
+            raise ParameterError(f"--Q needs 1, 4 (diagonal) or 16 numbers, got {len(q)}")
+        Q = q[0] if len(q) == 1 else (np.array(q).reshape(4, 4) if len(q) == 16 else np.array(q))
     R = _number(args.R, "R", positive=True) if args.R else DEFAULT_R
-    d = lqr_design(p, Q if len(Q) == 4 else Q[0], R)
+    d = lqr_design(p, Q, R)
     gain = ",".join(f"{k:.6g}" for k in d.K)
     emit(args, _with_params(d.to_dict(), p), f"[{d.status.value}] {d.message}\nuse it with --gain {gain}")
     return 0 if is_good(d.status) else 1
@@ -217,7 +220,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     _add(cs, "params", "parameters with units and origins, and the beam as the magnet sees it", _cmd_params)
     _add(cs, "modes", "frequencies, damping ratios and stability of the linearised coupled loop", _cmd_modes)
     p = _add(cs, "lqr", "LQR state-feedback gain on the reduced plant, checked on the whole loop", _cmd_lqr)
-    p.add_argument("--Q", metavar="q1,..,q4", help="state weights on (z_g, z_g', z_e, z_e') (default Bryson's rule)")
+    p.add_argument("--Q", metavar="q1,..,q4", help="weights on (z_g, z_g', z_e, z_e'): 1, 4 (diagonal) or 16 numbers "
+                   "(default: Bryson's rule on the gap, its rate and the motions)")
     p.add_argument("--R", metavar="r", help="current weight (default 1/25 1/A^2)")
     p = _add(cs, "periodic", "one periodic solution at a lift frequency", _cmd_periodic, hb=True)
     p.add_argument("--f", required=True, metavar="HZ", help="lift frequency [Hz]")

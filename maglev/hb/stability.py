@@ -304,7 +304,7 @@ def _vector_grid(sysm, A0: np.ndarray, G: np.ndarray, H: int):
 
 
 def _monodromy_vector(res: HBResidual, a: np.ndarray, omega: float, steps: int):
-    """:func:`_monodromy` for the vector-form force (the Jacobian's varying part is ``w Q``, see :func:`_vector_grid`)."""
+    """:func:`_monodromy` for the vector-form force (the varying part of the Jacobian is ``w Q``)."""
     sysm = res.system
     n = sysm.n
     T = 2.0 * np.pi / omega

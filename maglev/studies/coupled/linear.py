@@ -40,8 +40,11 @@ from .results import (
     _total_force,
 )
 
-#: Default LQR weights (Bryson's rule): 1 mm of beam or magnet motion, 0.1 m/s of their rates, 5 A of current.
-DEFAULT_Q = (1.0e6, 1.0e2, 1.0e6, 1.0e2)
+_H = np.array([-1.0, 0.0, 1.0, 0.0])  # the gap s = z_e - z_g in x = (z_g, z_g', z_e, z_e')
+_HD = np.array([0.0, -1.0, 0.0, 1.0])  # its rate
+#: Default LQR weights (Bryson's rule): 1 mm of gap change, 0.05 m/s of its rate, 0.1 m of beam or magnet
+#: motion and 5 A of current: the design holds the gap, as Study B's printed gains do (f1 ~ -f3, f2 ~ -f4).
+DEFAULT_Q = 1.0e6 * np.outer(_H, _H) + 4.0e2 * np.outer(_HD, _HD) + 1.0e2 * np.eye(4)
 DEFAULT_R = 1.0 / 25.0
 
 
