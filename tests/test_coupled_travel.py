@@ -22,7 +22,7 @@ def _static_sag_under(p: CoupledParams, x: np.ndarray, force: np.ndarray) -> np.
 @pytest.mark.parametrize("controller", ["pd", "state_feedback"])
 def test_walking_speed_deflection_is_the_static_sag(controller):
     p = CoupledParams(n_spans=1, controller=controller, f1=3000.0, f2=60.0, f3=-3000.0, f4=-60.0)
-    r = travel(p, 5.0)
+    r = travel(p, 5.0, dt=4e-3)  # quasi-static: a coarse step resolves it
     assert r.status == Status.COMPLETE and r.success
     F0 = p.replace(v=5.0 / 3.6).derived().F0
     static = _static_sag_under(p, r.x, F0)
