@@ -148,7 +148,7 @@ def _speeds(out: Path, numbers: dict) -> None:
     for ax in axes:
         for lab, v in sw.resonance_kmh.items():
             ax.axvline(v, color="0.5", ls="--", lw=0.8)
-            ax.text(v, ax.get_ylim()[1], f" v = f L ({lab})", fontsize=7, va="top")
+            ax.text(v, ax.get_ylim()[1], f"v = f L ({lab}) ", fontsize=7, va="top", ha="right", rotation=90)
         ax.grid(alpha=0.3)
     fig.suptitle("Speed sweep over 10 spans (PD, taylor3)")
     fig.tight_layout()
