@@ -52,6 +52,16 @@ def test_travel_and_rigid_errors(capsys):
     assert code == 2 and err.count("\n") == 1 and "flexible" in err
 
 
+def test_speeds_json_and_csv(capsys, tmp_path):
+    csv = tmp_path / "s.csv"
+    code, out, err = run(capsys, "coupled", "speeds", "--from", "100", "--to", "300", "--n", "3",
+                         "--set", "n_spans=2", "--json", "-", "--csv", str(csv))
+    d = json.loads(out)
+    assert code == (0 if d["status"] == "complete" else 1), err
+    assert d["v_kmh"] == [100.0, 200.0, 300.0] and len(d["max_gap"]) == 3 and "z_g" in d["resonance_kmh"]
+    assert csv.read_text().splitlines()[0] == "v [km/h],max |s| [m],max |w| under vehicle [m],max midspan [m]"
+
+
 @pytest.mark.parametrize("argv", [
     ("coupled", "periodic", "--f", "-1"),
     ("coupled", "modes", "--set", "n_modes=1.5"),

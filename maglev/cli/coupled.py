@@ -191,7 +191,7 @@ def _cmd_speeds(args) -> int:
     p = _params(args)
     sw = speed_sweep(p, _number(args.start, "from", positive=True), _number(args.stop, "to", positive=True),
                      _number(args.n, "n", positive=True, integer=True), force=args.force,
-                     dt=_number(args.dt, "dt", positive=True))
+                     steps_per_span=_number(args.steps, "steps-per-span", positive=True, integer=True))
     i = int(np.nanargmax(sw.max_gap))
     res = ", ".join(f"{k} {v:.4g} km/h" for k, v in sw.resonance_kmh.items())
     summary = (f"{sw.message} ({sw.seconds:.1f} s): largest |s| {sw.max_gap[i] * 1e3:.4g} mm at "
@@ -247,4 +247,5 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--from", dest="start", default="50", metavar="KMH", help="lowest speed [km/h] (default 50)")
     p.add_argument("--to", dest="stop", default="600", metavar="KMH", help="highest speed [km/h] (default 600)")
     p.add_argument("--n", default="50", metavar="N", help="number of speeds (default 50)")
-    p.add_argument("--dt", default="1e-3", metavar="S", help="time step [s] (default 1e-3)")
+    p.add_argument("--steps-per-span", dest="steps", default="450", metavar="N",
+                   help="time steps per span at every speed (default 450: 1 ms at 200 km/h)")
