@@ -20,8 +20,9 @@ Cases, each the median of repeated runs in one process:
 4. **travel**: 10 spans at 500 km/h, 3 modes per span (target <= 0.5 s), and a
    50-speed sweep from 50 to 600 km/h (target <= 10 s, run once).
 
-Only ratios measured in the same process are meaningful; absolute numbers
-depend on the machine (printed first).
+Times are process CPU times (medians), since wall time on a shared machine
+measures the other processes. Only ratios measured in the same process are
+meaningful; absolute numbers depend on the machine (printed first).
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ for path in (ROOT, ROOT / "bench"):
     if str(path) not in sys.path:
         sys.path.insert(0, str(path))
 
-from _common import machine_line, median_time  # noqa: E402
+from _common import machine_line  # noqa: E402
 
 from maglev.models.coupled import CoupledParams  # noqa: E402
 from maglev.models.lift import LiftParams  # noqa: E402
@@ -49,6 +50,21 @@ from maglev.studies.coupled import frequency_response, speed_sweep, travel  # no
 TARGET_CURVE_RATIO = 2.0  # coupled curve / Study A curve
 TARGET_TRAVEL_SECONDS = 0.5  # 10 spans at 500 km/h, 3 modes
 TARGET_SWEEP_SECONDS = 10.0  # 50 speeds
+
+
+def median_time(fn, repeats: int) -> float:
+    """Median process CPU time of ``fn()`` after one warm-up run [s].
+
+    CPU time rather than wall time: on a shared 2-core machine the wall time of a
+    single-threaded run mostly measures the other processes; the targets are about this code.
+    """
+    fn()
+    times = []
+    for _ in range(max(1, repeats)):
+        t0 = time.process_time()
+        fn()
+        times.append(time.process_time() - t0)
+    return float(np.median(times))
 
 
 def run(quick: bool = False, repeats: int = 5) -> dict:
@@ -78,9 +94,9 @@ def run(quick: bool = False, repeats: int = 5) -> dict:
                  "steps": int(r.t.size), "status": r.status.value,
                  "target": f"<= {TARGET_TRAVEL_SECONDS:g} s", "met": t <= TARGET_TRAVEL_SECONDS})
     n = 3 if quick else 50
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     sw = speed_sweep(p10, 50.0, 600.0, n)
-    t = time.perf_counter() - t0
+    t = time.process_time() - t0
     rows.append({"case": f"speed sweep, {n} speeds 50-600 km/h", "seconds": t, "status": sw.status.value,
                  "target": f"<= {TARGET_SWEEP_SECONDS:g} s", "met": t <= TARGET_SWEEP_SECONDS})
     return {"machine": machine_line(), "rows": rows, "checks": checks}
@@ -100,7 +116,7 @@ def main(argv=None) -> int:
         extra = f"  ratio {r['ratio']:.2f}" if "ratio" in r else ""
         tgt = f"  target {r['target']}: {'met' if r['met'] else 'NOT met'}" if "target" in r else ""
         st = f"  [{r['status']}]" if "status" in r else ""
-        print(f"{r['case']:<52} {r['seconds'] * 1e3:9.1f} ms{extra}{st}{tgt}")
+        print(f"{r['case']:<52} {r['seconds'] * 1e3:9.1f} ms CPU{extra}{st}{tgt}")
     if args.json_path:
         Path(args.json_path).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
     return 0 if all(c["ok"] for c in report["checks"]) else 1

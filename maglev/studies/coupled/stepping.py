@@ -130,15 +130,27 @@ def _state(g: Guideway, Y, rows, rem=None):
         s, r = Y @ cs, np.einsum("sj,sj->s", cr, Y)
     dF = np.einsum("sj,sj->s", c, Y) + rem
     f = Y @ g.A.T + np.outer(dF, u) + np.outer(g.F0, ub)
-    w = Y[:, g.nv:g.n] @ (-cs[g.nv:g.n]) if g.vehicle else Y[:, :g.n] @ (u[g.n:] * g.m_b)
-    i = (g.kp * s + g.kd * r) if g.pd else r
-    return f, np.stack([dF, s, w, i], axis=1), rem
+    out = np.empty((Y.shape[0], 4))
+    out[:, 0], out[:, 1] = dF, s
+    out[:, 2] = Y[:, g.nv:g.n] @ (-cs[g.nv:g.n]) if g.vehicle else Y[:, :g.n] @ (u[g.n:] * g.m_b)
+    out[:, 3] = (g.kp * s + g.kd * r) if g.pd else r
+    return f, out, rem
 
 
-def _rows(g: Guideway, xi: float):
-    phi, dphi = g.shapes(xi)
-    cs, cr, u, ub = g.rows(phi, dphi)
-    return cs, cr, u, ub, g.mu1[:, None] * cs[None, :] + g.mu2[:, None] * cr
+class _Rows:
+    """The rows of :meth:`Guideway.rows` (and ``c = mu1 c_s + mu2 c_r``) at step ``j`` of a span, cached:
+    every span has the same positions ``x = j L / sps``."""
+
+    def __init__(self, g: Guideway, sps: int):
+        self.g, self.sps, self.cache = g, sps, [None] * (sps + 1)
+
+    def __call__(self, j: int):
+        r = self.cache[j]
+        if r is None:
+            g = self.g
+            cs, cr, u, ub = g.rows(*g.shapes(j * g.L / self.sps))
+            r = self.cache[j] = (cs, cr, u, ub, g.mu1[:, None] * cs[None, :] + g.mu2[:, None] * cr)
+        return r
 
 
 def _step(g: Guideway, P: np.ndarray, h: np.ndarray, Y, f, rem0, rows1):
@@ -173,9 +185,8 @@ def run(g: Guideway, n_spans: int, sps: int) -> Passage:
     last = np.full(S, N)
     alive = np.ones(S, bool)
     Y = np.zeros((S, 2 * n))
-    rows = _rows(g, 0.0)
-    f, out, rem = _state(g, Y, rows)
-    dx = g.L / sps
+    rows = _Rows(g, sps)
+    f, out, rem = _state(g, Y, rows(0))
     with np.errstate(over="ignore", invalid="ignore"):
         for k in range(N + 1):
             rec[k, :, :4], rec[k, :, 4:] = out, Y[:, :nv]
@@ -188,14 +199,14 @@ def run(g: Guideway, n_spans: int, sps: int) -> Passage:
             if k == N or not alive.any():
                 break
             at_pier = (k + 1) % sps == 0
-            rows1 = _rows(g, g.L if at_pier else ((k + 1) % sps) * dx)
+            rows1 = rows(sps if at_pier else (k + 1) % sps)
             Y, rem = _step(g, P, h, Y, f, rem, rows1)
             Y[~alive] = np.nan
             if at_pier:  # exit: store the span's state; the next span starts at rest
                 exits[:, (k + 1) // sps - 1] = np.concatenate([Y[:, nv:n], Y[:, n + nv:]], axis=1)
                 Y[:, nv:n] = 0.0
                 Y[:, n + nv:] = 0.0
-                rows1, rem = _rows(g, 0.0), None
+                rows1, rem = rows(0), None
             f, out, rem = _state(g, Y, rows1, rem)
     return Passage(rec, modal, exits, status, last)
 
