@@ -116,16 +116,18 @@ class HBResidual:
         """``sum_{r,p} (B_r W_p^T) ⊗ (P diag(Fx_rp) E + w P diag(Fv_rp) E D)`` as an ``(n m, n m)`` matrix."""
         b = self.basis
         B, W = self._B, self._W
-        J = None
+        n, m = self.n, self.m
+        J = np.zeros((n, m, n, m))
         for r in range(B.shape[1]):
             for p in range(W.shape[0]):
                 if Fv is None:
                     G = (b.P * Fx[r, p]) @ b.E
                 else:  # [P diag(Fx), P diag(w Fv)] [E; ED] in one product, as the scalar path
                     G = (self._PP * np.concatenate([Fx[r, p], omega * Fv[r, p]])) @ self._EE
-                term = np.kron(np.outer(B[:, r], W[p]), G)
-                J = term if J is None else J + term
-        return J
+                BW = np.outer(B[:, r], W[p])
+                for i, j in zip(*np.nonzero(BW)):  # the coupling matrix is sparse (a gap: 4 entries)
+                    J[i, :, j, :] += BW[i, j] * G
+        return J.reshape(n * m, n * m)
 
     def _evaluate_vector(self, a: np.ndarray, omega: float, R: np.ndarray, J: np.ndarray | None,
                          Jw: np.ndarray | None) -> None:
