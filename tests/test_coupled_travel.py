@@ -80,3 +80,15 @@ def test_speed_sweep_shape_and_bad_input():
         travel(CoupledParams(), 100.0, load="train")
     with pytest.raises(ParameterError):
         speed_sweep(CoupledParams(), 50.0, 600.0, 0)
+
+
+def test_stepping_is_second_order():
+    """The trapezoidal rule's error against the closed form falls by 4x per halved step."""
+    p = CoupledParams(n_spans=1, n_modes=1, eta=0.0)
+    errs = []
+    for dt in (8e-3, 4e-3, 2e-3):
+        r = travel(p, 150.0, dt=dt, load="constant")
+        ref = moving_force_response(p, 150.0, p.replace(v=150 / 3.6).derived().F0, r.t)
+        errs.append(np.max(np.abs(r.midspan[0] - ref)))
+    order = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(np.abs(order - 2.0) < 0.2), order
