@@ -52,6 +52,14 @@ def test_travel_and_rigid_errors(capsys):
     assert code == 2 and err.count("\n") == 1 and "flexible" in err
 
 
+def test_timesim_from_hb_validates_the_orbit(capsys):
+    code, out, err = run(capsys, "coupled", "timesim", "--f", "1.35", "--set", "A0=5000", "--periods", "10",
+                         "--from-hb", "--json", "-")
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["status"] == "complete" and np.shape(d["steady"]["amplitude"]) == (4, 5)
+
+
 def test_speeds_json_and_csv(capsys, tmp_path):
     csv = tmp_path / "s.csv"
     code, out, err = run(capsys, "coupled", "speeds", "--from", "100", "--to", "300", "--n", "3",

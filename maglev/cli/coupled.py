@@ -18,7 +18,7 @@ import argparse
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import NotConvergedError, ParameterError
 from ..models.coupled import CoupledParams
 from ..models.magnet_force import FORCE_MODELS
 from ..results import Table
@@ -164,13 +164,24 @@ def _cmd_sweep(args) -> int:
 def _cmd_timesim(args) -> int:
     from ..studies.coupled import time_simulation
 
+    from ..studies.coupled import periodic_solution
+
     p = _params(args)
-    r = time_simulation(p, _number(args.f, "f", positive=True), periods=_number(args.periods, "periods", positive=True),
-                        force=args.force, harmonics=_harmonics(args))
+    f, H = _number(args.f, "f", positive=True), _harmonics(args)
+    initial = None
+    if args.from_hb:
+        initial = periodic_solution(p, f, force=args.force, harmonics=H, stability=False, h_check=False)
+        if not initial.converged:
+            raise NotConvergedError(f"no harmonic-balance solution to start from: {initial.message}")
+    r = time_simulation(p, f, periods=_number(args.periods, "periods", positive=True), force=args.force,
+                        harmonics=H, initial=initial)
     lines = [f"{r.message} ({r.seconds:.2f} s, {r.t.size} samples)"]
     if r.steady is not None:
         lines.append("last-period first-harmonic amplitude [mm]: " + ", ".join(
             f"{d} {a * 1e3:.4g}" for d, a in zip(r.dofs, r.steady["amplitude"][:, 0])))
+        if initial is not None:
+            rel = np.abs(r.steady["amplitude"][:, 0] / np.maximum(initial.amplitude[:, 0], 1e-300) - 1)
+            lines.append(f"largest relative difference from the harmonic balance: {float(rel.max()):.3g}")
     return _finish(args, r, p, "\n".join(lines))
 
 
@@ -239,6 +250,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--f", required=True, metavar="HZ", help="lift frequency [Hz]")
     p.add_argument("--periods", default="50", metavar="N", help="forcing periods (default 50)")
     p.add_argument("--harmonics", default="5", metavar="H", help="harmonics of the steady state (default 5)")
+    p.add_argument("--from-hb", action="store_true", help="start on the harmonic-balance orbit (validates it)")
     p = _add(cs, "travel", "the vehicle travelling over n_spans spans at one speed", _cmd_travel, force=True)
     p.add_argument("--v", required=True, metavar="KMH", help="speed [km/h]")
     p.add_argument("--dt", default="1e-3", metavar="S", help="time step [s] (default 1e-3)")
