@@ -36,7 +36,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from maglev.models.coupled import CoupledParams  # noqa: E402
 from maglev.studies.coupled import (  # noqa: E402
-    frequency_response, linear_modes, lqr_design, periodic_solution, speed_sweep, time_simulation, travel,
+    frequency_response,
+    linear_modes,
+    lqr_design,
+    periodic_solution,
+    speed_sweep,
+    time_simulation,
+    travel,
 )
 
 

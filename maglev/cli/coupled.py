@@ -162,9 +162,7 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_timesim(args) -> int:
-    from ..studies.coupled import time_simulation
-
-    from ..studies.coupled import periodic_solution
+    from ..studies.coupled import periodic_solution, time_simulation
 
     p = _params(args)
     f, H = _number(args.f, "f", positive=True), _harmonics(args)
