@@ -212,20 +212,19 @@ def harmonic_change(hb: CoupledHB, a: np.ndarray, omega: float) -> float:
     return float(np.max(np.abs(A2 - A1) / np.maximum(A2, 1e-12 * max(A2.max(), 1e-300))))
 
 
-def _checked_params(params: CoupledParams) -> None:
-    require_stable_equilibrium(params)
-
 
 def periodic_solution(params: CoupledParams, f: float, *, force: str = "taylor3", harmonics: int = 5,
                       stability: bool = True, h_check: bool = True,
                       initial: PeriodicSolution | None = None) -> PeriodicSolution:
     """The periodic response at lift frequency ``f`` [Hz]; ``h_check`` compares with ``H + 2`` harmonics."""
     f = positive_number(f, "f", "Hz")
-    _checked_params(params)
+    require_stable_equilibrium(params)
     hb = CoupledHB(params, force, harmonics)
     omega = 2 * math.pi * f
     guess = None
     if initial is not None:
+        if tuple(initial.dofs) != tuple(hb.dofs):
+            raise ParameterError(f"the initial solution has DOFs {initial.dofs}, this model {hb.dofs}")
         h = min(hb.H, initial.harmonics)
         n = hb.res.n
         c, s = np.zeros((n, hb.H)), np.zeros((n, hb.H))
@@ -307,7 +306,7 @@ def frequency_response(params: CoupledParams, fmin: float = 0.2, fmax: float = 3
     fmin, fmax = positive_number(fmin, "fmin", "Hz"), positive_number(fmax, "fmax", "Hz")
     if fmax <= fmin:
         raise ParameterError(f"fmax ({fmax:g} Hz) must be larger than fmin ({fmin:g} Hz)")
-    _checked_params(params)
+    require_stable_equilibrium(params)
     hb = CoupledHB(params, force, harmonics)
     settings = Settings(step=0.05, min_step=1e-7, max_step=0.4, max_points=int(max_points or 3000))
 
@@ -398,7 +397,7 @@ def _sweep_ends(params: CoupledParams, name: str, start, stop) -> tuple[float, f
             raise ParameterError(f"{label} must be a number, not {val!r}") from None
         if not math.isfinite(val):
             raise ParameterError(f"{label} must be finite")
-        _checked_params(params.replace(**{name: val}))
+        require_stable_equilibrium(params.replace(**{name: val}))
         vals.append(val)
     if vals[0] == vals[1]:
         raise ParameterError("the start and the end of a sweep must differ")

@@ -37,7 +37,7 @@ from .results import (
     CoupledSimResult,
     GainDesign,
     PeriodicSolution,
-    _total_force,
+    total_force,
 )
 
 _H = np.array([-1.0, 0.0, 1.0, 0.0])  # the gap s = z_e - z_g in x = (z_g, z_g', z_e, z_e')
@@ -149,7 +149,7 @@ def time_simulation(params: CoupledParams, f: float, *, periods: float = 100, fo
     cq, cv = current_rows(params)
     with np.errstate(invalid="ignore"):
         cur = params.derived().I0 + cq @ sim.q + cv @ sim.v
-        frc = _total_force(params, force, sim.q, sim.v)
+        frc = total_force(params, force, sim.q, sim.v)
     if sim.success:
         status, msg = Status.COMPLETE, f"integrated {periods:g} periods"
     elif any(e["name"] == "gap_closed" for e in sim.events):

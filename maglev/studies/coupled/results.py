@@ -126,7 +126,7 @@ class PeriodicSolution:
 
     def magnet_force(self, t) -> np.ndarray:
         """Total magnet force ``F0 + dF`` [N]."""
-        return _total_force(self.params, self.force, self.displacement(t), self.velocity(t))
+        return total_force(self.params, self.force, self.displacement(t), self.velocity(t))
 
     def to_dict(self) -> dict:
         return {"f": self.f, "omega": self.omega, "harmonics": self.harmonics, "force": self.force,
@@ -146,7 +146,8 @@ class PeriodicSolution:
         return Table(tuple(cols))
 
 
-def _total_force(p: CoupledParams, force: str, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+def total_force(p: CoupledParams, force: str, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Total magnet force ``F0 + dF`` [N] on DOF histories ``q``, ``v`` (shape (n, ...))."""
     mf = force_model(p, force)
     b = gap_row(p)
     s, sd = b @ q, b @ v
