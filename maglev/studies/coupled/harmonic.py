@@ -246,21 +246,23 @@ def _trace(fun, y0, lam0: float, lam1: float, settings: Settings, check, on_poin
                           stop_on_turn=stop_on_turn)
 
 
-def _two_sided(run: Callable[[int, float, float], tuple[list, list, ContinuationResult]], start: float,
-               stop: float, value_of, fmt):
-    """Run from ``start``; if that cannot reach ``stop``, run from ``stop`` back to its first fold."""
-    pts0, folds0, cr0 = run(0, start, stop)
+def _two_sided(run: Callable[[int, float, float, float | None], tuple[list, list, ContinuationResult]],
+               start: float, stop: float, value_of, fmt):
+    """Run from ``start``; if that cannot reach ``stop``, run from ``stop`` back to its first fold or to the
+    value the first run reached (``run(branch, from, to, reach)``)."""
+    pts0, folds0, cr0 = run(0, start, stop, None)
     if cr0.complete or cr0.reason == "cancelled":
         status = _REASONS.get(cr0.reason, Status.FAILED)
         return pts0, folds0, np.zeros(len(pts0), int), status, cr0.message, None
-    pts1, folds1, cr1 = run(1, stop, start)
+    d = 1.0 if stop > start else -1.0
+    v0 = [value_of(p) for p in pts0] or [start]
+    reach0 = max(v0, key=lambda v: d * v)
+    pts1, folds1, cr1 = run(1, stop, start, reach0 if pts0 else None)
     pts = pts0 + pts1
     folds = folds0 + [Fold(fd.index + len(pts0), fd.value, fd.direction) for fd in folds1]
     branch = np.r_[np.zeros(len(pts0), int), np.ones(len(pts1), int)]
-    v0 = [value_of(p) for p in pts0] or [start]
     v1 = [value_of(p) for p in pts1] or [stop]
-    d = 1.0 if stop > start else -1.0
-    reach0, reach1 = max(v0, key=lambda v: d * v), min(v1, key=lambda v: d * v)
+    reach1 = min(v1, key=lambda v: d * v)
     if cr1.complete or d * reach0 >= d * reach1:
         return pts, folds, branch, Status.COMPLETE, (f"covered {fmt(start)} to {fmt(stop)} in two branches "
                                                      f"(from the start: {cr0.message})"), None
@@ -310,7 +312,7 @@ def frequency_response(params: CoupledParams, fmin: float = 0.2, fmax: float = 3
     hb = CoupledHB(params, force, harmonics)
     settings = Settings(step=0.05, min_step=1e-7, max_step=0.4, max_points=int(max_points or 3000))
 
-    def run(branch: int, f_from: float, f_to: float):
+    def run(branch: int, f_from: float, f_to: float, reach: float | None):
         omega0 = 2 * math.pi * f_from
         a, _, ok, msg = _solve_point(hb, omega0, None)
         if not ok:
@@ -326,6 +328,8 @@ def frequency_response(params: CoupledParams, fmin: float = 0.2, fmax: float = 3
                 return f"the branch turned back and left the range at {omega / (2 * math.pi):.4g} Hz"
             if hb.peak_gap(y) >= params.delta0:
                 return f"the orbit leaves the physical gap at {omega / (2 * math.pi):.4g} Hz"
+            if reach is not None and omega < 2 * math.pi * reach:
+                return f"met the branch traced from the start at {reach:.4g} Hz"
             if back and hb.current_reverses(y * hb.xs, omega):
                 # winding back through folds on orbits no magnet can produce costs many points and means nothing
                 return (f"the branch turned back at {omega / (2 * math.pi):.4g} Hz onto orbits whose coil current "
@@ -422,7 +426,7 @@ def parameter_sweep(params: CoupledParams, name: str, start: float, stop: float,
     settings = Settings(step=min(0.05, span / 20), min_step=1e-7 * max(span, 1e-3), max_step=max(span / 15, 1e-3),
                         max_points=max_points or 3000)
 
-    def run(branch: int, v_from: float, v_to: float):
+    def run(branch: int, v_from: float, v_to: float, reach: float | None):
         a, _, ok, msg = _solve_point(prob.hb(v_from / scale), omega, None)
         if not ok:
             return [], [], ContinuationResult(message=f"no solution at {name} = {v_from:g}: {msg}",
@@ -441,6 +445,8 @@ def parameter_sweep(params: CoupledParams, name: str, start: float, stop: float,
                 return f"stopped at {name} = {val:.4g}: the equilibrium becomes unstable"
             if ref.peak_gap(y) >= params.delta0:
                 return f"stopped at {name} = {val:.4g}: the orbit leaves the physical gap"
+            if reach is not None and (v_to - v_from) * (val - reach) > 0:
+                return f"met the branch traced from the start at {name} = {reach:.4g}"
             return None
 
         make = lambda pt: prob.hb(pt.lam).solution(pt.y * ref.xs, omega, stability=stability,  # noqa: E731
