@@ -27,11 +27,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from app import browser as B  # noqa: E402
 from maglev.models.guideway import GuidewayParams  # noqa: E402
 from maglev.models.lift import LiftParams  # noqa: E402
 from maglev.studies import guideway as gstudy  # noqa: E402
 from maglev.studies import lift as lstudy  # noqa: E402
+from tests.support import browser as B  # noqa: E402
 
 TARGET_A_MS = 300.0
 TARGET_B_MS = 200.0
@@ -131,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
         session = next(iter(dash.sessions.values()))
 
         def idle_a():
-            session.lift.curve_worker.wait_idle(30)
+            session.lift.curve.worker.wait_idle(30)
             page.wait_for_timeout(400)  # let the browser finish the previous update (scene, animation slider)
 
         def idle_b():

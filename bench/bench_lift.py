@@ -48,7 +48,7 @@ if str(ROOT) not in sys.path:  # run as a script from a checkout without install
 if str(ROOT / "bench") not in sys.path:  # for bench/_common.py when loaded by file path (tests)
     sys.path.insert(0, str(ROOT / "bench"))
 
-# Targets of issue 2 (on the 2-core reference machine).
+# Performance targets (on the 2-core reference machine).
 TARGET_CURVE_SECONDS = 0.150  # full maglev curve with stability
 TARGET_PYHARM_RATIO = 10.0  # maglev >= 10x faster than pyHarm per point
 TARGET_BRUTE_RATIO = 1000.0  # maglev >= 1000x faster than brute force per point
@@ -196,7 +196,7 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
     cand = np.flatnonzero(stable)
     # a spread of the HB curve's own (stable) frequencies
     idx = np.unique(cand[np.linspace(0, len(cand) - 1, n_freq).round().astype(int)])
-    from maglev.studies.lift import frequency_response
+    from maglev.studies.lift import compare_with_time_integration, frequency_response
 
     H = curve.points[0].harmonics
     fmin, fmax = float(np.min(values)), float(np.max(values))  # the curve's range (it may have two branches)
@@ -213,7 +213,7 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
         t0 = time.perf_counter()
         sim = time_simulation(params, f, periods=periods, harmonics=curve.points[i].harmonics)
         t_bf = time.perf_counter() - t0
-        hb_amp = float(curve.points[i].amplitude[2, 0])
+        agreement = compare_with_time_integration(curve.points[i], sim)
         if not sim.success or sim.steady is None:
             # the truncated (taylor3) model can escape in finite time during the transient
             # from rest although the periodic orbit is locally (Floquet) stable: its basin
@@ -226,8 +226,7 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
         times.append(t_bf)
         hb_pp.append(t_hb)
         periods_used.append(periods)
-        ts_amp = float(np.asarray(sim.steady["amplitude"])[2, 0])
-        errs.append(abs(ts_amp - hb_amp) / max(abs(hb_amp), 1e-12))
+        errs.append(float(agreement.first_harmonic_difference[2]))
     if not times:
         report.check("brute force settled at some frequency", False, "every integration from rest failed")
         return math.nan
@@ -256,9 +255,8 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
         i = int(unstable[len(unstable) // 2])
         f = float(values[i])
         sim = time_simulation(params, f, periods=settle_periods(params, f), harmonics=curve.points[i].harmonics)
-        settled = sim.success and sim.steady is not None and abs(
-            float(np.asarray(sim.steady["amplitude"])[2, 0]) - float(curve.points[i].amplitude[2, 0])
-        ) < 0.01 * float(curve.points[i].amplitude[2, 0])
+        settled = sim.success and sim.steady is not None and bool(
+            compare_with_time_integration(curve.points[i], sim).first_harmonic_difference[2] < 0.01)
         report.check(
             f"brute force does not settle on the unstable HB orbit at {f:.4g} Hz",
             not settled,
@@ -405,7 +403,7 @@ def run_maglev_duffing(case: DuffingCase, stability: bool) -> DuffingCurve:
     seconds = time.perf_counter() - t0
     if not (curve.success and curve.complete):
         raise RuntimeError(f"maglev Duffing curve failed: {curve.message}")
-    folds = [float(fd["omega"]) for fd in curve.folds]
+    folds = [float(fd.value) for fd in curve.folds]
     return DuffingCurve(curve.omega, curve.amplitude1, folds, len(curve.points), seconds, curve.message)
 
 
@@ -536,7 +534,7 @@ def print_report(report: Report, file=None) -> None:
     for n in report.notes:
         p(f"  [note] {n}")
     p("")
-    p("targets (issue 2, on the 2-core reference machine):")
+    p("targets (on the 2-core reference machine):")
     for what, ok, detail in report.targets:
         state = "n/a" if ok is None else ("met" if ok else "NOT met")
         p(f"  [{state}] {what}: {detail}")

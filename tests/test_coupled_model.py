@@ -73,7 +73,7 @@ def test_rigid_guideway_is_study_a():
     for C_L, kp, kd in ((0.0, 2000.0, 40.0), (-1.6, 700.0, 10.0), (1.2, 5000.0, 70.0)):
         p = CoupledParams(guideway="rigid", C_L=C_L, kp=kp, kd=kd)
         lp = lift.LiftParams(C_L=C_L, kp=kp, kd=kd)
-        for a, b in zip(linear_matrices(p), lift.linear_matrices(lp)):
+        for a, b in zip(linear_matrices(p), lift.linear_matrices(lp), strict=True):
             assert np.array_equal(a, b)
         assert np.allclose(linear_modes(p).frequencies_hz, lift_study.linear_modes(lp).frequencies_hz, rtol=1e-14)
 
@@ -92,7 +92,7 @@ def test_very_stiff_beam_converges_to_rigid():
 def test_state_feedback_with_pd_gains_is_pd():
     p = CoupledParams(kp=3000.0, kd=50.0)
     q = p.with_gains([3000.0, 50.0, -3000.0, -50.0])
-    for a, b in zip(linear_matrices(p), linear_matrices(q)):
+    for a, b in zip(linear_matrices(p), linear_matrices(q), strict=True):
         assert np.allclose(a, b, rtol=1e-12, atol=1e-6)
     s1, _ = coupled_system(p)
     s2, _ = coupled_system(q)

@@ -6,9 +6,24 @@ import argparse
 from typing import Any, TypeVar
 
 from ..parameters import ParameterSet, load_parameter_file, parse_assignments, with_overrides
-from ..results import write_csv, write_json
+from ..parameters import number as check_number
+from ..results import Table, write_json
 
 P = TypeVar("P", bound=ParameterSet)
+
+
+def number(value: Any, name: str, *, positive: bool = False, integer: bool = False) -> float:
+    """The option ``--name``'s text as a finite number (``> 0`` with ``positive``; an int with ``integer``).
+
+    Anything else is a :class:`~maglev.errors.ParameterError` naming the option
+    (the check itself is :func:`maglev.parameters.number`).
+    """
+    return check_number(value, f"--{name}", positive=positive, integer=integer)
+
+
+def stdout_taken(args: argparse.Namespace) -> bool:
+    """Whether ``--json -`` or ``--csv -`` writes to standard output (other lines then go to stderr)."""
+    return getattr(args, "json_path", None) == "-" or getattr(args, "csv_path", None) == "-"
 
 
 def add_parameter_options(p: argparse.ArgumentParser) -> None:
@@ -52,14 +67,14 @@ def parameters_from_args(default: P, args: argparse.Namespace) -> P:
     return params
 
 
-def emit(args: argparse.Namespace, result: Any, summary: str, csv_table: tuple[list[str], list] | None = None) -> None:
-    """Write JSON/CSV where asked; print the one-paragraph summary unless JSON goes to stdout."""
+def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | None = None) -> None:
+    """Write JSON/CSV where asked (the CSV is the result's one :class:`~maglev.results.Table`);
+    print the one-paragraph summary unless JSON or CSV goes to stdout."""
     json_path = getattr(args, "json_path", None)
     if json_path:
         write_json(result, json_path)
     csv_path = getattr(args, "csv_path", None)
-    if csv_path and csv_table is not None:
-        header, columns = csv_table
-        write_csv(csv_path, header, columns)
+    if csv_path and table is not None:
+        table.write(csv_path)
     if json_path != "-" and csv_path != "-":
         print(summary)

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import NotConvergedError, ParameterError
 from ..models.coupled import CoupledParams
 from ..models.magnet_force import FORCE_MODELS
-from ..results import Table
+from ..parameters import harmonics_count
 from ..status import is_good
 from .common import (
     add_output_options,
@@ -29,7 +29,7 @@ from .common import (
     emit,
     parameters_from_args,
 )
-from .lift import _number
+from .common import number as _number
 
 
 def _numbers(text: str, name: str) -> list[float]:
@@ -50,10 +50,7 @@ def _params(args) -> CoupledParams:
 
 
 def _harmonics(args) -> int:
-    H = _number(args.harmonics, "harmonics", positive=True, integer=True)
-    if H > 50:
-        raise ParameterError("--harmonics must be at most 50")
-    return H
+    return harmonics_count(args.harmonics, "--harmonics")
 
 
 def _with_params(d: dict, p: CoupledParams) -> dict:
@@ -64,12 +61,8 @@ def _with_params(d: dict, p: CoupledParams) -> dict:
     return out
 
 
-def _table(t: Table) -> tuple[list[str], list]:
-    return t.header, [c.values for c in t.columns]
-
-
 def _finish(args, result, p: CoupledParams, summary: str) -> int:
-    table = _table(result.table()) if hasattr(result, "table") else None
+    table = result.table() if hasattr(result, "table") else None
     emit(args, _with_params(result.to_dict(), p), f"[{result.status.value}] {summary}", table)
     return 0 if is_good(result.status) else 1
 
@@ -92,7 +85,7 @@ def _cmd_modes(args) -> int:
     m = linear_modes(p)
     lines = [m.message, "mode  f [Hz]     damping ratio  body"]
     lines += [f"{i:4d}  {f:9.4f}  {z:.4f}         {b}"
-              for i, (f, z, b) in enumerate(zip(m.frequencies_hz, m.damping_ratios, m.labels), 1)]
+              for i, (f, z, b) in enumerate(zip(m.frequencies_hz, m.damping_ratios, m.labels, strict=True), 1)]
     return _finish(args, m, p, "\n".join(lines))
 
 
@@ -117,9 +110,9 @@ def _solution_summary(sol) -> str:
     st = {True: "stable", False: "unstable", None: "stability not computed"}[sol.stable]
     a1 = sol.amplitude[:, 0] * 1e3
     _, gc, gs = sol.gap_coefficients
+    amps = ", ".join(f"{d} {a:.4g}" for d, a in zip(sol.dofs, a1, strict=True))
     return "\n".join([f"f = {sol.f:g} Hz, force = {sol.force}, H = {sol.harmonics}: {sol.message}, {st}",
-                      "first-harmonic amplitude [mm]: " + ", ".join(f"{d} {a:.4g}" for d, a in zip(sol.dofs, a1))
-                      + f", gap s {1e3 * float(np.hypot(gc[0], gs[0])):.4g}"])
+                      f"first-harmonic amplitude [mm]: {amps}, gap s {1e3 * float(np.hypot(gc[0], gs[0])):.4g}"])
 
 
 def _cmd_periodic(args) -> int:
@@ -176,7 +169,7 @@ def _cmd_timesim(args) -> int:
     lines = [f"{r.message} ({r.seconds:.2f} s, {r.t.size} samples)"]
     if r.steady is not None:
         lines.append("last-period first-harmonic amplitude [mm]: " + ", ".join(
-            f"{d} {a * 1e3:.4g}" for d, a in zip(r.dofs, r.steady["amplitude"][:, 0])))
+            f"{d} {a * 1e3:.4g}" for d, a in zip(r.dofs, r.steady["amplitude"][:, 0], strict=True)))
         if initial is not None:
             rel = np.abs(r.steady["amplitude"][:, 0] / np.maximum(initial.amplitude[:, 0], 1e-300) - 1)
             lines.append(f"largest relative difference from the harmonic balance: {float(rel.max()):.3g}")

@@ -51,8 +51,8 @@ class HBResidual:
         m = self.basis.size
         self.m = m
         D = self.basis.D
-        I = np.eye(m)
-        self.LK = np.kron(system.K, I)
+        eye = np.eye(m)
+        self.LK = np.kron(system.K, eye)
         self.LC = np.kron(system.C, D)
         self.LM = np.kron(system.M, D @ D)
         F = np.zeros(n * m)
@@ -125,7 +125,7 @@ class HBResidual:
                 else:  # [P diag(Fx), P diag(w Fv)] [E; ED] in one product, as the scalar path
                     G = (self._PP * np.concatenate([Fx[r, p], omega * Fv[r, p]])) @ self._EE
                 BW = np.outer(B[:, r], W[p])
-                for i, j in zip(*np.nonzero(BW)):  # the coupling matrix is sparse (a gap: 4 entries)
+                for i, j in zip(*np.nonzero(BW), strict=True):  # the coupling matrix is sparse (a gap: 4 entries)
                     J[i, :, j, :] += BW[i, j] * G
         return J.reshape(n * m, n * m)
 

@@ -57,9 +57,9 @@ def _hill_parts(res: HBResidual):
     parts = getattr(res, "_hill_parts", None)
     if parts is None:
         sysm = res.system
-        I = np.eye(res.m)
-        Minv = np.kron(np.linalg.inv(sysm.M), I)
-        D1c = np.kron(sysm.C, I)
+        eye = np.eye(res.m)
+        Minv = np.kron(np.linalg.inv(sysm.M), eye)
+        D1c = np.kron(sysm.C, eye)
         D1m = 2.0 * np.kron(sysm.M, res.basis.D)
         parts = (Minv, D1c, D1m, np.eye(res.size))
         res._hill_parts = parts
@@ -68,7 +68,7 @@ def _hill_parts(res: HBResidual):
 
 def hill_matrix(res: HBResidual, a: np.ndarray, omega: float, J: np.ndarray | None = None) -> np.ndarray:
     """First-order companion matrix of Hill's quadratic eigenproblem."""
-    Minv, D1c, D1m, I = _hill_parts(res)
+    Minv, D1c, D1m, eye = _hill_parts(res)
     if J is None:
         _, J, _ = res.evaluate(a, omega)
     D1 = D1c + omega * D1m
@@ -84,7 +84,7 @@ def hill_matrix(res: HBResidual, a: np.ndarray, omega: float, J: np.ndarray | No
             D1 += blocks[1]
     N = res.size
     A = np.zeros((2 * N, 2 * N))
-    A[:N, N:] = I
+    A[:N, N:] = eye
     A[N:, :N] = -Minv @ J
     A[N:, N:] = -Minv @ D1
     return A

@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ...continuation import ContinuationResult, Settings, continue_curve, newton
+from ...continuation import Settings, continue_curve, newton
 from ...errors import MaglevError, ParameterError
 from ...hb.residual import HBResidual
 from ...hb.stability import floquet_stability
@@ -32,6 +32,7 @@ from ...models.coupled import (
 from ...models.magnet_force import check_force_model
 from ...parameters import positive_number
 from ...status import Status
+from ..two_sided import Run, TurnBack, point_collector, two_sided
 from .results import Curve, Fold, PeriodicSolution, Validity
 
 OMEGA_REF = 2.0 * math.pi
@@ -41,9 +42,6 @@ SWEEP_UNITS = {"C_L": "-", "kp": "A/m", "kd": "A s/m", "A0": "N", "f1": "A/m", "
                "f4": "A s/m", "omega1": "rad/s"}
 VALIDITY_SAMPLES = 128
 H_CHECK_TOL = 0.01  # relative change of the first-harmonic amplitudes allowed when 2 harmonics are added
-_REASONS = {"done": Status.COMPLETE, "step_collapse": Status.STEP_COLLAPSE, "max_points": Status.POINT_LIMIT,
-            "start_failed": Status.START_FAILED, "stopped": Status.STOPPED, "turned_back": Status.TURNED_BACK,
-            "cancelled": Status.CANCELLED}
 
 
 def check_harmonics(harmonics) -> int:
@@ -148,25 +146,19 @@ def validity(hb: CoupledHB, a: np.ndarray, omega: float) -> Validity:
     I0 = p.derived().I0
     gap = float(np.abs(s).max() / p.delta0)
     cur = float(np.abs(i).max() / I0)
-    rev = bool(i.min() < -I0)
-    warns, terr = [], None
+    rate = sd if p.controller == "pd" else i  # the force model's second argument (kp = 0, kd = 1 for feedback)
+    rev = mf.current_reverses(s, rate)
+    warns = []
     if gap >= 1.0:
         warns.append(f"peak |s| is {gap:.2f} delta0: the orbit leaves the physical gap")
     elif gap > 0.5:
         warns.append(f"peak |s| is {gap:.2f} delta0: far outside small-gap linearisation")
     if rev:
         warns.append("the coil current I0 + i becomes negative, which a real magnet cannot do")
-    if mf.kind == "taylor3":
-        if s.min() > -p.delta0:
-            rate = sd if p.controller == "pd" else i  # the force model's second argument
-            ex, ta = mf.exact_delta(s, rate), mf.taylor_delta(s, rate)
-            den = float(np.abs(ex).max())
-            terr = float(np.abs(ta - ex).max() / den) if den > 0 else 0.0
-        else:
-            terr = math.inf
-        if terr > 0.1:
-            warns.append(f"the third-order force differs from the exact one by {100 * min(terr, 99.99):.0f} % "
-                         "on this orbit")
+    terr = mf.taylor_error(s, rate) if mf.kind == "taylor3" else None
+    if terr is not None and terr > 0.1:
+        warns.append(f"the third-order force differs from the exact one by {100 * min(terr, 99.99):.0f} % "
+                     "on this orbit")
     return Validity(gap, cur, rev, terr, warns)
 
 
@@ -240,38 +232,6 @@ def periodic_solution(params: CoupledParams, f: float, *, force: str = "taylor3"
     return sol
 
 
-def _trace(fun, y0, lam0: float, lam1: float, settings: Settings, check, on_point, stop_on_turn: bool):
-    """The one call into the continuation engine (swap here for a shared two-sided driver)."""
-    return continue_curve(fun, y0, lam0, lam1, settings=settings, check=check, on_point=on_point,
-                          stop_on_turn=stop_on_turn)
-
-
-def _two_sided(run: Callable[[int, float, float, float | None], tuple[list, list, ContinuationResult]],
-               start: float, stop: float, value_of, fmt):
-    """Run from ``start``; if that cannot reach ``stop``, run from ``stop`` back to its first fold or to the
-    value the first run reached (``run(branch, from, to, reach)``)."""
-    pts0, folds0, cr0 = run(0, start, stop, None)
-    if cr0.complete or cr0.reason == "cancelled":
-        status = _REASONS.get(cr0.reason, Status.FAILED)
-        return pts0, folds0, np.zeros(len(pts0), int), status, cr0.message, None
-    d = 1.0 if stop > start else -1.0
-    v0 = [value_of(p) for p in pts0] or [start]
-    reach0 = max(v0, key=lambda v: d * v)
-    pts1, folds1, cr1 = run(1, stop, start, reach0 if pts0 else None)
-    pts = pts0 + pts1
-    folds = folds0 + [Fold(fd.index + len(pts0), fd.value, fd.direction) for fd in folds1]
-    branch = np.r_[np.zeros(len(pts0), int), np.ones(len(pts1), int)]
-    v1 = [value_of(p) for p in pts1] or [stop]
-    reach1 = min(v1, key=lambda v: d * v)
-    if cr1.complete or d * reach0 >= d * reach1:
-        return pts, folds, branch, Status.COMPLETE, (f"covered {fmt(start)} to {fmt(stop)} in two branches "
-                                                     f"(from the start: {cr0.message})"), None
-    gap = (min(reach0, reach1), max(reach0, reach1))
-    msg = (f"no periodic solution traced between {fmt(gap[0])} and {fmt(gap[1])}: from the start, {cr0.message}; "
-           f"from the end, {cr1.message}")
-    return pts, folds, branch, Status.GAP, msg, gap
-
-
 def _finish(curve: Curve, hb_of: Callable[[PeriodicSolution], CoupledHB], h_check: bool) -> Curve:
     """Validity over the points and the H check at the point of largest gap amplitude set the status."""
     bad = [p for p in curve.points if not p.validity.ok]
@@ -291,15 +251,6 @@ def _finish(curve: Curve, hb_of: Callable[[PeriodicSolution], CoupledHB], h_chec
     return curve
 
 
-def _collector(points: list, make, callback):
-    def on_point(pt, progress):
-        sol = make(pt)
-        points.append(sol)
-        return None if callback is None else callback(sol, progress)
-
-    return on_point
-
-
 def frequency_response(params: CoupledParams, fmin: float = 0.2, fmax: float = 30.0, *, force: str = "taylor3",
                        harmonics: int = 5, stability: bool = True, h_check: bool = True,
                        callback: Callable | None = None, max_points: int | None = None) -> Curve:
@@ -312,40 +263,49 @@ def frequency_response(params: CoupledParams, fmin: float = 0.2, fmax: float = 3
     hb = CoupledHB(params, force, harmonics)
     settings = Settings(step=0.05, min_step=1e-7, max_step=0.4, max_points=int(max_points or 3000))
 
-    def run(branch: int, f_from: float, f_to: float, reach: float | None):
+    progress_done = [0.0]
+
+    def run(branch: int, f_from: float, f_to: float, reach: float | None) -> Run:
         omega0 = 2 * math.pi * f_from
         a, _, ok, msg = _solve_point(hb, omega0, None)
         if not ok:
-            return [], [], ContinuationResult(message=f"no solution at {f_from:g} Hz: {msg}", reason="start_failed")
+            return Run([], [], Status.START_FAILED, f"no solution at {f_from:g} Hz: {msg}")
         points: list[PeriodicSolution] = []
-        last = [math.log(omega0 / OMEGA_REF)]
-        ahead = 1.0 if f_to > f_from else -1.0
+        overlap = [False]
+        lam0, lam1 = math.log(omega0 / OMEGA_REF), math.log(2 * math.pi * f_to / OMEGA_REF)
+        turn = TurnBack(lam0, lam1)
 
         def check(y, lam):
             omega = OMEGA_REF * math.exp(lam)
-            back, last[0] = ahead * (lam - last[0]) < 0, lam
+            back = turn.backwards(lam)
             if not 0.5 * 2 * math.pi * fmin <= omega <= 2.0 * 2 * math.pi * fmax:
-                return f"the branch turned back and left the range at {omega / (2 * math.pi):.4g} Hz"
+                return (Status.TURNED_BACK,
+                        f"the branch turned back and left the range at {omega / (2 * math.pi):.4g} Hz")
             if hb.peak_gap(y) >= params.delta0:
                 return f"the orbit leaves the physical gap at {omega / (2 * math.pi):.4g} Hz"
             if reach is not None and omega < 2 * math.pi * reach:
+                overlap[0] = True
                 return f"met the branch traced from the start at {reach:.4g} Hz"
             if back and hb.current_reverses(y * hb.xs, omega):
                 # winding back through folds on orbits no magnet can produce costs many points and means nothing
-                return (f"the branch turned back at {omega / (2 * math.pi):.4g} Hz onto orbits whose coil current "
-                        "reverses (I0 + i < 0)")
+                return (Status.TURNED_BACK, f"the branch turned back at {omega / (2 * math.pi):.4g} Hz onto orbits "
+                        "whose coil current reverses (I0 + i < 0)")
             return None
 
-        make = lambda pt: hb.solution(pt.y * hb.xs, OMEGA_REF * math.exp(pt.lam), stability=stability,  # noqa: E731
-                                      residual=pt.residual * hb.F_ref, converged=True)
-        lam0, lam1 = math.log(omega0 / OMEGA_REF), math.log(2 * math.pi * f_to / OMEGA_REF)
-        cr = _trace(hb.fun_logomega, a / hb.xs, lam0, lam1, settings, check, _collector(points, make, callback),
-                    branch == 1)
-        folds = [Fold(fd.index, OMEGA_REF * math.exp(fd.value) / (2 * math.pi), fd.direction) for fd in cr.folds]
-        return points, folds, cr
+        def make(pt):
+            return hb.solution(pt.y * hb.xs, OMEGA_REF * math.exp(pt.lam), stability=stability,
+                               residual=pt.residual * hb.F_ref, converged=True)
 
-    pts, folds, branch, status, msg, gap = _two_sided(run, fmin, fmax, lambda p: p.f, lambda v: f"{v:.4g} Hz")
-    curve = Curve("f", "Hz", pts, folds, branch, False, status, False, msg, 0.0, force, hb.H, hb.dofs, gap)
+        cr = continue_curve(hb.fun_logomega, a / hb.xs, lam0, lam1, settings=settings, check=check,
+                            on_point=point_collector(points, branch, progress_done, callback, make),
+                            stop_on_turn=branch == 1)
+        folds = [Fold(fd.index, OMEGA_REF * math.exp(fd.value) / (2 * math.pi), fd.kind, fd.direction)
+                 for fd in cr.folds]
+        return Run(points, folds, cr.status, cr.message, overlap[0])
+
+    r = two_sided(run, lambda p: p.f, fmin, fmax, lambda v: f"{v:.4g} Hz", ("the low end", "the high end"))
+    curve = Curve("f", "Hz", r.points, r.folds, r.branch, False, r.status, False, r.message, 0.0, force, hb.H,
+                  hb.dofs, r.gap)
     curve = _finish(curve, lambda p: hb, h_check)
     curve.seconds = time.perf_counter() - t0
     return curve
@@ -426,17 +386,19 @@ def parameter_sweep(params: CoupledParams, name: str, start: float, stop: float,
     settings = Settings(step=min(0.05, span / 20), min_step=1e-7 * max(span, 1e-3), max_step=max(span / 15, 1e-3),
                         max_points=max_points or 3000)
 
-    def run(branch: int, v_from: float, v_to: float, reach: float | None):
+    progress_done = [0.0]
+
+    def run(branch: int, v_from: float, v_to: float, reach: float | None) -> Run:
         a, _, ok, msg = _solve_point(prob.hb(v_from / scale), omega, None)
         if not ok:
-            return [], [], ContinuationResult(message=f"no solution at {name} = {v_from:g}: {msg}",
-                                              reason="start_failed")
+            return Run([], [], Status.START_FAILED, f"no solution at {name} = {v_from:g}: {msg}")
         points: list[PeriodicSolution] = []
+        overlap = [False]
 
         def check(y, lam):
             val = lam * scale
             if not lo - 0.5 * (hi - lo) <= val <= hi + 0.5 * (hi - lo):
-                return f"the branch turned back and left the sweep range at {name} = {val:.4g}"
+                return Status.TURNED_BACK, f"the branch turned back and left the sweep range at {name} = {val:.4g}"
             try:
                 unstable = np.max(equilibrium_eigenvalues(params.replace(**{name: val})).real) >= 0
             except MaglevError as exc:
@@ -446,19 +408,23 @@ def parameter_sweep(params: CoupledParams, name: str, start: float, stop: float,
             if ref.peak_gap(y) >= params.delta0:
                 return f"stopped at {name} = {val:.4g}: the orbit leaves the physical gap"
             if reach is not None and (v_to - v_from) * (val - reach) > 0:
+                overlap[0] = True
                 return f"met the branch traced from the start at {name} = {reach:.4g}"
             return None
 
-        make = lambda pt: prob.hb(pt.lam).solution(pt.y * ref.xs, omega, stability=stability,  # noqa: E731
-                                                   residual=pt.residual * ref.F_ref, converged=True)
-        cr = _trace(prob.fun, a / ref.xs, v_from / scale, v_to / scale, settings, check,
-                    _collector(points, make, callback), branch == 1)
-        return points, [Fold(fd.index, fd.value * scale, fd.direction) for fd in cr.folds], cr
+        def make(pt):
+            return prob.hb(pt.lam).solution(pt.y * ref.xs, omega, stability=stability,
+                                            residual=pt.residual * ref.F_ref, converged=True)
 
-    pts, folds, branch, status, msg, gap = _two_sided(run, start, stop, lambda p: float(getattr(p.params, name)),
-                                                      lambda v: f"{name} = {v:.4g}")
-    curve = Curve(name, SWEEP_UNITS[name], pts, folds, branch, False, status, False, msg, 0.0, force, prob.H,
-                  ref.dofs, gap)
+        cr = continue_curve(prob.fun, a / ref.xs, v_from / scale, v_to / scale, settings=settings, check=check,
+                            on_point=point_collector(points, branch, progress_done, callback, make),
+                            stop_on_turn=branch == 1)
+        folds = [Fold(fd.index, fd.value * scale, fd.kind, fd.direction) for fd in cr.folds]
+        return Run(points, folds, cr.status, cr.message, overlap[0])
+
+    r = two_sided(run, lambda p: float(getattr(p.params, name)), start, stop, lambda v: f"{name} = {v:.4g}")
+    curve = Curve(name, SWEEP_UNITS[name], r.points, r.folds, r.branch, False, r.status, False, r.message, 0.0,
+                  force, prob.H, ref.dofs, r.gap)
     curve = _finish(curve, lambda p: CoupledHB(p.params, force, prob.H), h_check)
     curve.seconds = time.perf_counter() - t0
     return curve

@@ -69,7 +69,7 @@ def linear_modes(params: CoupledParams) -> CoupledModes:
     sag = params.beam().static_sag if params.flexible else 0.0
     freqs = mag / (2 * math.pi)
     if stable:
-        first = ", ".join(f"{f:.4g} Hz ({lab})" for f, lab, z in zip(freqs, labels, zeta) if z < 1)[:160]
+        first = ", ".join(f"{f:.4g} Hz ({lab})" for f, lab, z in zip(freqs, labels, zeta, strict=True) if z < 1)[:160]
         msg = f"stable coupled loop; oscillatory modes {first}"
         status = Status.COMPLETE
     else:

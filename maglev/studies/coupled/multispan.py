@@ -200,7 +200,7 @@ def _sweep(speeds, mg, md, mm, sts, params: CoupledParams, status: Status, msg: 
 
     modes = linear_modes(params)
     res = {}
-    for f, lab, z in zip(modes.frequencies_hz, modes.labels, modes.damping_ratios):
+    for f, lab, z in zip(modes.frequencies_hz, modes.labels, modes.damping_ratios, strict=True):
         if z < 1 and lab in ("z_c", "z_g") and lab not in res:
             res[lab] = float(f * params.span / KMH)
     return SpeedSweep(speeds, mg, md, mm, sts, res, status, status == Status.COMPLETE, msg,

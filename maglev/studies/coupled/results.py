@@ -161,10 +161,11 @@ def total_force(p: CoupledParams, force: str, q: np.ndarray, v: np.ndarray) -> n
 class Fold:
     index: int  # the point after the turning point
     value: float  # located parameter value (Hz for frequency curves)
+    kind: str = "fold"
     direction: str = "max"
 
     def to_dict(self) -> dict:
-        return {"index": self.index, "value": self.value, "direction": self.direction}
+        return {"index": self.index, "value": self.value, "kind": self.kind, "direction": self.direction}
 
 
 @dataclass
@@ -213,7 +214,7 @@ class Curve:
         pts = [{self.parameter: float(v), "f": p.f, "a0": p.a0, "amplitude1": p.amplitude[:, 0],
                 "gap_amplitude1": float(g), "stable": p.stable, "branch": int(b), "validity_ok": p.validity.ok,
                 "peak_gap_ratio": p.validity.peak_gap_ratio}
-               for p, v, b, g in zip(self.points, self.values, self.branch, self.gap_amplitude1)]
+               for p, v, b, g in zip(self.points, self.values, self.branch, self.gap_amplitude1, strict=True)]
         return {"parameter": self.parameter, "unit": self.unit, "force": self.force, "harmonics": self.harmonics,
                 "dofs": list(self.dofs), "points": pts, "folds": [f.to_dict() for f in self.folds],
                 "complete": self.complete, "gap": None if self.gap is None else list(self.gap),

@@ -1,4 +1,4 @@
-"""Drive the dashboard in a real headless Chromium (tests, benchmark, screenshot script).
+"""Drive the dashboard in a real headless Chromium (tests, benchmark, screenshot script; not shipped).
 
 Uses Debian's ``/usr/bin/chromium`` through the ``playwright`` Python
 package (a test dependency, imported lazily; no browser download). Selectors
@@ -11,8 +11,9 @@ from __future__ import annotations
 import os
 import shutil
 import time
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any, Iterator
+from typing import Any
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [
@@ -44,7 +45,7 @@ def launch(playwright) -> Any:
 @contextmanager
 def running_dashboard(host: str = "127.0.0.1", *, autoplay: bool = False) -> Iterator[Any]:
     """A :class:`app.dashboard.Dashboard` on a free port, stopped afterwards (animation paused by default)."""
-    from .dashboard import Dashboard
+    from app.dashboard import Dashboard
 
     dash = Dashboard(host=host, port=0, autoplay=autoplay)
     try:
