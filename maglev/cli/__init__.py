@@ -28,7 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="study", metavar="STUDY", required=True)
     record.register_lift(lift.register(sub))
     record.register_guideway(guideway.register(sub))
-    coupled.register(sub)
+    record.register_coupled(coupled.register(sub))
     duffing.register(sub)
     dashboard.register(sub)
     return parser

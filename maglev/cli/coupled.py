@@ -39,7 +39,7 @@ def _numbers(text: str, name: str) -> list[float]:
         raise ParameterError(f"{name} must be numbers separated by commas, not {text!r}") from None
 
 
-def _params(args) -> CoupledParams:
+def coupled_params(args) -> CoupledParams:
     p = parameters_from_args(CoupledParams(), args)
     if getattr(args, "gain", None):
         K = _numbers(args.gain, "--gain")
@@ -68,7 +68,7 @@ def _finish(args, result, p: CoupledParams, summary: str) -> int:
 
 
 def _cmd_params(args) -> int:
-    p = _params(args)
+    p = coupled_params(args)
     info = CoupledParams.info()
     lines = [f"{n} = {getattr(p, n)} {info[n].unit}  ({info[n].origin}: {info[n].source})" for n in info]
     bd = p.beam()
@@ -81,7 +81,7 @@ def _cmd_params(args) -> int:
 def _cmd_modes(args) -> int:
     from ..studies.coupled import linear_modes
 
-    p = _params(args)
+    p = coupled_params(args)
     m = linear_modes(p)
     lines = [m.message, "mode  f [Hz]     damping ratio  body"]
     lines += [f"{i:4d}  {f:9.4f}  {z:.4f}         {b}"
@@ -92,7 +92,7 @@ def _cmd_modes(args) -> int:
 def _cmd_lqr(args) -> int:
     from ..studies.coupled import DEFAULT_Q, DEFAULT_R, lqr_design
 
-    p = _params(args)
+    p = coupled_params(args)
     Q = DEFAULT_Q
     if args.Q:
         q = _numbers(args.Q, "--Q")
@@ -118,7 +118,7 @@ def _solution_summary(sol) -> str:
 def _cmd_periodic(args) -> int:
     from ..studies.coupled import periodic_solution
 
-    p = _params(args)
+    p = coupled_params(args)
     sol = periodic_solution(p, _number(args.f, "f", positive=True), force=args.force, harmonics=_harmonics(args),
                             stability=not args.no_stability)
     return _finish(args, sol, p, _solution_summary(sol))
@@ -138,7 +138,7 @@ def _curve_summary(c) -> str:
 def _cmd_frc(args) -> int:
     from ..studies.coupled import frequency_response
 
-    p = _params(args)
+    p = coupled_params(args)
     c = frequency_response(p, _number(args.fmin, "fmin", positive=True), _number(args.fmax, "fmax", positive=True),
                            force=args.force, harmonics=_harmonics(args), stability=not args.no_stability)
     return _finish(args, c, p, _curve_summary(c))
@@ -147,7 +147,7 @@ def _cmd_frc(args) -> int:
 def _cmd_sweep(args) -> int:
     from ..studies.coupled import parameter_sweep
 
-    p = _params(args)
+    p = coupled_params(args)
     c = parameter_sweep(p, args.param, _number(args.start, "from"), _number(args.stop, "to"),
                         f=_number(args.f, "f", positive=True), force=args.force, harmonics=_harmonics(args),
                         stability=not args.no_stability)
@@ -157,7 +157,7 @@ def _cmd_sweep(args) -> int:
 def _cmd_timesim(args) -> int:
     from ..studies.coupled import periodic_solution, time_simulation
 
-    p = _params(args)
+    p = coupled_params(args)
     f, H = _number(args.f, "f", positive=True), _harmonics(args)
     initial = None
     if args.from_hb:
@@ -179,7 +179,7 @@ def _cmd_timesim(args) -> int:
 def _cmd_travel(args) -> int:
     from ..studies.coupled import travel
 
-    p = _params(args)
+    p = coupled_params(args)
     r = travel(p, _number(args.v, "v", positive=True), force=args.force, dt=_number(args.dt, "dt", positive=True))
     summary = (f"{r.message} ({r.seconds:.2f} s): max |s| = {r.max_gap * 1e3:.4g} mm, max deflection under the "
                f"vehicle {r.max_deflection * 1e3:.4g} mm, max midspan {r.max_midspan * 1e3:.4g} mm "
@@ -190,7 +190,7 @@ def _cmd_travel(args) -> int:
 def _cmd_speeds(args) -> int:
     from ..studies.coupled import speed_sweep
 
-    p = _params(args)
+    p = coupled_params(args)
     sw = speed_sweep(p, _number(args.start, "from", positive=True), _number(args.stop, "to", positive=True),
                      _number(args.n, "n", positive=True, integer=True), force=args.force,
                      steps_per_span=_number(args.steps, "steps-per-span", positive=True, integer=True))
@@ -215,7 +215,8 @@ def _add(sub, name: str, help_: str, func, *, hb: bool = False, force: bool = Fa
     return p
 
 
-def register(sub: argparse._SubParsersAction) -> None:
+def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
+    """Add ``maglev coupled`` and its commands; returns the commands' subparsers (``record`` is added to them)."""
     c = sub.add_parser("coupled", help="Study C: the whole vehicle on the elastic guideway",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     cs = c.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -252,3 +253,4 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--n", default="50", metavar="N", help="number of speeds (default 50)")
     p.add_argument("--steps-per-span", dest="steps", default="450", metavar="N",
                    help="time steps per span at every speed (default 450: 1 ms at 200 km/h)")
+    return cs

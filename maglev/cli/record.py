@@ -9,6 +9,7 @@ option of the study's own command (``argparse`` parents), and adds
 
     maglev guideway record [every option of `maglev guideway sim`] [--out PATH] [--spawn]
     maglev lift record     [every option of the lift study commands] [--out PATH] [--spawn]
+    maglev coupled record  [every option of `maglev coupled travel`] [--f HZ --periods N] [--out PATH] [--spawn]
 
 ``--spawn`` opens the file in the rerun viewer when one can be started (the
 ``rerun`` executable of rerun-sdk and a display); otherwise it says so and
@@ -30,12 +31,14 @@ from pathlib import Path
 
 from ..errors import NotConvergedError, ParameterError
 from ..geometry import DRAWN_DISPLACEMENT
+from ..status import is_good
 from . import guideway as guideway_cli
 from . import lift as lift_cli
 from .common import emit, number, stdout_taken
 
 DEFAULT_LIFT_OUT = "maglev-lift.rrd"
 DEFAULT_GUIDEWAY_OUT = "maglev-guideway.rrd"
+DEFAULT_COUPLED_OUT = "maglev-coupled.rrd"
 
 
 # --------------------------------------------------------------------------- shared
@@ -205,3 +208,49 @@ def cmd_lift_record(args) -> int:
         lines.append(f"time integration: {sim.message} ({sim.t.size} samples)")
     emit(args, to_jsonable(result), "\n".join(lines), table)
     return 0
+
+
+# --------------------------------------------------------------------------- Study C
+
+
+def register_coupled(coupled_sub: argparse._SubParsersAction) -> None:
+    """Add ``record`` under ``maglev coupled`` with the options of ``maglev coupled travel``.
+
+    ``--v`` records a travel run (C2); ``--f`` instead records a time
+    integration of ``--periods`` lift periods of the unit on one span (C1).
+    """
+    p = coupled_sub.add_parser(
+        "record", parents=[copy.deepcopy(coupled_sub.choices["travel"])], add_help=False,
+        conflict_handler="resolve", formatter_class=argparse.RawDescriptionHelpFormatter,
+        help="a travel run (or, with --f, a time integration) as a rerun recording (.rrd)",
+        description="Run `maglev coupled travel` (or, with --f, `maglev coupled timesim`) and write it as a "
+                    "rerun recording: every body, the gap, current, force, each span's midspan deflection "
+                    "and the 3D replay of the vehicle moving along the deflecting guideway.",
+    )
+    p.add_argument("--v", default=None, metavar="KMH", help="speed of the travel run [km/h]")
+    p.add_argument("--f", default=None, metavar="HZ", help="record a C1 time integration at this lift frequency")
+    p.add_argument("--periods", default="20", metavar="N", help="lift periods of the time integration (default 20)")
+    _add_record_options(p, DEFAULT_COUPLED_OUT)
+    p.set_defaults(func=cmd_coupled_record)
+
+
+def cmd_coupled_record(args) -> int:
+    from ..recording.coupled import coupled_recording
+    from ..studies import coupled as study
+    from . import coupled as coupled_cli
+
+    _out_path(args)
+    if (args.v is None) == (args.f is None):
+        raise ParameterError("give exactly one of --v KMH (a travel run) or --f HZ (a time integration)")
+    params = coupled_cli.coupled_params(args)
+    if args.v is not None:
+        run = study.travel(params, number(args.v, "v", positive=True), force=args.force,
+                           dt=number(args.dt, "dt", positive=True))
+        data = coupled_recording(params, travel=run, exaggeration=args.exaggeration)
+    else:
+        run = study.time_simulation(params, number(args.f, "f", positive=True),
+                                    periods=number(args.periods, "periods", positive=True), force=args.force)
+        data = coupled_recording(params, sim=run, exaggeration=args.exaggeration)
+    _write(args, data)
+    emit(args, run.to_dict(), f"[{run.status.value}] {run.message}", run.table())
+    return 0 if is_good(run.status) else 1

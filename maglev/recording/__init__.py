@@ -2,7 +2,8 @@
 
 :func:`lift_recording` turns a Study A periodic solution (optionally with its
 amplitude-frequency curve and a time simulation) into the bytes of a rerun
-recording; :func:`guideway_recording` does the same for a Study B simulation.
+recording; :func:`guideway_recording` does the same for a Study B simulation
+and :func:`coupled_recording` for a Study C travel run or time integration.
 :func:`save_recording` writes those bytes to a file and :func:`read_recording`
 reads any ``.rrd`` back into numpy arrays with rerun's own reader.
 
@@ -30,6 +31,7 @@ multiplied by the exaggeration.
 
 from __future__ import annotations
 
+from .coupled import COUPLED_APP_ID, coupled_recording, write_coupled
 from .guideway import GUIDEWAY_APP_ID, GUIDEWAY_FPS, MAX_FRAMES, guideway_recording, write_guideway
 from .lift import LIFT_APP_ID, MAX_PERIODS, SAMPLES_PER_PERIOD, lift_recording, write_lift
 from .read import EntityData, read_recording
@@ -38,6 +40,7 @@ from .stream import MemoryRecording, Stream, save_recording
 
 __all__ = [
     "BEAM_SEGMENTS",
+    "COUPLED_APP_ID",
     "GUIDEWAY_APP_ID",
     "GUIDEWAY_FPS",
     "LIFT_APP_ID",
@@ -47,10 +50,12 @@ __all__ = [
     "EntityData",
     "MemoryRecording",
     "Stream",
+    "coupled_recording",
     "guideway_recording",
     "lift_recording",
     "read_recording",
     "save_recording",
+    "write_coupled",
     "write_guideway",
     "write_lift",
 ]
