@@ -1,7 +1,7 @@
 """Time integration of forced second-order systems with ``scipy.integrate.solve_ivp``.
 
-Works on :class:`maglev.hb.residual.ForcedSystem` (linear matrices plus one
-scalar nonlinear force), so the same model is integrated that harmonic
+Works on :class:`maglev.models.system.ForcedSystem` (linear matrices plus a
+nonlinear force, scalar on one DOF or in the vector form), so the same model is integrated that harmonic
 balance solves. Provides:
 
 - :func:`simulate`: integrate from an initial state, with terminal events
@@ -20,8 +20,8 @@ implicit method (``Radau``/``LSODA``) and an analytic Jacobian.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Optional, Sequence
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -50,7 +50,7 @@ class SimResult:
     success: bool
     message: str
     events: list = field(default_factory=list)  # [{"name", "t", "message"}]
-    sol: Optional[Callable] = None  # dense output
+    sol: Callable | None = None  # dense output
     nfev: int = 0
     status: Status | None = None  #: why the run ended; None: COMPLETE if success else FAILED
     y: np.ndarray | None = None  #: all states (n_states, n) of a first-order run (:func:`integrate`)
@@ -61,6 +61,8 @@ class SimResult:
 
 
 def _rhs_factory(sysm: ForcedSystem, omega: float):
+    if not sysm.scalar:
+        return _rhs_factory_vector(sysm, omega)
     n = sysm.n
     Minv = np.linalg.inv(sysm.M)
     K, C = sysm.K, sysm.C
@@ -93,9 +95,42 @@ def _rhs_factory(sysm: ForcedSystem, omega: float):
     return rhs, jac
 
 
+def _rhs_factory_vector(sysm: ForcedSystem, omega: float):
+    """Right-hand side and Jacobian for the vector-form force ``B g(W q, W q')``."""
+    n = sysm.n
+    Minv = np.linalg.inv(sysm.M)
+    fc, fs = sysm.f_cos, sysm.f_sin
+    g = sysm.g
+    W = sysm.input_matrix()
+    MB = Minv @ sysm.direction_matrix()
+    MinvK = Minv @ sysm.K
+    MinvC = Minv @ sysm.C
+    A_lin = sysm.first_order()
+
+    def rhs(t, y):
+        q = y[:n]
+        v = y[n:]
+        a = Minv @ (fc * math.cos(omega * t) + fs * math.sin(omega * t)) - MinvK @ q - MinvC @ v
+        if g is not None:
+            F, _, _ = g((W @ q)[:, None], (W @ v)[:, None])
+            a = a - MB @ F[:, 0]
+        return np.concatenate([v, a])
+
+    def jac(t, y):
+        Jm = A_lin.copy()
+        if g is not None:
+            _, Fx, Fv = g((W @ y[:n])[:, None], (W @ y[n:])[:, None])
+            Jm[n:, :n] -= MB @ Fx[:, :, 0] @ W
+            if Fv is not None:
+                Jm[n:, n:] -= MB @ Fv[:, :, 0] @ W
+        return Jm
+
+    return rhs, jac
+
+
 def simulate(sysm: ForcedSystem, omega: float, t_end: float, y0: Sequence[float], *,
-             t_eval: Optional[np.ndarray] = None, events: Sequence[Event] = (), method: str = "Radau",
-             rtol: float = 1e-8, atol: Optional[np.ndarray] = None, max_step: float = math.inf,
+             t_eval: np.ndarray | None = None, events: Sequence[Event] = (), method: str = "Radau",
+             rtol: float = 1e-8, atol: np.ndarray | None = None, max_step: float = math.inf,
              dense_output: bool = False) -> SimResult:
     """Integrate ``sysm`` forced at ``omega`` from state ``y0 = (q, v)`` over ``[0, t_end]``."""
     rhs, jac = _rhs_factory(sysm, omega)
@@ -123,7 +158,7 @@ def simulate(sysm: ForcedSystem, omega: float, t_end: float, y0: Sequence[float]
                             atol=atol, max_step=max_step, dense_output=dense_output)
     hit = []
     if sol.t_events is not None:
-        for ev, te in zip(events, sol.t_events):
+        for ev, te in zip(events, sol.t_events, strict=True):
             if len(te):
                 hit.append({"name": ev.name, "t": float(te[0]), "message": ev.message or ev.name})
     ok = bool(sol.status >= 0) and not hit

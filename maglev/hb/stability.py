@@ -28,7 +28,6 @@ exponents: those whose eigenvectors are centred on the lowest harmonics
 from __future__ import annotations
 
 import math
-
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,9 +57,9 @@ def _hill_parts(res: HBResidual):
     parts = getattr(res, "_hill_parts", None)
     if parts is None:
         sysm = res.system
-        I = np.eye(res.m)
-        Minv = np.kron(np.linalg.inv(sysm.M), I)
-        D1c = np.kron(sysm.C, I)
+        eye = np.eye(res.m)
+        Minv = np.kron(np.linalg.inv(sysm.M), eye)
+        D1c = np.kron(sysm.C, eye)
         D1m = 2.0 * np.kron(sysm.M, res.basis.D)
         parts = (Minv, D1c, D1m, np.eye(res.size))
         res._hill_parts = parts
@@ -69,18 +68,23 @@ def _hill_parts(res: HBResidual):
 
 def hill_matrix(res: HBResidual, a: np.ndarray, omega: float, J: np.ndarray | None = None) -> np.ndarray:
     """First-order companion matrix of Hill's quadratic eigenproblem."""
-    Minv, D1c, D1m, I = _hill_parts(res)
+    Minv, D1c, D1m, eye = _hill_parts(res)
     if J is None:
         _, J, _ = res.evaluate(a, omega)
     D1 = D1c + omega * D1m
-    nl = res.nonlinear_samples(a, omega)
-    if nl is not None and nl[4] is not None:
-        gv = nl[4]
-        b = res.basis
-        D1[res.sl, res.sl] += b.P @ (gv[:, None] * b.E)
+    if res.scalar:
+        nl = res.nonlinear_samples(a, omega)
+        if nl is not None and nl[4] is not None:
+            gv = nl[4]
+            b = res.basis
+            D1[res.sl, res.sl] += b.P @ (gv[:, None] * b.E)
+    else:
+        blocks = res.nonlinear_blocks(a, omega)
+        if blocks is not None and blocks[1] is not None:
+            D1 += blocks[1]
     N = res.size
     A = np.zeros((2 * N, 2 * N))
-    A[:N, N:] = I
+    A[:N, N:] = eye
     A[N:, :N] = -Minv @ J
     A[N:, N:] = -Minv @ D1
     return A
@@ -91,12 +95,13 @@ def averaged_exponents(res: HBResidual, a: np.ndarray, omega: float) -> np.ndarr
     sysm = res.system
     K = sysm.K.astype(float).copy()
     C = sysm.C.astype(float).copy()
-    nl = res.nonlinear_samples(a, omega)
-    if nl is not None:
-        j = sysm.nl_dof
-        K[j, j] += float(np.mean(nl[3]))
-        if nl[4] is not None:
-            C[j, j] += float(np.mean(nl[4]))
+    if sysm.g is not None:
+        x, xt = res.input_samples(a)
+        _, Fx, Fv = sysm.force_jacobians(x, omega * xt)
+        B, W = res._B, res._W
+        K += B @ Fx.mean(axis=-1) @ W
+        if Fv is not None:
+            C += B @ Fv.mean(axis=-1) @ W
     return np.linalg.eigvals(companion_matrix(sysm.M, C, K))
 
 
@@ -195,6 +200,9 @@ def _floquet_grid(res: HBResidual, steps: int):
         kt = np.outer(2.0 * np.pi * nodes, np.arange(1, res.H + 1))
         G = np.hstack([np.ones((2 * steps, 1)), np.cos(kt), np.sin(kt)])  # samples of [1, cos, sin]
         A0 = _linear_state_matrix(sysm)
+        if not sysm.scalar:
+            grid = cache[steps] = _vector_grid(sysm, A0, G, res.H)
+            return grid
         mj = np.linalg.inv(sysm.M)[:, sysm.nl_dof]
         # diagonal similarity D^-1 A D balancing positions against velocities: the multipliers are
         # unchanged, the exponentials' norms (and so the squarings) drop by ~100x for the lift model
@@ -233,6 +241,8 @@ def _monodromy(res: HBResidual, a: np.ndarray, omega: float, steps: int):
     sysm = res.system
     n2 = 2 * sysm.n
     T = 2.0 * np.pi / omega
+    if not sysm.scalar:
+        return _monodromy_vector(res, a, omega, steps)
     G, _, _, A0h, Q = _floquet_grid(res, steps)
     dt = T / steps
     # per step the exponents dt (b1 A1 + b2 A2) and dt (b2 A1 + b1 A2), A_i = A(t_i) at the Gauss nodes;
@@ -258,6 +268,65 @@ def _monodromy(res: HBResidual, a: np.ndarray, omega: float, steps: int):
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         E = _expm_flat(X, n2)
         E = E[steps:] @ E[:steps]  # per step: first exp(dt(b1 A1 + b2 A2)), then the other
+        return _ordered_product(E)
+
+
+def _derivative_matrix(H: int) -> np.ndarray:
+    """d/dt of ``[1, cos, sin]`` coefficients per unit omega."""
+    Dk = np.zeros((2 * H + 1, 2 * H + 1))
+    Dk[1 : H + 1, H + 1 :] = np.diag(np.arange(1.0, H + 1))
+    Dk[H + 1 :, 1 : H + 1] = -np.diag(np.arange(1.0, H + 1))
+    return Dk
+
+
+def _vector_grid(sysm, A0: np.ndarray, G: np.ndarray, H: int):
+    """The Floquet grid of the vector-form force: Gauss-node samples, ``W``, and the flattened directions.
+
+    ``A(t) = A0 - sum_{r,p} [0; M^-1 B_r] (dF_r/du_p W_p, dF_r/du'_p W_p)``: each product
+    ``(M^-1 B_r) W_p^T`` placed in the position or the velocity columns is one row of ``Q``
+    (flattened, balanced), so that the exponents of all steps are one product ``w Q``.
+    """
+    from scipy.linalg import matrix_balance
+
+    _, (sc, _) = matrix_balance(A0, permute=False, separate=True)
+    Wsc = sc[None, :] / sc[:, None]
+    MB = np.linalg.solve(sysm.M, sysm.direction_matrix())  # (n, r)
+    W = sysm.input_matrix()  # (m, n)
+    n = sysm.n
+    r, m = MB.shape[1], W.shape[0]
+    Q = np.zeros((2, r, m, 2 * n, 2 * n))
+    for k in range(2):
+        for i in range(r):
+            for p in range(m):
+                Q[k, i, p, n:, k * n:(k + 1) * n] = -np.outer(MB[:, i], W[p]) * Wsc[n:, k * n:(k + 1) * n]
+    GG = np.concatenate([G, G @ _derivative_matrix(H)])
+    return GG, W, (0.5 * A0 * Wsc).ravel(), Q.reshape(2 * r * m, 4 * n * n)
+
+
+def _monodromy_vector(res: HBResidual, a: np.ndarray, omega: float, steps: int):
+    """:func:`_monodromy` for the vector-form force (the varying part of the Jacobian is ``w Q``)."""
+    sysm = res.system
+    n = sysm.n
+    T = 2.0 * np.pi / omega
+    GG, W, A0h, Q = _floquet_grid(res, steps)
+    s2 = 2 * steps
+    if sysm.g is not None:
+        xx = (W @ a.reshape(n, res.m)) @ GG.T  # (m, 4 steps): inputs at the nodes, then their rates / omega
+        _, Fx, Fv = sysm.force_jacobians(xx[:, :s2], omega * xx[:, s2:])
+        if Fv is None:
+            Fv = np.zeros_like(Fx)
+        F = np.stack([Fx, Fv]).reshape(-1, 2, steps)  # (2 r m, Gauss node, step)
+        w = (_GAUSS_MIX @ F).reshape(F.shape[0], s2)  # (2 r m, exponential)
+        if not math.isfinite(float(np.abs(w).max())):
+            return None
+        X = w.T @ Q
+        X += A0h
+    else:
+        X = np.broadcast_to(A0h, (s2, A0h.size)).copy()
+    X *= T / steps
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        E = _expm_flat(X, 2 * n)
+        E = E[steps:] @ E[:steps]
         return _ordered_product(E)
 
 
