@@ -8,7 +8,8 @@ so two browsers never write into the same recording. The panels call
 the log only queues the run, and one thread per session writes it with
 :class:`maglev.recording.session.SessionRecording` (``/runs/{n}/...``, a
 ``run`` timeline, parameters with units and origins, the run's own time
-series and 3D bodies), so logging never delays the charts.
+series and 3D bodies), so logging never delays the charts. A Study C panel logs its runs the same
+way: ``session_log.log("coupled-run", params, travel, sim)``.
 
 Without ``--rerun`` (or when its ports are taken) the panels hold
 :data:`NO_LOG`, which does nothing.
@@ -206,6 +207,15 @@ def log_guideway_sweep(rec: SessionRecording, sweep) -> None:
                   notes=f"- {sweep.message}\n- NaN: run not valid (unstable or levitation lost)\n")
 
 
+def log_coupled_run(rec: SessionRecording, params, travel=None, sim=None) -> None:
+    """A Study C run: ``travel`` (the vehicle crossing the spans) or ``sim`` (a time integration)."""
+    result = travel if travel is not None else sim
+    what = f"travel at {travel.v * 3.6:.4g} km/h" if travel is not None else "time integration"
+    title = f"Study C {what} over {fmt(params.n_spans)} spans: {_status(result)}"
+    rec.log_coupled("coupled-run", title, params, travel=travel, sim=sim,
+                    notes=f"- {getattr(result, 'message', '')}\n")
+
+
 #: the run kinds the panels log, and how each is written
 WRITERS: dict[str, Callable[..., None]] = {
     "lift-curve": log_lift_curve,
@@ -213,6 +223,7 @@ WRITERS: dict[str, Callable[..., None]] = {
     "lift-sweep": log_lift_sweep,
     "guideway-run": log_guideway_run,
     "guideway-sweep": log_guideway_sweep,
+    "coupled-run": log_coupled_run,
 }
 
 

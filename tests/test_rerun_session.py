@@ -261,3 +261,25 @@ def test_the_dashboard_says_when_rerun_logging_is_off_and_links_the_viewer_when_
     finally:
         log.close()
         viewer.close()
+
+
+def test_a_study_c_run_is_logged_like_the_others(tmp_path):
+    from app.rerun_session import SessionLog
+    from maglev.models.coupled import CoupledParams
+    from maglev.studies.coupled import travel
+
+    cp = CoupledParams(n_spans=3.0)
+    run = travel(cp, 250.0)
+    log = SessionLog(None, 6, folder=str(tmp_path))
+    try:
+        log.log("coupled-run", cp, run, None)
+        ents = read_recording(log.export())
+        assert log.failures == 0
+        s = ents["/runs/0/series/gap/s"]
+        np.testing.assert_allclose(s.times["t"], run.t)
+        np.testing.assert_allclose(s.scalars(), run.gap)
+        assert "/runs/0/info/parameters_json" in ents
+        compared = [str(c) for v in _views(log.recording.blueprint().root_container.contents[1]) for c in v.contents]
+        assert compared == ["+ /runs/0/series/gap/s"]
+    finally:
+        log.close()

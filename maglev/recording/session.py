@@ -3,7 +3,8 @@
 :class:`SessionRecording` is one recording (one recording id) holding every
 run of an exploration below ``/runs/{n}/...``: each run is logged with the
 study writers (:func:`~maglev.recording.lift.write_lift`,
-:func:`~maglev.recording.guideway.write_guideway`) below its own prefix, on
+:func:`~maglev.recording.guideway.write_guideway`,
+:func:`~maglev.recording.coupled.write_coupled`) below its own prefix, on
 its own ``t`` timeline, and what the writers would log as static is logged
 at ``t = 0`` on the ``run`` sequence timeline (``run = n``), so that a
 server's memory limit can drop the oldest runs whole. ``/session/runs`` is a
@@ -32,6 +33,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from .coupled import coupled_blueprint, write_coupled
 from .guideway import guideway_blueprint, write_guideway
 from .lift import curve_timeline, lift_blueprint, write_lift
 from .params import fmt, log_parameters
@@ -50,7 +52,7 @@ MAX_LAYOUTS = 100
 
 @dataclass(frozen=True)
 class RunEntry:
-    """One logged run: its number, study (``"A"``/``"B"``), kind, title and layout."""
+    """One logged run: its number, study (``"A"``, ``"B"``, ``"C"``), kind, title and layout."""
 
     n: int
     study: str
@@ -136,6 +138,12 @@ class SessionRecording:
         write_guideway(out, sim, params)
         return self._finish(entry, out, notes)
 
+    def log_coupled(self, kind: str, title: str, params, *, travel=None, sim=None, notes: str = "") -> RunEntry:
+        """A Study C run: a vehicle travelling over the spans, or a time integration at one point."""
+        entry, out = self._begin("C", kind, title, lambda root: coupled_blueprint(root=root))
+        write_coupled(out, params, travel=travel, sim=sim)
+        return self._finish(entry, out, notes)
+
     def log_table(self, study: str, kind: str, title: str, params, columns: dict[str, np.ndarray],
                   *, index: str, notes: str = "") -> RunEntry:
         """A run that is a table (a gain sweep, an unstable loop): its columns over the sequence ``index``.
@@ -200,6 +208,7 @@ COMPARED = {
     "A": (("series/displacement/periodic/s", "Study A: magnet s, periodic solutions [m]"),
           ("series/displacement/simulation/s", "Study A: magnet s, time integrations [m]")),
     "B": (("series/gap/gap", "Study B: air gap [m]"), ("series/current/i", "Study B: coil current [A]")),
+    "C": (("series/gap/s", "Study C: gap change s [m]"),),
 }
 
 
