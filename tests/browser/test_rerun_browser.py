@@ -39,6 +39,11 @@ def _session_of(dash, page):
     return max(dash.sessions.items())[1]
 
 
+def _traced_kp(session) -> float | None:
+    res = session.lift.curve.result
+    return None if res is None else float(res.request.params.kp)
+
+
 def _export(page, tmp_path, name):
     with page.expect_download(timeout=60_000) as d:
         page.get_by_role("button", name="Export session (.rrd)").click()
@@ -81,14 +86,16 @@ def test_two_slider_changes_are_logged_served_and_exported(chromium, playwright_
     page = B.open_dashboard(chromium, f"http://127.0.0.1:{dash.port}")
     try:
         before = B.wait_for_plot(page, AMP, min_points=10)
+        session = _session_of(dash, page)
         kps = []
         for _ in range(2):
             kps.append(B.press_slider(page, "kp [A/m]", "ArrowRight", 4))
             before = B.wait_for_plot(page, AMP, min_points=10, differs_from=before["checksum"], timeout=60)
+            # the chart may first show an intermediate step: let the last one be traced before the next change
+            assert B.wait_until(lambda: _traced_kp(session) == kps[-1], timeout=60)
         page.get_by_text(NOTEBOOK, exact=True).click()
         link = page.get_by_role("link", name="Open the rerun viewer")
         assert link.get_attribute("href") == viewer.web_url
-        session = _session_of(dash, page)
         assert B.wait_until(lambda: len(_kp_of_runs(read_recording(session.session_log.export()))) >= 3, timeout=60)
         path = _export(page, tmp_path, "session.rrd")
         ents = read_recording(path)
