@@ -41,6 +41,19 @@ class Track:
     z_g: np.ndarray
     periodic: bool  # Study A: loop seamlessly in slow motion; Study B: real time
     title: str = ""
+    x: np.ndarray | None = None  # vehicle position along the guideway [m] (None: the vehicle stays put)
+    spans: np.ndarray | None = None  # (n_spans, len(t)) midspan deflection of each span [m] (None: one span, z_g)
+
+    def position(self, t: float) -> float | None:
+        """The vehicle's position along the guideway at track time ``t`` [m], or ``None`` if it stays put."""
+        return None if self.x is None else float(np.interp(float(self.t[0]) + float(t), self.t, self.x))
+
+    def span_deflections(self, t: float) -> np.ndarray | None:
+        """Each span's midspan deflection at track time ``t`` [m] (``None``: a single span)."""
+        if self.spans is None:
+            return None
+        tt = float(self.t[0]) + float(t)
+        return np.array([np.interp(tt, self.t, w) for w in np.atleast_2d(self.spans)])
 
     @property
     def duration(self) -> float:

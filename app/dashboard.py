@@ -19,6 +19,7 @@ from maglev import geometry as geo
 
 from .animation import Animator
 from .assets import data_url
+from .panels.coupled import CoupledPanel
 from .panels.guideway import GuidewayPanel
 from .panels.lift import LiftPanel
 from .scene import VehicleScene
@@ -58,6 +59,7 @@ def _busy(host: str, port: int) -> str:
 
 STUDY_A = "A - Lift"
 STUDY_B = "B - Guideway"
+STUDY_C = "C - Coupled"
 BRAND = (31, 111, 209)
 PLOT_PANEL_WIDTH = 560
 
@@ -86,17 +88,20 @@ class Session:
         client.camera.up_direction = (0.0, 0.0, 1.0)
 
         self.scene = VehicleScene(client.scene, a=geo.SPAN / 2)
-        self.study = gui.add_button_group("study", (STUDY_A, STUDY_B), hint="Study A: two-stage suspension under aerodynamic lift; Study B: elastic guideway and full-state feedback")
+        self.study = gui.add_button_group("study", (STUDY_A, STUDY_B, STUDY_C), hint="Study A: two-stage suspension under aerodynamic lift; Study B: elastic guideway and full-state feedback; Study C: the whole vehicle on the elastic guideway")
         # plots live in a panel docked on the left; controls stay in the main panel on the right
         self.plots_a = gui.add_panel()
         tab_a = self.plots_a.add_tab("Study A plots")
         self.plots_b = gui.add_panel(visible=False)
         tab_b = self.plots_b.add_tab("Study B plots")
-        for panel in (self.plots_a, self.plots_b):
+        self.plots_c = gui.add_panel(visible=False)
+        tab_c = self.plots_c.add_tab("Study C plots")
+        for panel in (self.plots_a, self.plots_b, self.plots_c):
             panel.dock_left()
             panel.set_width(PLOT_PANEL_WIDTH)
         self.lift = LiftPanel(gui, tab_a, on_track=lambda tr: self._track("lift", tr), send_file=self._send, exaggeration=self._ex, flush=client.flush)
         self.guideway = GuidewayPanel(gui, tab_b, on_track=lambda tr: self._track("guideway", tr), send_file=self._send, exaggeration=self._ex, visible=False)
+        self.coupled = CoupledPanel(gui, tab_c, on_track=lambda tr: self._track("coupled", tr), send_file=self._send, exaggeration=self._ex, visible=False)
         self.animator = Animator(client, self.scene, exaggeration=100.0, autoplay=autoplay)
         self.study.on_click(lambda e: self.open(e.target.value))
         self.active = STUDY_A
@@ -117,13 +122,16 @@ class Session:
     def open(self, which: str) -> None:
         """Show one study's panel; the 3D scene follows it."""
         self.active = which
-        a = which == STUDY_A
+        a, c = which == STUDY_A, which == STUDY_C
         self.lift.folder.visible = a
-        self.guideway.folder.visible = not a
+        self.guideway.folder.visible = not (a or c)
+        self.coupled.folder.visible = self.plots_c.visible = c
+        if c:
+            self.coupled.ensure_curve()  # traced the first time Study C is opened
         self.plots_a.visible = a
-        self.plots_b.visible = not a
-        self.animator.set_active("lift" if a else "guideway")
-        if not a:
+        self.plots_b.visible = not (a or c)
+        self.animator.set_active("lift" if a else "coupled" if c else "guideway")
+        if not (a or c):
             self.scene.set_magnet_position(self.guideway.defaults.a)
         else:
             self.scene.set_magnet_position(geo.SPAN / 2)
@@ -133,6 +141,7 @@ class Session:
         self.animator.close()
         self.lift.close()
         self.guideway.close()
+        self.coupled.close()
 
 
 class Dashboard:

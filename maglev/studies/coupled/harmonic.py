@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ...continuation import Settings, continue_curve, newton
+from ...continuation import Fold, Settings, continue_curve, newton
 from ...errors import MaglevError, ParameterError
 from ...hb.residual import HBResidual
 from ...hb.stability import floquet_stability
@@ -33,7 +33,7 @@ from ...models.magnet_force import check_force_model
 from ...parameters import positive_number
 from ...status import Status
 from ..two_sided import Run, TurnBack, point_collector, two_sided
-from .results import Curve, Fold, PeriodicSolution, Validity
+from .results import Curve, PeriodicSolution, Validity
 
 OMEGA_REF = 2.0 * math.pi
 SWEEP_SCALES = {"C_L": 1.0, "kp": 1000.0, "kd": 10.0, "A0": 1.0e4, "f1": 1000.0, "f2": 10.0, "f3": 1000.0,
@@ -232,6 +232,24 @@ def periodic_solution(params: CoupledParams, f: float, *, force: str = "taylor3"
     return sol
 
 
+def _checked(check, stopped: list):
+    """``check`` that records in ``stopped[0]`` whether it ended the run."""
+
+    def run_check(y, lam):
+        verdict = check(y, lam)
+        stopped[0] = verdict is not None
+        return verdict
+
+    return run_check
+
+
+def _run_message(cr, folds: list, stopped: bool, fmt: Callable[[float], str]) -> str:
+    """The continuation's message, with a turn at a fold (``stop_on_turn``) told in the curve's units."""
+    if cr.status is Status.TURNED_BACK and not stopped and folds:
+        return f"the branch turned back at a fold near {fmt(folds[-1].value)}"
+    return cr.message
+
+
 def _finish(curve: Curve, hb_of: Callable[[PeriodicSolution], CoupledHB], h_check: bool) -> Curve:
     """Validity over the points and the H check at the point of largest gap amplitude set the status."""
     bad = [p for p in curve.points if not p.validity.ok]
@@ -296,12 +314,15 @@ def frequency_response(params: CoupledParams, fmin: float = 0.2, fmax: float = 3
             return hb.solution(pt.y * hb.xs, OMEGA_REF * math.exp(pt.lam), stability=stability,
                                residual=pt.residual * hb.F_ref, converged=True)
 
-        cr = continue_curve(hb.fun_logomega, a / hb.xs, lam0, lam1, settings=settings, check=check,
+        stopped = [False]
+        cr = continue_curve(hb.fun_logomega, a / hb.xs, lam0, lam1, settings=settings,
+                            check=_checked(check, stopped),
                             on_point=point_collector(points, branch, progress_done, callback, make),
                             stop_on_turn=branch == 1)
         folds = [Fold(fd.index, OMEGA_REF * math.exp(fd.value) / (2 * math.pi), fd.kind, fd.direction)
                  for fd in cr.folds]
-        return Run(points, folds, cr.status, cr.message, overlap[0])
+        return Run(points, folds, cr.status, _run_message(cr, folds, stopped[0], lambda v: f"{v:.4g} Hz"),
+                   overlap[0])
 
     r = two_sided(run, lambda p: p.f, fmin, fmax, lambda v: f"{v:.4g} Hz", ("the low end", "the high end"))
     curve = Curve("f", "Hz", r.points, r.folds, r.branch, False, r.status, False, r.message, 0.0, force, hb.H,
@@ -416,11 +437,14 @@ def parameter_sweep(params: CoupledParams, name: str, start: float, stop: float,
             return prob.hb(pt.lam).solution(pt.y * ref.xs, omega, stability=stability,
                                             residual=pt.residual * ref.F_ref, converged=True)
 
-        cr = continue_curve(prob.fun, a / ref.xs, v_from / scale, v_to / scale, settings=settings, check=check,
+        stopped = [False]
+        cr = continue_curve(prob.fun, a / ref.xs, v_from / scale, v_to / scale, settings=settings,
+                            check=_checked(check, stopped),
                             on_point=point_collector(points, branch, progress_done, callback, make),
                             stop_on_turn=branch == 1)
         folds = [Fold(fd.index, fd.value * scale, fd.kind, fd.direction) for fd in cr.folds]
-        return Run(points, folds, cr.status, cr.message, overlap[0])
+        return Run(points, folds, cr.status, _run_message(cr, folds, stopped[0], lambda v: f"{name} = {v:.4g}"),
+                   overlap[0])
 
     r = two_sided(run, lambda p: float(getattr(p.params, name)), start, stop, lambda v: f"{name} = {v:.4g}")
     curve = Curve(name, SWEEP_UNITS[name], r.points, r.folds, r.branch, False, r.status, False, r.message, 0.0,

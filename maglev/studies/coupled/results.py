@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ...continuation import Fold
 from ...hb.basis import evaluate_series, evaluate_series_derivative
 from ...models.coupled import CoupledParams, current_rows, force_model, gap_row
 from ...results import Column, Table
@@ -157,15 +158,9 @@ def total_force(p: CoupledParams, force: str, q: np.ndarray, v: np.ndarray) -> n
     return mf.total(s, cq @ q + cv @ v)
 
 
-@dataclass
-class Fold:
-    index: int  # the point after the turning point
-    value: float  # located parameter value (Hz for frequency curves)
-    kind: str = "fold"
-    direction: str = "max"
-
-    def to_dict(self) -> dict:
-        return {"index": self.index, "value": self.value, "kind": self.kind, "direction": self.direction}
+def fold_dict(fd: Fold) -> dict:
+    """A turning point as JSON: the index of the point after it, its value (curve units), kind and direction."""
+    return {"index": int(fd.index), "value": float(fd.value), "kind": fd.kind, "direction": fd.direction}
 
 
 @dataclass
@@ -216,7 +211,7 @@ class Curve:
                 "peak_gap_ratio": p.validity.peak_gap_ratio}
                for p, v, b, g in zip(self.points, self.values, self.branch, self.gap_amplitude1, strict=True)]
         return {"parameter": self.parameter, "unit": self.unit, "force": self.force, "harmonics": self.harmonics,
-                "dofs": list(self.dofs), "points": pts, "folds": [f.to_dict() for f in self.folds],
+                "dofs": list(self.dofs), "points": pts, "folds": [fold_dict(f) for f in self.folds],
                 "complete": self.complete, "gap": None if self.gap is None else list(self.gap),
                 "h_change": self.h_change, "status": self.status.value, "success": self.success,
                 "message": self.message, "seconds": self.seconds}
