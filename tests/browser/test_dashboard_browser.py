@@ -116,3 +116,12 @@ def test_export_downloads_csv_and_a_readable_recording(page, tmp_path):
 
     chunks = list(RrdReader(str(path)).stream().to_chunks())
     assert len(chunks) > 0
+
+
+def test_study_C_opens_and_traces_its_curves_with_a_status_in_words(page):
+    page.get_by_role("button", name="C - Coupled").click()
+    curve = B.wait_for_plot(page, "Beam z_g at the magnet", min_points=10, timeout=120)
+    assert curve["points"] >= 10
+    # the default curve has a gap at the car-body resonance (the coil current would reverse): said in words
+    page.get_by_text("Curve:").first.wait_for(timeout=20000)
+    assert page.get_by_text("Study C - vehicle on the elastic guideway").is_visible()
