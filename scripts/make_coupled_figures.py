@@ -59,7 +59,7 @@ def _frc(out: Path, numbers: dict) -> None:
         cols = {"z_c": c.amplitude1[:, 0], "z_e": c.amplitude1[:, 2], "s": c.gap_amplitude1}
         if p.flexible:
             cols["z_g"] = c.amplitude1[:, 3]
-        for ax, key in zip(axes.ravel(), names):
+        for ax, key in zip(axes.ravel(), names, strict=True):
             if key in cols:
                 ax.plot(c.values, 1e3 * cols[key], style, label=label)
     for f in (0.98, 1.35):  # time integration at the two resonances, elastic PD
@@ -68,10 +68,10 @@ def _frc(out: Path, numbers: dict) -> None:
         amp = sim.steady["amplitude"][:, 0]
         b = np.array([0.0, 0.0, 1.0, -1.0])
         gap = np.hypot(b @ sim.steady["cos"][:, 0], b @ sim.steady["sin"][:, 0])
-        for ax, val in zip(axes.ravel(), (amp[0], amp[2], gap, amp[3])):
+        for ax, val in zip(axes.ravel(), (amp[0], amp[2], gap, amp[3]), strict=True):
             ax.plot([f], [1e3 * val], "ko", mfc="none")
         numbers[f"HB vs TI at {f} Hz"] = float(np.max(np.abs(amp / sol.amplitude[:, 0] - 1)))
-    for ax, key in zip(axes.ravel(), names):
+    for ax, key in zip(axes.ravel(), names, strict=True):
         ax.set_title(names[key])
         ax.set_ylabel("first-harmonic amplitude [mm]")
         ax.grid(alpha=0.3)
@@ -91,7 +91,7 @@ def _veering(out: Path, numbers: dict) -> None:
     car, beam = [], []
     for wi in w:
         m = linear_modes(CoupledParams(omega1=wi))
-        osc = [(f, lab) for f, lab, z in zip(m.frequencies_hz, m.labels, m.damping_ratios) if z < 1][:2]
+        osc = [(f, lab) for f, lab, z in zip(m.frequencies_hz, m.labels, m.damping_ratios, strict=True) if z < 1][:2]
         car.append(min(osc)[0])
         beam.append(max(osc)[0])
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
