@@ -75,10 +75,16 @@ def status_kind(result) -> str:
                                        Status.POINT_LIMIT, Status.STEP_COLLAPSE) else "error"
 
 
+WORDS = {Status.GAP: "gap in the curve", Status.LEFT_GAP: "part of the range not covered",
+         Status.INVALID: "outside the model's validity", Status.H_NOT_CONVERGED: "harmonics not converged",
+         Status.POINT_LIMIT: "point limit reached", Status.STEP_COLLAPSE: "step size collapsed"}
+
+
 def status_text(result, what: str) -> str:
-    """``what``, the status code in words and the result's message."""
-    words = result.status.value.replace("_", " ")
-    return f"<b>{esc(what)}: {esc(words)}.</b> {esc(result.message)}"
+    """``what``, the status in words (with its code) and the result's message."""
+    code = result.status.value
+    words = WORDS.get(result.status, code.replace("_", " "))
+    return f"<b>{esc(what)}: {esc(words)}</b> [{esc(code)}]. {esc(result.message)}"
 
 
 class CoupledPanel:

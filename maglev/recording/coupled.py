@@ -108,8 +108,8 @@ def span_line(k: int, w_mid: float, span: float, ex: float) -> np.ndarray:
 
 def _log_guideway(out: Stream, tf: np.ndarray, midspan: np.ndarray, span: float, ex: float) -> None:
     idx = [time_column(tf)]
+    p = geometry.piers(span)[0]
     for k in range(midspan.shape[0] + 1):
-        p = geometry.piers(span)[0]
         center = (k * span, p.center[1], p.center[2])
         out.static(f"world/guideway/pier_{k}", rr.Boxes3D(half_sizes=[p.half_size], centers=[center],
                                                           colors=[p.color], fill_mode="solid"))
