@@ -233,6 +233,9 @@ class Animator:
                 self._dirty = False
             try:
                 pose = tr.pose(t)
+                x = tr.position(t)
+                if x is not None:  # a travelling vehicle: drawn on the one span of the scene, span after span
+                    self.scene.a = x % self.scene.span
                 with self.client.atomic():
                     self.scene.show(pose, float(self.exaggeration.value))
                 if now - last_slider > 0.1:  # the slider follows at 10 Hz

@@ -6,18 +6,28 @@ from __future__ import annotations
 import csv
 import io
 import json
+import time
 
 import numpy as np
 import pytest
 import viser
 
-from app.panels.coupled import CURVES, CoupledPanel, periodic_track
+from app.panels.coupled import CURVES, CoupledPanel, periodic_track, travel_track
 from maglev.models.coupled import CoupledParams
 from maglev.recording import read_recording
 from maglev.status import Status
 from maglev.studies import coupled as study
 
 FRANGE = (0.5, 3.0)
+
+
+def wait_until(predicate, timeout: float = 20.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.02)
+    return predicate()
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +74,7 @@ def test_a_slider_retraces_with_that_value_and_the_3d_follows(panel):
     panel.f_show.value = 1.3
     sol = panel.selected()
     tr = panel.tracks[-1]
-    assert tr.periodic and tr.x is None
+    assert tr.periodic and np.all(tr.x == 12.5)  # the unit stays at mid-span
     # the track is one period of that periodic solution: car, frame, magnet and beam from its Fourier series
     q = sol.displacement(tr.t)
     assert np.allclose(tr.z_c, q[0]) and np.allclose(tr.z_e, q[2]) and np.allclose(tr.z_g, q[3])
@@ -127,6 +137,27 @@ def test_exports(panel):
     assert np.allclose(ents["/series/gap/s"].scalars(), panel.travel.gap)
     assert {"/world/guideway/span_1", "/world/guideway/span_2"} <= set(ents)
     assert [n for n, _ in panel.downloads] == ["coupled_curve.csv", "coupled_curve.json", "coupled_travel.rrd"]
+
+
+class _FakeClient:
+    def __init__(self, server):
+        self.gui, self.scene, self.atomic = server.gui, server.scene, server.atomic
+
+
+def test_the_animation_moves_the_vehicle_along_the_scene_in_a_travel_run(server):
+    from app.animation import Animator
+    from app.scene import VehicleScene
+
+    scene = VehicleScene(server.scene, root="/test_coupled_anim")
+    anim = Animator(_FakeClient(server), scene, autoplay=False)
+    run = study.travel(CoupledParams(n_spans=2.0), 200.0)
+    anim.set_active("coupled")
+    anim.set_track("coupled", travel_track(run))
+    anim.time.value = 0.3  # the time slider: one frame at t = 0.3 s
+    assert wait_until(lambda: abs(scene.a - (run.v * 0.3) % 25.0) < 1e-6)
+    x_car = scene.boxes["car"].position[0]
+    assert x_car == pytest.approx(scene.a)
+    anim.close()
 
 
 def test_periodic_track_of_a_rigid_guideway_has_a_still_beam():

@@ -332,13 +332,14 @@ class CoupledPanel:
 
 
 def periodic_track(sol: study.PeriodicSolution) -> Track:
-    """One period of ``sol``: car body, frame, magnet (absolute) and the beam at the magnet, looping."""
+    """One period of ``sol``: car body, frame, magnet (absolute) and the beam at the magnet, looping,
+    with the unit at mid-span (``x = L/2``)."""
     t = np.linspace(0.0, 2 * math.pi / sol.omega, TRACK_SAMPLES)
     q = sol.displacement(t)
     z_g = q[3] if q.shape[0] > 3 else np.zeros_like(t)
     words = sol.status.value.replace("_", " ")
     return Track(t=t, z_c=q[0], z_f=q[1], z_e=q[2], z_g=z_g, periodic=True,
-                 title=f"Study C, f = {sol.f:.3f} Hz ({words})")
+                 title=f"Study C, f = {sol.f:.3f} Hz ({words})", x=np.full(t.size, sol.params.span / 2))
 
 
 def travel_track(run: study.TravelResult) -> Track:
