@@ -36,7 +36,7 @@ GAIN_RANGES = {"f1": (-10000.0, 10000.0, 10.0), "f2": (-300.0, 300.0, 1.0), "f3"
                "f4": (-300.0, 300.0, 1.0)}
 # the curves: (title, DOF index into the curve's amplitudes or "gap", colour)
 CURVES = (("Car body z_c", 0, plots.BLUE), ("Magnet z_e", 2, plots.PURPLE), ("Gap change s = z_e - z_g", "gap",
-          plots.RED), ("Beam z_g at the magnet", 3, plots.ORANGE))
+          plots.GREEN), ("Beam z_g at the magnet", 3, plots.ORANGE))  # red is kept for unstable orbits
 TRACK_SAMPLES = 120  # samples of one period for the 3D animation
 TRAVEL_FRAMES = 600  # most samples of a travel run handed to the 3D animation
 EXPORTS = ("Curve CSV", "Curve JSON", "Travel CSV", "Travel JSON", "Recording (.rrd)")
@@ -158,7 +158,7 @@ class CoupledPanel:
             self.export_info = gui.add_html("")
 
     def _build_plots(self, gui) -> None:
-        legend = [(plots.BLUE, "stable", False), (plots.RED, "unstable", True)]
+        legend = [(plots.BLUE, "stable (each plot in its own colour)", False), (plots.RED, "unstable", True)]
         self.curve_plots = [PlotWidget(gui, title, "f [Hz]", "amplitude [mm]", aspect=2.0, log_x=True,
                                        legend=legend if j == 0 else ())
                             for j, (title, _, _) in enumerate(CURVES)]
