@@ -235,9 +235,9 @@ def open_session_log(viewer: LiveViewer | None, client_id: int) -> SessionLog | 
     return SessionLog(viewer, client_id) if viewer is not None else NO_LOG
 
 
-def wire_panels(session_log: SessionLog | NullLog, lift, guideway) -> None:
+def wire_panels(session_log: SessionLog | NullLog, lift, guideway, coupled=None) -> None:
     """Hand the session log to the panels that log their finished runs, and listen for curves."""
-    for panel in (lift.selection, lift.sweep, guideway):
+    for panel in (lift.selection, lift.sweep, guideway, *(() if coupled is None else (coupled,))):
         panel.session_log = session_log
     if session_log.enabled:
         lift.curve.on_curve(lambda res: session_log.log("lift-curve", res, lift.selection.selected))
