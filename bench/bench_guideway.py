@@ -31,7 +31,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from _common import machine_line, median_time  # noqa: E402  (also puts the checkout on sys.path)
 
 
@@ -101,7 +100,7 @@ def main(argv=None) -> int:
         ("  baseline: plain solve_ivp RK45, numpy rhs", t_plain, "", None),
         (f"  (default rtol 1e-3: max gap error {e_plain:.1e} m)", 0.0, "", None),
         ("  baseline: the same at rtol 1e-6 (as simulate)", t_plain6, "", None),
-        (f"gain_sweep: {n_gains} gains of f1 (batched)", t_sweep, "<= 2 s" if n_gains == 200 else "", 
+        (f"gain_sweep: {n_gains} gains of f1 (batched)", t_sweep, "<= 2 s" if n_gains == 200 else "",
          (t_sweep <= 2.0) if n_gains == 200 else None),
         (f"  baseline: {n_gains} x simulate, one by one", t_loop, "", None),
     ]

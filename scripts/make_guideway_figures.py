@@ -24,7 +24,6 @@ if str(ROOT) not in sys.path:
 from maglev.models.guideway import PRESETS, GuidewayParams  # noqa: E402
 from maglev.studies import guideway as gw  # noqa: E402
 
-
 MM = 1e3
 
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from maglev.models.system import ForcedSystem
 from maglev.models.lift import LiftParams
+from maglev.models.system import ForcedSystem
 from maglev.studies.lift import time_simulation
 from maglev.timeint import monodromy, simulate, steady_state_coefficients
 
