@@ -1,46 +1,64 @@
 """Animation of the 3D scene: one background thread per client at ~30 fps.
 
 Each study hands the animator a :class:`Track` (sampled displacements over
-time); the animator shows the track of the study whose panel is open.
-Study A tracks are one period of a periodic solution, looped and played in
-slow motion (one period lasts ``PERIOD_SECONDS / speed``); Study B tracks
-are the simulated run, played at ``speed`` times real time and looped after
-a short pause.
+time); the animator shows the track of the study whose panel is open. Speed 1
+is real time in both studies: a Study A track (one period of a periodic
+solution) loops seamlessly, a Study B track (the simulated run) loops after
+its end. Exaggeration is per body by default (automatic factors from
+:func:`maglev.geometry.auto_exaggerations`, each drawn beside its body; the
+user may override each) or one factor for all.
+
+One time cursor: :meth:`Animator.on_time` registers callbacks that receive
+``(study, t)`` — the track's own time (s, the plots' x axis) of the instant
+the 3D scene shows — about ten times a second while playing and at once when
+the user scrubs; :attr:`Animator.current_time` reads it.
 """
 
 from __future__ import annotations
 
 import threading
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from maglev import geometry as geo
 
-from .scene import Pose, VehicleScene
+from .scene import Pose, VehicleScene, camera_view, frame_camera
 
 FPS = 30.0
-PERIOD_SECONDS = 2.0  # wall-clock duration of one Study A period at speed 1
+CURSOR_HZ = 10.0  # time slider, gap gauge and time-cursor callbacks
 EX_MIN, EX_MAX = geo.EXAGGERATION_MIN, geo.EXAGGERATION_MAX
+PER_BODY, ONE_FACTOR = "per body (auto)", "one factor"
+CAMERA_BUTTONS = ("side", "section", "follow")
 
 
 def auto_exaggeration(track: Track) -> float:
-    """The exaggeration of :func:`maglev.geometry.auto_exaggeration` for the track's displacements."""
+    """The one factor of :func:`maglev.geometry.auto_exaggeration` for the track's displacements."""
     return geo.auto_exaggeration((track.z_c, track.z_f, track.z_e, track.z_g))
+
+
+def auto_exaggerations(track: Track) -> geo.Exaggeration:
+    """Per-body factors of :func:`maglev.geometry.auto_exaggerations` for the track."""
+    return geo.auto_exaggerations(track.z_c, track.z_f, track.z_e, track.z_g, gap0=track.gap0)
 
 
 @dataclass
 class Track:
-    """Displacements (m, downward positive) sampled at times ``t`` (s)."""
+    """Displacements (m, downward positive) sampled at times ``t`` (s).
+
+    ``gap0`` is the nominal air gap (m); the gap is ``gap0 + z_e - z_g``.
+    """
 
     t: np.ndarray
     z_c: np.ndarray
     z_f: np.ndarray
     z_e: np.ndarray
     z_g: np.ndarray
-    periodic: bool  # Study A: loop seamlessly in slow motion; Study B: real time
+    periodic: bool  # Study A: one period, looped seamlessly; Study B: a run, looped after its end
     title: str = ""
+    gap0: float = geo.NOMINAL_GAP
 
     @property
     def duration(self) -> float:
@@ -50,65 +68,117 @@ class Track:
         tt = float(self.t[0]) + float(t)
         return Pose(*(float(np.interp(tt, self.t, arr)) for arr in (self.z_c, self.z_f, self.z_e, self.z_g)))
 
+    def gap(self, t: float) -> float:
+        """The air gap (m) at time ``t`` from the track's start."""
+        p = self.pose(t)
+        return self.gap0 + p.z_e - p.z_g
+
+
+def gauge_html(gap: float, gap0: float) -> str:
+    """The air gap drawn to scale (4 px per mm) under the rail, green, amber below half, red near contact."""
+    ratio = gap / gap0 if gap0 > 0 else 1.0
+    color = "#d21e1e" if ratio < 0.25 else "#d98a00" if ratio < 0.5 else "#2e8b57"
+    px_mm = 4.0
+    g = float(np.clip(gap * 1e3, 0.0, 25.0)) * px_mm
+    nom = gap0 * 1e3 * px_mm
+    state = "CONTACT" if gap <= 0 else "near contact" if ratio < 0.25 else ""
+    return (
+        '<div style="font-size:0.8em">'
+        f'<svg width="240" height="{int(22 + 25 * px_mm + 14)}" role="img" aria-label="air gap gauge">'
+        '<rect x="10" y="4" width="150" height="14" fill="#48505a"/>'
+        '<text x="166" y="15" font-size="11" fill="#333">rail</text>'
+        f'<line x1="10" x2="160" y1="{18 + nom:.1f}" y2="{18 + nom:.1f}" stroke="#888" stroke-dasharray="4 3"/>'
+        f'<text x="166" y="{22 + nom:.1f}" font-size="11" fill="#666">nominal {gap0 * 1e3:g} mm</text>'
+        f'<rect x="30" y="{18 + g:.1f}" width="110" height="14" fill="{color}"/>'
+        f'<text x="34" y="{29 + g:.1f}" font-size="10" fill="white">magnet</text>'
+        "</svg>"
+        f'<div><b style="color:{color}">air gap {gap * 1e3:.2f} mm</b> {state} '
+        "(drawn to scale, 4 px per mm)</div></div>"
+    )
+
 
 class Animator:
-    """Play/pause, speed, time slider and exaggeration for one client's scene."""
+    """Play/pause, speed, time slider, camera presets and exaggeration for one client's scene."""
 
     def __init__(self, client, scene: VehicleScene, *, exaggeration: float = 100.0, autoplay: bool = True) -> None:
         self.client = client
         self.scene = scene
-        gui = client.gui
         self._lock = threading.Lock()
         self._tracks: dict[str, Track] = {}
         self._active = "lift"
         self._t = 0.0
         self._playing = bool(autoplay)
-        self._setting_slider = False
+        self._setting = False  # a programmatic GUI update: callbacks ignore it
         self._stop = threading.Event()
         self._dirty = True
-        self._setting_ex = False
-        self._user_ex: dict[str, float] = {}  # factors the user chose, per study
-        self._auto_ex: dict[str, float] = {}
+        self._user_one: dict[str, float] = {}  # factors the user chose, per study
+        self._user_body: dict[str, dict[str, float]] = {}
+        self._callbacks: list[Callable[[str, float], None]] = []
+        self._camera = "opening"
+        self._framed_a: float | None = None
+        self._last_cursor = -1.0
         self.frames = 0  # frames drawn (tests read it)
+        self._build_gui(client.gui, float(exaggeration), autoplay)
+        self.set_camera("opening")
+        self._thread = threading.Thread(target=self._run, name="maglev-animation", daemon=True)
+        self._thread.start()
 
-        with gui.add_folder("3D animation", expand_by_default=True):
+    def _build_gui(self, gui, exaggeration: float, autoplay: bool) -> None:
+        with gui.add_folder("3D view", expand_by_default=True):
             self.info = gui.add_markdown("*No motion yet.*")
             self.play = gui.add_button("Pause" if autoplay else "Play", hint="play or pause the animation")
-            self.speed = gui.add_slider("speed", min=0.05, max=2.0, step=0.05, initial_value=1.0, hint="playback speed")
-            self.time = gui.add_slider("time [s]", min=0.0, max=1.0, step=0.001, initial_value=0.0, hint="position in the run (drag to scrub)")
-            self.exaggeration = gui.add_slider(
-                "exaggeration", min=EX_MIN, max=EX_MAX, step=1.0, initial_value=float(exaggeration),
-                hint="displacements are drawn this many times larger than they are",
-            )
-        self.ex_note = gui.add_markdown("")
-        self._update_ex_note()
+            self.speed = gui.add_slider("speed", min=0.02, max=2.0, step=0.02, initial_value=1.0,
+                                        hint="playback speed: 1 is real time")
+            self.time = gui.add_slider("time [s]", min=0.0, max=1.0, step=0.001, initial_value=0.0,
+                                       hint="the instant shown, the same as the plots' time cursor (drag to scrub)")
+            self.camera = gui.add_button_group("camera", CAMERA_BUTTONS, hint="side view, section along the track, or follow the car body")
+            self.gauge = gui.add_html(gauge_html(geo.NOMINAL_GAP, geo.NOMINAL_GAP))
+            self.ex_mode = gui.add_dropdown("exaggeration", (PER_BODY, ONE_FACTOR), initial_value=PER_BODY,
+                                            hint="per body: each motion drawn readable, factor beside each body; one factor: all alike")
+            self.ex_beam = gui.add_slider("beam x", min=EX_MIN, max=EX_MAX, step=1.0, initial_value=1.0, hint="beam bending drawn this many times larger")
+            self.ex_frame = gui.add_slider("frame x", min=EX_MIN, max=EX_MAX, step=1.0, initial_value=1.0, hint="frame motion relative to the magnet")
+            self.ex_car = gui.add_slider("car body x", min=EX_MIN, max=EX_MAX, step=1.0, initial_value=1.0, hint="car-body motion relative to the frame")
+            self.exaggeration = gui.add_slider("factor", min=EX_MIN, max=EX_MAX, step=1.0, initial_value=exaggeration,
+                                               hint="every displacement drawn this many times larger", visible=False)
+            self.ex_note = gui.add_markdown("")
+        self._wire_gui()
 
-        @self.play.on_click
-        def _(_event) -> None:
-            with self._lock:
-                self._playing = not self._playing
-                playing = self._playing
-            self.play.label = "Pause" if playing else "Play"
+    def _wire_gui(self) -> None:
+        self.play.on_click(lambda _e: self.toggle_play())
+        self.camera.on_click(lambda e: self.set_camera(e.target.value))
 
         @self.time.on_update
         def _(_event) -> None:
-            if self._setting_slider:
+            if self._setting:
                 return
             with self._lock:
                 self._t = float(self.time.value)
                 self._dirty = True
+                self._last_cursor = -1.0  # report the scrubbed instant at once
 
-        @self.exaggeration.on_update
+        @self.ex_mode.on_update
         def _(_event) -> None:
-            self._update_ex_note()
-            if not self._setting_ex:
-                with self._lock:
-                    self._user_ex[self._active] = float(self.exaggeration.value)
-            with self._lock:
-                self._dirty = True
+            self._show_ex_controls()
+            self._mark_dirty()
 
-        self._thread = threading.Thread(target=self._run, name="maglev-animation", daemon=True)
-        self._thread.start()
+        for key, handle in (("beam", self.ex_beam), ("frame", self.ex_frame), ("car", self.ex_car)):
+            handle.on_update(lambda _e, key=key, handle=handle: self._user_set(key, handle))
+        self.exaggeration.on_update(lambda _e: self._user_set("one", self.exaggeration))
+        self._show_ex_controls()
+
+    def _user_set(self, key: str, handle) -> None:
+        if not self._setting:
+            with self._lock:
+                if key == "one":
+                    self._user_one[self._active] = float(handle.value)
+                else:
+                    self._user_body.setdefault(self._active, {})[key] = float(handle.value)
+        self._update_ex_note()
+        self._mark_dirty()
+
+    def _mark_dirty(self) -> None:
+        with self._lock:
+            self._dirty = True
 
     # -- public --------------------------------------------------------------
     @property
@@ -121,18 +191,59 @@ class Animator:
         with self._lock:
             return self._active
 
+    @property
+    def current_time(self) -> float:
+        """The instant the scene shows, in the active track's own time (s); 0 without a track."""
+        with self._lock:
+            tr = self._tracks.get(self._active)
+            return float(tr.t[0]) + self._t if tr is not None and tr.t.size else 0.0
+
+    def on_time(self, callback: Callable[[str, float], None]) -> Callable[[str, float], None]:
+        """Call ``callback(study, t)`` with the shown instant (the track's time, s) at ~10 Hz and on scrubbing.
+
+        ``study`` is "lift" or "guideway". Runs on the animation thread; an
+        exception in a callback is dropped so the animation keeps going.
+        Returns the callback (usable as a decorator).
+        """
+        with self._lock:
+            self._callbacks.append(callback)
+        return callback
+
+    def toggle_play(self) -> None:
+        with self._lock:
+            self._playing = not self._playing
+            playing = self._playing
+        self.play.label = "Pause" if playing else "Play"
+
+    def seek(self, t: float) -> None:
+        """Show the instant ``t`` (s, the track's own time), as scrubbing the time slider does."""
+        with self._lock:
+            tr = self._tracks.get(self._active)
+            t0 = float(tr.t[0]) if tr is not None and tr.t.size else 0.0
+            self._t = float(np.clip(float(t) - t0, 0.0, tr.duration if tr is not None else 0.0))
+            self._dirty = True
+            self._last_cursor = -1.0
+
+    def set_camera(self, preset: str) -> None:
+        """Move the camera to a preset of :func:`app.scene.camera_view` ("follow" then tracks the car body)."""
+        camera_view(preset, self.scene.a)  # an unknown preset raises ParameterError
+        self._camera = preset
+        self._framed_a = self.scene.a
+        camera = getattr(self.client, "camera", None)
+        if camera is not None:
+            frame_camera(camera, preset, self.scene.a, self._car_offset())
+
     def set_track(self, study: str, track: Track | None) -> None:
         with self._lock:
             if track is None:
                 self._tracks.pop(study, None)
             else:
                 self._tracks[study] = track
-            if track is not None:
-                self._auto_ex[study] = auto_exaggeration(track)
             if study == self._active:
                 self._t = 0.0
                 self._dirty = True
         if study == self.active:
+            self.scene.clear_trails()
             self._refresh_time_slider()
             self._apply_exaggeration()
 
@@ -143,23 +254,21 @@ class Animator:
             self._active = study
             self._t = 0.0
             self._dirty = True
+        self.scene.clear_trails()
         self._refresh_time_slider()
         self._apply_exaggeration()
-
-    def _apply_exaggeration(self) -> None:
-        with self._lock:
-            ex = self._user_ex.get(self._active, self._auto_ex.get(self._active))
-        if ex is None or ex == float(self.exaggeration.value):
-            return
-        self._setting_ex = True
-        try:
-            self.exaggeration.value = ex
-        finally:
-            self._setting_ex = False
 
     def track(self, study: str | None = None) -> Track | None:
         with self._lock:
             return self._tracks.get(study or self._active)
+
+    def factors(self) -> geo.Exaggeration:
+        """The exaggeration the scene draws with now (per body, or one factor for all)."""
+        if self.ex_mode.value == ONE_FACTOR:
+            return geo.Exaggeration.uniform(float(self.exaggeration.value))
+        tr = self.track()
+        gap = geo.gap_exaggeration(tr.gap0 if tr is not None else geo.NOMINAL_GAP)
+        return geo.Exaggeration(beam=float(self.ex_beam.value), gap=gap, frame=float(self.ex_frame.value), car=float(self.ex_car.value))
 
     def close(self) -> None:
         self._stop.set()
@@ -167,14 +276,47 @@ class Animator:
             self._thread.join(2.0)
 
     # -- internals -------------------------------------------------------------
+    def _apply_exaggeration(self) -> None:
+        """Set the factor controls to the user's choice for this study, else the track's automatic ones."""
+        tr = self.track()
+        if tr is None:
+            return
+        with self._lock:
+            one = self._user_one.get(self._active, auto_exaggeration(tr))
+            body = replace(auto_exaggerations(tr), **self._user_body.get(self._active, {}))
+        self._setting = True
+        try:
+            for handle, value in ((self.exaggeration, one), (self.ex_beam, body.beam), (self.ex_frame, body.frame), (self.ex_car, body.car)):
+                if float(handle.value) != value:
+                    handle.value = value
+        finally:
+            self._setting = False
+        self._update_ex_note()
+
+    def _show_ex_controls(self) -> None:
+        per_body = self.ex_mode.value == PER_BODY
+        for handle in (self.ex_beam, self.ex_frame, self.ex_car):
+            handle.visible = per_body
+        self.exaggeration.visible = not per_body
+        self._update_ex_note()
+
     def _update_ex_note(self) -> None:
-        ex = float(self.exaggeration.value)
-        self.ex_note.content = f"**Displacements exaggerated x{ex:g}** in the 3D view (the beam bends in its first mode)."
+        ex = self.factors()
+        if self.ex_mode.value == ONE_FACTOR:
+            text = f"**Every displacement drawn x{ex.beam:g}.**"
+        else:
+            text = (f"**Drawn exaggerated, per body** (factor beside each): the gap x{ex.gap:g} so the magnet "
+                    "touches the rail when the gap closes; each body moves with the one below it plus its own "
+                    "exaggerated motion.")
+        if self.active == "lift":
+            text += " Study A's guideway is rigid."
+        if self.ex_note.content != text:
+            self.ex_note.content = text
 
     def _refresh_time_slider(self) -> None:
         tr = self.track()
         dur = tr.duration if tr is not None else 1.0
-        self._setting_slider = True
+        self._setting = True
         try:
             mx = float(f"{max(dur, 1e-3):.4g}")
             if abs(float(self.time.max) - mx) > 1e-9:
@@ -183,19 +325,63 @@ class Animator:
             if self.time.value != 0.0:
                 self.time.value = 0.0
         finally:
-            self._setting_slider = False
+            self._setting = False
         if tr is None:
             text = "*No motion yet.*"
         elif tr.periodic:
-            text = f"{tr.title} - one period looped, played in {PERIOD_SECONDS:g} s at speed 1."
+            text = f"{tr.title}: one period (T = {tr.duration:.3g} s) looped; speed 1 is real time."
         else:
-            text = f"{tr.title} - {tr.duration:.2f} s run, speed 1 is real time."
+            text = f"{tr.title}: {tr.duration:.2f} s run; speed 1 is real time."
         if self.info.content != text:
             self.info.content = text
 
+    def _car_offset(self) -> float:
+        p = self.scene.pose
+        return geo.drawn_offsets(p.z_c, p.z_f, p.z_e, p.z_g, self.scene.exaggeration)["car"]
+
+    def _advance(self, dt: float) -> tuple[Track, float] | None:
+        """Step the clock; the track and time to draw, or ``None`` when nothing changed."""
+        with self._lock:
+            tr = self._tracks.get(self._active)
+            if tr is None or tr.duration <= 0:
+                return None
+            if self._playing:
+                self._t += dt * float(self.speed.value)
+                if self._t > tr.duration:
+                    self._t = self._t % tr.duration if tr.periodic else 0.0
+            elif not self._dirty:
+                return None
+            self._dirty = False
+            return tr, self._t
+
+    def _draw(self, tr: Track, t: float, now: float) -> None:
+        with self.client.atomic():
+            self.scene.show(tr.pose(t), self.factors(), gap0=tr.gap0)
+            if self.scene.a != self._framed_a:  # the vehicle moved along the span (the other study)
+                self.set_camera(self._camera)
+            elif self._camera == "follow":
+                frame_camera(self.client.camera, "follow", self.scene.a, self._car_offset())
+        if now - self._last_cursor < 1.0 / CURSOR_HZ:
+            return
+        self._last_cursor = now
+        self._setting = True
+        try:
+            self.time.value = round(min(t, float(self.time.max)), 6)
+        finally:
+            self._setting = False
+        html = gauge_html(tr.gap(t), tr.gap0)
+        if self.gauge.content != html:
+            self.gauge.content = html
+        with self._lock:
+            callbacks, study = list(self._callbacks), self._active
+        for cb in callbacks:
+            try:
+                cb(study, float(tr.t[0]) + t)
+            except Exception:  # noqa: BLE001 - a plot's failure must not stop the animation
+                pass
+
     def _run(self) -> None:
         dt = 1.0 / FPS
-        last_slider = 0.0
         next_frame = time.monotonic()
         while not self._stop.is_set():
             now = time.monotonic()
@@ -203,32 +389,11 @@ class Animator:
                 self._stop.wait(next_frame - now)
                 continue
             next_frame = max(next_frame + dt, now)
-            with self._lock:
-                tr = self._tracks.get(self._active)
-                if tr is None or tr.duration <= 0:
-                    continue
-                if self._playing:
-                    rate = float(self.speed.value)
-                    if tr.periodic:
-                        rate *= tr.duration / PERIOD_SECONDS
-                    self._t += dt * rate
-                    if self._t > tr.duration:
-                        self._t = self._t % tr.duration if tr.periodic else 0.0
-                elif not self._dirty:
-                    continue
-                t = self._t
-                self._dirty = False
+            step = self._advance(dt)
+            if step is None:
+                continue
             try:
-                pose = tr.pose(t)
-                with self.client.atomic():
-                    self.scene.show(pose, float(self.exaggeration.value))
-                if now - last_slider > 0.1:  # the slider follows at 10 Hz
-                    last_slider = now
-                    self._setting_slider = True
-                    try:
-                        self.time.value = round(min(t, float(self.time.max)), 6)
-                    finally:
-                        self._setting_slider = False
+                self._draw(*step, now)
                 self.frames += 1
             except Exception:  # the client went away between frames
                 if self._stop.is_set():

@@ -1,24 +1,40 @@
-"""The 3D picture: guideway beam on two piers, electromagnets, magnet frame, car body, springs.
+"""The 3D picture: a Transrapid-style vehicle section on a T-girder guideway over three spans.
 
 Positions come from :mod:`maglev.geometry` (shared with the rerun
 recordings); this module only creates viser scene nodes for one client and
-moves them. The beam is a deformable mesh bent in its first mode shape
-(``sin(pi x / span)`` scaled to the beam displacement at the magnet).
+moves them. The middle span is elastic: a deformable mesh bent in its first
+mode shape (``sin(pi x / span)`` scaled to the beam displacement at the
+magnet), its reaction rails with it; the neighbouring spans are rigid. The
+springs are drawn as coils and the dampers as cylinder and rod; labels beside
+the bodies say each one's exaggeration, short trails behind the car body and
+the magnet show their recent motion and the magnet turns red near contact.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
 
 from maglev import geometry as geo
+from maglev.errors import ParameterError
 
 from .assets import read_asset
 
 BEAM_SECTIONS = 49  # cross-sections along the span (mesh resolution)
 CAR_MESH = "car_section.obj"  # static/, written by scripts/make_car_mesh.py
-SPRING_COLORS = {"primary": (230, 140, 30), "secondary": (40, 160, 90)}
+SPRING_COLORS = {"primary": (214, 142, 36), "secondary": (40, 150, 90), "damper": (70, 72, 80)}
+GROUND_COLOR = (168, 184, 150)
+WINDOW_COLOR = (58, 72, 92)
+STRIPE_COLOR = (31, 111, 209)
+CONTACT_COLOR = (235, 30, 30)
+CAR_TRAIL, MAGNET_TRAIL = (40, 90, 170), (200, 60, 40)
+TRAIL_POINTS = 40  # frames kept in a trail
+TRAIL_STEP = 0.09  # m per frame: trails stream backwards along the track like a pen recorder
+NEAR_CONTACT = 0.25  # gap / nominal gap below which the magnet is drawn red
+CAMERA_PRESETS = ("opening", "side", "section", "follow")
+CAMERA_FOV = float(np.radians(40.0))  # vertical
 
 
 @dataclass(frozen=True)
@@ -51,18 +67,31 @@ def _prism_faces(n: int, k: int) -> np.ndarray:
 # cross-section of the beam: a deck slab on a web (y, z offsets from the top centre), counter-clockwise
 _SECTION = geo.beam_section()
 BEAM_FACES = _prism_faces(BEAM_SECTIONS, len(_SECTION))
+_RAILS = geo.rail_sections()
+_RAIL_FACES = _prism_faces(BEAM_SECTIONS, 4)
+RAIL_FACES = np.vstack([_RAIL_FACES, _RAIL_FACES + BEAM_SECTIONS * 4]).astype(np.uint32)
+
+
+def _sweep(section: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """Vertices (len(line) * len(section), 3) of ``section`` (y, z) swept along a centre line (x, _, z)."""
+    k = len(section)
+    verts = np.empty((len(line) * k, 3), dtype=np.float32)
+    verts[:, 0] = np.repeat(line[:, 0], k)
+    verts[:, 1] = np.tile(section[:, 0], len(line))
+    verts[:, 2] = np.repeat(line[:, 2], k) + np.tile(section[:, 1], len(line))
+    return verts
 
 
 def beam_vertices(z_g: float, a: float, exaggeration: float, span: float = geo.SPAN) -> np.ndarray:
     """Vertices (sections * 8, 3) of the beam bent in its first mode (z up, exaggerated)."""
+    return _sweep(_SECTION, geo.beam_centerline(z_g, a, exaggeration, span=span, n=BEAM_SECTIONS))
+
+
+def rail_vertices(z_g: float, a: float, exaggeration: float, span: float = geo.SPAN, x0: float = 0.0) -> np.ndarray:
+    """Vertices of both reaction rails under the overhangs, bent with the beam."""
     line = geo.beam_centerline(z_g, a, exaggeration, span=span, n=BEAM_SECTIONS)
-    k = len(_SECTION)
-    verts = np.empty((BEAM_SECTIONS * k, 3), dtype=np.float32)
-    for i, (x, _, z) in enumerate(line):
-        verts[i * k : (i + 1) * k, 0] = x
-        verts[i * k : (i + 1) * k, 1] = _SECTION[:, 0]
-        verts[i * k : (i + 1) * k, 2] = z + _SECTION[:, 1]
-    return verts
+    line[:, 0] += x0
+    return np.vstack([_sweep(r, line) for r in _RAILS])
 
 
 def load_obj(name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -80,20 +109,74 @@ def load_obj(name: str) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(verts, dtype=np.float32), np.asarray(faces, dtype=np.uint32)
 
 
+def _quat(axis: str, deg: float) -> np.ndarray:
+    h = np.radians(deg) / 2
+    v = {"x": (1, 0, 0), "z": (0, 0, 1)}[axis]
+    return np.array([np.cos(h), *(np.sin(h) * np.array(v))])
+
+
+def _qmul(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
+    w1, x1, y1, z1 = q1
+    w2, x2, y2, z2 = q2
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
 def _look_down() -> tuple[float, float, float, float]:
-    """Orientation of the key light: from the front-left, above (a rotation of -z towards the scene)."""
-    # three.js directional lights shine along their local -z; tilt 40 deg about x and 25 deg about z
-    ax, az = np.radians(-40.0), np.radians(25.0)
-    qx = np.array([np.cos(ax / 2), np.sin(ax / 2), 0.0, 0.0])
-    qz = np.array([np.cos(az / 2), 0.0, 0.0, np.sin(az / 2)])
-    w1, x1, y1, z1 = qz
-    w2, x2, y2, z2 = qx
-    q = (w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2, w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2)
-    return tuple(float(v) for v in q)
+    """Orientation of the key light: from above the camera side (-y) and the front (three.js lights shine along local -z)."""
+    return tuple(float(v) for v in _qmul(_quat("z", -30.0), _quat("x", 50.0)))
 
 
 def _segments(poly: np.ndarray) -> np.ndarray:
     return np.stack([poly[:-1], poly[1:]], axis=1).astype(np.float32)
+
+
+def camera_view(preset: str, a: float, car_offset: float = 0.0) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """Camera position and look-at point of a preset, framed on the vehicle at ``x = a``.
+
+    ``opening``: three-quarter view from the front left; ``side``: along y,
+    slightly from below the deck so the magnets show; ``section``: along the
+    track; ``follow``: a close side view that moves with the car body.
+    """
+    zc = geo.BEAM_TOP + 0.4  # between the magnets and the roof
+    views = {
+        "opening": ((a + 15.0, -18.0, 2.6), (a - 1.0, 0.0, zc - 0.9)),
+        "side": ((a, -24.0, -0.4), (a, 0.0, zc)),
+        "section": ((a - 15.0, -8.5, -1.4), (a, 0.0, zc - 0.2)),
+        "follow": ((a + 5.0, -15.0, 1.5 + car_offset), (a, 0.0, zc + car_offset)),
+    }
+    if preset not in views:
+        raise ParameterError(f"camera preset {preset!r} is not one of {', '.join(CAMERA_PRESETS)}")
+    return views[preset]
+
+
+def frame_camera(camera, preset: str, a: float, car_offset: float = 0.0) -> None:
+    """Point a viser camera (``client.camera``) at the vehicle from a preset."""
+    pos, look = camera_view(preset, a, car_offset)
+    camera.fov = CAMERA_FOV
+    camera.up_direction = (0.0, 0.0, 1.0)
+    camera.position = pos
+    camera.look_at = look
+
+
+class _Trail:
+    """The last positions of one point, drawn streaming backwards along the track."""
+
+    def __init__(self, scene, path: str, color) -> None:
+        self.history: deque[tuple[float, float, float]] = deque(maxlen=TRAIL_POINTS)
+        self.handle = scene.add_line_segments(path, points=np.zeros((1, 2, 3), np.float32), colors=color,
+                                              thickness=2.5, thickness_units="screen")
+
+    def push(self, point) -> None:
+        self.history.append(tuple(float(v) for v in point))
+        if len(self.history) < 2:
+            return
+        pts = np.array(self.history)[::-1]
+        pts[:, 0] -= TRAIL_STEP * np.arange(len(pts))
+        self.handle.points = _segments(pts)
+
+    def clear(self) -> None:
+        self.history.clear()
 
 
 class VehicleScene:
@@ -104,84 +187,148 @@ class VehicleScene:
         self.a = float(a)
         self.span = float(span)
         self.root = root
-        # shadows double the cost of every frame (and software WebGL is common on servers)
-        # and an environment map costs ~2x per frame: plain lights instead
+        self._lights_and_ground(scene)
+        self._guideway(scene)
+        self._vehicle(scene)
+        self.pose = Pose()
+        self.exaggeration = geo.Exaggeration()
+        self.gap_ratio = 1.0  # drawn gap / nominal gap of the last frame
+        self.show(self.pose, 1.0)
+
+    # -- building ------------------------------------------------------------------
+    def _lights_and_ground(self, scene) -> None:
+        root = self.root
+        # shadows and an environment map each double the cost of a frame in software WebGL: plain lights
         scene.configure_environment_map(None)
         scene.configure_default_lights(enabled=False, cast_shadow=False)
-        scene.add_light_hemisphere(f"{root}/sky", sky_color=(255, 255, 255), ground_color=(110, 115, 125), intensity=2.2)
+        scene.add_light_hemisphere(f"{root}/sky", sky_color=(255, 255, 255), ground_color=(140, 136, 126), intensity=1.3)
+        scene.add_light_ambient(f"{root}/fill", intensity=0.35)
         scene.add_light_directional(f"{root}/sun", intensity=2.0, wxyz=_look_down(), cast_shadow=False)
         ground_z = geo.BEAM_TOP - geo.BEAM_DEPTH - geo.PIER_HEIGHT
-        scene.add_grid(
-            f"{root}/ground",
-            width=80.0,
-            height=40.0,
-            position=(span / 2, 0.0, ground_z),
-            plane="xy",
-            cell_color=(215, 220, 226),
-            section_color=(180, 188, 196),
-        )
-        for pier in geo.piers(span):
+        scene.add_box(f"{root}/ground", color=GROUND_COLOR, dimensions=(200.0, 90.0, 0.1),
+                      position=(self.span / 2, 0.0, ground_z - 0.05), cast_shadow=False, receive_shadow=False)
+
+    def _guideway(self, scene) -> None:
+        root, span = self.root, self.span
+        for pier in geo.piers(span, spans=3):
             _add_box(scene, f"{root}/{pier.name}", pier)
-        self.beam = scene.add_mesh_simple(
-            f"{root}/beam",
-            vertices=beam_vertices(0.0, self.a, 1.0, span),
-            faces=BEAM_FACES,
-            color=geo.BEAM_COLOR,
-            flat_shading=True,
-            side="double",
-            cast_shadow=False,
-            receive_shadow=False,
-        )
+            cap = geo.Box(pier.name, (pier.center[0], 0.0, geo.BEAM_TOP - geo.BEAM_DEPTH - 0.2),
+                          (pier.half_size[0] * 1.15, geo.WEB_HALF_WIDTH + 0.25, 0.2), pier.color)
+            _add_box(scene, f"{root}/{pier.name}_cap", cap)
+        mesh = {"flat_shading": True, "side": "double", "cast_shadow": False, "receive_shadow": False}
+        for i, x0 in enumerate((-span, span)):  # the rigid neighbouring spans
+            v = beam_vertices(0.0, self.a, 1.0, span)
+            v[:, 0] += x0
+            scene.add_mesh_simple(f"{root}/beam_fixed_{i}", vertices=v, faces=BEAM_FACES, color=geo.BEAM_COLOR, **mesh)
+            scene.add_mesh_simple(f"{root}/rail_fixed_{i}", vertices=rail_vertices(0.0, self.a, 1.0, span, x0),
+                                  faces=RAIL_FACES, color=geo.RAIL_COLOR, **mesh)
+        self.beam = scene.add_mesh_simple(f"{root}/beam", vertices=beam_vertices(0.0, self.a, 1.0, span),
+                                          faces=BEAM_FACES, color=geo.BEAM_COLOR, **mesh)
+        self.rails = scene.add_mesh_simple(f"{root}/rails", vertices=rail_vertices(0.0, self.a, 1.0, span),
+                                           faces=RAIL_FACES, color=geo.RAIL_COLOR, **mesh)
+
+    def _vehicle(self, scene) -> None:
+        root = self.root
         self.boxes = {}
         car_v, car_f = load_obj(CAR_MESH)
         for name, box in geo.bodies(a=self.a).items():
-            if name == "car":  # a section mesh (static/) instead of a box, see-through to show the magnets
-                self.boxes[name] = scene.add_mesh_simple(
-                    f"{root}/{name}", vertices=car_v, faces=car_f, color=box.color, opacity=0.55,
-                    flat_shading=True, side="double", position=box.center, cast_shadow=False, receive_shadow=False,
-                )
+            if name != "car":
+                self.boxes[name] = _add_box(scene, f"{root}/{name}", box)
                 continue
-            self.boxes[name] = _add_box(scene, f"{root}/{name}", box)
-        self.springs = {}
-        for name, poly in geo.suspension_lines(geo.bodies(a=self.a)):
-            kind = name.split("_")[0]
-            self.springs[name] = scene.add_line_segments(
-                f"{root}/{name}",
-                points=_segments(poly),
-                colors=SPRING_COLORS[kind],
-                thickness=3.0,
-                thickness_units="screen",
+            # a section mesh (static/): cabin and short skirts, the suspension shows below
+            self.boxes[name] = scene.add_mesh_simple(
+                f"{root}/car", vertices=car_v, faces=car_f, color=box.color, opacity=None,
+                flat_shading=True, side="front", position=box.center, cast_shadow=False, receive_shadow=False,
             )
-        car = geo.bodies(a=self.a)["car"]
-        self.label = scene.add_label(
-            f"{root}/exaggeration_label",
-            "displacements x1",
-            position=(self.a, 0.0, car.center[2] + car.half_size[2] + 0.6),
-            anchor="bottom-center",
-        )
-        self.pose = Pose()
-        self.exaggeration = 0.0  # forces the label text on the first show()
-        self.show(self.pose, 1.0)
+            hx, hy, hz = box.half_size
+            for side, s in (("left", 1.0), ("right", -1.0)):  # children move with the car body
+                scene.add_box(f"{root}/car/window_{side}", color=WINDOW_COLOR, dimensions=(2 * hx * 0.92, 0.02, 0.5),
+                              position=(0.0, s * (hy + 0.005), 0.35 * hz), cast_shadow=False, receive_shadow=False)
+                scene.add_box(f"{root}/car/stripe_{side}", color=STRIPE_COLOR, dimensions=(2 * hx * 0.98, 0.02, 0.12),
+                              position=(0.0, s * (hy + 0.005), -0.35 * hz), cast_shadow=False, receive_shadow=False)
+        self.springs = {}
+        for kind in ("primary", "secondary"):
+            self.springs[kind] = scene.add_line_segments(f"{root}/springs_{kind}", points=np.zeros((1, 2, 3), np.float32),
+                                                         colors=SPRING_COLORS[kind], thickness=2.5, thickness_units="screen")
+        self.dampers = {
+            part: scene.add_line_segments(f"{root}/dampers_{part}", points=np.zeros((1, 2, 3), np.float32),
+                                          colors=SPRING_COLORS["damper"], thickness=w, thickness_units="screen")
+            for part, w in (("body", 9.0), ("rod", 3.5))
+        }
+        self.labels = {
+            key: scene.add_label(f"{root}/label_{key}", text, position=(self.a, 0.0, 0.0), anchor="center-right",
+                                 font_screen_scale=0.85)
+            for key, text in geo.Exaggeration().labels().items()
+        }
+        self.trails = {"car": _Trail(scene, f"{root}/trail_car", CAR_TRAIL),
+                       "magnet": _Trail(scene, f"{root}/trail_magnet", MAGNET_TRAIL)}
 
-    def show(self, pose: Pose, exaggeration: float) -> None:
-        """Move every body to ``pose`` (call inside ``client.atomic()`` for one frame)."""
-        ex = float(exaggeration)
+    # -- moving ------------------------------------------------------------------------
+    def show(self, pose: Pose, exaggeration: float | geo.Exaggeration, *, gap0: float = geo.NOMINAL_GAP) -> None:
+        """Move every body to ``pose`` (call inside ``client.atomic()`` for one frame).
+
+        ``exaggeration``: one factor for all or per body; ``gap0`` (m) the
+        nominal gap the gap ratio and the red-near-contact colour refer to.
+        """
+        ex = geo.Exaggeration.of(exaggeration)
         boxes = geo.bodies(z_c=pose.z_c, z_f=pose.z_f, z_e=pose.z_e, z_g=pose.z_g, a=self.a, exaggeration=ex)
         for name, box in boxes.items():
             self.boxes[name].position = box.center
-        self.beam.vertices = beam_vertices(pose.z_g, self.a, ex, self.span)
-        for name, poly in geo.suspension_lines(boxes):
-            self.springs[name].points = _segments(poly)
-        car = boxes["car"]
-        self.label.position = (self.a, 0.0, car.center[2] + car.half_size[2] + 0.6)
-        if ex != self.exaggeration:
-            self.label.text = "displacements at true scale" if ex == 1 else f"displacements x{ex:g} (exaggerated)"
+        self.beam.vertices = beam_vertices(pose.z_g, self.a, ex.beam, self.span)
+        self.rails.vertices = rail_vertices(pose.z_g, self.a, ex.beam, self.span)
+        self._suspension(boxes)
+        self._place_labels(boxes, ex)
+        car, mag = boxes["car"], boxes["magnet_right"]  # the camera looks from the right (-y) side
+        self.trails["car"].push((car.center[0] - car.half_size[0], -car.half_size[1] - 0.05, car.center[2] - 0.3))
+        self.trails["magnet"].push((mag.center[0] - mag.half_size[0], mag.center[1], mag.center[2]))
+        ratio = (gap0 + pose.z_e - pose.z_g) / gap0 if gap0 > 0 else 1.0
+        near = ratio < NEAR_CONTACT
+        if near != (self.gap_ratio < NEAR_CONTACT):
+            for side in ("left", "right"):
+                self.boxes[f"magnet_{side}"].color = CONTACT_COLOR if near else geo.MAGNET_COLOR
+        self.gap_ratio = float(ratio)
         self.pose = pose
         self.exaggeration = ex
 
+    def _suspension(self, boxes: dict[str, geo.Box]) -> None:
+        coils = {"primary": [], "secondary": []}
+        bodies, rods = [], []
+        for s in geo.struts(boxes):
+            if s.kind == "damper":
+                b, t = np.asarray(s.bottom), np.asarray(s.top)
+                mid = b + np.array([0.0, 0.0, 0.4])
+                bodies.append((b, mid))
+                rods.append((b + np.array([0.0, 0.0, 0.1]), t))
+                continue
+            r = 0.07 if s.kind == "primary" else 0.12
+            coils[s.kind].append(_segments(geo.helix(s.bottom, s.top, r, turns=4 if s.kind == "primary" else 6)))
+        for kind, segs in coils.items():
+            self.springs[kind].points = np.concatenate(segs).astype(np.float32)
+        self.dampers["body"].points = np.asarray(bodies, dtype=np.float32)
+        self.dampers["rod"].points = np.asarray(rods, dtype=np.float32)
+
+    def _place_labels(self, boxes: dict[str, geo.Box], ex: geo.Exaggeration) -> None:
+        # labels to the left of each body (anchored at their right end), on the camera's (-y) side
+        car, mag, frm = boxes["car"], boxes["magnet_right"], boxes["frame_right"]
+        self.labels["car"].position = (car.center[0] - car.half_size[0] - 0.2, -car.half_size[1], car.center[2] + 0.5)
+        self.labels["magnet"].position = (mag.center[0] - mag.half_size[0] - 0.2, mag.center[1], mag.center[2] + 0.15)
+        self.labels["frame"].position = (frm.center[0] - frm.half_size[0] - 0.2, frm.center[1], frm.center[2] - 0.35)
+        xb = self.a - 7.0
+        beam_z = geo.BEAM_TOP - geo.BEAM_DEPTH - ex.beam * float(geo.beam_deflection(xb, self.pose.z_g, self.a, self.span))
+        self.labels["beam"].position = (xb, -geo.WEB_HALF_WIDTH, beam_z + 0.5)
+        if ex != self.exaggeration:
+            for key, text in ex.labels().items():
+                self.labels[key].text = text
+
+    def clear_trails(self) -> None:
+        for tr in self.trails.values():
+            tr.clear()
+
     def set_magnet_position(self, a: float) -> None:
         self.a = float(a)
+        self.clear_trails()
         self.show(self.pose, self.exaggeration)
+
 
 
 def _add_box(scene, path: str, box: geo.Box):

@@ -1,11 +1,21 @@
 """Geometry of the 3D picture shared by the dashboard scene and the rerun recordings.
 
-Pure numbers, no GUI: where the guideway beam, piers, electromagnet, magnet
-frame (bogie) and car body sit, with the papers' downward-positive
-displacements turned into the z-up world of viser and rerun and exaggerated
-by a user-chosen factor. Sizes are schematic but to scale in span (25 m, the
-Study B pier spacing) and plausible for a high-speed EMS vehicle section; they
-carry no physics.
+Pure numbers, no GUI: where the guideway beam, its reaction rails, piers,
+electromagnets, magnet frames (bogies) and car body sit, with the papers'
+downward-positive displacements turned into the z-up world of viser and rerun
+and exaggerated. Sizes are schematic but to scale in span (25 m, the Study B
+pier spacing) and plausible for a Transrapid-style section: a T-girder whose
+deck overhangs carry the reaction rails, magnets hanging under the rails, a
+C-shaped frame wrapping round the overhang's edge and the car body above the
+deck on the secondary springs. They carry no physics.
+
+Exaggeration is either one factor for every displacement (``float``, the
+recordings' form) or per body (:class:`Exaggeration`): the beam's deflection,
+the air gap's change, the frame's motion relative to the magnet and the car
+body's relative to the frame each get their own factor, and each body is
+drawn at the drawn position of the one below it plus its own exaggerated
+relative motion. The gap's factor is ``DRAWN_GAP / nominal gap``, so the
+magnet touches the rail in the picture exactly when the gap closes.
 """
 
 from __future__ import annotations
@@ -16,28 +26,55 @@ import numpy as np
 
 # world frame: x along the track, y across, z up (metres)
 SPAN = 25.0  # m, pier spacing (Study B paper, Sec. 1: "piers about 25 m apart")
-BEAM_DEPTH = 2.0  # m, assumed: box-girder depth for the picture
+BEAM_DEPTH = 2.0  # m, assumed: T-girder depth for the picture
 BEAM_WIDTH = 2.8  # m, assumed: guideway width ~3 m (Study B paper, Sec. 1)
 BEAM_TOP = 0.0  # z of the beam's top surface at rest
 PIER_HEIGHT = 6.0  # m, assumed
 PIER_WIDTH = 1.6  # m, assumed
-NOMINAL_GAP = 0.010  # m, drawn gap between beam underside and magnet at rest (delta0)
-MAGNET_HALF = (1.5, 0.25, 0.12)  # half sizes (x, y, z) of the electromagnet, m
-FRAME_HALF = (1.6, 0.35, 0.15)  # magnet frame (bogie)
-CAR_HALF = (3.0, 1.85, 1.5)  # car-body section (1/8 of a car)
-MAGNET_Y = BEAM_WIDTH / 2 - 0.1  # magnets run under the beam's side overhang
-FRAME_DROP = 0.45  # m, frame centre below the magnet centre
-CAR_CLEARANCE = 0.35  # m, car floor above the beam top
+NOMINAL_GAP = 0.010  # m, the usual EMS air gap delta0
+DRAWN_GAP = 0.20  # m, the nominal gap as drawn (between rail underside and magnet top)
 
 # beam cross-section: a deck slab on a narrower web (drawn by the dashboard and the recordings)
-DECK_DEPTH = BEAM_DEPTH * 0.35  # m, the deck slab reaches down to the magnets' reaction rail
-WEB_HALF_WIDTH = 0.65  # m, assumed: the web is narrower than the deck so magnets and frames fit under it
-BEAM_COLOR = (176, 182, 190)
+DECK_DEPTH = 0.6  # m, the deck's overhangs carry the reaction rails on their underside
+WEB_HALF_WIDTH = 0.6  # m, assumed: the web is narrower than the deck so magnets and frames fit under it
+BEAM_COLOR = (214, 212, 204)  # concrete
+
+# reaction rail (stator pack) under each overhang, bending with the beam
+RAIL_Y = 1.08  # m, centre |y|
+RAIL_HALF_WIDTH = 0.28
+RAIL_DEPTH = 0.10
+RAIL_COLOR = (72, 78, 90)
+RAIL_UNDER = BEAM_TOP - DECK_DEPTH - RAIL_DEPTH  # z of the rails' underside at rest
+
+MAGNET_Y = RAIL_Y  # magnets run under the rails
+MAGNET_HALF = (1.5, 0.25, 0.12)  # half sizes (x, y, z) of the electromagnet, m
+PRIMARY_LENGTH = 0.22  # m, magnet underside to frame bar top
+FRAME_HALF = (1.6, 0.42, 0.08)  # magnet frame's lower bar (bogie), under the magnet
+FRAME_Y = 1.20  # m, centre |y| of the lower bar
+ARM_Y = 1.57  # m, |y| of the frame's vertical arm outside the deck edge
+ARM_HALF_X, ARM_HALF_Y = 0.35, 0.07
+ARM_TOP = BEAM_TOP + 0.15  # m, the arm reaches above the deck; the secondary springs sit on it
+CAR_HALF = (3.0, 1.9, 1.3)  # car-body section (its cabin box; skirts hang below, see static/)
+CAR_CLEARANCE = 0.9  # m, car floor above the beam top (the secondary springs' length at rest)
+ARM_X = (-1.2, 1.2)  # x offsets of the frame's two C-arms per side; each carries a secondary spring and a damper
+SPRING_DX, DAMPER_DX = -0.13, 0.16  # on each arm
+PRIMARY_X = (-0.9, 0.9)
+
+MAGNET_COLOR = (192, 78, 58)
+FRAME_COLOR = (62, 102, 166)
+CAR_COLOR = (236, 238, 242)
+PIER_COLOR = (150, 150, 146)
 
 # exaggeration of the drawn displacements (dashboard and recordings)
 DRAWN_DISPLACEMENT = 0.4  # m: the automatic exaggeration draws the largest displacement about this large
+DRAWN_FRAME = 0.08  # m: largest drawn frame motion relative to the magnet (the primary springs are short)
 EXAGGERATION_MIN, EXAGGERATION_MAX = 1.0, 500.0
 ROUND_EXAGGERATIONS = (1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0, 500.0)
+
+MAGNET_Z0 = RAIL_UNDER - DRAWN_GAP - MAGNET_HALF[2]  # magnet centre at rest
+FRAME_Z0 = MAGNET_Z0 - MAGNET_HALF[2] - PRIMARY_LENGTH - FRAME_HALF[2]
+FRAME_DROP = MAGNET_Z0 - FRAME_Z0  # m, frame bar centre below the magnet centre
+CAR_Z0 = BEAM_TOP + CAR_CLEARANCE + CAR_HALF[2]
 
 
 @dataclass(frozen=True)
@@ -48,6 +85,39 @@ class Box:
     center: tuple[float, float, float]
     half_size: tuple[float, float, float]
     color: tuple[int, int, int]
+
+
+@dataclass(frozen=True)
+class Exaggeration:
+    """Per-body drawing factors (dimensionless, >= 1).
+
+    ``beam``: the beam's deflection; ``gap``: the air gap's change (the
+    magnet relative to the rail); ``frame``: the frame relative to the
+    magnet; ``car``: the car body relative to the frame.
+    """
+
+    beam: float = 1.0
+    gap: float = 1.0
+    frame: float = 1.0
+    car: float = 1.0
+
+    @classmethod
+    def uniform(cls, factor: float) -> Exaggeration:
+        f = float(factor)
+        return cls(beam=f, gap=f, frame=f, car=f)
+
+    @classmethod
+    def of(cls, exaggeration: float | Exaggeration) -> Exaggeration:
+        return exaggeration if isinstance(exaggeration, Exaggeration) else cls.uniform(exaggeration)
+
+    def labels(self) -> dict[str, str]:
+        """Short texts drawn beside each body: what is exaggerated and by how much."""
+        return {
+            "beam": f"beam bending x{self.beam:g}",
+            "magnet": f"magnet: gap x{self.gap:g}",
+            "frame": f"frame x{self.frame:g} (vs magnet)",
+            "car": f"car body x{self.car:g} (vs frame)",
+        }
 
 
 def beam_section() -> np.ndarray:
@@ -63,6 +133,34 @@ def beam_section() -> np.ndarray:
     ])
 
 
+def rail_sections() -> list[np.ndarray]:
+    """The two reaction rails' cross-sections (4, 2) each: (y, z) offsets from the beam's top centre."""
+    out = []
+    for side in (1.0, -1.0):
+        y0, y1 = sorted((side * (RAIL_Y - RAIL_HALF_WIDTH), side * (RAIL_Y + RAIL_HALF_WIDTH)))
+        z0, z1 = -DECK_DEPTH - RAIL_DEPTH, -DECK_DEPTH
+        out.append(np.array([(y0, z1), (y0, z0), (y1, z0), (y1, z1)]))
+    return out
+
+
+def _round_factor(peak: float, drawn: float) -> float:
+    """The largest round factor that draws ``peak`` at most ``drawn`` (1 for no motion)."""
+    if not np.isfinite(peak) or peak <= 0:
+        return 1.0
+    fits = [x for x in ROUND_EXAGGERATIONS if x * peak <= drawn]
+    return float(np.clip(max(fits, default=EXAGGERATION_MIN), EXAGGERATION_MIN, EXAGGERATION_MAX))
+
+
+def _peak(arrays) -> float:
+    peak = 0.0
+    for arr in arrays:
+        a = np.asarray(arr, dtype=float)
+        a = a[np.isfinite(a)]
+        if a.size:
+            peak = max(peak, float(np.max(np.abs(a))))
+    return peak
+
+
 def auto_exaggeration(displacements) -> float:
     """The round factor that draws the largest displacement about :data:`DRAWN_DISPLACEMENT` large.
 
@@ -71,21 +169,47 @@ def auto_exaggeration(displacements) -> float:
     draws the peak ``|displacement|`` at most ``DRAWN_DISPLACEMENT``, so never
     below :data:`EXAGGERATION_MIN`; all-zero displacements give 1 (true scale).
     """
-    peak = 0.0
-    for arr in displacements:
-        a = np.asarray(arr, dtype=float)
-        a = a[np.isfinite(a)]
-        if a.size:
-            peak = max(peak, float(np.max(np.abs(a))))
-    if peak <= 0:
-        return 1.0
-    fits = [x for x in ROUND_EXAGGERATIONS if x * peak <= DRAWN_DISPLACEMENT]
-    return float(np.clip(max(fits, default=EXAGGERATION_MIN), EXAGGERATION_MIN, EXAGGERATION_MAX))
+    return _round_factor(_peak(displacements), DRAWN_DISPLACEMENT)
 
 
-def _up(displacement_down: float, exaggeration: float) -> float:
-    """Papers' downward-positive displacement (m) to an exaggerated z-up offset."""
-    return -float(displacement_down) * float(exaggeration)
+def gap_exaggeration(gap0: float = NOMINAL_GAP) -> float:
+    """The gap's factor: the nominal gap ``gap0`` (m) drawn :data:`DRAWN_GAP` large (contact is contact)."""
+    return float(DRAWN_GAP / gap0) if gap0 > 0 else 1.0
+
+
+def auto_exaggerations(z_c, z_f, z_e, z_g, gap0: float = NOMINAL_GAP) -> Exaggeration:
+    """Per-body factors that keep every body on screen and its motion readable.
+
+    The beam's deflection is drawn up to :data:`DRAWN_DISPLACEMENT`, the
+    frame's motion relative to the magnet up to :data:`DRAWN_FRAME` and the
+    car body's relative to the frame up to :data:`DRAWN_DISPLACEMENT` (round
+    factors, 1 for no motion); the gap's factor is :func:`gap_exaggeration`.
+    """
+    z_c, z_f, z_e, z_g = (np.asarray(v, dtype=float) for v in (z_c, z_f, z_e, z_g))
+    return Exaggeration(
+        beam=_round_factor(_peak([z_g]), DRAWN_DISPLACEMENT),
+        gap=gap_exaggeration(gap0),
+        frame=_round_factor(_peak([z_f - z_e]), DRAWN_FRAME),
+        car=_round_factor(_peak([z_c - z_f]), DRAWN_DISPLACEMENT),
+    )
+
+
+def drawn_offsets(z_c: float, z_f: float, z_e: float, z_g: float,
+                  exaggeration: float | Exaggeration) -> dict[str, float]:
+    """Drawn upward offsets (m) of the beam at the magnet, magnet, frame and car body.
+
+    Each body sits at the drawn place of the one below it plus its own
+    relative motion times its factor: ``beam = -ex.beam z_g``, ``magnet =
+    beam - ex.gap (z_e - z_g)``, ``frame = magnet - ex.frame (z_f - z_e)``,
+    ``car = frame - ex.car (z_c - z_f)``. One factor for all gives each body
+    its absolute displacement times that factor.
+    """
+    ex = Exaggeration.of(exaggeration)
+    beam = -ex.beam * float(z_g)
+    magnet = beam - ex.gap * (float(z_e) - float(z_g))
+    frame = magnet - ex.frame * (float(z_f) - float(z_e))
+    car = frame - ex.car * (float(z_c) - float(z_f))
+    return {"beam": beam, "magnet": magnet, "frame": frame, "car": car}
 
 
 def beam_deflection(x: np.ndarray, z_g_at_a: float, a: float, span: float = SPAN) -> np.ndarray:
@@ -105,17 +229,17 @@ def beam_deflection(x: np.ndarray, z_g_at_a: float, a: float, span: float = SPAN
 def beam_centerline(z_g_at_a: float, a: float, exaggeration: float, span: float = SPAN, n: int = 41) -> np.ndarray:
     """Points (n, 3) of the beam's top-centre line, deflected and exaggerated."""
     x = np.linspace(0.0, span, n)
-    z = BEAM_TOP + np.array([_up(d, exaggeration) for d in beam_deflection(x, z_g_at_a, a, span)])
+    z = BEAM_TOP - float(exaggeration) * beam_deflection(x, z_g_at_a, a, span)
     return np.column_stack([x, np.zeros(n), z])
 
 
-def piers(span: float = SPAN) -> list[Box]:
+def piers(span: float = SPAN, spans: int = 1) -> list[Box]:
+    """Piers under ``spans`` spans: the elastic one ``[0, span]`` in the middle, rigid neighbours either side."""
     hz = PIER_HEIGHT / 2
     zc = BEAM_TOP - BEAM_DEPTH - hz
-    return [
-        Box(f"pier_{i}", (x, 0.0, zc), (PIER_WIDTH / 2, PIER_WIDTH / 2, hz), (150, 150, 150))
-        for i, x in enumerate((0.0, span))
-    ]
+    first = -((spans - 1) // 2)
+    xs = [(first + i) * span for i in range(spans + 1)]
+    return [Box(f"pier_{i}", (x, 0.0, zc), (PIER_WIDTH / 2, PIER_WIDTH / 2, hz), PIER_COLOR) for i, x in enumerate(xs)]
 
 
 def bodies(
@@ -124,48 +248,68 @@ def bodies(
     z_e: float = 0.0,
     z_g: float = 0.0,
     a: float = SPAN / 2,
-    exaggeration: float = 1.0,
+    exaggeration: float | Exaggeration = 1.0,
 ) -> dict[str, Box]:
     """Moving bodies for the given displacements (downward positive, m).
 
     ``z_e`` is the magnet's absolute displacement and ``z_g`` the beam's at
     the magnet position ``a`` (Study A: rigid guideway, so ``z_g = 0`` and
-    ``z_e = s``). Each body's drawn offset is its displacement times
-    ``exaggeration``; the drawn gap is therefore ``NOMINAL_GAP + (z_e - z_g)
-    * exaggeration``.
+    ``z_e = s``). Drawn offsets are :func:`drawn_offsets`; the drawn gap is
+    ``DRAWN_GAP + magnet offset - beam offset``. Each side has a magnet, the
+    frame's lower bar under it and the frame's arm outside the deck edge.
     """
-    ex = exaggeration
-    beam_under = BEAM_TOP - DECK_DEPTH  # underside of the side overhang
-    magnet_z0 = beam_under - NOMINAL_GAP - MAGNET_HALF[2]
-    frame_z0 = magnet_z0 - FRAME_DROP
-    car_z0 = BEAM_TOP + CAR_CLEARANCE + CAR_HALF[2]
+    off = drawn_offsets(z_c, z_f, z_e, z_g, exaggeration)
+    arm_bottom = FRAME_Z0 - FRAME_HALF[2]
+    arm_zc, arm_hz = (arm_bottom + ARM_TOP) / 2, (ARM_TOP - arm_bottom) / 2
     out = {}
-    for side, y in (("left", MAGNET_Y), ("right", -MAGNET_Y)):
-        out[f"magnet_{side}"] = Box(f"magnet_{side}", (a, y, magnet_z0 + _up(z_e, ex)), MAGNET_HALF, (200, 60, 50))
-        out[f"frame_{side}"] = Box(f"frame_{side}", (a, y, frame_z0 + _up(z_f, ex)), FRAME_HALF, (70, 110, 190))
-    out["car"] = Box("car", (a, 0.0, car_z0 + _up(z_c, ex)), CAR_HALF, (235, 235, 240))
+    for side, s in (("left", 1.0), ("right", -1.0)):
+        out[f"magnet_{side}"] = Box(f"magnet_{side}", (a, s * MAGNET_Y, MAGNET_Z0 + off["magnet"]), MAGNET_HALF, MAGNET_COLOR)
+        out[f"frame_{side}"] = Box(f"frame_{side}", (a, s * FRAME_Y, FRAME_Z0 + off["frame"]), FRAME_HALF, FRAME_COLOR)
+        for i, dx in enumerate(ARM_X):
+            out[f"frame_{side}_arm_{i}"] = Box(f"frame_{side}_arm_{i}", (a + dx, s * ARM_Y, arm_zc + off["frame"]),
+                                               (ARM_HALF_X, ARM_HALF_Y, arm_hz), FRAME_COLOR)
+    out["car"] = Box("car", (a, 0.0, CAR_Z0 + off["car"]), CAR_HALF, CAR_COLOR)
+    return out
+
+
+@dataclass(frozen=True)
+class Strut:
+    """One suspension element between two bodies: ``kind`` is "primary", "secondary" or "damper"."""
+
+    name: str
+    kind: str
+    bottom: tuple[float, float, float]
+    top: tuple[float, float, float]
+
+
+def struts(boxes: dict[str, Box]) -> list[Strut]:
+    """Primary springs (magnet to frame bar), secondary springs and dampers (frame arm to car floor)."""
+    out = []
+    car = boxes["car"]
+    car_floor = car.center[2] - car.half_size[2]
+    for side in ("left", "right"):
+        mag, frm = boxes[f"magnet_{side}"], boxes[f"frame_{side}"]
+        x, y = mag.center[0], mag.center[1]
+        for i, dx in enumerate(PRIMARY_X):
+            out.append(Strut(f"primary_{side}_{i}", "primary", (x + dx, y, frm.center[2] + frm.half_size[2]),
+                             (x + dx, y, mag.center[2] - mag.half_size[2])))
+        for i in range(len(ARM_X)):
+            arm = boxes[f"frame_{side}_arm_{i}"]
+            xa, ya, top = arm.center[0], arm.center[1], arm.center[2] + arm.half_size[2]
+            out.append(Strut(f"secondary_{side}_{i}", "secondary", (xa + SPRING_DX, ya, top), (xa + SPRING_DX, ya, car_floor)))
+            out.append(Strut(f"damper_{side}_{i}", "damper", (xa + DAMPER_DX, ya, top), (xa + DAMPER_DX, ya, car_floor)))
     return out
 
 
 def suspension_lines(boxes: dict[str, Box]) -> list[tuple[str, np.ndarray]]:
-    """Spring polylines: primary (magnet-frame) and secondary (frame-car body).
+    """Spring polylines: primary (magnet-frame) and secondary (frame-car body), all of one length.
 
-    Returns ``(name, points (k, 3))`` zig-zags between the bodies' faces.
+    Returns ``(name, points (k, 3))`` zig-zags between the bodies' faces
+    (the recordings draw these; the dashboard draws coils and dampers from
+    :func:`struts`).
     """
-    out = []
-    car = boxes["car"]
-    for side in ("left", "right"):
-        mag = boxes[f"magnet_{side}"]
-        frm = boxes[f"frame_{side}"]
-        x, y = mag.center[0], mag.center[1]
-        top = mag.center[2] - mag.half_size[2]
-        bot = frm.center[2] + frm.half_size[2]
-        out.append((f"primary_{side}", zigzag(x, y, bot, top, 0.08)))
-        car_bottom = car.center[2] - car.half_size[2]
-        # secondary spring runs from the frame's outer end up to the car floor
-        ys = y + np.sign(y) * 0.25
-        out.append((f"secondary_{side}", zigzag(x, ys, frm.center[2], car_bottom, 0.12)))
-    return out
+    return [(s.name, zigzag(s.bottom[0], s.bottom[1], s.bottom[2], s.top[2], 0.08 if s.kind == "primary" else 0.12))
+            for s in struts(boxes) if s.kind != "damper"]
 
 
 def zigzag(x: float, y: float, z0: float, z1: float, width: float, turns: int = 6) -> np.ndarray:
@@ -175,3 +319,14 @@ def zigzag(x: float, y: float, z0: float, z1: float, width: float, turns: int = 
     dx = np.zeros(n + 2)
     dx[1:-1] = width * np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
     return np.column_stack([x + dx, np.full(n + 2, y), z])
+
+
+def helix(bottom, top, radius: float, turns: int = 5, per_turn: int = 10) -> np.ndarray:
+    """A vertical coil spring (points (turns * per_turn + 3, 3)) from ``bottom`` to ``top``, straight ends."""
+    x, y, z0 = (float(v) for v in bottom)
+    z1 = float(top[2])
+    n = turns * per_turn + 1
+    th = np.linspace(0.0, 2 * np.pi * turns, n)
+    zz = np.linspace(z0, z1, n + 2)[1:-1]
+    coil = np.column_stack([x + radius * np.cos(th), y + radius * np.sin(th), zz])
+    return np.vstack([[x + radius, y, z0], coil, [x + radius, y, z1]])

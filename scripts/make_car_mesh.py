@@ -1,9 +1,9 @@
 """Write ``static/car_section.obj``: the car-body section drawn in the 3D scene.
 
 A straight 1/8-car section of a high-speed EMS vehicle: a cabin with a
-rounded roof over the guideway and two skirts that reach down around the
-beam's overhang, where the magnet frames run (the real vehicle wraps around
-the beam). The cabin's bounding box is the car box of
+rounded roof over the guideway and two short aprons outside the magnet
+frames' arms (the real vehicle's skirts wrap around the beam and hide the
+suspension; here it stays visible). The cabin's bounding box is the car box of
 :mod:`maglev.geometry` (centre at the origin, half sizes ``CAR_HALF``); the
 skirts hang below it. Schematic, no physics.
 
@@ -23,8 +23,8 @@ sys.path.insert(0, str(ROOT))
 from maglev import geometry as geo  # noqa: E402
 
 HX, HY, HZ = geo.CAR_HALF
-SKIRT_IN = 1.72  # |y| of the skirts' inner face, m (outside the secondary springs at |y| = 1.55)
-SKIRT_DEPTH = 3.0  # m below the cabin floor (the floor is at z = -HZ in the local frame)
+SKIRT_IN = 1.74  # |y| of the skirts' inner face, m (outside the frames' arms, which end at |y| = 1.64)
+SKIRT_DEPTH = 0.35  # m below the cabin floor: a short apron, so the springs, frames and magnets show below
 
 
 def cabin_profile(n_arc: int = 14) -> np.ndarray:

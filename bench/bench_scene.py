@@ -1,0 +1,116 @@
+"""Frame rate of the 3D scene in a real headless Chromium (software WebGL, SwiftShader).
+
+Opens the dashboard with the animation playing and counts, over a few
+seconds, the browser's animation frames in which WebGL drew something (a
+``clear`` of the canvas: three.js clears once per render). The baseline, in
+the same page, is the same count with the animation paused (the viewer then
+redraws only when something changes). Reported: rendered frames per second
+while playing, at 1500x940 and 1024x768, for both studies.
+
+    python bench/bench_scene.py [--seconds 5] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from bench._common import machine_info  # noqa: E402
+from tests.support import browser as B  # noqa: E402
+
+TARGET_FPS = 20.0
+VIEWPORTS = ((1500, 940), (1024, 768))
+
+#: counts WebGL clears; every animation frame notes whether one happened since the last
+COUNT_RENDERS_JS = """
+(() => {
+  window.__maglevClears = 0;
+  const wrap = (proto) => {
+    if (!proto || proto.__maglevWrapped) return;
+    const clear = proto.clear;
+    proto.clear = function (...args) { window.__maglevClears += 1; return clear.apply(this, args); };
+    proto.__maglevWrapped = true;
+  };
+  wrap(window.WebGLRenderingContext && WebGLRenderingContext.prototype);
+  wrap(window.WebGL2RenderingContext && WebGL2RenderingContext.prototype);
+})();
+"""
+
+MEASURE_JS = """
+(ms) => new Promise((resolve) => {
+  let last = window.__maglevClears, rendered = 0, ticks = 0;
+  const t0 = performance.now();
+  const tick = () => {
+    ticks += 1;
+    if (window.__maglevClears !== last) { rendered += 1; last = window.__maglevClears; }
+    const dt = performance.now() - t0;
+    if (dt < ms) requestAnimationFrame(tick);
+    else resolve({fps: rendered * 1000 / dt, raf: ticks * 1000 / dt});
+  };
+  requestAnimationFrame(tick);
+})
+"""
+
+
+def measure(page, session, seconds: float) -> dict:
+    """Rendered frames per second while playing and while paused (the baseline)."""
+    anim = session.animator
+    if not anim.playing:
+        anim.toggle_play()
+    page.wait_for_timeout(1500)
+    playing = page.evaluate(MEASURE_JS, seconds * 1000)
+    anim.toggle_play()
+    page.wait_for_timeout(800)
+    paused = page.evaluate(MEASURE_JS, seconds * 1000)
+    return {"playing_fps": round(playing["fps"], 1), "paused_fps": round(paused["fps"], 1),
+            "raf_per_s": round(playing["raf"], 1), "frames_sent": anim.frames}
+
+
+def run(seconds: float) -> list[dict]:
+    from playwright.sync_api import sync_playwright
+
+    rows = []
+    with B.running_dashboard(autoplay=True) as dash, sync_playwright() as pw:
+        browser = B.launch(pw)
+        for w, h in VIEWPORTS:
+            page = browser.new_page(viewport={"width": w, "height": h})
+            page.add_init_script(COUNT_RENDERS_JS)
+            page.set_default_timeout(60_000)
+            page.goto(f"http://127.0.0.1:{dash.port}")
+            page.get_by_role("button", name="A - Lift").wait_for()
+            page.evaluate("1")
+            B.wait_for_plot(page, "First-harmonic amplitude", min_points=3, timeout=60)
+            session = dash.sessions[max(dash.sessions)]
+            for study, button in (("A", "A - Lift"), ("B", "B - Guideway")):
+                session.open(button)
+                page.wait_for_timeout(3000)
+                rows.append({"viewport": f"{w}x{h}", "study": study, **measure(page, session, seconds)})
+            page.close()
+        browser.close()
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=5.0, help="measuring time per case")
+    ap.add_argument("--json", help="write the results here")
+    args = ap.parse_args(argv)
+    info = machine_info()
+    print(" ".join(f"{k}={v}" for k, v in info.items()))
+    rows = run(args.seconds)
+    print(f"{'viewport':>10} {'study':>5} {'fps playing':>12} {'fps paused':>11} {'ratio':>6}  target >= {TARGET_FPS:g}")
+    for r in rows:
+        ratio = r["playing_fps"] / r["paused_fps"] if r["paused_fps"] > 0 else float("inf")
+        ok = "ok" if r["playing_fps"] >= TARGET_FPS else "BELOW"
+        print(f"{r['viewport']:>10} {r['study']:>5} {r['playing_fps']:>12.1f} {r['paused_fps']:>11.1f} {ratio:>6.1f}  {ok}")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"machine": info, "rows": rows}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
