@@ -281,6 +281,7 @@ class Animator:
         tr = self.track()
         if tr is None:
             return
+        self.scene.set_rigid_guideway(not np.any(np.asarray(tr.z_g)))
         with self._lock:
             one = self._user_one.get(self._active, auto_exaggeration(tr))
             body = replace(auto_exaggerations(tr), **self._user_body.get(self._active, {}))
@@ -303,9 +304,9 @@ class Animator:
     def _update_ex_note(self) -> None:
         ex = self.factors()
         if self.ex_mode.value == ONE_FACTOR:
-            text = f"**Every displacement drawn x{ex.beam:g}.**"
+            text = f"**Displacements exaggerated x{ex.beam:g}**, every body alike."
         else:
-            text = (f"**Drawn exaggerated, per body** (factor beside each): the gap x{ex.gap:g} so the magnet "
+            text = (f"**Displacements exaggerated per body** (factor beside each): the gap x{ex.gap:g} so the magnet "
                     "touches the rail when the gap closes; each body moves with the one below it plus its own "
                     "exaggerated motion.")
         if self.active == "lift":

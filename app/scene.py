@@ -140,7 +140,7 @@ def camera_view(preset: str, a: float, car_offset: float = 0.0) -> tuple[tuple[f
     """
     zc = geo.BEAM_TOP + 0.4  # between the magnets and the roof
     views = {
-        "opening": ((a + 15.0, -18.0, 2.6), (a - 1.0, 0.0, zc - 0.9)),
+        "opening": ((a + 23.0, -28.0, 4.0), (a - 1.5, 0.0, zc - 1.0)),
         "side": ((a, -24.0, -0.4), (a, 0.0, zc)),
         "section": ((a - 15.0, -8.5, -1.4), (a, 0.0, zc - 0.2)),
         "follow": ((a + 5.0, -15.0, 1.5 + car_offset), (a, 0.0, zc + car_offset)),
@@ -193,6 +193,7 @@ class VehicleScene:
         self.pose = Pose()
         self.exaggeration = geo.Exaggeration()
         self.gap_ratio = 1.0  # drawn gap / nominal gap of the last frame
+        self.rigid_guideway = False
         self.show(self.pose, 1.0)
 
     # -- building ------------------------------------------------------------------
@@ -317,8 +318,20 @@ class VehicleScene:
         beam_z = geo.BEAM_TOP - geo.BEAM_DEPTH - ex.beam * float(geo.beam_deflection(xb, self.pose.z_g, self.a, self.span))
         self.labels["beam"].position = (xb, -geo.WEB_HALF_WIDTH, beam_z + 0.5)
         if ex != self.exaggeration:
-            for key, text in ex.labels().items():
+            self._label_texts(ex)
+
+    def _label_texts(self, ex: geo.Exaggeration) -> None:
+        texts = ex.labels()
+        if self.rigid_guideway:
+            texts["beam"] = "rigid guideway (no bending)"
+        for key, text in texts.items():
+            if self.labels[key].text != text:
                 self.labels[key].text = text
+
+    def set_rigid_guideway(self, rigid: bool) -> None:
+        """Say "rigid guideway" beside the beam instead of its exaggeration (Study A)."""
+        self.rigid_guideway = bool(rigid)
+        self._label_texts(self.exaggeration)
 
     def clear_trails(self) -> None:
         for tr in self.trails.values():
