@@ -1,4 +1,4 @@
-"""Animation of the 3D scene: one background thread per client at ~30 fps.
+"""Animation of the 3D scene: one background thread per client at 25 frames per second.
 
 Each study hands the animator a :class:`Track` (sampled displacements over
 time); the animator shows the track of the study whose panel is open. Speed 1
@@ -27,7 +27,7 @@ from maglev import geometry as geo
 
 from .scene import Pose, VehicleScene, camera_view, frame_camera
 
-FPS = 30.0
+FPS = 25.0  # frames sent per second: above the 20 fps target, below what software WebGL redraws
 CURSOR_HZ = 10.0  # time slider, gap gauge and time-cursor callbacks
 EX_MIN, EX_MAX = geo.EXAGGERATION_MIN, geo.EXAGGERATION_MAX
 PER_BODY, ONE_FACTOR = "per body (auto)", "one factor"

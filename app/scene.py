@@ -12,6 +12,7 @@ the magnet show their recent motion and the magnet turns red near contact.
 
 from __future__ import annotations
 
+import os
 from collections import deque
 from dataclasses import dataclass
 
@@ -32,9 +33,13 @@ CONTACT_COLOR = (235, 30, 30)
 CAR_TRAIL, MAGNET_TRAIL = (40, 90, 170), (200, 60, 40)
 TRAIL_POINTS = 40  # frames kept in a trail
 TRAIL_STEP = 0.09  # m per frame: trails stream backwards along the track like a pen recorder
+LABEL_STEP = 0.03  # m: labels follow their bodies in steps of this size
 NEAR_CONTACT = 0.25  # gap / nominal gap below which the magnet is drawn red
 CAMERA_PRESETS = ("opening", "side", "section", "follow")
 CAMERA_FOV = float(np.radians(40.0))  # vertical
+# three.js toon shading is a fraction of the physically based material's cost per pixel in software
+# WebGL, and with flat colours and flat shading it reads the same
+MATERIAL = os.environ.get("MAGLEV_SCENE_MATERIAL", "toon5")
 
 
 @dataclass(frozen=True)
@@ -92,6 +97,33 @@ def rail_vertices(z_g: float, a: float, exaggeration: float, span: float = geo.S
     line = geo.beam_centerline(z_g, a, exaggeration, span=span, n=BEAM_SECTIONS)
     line[:, 0] += x0
     return np.vstack([_sweep(r, line) for r in _RAILS])
+
+
+_BOX_FACES = np.array([
+    (0, 2, 1), (0, 3, 2), (4, 5, 6), (4, 6, 7), (0, 1, 5), (0, 5, 4),
+    (1, 2, 6), (1, 6, 5), (2, 3, 7), (2, 7, 6), (3, 0, 4), (3, 4, 7),
+], dtype=np.uint32)
+
+
+def box_mesh(boxes: list[geo.Box]) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and outward-facing triangles of several boxes merged into one mesh."""
+    items = []
+    for b in boxes:
+        c, h = np.asarray(b.center), np.asarray(b.half_size)
+        corners = np.array([(-1, -1, -1), (1, -1, -1), (1, 1, -1), (-1, 1, -1),
+                            (-1, -1, 1), (1, -1, 1), (1, 1, 1), (-1, 1, 1)], dtype=float)
+        items.append((c + corners * h, _BOX_FACES))
+    return merge_meshes(items)
+
+
+def merge_meshes(items) -> tuple[np.ndarray, np.ndarray]:
+    """One mesh from ``(vertices, faces)`` pairs (faces re-indexed)."""
+    verts, faces, n = [], [], 0
+    for v, f in items:
+        verts.append(np.asarray(v, dtype=np.float32))
+        faces.append(np.asarray(f, dtype=np.uint32) + n)
+        n += len(v)
+    return np.vstack(verts), np.vstack(faces).astype(np.uint32)
 
 
 def load_obj(name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -169,7 +201,7 @@ class _Trail:
 
     def push(self, point) -> None:
         self.history.append(tuple(float(v) for v in point))
-        if len(self.history) < 2:
+        if len(self.history) < 2 or len(self.history) % 2:  # redrawn every other frame: half the messages
             return
         pts = np.array(self.history)[::-1]
         pts[:, 0] -= TRAIL_STEP * np.arange(len(pts))
@@ -194,6 +226,8 @@ class VehicleScene:
         self.exaggeration = geo.Exaggeration()
         self.gap_ratio = 1.0  # drawn gap / nominal gap of the last frame
         self.rigid_guideway = False
+        self._drawn_beam, self._drawn_a = None, None
+        self.boxes: dict[str, geo.Box] = {}  # the bodies as last drawn (world frame)
         self.show(self.pose, 1.0)
 
     # -- building ------------------------------------------------------------------
@@ -203,54 +237,60 @@ class VehicleScene:
         scene.configure_environment_map(None)
         scene.configure_default_lights(enabled=False, cast_shadow=False)
         scene.add_light_hemisphere(f"{root}/sky", sky_color=(255, 255, 255), ground_color=(140, 136, 126), intensity=1.3)
-        scene.add_light_ambient(f"{root}/fill", intensity=0.35)
         scene.add_light_directional(f"{root}/sun", intensity=2.0, wxyz=_look_down(), cast_shadow=False)
         ground_z = geo.BEAM_TOP - geo.BEAM_DEPTH - geo.PIER_HEIGHT
-        scene.add_box(f"{root}/ground", color=GROUND_COLOR, dimensions=(200.0, 90.0, 0.1),
-                      position=(self.span / 2, 0.0, ground_z - 0.05), cast_shadow=False, receive_shadow=False)
+        self.ground = scene.add_box(f"{root}/ground", color=GROUND_COLOR, dimensions=(200.0, 90.0, 0.1),
+                      position=(self.span / 2, 0.0, ground_z - 0.05), material=MATERIAL, cast_shadow=False, receive_shadow=False)
 
     def _guideway(self, scene) -> None:
         root, span = self.root, self.span
+        mesh = {"flat_shading": True, "side": "double", "cast_shadow": False, "receive_shadow": False, "material": MATERIAL}
+        # static parts merged into one mesh per colour: software WebGL pays per draw call
+        parts = []
         for pier in geo.piers(span, spans=3):
-            _add_box(scene, f"{root}/{pier.name}", pier)
-            cap = geo.Box(pier.name, (pier.center[0], 0.0, geo.BEAM_TOP - geo.BEAM_DEPTH - 0.2),
-                          (pier.half_size[0] * 1.15, geo.WEB_HALF_WIDTH + 0.25, 0.2), pier.color)
-            _add_box(scene, f"{root}/{pier.name}_cap", cap)
-        mesh = {"flat_shading": True, "side": "double", "cast_shadow": False, "receive_shadow": False}
-        for i, x0 in enumerate((-span, span)):  # the rigid neighbouring spans
-            v = beam_vertices(0.0, self.a, 1.0, span)
-            v[:, 0] += x0
-            scene.add_mesh_simple(f"{root}/beam_fixed_{i}", vertices=v, faces=BEAM_FACES, color=geo.BEAM_COLOR, **mesh)
-            scene.add_mesh_simple(f"{root}/rail_fixed_{i}", vertices=rail_vertices(0.0, self.a, 1.0, span, x0),
-                                  faces=RAIL_FACES, color=geo.RAIL_COLOR, **mesh)
+            parts += [pier, geo.Box(pier.name, (pier.center[0], 0.0, geo.BEAM_TOP - geo.BEAM_DEPTH - 0.2),
+                                    (pier.half_size[0] * 1.15, geo.WEB_HALF_WIDTH + 0.25, 0.2), pier.color)]
+        v, f = box_mesh(parts)
+        scene.add_mesh_simple(f"{root}/piers", vertices=v, faces=f, color=geo.PIER_COLOR, **mesh)
+        beams, rails = [], []
+        for x0 in (-span, span):  # the rigid neighbouring spans
+            b = beam_vertices(0.0, self.a, 1.0, span)
+            b[:, 0] += x0
+            beams.append((b, BEAM_FACES))
+            rails.append((rail_vertices(0.0, self.a, 1.0, span, x0), RAIL_FACES))
+        for name, color, items in (("beams_fixed", geo.BEAM_COLOR, beams), ("rails_fixed", geo.RAIL_COLOR, rails)):
+            v, f = merge_meshes(items)
+            scene.add_mesh_simple(f"{root}/{name}", vertices=v, faces=f, color=color, **mesh)
         self.beam = scene.add_mesh_simple(f"{root}/beam", vertices=beam_vertices(0.0, self.a, 1.0, span),
                                           faces=BEAM_FACES, color=geo.BEAM_COLOR, **mesh)
         self.rails = scene.add_mesh_simple(f"{root}/rails", vertices=rail_vertices(0.0, self.a, 1.0, span),
                                            faces=RAIL_FACES, color=geo.RAIL_COLOR, **mesh)
 
     def _vehicle(self, scene) -> None:
+        """The moving groups (magnets, frames, car body) as one mesh each, vertices relative to (a, 0, 0)."""
         root = self.root
-        self.boxes = {}
+        mesh = {"flat_shading": True, "cast_shadow": False, "receive_shadow": False, "material": MATERIAL}
+        rest = geo.bodies(a=0.0)
+        self.groups = {}
+        for group, color in (("magnet", geo.MAGNET_COLOR), ("frame", geo.FRAME_COLOR)):
+            v, f = box_mesh([b for name, b in rest.items() if name.startswith(group)])
+            self.groups[group] = scene.add_mesh_simple(f"{root}/{group}s", vertices=v, faces=f, color=color,
+                                                       position=(self.a, 0.0, 0.0), **mesh)
+        car = rest["car"]
         car_v, car_f = load_obj(CAR_MESH)
-        for name, box in geo.bodies(a=self.a).items():
-            if name != "car":
-                self.boxes[name] = _add_box(scene, f"{root}/{name}", box)
-                continue
-            # a section mesh (static/): cabin and short skirts, the suspension shows below
-            self.boxes[name] = scene.add_mesh_simple(
-                f"{root}/car", vertices=car_v, faces=car_f, color=box.color, opacity=None,
-                flat_shading=True, side="front", position=box.center, cast_shadow=False, receive_shadow=False,
-            )
-            hx, hy, hz = box.half_size
-            for side, s in (("left", 1.0), ("right", -1.0)):  # children move with the car body
-                scene.add_box(f"{root}/car/window_{side}", color=WINDOW_COLOR, dimensions=(2 * hx * 0.92, 0.02, 0.5),
-                              position=(0.0, s * (hy + 0.005), 0.35 * hz), cast_shadow=False, receive_shadow=False)
-                scene.add_box(f"{root}/car/stripe_{side}", color=STRIPE_COLOR, dimensions=(2 * hx * 0.98, 0.02, 0.12),
-                              position=(0.0, s * (hy + 0.005), -0.35 * hz), cast_shadow=False, receive_shadow=False)
-        self.springs = {}
-        for kind in ("primary", "secondary"):
-            self.springs[kind] = scene.add_line_segments(f"{root}/springs_{kind}", points=np.zeros((1, 2, 3), np.float32),
-                                                         colors=SPRING_COLORS[kind], thickness=2.5, thickness_units="screen")
+        # a section mesh (static/): cabin and short skirts, the suspension shows below
+        self.groups["car"] = scene.add_mesh_simple(f"{root}/car", vertices=car_v, faces=car_f, color=car.color,
+                                                   position=(self.a, 0.0, car.center[2]), side="front", **mesh)
+        hx, hy, hz = car.half_size
+        for name, color, zc, h in (("windows", WINDOW_COLOR, 0.35 * hz, 0.5), ("stripes", STRIPE_COLOR, -0.35 * hz, 0.12)):
+            bands = [geo.Box(name, (0.0, s * (hy + 0.01), zc), (hx * 0.95, 0.01, h / 2), color) for s in (1.0, -1.0)]
+            v, f = box_mesh(bands)  # children move with the car body
+            scene.add_mesh_simple(f"{root}/car/{name}", vertices=v, faces=f, color=color, **mesh)
+        self.springs = {
+            kind: scene.add_line_segments(f"{root}/springs_{kind}", points=np.zeros((1, 2, 3), np.float32),
+                                          colors=SPRING_COLORS[kind], thickness=2.5, thickness_units="screen")
+            for kind in ("primary", "secondary")
+        }
         self.dampers = {
             part: scene.add_line_segments(f"{root}/dampers_{part}", points=np.zeros((1, 2, 3), np.float32),
                                           colors=SPRING_COLORS["damper"], thickness=w, thickness_units="screen")
@@ -273,10 +313,15 @@ class VehicleScene:
         """
         ex = geo.Exaggeration.of(exaggeration)
         boxes = geo.bodies(z_c=pose.z_c, z_f=pose.z_f, z_e=pose.z_e, z_g=pose.z_g, a=self.a, exaggeration=ex)
-        for name, box in boxes.items():
-            self.boxes[name].position = box.center
-        self.beam.vertices = beam_vertices(pose.z_g, self.a, ex.beam, self.span)
-        self.rails.vertices = rail_vertices(pose.z_g, self.a, ex.beam, self.span)
+        off = geo.drawn_offsets(pose.z_c, pose.z_f, pose.z_e, pose.z_g, ex)
+        for group in ("magnet", "frame"):
+            self.groups[group].position = (self.a, 0.0, off[group])
+        self.groups["car"].position = (self.a, 0.0, geo.CAR_Z0 + off["car"])
+        if off["beam"] != self._drawn_beam or self.a != self._drawn_a:  # Study A's rigid beam: sent once
+            self.beam.vertices = beam_vertices(pose.z_g, self.a, ex.beam, self.span)
+            self.rails.vertices = rail_vertices(pose.z_g, self.a, ex.beam, self.span)
+            self._drawn_beam, self._drawn_a = off["beam"], self.a
+        self.boxes = boxes
         self._suspension(boxes)
         self._place_labels(boxes, ex)
         car, mag = boxes["car"], boxes["magnet_right"]  # the camera looks from the right (-y) side
@@ -285,8 +330,7 @@ class VehicleScene:
         ratio = (gap0 + pose.z_e - pose.z_g) / gap0 if gap0 > 0 else 1.0
         near = ratio < NEAR_CONTACT
         if near != (self.gap_ratio < NEAR_CONTACT):
-            for side in ("left", "right"):
-                self.boxes[f"magnet_{side}"].color = CONTACT_COLOR if near else geo.MAGNET_COLOR
+            self.groups["magnet"].color = CONTACT_COLOR if near else geo.MAGNET_COLOR
         self.gap_ratio = float(ratio)
         self.pose = pose
         self.exaggeration = ex
@@ -311,12 +355,17 @@ class VehicleScene:
     def _place_labels(self, boxes: dict[str, geo.Box], ex: geo.Exaggeration) -> None:
         # labels to the left of each body (anchored at their right end), on the camera's (-y) side
         car, mag, frm = boxes["car"], boxes["magnet_right"], boxes["frame_right"]
-        self.labels["car"].position = (car.center[0] - car.half_size[0] - 0.2, -car.half_size[1], car.center[2] + 0.5)
-        self.labels["magnet"].position = (mag.center[0] - mag.half_size[0] - 0.2, mag.center[1], mag.center[2] + 0.15)
-        self.labels["frame"].position = (frm.center[0] - frm.half_size[0] - 0.2, frm.center[1], frm.center[2] - 0.35)
-        xb = self.a - 7.0
+        xb = self.a - 1.0  # under the web, below the vehicle
         beam_z = geo.BEAM_TOP - geo.BEAM_DEPTH - ex.beam * float(geo.beam_deflection(xb, self.pose.z_g, self.a, self.span))
-        self.labels["beam"].position = (xb, -geo.WEB_HALF_WIDTH, beam_z + 0.5)
+        where = {
+            "car": (car.center[0] - car.half_size[0] - 0.2, -car.half_size[1], car.center[2] + 0.5),
+            "magnet": (mag.center[0] - mag.half_size[0] - 0.2, mag.center[1], mag.center[2] + 0.15),
+            "frame": (frm.center[0] - frm.half_size[0] - 0.2, frm.center[1], frm.center[2] - 0.35),
+            "beam": (xb, -geo.WEB_HALF_WIDTH, beam_z - 0.35),
+        }
+        for key, pos in where.items():  # a label is re-sent only when it moved visibly
+            if np.abs(np.subtract(self.labels[key].position, pos)).max() > LABEL_STEP:
+                self.labels[key].position = pos
         if ex != self.exaggeration:
             self._label_texts(ex)
 
@@ -341,16 +390,3 @@ class VehicleScene:
         self.a = float(a)
         self.clear_trails()
         self.show(self.pose, self.exaggeration)
-
-
-
-def _add_box(scene, path: str, box: geo.Box):
-    """A ``maglev.geometry.Box`` as a viser box (no shadows: software WebGL is slow with them)."""
-    return scene.add_box(
-        path,
-        color=box.color,
-        dimensions=tuple(2 * h for h in box.half_size),
-        position=box.center,
-        cast_shadow=False,
-        receive_shadow=False,
-    )

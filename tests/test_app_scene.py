@@ -95,10 +95,10 @@ def test_scene_moves_bodies_by_the_exaggerated_displacements(server):
     rest = {k: b.center for k, b in geo.bodies(a=scene.a).items()}
     scene.show(Pose(z_c=0.01, z_f=0.002, z_e=0.001, z_g=0.0), 100.0)
     # downward-positive displacements become negative z offsets, scaled by the factor
-    assert scene.boxes["car"].position[2] == pytest.approx(rest["car"][2] - 1.0)
-    assert scene.boxes["frame_left"].position[2] == pytest.approx(rest["frame_left"][2] - 0.2)
-    assert scene.boxes["frame_left_arm_1"].position[2] == pytest.approx(rest["frame_left_arm_1"][2] - 0.2)
-    assert scene.boxes["magnet_right"].position[2] == pytest.approx(rest["magnet_right"][2] - 0.1)
+    assert scene.boxes["car"].center[2] == pytest.approx(rest["car"][2] - 1.0)
+    assert scene.boxes["frame_left"].center[2] == pytest.approx(rest["frame_left"][2] - 0.2)
+    assert scene.boxes["frame_left_arm_1"].center[2] == pytest.approx(rest["frame_left_arm_1"][2] - 0.2)
+    assert scene.boxes["magnet_right"].center[2] == pytest.approx(rest["magnet_right"][2] - 0.1)
     assert scene.labels["car"].text == "car body x100 (vs frame)"
     # per body: each body rides on the one below it plus its own relative motion times its factor
     ex = geo.Exaggeration(beam=200.0, gap=20.0, frame=50.0, car=1.0)
@@ -108,16 +108,21 @@ def test_scene_moves_bodies_by_the_exaggerated_displacements(server):
     magnet = beam - 20.0 * (0.002 - 0.001)
     frame = magnet - 50.0 * (0.0021 - 0.002)
     car = frame - 1.0 * (0.3 - 0.0021)
-    assert scene.boxes["magnet_left"].position[2] == pytest.approx(rest["magnet_left"][2] + magnet)
-    assert scene.boxes["frame_right"].position[2] == pytest.approx(rest["frame_right"][2] + frame)
-    assert scene.boxes["car"].position[2] == pytest.approx(rest["car"][2] + car)
+    assert scene.boxes["magnet_left"].center[2] == pytest.approx(rest["magnet_left"][2] + magnet)
+    assert scene.boxes["frame_right"].center[2] == pytest.approx(rest["frame_right"][2] + frame)
+    assert scene.boxes["car"].center[2] == pytest.approx(rest["car"][2] + car)
+    # the viser nodes (one mesh per moving group) sit where the bodies are
+    assert scene.groups["magnet"].position[2] == pytest.approx(magnet)
+    assert scene.groups["frame"].position[2] == pytest.approx(frame)
+    assert scene.groups["car"].position[2] == pytest.approx(rest["car"][2] + car)
+    assert scene.groups["car"].position[0] == pytest.approx(scene.a)
     assert scene.labels["beam"].text == "beam bending x200" and scene.labels["magnet"].text == "magnet: gap x20"
     # the beam under the magnet moved by the same drawn amount as the magnet's reference
     v = np.asarray(scene.beam.vertices).reshape(BEAM_SECTIONS, -1, 3)
     mid = np.argmin(np.abs(v[:, 0, 0] - scene.a))
     assert v[mid, 0, 2] == pytest.approx(beam, abs=0.01)
     # springs are drawn between the bodies' faces: every coil starts and ends on a body
-    car_floor = scene.boxes["car"].position[2] - geo.CAR_HALF[2]
+    car_floor = scene.boxes["car"].center[2] - geo.CAR_HALF[2]
     seg = np.asarray(scene.springs["secondary"].points)
     assert seg[:, :, 2].max() == pytest.approx(car_floor, abs=1e-5)
 
@@ -208,7 +213,7 @@ def test_camera_presets_look_at_the_vehicle():
     a = 7.0
     for preset in CAMERA_PRESETS:
         pos, look = camera_view(preset, a)
-        assert abs(look[0] - a) < 1.5 and abs(look[1]) < 0.5  # aimed at the vehicle
+        assert abs(look[0] - a) <= geo.CAR_HALF[0] and abs(look[1]) < 0.5  # aimed at the vehicle
         assert np.linalg.norm(np.subtract(pos, look)) > 8.0  # far enough to see it whole
 
 

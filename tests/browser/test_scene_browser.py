@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 from app.scene import camera_view
-from maglev import geometry as geo
 from tests.support import browser as B
 
 pytestmark = pytest.mark.browser
@@ -31,9 +30,8 @@ _CANVAS_JS = """
 def _vehicle_corners(session) -> np.ndarray:
     """The 8 corners of the box around every drawn vehicle body (world, m)."""
     pts = []
-    for handle_name, handle in session.scene.boxes.items():
-        box = geo.bodies(a=session.scene.a)[handle_name]
-        c = np.asarray(handle.position, dtype=float)
+    for box in session.scene.boxes.values():  # the bodies as last drawn
+        c = np.asarray(box.center, dtype=float)
         pts += [c - box.half_size, c + box.half_size]
     pts = np.array(pts)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
