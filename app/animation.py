@@ -3,8 +3,9 @@
 Each study hands the animator a :class:`Track` (sampled displacements over
 time); the animator shows the track of the study whose panel is open. Speed 1
 is real time in both studies: a Study A track (one period of a periodic
-solution) loops seamlessly, a Study B track (the simulated run) loops after
-its end. Exaggeration is per body by default (automatic factors from
+solution) loops seamlessly, a Study B track (the simulated run) loops
+after holding its last frame a second (an unstable run ends with
+the magnet at the rail). Exaggeration is per body by default (automatic factors from
 :func:`maglev.geometry.auto_exaggerations`, each drawn beside its body; the
 user may override each) or one factor for all.
 
@@ -28,7 +29,8 @@ from maglev import geometry as geo
 from .scene import Pose, VehicleScene, camera_view, frame_camera
 
 FPS = 25.0  # frames sent per second: above the 20 fps target, below what software WebGL redraws
-CURSOR_HZ = 10.0  # time slider, gap gauge and time-cursor callbacks
+CURSOR_HZ = 10.0
+HOLD_END = 1.0  # s of wall time a run's last frame is held before it loops  # time slider, gap gauge and time-cursor callbacks
 EX_MIN, EX_MAX = geo.EXAGGERATION_MIN, geo.EXAGGERATION_MAX
 PER_BODY, ONE_FACTOR = "per body (auto)", "one factor"
 CAMERA_BUTTONS = ("side", "section", "follow")
@@ -348,12 +350,14 @@ class Animator:
                 return None
             if self._playing:
                 self._t += dt * float(self.speed.value)
-                if self._t > tr.duration:
-                    self._t = self._t % tr.duration if tr.periodic else 0.0
+                if tr.periodic and self._t > tr.duration:
+                    self._t %= tr.duration
+                elif self._t > tr.duration + HOLD_END:  # a run's last frame (the gap closed?) stays a moment
+                    self._t = 0.0
             elif not self._dirty:
                 return None
             self._dirty = False
-            return tr, self._t
+            return tr, min(self._t, tr.duration)
 
     def _draw(self, tr: Track, t: float, now: float) -> None:
         with self.client.atomic():

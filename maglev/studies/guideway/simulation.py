@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -289,6 +289,7 @@ def simulate(
     rtol: float = 1e-6,
     atol: float = 1e-10,
     method: str | None = None,
+    allow_unstable: bool = False,
 ) -> GuidewaySim:
     """Nonlinear closed loop: beam mode, magnet, ``F = C i^2/z^2``, ``u' = -K x + (M + K N) r``.
 
@@ -311,7 +312,10 @@ def simulate(
     Output every ``dt_out`` s.
 
     Raises :class:`UnstableEquilibriumError` before integrating when the
-    linearised closed loop is unstable. The gap falling below ``gap_min``
+    linearised closed loop is unstable, unless ``allow_unstable``: then the
+    run goes on until the gap closes (status ``GAP_CLOSED``, the magnet
+    strikes the rail), the magnet falls away (``DIVERGED``) or ``t_end``
+    (``UNSTABLE``), never a success. The gap falling below ``gap_min``
     (status ``GAP_CLOSED``) or rising above ``gap_max`` (default ``5 z0``:
     levitation lost, status ``STOPPED``) ends the run and is reported in
     ``events`` (``success=False``), never as NaN.
@@ -321,7 +325,7 @@ def simulate(
     ripple_start, gmax = _check_run_options(params, t_end, dt_out, gap_min, gap_max, ripple_start)
     band = 0.02 * params.z0 if settle_band is None else float(settle_band)
     positive("settle_band", band)
-    cl = _require_stable(params, Kv, current)
+    cl = closed_loop(params, Kv, current=current, zeros=False) if allow_unstable else _require_stable(params, Kv, current)
     s = scenario_setup(params, Kv, scenario, initial_gap, current, i_max, u_max, reference_step, step_time,
                        disturbance, disturbance_start, disturbance_duration)
     gap_start = s.y0[2] - s.y0[0]
@@ -333,7 +337,18 @@ def simulate(
     run = timeint.integrate(s.rhs(), s.y0, t_end, breaks=s.breaks, events=gap_events(gap_min, gmax),
                             t_eval=np.linspace(0.0, t_end, int(round(t_end / dt_out)) + 1), method=method,
                             rtol=rtol, atol=atol, max_step=min(0.05, t_end / 20))
-    return _assemble(params, s, run, cl, current=current, ripple_start=ripple_start, band=band, t0=t0)
+    sim = _assemble(params, s, run, cl, current=current, ripple_start=ripple_start, band=band, t0=t0)
+    return sim if cl.stable else _unstable_outcome(sim)
+
+
+def _unstable_outcome(sim: GuidewaySim) -> GuidewaySim:
+    """An unstable loop run on request: GAP_CLOSED, DIVERGED (fell away or blew up) or UNSTABLE; never a success."""
+    kind = sim.events[0]["kind"] if sim.events else None
+    status = {"gap_closed": Status.GAP_CLOSED, "levitation_lost": Status.DIVERGED,
+              "diverged": Status.DIVERGED, "solver_failed": Status.FAILED}.get(kind, Status.UNSTABLE)
+    ending = sim.message if sim.events else f"the gap stayed open up to t = {float(sim.t[-1]):g} s"
+    return replace(sim, status=status, success=False, stable=False,
+                   message=f"unstable closed loop, run on request: {ending}")
 
 
 def _assemble(params: GuidewayParams, s: Scenario, run: timeint.SimResult, cl: ClosedLoopAnalysis, *,
@@ -387,14 +402,19 @@ class GuidewayRun:
                 "loop": self.loop, "open_loop_poles": self.open_poles, "sim": self.sim}
 
 
-def analyse_and_simulate(params: GuidewayParams, K, **sim_kwargs) -> GuidewayRun:
+def analyse_and_simulate(params: GuidewayParams, K, *, allow_unstable: bool = False, **sim_kwargs) -> GuidewayRun:
     """Closed-loop analysis of ``K``; an unstable loop is refused (status UNSTABLE), a stable one simulated.
 
-    ``sim_kwargs`` go to :func:`simulate` (``current`` also selects the
-    analysed loop). Bad input still raises :class:`ParameterError`.
+    With ``allow_unstable`` an unstable loop is simulated too, until the gap
+    closes (see :func:`simulate`; status GAP_CLOSED, DIVERGED or UNSTABLE,
+    never a success). ``sim_kwargs`` go to :func:`simulate` (``current``
+    also selects the analysed loop). Bad input still raises :class:`ParameterError`.
     """
     loop = closed_loop(params, K, current=sim_kwargs.get("current", "ideal"))
     ol = open_loop(params)
+    if not loop.stable and allow_unstable:
+        sim = simulate(params, loop.K, allow_unstable=True, **sim_kwargs)
+        return GuidewayRun(loop, ol, sim, sim.status, False, sim.message, params)
     if not loop.stable:
         return GuidewayRun(loop, ol, None, Status.UNSTABLE, False, f"not simulated: closed loop {loop.message}",
                            params)
