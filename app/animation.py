@@ -30,7 +30,9 @@ from .scene import Pose, VehicleScene, camera_view, frame_camera
 
 FPS = 25.0  # frames sent per second: above the 20 fps target, below what software WebGL redraws
 CURSOR_HZ = 10.0
-HOLD_END = 1.0  # s of wall time a run's last frame is held before it loops  # time slider, gap gauge and time-cursor callbacks
+HOLD_END = (
+    1.0  # s of wall time a run's last frame is held before it loops  # time slider, gap gauge and time-cursor callbacks
+)
 EX_MIN, EX_MAX = geo.EXAGGERATION_MIN, geo.EXAGGERATION_MAX
 PER_BODY, ONE_FACTOR = "per body (auto)", "one factor"
 CAMERA_BUTTONS = ("side", "section", "follow")
@@ -129,19 +131,60 @@ class Animator:
         with gui.add_folder("3D view", expand_by_default=True):
             self.info = gui.add_markdown("*No motion yet.*")
             self.play = gui.add_button("Pause" if autoplay else "Play", hint="play or pause the animation")
-            self.speed = gui.add_slider("speed", min=0.02, max=2.0, step=0.02, initial_value=1.0,
-                                        hint="playback speed: 1 is real time")
-            self.time = gui.add_slider("time [s]", min=0.0, max=1.0, step=0.001, initial_value=0.0,
-                                       hint="the instant shown, the same as the plots' time cursor (drag to scrub)")
-            self.camera = gui.add_button_group("camera", CAMERA_BUTTONS, hint="side view, section along the track, or follow the car body")
+            self.speed = gui.add_slider(
+                "speed", min=0.02, max=2.0, step=0.02, initial_value=1.0, hint="playback speed: 1 is real time"
+            )
+            self.time = gui.add_slider(
+                "time [s]",
+                min=0.0,
+                max=1.0,
+                step=0.001,
+                initial_value=0.0,
+                hint="the instant shown, the same as the plots' time cursor (drag to scrub)",
+            )
+            self.camera = gui.add_button_group(
+                "camera", CAMERA_BUTTONS, hint="side view, section along the track, or follow the car body"
+            )
             self.gauge = gui.add_html(gauge_html(geo.NOMINAL_GAP, geo.NOMINAL_GAP))
-            self.ex_mode = gui.add_dropdown("exaggeration", (PER_BODY, ONE_FACTOR), initial_value=PER_BODY,
-                                            hint="per body: each motion drawn readable, factor beside each body; one factor: all alike")
-            self.ex_beam = gui.add_slider("beam x", min=EX_MIN, max=EX_MAX, step=1.0, initial_value=1.0, hint="beam bending drawn this many times larger")
-            self.ex_frame = gui.add_slider("frame x", min=EX_MIN, max=EX_MAX, step=1.0, initial_value=1.0, hint="frame motion relative to the magnet")
-            self.ex_car = gui.add_slider("car body x", min=EX_MIN, max=EX_MAX, step=1.0, initial_value=1.0, hint="car-body motion relative to the frame")
-            self.exaggeration = gui.add_slider("factor", min=EX_MIN, max=EX_MAX, step=1.0, initial_value=exaggeration,
-                                               hint="every displacement drawn this many times larger", visible=False)
+            self.ex_mode = gui.add_dropdown(
+                "exaggeration",
+                (PER_BODY, ONE_FACTOR),
+                initial_value=PER_BODY,
+                hint="per body: each motion drawn readable, factor beside each body; one factor: all alike",
+            )
+            self.ex_beam = gui.add_slider(
+                "beam x",
+                min=EX_MIN,
+                max=EX_MAX,
+                step=1.0,
+                initial_value=1.0,
+                hint="beam bending drawn this many times larger",
+            )
+            self.ex_frame = gui.add_slider(
+                "frame x",
+                min=EX_MIN,
+                max=EX_MAX,
+                step=1.0,
+                initial_value=1.0,
+                hint="frame motion relative to the magnet",
+            )
+            self.ex_car = gui.add_slider(
+                "car body x",
+                min=EX_MIN,
+                max=EX_MAX,
+                step=1.0,
+                initial_value=1.0,
+                hint="car-body motion relative to the frame",
+            )
+            self.exaggeration = gui.add_slider(
+                "factor",
+                min=EX_MIN,
+                max=EX_MAX,
+                step=1.0,
+                initial_value=exaggeration,
+                hint="every displacement drawn this many times larger",
+                visible=False,
+            )
             self.ex_note = gui.add_markdown("")
         self._wire_gui()
 
@@ -270,7 +313,9 @@ class Animator:
             return geo.Exaggeration.uniform(float(self.exaggeration.value))
         tr = self.track()
         gap = geo.gap_exaggeration(tr.gap0 if tr is not None else geo.NOMINAL_GAP)
-        return geo.Exaggeration(beam=float(self.ex_beam.value), gap=gap, frame=float(self.ex_frame.value), car=float(self.ex_car.value))
+        return geo.Exaggeration(
+            beam=float(self.ex_beam.value), gap=gap, frame=float(self.ex_frame.value), car=float(self.ex_car.value)
+        )
 
     def close(self) -> None:
         self._stop.set()
@@ -289,7 +334,12 @@ class Animator:
             body = replace(auto_exaggerations(tr), **self._user_body.get(self._active, {}))
         self._setting = True
         try:
-            for handle, value in ((self.exaggeration, one), (self.ex_beam, body.beam), (self.ex_frame, body.frame), (self.ex_car, body.car)):
+            for handle, value in (
+                (self.exaggeration, one),
+                (self.ex_beam, body.beam),
+                (self.ex_frame, body.frame),
+                (self.ex_car, body.car),
+            ):
                 if float(handle.value) != value:
                     handle.value = value
         finally:
@@ -308,9 +358,11 @@ class Animator:
         if self.ex_mode.value == ONE_FACTOR:
             text = f"**Displacements exaggerated x{ex.beam:g}**, every body alike."
         else:
-            text = (f"**Displacements exaggerated per body** (factor beside each): the gap x{ex.gap:g} so the magnet "
-                    "touches the rail when the gap closes; each body moves with the one below it plus its own "
-                    "exaggerated motion.")
+            text = (
+                f"**Displacements exaggerated per body** (factor beside each): the gap x{ex.gap:g} so the magnet "
+                "touches the rail when the gap closes; each body moves with the one below it plus its own "
+                "exaggerated motion."
+            )
         if self.active == "lift":
             text += " Study A's guideway is rigid."
         if self.ex_note.content != text:

@@ -99,10 +99,23 @@ def rail_vertices(z_g: float, a: float, exaggeration: float, span: float = geo.S
     return np.vstack([_sweep(r, line) for r in _RAILS])
 
 
-_BOX_FACES = np.array([
-    (0, 2, 1), (0, 3, 2), (4, 5, 6), (4, 6, 7), (0, 1, 5), (0, 5, 4),
-    (1, 2, 6), (1, 6, 5), (2, 3, 7), (2, 7, 6), (3, 0, 4), (3, 4, 7),
-], dtype=np.uint32)
+_BOX_FACES = np.array(
+    [
+        (0, 2, 1),
+        (0, 3, 2),
+        (4, 5, 6),
+        (4, 6, 7),
+        (0, 1, 5),
+        (0, 5, 4),
+        (1, 2, 6),
+        (1, 6, 5),
+        (2, 3, 7),
+        (2, 7, 6),
+        (3, 0, 4),
+        (3, 4, 7),
+    ],
+    dtype=np.uint32,
+)
 
 
 def box_mesh(boxes: list[geo.Box]) -> tuple[np.ndarray, np.ndarray]:
@@ -110,8 +123,10 @@ def box_mesh(boxes: list[geo.Box]) -> tuple[np.ndarray, np.ndarray]:
     items = []
     for b in boxes:
         c, h = np.asarray(b.center), np.asarray(b.half_size)
-        corners = np.array([(-1, -1, -1), (1, -1, -1), (1, 1, -1), (-1, 1, -1),
-                            (-1, -1, 1), (1, -1, 1), (1, 1, 1), (-1, 1, 1)], dtype=float)
+        corners = np.array(
+            [(-1, -1, -1), (1, -1, -1), (1, 1, -1), (-1, 1, -1), (-1, -1, 1), (1, -1, 1), (1, 1, 1), (-1, 1, 1)],
+            dtype=float,
+        )
         items.append((c + corners * h, _BOX_FACES))
     return merge_meshes(items)
 
@@ -150,12 +165,21 @@ def _quat(axis: str, deg: float) -> np.ndarray:
 def _qmul(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     w1, x1, y1, z1 = q1
     w2, x2, y2, z2 = q2
-    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+    return np.array(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ]
+    )
 
 
 def _look_down() -> tuple[float, float, float, float]:
-    """Orientation of the key light: from above the camera side (-y) and the front (three.js lights shine along local -z)."""
+    """Orientation of the key light: from above, the camera side (-y) and the front.
+
+    three.js directional lights shine along their local -z.
+    """
     return tuple(float(v) for v in _qmul(_quat("z", -30.0), _quat("x", 50.0)))
 
 
@@ -196,8 +220,9 @@ class _Trail:
 
     def __init__(self, scene, path: str, color) -> None:
         self.history: deque[tuple[float, float, float]] = deque(maxlen=TRAIL_POINTS)
-        self.handle = scene.add_line_segments(path, points=np.zeros((1, 2, 3), np.float32), colors=color,
-                                              thickness=2.5, thickness_units="screen")
+        self.handle = scene.add_line_segments(
+            path, points=np.zeros((1, 2, 3), np.float32), colors=color, thickness=2.5, thickness_units="screen"
+        )
 
     def push(self, point) -> None:
         self.history.append(tuple(float(v) for v in point))
@@ -236,20 +261,42 @@ class VehicleScene:
         # shadows and an environment map each double the cost of a frame in software WebGL: plain lights
         scene.configure_environment_map(None)
         scene.configure_default_lights(enabled=False, cast_shadow=False)
-        scene.add_light_hemisphere(f"{root}/sky", sky_color=(255, 255, 255), ground_color=(140, 136, 126), intensity=1.3)
+        scene.add_light_hemisphere(
+            f"{root}/sky", sky_color=(255, 255, 255), ground_color=(140, 136, 126), intensity=1.3
+        )
         scene.add_light_directional(f"{root}/sun", intensity=2.0, wxyz=_look_down(), cast_shadow=False)
         ground_z = geo.BEAM_TOP - geo.BEAM_DEPTH - geo.PIER_HEIGHT
-        self.ground = scene.add_box(f"{root}/ground", color=GROUND_COLOR, dimensions=(200.0, 90.0, 0.1),
-                      position=(self.span / 2, 0.0, ground_z - 0.05), material=MATERIAL, cast_shadow=False, receive_shadow=False)
+        self.ground = scene.add_box(
+            f"{root}/ground",
+            color=GROUND_COLOR,
+            dimensions=(200.0, 90.0, 0.1),
+            position=(self.span / 2, 0.0, ground_z - 0.05),
+            material=MATERIAL,
+            cast_shadow=False,
+            receive_shadow=False,
+        )
 
     def _guideway(self, scene) -> None:
         root, span = self.root, self.span
-        mesh = {"flat_shading": True, "side": "double", "cast_shadow": False, "receive_shadow": False, "material": MATERIAL}
+        mesh = {
+            "flat_shading": True,
+            "side": "double",
+            "cast_shadow": False,
+            "receive_shadow": False,
+            "material": MATERIAL,
+        }
         # static parts merged into one mesh per colour: software WebGL pays per draw call
         parts = []
         for pier in geo.piers(span, spans=3):
-            parts += [pier, geo.Box(pier.name, (pier.center[0], 0.0, geo.BEAM_TOP - geo.BEAM_DEPTH - 0.2),
-                                    (pier.half_size[0] * 1.15, geo.WEB_HALF_WIDTH + 0.25, 0.2), pier.color)]
+            parts += [
+                pier,
+                geo.Box(
+                    pier.name,
+                    (pier.center[0], 0.0, geo.BEAM_TOP - geo.BEAM_DEPTH - 0.2),
+                    (pier.half_size[0] * 1.15, geo.WEB_HALF_WIDTH + 0.25, 0.2),
+                    pier.color,
+                ),
+            ]
         v, f = box_mesh(parts)
         scene.add_mesh_simple(f"{root}/piers", vertices=v, faces=f, color=geo.PIER_COLOR, **mesh)
         beams, rails = [], []
@@ -261,10 +308,20 @@ class VehicleScene:
         for name, color, items in (("beams_fixed", geo.BEAM_COLOR, beams), ("rails_fixed", geo.RAIL_COLOR, rails)):
             v, f = merge_meshes(items)
             scene.add_mesh_simple(f"{root}/{name}", vertices=v, faces=f, color=color, **mesh)
-        self.beam = scene.add_mesh_simple(f"{root}/beam", vertices=beam_vertices(0.0, self.a, 1.0, span),
-                                          faces=BEAM_FACES, color=geo.BEAM_COLOR, **mesh)
-        self.rails = scene.add_mesh_simple(f"{root}/rails", vertices=rail_vertices(0.0, self.a, 1.0, span),
-                                           faces=RAIL_FACES, color=geo.RAIL_COLOR, **mesh)
+        self.beam = scene.add_mesh_simple(
+            f"{root}/beam",
+            vertices=beam_vertices(0.0, self.a, 1.0, span),
+            faces=BEAM_FACES,
+            color=geo.BEAM_COLOR,
+            **mesh,
+        )
+        self.rails = scene.add_mesh_simple(
+            f"{root}/rails",
+            vertices=rail_vertices(0.0, self.a, 1.0, span),
+            faces=RAIL_FACES,
+            color=geo.RAIL_COLOR,
+            **mesh,
+        )
 
     def _vehicle(self, scene) -> None:
         """The moving groups (magnets, frames, car body) as one mesh each, vertices relative to (a, 0, 0)."""
@@ -274,35 +331,59 @@ class VehicleScene:
         self.groups = {}
         for group, color in (("magnet", geo.MAGNET_COLOR), ("frame", geo.FRAME_COLOR)):
             v, f = box_mesh([b for name, b in rest.items() if name.startswith(group)])
-            self.groups[group] = scene.add_mesh_simple(f"{root}/{group}s", vertices=v, faces=f, color=color,
-                                                       position=(self.a, 0.0, 0.0), **mesh)
+            self.groups[group] = scene.add_mesh_simple(
+                f"{root}/{group}s", vertices=v, faces=f, color=color, position=(self.a, 0.0, 0.0), **mesh
+            )
         car = rest["car"]
         car_v, car_f = load_obj(CAR_MESH)
         # a section mesh (static/): cabin and short skirts, the suspension shows below
-        self.groups["car"] = scene.add_mesh_simple(f"{root}/car", vertices=car_v, faces=car_f, color=car.color,
-                                                   position=(self.a, 0.0, car.center[2]), side="front", **mesh)
+        self.groups["car"] = scene.add_mesh_simple(
+            f"{root}/car",
+            vertices=car_v,
+            faces=car_f,
+            color=car.color,
+            position=(self.a, 0.0, car.center[2]),
+            side="front",
+            **mesh,
+        )
         hx, hy, hz = car.half_size
-        for name, color, zc, h in (("windows", WINDOW_COLOR, 0.35 * hz, 0.5), ("stripes", STRIPE_COLOR, -0.35 * hz, 0.12)):
+        for name, color, zc, h in (
+            ("windows", WINDOW_COLOR, 0.35 * hz, 0.5),
+            ("stripes", STRIPE_COLOR, -0.35 * hz, 0.12),
+        ):
             bands = [geo.Box(name, (0.0, s * (hy + 0.01), zc), (hx * 0.95, 0.01, h / 2), color) for s in (1.0, -1.0)]
             v, f = box_mesh(bands)  # children move with the car body
             scene.add_mesh_simple(f"{root}/car/{name}", vertices=v, faces=f, color=color, **mesh)
         self.springs = {
-            kind: scene.add_line_segments(f"{root}/springs_{kind}", points=np.zeros((1, 2, 3), np.float32),
-                                          colors=SPRING_COLORS[kind], thickness=2.5, thickness_units="screen")
+            kind: scene.add_line_segments(
+                f"{root}/springs_{kind}",
+                points=np.zeros((1, 2, 3), np.float32),
+                colors=SPRING_COLORS[kind],
+                thickness=2.5,
+                thickness_units="screen",
+            )
             for kind in ("primary", "secondary")
         }
         self.dampers = {
-            part: scene.add_line_segments(f"{root}/dampers_{part}", points=np.zeros((1, 2, 3), np.float32),
-                                          colors=SPRING_COLORS["damper"], thickness=w, thickness_units="screen")
+            part: scene.add_line_segments(
+                f"{root}/dampers_{part}",
+                points=np.zeros((1, 2, 3), np.float32),
+                colors=SPRING_COLORS["damper"],
+                thickness=w,
+                thickness_units="screen",
+            )
             for part, w in (("body", 9.0), ("rod", 3.5))
         }
         self.labels = {
-            key: scene.add_label(f"{root}/label_{key}", text, position=(self.a, 0.0, 0.0), anchor="center-right",
-                                 font_screen_scale=0.85)
+            key: scene.add_label(
+                f"{root}/label_{key}", text, position=(self.a, 0.0, 0.0), anchor="center-right", font_screen_scale=0.85
+            )
             for key, text in geo.Exaggeration().labels().items()
         }
-        self.trails = {"car": _Trail(scene, f"{root}/trail_car", CAR_TRAIL),
-                       "magnet": _Trail(scene, f"{root}/trail_magnet", MAGNET_TRAIL)}
+        self.trails = {
+            "car": _Trail(scene, f"{root}/trail_car", CAR_TRAIL),
+            "magnet": _Trail(scene, f"{root}/trail_magnet", MAGNET_TRAIL),
+        }
 
     # -- moving ------------------------------------------------------------------------
     def show(self, pose: Pose, exaggeration: float | geo.Exaggeration, *, gap0: float = geo.NOMINAL_GAP) -> None:
@@ -356,7 +437,9 @@ class VehicleScene:
         # labels to the left of each body (anchored at their right end), on the camera's (-y) side
         car, mag, frm = boxes["car"], boxes["magnet_right"], boxes["frame_right"]
         xb = self.a - 1.0  # under the web, below the vehicle
-        beam_z = geo.BEAM_TOP - geo.BEAM_DEPTH - ex.beam * float(geo.beam_deflection(xb, self.pose.z_g, self.a, self.span))
+        beam_z = (
+            geo.BEAM_TOP - geo.BEAM_DEPTH - ex.beam * float(geo.beam_deflection(xb, self.pose.z_g, self.a, self.span))
+        )
         where = {
             "car": (car.center[0] - car.half_size[0] - 0.2, -car.half_size[1], car.center[2] + 0.5),
             "magnet": (mag.center[0] - mag.half_size[0] - 0.2, mag.center[1], mag.center[2] + 0.15),

@@ -2,10 +2,13 @@
 
 Opens the dashboard with the animation playing and counts, over a few
 seconds, the browser's animation frames in which WebGL drew something (a
-``clear`` of the canvas: three.js clears once per render). The baseline, in
-the same page, is the same count with the animation paused (the viewer then
-redraws only when something changes). Reported: rendered frames per second
-while playing, at 1500x940 and 1024x768, for both studies.
+``clear`` of the canvas: three.js clears once per render), and the CPU time
+the browser's processes spent per rendered frame (less sensitive than the
+frame rate to other work on a shared machine). The baseline, in the same
+page, is the paused scene redrawn as fast as the browser can (the camera
+nudged at 60 Hz): the static scene's redraw capacity, so the ratio says what
+the animation's messages cost on top of drawing. Reported at 1500x940 and
+1024x768, for both studies.
 
     python bench/bench_scene.py [--seconds 5] [--json out.json]
 """
@@ -14,7 +17,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import threading
+import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -56,18 +62,65 @@ MEASURE_JS = """
 """
 
 
+def browser_cpu_seconds() -> float:
+    """User + system CPU time of this process's Chromium children (psutil comes with rerun-sdk)."""
+    import psutil
+
+    total = 0.0
+    for proc in psutil.Process(os.getpid()).children(recursive=True):
+        try:
+            if "chrom" in proc.name():
+                t = proc.cpu_times()
+                total += t.user + t.system
+        except psutil.Error:
+            continue
+    return total
+
+
+def _frames(page, seconds: float) -> tuple[float, float]:
+    """Rendered frames per second and browser CPU milliseconds per rendered frame."""
+    c0 = browser_cpu_seconds()
+    r = page.evaluate(MEASURE_JS, seconds * 1000)
+    cpu = browser_cpu_seconds() - c0
+    return r["fps"], 1000.0 * cpu / max(r["fps"] * seconds, 1.0)
+
+
+def _static_capacity(page, session, seconds: float) -> float:
+    """Frames per second of the paused scene redrawn on every camera nudge (60 Hz)."""
+    cam = session.client.camera
+    pos = tuple(cam.position)
+    stop = threading.Event()
+
+    def nudge() -> None:
+        i = 0
+        while not stop.is_set():
+            i += 1
+            cam.position = (pos[0] + 0.001 * (i % 2), pos[1], pos[2])
+            time.sleep(1 / 60)
+
+    th = threading.Thread(target=nudge, daemon=True)
+    th.start()
+    try:
+        page.wait_for_timeout(500)
+        return _frames(page, seconds)[0]
+    finally:
+        stop.set()
+        th.join()
+        cam.position = pos
+
+
 def measure(page, session, seconds: float) -> dict:
-    """Rendered frames per second while playing and while paused (the baseline)."""
+    """Rendered fps and CPU per frame while playing; the static scene's redraw capacity (the baseline)."""
     anim = session.animator
     if not anim.playing:
         anim.toggle_play()
     page.wait_for_timeout(1500)
-    playing = page.evaluate(MEASURE_JS, seconds * 1000)
+    fps, cpu_ms = _frames(page, seconds)
     anim.toggle_play()
-    page.wait_for_timeout(800)
-    paused = page.evaluate(MEASURE_JS, seconds * 1000)
-    return {"playing_fps": round(playing["fps"], 1), "paused_fps": round(paused["fps"], 1),
-            "raf_per_s": round(playing["raf"], 1), "frames_sent": anim.frames}
+    page.wait_for_timeout(500)
+    capacity = _static_capacity(page, session, seconds)
+    return {"playing_fps": round(fps, 1), "cpu_ms_per_frame": round(cpu_ms, 1),
+            "static_fps": round(capacity, 1), "frames_sent": anim.frames}
 
 
 def run(seconds: float) -> list[dict]:
@@ -102,11 +155,14 @@ def main(argv: list[str] | None = None) -> int:
     info = machine_info()
     print(" ".join(f"{k}={v}" for k, v in info.items()))
     rows = run(args.seconds)
-    print(f"{'viewport':>10} {'study':>5} {'fps playing':>12} {'fps paused':>11} {'ratio':>6}  target >= {TARGET_FPS:g}")
+    print(
+        f"{'viewport':>10} {'study':>5} {'fps playing':>12} {'fps paused':>11} {'ratio':>6}  target >= {TARGET_FPS:g}"
+    )
     for r in rows:
-        ratio = r["playing_fps"] / r["paused_fps"] if r["paused_fps"] > 0 else float("inf")
+        ratio = r["playing_fps"] / r["static_fps"] if r["static_fps"] > 0 else float("inf")
         ok = "ok" if r["playing_fps"] >= TARGET_FPS else "BELOW"
-        print(f"{r['viewport']:>10} {r['study']:>5} {r['playing_fps']:>12.1f} {r['paused_fps']:>11.1f} {ratio:>6.1f}  {ok}")
+        print(f"{r['viewport']:>10} {r['study']:>5} {r['playing_fps']:>12.1f} {r['cpu_ms_per_frame']:>13.1f}"
+              f" {r['static_fps']:>11.1f} {ratio:>6.2f}  {ok}")
     if args.json:
         Path(args.json).write_text(json.dumps({"machine": info, "rows": rows}, indent=2))
     return 0

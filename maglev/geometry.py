@@ -127,10 +127,18 @@ def beam_section() -> np.ndarray:
     ``2 * WEB_HALF_WIDTH`` wide, ``BEAM_DEPTH`` deep in all.
     """
     hd, hw = BEAM_WIDTH / 2, WEB_HALF_WIDTH
-    return np.array([
-        (-hd, 0.0), (hd, 0.0), (hd, -DECK_DEPTH), (hw, -DECK_DEPTH),
-        (hw, -BEAM_DEPTH), (-hw, -BEAM_DEPTH), (-hw, -DECK_DEPTH), (-hd, -DECK_DEPTH),
-    ])
+    return np.array(
+        [
+            (-hd, 0.0),
+            (hd, 0.0),
+            (hd, -DECK_DEPTH),
+            (hw, -DECK_DEPTH),
+            (hw, -BEAM_DEPTH),
+            (-hw, -BEAM_DEPTH),
+            (-hw, -DECK_DEPTH),
+            (-hd, -DECK_DEPTH),
+        ]
+    )
 
 
 def rail_sections() -> list[np.ndarray]:
@@ -194,8 +202,9 @@ def auto_exaggerations(z_c, z_f, z_e, z_g, gap0: float = NOMINAL_GAP) -> Exagger
     )
 
 
-def drawn_offsets(z_c: float, z_f: float, z_e: float, z_g: float,
-                  exaggeration: float | Exaggeration) -> dict[str, float]:
+def drawn_offsets(
+    z_c: float, z_f: float, z_e: float, z_g: float, exaggeration: float | Exaggeration
+) -> dict[str, float]:
     """Drawn upward offsets (m) of the beam at the magnet, magnet, frame and car body.
 
     Each body sits at the drawn place of the one below it plus its own
@@ -263,11 +272,17 @@ def bodies(
     arm_zc, arm_hz = (arm_bottom + ARM_TOP) / 2, (ARM_TOP - arm_bottom) / 2
     out = {}
     for side, s in (("left", 1.0), ("right", -1.0)):
-        out[f"magnet_{side}"] = Box(f"magnet_{side}", (a, s * MAGNET_Y, MAGNET_Z0 + off["magnet"]), MAGNET_HALF, MAGNET_COLOR)
+        out[f"magnet_{side}"] = Box(
+            f"magnet_{side}", (a, s * MAGNET_Y, MAGNET_Z0 + off["magnet"]), MAGNET_HALF, MAGNET_COLOR
+        )
         out[f"frame_{side}"] = Box(f"frame_{side}", (a, s * FRAME_Y, FRAME_Z0 + off["frame"]), FRAME_HALF, FRAME_COLOR)
         for i, dx in enumerate(ARM_X):
-            out[f"frame_{side}_arm_{i}"] = Box(f"frame_{side}_arm_{i}", (a + dx, s * ARM_Y, arm_zc + off["frame"]),
-                                               (ARM_HALF_X, ARM_HALF_Y, arm_hz), FRAME_COLOR)
+            out[f"frame_{side}_arm_{i}"] = Box(
+                f"frame_{side}_arm_{i}",
+                (a + dx, s * ARM_Y, arm_zc + off["frame"]),
+                (ARM_HALF_X, ARM_HALF_Y, arm_hz),
+                FRAME_COLOR,
+            )
     out["car"] = Box("car", (a, 0.0, CAR_Z0 + off["car"]), CAR_HALF, CAR_COLOR)
     return out
 
@@ -291,13 +306,23 @@ def struts(boxes: dict[str, Box]) -> list[Strut]:
         mag, frm = boxes[f"magnet_{side}"], boxes[f"frame_{side}"]
         x, y = mag.center[0], mag.center[1]
         for i, dx in enumerate(PRIMARY_X):
-            out.append(Strut(f"primary_{side}_{i}", "primary", (x + dx, y, frm.center[2] + frm.half_size[2]),
-                             (x + dx, y, mag.center[2] - mag.half_size[2])))
+            out.append(
+                Strut(
+                    f"primary_{side}_{i}",
+                    "primary",
+                    (x + dx, y, frm.center[2] + frm.half_size[2]),
+                    (x + dx, y, mag.center[2] - mag.half_size[2]),
+                )
+            )
         for i in range(len(ARM_X)):
             arm = boxes[f"frame_{side}_arm_{i}"]
             xa, ya, top = arm.center[0], arm.center[1], arm.center[2] + arm.half_size[2]
-            out.append(Strut(f"secondary_{side}_{i}", "secondary", (xa + SPRING_DX, ya, top), (xa + SPRING_DX, ya, car_floor)))
-            out.append(Strut(f"damper_{side}_{i}", "damper", (xa + DAMPER_DX, ya, top), (xa + DAMPER_DX, ya, car_floor)))
+            out.append(
+                Strut(f"secondary_{side}_{i}", "secondary", (xa + SPRING_DX, ya, top), (xa + SPRING_DX, ya, car_floor))
+            )
+            out.append(
+                Strut(f"damper_{side}_{i}", "damper", (xa + DAMPER_DX, ya, top), (xa + DAMPER_DX, ya, car_floor))
+            )
     return out
 
 
@@ -308,8 +333,11 @@ def suspension_lines(boxes: dict[str, Box]) -> list[tuple[str, np.ndarray]]:
     (the recordings draw these; the dashboard draws coils and dampers from
     :func:`struts`).
     """
-    return [(s.name, zigzag(s.bottom[0], s.bottom[1], s.bottom[2], s.top[2], 0.08 if s.kind == "primary" else 0.12))
-            for s in struts(boxes) if s.kind != "damper"]
+    return [
+        (s.name, zigzag(s.bottom[0], s.bottom[1], s.bottom[2], s.top[2], 0.08 if s.kind == "primary" else 0.12))
+        for s in struts(boxes)
+        if s.kind != "damper"
+    ]
 
 
 def zigzag(x: float, y: float, z0: float, z1: float, width: float, turns: int = 6) -> np.ndarray:

@@ -40,11 +40,13 @@ def cabin_profile(n_arc: int = 14) -> np.ndarray:
 def prism(profile: np.ndarray, x0: float, x1: float) -> tuple[np.ndarray, np.ndarray]:
     """Vertices and triangles of a profile (y, z) extruded from x0 to x1, caps fanned from the centroid."""
     k = len(profile)
-    v = np.vstack([
-        np.column_stack([np.full(k, x0), profile]),
-        np.column_stack([np.full(k, x1), profile]),
-        [[x0, *profile.mean(axis=0)], [x1, *profile.mean(axis=0)]],
-    ])
+    v = np.vstack(
+        [
+            np.column_stack([np.full(k, x0), profile]),
+            np.column_stack([np.full(k, x1), profile]),
+            [[x0, *profile.mean(axis=0)], [x1, *profile.mean(axis=0)]],
+        ]
+    )
     f = []
     for j in range(k):
         a, b = j, (j + 1) % k
@@ -59,7 +61,9 @@ def main() -> int:
         y0, y1 = sorted((s * SKIRT_IN, s * HY))
         skirt = np.array([(y0, -HZ - SKIRT_DEPTH), (y1, -HZ - SKIRT_DEPTH), (y1, -HZ), (y0, -HZ)])
         parts.append(prism(skirt, -HX * 0.96, HX * 0.96))
-    lines = ["# car-body section for the Maglev Studio scene (scripts/make_car_mesh.py); metres, x along the track, z up"]
+    lines = [
+        "# car-body section for the Maglev Studio scene (scripts/make_car_mesh.py); metres, x along the track, z up"
+    ]
     off = 0
     for v, f in parts:
         lines += [f"v {a:.4f} {b:.4f} {c:.4f}" for a, b, c in v]

@@ -158,7 +158,9 @@ def test_animator_plays_the_active_track_and_stops_on_close(server):
     anim = Animator(_FakeClient(server), scene, autoplay=False)
     t = np.linspace(2.0, 3.0, 50)  # a track whose own time starts at 2 s (the plots' x axis)
     w = np.sin(2 * np.pi * t)
-    anim.set_track("lift", Track(t=t, z_c=0.01 * w, z_f=0.002 * w, z_e=0.002 * w, z_g=t * 0, periodic=True, title="test"))
+    anim.set_track(
+        "lift", Track(t=t, z_c=0.01 * w, z_f=0.002 * w, z_e=0.002 * w, z_g=t * 0, periodic=True, title="test")
+    )
     # per body by default: car 8 mm vs frame -> x50 (0.4 m / 8 mm), no frame-magnet motion -> x1
     assert (anim.ex_car.value, anim.ex_frame.value, anim.ex_beam.value) == (50.0, 1.0, 1.0)
     assert anim.factors().gap == pytest.approx(geo.DRAWN_GAP / geo.NOMINAL_GAP)
@@ -231,7 +233,14 @@ def test_assets_load_from_an_installed_layout(tmp_path):
     shutil.copytree(ROOT / "app", site / "app", ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copytree(ROOT / "static", site / "app" / "static", ignore=shutil.ignore_patterns("__pycache__"))
     code = "import app.assets as a; print(a.asset_dir()); print(len(a.read_asset('logo.svg')))"
-    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env={"PYTHONPATH": str(site)}, capture_output=True, text=True, check=True)
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=tmp_path,
+        env={"PYTHONPATH": str(site)},
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     where, size = out.stdout.split()
     assert Path(where).resolve() == (site / "app" / "static").resolve()
     assert int(size) == len((ROOT / "static" / "logo.svg").read_bytes())

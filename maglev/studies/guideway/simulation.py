@@ -325,7 +325,8 @@ def simulate(
     ripple_start, gmax = _check_run_options(params, t_end, dt_out, gap_min, gap_max, ripple_start)
     band = 0.02 * params.z0 if settle_band is None else float(settle_band)
     positive("settle_band", band)
-    cl = closed_loop(params, Kv, current=current, zeros=False) if allow_unstable else _require_stable(params, Kv, current)
+    cl = (closed_loop(params, Kv, current=current, zeros=False) if allow_unstable
+          else _require_stable(params, Kv, current))
     s = scenario_setup(params, Kv, scenario, initial_gap, current, i_max, u_max, reference_step, step_time,
                        disturbance, disturbance_start, disturbance_duration)
     gap_start = s.y0[2] - s.y0[0]
