@@ -266,12 +266,15 @@ class VehicleScene:
         )
         scene.add_light_directional(f"{root}/sun", intensity=2.0, wxyz=_look_down(), cast_shadow=False)
         ground_z = geo.BEAM_TOP - geo.BEAM_DEPTH - geo.PIER_HEIGHT
-        self.ground = scene.add_box(
+        # the ground is an unlit image plane: it covers half the view, and lighting every pixel of it
+        # costs software WebGL more than the whole vehicle
+        self.ground = scene.add_image(
             f"{root}/ground",
-            color=GROUND_COLOR,
-            dimensions=(200.0, 90.0, 0.1),
-            position=(self.span / 2, 0.0, ground_z - 0.05),
-            material=MATERIAL,
+            np.full((4, 4, 3), GROUND_COLOR, dtype=np.uint8),
+            render_width=200.0,
+            render_height=90.0,
+            format="png",
+            position=(self.span / 2, 0.0, ground_z),
             cast_shadow=False,
             receive_shadow=False,
         )
@@ -436,7 +439,7 @@ class VehicleScene:
     def _place_labels(self, boxes: dict[str, geo.Box], ex: geo.Exaggeration) -> None:
         # labels to the left of each body (anchored at their right end), on the camera's (-y) side
         car, mag, frm = boxes["car"], boxes["magnet_right"], boxes["frame_right"]
-        xb = self.a - 1.0  # under the web, below the vehicle
+        xb = self.a - 5.0  # under the web, left of the vehicle
         beam_z = (
             geo.BEAM_TOP - geo.BEAM_DEPTH - ex.beam * float(geo.beam_deflection(xb, self.pose.z_g, self.a, self.span))
         )

@@ -119,8 +119,12 @@ def measure(page, session, seconds: float) -> dict:
     anim.toggle_play()
     page.wait_for_timeout(500)
     capacity = _static_capacity(page, session, seconds)
-    return {"playing_fps": round(fps, 1), "cpu_ms_per_frame": round(cpu_ms, 1),
-            "static_fps": round(capacity, 1), "frames_sent": anim.frames}
+    return {
+        "playing_fps": round(fps, 1),
+        "cpu_ms_per_frame": round(cpu_ms, 1),
+        "static_fps": round(capacity, 1),
+        "frames_sent": anim.frames,
+    }
 
 
 def run(seconds: float) -> list[dict]:
@@ -156,13 +160,16 @@ def main(argv: list[str] | None = None) -> int:
     print(" ".join(f"{k}={v}" for k, v in info.items()))
     rows = run(args.seconds)
     print(
-        f"{'viewport':>10} {'study':>5} {'fps playing':>12} {'fps paused':>11} {'ratio':>6}  target >= {TARGET_FPS:g}"
+        f"{'viewport':>10} {'study':>5} {'fps playing':>12} {'CPU ms/frame':>13} {'static fps':>11} {'ratio':>6}"
+        f"  target >= {TARGET_FPS:g} fps"
     )
     for r in rows:
         ratio = r["playing_fps"] / r["static_fps"] if r["static_fps"] > 0 else float("inf")
         ok = "ok" if r["playing_fps"] >= TARGET_FPS else "BELOW"
-        print(f"{r['viewport']:>10} {r['study']:>5} {r['playing_fps']:>12.1f} {r['cpu_ms_per_frame']:>13.1f}"
-              f" {r['static_fps']:>11.1f} {ratio:>6.2f}  {ok}")
+        print(
+            f"{r['viewport']:>10} {r['study']:>5} {r['playing_fps']:>12.1f} {r['cpu_ms_per_frame']:>13.1f}"
+            f" {r['static_fps']:>11.1f} {ratio:>6.2f}  {ok}"
+        )
     if args.json:
         Path(args.json).write_text(json.dumps({"machine": info, "rows": rows}, indent=2))
     return 0
