@@ -29,10 +29,9 @@ from maglev import geometry as geo
 from .scene import Pose, VehicleScene, camera_view, frame_camera
 
 FPS = 25.0  # frames sent per second: above the 20 fps target, below what software WebGL redraws
-CURSOR_HZ = 10.0
-HOLD_END = (
-    1.0  # s of wall time a run's last frame is held before it loops  # time slider, gap gauge and time-cursor callbacks
-)
+CURSOR_HZ = 10.0  # time slider, gap gauge and time-cursor callbacks
+HOLD_END = 1.0  # s of wall time a run's last frame is held before it loops
+GAUGE_PX_PER_MM, GAUGE_MAX_MM = 3.0, 20.0  # the gap gauge's scale and range
 EX_MIN, EX_MAX = geo.EXAGGERATION_MIN, geo.EXAGGERATION_MAX
 PER_BODY, ONE_FACTOR = "per body (auto)", "one factor"
 CAMERA_BUTTONS = ("side", "section", "follow")
@@ -79,16 +78,16 @@ class Track:
 
 
 def gauge_html(gap: float, gap0: float) -> str:
-    """The air gap drawn to scale (4 px per mm) under the rail, green, amber below half, red near contact."""
+    """The air gap drawn to scale under the rail (GAUGE_PX_PER_MM): green; amber below half; red near contact."""
     ratio = gap / gap0 if gap0 > 0 else 1.0
     color = "#d21e1e" if ratio < 0.25 else "#d98a00" if ratio < 0.5 else "#2e8b57"
-    px_mm = 4.0
-    g = float(np.clip(gap * 1e3, 0.0, 25.0)) * px_mm
+    px_mm = GAUGE_PX_PER_MM
+    g = float(np.clip(gap * 1e3, 0.0, GAUGE_MAX_MM)) * px_mm
     nom = gap0 * 1e3 * px_mm
     state = "CONTACT" if gap <= 0 else "near contact" if ratio < 0.25 else ""
     return (
-        '<div style="font-size:0.8em">'
-        f'<svg width="240" height="{int(22 + 25 * px_mm + 14)}" role="img" aria-label="air gap gauge">'
+        '<div style="font-size:0.8em; padding: 0 0.75em">'
+        f'<svg width="240" height="{int(22 + GAUGE_MAX_MM * px_mm + 14)}" role="img" aria-label="air gap gauge">'
         '<rect x="10" y="4" width="150" height="14" fill="#48505a"/>'
         '<text x="166" y="15" font-size="11" fill="#333">rail</text>'
         f'<line x1="10" x2="160" y1="{18 + nom:.1f}" y2="{18 + nom:.1f}" stroke="#888" stroke-dasharray="4 3"/>'
@@ -97,7 +96,7 @@ def gauge_html(gap: float, gap0: float) -> str:
         f'<text x="34" y="{29 + g:.1f}" font-size="10" fill="white">magnet</text>'
         "</svg>"
         f'<div><b style="color:{color}">air gap {gap * 1e3:.2f} mm</b> {state} '
-        "(drawn to scale, 4 px per mm)</div></div>"
+        f"(drawn to scale, {px_mm:g} px per mm)</div></div>"
     )
 
 

@@ -196,7 +196,7 @@ def camera_view(preset: str, a: float, car_offset: float = 0.0) -> tuple[tuple[f
     """
     zc = geo.BEAM_TOP + 0.4  # between the magnets and the roof
     views = {
-        "opening": ((a + 23.0, -28.0, 4.0), (a - 1.5, 0.0, zc - 1.0)),
+        "opening": ((a + 17.5, -21.5, 3.2), (a - 1.2, 0.0, zc - 1.0)),
         "side": ((a, -24.0, -0.4), (a, 0.0, zc)),
         "section": ((a - 15.0, -8.5, -1.4), (a, 0.0, zc - 0.2)),
         "follow": ((a + 5.0, -15.0, 1.5 + car_offset), (a, 0.0, zc + car_offset)),
@@ -439,7 +439,7 @@ class VehicleScene:
     def _place_labels(self, boxes: dict[str, geo.Box], ex: geo.Exaggeration) -> None:
         # labels to the left of each body (anchored at their right end), on the camera's (-y) side
         car, mag, frm = boxes["car"], boxes["magnet_right"], boxes["frame_right"]
-        xb = self.a - 5.0  # under the web, left of the vehicle
+        xb = self.a + 1.0  # in the air below the web, under the vehicle
         beam_z = (
             geo.BEAM_TOP - geo.BEAM_DEPTH - ex.beam * float(geo.beam_deflection(xb, self.pose.z_g, self.a, self.span))
         )
@@ -447,7 +447,7 @@ class VehicleScene:
             "car": (car.center[0] - car.half_size[0] - 0.2, -car.half_size[1], car.center[2] + 0.5),
             "magnet": (mag.center[0] - mag.half_size[0] - 0.2, mag.center[1], mag.center[2] + 0.15),
             "frame": (frm.center[0] - frm.half_size[0] - 0.2, frm.center[1], frm.center[2] - 0.35),
-            "beam": (xb, -geo.WEB_HALF_WIDTH, beam_z - 0.35),
+            "beam": (xb, -geo.WEB_HALF_WIDTH, beam_z - 1.1),
         }
         for key, pos in where.items():  # a label is re-sent only when it moved visibly
             if np.abs(np.subtract(self.labels[key].position, pos)).max() > LABEL_STEP:

@@ -13,7 +13,7 @@ import pytest
 import viser
 
 from app import assets
-from app.animation import Animator, Track, auto_exaggeration, gauge_html
+from app.animation import GAUGE_PX_PER_MM, Animator, Track, auto_exaggeration, gauge_html
 from app.scene import BEAM_SECTIONS, CAMERA_PRESETS, Pose, VehicleScene, beam_vertices, camera_view
 from maglev import geometry as geo
 from tests.support.browser import wait_until
@@ -204,11 +204,11 @@ def test_gauge_draws_the_gap_to_scale_and_warns_near_contact():
     near = gauge_html(0.002, 0.010)
     assert "#d21e1e" in near and "near contact" in near
     assert "CONTACT" in gauge_html(0.0, 0.010)
-    # the magnet block sits 4 px per mm of gap below the rail
+    # the magnet block sits GAUGE_PX_PER_MM px per mm of gap below the rail
     import re
 
     ys = [float(re.findall(r'<rect x="30" y="([0-9.]+)"', gauge_html(g, 0.010))[0]) for g in (0.004, 0.008)]
-    assert ys[1] - ys[0] == pytest.approx(16.0)
+    assert ys[1] - ys[0] == pytest.approx(4 * GAUGE_PX_PER_MM)
 
 
 def test_camera_presets_look_at_the_vehicle():
