@@ -327,17 +327,19 @@ def struts(boxes: dict[str, Box]) -> list[Strut]:
 
 
 def suspension_lines(boxes: dict[str, Box]) -> list[tuple[str, np.ndarray]]:
-    """Spring polylines: primary (magnet-frame) and secondary (frame-car body), all of one length.
+    """Spring polylines, one primary (magnet-frame) and one secondary (frame arm-car body) per side.
 
-    Returns ``(name, points (k, 3))`` zig-zags between the bodies' faces
-    (the recordings draw these; the dashboard draws coils and dampers from
+    Returns ``(name, points (k, 3))`` zig-zags of one length between the
+    bodies' faces, named ``primary_left``, ``secondary_left``, ... (the
+    recordings draw these; the dashboard draws every coil and damper of
     :func:`struts`).
     """
-    return [
-        (s.name, zigzag(s.bottom[0], s.bottom[1], s.bottom[2], s.top[2], 0.08 if s.kind == "primary" else 0.12))
-        for s in struts(boxes)
-        if s.kind != "damper"
-    ]
+    out = []
+    for s in struts(boxes):
+        if s.kind != "damper" and s.name.endswith("_0"):
+            width = 0.08 if s.kind == "primary" else 0.12
+            out.append((s.name[:-2], zigzag(s.bottom[0], s.bottom[1], s.bottom[2], s.top[2], width)))
+    return out
 
 
 def zigzag(x: float, y: float, z0: float, z1: float, width: float, turns: int = 6) -> np.ndarray:
