@@ -415,7 +415,7 @@ class Animator:
             self.scene.show(tr.pose(t), self.factors(), gap0=tr.gap0)
             if self.scene.a != self._framed_a:  # the vehicle moved along the span (the other study)
                 self.set_camera(self._camera)
-            elif self._camera == "follow":
+            elif self._camera == "follow" and getattr(self.client, "camera", None) is not None:
                 frame_camera(self.client.camera, "follow", self.scene.a, self._car_offset())
         if now - self._last_cursor < 1.0 / CURSOR_HZ:
             return

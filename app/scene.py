@@ -12,7 +12,6 @@ the magnet show their recent motion and the magnet turns red near contact.
 
 from __future__ import annotations
 
-import os
 from collections import deque
 from dataclasses import dataclass
 
@@ -39,7 +38,7 @@ CAMERA_PRESETS = ("opening", "side", "section", "follow")
 CAMERA_FOV = float(np.radians(40.0))  # vertical
 # three.js toon shading is a fraction of the physically based material's cost per pixel in software
 # WebGL, and with flat colours and flat shading it reads the same
-MATERIAL = os.environ.get("MAGLEV_SCENE_MATERIAL", "toon5")
+MATERIAL = "toon5"
 
 
 @dataclass(frozen=True)

@@ -191,7 +191,9 @@ def test_animator_plays_the_active_track_and_stops_on_close(server):
     assert anim.ex_car.value == 7.0 and anim.factors().car == 7.0
     anim.ex_mode.value = "one factor"
     assert anim.factors() == geo.Exaggeration.uniform(20.0) and anim.exaggeration.visible and not anim.ex_car.visible
-    anim.set_camera("section")  # a client without a camera (this fake) is fine
+    anim.set_camera("follow")  # a client without a camera (this fake) is fine, and frames go on
+    n = anim.frames
+    assert wait_until(lambda: anim.frames >= n + 3)
     with pytest.raises(ValueError, match="preset"):
         anim.set_camera("nope")
     anim.close()
