@@ -39,6 +39,7 @@ CAMERA_FOV = float(np.radians(40.0))  # vertical
 # three.js toon shading is a fraction of the physically based material's cost per pixel in software
 # WebGL, and with flat colours and flat shading it reads the same
 MATERIAL = "toon5"
+BEAM_SIDE = "front"  # closed, outward-wound meshes: back faces culled (half the raster work of "double")
 
 
 @dataclass(frozen=True)
@@ -282,7 +283,7 @@ class VehicleScene:
         root, span = self.root, self.span
         mesh = {
             "flat_shading": True,
-            "side": "double",
+            "side": BEAM_SIDE,
             "cast_shadow": False,
             "receive_shadow": False,
             "material": MATERIAL,
