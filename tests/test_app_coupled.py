@@ -155,7 +155,7 @@ def test_the_animation_moves_the_vehicle_along_the_scene_in_a_travel_run(server)
     anim.set_track("coupled", travel_track(run))
     anim.time.value = 0.3  # the time slider: one frame at t = 0.3 s
     assert wait_until(lambda: abs(scene.a - (run.v * 0.3) % 25.0) < 1e-6)
-    x_car = scene.boxes["car"].position[0]
+    x_car = scene.groups["car"].position[0]
     assert x_car == pytest.approx(scene.a)
     anim.close()
 
