@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-
 from _common import machine_line, median_time  # noqa: E402  (also puts the checkout on sys.path)
 
 

@@ -44,7 +44,10 @@ def main() -> None:
         return
     amp_hb = sol.amplitude[:, 0]
     amp_ti = sim.steady["amplitude"][:, 0]
-    print(f"{'dof':>4}  {'HB amplitude':>14}  {'integrated':>14}  {'rel. diff':>9}  {'HB a0':>12}  {'integrated a0':>13}")
+    print(
+        f"{'dof':>4}  {'HB amplitude':>14}  {'integrated':>14}  {'rel. diff':>9}"
+        f"  {'HB a0':>12}  {'integrated a0':>13}"
+    )
     for k, name in enumerate(sol.dofs):
         rel = agreement.first_harmonic_difference[k]
         print(f"{name:>4}  {amp_hb[k] * 1e3:11.6f} mm  {amp_ti[k] * 1e3:11.6f} mm  {rel:9.2e}"

@@ -72,7 +72,7 @@ def csv_text(header: Sequence[str], columns: Iterable[Sequence[float]]) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(header)
-    for row in zip(*cols):
+    for row in zip(*cols, strict=True):
         w.writerow([f"{v:.10g}" for v in row])
     return buf.getvalue()
 

@@ -11,10 +11,10 @@ A status is *good* when the result can be believed as it stands
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 
-class Status(str, Enum):
+class Status(StrEnum):
     """Why a computation ended, or how far its result can be trusted."""
 
     # --- success ---------------------------------------------------------

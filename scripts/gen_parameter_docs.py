@@ -32,6 +32,28 @@ def derived_rows(d: dict, units: dict[str, str]) -> str:
     return "\n".join(rows)
 
 
+LIFT_DERIVED_UNITS = {
+    "weight": "N",
+    "F_L0": "N (upward positive)",
+    "F0": "N",
+    "I0": "A",
+    "k1": "N/A",
+    "k2": "N/A^2",
+    "k3": "N/(A^2 m)",
+    "mu": "mu1 N/m, mu2 N s/m, mu3 N/m^2, mu4 N s/m^2, mu5 N s^2/m^2, mu6 N/m^3, mu7 N s/m^3, mu8 N s^2/m^3",
+    "kp_min": "A/m",
+}
+GUIDEWAY_DERIVED_UNITS = {
+    "i0": "A",
+    "F0": "N",
+    "Kz": "N/m",
+    "Ki": "N/A",
+    "L0": "H",
+    "static_deflection": "m",
+    "m_g": "kg (modal mass)",
+}
+
+
 def render() -> str:
     lift_d = LiftParams().derived().to_dict()
     gw_d = GuidewayParams().derived()
@@ -51,7 +73,7 @@ TOML or JSON table); the dashboard shows the same names.
 
 Derived at the defaults (`LiftParams().derived()`):
 
-{derived_rows(lift_d, {"weight": "N", "F_L0": "N (upward positive)", "F0": "N", "I0": "A", "k1": "N/A", "k2": "N/A^2", "k3": "N/(A^2 m)", "mu": "mu1 N/m, mu2 N s/m, mu3 N/m^2, mu4 N s/m^2, mu5 N s^2/m^2, mu6 N/m^3, mu7 N s/m^3, mu8 N s^2/m^3", "kp_min": "A/m"})}
+{derived_rows(lift_d, LIFT_DERIVED_UNITS)}
 
 ## Study B: levitation point under an elastic guideway (`maglev.models.guideway.GuidewayParams`)
 
@@ -59,7 +81,7 @@ Derived at the defaults (`LiftParams().derived()`):
 
 Derived at the defaults (`GuidewayParams().derived()`):
 
-{derived_rows(gw_dict, {"i0": "A", "F0": "N", "Kz": "N/m", "Ki": "N/A", "L0": "H", "static_deflection": "m", "m_g": "kg (modal mass)"})}
+{derived_rows(gw_dict, GUIDEWAY_DERIVED_UNITS)}
 
 ## Duffing oscillator (`maglev.models.duffing.DuffingParams`)
 

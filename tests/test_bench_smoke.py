@@ -84,7 +84,7 @@ def test_pyharm_and_maglev_agree_on_the_duffing_curve(bench):
     assert a_ph == pytest.approx(a_mg, rel=2e-3)
     assert w_ph == pytest.approx(w_mg, rel=2e-3)
     assert len(ph.folds) == len(mg.folds) == 2
-    for a, b in zip(sorted(ph.folds), sorted(mg.folds)):
+    for a, b in zip(sorted(ph.folds), sorted(mg.folds), strict=True):
         assert a == pytest.approx(b, rel=2e-3)
     # away from the folds, the two curves agree point for point (interpolated in omega on the
     # lower branch below the first fold, where the curve is single-valued)

@@ -110,7 +110,7 @@ def test_ranks_and_zeros_closed_forms():
 def test_closed_loop_poles_batch_matches_loop():
     Ks = np.array([[10.0, 5.0, 3.0], [20.0, 9.0, 4.0], [1.0, 1.0, 1.0]])
     batch = ctl.closed_loop_poles_batch(A, B, Ks)
-    for k, e in zip(Ks, batch):
+    for k, e in zip(Ks, batch, strict=True):
         np.testing.assert_allclose(np.sort_complex(e), np.sort_complex(ctl.closed_loop_poles(A, B, k)),
                                    rtol=1e-10)
     assert ctl.stability_margin([-1.0 + 2j, -0.5]) == pytest.approx(0.5)

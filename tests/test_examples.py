@@ -83,7 +83,7 @@ def test_02_lift_frequency_response(monkeypatch, capsys):
     rows = [tuple(float(v) for v in m.groups()) for m in re.finditer(
         r"^\s*(\d+)\s+([\d.]+) mm\s+([\d.]+) Hz\s+([+-][\d.]+) mm", out, re.M)]
     assert [r[0] for r in rows] == [1000, 2000, 5000, 7000]
-    for kp, amp, f_peak, a0 in rows:
+    for _kp, _amp, f_peak, _a0 in rows:
         assert f_peak == pytest.approx(modes[0], rel=0.2)  # claim 2: the peak sits near the first mode
     amps = [r[1] for r in rows]
     assert amps == sorted(amps, reverse=True)  # claim 4: larger kp, smaller amplitude
@@ -102,7 +102,7 @@ def test_03_lift_validate_by_time_integration(monkeypatch, capsys):
     rows = {m.group(1): [float(v) for v in m.groups()[1:]] for m in re.finditer(
         r"^\s*(z_c|z_f|s)\s+([\d.]+) mm\s+([\d.]+) mm\s+([\d.e+-]+)\s+([+-][\d.]+) mm\s+([+-][\d.]+) mm", out, re.M)}
     assert set(rows) == {"z_c", "z_f", "s"}
-    for name, (hb, ti, rel, a0_hb, a0_ti) in rows.items():
+    for hb, ti, rel, _a0_hb, _a0_ti in rows.values():
         # the integration (solve_ivp from rest) reproduces the harmonic-balance orbit
         assert ti == pytest.approx(hb, rel=1e-3)
         assert rel == pytest.approx(abs(ti - hb) / hb, rel=0.05, abs=1e-6)

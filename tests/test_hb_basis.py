@@ -65,7 +65,10 @@ def test_aft_equals_analytic_galerkin_for_the_cubic_force(H):
     # one sample fewer aliases harmonic 3H onto harmonic H: the bound is tight
     b2 = HarmonicBasis(H, N - 1)
     s2, v2 = b2.E @ cs, b2.E @ cv
-    g2 = mu[0] * s2 * s2 + mu[1] * s2 * v2 + mu[2] * v2 * v2 + mu[3] * s2**3 + mu[4] * s2 * s2 * v2 + mu[5] * v2 * v2 * s2
+    g2 = (
+        mu[0] * s2 * s2 + mu[1] * s2 * v2 + mu[2] * v2 * v2
+        + mu[3] * s2**3 + mu[4] * s2 * s2 * v2 + mu[5] * v2 * v2 * s2
+    )
     assert np.max(np.abs(b2.P @ g2 - ref)) > 1e-6 * np.max(np.abs(ref))
 
 

@@ -350,7 +350,8 @@ def test_bad_inputs_are_parameter_errors(tmp_path):
     with pytest.raises(ParameterError, match="RRF2"):
         rec.save_recording(b"not a recording", tmp_path / "x.rrd")
     with pytest.raises(ParameterError, match="does not exist"):
-        rec.save_recording(rec.guideway_recording(FakeGuidewaySim(n=11, t_end=0.1), FakeParams()), tmp_path / "no" / "x.rrd")
+        recording = rec.guideway_recording(FakeGuidewaySim(n=11, t_end=0.1), FakeParams())
+        rec.save_recording(recording, tmp_path / "no" / "x.rrd")
     with pytest.raises(ParameterError, match="does not exist"):
         rec.read_recording(tmp_path / "missing.rrd")
     (tmp_path / "junk.rrd").write_bytes(b"RRF2 but not really")
@@ -370,7 +371,7 @@ def test_springs_match_the_geometry_frame_by_frame():
         want = [pts for _, pts in geometry.suspension_lines(boxes)]
         got = e.components["LineStrips3D:strips"][j]
         assert len(got) == len(want) == 4
-        for g, w in zip(got, want):
+        for g, w in zip(got, want, strict=True):
             np.testing.assert_allclose(np.asarray(g, dtype=float), w, atol=2e-6)  # stored as float32
 
 

@@ -148,7 +148,8 @@ def test_registering_record_leaves_the_lift_commands_intact():
         args = parser.parse_args(argv)
         assert args.command == argv[1]
     args = parser.parse_args(["lift", "record", "--f", "2"])
-    assert (args.fmin, args.fmax, args.periods, args.show_periods, args.out) == ("0.2", "30", "50", 3, "maglev-lift.rrd")
+    got = (args.fmin, args.fmax, args.periods, args.show_periods, args.out)
+    assert got == ("0.2", "30", "50", 3, "maglev-lift.rrd")
 
 
 def _documented_entities(section: str) -> set[str]:

@@ -100,7 +100,8 @@ def test_cli_guideway_record_json_to_stdout(tmp_path, capsys):
     ],
 )
 def test_cli_guideway_record_bad_input(tmp_path, capsys, argv, message):
-    argv = ["guideway", "record", "--t-end", "0.6"] + (argv if "--out" in argv else argv + ["--out", str(tmp_path / "x.rrd")])
+    out = [] if "--out" in argv else ["--out", str(tmp_path / "x.rrd")]
+    argv = ["guideway", "record", "--t-end", "0.6", *argv, *out]
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("maglev: error:") and message in err and "\n" not in err

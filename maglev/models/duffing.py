@@ -22,7 +22,9 @@ from .system import ForcedSystem
 class DuffingParams(ParameterSet):
     m: float = param(1.0, "kg", "assumed", "teaching example (unit mass)", minimum=0.0, exclusive_minimum=True)
     c: float = param(0.05, "N s/m", "assumed", "light damping, so the jump is pronounced", minimum=0.0)
-    k: float = param(1.0, "N/m", "assumed", "unit linear stiffness (w_n = 1 rad/s)", minimum=0.0, exclusive_minimum=True)
+    k: float = param(
+        1.0, "N/m", "assumed", "unit linear stiffness (w_n = 1 rad/s)", minimum=0.0, exclusive_minimum=True
+    )
     k3: float = param(1.0, "N/m^3", "assumed", "hardening cubic stiffness (< 0 softens)")
     F: float = param(0.1, "N", "assumed", "forcing amplitude giving two folds in 0.5..3 rad/s", minimum=0.0)
 

@@ -119,7 +119,9 @@ def plot(page, title_prefix: str) -> dict | None:
     return None
 
 
-def wait_for_plot(page, title_prefix: str, *, min_points: int = 1, differs_from: float | None = None, timeout: float = 30.0) -> dict:
+def wait_for_plot(
+    page, title_prefix: str, *, min_points: int = 1, differs_from: float | None = None, timeout: float = 30.0
+) -> dict:
     """Poll until the chart exists with data (and, if given, a checksum different from ``differs_from``)."""
     deadline = time.monotonic() + timeout
     last = None
