@@ -18,14 +18,17 @@ if str(ROOT) not in sys.path:  # run as a script from a checkout without install
     sys.path.insert(0, str(ROOT))
 
 
-def median_time(fn: Callable[[], Any], repeat: int) -> float:
-    """Median wall time of ``fn()`` over ``repeat`` runs, after one warm-up run (s)."""
+def median_time(fn: Callable[[], Any], repeat: int, clock: Callable[[], float] = time.perf_counter) -> float:
+    """Median time of ``fn()`` over ``repeat`` runs, after one warm-up run (s).
+
+    ``clock`` is wall time by default; ``time.process_time`` measures this process's CPU time.
+    """
     fn()
     times = []
     for _ in range(max(1, repeat)):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(clock() - t0)
     return statistics.median(times)
 
 

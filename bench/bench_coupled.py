@@ -40,7 +40,7 @@ for path in (ROOT, ROOT / "bench"):
     if str(path) not in sys.path:
         sys.path.insert(0, str(path))
 
-from _common import machine_line  # noqa: E402
+from _common import machine_line, median_time  # noqa: E402
 
 from maglev.models.coupled import CoupledParams  # noqa: E402
 from maglev.models.lift import LiftParams  # noqa: E402
@@ -52,44 +52,38 @@ TARGET_TRAVEL_SECONDS = 0.5  # 10 spans at 500 km/h, 3 modes
 TARGET_SWEEP_SECONDS = 10.0  # 50 speeds
 
 
-def median_time(fn, repeats: int) -> float:
+def cpu_time(fn, repeats: int) -> float:
     """Median process CPU time of ``fn()`` after one warm-up run [s].
 
     CPU time rather than wall time: on a shared 2-core machine the wall time of a
     single-threaded run mostly measures the other processes; the targets are about this code.
     """
-    fn()
-    times = []
-    for _ in range(max(1, repeats)):
-        t0 = time.process_time()
-        fn()
-        times.append(time.process_time() - t0)
-    return float(np.median(times))
+    return median_time(fn, repeats, clock=time.process_time)
 
 
 def run(quick: bool = False, repeats: int = 5) -> dict:
     rows, checks = [], []
     fmax = 3.0 if quick else 30.0
-    base = median_time(lambda: lift_study.frequency_response(LiftParams(), 0.2, fmax), repeats)
+    base = cpu_time(lambda: lift_study.frequency_response(LiftParams(), 0.2, fmax), repeats)
     a = lift_study.frequency_response(LiftParams(), 0.2, fmax)
     rows.append({"case": "Study A curve (baseline)", "seconds": base, "points": len(a.points), "ratio": 1.0})
     rigid = frequency_response(CoupledParams(guideway="rigid"), 0.2, fmax, h_check=False)
     same = len(rigid.points) == len(a.points) and np.allclose(rigid.amplitude1, a.amplitude1, rtol=1e-9,
                                                                atol=1e-12)
     checks.append({"check": "rigid guideway curve equals Study A's", "ok": bool(same)})
-    t = median_time(lambda: frequency_response(CoupledParams(guideway="rigid"), 0.2, fmax, h_check=False), repeats)
+    t = cpu_time(lambda: frequency_response(CoupledParams(guideway="rigid"), 0.2, fmax, h_check=False), repeats)
     rows.append({"case": "Study C curve, rigid guideway", "seconds": t, "points": len(rigid.points),
                  "ratio": t / base})
     for label, p in (("Study C curve, flexible, default (A0 = 25 kN)", CoupledParams()),
                      ("Study C curve, flexible, A0 = 5 kN", CoupledParams(A0=5000.0))):
         c = frequency_response(p, 0.2, fmax)
-        t = median_time(lambda p=p: frequency_response(p, 0.2, fmax), repeats)
+        t = cpu_time(lambda p=p: frequency_response(p, 0.2, fmax), repeats)
         rows.append({"case": label, "seconds": t, "points": len(c.points), "ratio": t / base,
                      "status": c.status.value, "target": f"<= {TARGET_CURVE_RATIO:g}x baseline",
                      "met": t / base <= TARGET_CURVE_RATIO})
     p10 = CoupledParams(n_spans=2 if quick else 10)
     r = travel(p10, 500.0)
-    t = median_time(lambda: travel(p10, 500.0), repeats)
+    t = cpu_time(lambda: travel(p10, 500.0), repeats)
     rows.append({"case": f"travel, {int(p10.n_spans)} spans at 500 km/h, 3 modes", "seconds": t,
                  "steps": int(r.t.size), "status": r.status.value,
                  "target": f"<= {TARGET_TRAVEL_SECONDS:g} s", "met": t <= TARGET_TRAVEL_SECONDS})

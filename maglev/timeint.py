@@ -60,24 +60,45 @@ class SimResult:
             self.status = Status.COMPLETE if self.success else Status.FAILED
 
 
+def _ivp_events(events: Sequence[Event]) -> list[Callable[[float, np.ndarray], float]]:
+    """The :class:`Event` s as solve_ivp event functions (terminal, with their ``direction``)."""
+    evs = []
+    for ev in events:
+        def f(t, y, _ev=ev):
+            return _ev.fun(t, y)
+        f.terminal = True
+        f.direction = ev.direction
+        evs.append(f)
+    return evs
+
+
+def _linear_acceleration(sysm: ForcedSystem, omega: float):
+    """``M^-1`` and the acceleration ``a(t, q, v)`` of the linear part with the harmonic forcing at ``omega``."""
+    Minv = np.linalg.inv(sysm.M)
+    fc, fs = sysm.f_cos, sysm.f_sin
+    MinvK = Minv @ sysm.K
+    MinvC = Minv @ sysm.C
+
+    def accel(t, q, v):
+        return Minv @ (fc * math.cos(omega * t) + fs * math.sin(omega * t)) - MinvK @ q - MinvC @ v
+
+    return Minv, accel
+
+
 def _rhs_factory(sysm: ForcedSystem, omega: float):
     if not sysm.scalar:
         return _rhs_factory_vector(sysm, omega)
     n = sysm.n
-    Minv = np.linalg.inv(sysm.M)
-    K, C = sysm.K, sysm.C
-    fc, fs = sysm.f_cos, sysm.f_sin
+    Minv, accel = _linear_acceleration(sysm, omega)
     j = sysm.nl_dof
     g = sysm.g
-    MinvK = Minv @ K
-    MinvC = Minv @ C
     Minv_j = Minv[:, j]
     A_lin = sysm.first_order()
 
     def rhs(t, y):
         q = y[:n]
         v = y[n:]
-        a = Minv @ (fc * math.cos(omega * t) + fs * math.sin(omega * t)) - MinvK @ q - MinvC @ v
+        a = accel(t, q, v)
         if g is not None:
             gg, _, _ = g(np.array([q[j]]), np.array([v[j]]))
             a = a - Minv_j * float(gg[0])
@@ -98,19 +119,16 @@ def _rhs_factory(sysm: ForcedSystem, omega: float):
 def _rhs_factory_vector(sysm: ForcedSystem, omega: float):
     """Right-hand side and Jacobian for the vector-form force ``B g(W q, W q')``."""
     n = sysm.n
-    Minv = np.linalg.inv(sysm.M)
-    fc, fs = sysm.f_cos, sysm.f_sin
+    Minv, accel = _linear_acceleration(sysm, omega)
     g = sysm.g
     W = sysm.input_matrix()
     MB = Minv @ sysm.direction_matrix()
-    MinvK = Minv @ sysm.K
-    MinvC = Minv @ sysm.C
     A_lin = sysm.first_order()
 
     def rhs(t, y):
         q = y[:n]
         v = y[n:]
-        a = Minv @ (fc * math.cos(omega * t) + fs * math.sin(omega * t)) - MinvK @ q - MinvC @ v
+        a = accel(t, q, v)
         if g is not None:
             F, _, _ = g((W @ q)[:, None], (W @ v)[:, None])
             a = a - MB @ F[:, 0]
@@ -135,13 +153,7 @@ def simulate(sysm: ForcedSystem, omega: float, t_end: float, y0: Sequence[float]
     """Integrate ``sysm`` forced at ``omega`` from state ``y0 = (q, v)`` over ``[0, t_end]``."""
     rhs, jac = _rhs_factory(sysm, omega)
     n = sysm.n
-    evs = []
-    for ev in events:
-        def f(t, y, _ev=ev):
-            return _ev.fun(t, y)
-        f.terminal = True
-        f.direction = ev.direction
-        evs.append(f)
+    evs = _ivp_events(events)
     kw = {}
     if method in ("Radau", "BDF", "LSODA"):
         kw["jac"] = jac
@@ -184,13 +196,7 @@ def simulate(sysm: ForcedSystem, omega: float, t_end: float, y0: Sequence[float]
 
 
 def _solve_piece(rhs, a: float, b: float, y, grid: np.ndarray, events: Sequence[Event], **kw):
-    evs = []
-    for ev in events:
-        def f(t, y, _ev=ev):
-            return _ev.fun(t, y)
-        f.terminal = True
-        f.direction = ev.direction
-        evs.append(f)
+    evs = _ivp_events(events)
     with np.errstate(over="ignore", invalid="ignore"):
         return solve_ivp(rhs, (a, b), y, t_eval=None if grid is None else np.union1d(grid, [b]),
                          events=evs or None, **kw)

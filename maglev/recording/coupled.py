@@ -28,7 +28,7 @@ from ..errors import ParameterError
 from ..parameters import positive_number
 from .params import fmt, log_parameters
 from .scene3d import SPRING_COLOR
-from .stream import MemoryRecording, Stream, root_path, time_column
+from .stream import MemoryRecording, Stream, root_path, study_blueprint, time_column
 
 if TYPE_CHECKING:
     from ..models.coupled import CoupledParams
@@ -144,21 +144,13 @@ def _log_vehicle(out: Stream, h: dict[str, np.ndarray], ex: float) -> None:
 def coupled_blueprint(root: str = "") -> rrb.Blueprint:
     """Time series on the left; the 3D view, notes and parameters on the right (``root``: the writer's prefix)."""
     r = root_path(root)
-    left = rrb.Vertical(
+    series = [
         rrb.TimeSeriesView(origin=f"{r}/series/displacement", name="bodies and beam under the vehicle [m]"),
         rrb.TimeSeriesView(origin=f"{r}/series/gap", name="gap change s [m]"),
         rrb.TimeSeriesView(origin=f"{r}/series/midspan", name="midspan deflections [m]"),
         rrb.TimeSeriesView(origin=f"{r}/series/current", name="coil current [A]"),
-    )
-    right = rrb.Vertical(
-        rrb.Spatial3DView(origin=f"{r}/world", name="3D (exaggerated)"),
-        rrb.Tabs(
-            rrb.TextDocumentView(origin=f"{r}/info/notes", name="notes"),
-            rrb.TextDocumentView(origin=f"{r}/info/parameters", name="parameters"),
-        ),
-        row_shares=[3, 2],
-    )
-    return rrb.Blueprint(rrb.Horizontal(left, right), rrb.TimePanel(timeline="t"), collapse_panels=False)
+    ]
+    return study_blueprint(r, series)
 
 
 def coupled_notes(result, n_spans: int, ex: float, is_travel: bool) -> str:

@@ -16,7 +16,7 @@ from ..errors import ParameterError
 from ..parameters import positive_number
 from .params import fmt, log_parameters
 from .scene3d import log_scene
-from .stream import MemoryRecording, Stream, root_path
+from .stream import MemoryRecording, Stream, root_path, study_blueprint
 
 if TYPE_CHECKING:
     from ..models.guideway import GuidewayParams
@@ -109,21 +109,13 @@ def guideway_blueprint(root: str = "") -> rrb.Blueprint:
     ``root`` is the entity path prefix the writer logged under (``""``: the recording's root).
     """
     r = root_path(root)
-    left = rrb.Vertical(
+    series = [
         rrb.TimeSeriesView(origin=f"{r}/series/gap", name="air gap z [m]"),
         rrb.TimeSeriesView(origin=f"{r}/series/displacement", name="magnet z_e and beam z_g [m]"),
         rrb.TimeSeriesView(origin=f"{r}/series/current", name="coil current i [A]"),
         rrb.TimeSeriesView(origin=f"{r}/series/force", name="magnet force F_e [N]"),
-    )
-    right = rrb.Vertical(
-        rrb.Spatial3DView(origin=f"{r}/world", name="3D (exaggerated)"),
-        rrb.Tabs(
-            rrb.TextDocumentView(origin=f"{r}/info/notes", name="notes"),
-            rrb.TextDocumentView(origin=f"{r}/info/parameters", name="parameters"),
-        ),
-        row_shares=[3, 2],
-    )
-    return rrb.Blueprint(rrb.Horizontal(left, right), rrb.TimePanel(timeline="t"), collapse_panels=False)
+    ]
+    return study_blueprint(r, series)
 
 
 def _or_na(v: float | None) -> str:

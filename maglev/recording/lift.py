@@ -20,7 +20,7 @@ from ..parameters import positive_number
 from .curve2d import log_curve_2d
 from .params import fmt, log_parameters
 from .scene3d import log_scene
-from .stream import MemoryRecording, Stream, root_path
+from .stream import MemoryRecording, Stream, root_path, study_blueprint
 
 if TYPE_CHECKING:
     from ..models.lift import LiftParams
@@ -168,28 +168,23 @@ def lift_blueprint(timeline: str | None, root: str = "") -> rrb.Blueprint:
     """
     r = root_path(root)
     runs = ("periodic", "simulation")
-    left = rrb.Vertical(
+    series = [
         rrb.TimeSeriesView(origin=f"{r}/series/displacement", name="car body z_c [m]",
                            contents=[f"+ {r}/series/displacement/{k}/z_c" for k in runs]),
         rrb.TimeSeriesView(origin=f"{r}/series/displacement", name="magnet frame z_f and magnet s (gap change) [m]",
                            contents=[f"+ {r}/series/displacement/{k}/{d}" for k in runs for d in ("z_f", "s")]),
         rrb.TimeSeriesView(origin=f"{r}/series/current", name="coil current I0 + i [A]"),
         rrb.TimeSeriesView(origin=f"{r}/series/force", name="magnet force F [N]"),
-    )
-    tabs = [
-        rrb.TextDocumentView(origin=f"{r}/info/notes", name="notes"),
-        rrb.TextDocumentView(origin=f"{r}/info/parameters", name="parameters"),
     ]
+    curve_tabs = ()
     if timeline is not None:
-        tabs[:0] = [
+        curve_tabs = (
             rrb.Spatial2DView(origin=f"{r}/curve2d", name=curve_view_name(timeline)),
             rrb.TimeSeriesView(
                 origin=f"{r}/curve/amplitude1", contents=[f"+ {r}/curve/amplitude1/s", f"+ {r}/curve/amplitude1/z_f"],
                 name=f"curve numbers [m] (select the timeline {timeline})"),
-        ]
-    right = rrb.Vertical(rrb.Spatial3DView(origin=f"{r}/world", name="3D (exaggerated)"), rrb.Tabs(*tabs),
-                         row_shares=[3, 2])
-    return rrb.Blueprint(rrb.Horizontal(left, right), rrb.TimePanel(timeline="t"), collapse_panels=False)
+        )
+    return study_blueprint(r, series, curve_tabs)
 
 
 def lift_notes(solution: PeriodicSolution, curve: Curve | None, sim: LiftSimResult | None,

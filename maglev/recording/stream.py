@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import rerun as rr
+import rerun.blueprint as rrb
 
 from ..errors import ParameterError
 
@@ -35,6 +36,19 @@ def root_path(prefix: str) -> str:
     """The absolute entity path of a prefix, for blueprint origins: ``"runs/3"`` -> ``"/runs/3"``, ``""`` -> ``""``."""
     prefix = prefix.strip("/")
     return f"/{prefix}" if prefix else ""
+
+
+def study_blueprint(r: str, series: list, extra_tabs: tuple = ()) -> rrb.Blueprint:
+    """The layout every study recording shares: ``series`` (time series views) stacked on the left; the
+    3D view above the tabs ``extra_tabs``, notes and parameters on the right (``r``: :func:`root_path`)."""
+    tabs = rrb.Tabs(
+        *extra_tabs,
+        rrb.TextDocumentView(origin=f"{r}/info/notes", name="notes"),
+        rrb.TextDocumentView(origin=f"{r}/info/parameters", name="parameters"),
+    )
+    right = rrb.Vertical(rrb.Spatial3DView(origin=f"{r}/world", name="3D (exaggerated)"), tabs, row_shares=[3, 2])
+    return rrb.Blueprint(rrb.Horizontal(rrb.Vertical(*series), right), rrb.TimePanel(timeline="t"),
+                         collapse_panels=False)
 
 
 @dataclass(frozen=True)
