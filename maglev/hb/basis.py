@@ -30,6 +30,20 @@ def alias_free_samples(harmonics: int, degree: int) -> int:
     return (degree + 1) * harmonics + 1
 
 
+def nonsmooth_samples(harmonics: int) -> int:
+    """Sample count for a force with kinks (clipping, contact): continuous, piecewise smooth.
+
+    Such a force's harmonics decay only like ``1/k^2`` and the trapezoidal
+    projection onto harmonic ``k <= H`` errs by the aliased harmonics
+    ``N - H .. N + H`` (~ ``1/N^2``), and the kink instants are only resolved
+    to ``1/N`` of a period (a contact lasting 3 % of a period then spans ~30
+    samples). ``max(1024, 64 H)`` keeps both errors below ~1e-4 of the force.
+    """
+    if harmonics < 0:
+        raise ValueError("harmonics must be >= 0")
+    return max(1024, 64 * harmonics)
+
+
 def generous_samples(harmonics: int) -> int:
     """Sample count for a non-polynomial (rational) force: many times the harmonic count."""
     return max(128, 16 * (harmonics + 1))

@@ -31,7 +31,7 @@ import numpy as np
 
 from ..errors import ParameterError, UnstableEquilibriumError
 from ..parameters import ParameterSet, param
-from .magnet_force import FORCE_MODELS, MagnetForce, check_force_model
+from .magnet_force import FORCE_MODELS, Limits, MagnetForce, check_force_model
 from .system import ForcedSystem
 
 DOFS = ("z_c", "z_f", "s")
@@ -76,6 +76,28 @@ class LiftParams(ParameterSet):
     lift_share: float = param(0.125, "-", "paper", "1/8 of the car's lift, section 3.1",
                               minimum=0.0, exclusive_minimum=True, maximum=1.0)
     A0: float = param(25000.0, "N", "paper", "lift fluctuation amplitude, section 3.1", minimum=0.0)
+    i_max: float = param(26.0, "A", "assumed",
+                         "amplifier current limit of the bounded force model: 5 I0 at C_L = 0 (4 I0 at "
+                         "C_L = -1.6); with 3 I0 the paper's 25 kN forcing at kp 1000, kd 10 pulls the magnet "
+                         "off the rail near 1 Hz, with 5 I0 it has a periodic orbit (iron saturation not modelled)",
+                         minimum=0.0, exclusive_minimum=True)
+    skid_gap: float = param(0.002, "m", "assumed",
+                            "bounded force model: gap at which the magnet's skids meet the rail (the pole "
+                            "faces never touch it), 20 % of the nominal gap",
+                            minimum=0.0, exclusive_minimum=True)
+    gap_max: float = param(0.030, "m", "assumed",
+                           "bounded force model: gap at which the vehicle sets down on its skids (levitation "
+                           "lost), 3 times the nominal gap",
+                           minimum=0.0, exclusive_minimum=True)
+    k_contact: float = param(1.0e8, "N/m", "assumed",
+                             "bounded force model: stiffness of rail contact and set-down, of the order of the "
+                             "primary suspension k_f = 8e7 N/m (a steel skid on a pad); the 600 kg magnet then "
+                             "rings at about 65 Hz in contact",
+                             minimum=0.0, exclusive_minimum=True)
+    c_contact: float = param(1.0e5, "N s/m", "assumed",
+                             "bounded force model: contact damping, about 20 % of critical for the magnet on "
+                             "k_contact (acts only while the contact closes)",
+                             minimum=0.0)
     lift_convention: str = param("physical", "-", "convention",
                                  "physical: upward lift (C_L > 0) reduces the magnet force, F0 = W - F_L0; "
                                  "paper: the printed F0 = W + F_L0 "
@@ -85,11 +107,17 @@ class LiftParams(ParameterSet):
     def __post_init__(self) -> None:
         super().__post_init__()
         d = self.derived()
+        if not self.skid_gap < self.delta0 < self.gap_max:
+            raise ParameterError(
+                f"need skid_gap < delta0 < gap_max, not {self.skid_gap:g} m, {self.delta0:g} m, {self.gap_max:g} m")
         if d.F0 <= 0:
             raise ParameterError(
                 f"the steady lift ({-d.F_L0 if self.lift_convention == 'paper' else d.F_L0:.4g} N) "
                 f"exceeds the weight ({d.weight:.4g} N): the magnet has nothing to carry"
             )
+        if self.i_max <= d.I0:
+            raise ParameterError(f"i_max = {self.i_max:g} A must exceed the equilibrium current "
+                                 f"I0 = {d.I0:.4g} A (the magnet could not carry the load)")
 
     def derived(self) -> LiftDerived:
         return LiftDerived.of(self)
@@ -144,7 +172,8 @@ class LiftDerived:
 
 def magnet_force(params: LiftParams, force: str = "taylor3") -> MagnetForce:
     d = params.derived()
-    return MagnetForce(check_force_model(force), d.G, d.I0, params.delta0, params.kp, params.kd, d.mu)
+    limits = Limits(params.i_max, params.skid_gap, params.gap_max, params.k_contact, params.c_contact)
+    return MagnetForce(check_force_model(force), d.G, d.I0, params.delta0, params.kp, params.kd, d.mu, limits)
 
 
 def linear_matrices(params: LiftParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -57,7 +57,7 @@ def _homotopy(hb: LiftHB, omega: float) -> ContinuationResult:
     turn = TurnBack(0.0, 1.0)
 
     def check(yy, mu):
-        if np.max(np.abs(hb.gap_samples(yy))) >= p.delta0:
+        if hb.leaves_gap(yy) is not None:
             return f"the orbit leaves the physical gap (|s| >= delta0) at {100 * mu:.0f} % of A0"
         if turn.backwards(mu) and hb.current_reverses(yy * hb.xs, omega):
             return (Status.TURNED_BACK, f"the branch turned back at {100 * mu:.0f} % of A0 onto orbits whose "
@@ -192,8 +192,8 @@ def _frequency_check(hb: LiftHB):
                         f"the branch turned back below fmin/2 = {f_from / 2:g} Hz (it folded back near resonance)")
             if branch == 1 and omega > 2.0 * omega0:
                 return Status.TURNED_BACK, f"the branch turned back above 2 fmax = {2 * f_from:g} Hz"
-            peak = float(np.max(np.abs(hb.gap_samples(y))))
-            if peak >= params.delta0:
+            peak = hb.leaves_gap(y)
+            if peak is not None:
                 return (f"stopped at f = {omega / (2 * math.pi):.4g} Hz: the orbit leaves the physical gap "
                         f"(peak |s| = {peak * 1e3:.3g} mm >= delta0 = {params.delta0 * 1e3:.3g} mm)")
             if reach is not None and omega / (2 * math.pi) < reach:
@@ -257,8 +257,8 @@ def _sweep_check(prob: SweepProblem, params: LiftParams, lo: float, hi: float):
                 return f"stopped at {name} = {val:.4g}: {exc}"
             if np.max(equilibrium_eigenvalues(p).real) >= 0:
                 return f"stopped at {name} = {val:.4g}: the equilibrium becomes unstable"
-            peak = float(np.max(np.abs(ref.gap_samples(y))))
-            if peak >= params.delta0:
+            peak = ref.leaves_gap(y)
+            if peak is not None:
                 return (f"stopped at {name} = {val:.4g}: the orbit leaves the physical gap "
                         f"(peak |s| = {peak * 1e3:.3g} mm >= delta0)")
             if turn.backwards(lam) and prob.hb(lam).current_reverses(y * ref.xs, omega):

@@ -18,6 +18,7 @@ import math
 import numpy as np
 
 from ...errors import MaglevError
+from ...hb.basis import nonsmooth_samples
 from ...hb.residual import HBResidual
 from ...hb.stability import floquet_stability
 from ...models.lift import LiftParams, lift_system
@@ -30,48 +31,60 @@ SWEEP_SCALES = {"C_L": 1.0, "kp": 1000.0, "kd": 10.0, "A0": 1.0e4}
 SWEEP_UNITS = {"C_L": "-", "kp": "A/m", "kd": "A s/m", "A0": "N"}
 VALIDITY_SAMPLES = 128
 
-_BASES: dict[int, np.ndarray] = {}
+FINE_SAMPLES = 1024  # the bounded model's validity grid: a contact lasting 1 % of a period spans 10 samples
+
+_BASES: dict[tuple[int, int], np.ndarray] = {}
 
 
-def _validity_basis(H: int) -> np.ndarray:
-    """``[1, cos k tau, sin k tau]`` on the validity grid (128 samples a period), shape (128, 2H + 1)."""
-    G = _BASES.get(H)
+def _validity_basis(H: int, n: int = VALIDITY_SAMPLES) -> np.ndarray:
+    """``[1, cos k tau, sin k tau]`` on ``n`` samples a period (128 unless asked), shape (n, 2H + 1)."""
+    G = _BASES.get((H, n))
     if G is None:
-        tau = 2 * math.pi * np.arange(VALIDITY_SAMPLES) / VALIDITY_SAMPLES
+        tau = 2 * math.pi * np.arange(n) / n
         kt = np.outer(tau, np.arange(1, H + 1))
-        G = _BASES[H] = np.hstack([np.ones((VALIDITY_SAMPLES, 1)), np.cos(kt), np.sin(kt)])
+        G = _BASES[H, n] = np.hstack([np.ones((n, 1)), np.cos(kt), np.sin(kt)])
     return G
 
 
-def orbit_samples(a0: float, cos: np.ndarray, sin: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray]:
-    """``s`` and ``s'`` of one DOF's series on the validity grid, in one matrix product."""
+def orbit_samples(a0: float, cos: np.ndarray, sin: np.ndarray, omega: float,
+                  n: int = VALIDITY_SAMPLES) -> tuple[np.ndarray, np.ndarray]:
+    """``s`` and ``s'`` of one DOF's series on ``n`` samples a period, in one matrix product."""
     H = cos.shape[-1]
     k = np.arange(1, H + 1) * omega
     C = np.empty((2 * H + 1, 2))  # rows [a0, cos, sin] and [0, k sin, -k cos]
     C[0] = (a0, 0.0)
     C[1:H + 1, 0], C[H + 1:, 0] = cos, sin
     C[1:H + 1, 1], C[H + 1:, 1] = k * sin, -k * cos
-    sv = _validity_basis(H) @ C
+    sv = _validity_basis(H, n) @ C
     return sv[:, 0], sv[:, 1]
 
 
+def highest_harmonic_share(cos: np.ndarray, sin: np.ndarray) -> float:
+    """``A_H / sqrt(sum_k A_k^2)`` of one DOF: the share of the highest harmonic kept (truncation indicator)."""
+    amp = np.hypot(cos, sin)
+    total = float(np.sqrt(np.sum(amp * amp)))
+    return float(amp[-1] / total) if total > 0 and amp.size else 0.0
+
+
 def assess_validity(params: LiftParams, mf: MagnetForce, a0, cos, sin, omega: float) -> Validity:
-    """Validity indicators of an orbit (peak gap and current ratios, current reversal, Taylor error)."""
-    s, v = orbit_samples(a0[2], cos[2], sin[2], omega)
+    """Validity indicators of an orbit (peak gap and current ratios, current reversal, Taylor error,
+    shares of the period with the current clipped or in contact, share of the highest harmonic)."""
+    s, v = orbit_samples(a0[2], cos[2], sin[2], omega, VALIDITY_SAMPLES if mf.smooth else FINE_SAMPLES)
     peak_i, rev, terr = mf.orbit_checks(s, v)
     gap = float(np.abs(s).max() / params.delta0)
     cur = peak_i / mf.I0 if mf.I0 > 0 else math.inf
     warns = []
-    if gap >= 1.0:
+    if mf.smooth and gap >= 1.0:
         warns.append(f"peak |s| is {gap:.2f} delta0: the orbit leaves the physical gap")
-    elif gap > 0.5:
+    elif mf.smooth and gap > 0.5:
         warns.append(f"peak |s| is {gap:.2f} delta0: far outside small-gap linearisation")
     if rev:
         warns.append("the coil current I0 + i becomes negative, which a real magnet cannot do")
     if terr is not None and terr > 0.1:
         warns.append(f"the third-order force differs from the exact one by {100 * min(terr, 99.99):.0f} % "
                      "on this orbit")
-    return Validity(gap, cur, rev, terr, warns)
+    return Validity(gap, cur, rev, terr, warns, fractions=mf.fractions(s, v),
+                    highest_harmonic=highest_harmonic_share(cos[2], sin[2]))
 
 
 class LiftHB:
@@ -87,6 +100,8 @@ class LiftHB:
         self.force = force
         self.H = harmonics_count(harmonics)
         self.system, self.mf = lift_system(params, force)
+        if n_samples is None and not self.mf.smooth:
+            n_samples = nonsmooth_samples(self.H)
         self.res = HBResidual(self.system, self.H, n_samples)
         d = params.derived()
         self.F_ref = max(params.A0, 0.01 * d.F0)
@@ -95,6 +110,8 @@ class LiftHB:
             dof_scale = np.maximum(static, 1e-12)
         self.dof_scale = np.asarray(dof_scale, dtype=float)
         self.xs = np.repeat(self.dof_scale, self.res.m)
+        # |s| at which an orbit leaves the physical gap: delta0, except for the bounded model (it has contacts)
+        self.gap_limit = params.delta0 if self.mf.smooth else math.inf
 
     def fun_omega(self, y: np.ndarray, lam: float):
         """Scaled residual with ``lam = omega / OMEGA_REF``."""
@@ -116,6 +133,13 @@ class LiftHB:
     def gap_samples(self, y: np.ndarray) -> np.ndarray:
         """The gap change ``s`` on a fine grid (128 samples per period) for scaled unknowns ``y``."""
         return _validity_basis(self.H) @ (y * self.xs)[self.res.sl]  # the slice is [a0, cos, sin]
+
+    def leaves_gap(self, y: np.ndarray) -> float | None:
+        """Peak ``|s|`` [m] if the orbit of scaled unknowns ``y`` leaves the physical gap, else ``None``."""
+        if not math.isfinite(self.gap_limit):
+            return None
+        peak = float(np.max(np.abs(self.gap_samples(y))))
+        return peak if peak >= self.gap_limit else None
 
     def current_reverses(self, a: np.ndarray, omega: float) -> bool:
         """Whether the coil current becomes negative on the orbit of coefficients ``a`` [m] (asks the model)."""

@@ -24,6 +24,10 @@ class Validity:
     current_reverses: bool  # I0 + i < 0 somewhere on the orbit
     taylor_error: float | None  # max |dF_taylor - dF_exact| / max |dF_exact| (taylor3 only)
     warnings: list = field(default_factory=list)
+    # shares of the period [0..1]: current_zero and saturated (the PD demand below 0 / above i_max),
+    # rail_contact (gap < skid_gap), set_down (gap > gap_max); see MagnetForce.fractions
+    fractions: dict = field(default_factory=dict)
+    highest_harmonic: float = 0.0  # A_H / sqrt(sum A_k^2) of the magnet s: near 0 when H is enough
 
     @property
     def ok(self) -> bool:
@@ -37,6 +41,8 @@ class Validity:
             "taylor_error": self.taylor_error,
             "warnings": list(self.warnings),
             "ok": self.ok,
+            "fractions": dict(self.fractions),
+            "highest_harmonic": self.highest_harmonic,
         }
 
 
