@@ -95,6 +95,7 @@ class ContinuationResult:
     # COMPLETE, CANCELLED, STEP_COLLAPSE, STOPPED (or the code a check returned), POINT_LIMIT,
     # START_FAILED, TURNED_BACK (only with stop_on_turn)
     status: Status = Status.FAILED
+    jumps: list[int] = field(default_factory=list)  # indices of points reached by a jump (Settings.jumps)
 
 
 Check = Callable[[np.ndarray, float], "str | tuple[Status, str] | None"]
@@ -121,6 +122,9 @@ class Settings:
     max_angle: float = 0.35  # rad between successive tangents
     grow: float = 1.6
     shrink: float = 0.5
+    damped: bool = False  # backtrack Newton steps that do not halve the residual (piecewise-smooth problems)
+    jumps: tuple = ()  # on a step collapse, try Newton at lam + each of these (in the direction of travel)
+    max_jumps: int = 20
 
 
 def newton(fun: Fun, y: np.ndarray, lam: float, settings: Settings | None = None):
@@ -164,9 +168,14 @@ def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
     n = u.size - 1
     A = np.empty((n + 1, n + 1))
     rhs = np.empty(n + 1)
-    for it in range(s.max_iter):
+    back = _Backtrack(s)
+    for it in range(s.max_iter + (4 * s.max_iter if s.damped else 0)):
         R, J, Jl = fun(u[:n], float(u[n]))
         rn = _maxabs(R)
+        u_back = back.retry(u, rn)
+        if u_back is not None:
+            u = u_back
+            continue
         if not math.isfinite(rn):
             return None
         A[:n, :n] = J
@@ -180,6 +189,7 @@ def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
             du = _solve(A, rhs)
         except np.linalg.LinAlgError:
             return None
+        back.accept(u, du, rn)
         u = u + du
         if _maxabs(du) <= s.xtol * (1.0 + _maxabs(u)):
             R, J, Jl = fun(u[:n], float(u[n]))
@@ -188,6 +198,31 @@ def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
                 return u, it + 1, rn, J, Jl
             return None
     return None
+
+
+class _Backtrack:
+    """Damping of the corrector for a piecewise-smooth residual (``Settings.damped``).
+
+    Newton on a residual with kinks (clipped or contact forces sampled by
+    AFT) can cycle between two iterates; a step that does not halve the
+    residual is halved (at most three times) before it is taken.
+    """
+
+    def __init__(self, s: Settings):
+        self.on = s.damped
+        self.u = self.du = None
+        self.rn = math.inf
+        self.cuts = 0
+
+    def accept(self, u: np.ndarray, du: np.ndarray, rn: float) -> None:
+        self.u, self.du, self.rn, self.cuts = u, du, rn, 0
+
+    def retry(self, u: np.ndarray, rn: float) -> np.ndarray | None:
+        if not self.on or self.u is None or self.cuts >= 3 or (math.isfinite(rn) and rn <= 0.5 * self.rn):
+            return None
+        self.cuts += 1
+        self.du = 0.5 * self.du
+        return self.u + self.du
 
 
 def _locate_fold(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, t_new: np.ndarray, s: Settings) -> float:
@@ -261,6 +296,27 @@ def _land(fun: Fun, u: np.ndarray, u_new: np.ndarray, t: np.ndarray, t_new: np.n
     return np.concatenate([yf, [lam_end]]), _tangent(Jf, Jlf, t), itf, rnf, Jf
 
 
+def _jump(fun: Fun, u: np.ndarray, t: np.ndarray, s: Settings):
+    """Past a point where the step collapsed (a corner of a piecewise-smooth branch): Newton at
+    ``lam + d`` for each ``d`` of ``Settings.jumps``, in the direction the branch was travelling.
+    Returns a step ``(u, t, it, rn, J, sharp)`` or ``None``."""
+    n = u.size - 1
+    sign = 1.0 if t[n] >= 0 else -1.0
+    for d in s.jumps:
+        lam = float(u[n]) + sign * d
+        y, ok, it, rn, J, Jl = newton(fun, u[:n], lam, s)
+        if not ok:
+            continue
+        try:
+            t_new = _tangent(J, Jl, t)
+        except np.linalg.LinAlgError:
+            continue
+        if t_new[n] * sign < 0:
+            t_new = -t_new
+        return np.concatenate([y, [lam]]), t_new, it, rn, J, True
+    return None
+
+
 def _next_step(h: float, sharp: bool, it: int, s: Settings) -> float:
     if sharp:
         return max(h * s.shrink, s.min_step)
@@ -325,10 +381,16 @@ def continue_curve(
         step = _step(fun, u, t, h, s)
         if step is None:
             h *= s.shrink
-            if h < s.min_step:
+            if h < s.min_step and len(out.jumps) < s.max_jumps:
+                jumped = _jump(fun, u, t, s)
+                if jumped is not None:
+                    step, h = jumped, s.step
+                    out.jumps.append(len(out.points))
+            if step is None and h < s.min_step:
                 return _end(out, Status.STEP_COLLAPSE, f"step size collapsed near parameter {float(u[n]):.6g} "
                             "(no convergence with a smaller step)")
-            continue
+            if step is None:
+                continue
         u_new, t_new, it, rn, J, sharp = step
         passed = direction * (float(u_new[n]) - lam_end) >= 0.0
         if passed:

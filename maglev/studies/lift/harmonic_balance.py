@@ -27,6 +27,9 @@ from .problem import OMEGA_REF, SWEEP_SCALES, SWEEP_UNITS, LiftHB, SweepProblem
 from .results import Curve, PeriodicSolution
 
 Callback = Callable[[PeriodicSolution, float], Any]
+# a frequency curve of a piecewise-smooth force (bounded) may have corners where the arclength step
+# collapses; continuation then jumps 0.1 %, 0.3 % or 1 % in frequency (Newton at fixed f) and goes on
+NONSMOOTH_JUMPS = (1e-3, 3e-3, 1e-2)
 
 
 def _initial_coefficients(hb: LiftHB, initial: PeriodicSolution | None) -> np.ndarray | None:
@@ -130,9 +133,11 @@ def _branch_message(b: _Branches, cr: ContinuationResult, branch: int, v_to: flo
                 "(no converged solution with a smaller step)")
     if cr.status is Status.TURNED_BACK and folds and branch == 1:  # stopped at its first fold
         return f"the branch turned back at a fold at {b.fold_at(folds[-1].value)}"
+    jumps = (f" ({len(cr.jumps)} jumps of at most 1 % across corners of the non-smooth branch)"
+             if cr.jumps else "")
     if cr.status is Status.COMPLETE:
-        return f"reached {b.label(1 - branch, v_to)} with {len(points)} points and {len(folds)} folds"
-    return cr.message
+        return f"reached {b.label(1 - branch, v_to)} with {len(points)} points and {len(folds)} folds{jumps}"
+    return cr.message + jumps
 
 
 def _trace_branch(b: _Branches, branch: int, v_from: float, v_to: float, reach: float | None,
@@ -156,7 +161,7 @@ def _first_warning(fmt: Callable[[float], str]):
 
     def why(points: list, values: np.ndarray) -> str:
         for p, v in zip(points, values, strict=True):
-            if p.validity.peak_gap_ratio >= 1.0:
+            if p.force != "bounded" and p.validity.peak_gap_ratio >= 1.0:
                 return f"the orbit leaves the gap from {fmt(v)} on"
             if p.validity.current_reverses:
                 return f"the coil current I0 + i reverses from {fmt(v)} on"
@@ -224,7 +229,8 @@ def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0
     hb = LiftHB(params, force, harmonics)
     b = _Branches(
         fun=hb.fun_logomega, xs=hb.xs,
-        settings=Settings(step=0.05, min_step=1e-7, max_step=0.4, max_points=int(max_points or 3000)),
+        settings=Settings(step=0.05, min_step=1e-7, max_step=0.4, max_points=int(max_points or 3000),
+                          damped=not hb.mf.smooth, jumps=() if hb.mf.smooth else NONSMOOTH_JUMPS),
         lam=lambda f: math.log(2 * math.pi * f / OMEGA_REF),
         value=lambda lam: OMEGA_REF * math.exp(lam) / (2 * math.pi),
         value_of=lambda p: p.f,

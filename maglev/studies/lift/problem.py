@@ -121,6 +121,9 @@ class LiftHB:
 
     def fun_logomega(self, y: np.ndarray, lam: float):
         """Scaled residual with ``lam = ln(omega / OMEGA_REF)`` (the frequency-continuation parameter)."""
+        if not -30.0 < lam < 30.0:  # a corrector that ran away: no frequency there
+            n = y.size
+            return np.full(n, np.nan), np.full((n, n), np.nan), np.full(n, np.nan)
         omega = OMEGA_REF * math.exp(lam)
         R, J, Jw = self.res.evaluate(y * self.xs, omega)
         inv = 1.0 / self.F_ref
