@@ -11,6 +11,7 @@ sub-commands :func:`register` returns). Every one takes
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -21,11 +22,15 @@ from ..parameters import harmonics_count, number
 from .common import add_output_options, add_parameter_options, emit, parameters_from_args
 
 
+EXIT_FAILED = 3  # as maglev.cli.EXIT_FAILED: the computation ran but failed (diverged, gap closed)
+
+
 def add_lift_options(p: argparse.ArgumentParser, *, hb: bool = True) -> None:
     """``--set``/``--params``, ``--force``, ``--harmonics`` (with ``hb``), ``--json`` and ``--csv``."""
     add_parameter_options(p)
     p.add_argument("--force", default="taylor3", choices=FORCE_MODELS,
-                   help="magnet force model: linear (mu1, mu2), taylor3 (paper eq. 6/7), exact (rational)")
+                   help="magnet force model: linear (mu1, mu2), taylor3 (paper eq. 6/7), exact (rational), "
+                        "bounded (rational, current in [0, i_max], rail contact and set-down)")
     if hb:
         p.add_argument("--harmonics", default="5", metavar="H", help="harmonics incl. the constant term (default 5)")
     add_output_options(p)
@@ -152,6 +157,9 @@ def _cmd_timesim(args) -> int:
         lines.append("last-period offset a0 [mm]: " + ", ".join(
             f"{n} {a * 1e3:.4g}" for n, a in zip(DOFS, sim.steady["a0"], strict=True)))
     emit(args, _with_params(d, params), "\n".join(lines), sim.table())
+    if not sim.success:
+        print(f"maglev: {sim.status.value}: {sim.message}", file=sys.stderr)
+        return EXIT_FAILED
     return 0
 
 

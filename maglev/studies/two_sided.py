@@ -21,7 +21,7 @@ from ..continuation import ContinuationPoint, Fold
 from ..status import Status
 
 # codes of a run stopped by the problem itself (not by the limits of the continuation)
-PHYSICAL_STOPS = frozenset({Status.STOPPED, Status.TURNED_BACK, Status.START_FAILED})
+PHYSICAL_STOPS = frozenset({Status.STOPPED, Status.TURNED_BACK, Status.START_FAILED, Status.SPURIOUS})
 
 
 @dataclass

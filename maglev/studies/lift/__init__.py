@@ -10,7 +10,9 @@ both ends). No I/O. The rooms:
 - :mod:`.problem`: the scaled HB problem (``LiftHB``) and ``assess_validity``;
 - :mod:`.harmonic_balance`: ``periodic_solution``, ``frequency_response``, ``parameter_sweep``;
 - :mod:`.simulation`: ``time_simulation`` and ``compare_with_time_integration``;
-- :mod:`.modes`: ``linear_modes``.
+- :mod:`.modes`: ``linear_modes``;
+- :mod:`.checks`: ``h_convergence``, ``h_difference`` (convergence in H) and
+  ``solutions_at`` (the orbits at exactly a picked frequency).
 """
 
 from __future__ import annotations
@@ -18,10 +20,12 @@ from __future__ import annotations
 from ...continuation import Fold
 from ...models.lift import DOFS, LiftParams
 from ...models.magnet_force import FORCE_MODELS
-from .harmonic_balance import frequency_response, parameter_sweep, periodic_solution
+from .checks import H_TOLERANCE, h_convergence, h_difference, solutions_at
+from .harmonic_balance import SPURIOUS_TURNS, frequency_response, parameter_sweep, periodic_solution
 from .modes import linear_modes
 from .problem import OMEGA_REF, SWEEP_SCALES, SWEEP_UNITS, VALIDITY_SAMPLES, LiftHB, SweepProblem, assess_validity
-from .results import Curve, LiftModes, LiftSimResult, PeriodicSolution, Validity
+from .results import (INSTABILITIES, Curve, HConvergence, LiftModes, LiftSimResult, PeriodicSolution, Validity,
+                      loss_of_stability)
 from .simulation import AGREEMENT_TOLERANCE, Agreement, compare_with_time_integration, last_period, time_simulation
 
 __all__ = [
@@ -29,4 +33,6 @@ __all__ = [
     "linear_modes", "periodic_solution", "frequency_response", "parameter_sweep", "time_simulation",
     "LiftSimResult", "assess_validity", "LiftHB", "SweepProblem", "OMEGA_REF", "SWEEP_SCALES", "SWEEP_UNITS",
     "VALIDITY_SAMPLES", "Agreement", "AGREEMENT_TOLERANCE", "compare_with_time_integration", "last_period",
+    "solutions_at", "h_convergence", "h_difference", "H_TOLERANCE", "HConvergence", "SPURIOUS_TURNS",
+    "loss_of_stability", "INSTABILITIES",
 ]

@@ -21,8 +21,9 @@ from ...errors import MaglevError, ParameterError
 from ...models.lift import LiftParams, equilibrium_eigenvalues, require_stable_equilibrium
 from ...models.magnet_force import check_force_model
 from ...parameters import frequency_range, harmonics_count, number, positive_number
-from ...status import Status
+from ...status import Status, is_good
 from ..two_sided import Run, TurnBack, point_collector, two_sided
+from .checks import h_convergence
 from .problem import OMEGA_REF, SWEEP_SCALES, SWEEP_UNITS, LiftHB, SweepProblem
 from .results import Curve, PeriodicSolution
 
@@ -148,12 +149,58 @@ def _trace_branch(b: _Branches, branch: int, v_from: float, v_to: float, reach: 
         return Run([], [], Status.START_FAILED, f"no solution at {b.label(branch, v_from)}: {msg}")
     points: list[PeriodicSolution] = []
     overlap = [False]
-    on_point = point_collector(points, branch, progress_done, callback, b.solution)
+    wander = Wandering(b.value_of)
+    collect = point_collector(points, branch, progress_done, callback, b.solution)
+
+    def on_point(pt, progress):
+        if collect(pt, progress) is False:
+            return False
+        return wander.seen(points[-1])
+
     cr = continue_curve(b.fun, a / b.xs, b.lam(v_from), b.lam(v_to), settings=b.settings,
                         check=b.make_check(branch, v_from, v_to, reach, overlap), on_point=on_point,
                         stop_on_turn=(branch == 1))
     folds = [Fold(fd.index, b.value(fd.value), fd.kind, fd.direction) for fd in cr.folds]
+    if wander.fired:
+        return Run(points, folds, Status.SPURIOUS, wander.message(b.fold_at), overlap[0])
     return Run(points, folds, cr.status, _branch_message(b, cr, branch, v_to, points, folds), overlap[0])
+
+
+SPURIOUS_TURNS = 4  # turns on invalid, unstable orbits after which a branch is called spurious
+
+
+class Wandering:
+    """Counts the turns (folds) a branch makes on orbits that are both invalid and not stable.
+
+    Such a branch of the truncated model (the coil current reverses, the
+    Taylor force is far off) can wind back and forth through dozens of folds
+    and thousands of points; it means nothing physical. After
+    :data:`SPURIOUS_TURNS` such turns :meth:`seen` returns ``False`` (the
+    continuation's cancel) and the caller ends the run with ``SPURIOUS``.
+    """
+
+    def __init__(self, value_of: Callable[[PeriodicSolution], float]):
+        self.value_of = value_of
+        self.last: float | None = None
+        self.direction = 0.0
+        self.turns: list[float] = []
+        self.fired = False
+
+    def seen(self, p: PeriodicSolution) -> bool:
+        v = self.value_of(p)
+        if self.last is not None and v != self.last:
+            d = 1.0 if v > self.last else -1.0
+            if self.direction and d != self.direction and p.stable is not True and not p.validity.ok:
+                self.turns.append(v)
+            self.direction = d
+        self.last = v
+        self.fired = len(self.turns) >= SPURIOUS_TURNS
+        return not self.fired
+
+    def message(self, fmt: Callable[[float], str]) -> str:
+        return (f"spurious: the branch wound through {len(self.turns)} folds (from {fmt(self.turns[0])}) on "
+                "orbits that are outside the model's range and unstable; stopped there (a branch of the "
+                "truncated model, not a physical response: try more harmonics or another force model)")
 
 
 def _first_warning(fmt: Callable[[float], str]):
@@ -171,17 +218,28 @@ def _first_warning(fmt: Callable[[float], str]):
 
 
 def _curve(b: _Branches, parameter: str, unit: str, start: float, stop: float, fmt, end_names, *, force: str,
-           harmonics: int, callback: Callback | None, t0: float) -> Curve:
+           harmonics: int, callback: Callback | None, t0: float, h_check: bool) -> Curve:
     progress_done = [0.0]
 
     def trace(branch, v_from, v_to, reach):
         return _trace_branch(b, branch, v_from, v_to, reach, progress_done, callback)
 
     r = two_sided(trace, b.value_of, start, stop, fmt, end_names, why=_first_warning(fmt))
-    return Curve(parameter=parameter, unit=unit, points=r.points, folds=r.folds, complete=r.complete,
-                 success=r.complete, message=r.message, seconds=time.perf_counter() - t0, force=force,
-                 harmonics=harmonics, branch=r.branch, gap=r.gap, status=r.status,
-                 branch_status=tuple(run.status for run in r.runs))
+    status, message = r.status, r.message
+    if status is not Status.CANCELLED and any(run.status is Status.SPURIOUS for run in r.runs):
+        status = Status.SPURIOUS
+    curve = Curve(parameter=parameter, unit=unit, points=r.points, folds=r.folds, complete=r.complete,
+                  success=False, message=message, seconds=0.0, force=force, harmonics=harmonics,
+                  branch=r.branch, gap=r.gap, status=status, branch_status=tuple(run.status for run in r.runs))
+    if h_check and status is not Status.CANCELLED and curve.points:
+        hc = curve.h_convergence = h_convergence(curve)
+        if not hc.converged and status is Status.COMPLETE:
+            curve.status = Status.H_NOT_CONVERGED
+            curve.message = (f"{message}; not converged in H: with {hc.harmonics} harmonics the magnet's orbit "
+                             f"changes by {100 * hc.max_difference:.3g} % (tolerance {100 * hc.tolerance:g} %)")
+    curve.success = is_good(curve.status)
+    curve.seconds = time.perf_counter() - t0
+    return curve
 
 
 def _frequency_check(hb: LiftHB):
@@ -192,11 +250,12 @@ def _frequency_check(hb: LiftHB):
 
         def check(y, lam):
             omega = OMEGA_REF * math.exp(lam)
-            if branch == 0 and omega < 0.5 * omega0:
+            # no point outside [fmin, fmax]: a branch that folds back to its own end stops there
+            if branch == 0 and omega < omega0 * (1.0 - 1e-9):
                 return (Status.TURNED_BACK,
-                        f"the branch turned back below fmin/2 = {f_from / 2:g} Hz (it folded back near resonance)")
-            if branch == 1 and omega > 2.0 * omega0:
-                return Status.TURNED_BACK, f"the branch turned back above 2 fmax = {2 * f_from:g} Hz"
+                        f"the branch turned back to fmin = {f_from:g} Hz (it folded back near resonance)")
+            if branch == 1 and omega > omega0 * (1.0 + 1e-9):
+                return Status.TURNED_BACK, f"the branch turned back to fmax = {f_from:g} Hz"
             peak = hb.leaves_gap(y)
             if peak is not None:
                 return (f"stopped at f = {omega / (2 * math.pi):.4g} Hz: the orbit leaves the physical gap "
@@ -213,7 +272,7 @@ def _frequency_check(hb: LiftHB):
 
 def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0, *, force: str = "taylor3",
                        harmonics: int = 5, stability: bool = True, callback: Callback | None = None,
-                       max_points: int | None = None) -> Curve:
+                       max_points: int | None = None, h_check: bool = True) -> Curve:
     """Amplitude-frequency curve from ``fmin`` to ``fmax`` [Hz] by pseudo-arclength continuation.
 
     If the run from ``fmin`` cannot reach ``fmax`` (it folds back, leaves the
@@ -222,6 +281,12 @@ def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0
     reached, or for the same reasons; the curve then has two branches
     (``Curve.branch``, ``Curve.segments()``), ``status`` is ``GAP`` (or
     ``LEFT_GAP``) and ``message`` says where the gap between them is and why.
+    No point lies outside ``[fmin, fmax]``: a branch that folds back to its
+    own end stops there. A branch winding through many folds on invalid,
+    unstable orbits stops with ``SPURIOUS`` (and so does the curve). With
+    ``h_check`` the peak and each fold are re-solved with ``H + 2`` harmonics
+    (``Curve.h_convergence``); a complete curve that moves by more than
+    :data:`~maglev.studies.lift.checks.H_TOLERANCE` is ``H_NOT_CONVERGED``.
     """
     t0 = time.perf_counter()
     fmin, fmax = frequency_range(fmin, fmax, "Hz")
@@ -242,7 +307,7 @@ def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0
         at=lambda f: f"f = {f:.5g} Hz", fold_at=lambda f: f"{f:.4g} Hz", fold_prefix=True,
     )
     return _curve(b, "f", "Hz", fmin, fmax, lambda v: f"{v:.4g} Hz", ("fmin", "fmax"), force=force,
-                  harmonics=hb.H, callback=callback, t0=t0)
+                  harmonics=hb.H, callback=callback, t0=t0, h_check=h_check)
 
 
 def _sweep_check(prob: SweepProblem, params: LiftParams, lo: float, hi: float):
@@ -254,7 +319,8 @@ def _sweep_check(prob: SweepProblem, params: LiftParams, lo: float, hi: float):
 
         def check(y, lam):
             val = lam * scale
-            if not (lo - 0.5 * (hi - lo) <= val <= hi + 0.5 * (hi - lo)):
+            tol = 1e-9 * (hi - lo)
+            if not (lo - tol <= val <= hi + tol):  # no point outside [from, to]
                 return (Status.TURNED_BACK,
                         f"the branch turned back and left the sweep range at {name} = {val:.4g} (it folded)")
             try:
@@ -297,7 +363,8 @@ def _sweep_arguments(params: LiftParams, name: str, start, stop, f, force: str) 
 
 def parameter_sweep(params: LiftParams, name: str, start: float, stop: float, *, f: float,
                     force: str = "taylor3", harmonics: int = 5, stability: bool = True,
-                    callback: Callback | None = None, max_points: int | None = None) -> Curve:
+                    callback: Callback | None = None, max_points: int | None = None,
+                    h_check: bool = True) -> Curve:
     """Periodic solutions at fixed ``f`` while ``name`` (``C_L kp kd A0``) goes from ``start`` to ``stop``.
 
     Like :func:`frequency_response`, a run that cannot reach ``stop`` is
@@ -325,4 +392,4 @@ def parameter_sweep(params: LiftParams, name: str, start: float, stop: float, *,
         at=lambda v: f"{name} = {v:.5g}", fold_at=lambda v: f"{name} = {v:.4g}",
     )
     return _curve(b, name, SWEEP_UNITS[name], start, stop, lambda v: f"{name} = {v:.4g}", ("start", "stop"),
-                  force=force, harmonics=prob.H, callback=callback, t0=t0)
+                  force=force, harmonics=prob.H, callback=callback, t0=t0, h_check=h_check)

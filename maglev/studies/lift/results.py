@@ -87,6 +87,11 @@ class PeriodicSolution:
         return np.hypot(self.cos, self.sin)
 
     @property
+    def instability(self) -> str | None:
+        """How the orbit is unstable (see :func:`loss_of_stability`); ``None`` if stable or not computed."""
+        return loss_of_stability(self.multipliers) if self.stable is False else None
+
+    @property
     def period(self) -> float:
         return 2.0 * math.pi / self.omega
 
@@ -124,9 +129,53 @@ class PeriodicSolution:
             "f": self.f, "omega": self.omega, "harmonics": self.harmonics, "force": self.force,
             "dofs": list(self.dofs), "a0": self.a0, "cos": self.cos, "sin": self.sin,
             "amplitude": self.amplitude, "stable": self.stable, "multipliers": self.multipliers,
+            "instability": self.instability,
             "validity": self.validity.to_dict(), "residual": self.residual, "converged": self.converged,
             "status": self.status.value, "success": self.success, "message": self.message,
         }
+
+
+INSTABILITIES = ("period_doubling", "torus", "fold")
+
+
+def loss_of_stability(multipliers: np.ndarray, tol: float = 1e-6) -> str | None:
+    """How an orbit with these Floquet multipliers is unstable, from the largest one outside the unit circle:
+    ``period_doubling`` (real, below -1), ``torus`` (a complex pair: Neimark-Sacker, quasi-periodic motion
+    nearby) or ``fold`` (real, above +1: a saddle, between two folds). ``None`` if none lies outside."""
+    mu = np.asarray(multipliers, dtype=complex).reshape(-1)
+    mu = mu[np.isfinite(mu)]
+    if mu.size == 0:
+        return None
+    m = mu[np.argmax(np.abs(mu))]
+    if abs(m) <= 1.0 + tol:
+        return None
+    if abs(m.imag) > 1e-6 * abs(m):
+        return "torus"
+    return "period_doubling" if m.real < 0 else "fold"
+
+
+@dataclass
+class HConvergence:
+    """The check of a curve in the number of harmonics: chosen points re-solved with ``harmonics``.
+
+    ``points`` are ``{"value", "kind" ("peak", "fold", "picked"), "difference", "converged"}``;
+    a difference is ``max |s_H2 - s_H| / max |s_H - mean s_H|`` over a period (the magnet's
+    waveform), ``inf`` where the re-solve did not converge. ``converged`` when
+    ``max_difference <= tolerance``.
+    """
+
+    harmonics: int
+    max_difference: float
+    points: list
+    tolerance: float
+
+    @property
+    def converged(self) -> bool:
+        return bool(self.max_difference <= self.tolerance)
+
+    def to_dict(self) -> dict:
+        return {"harmonics": self.harmonics, "max_difference": self.max_difference, "points": list(self.points),
+                "tolerance": self.tolerance, "converged": self.converged}
 
 
 @dataclass
@@ -158,6 +207,7 @@ class Curve:
     gap: tuple | None = None
     status: Status | None = None  # COMPLETE when complete and not given
     branch_status: tuple = ()  # how each continuation run ended (branch 0, then 1)
+    h_convergence: HConvergence | None = None  # the check in H (None if not run)
 
     def __post_init__(self) -> None:
         if self.branch is None:
@@ -212,6 +262,8 @@ class Curve:
                 self.parameter: float(v), "f": p.f, "a0": p.a0, "amplitude1": p.amplitude[:, 0],
                 "amplitude": p.amplitude, "stable": p.stable, "branch": int(b),
                 "validity_ok": p.validity.ok, "peak_gap_ratio": p.validity.peak_gap_ratio,
+                "fractions": p.validity.fractions, "highest_harmonic": p.validity.highest_harmonic,
+                "instability": p.instability,
             })
         return {
             "parameter": self.parameter, "unit": self.unit, "force": self.force, "harmonics": self.harmonics,
@@ -222,6 +274,7 @@ class Curve:
             "gap": None if self.gap is None else [float(self.gap[0]), float(self.gap[1])],
             "status": self.status.value, "branch_status": [Status(b).value for b in self.branch_status],
             "success": self.success, "message": self.message, "seconds": self.seconds,
+            "h_convergence": None if self.h_convergence is None else self.h_convergence.to_dict(),
         }
 
 
@@ -266,26 +319,41 @@ class LiftSimResult:
     f: float = 0.0  # [Hz]
     force_model: str = "taylor3"
     seconds: float = 0.0
-    status: Status | None = None  # COMPLETE, GAP_CLOSED, DIVERGED (escaped) or FAILED
+    status: Status | None = None  # COMPLETE, GAP_CLOSED, DIVERGED (escaped, or the solver gave up) or FAILED
 
     def __post_init__(self) -> None:
         if self.status is None:
             names = {e.get("name") for e in self.events}
+            # a solver that gives up without an event (step size underflow) has met a blow-up
             self.status = (Status.COMPLETE if self.success else Status.GAP_CLOSED if self.gap_closed
-                           else Status.DIVERGED if "escaped" in names else Status.FAILED)
+                           else Status.DIVERGED if ("escaped" in names or not names) else Status.FAILED)
 
     def table(self) -> Table:
         cols = [Column("t", "s", self.t)] + [Column(d, "m", self.q[j]) for j, d in enumerate(DOFS)]
         cols += [Column("current", "A", self.current), Column("force", "N", self.force)]
         return Table(tuple(cols))
 
+    @property
+    def event(self) -> dict | None:
+        """What ended a failed run, ``{"name", "t", "message"}``: its terminal event or, when the solver
+        gave up, ``name`` = the status (``diverged``) at the last time reached; ``None`` for a full run."""
+        if self.events:
+            return self.events[-1]
+        if self.success:
+            return None
+        t_end = float(self.t[-1]) if np.size(self.t) else 0.0
+        return {"name": self.status.value, "t": t_end, "message": self.message}
+
     def to_dict(self) -> dict:
+        ev = self.event
         return {
             "f": self.f, "force": self.force_model, "dofs": list(DOFS), "status": self.status.value,
             "success": self.success, "message": self.message, "events": self.events,
+            "event": None if ev is None else ev.get("name"), "time": None if ev is None else ev.get("t"),
             "gap_closed": self.gap_closed, "steady": self.steady, "seconds": self.seconds,
             "samples": int(self.t.size),
         }
 
 
-__all__ = ["Validity", "PeriodicSolution", "Fold", "Curve", "LiftModes", "LiftSimResult"]
+__all__ = ["Validity", "PeriodicSolution", "Fold", "Curve", "HConvergence", "LiftModes", "LiftSimResult",
+           "loss_of_stability", "INSTABILITIES"]
