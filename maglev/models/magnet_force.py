@@ -132,7 +132,13 @@ class MagnetForce:
         """``F - F0`` of the rational force [N] (NaN where the gap is closed)."""
         s = np.asarray(s, dtype=float)
         if self.kind == "bounded":
-            dF, dFs, dFv = self._bounded(np.asarray(s, dtype=float), np.asarray(v, dtype=float))
+            s = np.asarray(s, dtype=float)
+            v = np.asarray(v, dtype=float)
+            if s.shape == (1,) and v.shape == (1,):  # time integration: one state at a time, in plain floats
+                x, y = float(s[0]), float(v[0])
+                dF, dFs, dFv = self._bounded_scalar(x, y)
+                return np.array([dF - m1 * x - m2 * y]), np.array([dFs - m1]), np.array([dFv - m2])
+            dF, dFs, dFv = self._bounded(s, v)
             return dF - m1 * s - m2 * v, dFs - m1, dFv - m2
         w = self.delta0 + s
         u = self.current(s, v)
@@ -215,7 +221,13 @@ class MagnetForce:
             out = np.tensordot(self._poly, mon, axes=(1, 0)) if s.ndim != 1 else self._poly @ mon
             return out[0], out[1], out[2]
         if self.kind == "bounded":
-            dF, dFs, dFv = self._bounded(np.asarray(s, dtype=float), np.asarray(v, dtype=float))
+            s = np.asarray(s, dtype=float)
+            v = np.asarray(v, dtype=float)
+            if s.shape == (1,) and v.shape == (1,):  # time integration: one state at a time, in plain floats
+                x, y = float(s[0]), float(v[0])
+                dF, dFs, dFv = self._bounded_scalar(x, y)
+                return np.array([dF - m1 * x - m2 * y]), np.array([dFs - m1]), np.array([dFv - m2])
+            dF, dFs, dFv = self._bounded(s, v)
             return dF - m1 * s - m2 * v, dFs - m1, dFv - m2
         w = self.delta0 + s
         u = self.current(s, v)
@@ -252,4 +264,32 @@ class MagnetForce:
               + np.where(down, k * over, 0.0) + np.where(opening, c * v, 0.0))
         dFs = dFs + k * (rail | down)
         dFv = dFv + c * (closing | opening)
+        return dF, dFs, dFv
+
+    def _bounded_scalar(self, s: float, v: float) -> tuple[float, float, float]:
+        """:meth:`_bounded` for one state (the same law, without array overhead)."""
+        L = self.limits
+        gap = self.delta0 + s
+        demand = self.I0 + self.kp * s + self.kd * v
+        u = min(max(demand, 0.0), L.i_max)
+        free = 0.0 < demand < L.i_max
+        inv = 1.0 / max(gap, L.skid_gap)
+        Gu = self.G * u * inv * inv
+        F = Gu * u
+        dF = F - self.F0
+        dFs = (2.0 * Gu * self.kp if free else 0.0) - (2.0 * F * inv if gap > L.skid_gap else 0.0)
+        dFv = 2.0 * Gu * self.kd if free else 0.0
+        k, c = L.k_contact, L.c_contact
+        if gap < L.skid_gap:
+            dF -= k * (L.skid_gap - gap)
+            dFs += k
+            if v < 0.0:
+                dF += c * v
+                dFv += c
+        elif gap > L.gap_max:
+            dF += k * (gap - L.gap_max)
+            dFs += k
+            if v > 0.0:
+                dF += c * v
+                dFv += c
         return dF, dFs, dFv
