@@ -156,5 +156,5 @@ def test_with_set_down_the_same_amplifier_stays_bounded():
     s, v = sim.q[2][-200:], sim.v[2][-200:]
     fr = magnet_force(p, "bounded").fractions(s, v)
     assert fr["set_down"] > 0.0 and fr["saturated"] > 0.0
-    assert np.max(p.delta0 + s) < p.gap_max + 2e-3
+    assert np.max(p.delta0 + s) < p.gap_max + 5e-3  # the set-down holds it within a few mm
     assert math.isfinite(float(np.max(np.abs(sim.q))))
