@@ -109,3 +109,45 @@ def test_bad_input_is_one_line_and_nonzero(capsys, argv, needle):
     assert code == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in err
+
+
+def test_timesim_that_diverges_exits_3_with_one_line_and_the_event(capsys, tmp_path):
+    out = tmp_path / "t.json"
+    code, _, err = run(capsys, "lift", "timesim", "--f", "1", "--periods", "3", "--force", "exact",
+                       "--set", "A0=60000", "--json", str(out))
+    assert code == 3
+    assert len(err.strip().splitlines()) == 1 and err.startswith("maglev: ")
+    d = json.loads(out.read_text())
+    assert d["success"] is False and d["status"] in ("diverged", "gap_closed")
+    assert d["event"] and 0.0 < d["time"] < 3.0
+
+
+def test_timesim_bounded_runs_through_the_resonance(capsys, tmp_path):
+    out = tmp_path / "t.json"
+    code, _, err = run(capsys, "lift", "timesim", "--f", "2", "--periods", "4", "--force", "bounded",
+                       "--json", str(out))
+    assert code == 0, err
+    d = json.loads(out.read_text())
+    assert d["success"] is True and d["status"] == "complete" and d["force"] == "bounded"
+
+
+def test_frc_bounded_json_has_fractions_and_h_convergence(capsys):
+    code, out, err = run(capsys, "lift", "frc", "--force", "bounded", "--fmin", "0.5", "--fmax", "2",
+                         "--json", "-")
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["force"] == "bounded" and d["status"] in ("complete", "h_not_converged")
+    hc = d["h_convergence"]
+    assert hc["harmonics"] == 7 and "max_difference" in hc and hc["points"]
+    assert d["success"] == (d["status"] == "complete")
+    fr = d["points"][0]["fractions"]
+    assert set(fr) == {"current_zero", "saturated", "rail_contact", "set_down"}
+    assert max(p["fractions"]["rail_contact"] for p in d["points"]) > 0  # it strikes the rail near 1 Hz
+    assert all(0.5 * (1 - 1e-9) <= p["f"] <= 2 * (1 + 1e-9) for p in d["points"])
+
+
+def test_frc_spurious_case_is_not_a_success(capsys):
+    code, out, err = run(capsys, "lift", "frc", "--set", "kp=1950", "--set", "kd=72", "--json", "-")
+    assert code == 0, err
+    d = json.loads(out)
+    assert d["status"] == "spurious" and d["success"] is False and len(d["folds"]) < 12

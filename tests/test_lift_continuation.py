@@ -12,7 +12,9 @@ from maglev.studies.lift import frequency_response, parameter_sweep, periodic_so
 
 # how a run of the paper's combinations may end: it reaches fmax, or it stops for a physical reason
 # (leaves the gap, turns back onto current-reversing orbits) or at a limit of the continuation
-RUN_ENDS = {Status.COMPLETE, Status.STOPPED, Status.TURNED_BACK, Status.STEP_COLLAPSE, Status.POINT_LIMIT}
+# (or winds through folds on invalid orbits: spurious)
+RUN_ENDS = {Status.COMPLETE, Status.STOPPED, Status.TURNED_BACK, Status.STEP_COLLAPSE, Status.POINT_LIMIT,
+            Status.SPURIOUS}
 
 
 @pytest.mark.parametrize("kp", [700, 1000, 2000, 5000, 7000])
@@ -23,8 +25,11 @@ def test_every_paper_combination_finishes_or_stops_with_a_reason(kp):
             c = frequency_response(p, 0.2, 30.0, force="taylor3", harmonics=5, stability=False)
             assert c.message and len(c.points) < 600
             assert c.branch_status and set(c.branch_status) <= RUN_ENDS, (c.branch_status, c.message)
-            if c.complete:
-                assert c.success and c.status is Status.COMPLETE and c.values[-1] == pytest.approx(30.0)
+            if c.status is Status.SPURIOUS:
+                assert not c.success and Status.SPURIOUS in c.branch_status
+            elif c.complete:  # a complete curve may still fail its check in H
+                assert c.status in (Status.COMPLETE, Status.H_NOT_CONVERGED) and c.values[-1] == pytest.approx(30.0)
+                assert c.success == (c.status is Status.COMPLETE)
             else:
                 assert not c.success and c.status in (Status.GAP, Status.LEFT_GAP) and c.gap is not None
             for q in c.points:  # every point is a converged solution

@@ -33,7 +33,9 @@ def test_cli_csv_is_the_curve_table_byte_for_byte(tmp_path, capsys):
     assert out.read_text() == c.table().csv()
     assert c.table().header[-1] == "branch" and c.table().header[0] == "f [Hz]"
     d = json.loads((tmp_path / "c.json").read_text())
-    assert d["status"] == "complete" and d["branch_status"] == ["complete"]
+    # the run reached fmax, but the 25 kN peak orbit of the truncated model has no counterpart with H + 2
+    assert d["status"] == "h_not_converged" and d["branch_status"] == ["complete"] and d["success"] is False
+    assert d["h_convergence"]["harmonics"] == 7
 
 
 def test_every_result_carries_a_status(orbit):

@@ -133,7 +133,7 @@ def test_amplitude_sweep_near_resonance_takes_reasonable_steps():
 
 def test_run_stopped_by_the_point_limit_is_completed_from_the_other_end():
     # the first run stops after 40 points; the run from fmax meets it, so the union covers the range
-    c = frequency_response(LiftParams(), 0.2, 30.0, stability=False, max_points=40)
+    c = frequency_response(LiftParams(), 0.2, 30.0, stability=False, max_points=40, h_check=False)
     seg = c.segments()
     assert len(seg) == 2 and len(seg[0]) == 40
     assert c.complete and c.success and c.gap is None and c.status is Status.COMPLETE

@@ -74,6 +74,12 @@ def solution_summary(sol) -> str:
         "first-harmonic amplitude [mm]: " + ", ".join(f"{d} {a:.4g}" for d, a in zip(DOFS, a1, strict=True)),
         "offset a0 [mm]: " + ", ".join(f"{d} {a * 1e3:.4g}" for d, a in zip(DOFS, sol.a0, strict=True)),
     ]
+    fr = {k: v for k, v in sol.validity.fractions.items() if v > 0}
+    if fr:
+        lines.append("share of the period: " + ", ".join(f"{k.replace('_', ' ')} {100 * v:.3g} %"
+                                                          for k, v in fr.items()))
+    if sol.instability:
+        lines.append(f"loses stability by {sol.instability.replace('_', ' ')}")
     for w in sol.validity.warnings:
         lines.append("warning: " + w)
     return "\n".join(lines)
@@ -103,6 +109,10 @@ def curve_summary(curve) -> str:
         i = int(np.argmax(curve.amplitude1[:, 2]))
         lines.append(f"largest magnet amplitude {curve.amplitude1[i, 2] * 1e3:.4g} mm at {curve.parameter} = "
                      f"{curve.values[i]:.4g} {curve.unit}; {n_unst} unstable points")
+    hc = curve.h_convergence
+    if hc is not None:
+        lines.append(f"check in H: with {hc.harmonics} harmonics the orbits at {len(hc.points)} points change by "
+                     f"up to {100 * hc.max_difference:.3g} % (tolerance {100 * hc.tolerance:g} %)")
     for fd in curve.folds:
         lines.append(f"fold ({fd.direction}) at {curve.parameter} = {fd.value:.5g} {curve.unit}")
     return "\n".join(lines)
@@ -115,7 +125,7 @@ def _cmd_frc(args) -> int:
     fmin = number(args.fmin, "--fmin", positive=True)
     fmax = number(args.fmax, "--fmax", positive=True)
     curve = study.frequency_response(params, fmin, fmax, force=args.force, harmonics=harmonics(args),
-                               stability=not args.no_stability)
+                                     stability=not args.no_stability, h_check=not args.no_h_check)
     emit(args, _with_params(curve.to_dict(), params), curve_summary(curve), curve.table())
     return 0
 
@@ -125,8 +135,9 @@ def _cmd_sweep(args) -> int:
 
     params = lift_params(args)
     curve = study.parameter_sweep(params, args.param, number(args.start, "--from"), number(args.stop, "--to"),
-                            f=number(args.f, "--f", positive=True), force=args.force, harmonics=harmonics(args),
-                            stability=not args.no_stability)
+                                  f=number(args.f, "--f", positive=True), force=args.force,
+                                  harmonics=harmonics(args), stability=not args.no_stability,
+                                  h_check=not args.no_h_check)
     emit(args, _with_params(curve.to_dict(), params), curve_summary(curve), curve.table())
     return 0
 
@@ -184,6 +195,7 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     p.add_argument("--fmin", default="0.2", metavar="HZ", help="start frequency [Hz] (default 0.2)")
     p.add_argument("--fmax", default="30", metavar="HZ", help="end frequency [Hz] (default 30)")
     p.add_argument("--no-stability", action="store_true", help="skip the Floquet multipliers")
+    p.add_argument("--no-h-check", action="store_true", help="skip the re-solve of peak and folds with H + 2")
     add_lift_options(p)
     p.set_defaults(func=_cmd_frc)
 
@@ -193,6 +205,7 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     p.add_argument("--to", dest="stop", required=True, metavar="VALUE", help="end value (SI)")
     p.add_argument("--f", default="1.0", metavar="HZ", help="lift frequency [Hz] (default 1)")
     p.add_argument("--no-stability", action="store_true", help="skip the Floquet multipliers")
+    p.add_argument("--no-h-check", action="store_true", help="skip the re-solve of peak and folds with H + 2")
     add_lift_options(p)
     p.set_defaults(func=_cmd_sweep)
 
