@@ -317,6 +317,21 @@ def _jump(fun: Fun, u: np.ndarray, t: np.ndarray, s: Settings):
     return None
 
 
+def _step_or_jump(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, s: Settings, out: ContinuationResult):
+    """One step of length ``h``; after a failure the step is shrunk, and once it is below ``min_step`` a
+    jump is tried (``Settings.jumps``). Returns ``(step or None, next h)``."""
+    step = _step(fun, u, t, h, s)
+    if step is not None:
+        return step, h
+    h *= s.shrink
+    if h < s.min_step and len(out.jumps) < s.max_jumps:
+        jumped = _jump(fun, u, t, s)
+        if jumped is not None:
+            out.jumps.append(len(out.points))
+            return jumped, s.step
+    return None, h
+
+
 def _next_step(h: float, sharp: bool, it: int, s: Settings) -> float:
     if sharp:
         return max(h * s.shrink, s.min_step)
@@ -378,19 +393,12 @@ def continue_curve(
     while True:
         if len(out.points) >= s.max_points:
             return _end(out, Status.POINT_LIMIT, f"stopped after the maximum of {s.max_points} points")
-        step = _step(fun, u, t, h, s)
+        step, h = _step_or_jump(fun, u, t, h, s, out)
         if step is None:
-            h *= s.shrink
-            if h < s.min_step and len(out.jumps) < s.max_jumps:
-                jumped = _jump(fun, u, t, s)
-                if jumped is not None:
-                    step, h = jumped, s.step
-                    out.jumps.append(len(out.points))
-            if step is None and h < s.min_step:
+            if h < s.min_step:
                 return _end(out, Status.STEP_COLLAPSE, f"step size collapsed near parameter {float(u[n]):.6g} "
                             "(no convergence with a smaller step)")
-            if step is None:
-                continue
+            continue
         u_new, t_new, it, rn, J, sharp = step
         passed = direction * (float(u_new[n]) - lam_end) >= 0.0
         if passed:

@@ -68,7 +68,7 @@ def test_sweep_and_duffing(capsys):
     assert code == 0, err
     d = json.loads(out)
     assert len(d["folds"]) == 2 and d["complete"]
-    for p, cf in zip(d["points"], d["closed_form"]):
+    for p, cf in zip(d["points"], d["closed_form"], strict=True):
         assert min(abs(a - p["amplitude1"]) for a in cf["amplitudes"]) < 1e-8
 
 

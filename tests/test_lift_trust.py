@@ -13,8 +13,15 @@ from maglev.models.lift import LiftParams
 from maglev.results import dumps
 from maglev.status import Status
 from maglev.studies.lift import (
-    H_TOLERANCE, SPURIOUS_TURNS, LiftHB, frequency_response, h_difference, loss_of_stability, parameter_sweep,
-    periodic_solution, solutions_at,
+    H_TOLERANCE,
+    SPURIOUS_TURNS,
+    LiftHB,
+    frequency_response,
+    h_difference,
+    loss_of_stability,
+    parameter_sweep,
+    periodic_solution,
+    solutions_at,
 )
 
 

@@ -21,7 +21,6 @@ from ..models.magnet_force import FORCE_MODELS
 from ..parameters import harmonics_count, number
 from .common import add_output_options, add_parameter_options, emit, parameters_from_args
 
-
 EXIT_FAILED = 3  # as maglev.cli.EXIT_FAILED: the computation ran but failed (diverged, gap closed)
 
 

@@ -129,19 +129,10 @@ class MagnetForce:
         }
 
     def exact_delta(self, s, v):
-        """``F - F0`` of the rational force [N] (NaN where the gap is closed)."""
+        """``F - F0`` of the rational force [N] (NaN where the gap is closed; the current is not clipped)."""
         s = np.asarray(s, dtype=float)
-        if self.kind == "bounded":
-            s = np.asarray(s, dtype=float)
-            v = np.asarray(v, dtype=float)
-            if s.shape == (1,) and v.shape == (1,):  # time integration: one state at a time, in plain floats
-                x, y = float(s[0]), float(v[0])
-                dF, dFs, dFv = self._bounded_scalar(x, y)
-                return np.array([dF - m1 * x - m2 * y]), np.array([dFs - m1]), np.array([dFv - m2])
-            dF, dFs, dFv = self._bounded(s, v)
-            return dF - m1 * s - m2 * v, dFs - m1, dFv - m2
         w = self.delta0 + s
-        u = self.current(s, v)
+        u = self.I0 + self.control_current(s, v)
         with np.errstate(divide="ignore", invalid="ignore"):
             F = np.where(w > 0, self.G * u * u / (w * w), np.nan)
         return F - self.F0

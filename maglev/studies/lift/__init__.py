@@ -24,8 +24,16 @@ from .checks import H_TOLERANCE, h_convergence, h_difference, solutions_at
 from .harmonic_balance import SPURIOUS_TURNS, frequency_response, parameter_sweep, periodic_solution
 from .modes import linear_modes
 from .problem import OMEGA_REF, SWEEP_SCALES, SWEEP_UNITS, VALIDITY_SAMPLES, LiftHB, SweepProblem, assess_validity
-from .results import (INSTABILITIES, Curve, HConvergence, LiftModes, LiftSimResult, PeriodicSolution, Validity,
-                      loss_of_stability)
+from .results import (
+                      INSTABILITIES,
+                      Curve,
+                      HConvergence,
+                      LiftModes,
+                      LiftSimResult,
+                      PeriodicSolution,
+                      Validity,
+                      loss_of_stability,
+)
 from .simulation import AGREEMENT_TOLERANCE, Agreement, compare_with_time_integration, last_period, time_simulation
 
 __all__ = [

@@ -51,7 +51,7 @@ def _check_frequency(f: float, name: str = "f") -> float:
 
 def _homotopy(hb: LiftHB, omega: float) -> ContinuationResult:
     """Continue in the forcing amplitude from 0 to A0 at fixed omega (a start when Newton fails)."""
-    res, p = hb.res, hb.params
+    res = hb.res
 
     def fun(yy, mu):
         R, J, _ = res.evaluate(yy * hb.xs, omega)
