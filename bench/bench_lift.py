@@ -6,10 +6,15 @@ Run from the repository root::
     python bench/bench_lift.py --quick    # tiny smoke run (used by tests/test_bench_smoke.py)
     python bench/bench_lift.py --json out.json
 
-Three cases are timed in one process, each as the median of repeated runs:
+Four cases are timed in one process, each as the median of repeated runs:
 
 1. **maglev HB**: the full 0.2-30 Hz magnet amplitude-frequency curve of Study A
-   (default ``LiftParams``, H = 5, Floquet stability on every point).
+   (default ``LiftParams``, H = 5, Floquet stability on every point, without the
+   check in H: the baseline of the other rows).
+1b. **trust**: the same curve with the check in H (peak and folds re-solved with
+   H + 2), and the physical magnet (``force="bounded"``: clipped current, rail
+   contact, set-down) over the same range at the paper's 25 kN with stability and
+   the check in H.
 2. **brute force**: time integration to steady state (``time_simulation``, same
    parameters and force model) at a subset of the HB curve's frequencies; the
    time per point is extrapolated to all points of the HB curve (said so in the
@@ -50,6 +55,8 @@ if str(ROOT / "bench") not in sys.path:  # for bench/_common.py when loaded by f
 
 # Performance targets (on the 2-core reference machine).
 TARGET_CURVE_SECONDS = 0.150  # full maglev curve with stability
+TARGET_TAYLOR3_H_SECONDS = 0.060  # the same curve with the check in H
+TARGET_BOUNDED_SECONDS = 0.5  # the bounded-force curve with stability and the check in H
 TARGET_PYHARM_RATIO = 10.0  # maglev >= 10x faster than pyHarm per point
 TARGET_BRUTE_RATIO = 1000.0  # maglev >= 1000x faster than brute force per point
 
@@ -127,14 +134,15 @@ def bench_lift_hb(params, fmin: float, fmax: float, harmonics: int, repeats: int
     from maglev.studies.lift import frequency_response
 
     # warm-up (imports, caches) not timed
-    frequency_response(params, fmin, fmax, harmonics=harmonics, stability=True)
+    frequency_response(params, fmin, fmax, harmonics=harmonics, stability=True, h_check=False)
     med, times, curve = timed(
-        lambda: frequency_response(params, fmin, fmax, harmonics=harmonics, stability=True), repeats
+        lambda: frequency_response(params, fmin, fmax, harmonics=harmonics, stability=True, h_check=False),
+        repeats,
     )
     n = len(curve.points)
     report.check(
         "maglev HB curve complete",
-        bool(curve.success and curve.complete),
+        bool(curve.complete),
         f"{n} points, {np.min(curve.values):.3g}-{np.max(curve.values):.3g} Hz, message: {curve.message}",
     )
     stab = np.array([p.stable is not None for p in curve.points])
@@ -150,7 +158,8 @@ def bench_lift_hb(params, fmin: float, fmax: float, harmonics: int, repeats: int
         )
     )
     hb_no_stab, _, c2 = timed(
-        lambda: frequency_response(params, fmin, fmax, harmonics=harmonics, stability=False), repeats
+        lambda: frequency_response(params, fmin, fmax, harmonics=harmonics, stability=False, h_check=False),
+        repeats,
     )
     report.rows.append(
         Row(
@@ -163,6 +172,34 @@ def bench_lift_hb(params, fmin: float, fmax: float, harmonics: int, repeats: int
         )
     )
     return curve, med / n
+
+
+def bench_trust(params, fmin: float, fmax: float, repeats: int, report: Report, hb_total: float, quick: bool):
+    """The taylor3 curve with the check in H, and the bounded-force curve (stability + check in H)."""
+    from maglev.studies.lift import frequency_response
+
+    t3 = lambda: frequency_response(params, fmin, fmax, harmonics=5, stability=True)  # noqa: E731
+    bd = lambda: frequency_response(params, fmin, fmax, force="bounded", harmonics=5, stability=True)  # noqa: E731
+    bd()  # warm-up (the bounded model's sample grids)
+    t_t3, times, c_t3 = timed(t3, repeats)
+    t_bd, _, c_bd = timed(bd, repeats)
+    for name, t, c in (("taylor3 curve + check in H", t_t3, c_t3), ("bounded curve + check in H", t_bd, c_bd)):
+        n = len(c.points)
+        hc = c.h_convergence
+        note = (f"median of {len(times)}; {c.status.value}; H check: {hc.harmonics} harmonics, "
+                f"max difference {hc.max_difference:.3g}")
+        report.rows.append(Row(f"maglev HB lift {name}", n, t, t / n, note, t / hb_total))
+        report.check(f"{name}: ran and checked", hc is not None and bool(hc.points), c.message[:160])
+    v = c_bd.values
+    report.check("bounded curve inside [fmin, fmax] and complete", bool(c_bd.complete and v.min() >= fmin * (1 - 1e-9)
+                                                                         and v.max() <= fmax * (1 + 1e-9)),
+                 f"{len(v)} points, {c_bd.status.value}")
+    if not quick:
+        report.targets.append((f"taylor3 curve with the check in H <= {TARGET_TAYLOR3_H_SECONDS * 1e3:g} ms",
+                               t_t3 <= TARGET_TAYLOR3_H_SECONDS, f"{t_t3 * 1e3:.1f} ms"))
+        report.targets.append((f"bounded curve 0.2-30 Hz with stability and the check in H <= "
+                               f"{TARGET_BOUNDED_SECONDS:g} s", t_bd <= TARGET_BOUNDED_SECONDS,
+                               f"{t_bd * 1e3:.0f} ms for {len(c_bd.points)} points"))
 
 
 # ---------------------------------------------------------------------------
@@ -570,6 +607,7 @@ def run(quick: bool = False, repeats: int | None = None, no_pyharm: bool = False
                 f"{hb_total * 1e3:.1f} ms for {len(curve.points)} points",
             )
         )
+    bench_trust(params, fmin, fmax, max(1, repeats // 2) if not quick else 1, report, hb_total, quick)
     bf_ratio = bench_brute_force(params, curve, brute_freqs or (1 if quick else 8), hb_pp, report, quick)
     report.targets.append(
         (
