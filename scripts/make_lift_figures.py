@@ -14,6 +14,11 @@ Writes ``docs/figures/lift_*.png`` and prints the numbers quoted in the report
 - ``lift_cl_sweep[_A0_5kN].png``    paper Figs. 11-14: a30 and amplitude vs C_L at f = 1 Hz, both lift
                             conventions.
 - ``lift_harmonics.png``   claim 3: harmonics 1-3 and |a30| against the lift amplitude A0.
+- ``lift_bounded_kp_family.png``  the paper's Figs. 5-7 at its 25 kN with a physical magnet (``bounded``
+                            force: current in [0, i_max], rail contact, set-down): amplitude, offset and the
+                            shares of the period with the current at zero and in rail contact.
+- ``lift_bounded_orbit.png``  kp 1000, kd 10 at 1 Hz: harmonic balance against time integration from
+                            rest (gap and coil current over one period), and what i_max = 3 I0 does.
 
 Every curve is computed with the public API of ``maglev.studies.lift``; nothing is
 hard-coded. Parameters are the defaults of ``LiftParams`` (Table 2 of the paper is
@@ -481,6 +486,94 @@ def fig_harmonics(out: Path, params: LiftParams) -> None:
     }
 
 
+BOUNDED_KD = 40.0
+
+
+def fig_bounded_kp_family(out: Path, params: LiftParams) -> None:
+    """Paper Figs. 5-7 at A0 = 25 kN with the bounded magnet: one curve per kp (kd = 40)."""
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), sharex=True)
+    rows = []
+    for kp, color in zip(KP_FAMILY, plt.cm.viridis(np.linspace(0, 0.9, len(KP_FAMILY))), strict=True):
+        p = params.replace(kp=kp, kd=BOUNDED_KD, A0=25000.0)
+        c = frequency_response(p, 0.2, 30.0, force="bounded", harmonics=5, stability=True)
+        f, st = c.values, _stable_mask(c)
+        fr = np.array([[q.validity.fractions[k] for k in ("current_zero", "rail_contact")] for q in c.points])
+        _plot_curve(axes[0, 0], f, c.amplitude1[:, S] * MM, st, color, f"kp = {kp:g}", c)
+        _plot_curve(axes[0, 1], f, c.a0[:, S] * MM, st, color, f"kp = {kp:g}", c)
+        axes[1, 0].plot(f, 100 * fr[:, 0], color=color, label=f"kp = {kp:g}")
+        axes[1, 1].plot(f, 100 * fr[:, 1], color=color, label=f"kp = {kp:g}")
+        i = int(np.argmax(c.amplitude1[:, S]))
+        hc = c.h_convergence
+        rows.append({"kp": kp, "kd": BOUNDED_KD, "status": c.status.value, "points": len(c.points),
+                     "folds": [fd.value for fd in c.folds], "peak_f": float(f[i]),
+                     "peak_amplitude_mm": float(c.amplitude1[i, S] * MM), "peak_a0_mm": float(c.a0[i, S] * MM),
+                     "max_current_zero": float(fr[:, 0].max()), "max_rail_contact": float(fr[:, 1].max()),
+                     "unstable_points": int(np.sum(~st)), "h_check_max_difference": hc.max_difference,
+                     "seconds": c.seconds})
+    titles = ("magnet amplitude |s1| [mm]", "magnet offset a30 [mm]", "current at zero [% of period]",
+              "rail contact [% of period]")
+    for ax, t in zip(axes.ravel(), titles, strict=True):
+        ax.set_xscale("log")
+        ax.set_title(t)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    for ax in axes[1]:
+        ax.set_xlabel("lift frequency f [Hz]")
+    fig.suptitle(f"bounded magnet at the paper's A0 = 25 kN, kd = {BOUNDED_KD:g} "
+                 f"(i_max = {params.i_max:g} A, skid gap {params.skid_gap * MM:g} mm, set-down at "
+                 f"{params.gap_max * MM:g} mm); dotted: Floquet-unstable", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out / "lift_bounded_kp_family.png", dpi=110)
+    plt.close(fig)
+    NUMBERS["lift_bounded_kp_family"] = rows
+
+
+def fig_bounded_orbit(out: Path, params: LiftParams) -> None:
+    """kp 1000, kd 10, 1 Hz: HB (bounded, H = 5) against time integration from rest; i_max = 3 I0."""
+    p = params.replace(kp=1000.0, kd=10.0, A0=25000.0)
+    sol = periodic_solution(p, 1.0, force="bounded", harmonics=5)
+    sim = time_simulation(p, 1.0, periods=40, force="bounded", harmonics=8, samples_per_period=400)
+    weak = p.replace(i_max=3 * p.derived().I0)
+    drop = time_simulation(weak.replace(gap_max=1.0), 1.0, periods=20, force="bounded")
+    held = time_simulation(weak, 1.0, periods=20, force="bounded", samples_per_period=200)
+    tt = np.asarray(sim.t[-401:]) - sim.t[-401]
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    axes[0].plot(tt, (p.delta0 + sim.q[S][-401:]) * MM, "k", lw=2.5, alpha=0.4, label="time integration")
+    axes[0].plot(tt, (p.delta0 + sol.displacement(tt)[S]) * MM, "C3", label="harmonic balance, H = 5")
+    axes[0].axhline(p.skid_gap * MM, color="C1", ls=":", label="skid gap")
+    axes[0].set(title="gap [mm] over one period", xlabel="t [s]")
+    axes[1].plot(tt, sim.current[-401:], "k", lw=2.5, alpha=0.4, label="time integration")
+    axes[1].plot(tt, sol.current(tt), "C3", label="harmonic balance")
+    axes[1].set(title="coil current [A]", xlabel="t [s]")
+    axes[2].plot(drop.t, (p.delta0 + drop.q[S]) * MM, "C0", label="i_max = 3 I0, no set-down")
+    axes[2].plot(held.t, (p.delta0 + held.q[S]) * MM, "C2", label="i_max = 3 I0, set-down at 30 mm")
+    axes[2].set(title="gap [mm] from rest", xlabel="t [s]", ylim=(0, 60))
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("bounded magnet, A0 = 25 kN, kp = 1000, kd = 10, f = 1 Hz", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out / "lift_bounded_orbit.png", dpi=110)
+    plt.close(fig)
+    gap = p.delta0 + sim.q[S][-400:]
+    a_ti = float(np.asarray(sim.steady["amplitude"])[S, 0])
+    NUMBERS["lift_bounded_orbit"] = {
+        "hb_amplitude_mm": float(sol.amplitude[S, 0] * MM), "ti_amplitude_mm": a_ti * MM,
+        "relative_difference": float(abs(sol.amplitude[S, 0] - a_ti) / a_ti), "hb_stable": sol.stable,
+        "hb_fractions": sol.validity.fractions, "ti_gap_mm": [float(gap.min() * MM), float(gap.max() * MM)],
+        "ti_fractions": time_fractions(p, sim, 400),
+        "weak_no_set_down": {"status": drop.status.value, "event": drop.event},
+        "weak_with_set_down": {"status": held.status.value, "fractions": time_fractions(weak, held, 200)},
+    }
+
+
+def time_fractions(p: LiftParams, sim, n: int) -> dict:
+    """Shares of the last ``n`` samples (one period) of a run with the current at zero, in contact..."""
+    from maglev.models.lift import magnet_force
+
+    return magnet_force(p, "bounded").fractions(sim.q[S][-n:], sim.v[S][-n:])
+
+
 FIGURES = {
     "ihb_vs_ti": fig_ihb_vs_ti,
     "linear_vs_nonlinear": fig_linear_vs_nonlinear,
@@ -488,6 +581,8 @@ FIGURES = {
     "kd_family": fig_kd_family,
     "cl_sweep": fig_cl_sweep,
     "harmonics": fig_harmonics,
+    "bounded_kp_family": fig_bounded_kp_family,
+    "bounded_orbit": fig_bounded_orbit,
 }
 
 

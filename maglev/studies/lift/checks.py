@@ -23,7 +23,7 @@ from ...parameters import harmonics_count, positive_number
 from .problem import FINE_SAMPLES, OMEGA_REF, LiftHB, orbit_samples
 from .results import Curve, HConvergence, PeriodicSolution
 
-H_TOLERANCE = 0.02  # relative change of the magnet's waveform with more harmonics that a curve may show
+H_TOLERANCE = 0.02  # relative change of the magnet's amplitude / offset with more harmonics a curve may show
 MAX_FOLD_CHECKS = 12
 
 
@@ -43,6 +43,14 @@ def _resolve(sol: PeriodicSolution, harmonics: int, stability: bool = False) -> 
     return hb.solution(y * hb.xs, sol.omega, stability=stability, residual=rn * hb.F_ref, converged=ok)
 
 
+def chart_difference(a: PeriodicSolution, b: PeriodicSolution) -> float:
+    """``max(|A1_b - A1_a|, |a0_b - a0_a|) / A1_a`` of the magnet DOF: how far the two quantities a
+    frequency chart shows (first-harmonic amplitude and offset of ``s``) move, relative to the amplitude."""
+    A1a, A1b = float(np.hypot(a.cos[2, 0], a.sin[2, 0])), float(np.hypot(b.cos[2, 0], b.sin[2, 0]))
+    d = max(abs(A1b - A1a), abs(float(b.a0[2]) - float(a.a0[2])))
+    return d / A1a if A1a > 0 else (0.0 if d == 0 else math.inf)
+
+
 def waveform_difference(a: PeriodicSolution, b: PeriodicSolution) -> float:
     """``max |s_b - s_a| / max |s_a - mean s_a|`` over one period (the magnet DOF)."""
     sa, _ = orbit_samples(a.a0[2], a.cos[2], a.sin[2], a.omega, FINE_SAMPLES)
@@ -55,7 +63,7 @@ def h_difference(sol: PeriodicSolution, harmonics: int | None = None) -> float:
     """How far ``sol`` moves when solved with ``harmonics`` (default ``H + 2``); ``inf`` if that fails."""
     H2 = harmonics_count(harmonics if harmonics is not None else sol.harmonics + 2)
     other = _resolve(sol, H2)
-    return waveform_difference(sol, other) if other.converged else math.inf
+    return chart_difference(sol, other) if other.converged else math.inf
 
 
 def _check_points(curve: Curve) -> list[tuple[int, str]]:

@@ -159,8 +159,8 @@ class HConvergence:
     """The check of a curve in the number of harmonics: chosen points re-solved with ``harmonics``.
 
     ``points`` are ``{"value", "kind" ("peak", "fold", "picked"), "difference", "converged"}``;
-    a difference is ``max |s_H2 - s_H| / max |s_H - mean s_H|`` over a period (the magnet's
-    waveform), ``inf`` where the re-solve did not converge. ``converged`` when
+    a difference is ``max(|A1_H2 - A1_H|, |a0_H2 - a0_H|) / A1_H`` of the magnet ``s`` (what the
+    charts show: first-harmonic amplitude and offset), ``inf`` where the re-solve did not converge. ``converged`` when
     ``max_difference <= tolerance``.
     """
 
