@@ -169,7 +169,7 @@ def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
     A = np.empty((n + 1, n + 1))
     rhs = np.empty(n + 1)
     back = _Backtrack(s)
-    for it in range(s.max_iter + (4 * s.max_iter if s.damped else 0)):
+    for it in range(s.max_iter + (2 * s.max_iter if s.damped else 0)):
         R, J, Jl = fun(u[:n], float(u[n]))
         rn = _maxabs(R)
         u_back = back.retry(u, rn)

@@ -68,8 +68,10 @@ def _homotopy(hb: LiftHB, omega: float) -> ContinuationResult:
                     "coil current reverses (I0 + i < 0)")
         return None
 
-    return continue_curve(fun, np.zeros(res.size), 0.0, 1.0,
-                          settings=Settings(step=0.1, max_step=0.25, max_points=400), check=check)
+    smooth = hb.mf.smooth
+    return continue_curve(fun, np.zeros(res.size), 0.0, 1.0, check=check,
+                          settings=Settings(step=0.1, max_step=0.25, max_points=400, damped=not smooth,
+                                            jumps=() if smooth else NONSMOOTH_JUMPS, max_jumps=5))
 
 
 def _solve_point(hb: LiftHB, omega: float, a_guess: np.ndarray | None):
@@ -235,7 +237,7 @@ def _curve(b: _Branches, parameter: str, unit: str, start: float, stop: float, f
         hc = curve.h_convergence = h_convergence(curve)
         if not hc.converged and status is Status.COMPLETE:
             curve.status = Status.H_NOT_CONVERGED
-            curve.message = (f"{message}; not converged in H: with {hc.harmonics} harmonics the magnet's orbit "
+            curve.message = (f"{message}; not converged in H: with {hc.harmonics} harmonics the magnet's amplitude or offset "
                              f"changes by {100 * hc.max_difference:.3g} % (tolerance {100 * hc.tolerance:g} %)")
     curve.success = is_good(curve.status)
     curve.seconds = time.perf_counter() - t0
