@@ -237,8 +237,9 @@ def _curve(b: _Branches, parameter: str, unit: str, start: float, stop: float, f
         hc = curve.h_convergence = h_convergence(curve)
         if not hc.converged and status is Status.COMPLETE:
             curve.status = Status.H_NOT_CONVERGED
-            curve.message = (f"{message}; not converged in H: with {hc.harmonics} harmonics the magnet's amplitude or offset "
-                             f"changes by {100 * hc.max_difference:.3g} % (tolerance {100 * hc.tolerance:g} %)")
+            curve.message = (f"{message}; not converged in H: with {hc.harmonics} harmonics the magnet's "
+                             f"amplitude or offset changes by {100 * hc.max_difference:.3g} % "
+                             f"(tolerance {100 * hc.tolerance:g} %)")
     curve.success = is_good(curve.status)
     curve.seconds = time.perf_counter() - t0
     return curve
