@@ -134,6 +134,7 @@ def test_harmonic_balance_agrees_with_time_integration_with_clipping_and_contact
     assert sol.converged and sol.stable is True and sol.status is Status.COMPLETE
     fr = sol.validity.fractions
     assert fr["current_zero"] > 0.1 and fr["rail_contact"] > 0.01  # it clips and touches
+    assert "rail" in sol.phases_text() and "zero" in sol.phases_text()
     a_ti = np.asarray(sim.steady["amplitude"])[2, 0]
     assert abs(sol.amplitude[2, 0] - a_ti) / a_ti < 0.02
     assert abs(sol.a0[2] - np.asarray(sim.steady["a0"])[2]) < 0.05 * a_ti

@@ -25,14 +25,15 @@ from .harmonic_balance import SPURIOUS_TURNS, frequency_response, parameter_swee
 from .modes import linear_modes
 from .problem import OMEGA_REF, SWEEP_SCALES, SWEEP_UNITS, VALIDITY_SAMPLES, LiftHB, SweepProblem, assess_validity
 from .results import (
-                      INSTABILITIES,
-                      Curve,
-                      HConvergence,
-                      LiftModes,
-                      LiftSimResult,
-                      PeriodicSolution,
-                      Validity,
-                      loss_of_stability,
+    INSTABILITIES,
+    PHASE_WORDS,
+    Curve,
+    HConvergence,
+    LiftModes,
+    LiftSimResult,
+    PeriodicSolution,
+    Validity,
+    loss_of_stability,
 )
 from .simulation import AGREEMENT_TOLERANCE, Agreement, compare_with_time_integration, last_period, time_simulation
 
@@ -42,5 +43,5 @@ __all__ = [
     "LiftSimResult", "assess_validity", "LiftHB", "SweepProblem", "OMEGA_REF", "SWEEP_SCALES", "SWEEP_UNITS",
     "VALIDITY_SAMPLES", "Agreement", "AGREEMENT_TOLERANCE", "compare_with_time_integration", "last_period",
     "solutions_at", "h_convergence", "h_difference", "H_TOLERANCE", "HConvergence", "SPURIOUS_TURNS",
-    "loss_of_stability", "INSTABILITIES",
+    "loss_of_stability", "INSTABILITIES", "PHASE_WORDS",
 ]

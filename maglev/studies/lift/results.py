@@ -86,6 +86,15 @@ class PeriodicSolution:
     def amplitude(self) -> np.ndarray:
         return np.hypot(self.cos, self.sin)
 
+    def phases_text(self) -> str:
+        """The shares of the period in words ("" if nothing clips or touches), e.g. for a status line."""
+        words = dict(PHASE_WORDS)
+        if self.force != "bounded":
+            words["current_zero"] = "the coil current would have to reverse"
+            words["saturated"] = "the current would exceed i_max"
+        return "; ".join(f"{words[k]} for {100 * v:.3g} % of the period"
+                         for k, v in self.validity.fractions.items() if v > 0 and k in words)
+
     @property
     def instability(self) -> str | None:
         """How the orbit is unstable (see :func:`loss_of_stability`); ``None`` if stable or not computed."""
@@ -136,6 +145,12 @@ class PeriodicSolution:
 
 
 INSTABILITIES = ("period_doubling", "torus", "fold")
+PHASE_WORDS = {  # Validity.fractions in words (bounded model)
+    "current_zero": "the coil current is at zero (the magnet cannot push)",
+    "saturated": "the current is saturated at i_max",
+    "rail_contact": "the magnet strikes the rail",
+    "set_down": "levitation is lost (the vehicle sits on its skids)",
+}
 
 
 def loss_of_stability(multipliers: np.ndarray, tol: float = 1e-6) -> str | None:
@@ -356,4 +371,4 @@ class LiftSimResult:
 
 
 __all__ = ["Validity", "PeriodicSolution", "Fold", "Curve", "HConvergence", "LiftModes", "LiftSimResult",
-           "loss_of_stability", "INSTABILITIES"]
+           "loss_of_stability", "INSTABILITIES", "PHASE_WORDS"]
