@@ -11,6 +11,7 @@ sub-commands :func:`register` returns). Every one takes
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -20,12 +21,15 @@ from ..models.magnet_force import FORCE_MODELS
 from ..parameters import harmonics_count, number
 from .common import add_output_options, add_parameter_options, emit, parameters_from_args
 
+EXIT_FAILED = 3  # as maglev.cli.EXIT_FAILED: the computation ran but failed (diverged, gap closed)
+
 
 def add_lift_options(p: argparse.ArgumentParser, *, hb: bool = True) -> None:
     """``--set``/``--params``, ``--force``, ``--harmonics`` (with ``hb``), ``--json`` and ``--csv``."""
     add_parameter_options(p)
     p.add_argument("--force", default="taylor3", choices=FORCE_MODELS,
-                   help="magnet force model: linear (mu1, mu2), taylor3 (paper eq. 6/7), exact (rational)")
+                   help="magnet force model: linear (mu1, mu2), taylor3 (paper eq. 6/7), exact (rational), "
+                        "bounded (rational, current in [0, i_max], rail contact and set-down)")
     if hb:
         p.add_argument("--harmonics", default="5", metavar="H", help="harmonics incl. the constant term (default 5)")
     add_output_options(p)
@@ -69,6 +73,12 @@ def solution_summary(sol) -> str:
         "first-harmonic amplitude [mm]: " + ", ".join(f"{d} {a:.4g}" for d, a in zip(DOFS, a1, strict=True)),
         "offset a0 [mm]: " + ", ".join(f"{d} {a * 1e3:.4g}" for d, a in zip(DOFS, sol.a0, strict=True)),
     ]
+    fr = {k: v for k, v in sol.validity.fractions.items() if v > 0}
+    if fr:
+        lines.append("share of the period: " + ", ".join(f"{k.replace('_', ' ')} {100 * v:.3g} %"
+                                                          for k, v in fr.items()))
+    if sol.instability:
+        lines.append(f"loses stability by {sol.instability.replace('_', ' ')}")
     for w in sol.validity.warnings:
         lines.append("warning: " + w)
     return "\n".join(lines)
@@ -98,6 +108,10 @@ def curve_summary(curve) -> str:
         i = int(np.argmax(curve.amplitude1[:, 2]))
         lines.append(f"largest magnet amplitude {curve.amplitude1[i, 2] * 1e3:.4g} mm at {curve.parameter} = "
                      f"{curve.values[i]:.4g} {curve.unit}; {n_unst} unstable points")
+    hc = curve.h_convergence
+    if hc is not None:
+        lines.append(f"check in H: with {hc.harmonics} harmonics the orbits at {len(hc.points)} points change by "
+                     f"up to {100 * hc.max_difference:.3g} % (tolerance {100 * hc.tolerance:g} %)")
     for fd in curve.folds:
         lines.append(f"fold ({fd.direction}) at {curve.parameter} = {fd.value:.5g} {curve.unit}")
     return "\n".join(lines)
@@ -110,7 +124,7 @@ def _cmd_frc(args) -> int:
     fmin = number(args.fmin, "--fmin", positive=True)
     fmax = number(args.fmax, "--fmax", positive=True)
     curve = study.frequency_response(params, fmin, fmax, force=args.force, harmonics=harmonics(args),
-                               stability=not args.no_stability)
+                                     stability=not args.no_stability, h_check=not args.no_h_check)
     emit(args, _with_params(curve.to_dict(), params), curve_summary(curve), curve.table())
     return 0
 
@@ -120,8 +134,9 @@ def _cmd_sweep(args) -> int:
 
     params = lift_params(args)
     curve = study.parameter_sweep(params, args.param, number(args.start, "--from"), number(args.stop, "--to"),
-                            f=number(args.f, "--f", positive=True), force=args.force, harmonics=harmonics(args),
-                            stability=not args.no_stability)
+                                  f=number(args.f, "--f", positive=True), force=args.force,
+                                  harmonics=harmonics(args), stability=not args.no_stability,
+                                  h_check=not args.no_h_check)
     emit(args, _with_params(curve.to_dict(), params), curve_summary(curve), curve.table())
     return 0
 
@@ -152,6 +167,9 @@ def _cmd_timesim(args) -> int:
         lines.append("last-period offset a0 [mm]: " + ", ".join(
             f"{n} {a * 1e3:.4g}" for n, a in zip(DOFS, sim.steady["a0"], strict=True)))
     emit(args, _with_params(d, params), "\n".join(lines), sim.table())
+    if not sim.success:
+        print(f"maglev: {sim.status.value}: {sim.message}", file=sys.stderr)
+        return EXIT_FAILED
     return 0
 
 
@@ -176,6 +194,7 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     p.add_argument("--fmin", default="0.2", metavar="HZ", help="start frequency [Hz] (default 0.2)")
     p.add_argument("--fmax", default="30", metavar="HZ", help="end frequency [Hz] (default 30)")
     p.add_argument("--no-stability", action="store_true", help="skip the Floquet multipliers")
+    p.add_argument("--no-h-check", action="store_true", help="skip the re-solve of peak and folds with H + 2")
     add_lift_options(p)
     p.set_defaults(func=_cmd_frc)
 
@@ -185,6 +204,7 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     p.add_argument("--to", dest="stop", required=True, metavar="VALUE", help="end value (SI)")
     p.add_argument("--f", default="1.0", metavar="HZ", help="lift frequency [Hz] (default 1)")
     p.add_argument("--no-stability", action="store_true", help="skip the Floquet multipliers")
+    p.add_argument("--no-h-check", action="store_true", help="skip the re-solve of peak and folds with H + 2")
     add_lift_options(p)
     p.set_defaults(func=_cmd_sweep)
 
