@@ -234,14 +234,14 @@ def test_exports_carry_units_and_the_curves_numbers(lift):
     name, data = lift.export_as("CSV")
     assert name.endswith(".csv") and lift.downloads[-1][0] == name
     rows = list(csv.reader(io.StringIO(data.decode())))
-    assert rows[0][0] == "f [Hz]" and "amplitude1_s [m]" in rows[0] and "a0_s [m]" in rows[0]
-    col = rows[0].index("amplitude1_s [m]")
+    assert rows[0][0] == "f [Hz]" and "s amplitude1 [m]" in rows[0] and "s a0 [m]" in rows[0] and "branch" in rows[0]
+    col = rows[0].index("s amplitude1 [m]")
     got = np.array([float(r[col]) for r in rows[1:]])
     np.testing.assert_allclose(got, lift.curve.result.curve.amplitude1[:, S], rtol=1e-9)
     name, data = lift.export_as("JSON")
     doc = json.loads(data)
-    assert doc["units"]["f"] == "Hz" and doc["parameters"]["kp"] == lift.controls.kp.value
-    assert len(doc["curve"]["values"]) == len(lift.curve.result.curve.values)
+    assert doc["parameters"]["kp"] == lift.controls.kp.value and doc["status"] == lift.curve.result.curve.status.value
+    assert len(doc["points"]) == len(lift.curve.result.curve.values)
     name, data = lift.export_as("Recording (.rrd)")
     assert name.endswith(".rrd") and data[:4] == b"RRF2"
 
@@ -340,10 +340,11 @@ def test_index_sweep_plots_only_stable_gains(guideway):
 def test_guideway_exports(guideway):
     name, data = guideway.export_as("CSV")
     rows = list(csv.reader(io.StringIO(data.decode())))
-    assert rows[0] == ["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"]
-    assert len(rows) - 1 == len(guideway.result.sim.t)
+    assert rows[0] == guideway.result.sim.table().header
+    assert rows[0][:2] == ["t [s]", "gap [m]"] and len(rows) - 1 == len(guideway.result.sim.t)
     doc = json.loads(guideway.export_as("JSON")[1])
-    assert doc["units"]["alpha"] == "m·s" and len(doc["K"]) == 4
+    assert doc["units"]["alpha"] == "m*s" and len(doc["loop"]["K"]) == 4
+    assert doc["status"] == guideway.result.status.value
     name, data = guideway.export_as("Recording (.rrd)")
     assert data[:4] == b"RRF2"
 

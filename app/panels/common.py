@@ -9,17 +9,19 @@ from typing import Any
 
 import numpy as np
 
+from maglev.status import is_good
+
 from .. import plots
 
 
 def succeeded(result: Any) -> bool:
-    """Whether a panel shows ``result`` as a plain success: the one place that decides it.
+    """Whether a panel shows ``result`` as a plain success (green): the one place that decides it.
 
-    Today every result carries ``success``; once every result carries
-    ``status`` (a :class:`maglev.status.Status`), this becomes
-    ``maglev.status.is_good(result.status)``.
+    Decided from the result's ``status`` code (:func:`maglev.status.is_good`),
+    never from its message; a result without a status is never green.
     """
-    return bool(result.success)
+    status = getattr(result, "status", None)
+    return status is not None and is_good(status)
 
 
 class PlotWidget:

@@ -16,8 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from maglev.errors import MaglevError
 from maglev.models.guideway import COIL_MODELS, PRESETS, GuidewayParams
-from maglev.results import dumps
+from maglev.status import is_good
 from maglev.studies import guideway as study
 
 from .. import plots
@@ -30,29 +31,20 @@ from .common import (
     fmt,
     send_export,
     status_html,
-    succeeded,
     table_html,
 )
-from .guideway_run import (
-    GuidewayRequest,
-    GuidewayResult,
-    analyse_and_simulate,
-    sim_csv,
-    sim_json,
-)
+from .guideway_run import SCENARIO_LABELS, GuidewayRequest, GuidewayResult, export_file, run_request
 
 GAINS = study.GAIN_NAMES
-# slider ranges: the paper's one-at-a-time sweeps (Sec. 4.3), widened where a preset lies outside
-GAIN_RANGES = {
-    "f1": (-900.0, 10000.0, 1.0),
-    "f2": (-2000.0, 1200.0, 0.1),
-    "f3": (-13000.0, 900.0, 1.0),  # the paper sweeps [-9000, 900]; K3 has f3 = -12871
-    "f4": (-10000.0, -20.0, 0.1),
-}
+GAIN_UNITS = {name: unit.replace("*", "·") for name, unit in study.GAIN_UNITS.items()}
+# slider ranges: the paper's one-at-a-time sweeps (Sec. 4.3), f3 widened so that K3 lies inside;
+# a designed gain outside a range widens that slider (never clipped)
+GAIN_RANGES = study.GAIN_RANGES
+GAIN_STEP = 0.1  # every slider: the applied gain is the designed one rounded to 0.1
 CANCEL = "Pole-zero cancel"
 PRESET_BUTTONS = ("K", "K1", "K2", "K3", CANCEL)
 DISPLAY_POINTS = 700  # samples per time plot after min-max decimation (the plots are ~450 px wide)
-GAIN_STATES = ("z_g", "dz_g/dt", "z_e", "dz_e/dt")  # the state each gain multiplies
+GAIN_STATES = tuple(study.GAIN_STATES[n] for n in GAINS)  # the state each gain multiplies
 
 
 @dataclass
@@ -80,7 +72,7 @@ class GuidewayPanel:
             self._build_plots(gui)
         self.sim_worker = LatestWorker("guideway-sim", self._sim_done, self._sim_failed, None, self._progress.busy)
         self.sweep_worker = LatestWorker("guideway-sweep", self._sweep_done, self._sweep_failed)
-        for h in list(self.gains.values()) + [self.initial_gap, self.t_end, self.current, self.coil]:
+        for h in list(self.gains.values()) + [self.initial_gap, self.t_end, self.current, self.coil, self.scenario]:
             h.on_update(lambda _e: self.request_simulation())
         self.preset.on_click(lambda e: self.apply_preset(e.target.value))
         self.lqr_button.on_click(lambda _e: self.design_lqr())
@@ -115,15 +107,19 @@ class GuidewayPanel:
             K = PRESETS["K"]
             self.gains = {}
             for j, name in enumerate(GAINS):
-                lo, hi, step = GAIN_RANGES[name]
-                self.gains[name] = gui.add_slider(name, min=lo, max=hi, step=step, initial_value=float(round(K[j], 1)), hint=f"gain on {GAIN_STATES[j]}")
+                lo, hi, _ = GAIN_RANGES[name]
+                self.gains[name] = gui.add_slider(f"{name} [{GAIN_UNITS[name]}]", min=lo, max=hi, step=GAIN_STEP, initial_value=float(round(K[j], 1)),
+                                                  hint=f"gain on {GAIN_STATES[j]} [{GAIN_UNITS[name]}]; a designed value outside the range widens it")
+            self.gain_info = gui.add_html("")
         with gui.add_folder("LQR designer", expand_by_default=False):
             self.q_diag = gui.add_vector3("Q diag z_g, z_g', z_e", (1e5, 1.0, 1e5), hint="state weights of z_g, z_g', z_e")
-            self.q4 = gui.add_number("Q diag z_e'", 1.0, min=0.0)
-            self.r = gui.add_number("R", 1e-2, min=1e-9)
+            self.q4 = gui.add_number("Q diag z_e'", 1.0, hint="Q must be positive semidefinite (every entry >= 0)")
+            self.r = gui.add_number("R", 1e-2, hint="R must be positive (R <= 0 is refused)")
             self.lqr_button = gui.add_button("Design LQR and set the gains")
             self.lqr_info = gui.add_html("")
         with gui.add_folder("Scenario"):
+            self.scenario = gui.add_dropdown("scenario", study.SCENARIOS, initial_value="liftoff",
+                                             hint="; ".join(f"{k}: {v}" for k, v in SCENARIO_LABELS.items()))
             self.initial_gap = gui.add_slider("initial gap [mm]", min=10.5, max=20.0, step=0.5, initial_value=15.0, hint="lift-off: the magnet starts at rest at this gap, the beam unloaded")
             self.t_end = gui.add_slider("duration [s]", min=0.5, max=6.0, step=0.5, initial_value=3.0)
             self.current = gui.add_dropdown("current", study.CURRENT_SOURCES, initial_value="ideal", hint="ideal: the current follows the command; coil: inner current loop on the coil equation")
@@ -166,18 +162,28 @@ class GuidewayPanel:
     def K(self) -> np.ndarray:
         return np.array([float(self.gains[n].value) for n in GAINS])
 
-    def set_gains(self, K: np.ndarray) -> None:
-        """Set all four sliders, then run one simulation (not four)."""
+    def set_gains(self, K: np.ndarray, *, source: str = "") -> None:
+        """Set all four sliders to ``K`` (rounded to 0.1), then run one simulation (not four).
+
+        A gain outside its slider's range widens that slider: the run always
+        uses the gains the sliders show, and nothing is clipped.
+        """
+        designed = np.asarray(K, dtype=float)
+        applied = np.round(designed, 1)
+        widened = []
         self._suspend = True
         try:
             for j, name in enumerate(GAINS):
-                lo, hi, _ = GAIN_RANGES[name]
-                self.gains[name].value = float(np.clip(round(float(K[j]), 1), lo, hi))
+                h = self.gains[name]
+                v = float(applied[j])
+                if v < h.min or v > h.max:
+                    span = float(h.max - h.min)
+                    h.min, h.max = min(float(h.min), v - 0.05 * span), max(float(h.max), v + 0.05 * span)
+                    widened.append(name)
+                h.value = v
         finally:
             self._suspend = False
-        clipped = [GAINS[j] for j in range(4) if not (GAIN_RANGES[GAINS[j]][0] <= K[j] <= GAIN_RANGES[GAINS[j]][1])]
-        if clipped:
-            self.status.content = status_html(f"{', '.join(clipped)} outside the slider range; clipped.", "warn")
+        self.gain_info.content = gains_html(designed, applied, source, widened)
         self.request_simulation()
 
     def apply_preset(self, name: str) -> None:
@@ -187,32 +193,36 @@ class GuidewayPanel:
             except ValueError as exc:
                 self._sim_failed(str(exc))
                 return
-            self.set_gains(np.asarray(design.K, dtype=float))
+            self.set_gains(np.asarray(design.K, dtype=float), source="pole-zero cancellation from the current K")
             return
-        self.set_gains(PRESETS[name])
+        self.lqr_info.content = ""
+        self.set_gains(PRESETS[name], source=f"preset {name}")
 
     def design_lqr(self) -> None:
+        """LQR with the designer's weights; R <= 0 or an indefinite Q is refused in words (as the CLI does)."""
         q = [float(v) for v in self.q_diag.value] + [float(self.q4.value)]
         try:
-            design = study.lqr_design(self.params(), np.diag(q), float(self.r.value))
-        except ValueError as exc:
-            self.lqr_info.content = status_html(f"<b>LQR design failed:</b> {esc(exc)}", "error")
+            r = float(self.r.value)
+            design = study.lqr_design(self.params(), np.diag(q), r)
+        except (MaglevError, ValueError) as exc:
+            self.lqr_info.content = status_html(f"<b>LQR design refused:</b> {esc(exc)}", "error")
             return
         K = np.asarray(design.K, dtype=float)
-        self.lqr_info.content = status_html("K = [" + ", ".join(f"{k:.1f}" for k in K) + "]", "ok")
-        self.set_gains(K)
+        self.lqr_info.content = status_html("designed K = [" + ", ".join(f"{k:.1f}" for k in K) + "]", "ok")
+        self.set_gains(K, source=f"LQR (R = {r:g})")
 
     # -- requests ----------------------------------------------------------------
     def request_simulation(self) -> None:
         if self._suspend:
             return
         try:
-            req = GuidewayRequest(self.params(), self.K, float(self.initial_gap.value) * 1e-3, float(self.t_end.value), str(self.current.value))
+            req = GuidewayRequest(self.params(), self.K, float(self.initial_gap.value) * 1e-3, float(self.t_end.value),
+                                  str(self.current.value), str(self.scenario.value))
         except ValueError as exc:
             self._sim_failed(str(exc))
             return
 
-        self.sim_worker.submit(lambda _ticket: analyse_and_simulate(req))
+        self.sim_worker.submit(lambda _ticket: run_request(req))
 
     def request_sweep(self) -> None:
         name = str(self.sweep_gain.value)
@@ -247,8 +257,8 @@ class GuidewayPanel:
             return
         self.warning.visible = False
         sim = res.sim
-        ok = succeeded(sim)
-        text = f"Lift-off from {res.request.initial_gap * 1e3:g} mm simulated in {seconds * 1e3:.0f} ms."
+        ok = is_good(res.status)
+        text = f"{scenario_text(res.request)} simulated in {seconds * 1e3:.0f} ms ({res.request.t_end:g} s of motion)."
         if not ok:
             text += f" {esc(sim.message)}"
         self.status.content = status_html(text, "ok" if ok else "warn")
@@ -284,7 +294,8 @@ class GuidewayPanel:
     def _draw_poles(self, res: GuidewayResult) -> None:
         layers = plots.pole_layers(np.asarray(res.loop.poles), np.asarray(res.loop.zeros), open_poles=res.open_poles)
         title = f"Closed-loop poles and zeros (margin {res.loop.stability_margin:.3g} 1/s)"
-        self.pole_plot.show(plots.compose(layers, x_label="Re"), title=title)
+        x_range, y_range = pole_window(np.asarray(res.loop.poles), np.asarray(res.loop.zeros), res.open_poles)
+        self.pole_plot.show(plots.compose(layers, x_label="Re", x_range=x_range, y_range=y_range), title=title)
 
     def _draw_sim(self, res: GuidewayResult) -> None:
         sim = res.sim
@@ -333,7 +344,7 @@ class GuidewayPanel:
         if t.size > 600:  # enough for 30 fps playback
             idx = np.linspace(0, t.size - 1, 600).astype(int)
             t, z_g, z_e = t[idx], z_g[idx], z_e[idx]
-        return Track(t=t, z_c=z_e, z_f=z_e, z_e=z_e, z_g=z_g, periodic=False, title="Study B lift-off (frame and car move with the magnet)")
+        return Track(t=t, z_c=z_e, z_f=z_e, z_e=z_e, z_g=z_g, periodic=False, title=f"Study B, {SCENARIO_LABELS[res.request.scenario]} (frame and car move with the magnet)")
 
     # -- export ------------------------------------------------------------------------
     def export_as(self, kind: str) -> tuple[str, bytes] | None:
@@ -345,10 +356,8 @@ class GuidewayPanel:
         res = self.result
         if res is None:
             return None
-        if kind == "CSV":
-            return ("guideway_liftoff.csv", sim_csv(res.sim).encode())
-        if kind == "JSON":
-            return ("guideway_liftoff.json", dumps(sim_json(res)).encode())
+        if kind in ("CSV", "JSON"):
+            return export_file(res, kind)
         from maglev.recording import guideway_recording
 
         return ("guideway.rrd", guideway_recording(res.sim, res.request.params, exaggeration=self._exaggeration()))
@@ -356,6 +365,32 @@ class GuidewayPanel:
     def close(self) -> None:
         self.sim_worker.close()
         self.sweep_worker.close()
+
+
+def pole_window(*groups: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Axes that keep every pole and zero inside, with a margin for the markers, and show Re = 0."""
+    pts = np.concatenate([np.asarray(g, dtype=complex).ravel() for g in groups])
+    pts = pts[np.isfinite(pts)]
+    re = np.append(pts.real, 0.0)
+    lo, hi = float(re.min()), float(re.max())
+    pad = 0.12 * max(hi - lo, 1.0)
+    ymax = 1.25 * max(float(np.max(np.abs(pts.imag))) if pts.size else 1.0, 1.0)
+    return (lo - pad, hi + pad), (-ymax, ymax)
+
+
+def scenario_text(req: GuidewayRequest) -> str:
+    """The run in words: "Lift-off from 15 mm", "Reference step of the gap", ..."""
+    if req.scenario == "liftoff":
+        return f"Lift-off from {req.initial_gap * 1e3:g} mm"
+    return SCENARIO_LABELS[req.scenario].capitalize()
+
+
+def gains_html(designed: np.ndarray, applied: np.ndarray, source: str, widened: list[str]) -> str:
+    """Designed and applied gains side by side (they differ only by the 0.1 rounding), and any widened slider."""
+    rows = [(f"{n} [{GAIN_UNITS[n]}]", f"{fmt(d, 7)} / {fmt(a, 7)}") for n, d, a in zip(GAINS, designed, applied, strict=True)]
+    head = f"<b>{esc(source)}</b>: designed / applied" if source else "designed / applied"
+    note = f"<br>slider range widened for {', '.join(widened)} (nothing clipped)" if widened else ""
+    return f'<div style="font-size:0.8em">{head}{note}</div>' + table_html(rows)
 
 
 def _milli(values: dict, key: str, digits: int, unit: str) -> str:

@@ -1,11 +1,10 @@
-"""Study B as the dashboard runs it today: analyse the loop, then simulate it if stable; its exports.
+"""Study B as the dashboard asks for it: one request, the library's analysed run, its exports.
 
-TO MOVE to the library: ``analyse_and_simulate`` becomes
-``maglev.studies.guideway.analyse_and_simulate(params, K, **sim_kwargs)``,
-``sim_csv`` becomes ``sim.table().csv()`` (the same columns as ``maglev
-guideway sim --csv``) and ``sim_json`` the run's own JSON form. The panel
-calls only these three functions, so the switch is a change here and nowhere
-else.
+The computation is :func:`maglev.studies.guideway.analyse_and_simulate`
+(closed-loop poles first; the nonlinear run only when the loop is stable);
+the exports are the run's own forms: ``sim.table().csv()`` (the columns of
+``maglev guideway sim --csv``) and ``GuidewayRun.to_dict()`` (its one JSON
+form). This module only carries the panel's request and the time it took.
 """
 
 from __future__ import annotations
@@ -16,65 +15,72 @@ import numpy as np
 
 from maglev.errors import UnstableEquilibriumError
 from maglev.models.guideway import GuidewayParams
-from maglev.results import csv_text
+from maglev.results import dumps
+from maglev.status import Status
 from maglev.studies import guideway as study
 
-SCENARIO = "liftoff"
+SCENARIO_LABELS = {
+    "liftoff": "lift-off from rest",
+    "step": "reference step of the gap",
+    "disturbance": "disturbance force (gust) on the magnet",
+}
 
 
 @dataclass
 class GuidewayRequest:
     params: GuidewayParams
     K: np.ndarray
-    initial_gap: float  #: [m]
+    initial_gap: float  #: [m] (lift-off only)
     t_end: float  #: [s]
     current: str  #: one of ``study.CURRENT_SOURCES``
+    scenario: str = "liftoff"  #: one of ``study.SCENARIOS``
+
+    def sim_kwargs(self) -> dict:
+        """The keyword arguments of :func:`maglev.studies.guideway.simulate` for this request."""
+        kw: dict = {"scenario": self.scenario, "t_end": self.t_end, "current": self.current}
+        if self.scenario == "liftoff":
+            kw["initial_gap"] = self.initial_gap
+        return kw
 
 
 @dataclass
 class GuidewayResult:
+    """The panel's request and the library's run (``run.sim`` is ``None`` for an unstable loop)."""
+
     request: GuidewayRequest
-    loop: study.ClosedLoopAnalysis
-    sim: study.GuidewaySim | None  #: None when the loop is unstable
-    open_poles: np.ndarray
+    run: study.GuidewayRun
     seconds: float = 0.0
 
+    @property
+    def loop(self) -> study.ClosedLoopAnalysis:
+        return self.run.loop
 
-def analyse_and_simulate(req: GuidewayRequest) -> GuidewayResult:
-    """Closed-loop poles first; the lift-off run only when the loop is stable."""
-    loop = study.closed_loop(req.params, req.K, current=req.current)
-    ol = study.open_loop(req.params)
-    open_poles = np.asarray(ol.poles4 if req.current == "ideal" else ol.poles)
-    if not loop.stable:
-        return GuidewayResult(req, loop, None, open_poles)
+    @property
+    def sim(self) -> study.GuidewaySim | None:
+        return self.run.sim
+
+    @property
+    def open_poles(self) -> np.ndarray:
+        return self.run.open_poles
+
+    @property
+    def status(self) -> Status:
+        return self.run.status
+
+
+def run_request(req: GuidewayRequest) -> GuidewayResult:
+    """The library's analysed run for one request."""
     try:
-        sim = study.simulate(req.params, req.K, scenario=SCENARIO, initial_gap=req.initial_gap, t_end=req.t_end, current=req.current)
-    except UnstableEquilibriumError:  # e.g. stable on the ideal current source, unstable with the coil
-        return GuidewayResult(req, loop, None, open_poles)
-    return GuidewayResult(req, loop, sim, open_poles)
+        run = study.analyse_and_simulate(req.params, req.K, **req.sim_kwargs())
+    except UnstableEquilibriumError as exc:  # stable on the ideal source, unstable with the coil
+        loop = study.closed_loop(req.params, req.K, current=req.current)
+        run = study.GuidewayRun(loop, study.open_loop(req.params), None, Status.UNSTABLE, False, str(exc), req.params)
+    return GuidewayResult(req, run)
 
 
-def sim_csv(sim: study.GuidewaySim) -> str:
-    """The simulated series as CSV with units in the header."""
-    return csv_text(
-        ["t [s]", "gap [m]", "z_e [m]", "z_g [m]", "current [A]", "force [N]"],
-        [sim.t, sim.gap, sim.z_e, sim.z_g, sim.current, sim.force],
-    )
-
-
-def sim_json(res: GuidewayResult) -> dict:
-    """The run, its request, poles and indices as a JSON-ready dict."""
-    sim, req = res.sim, res.request
-    return {
-        "study": "B (elastic guideway)",
-        "parameters": req.params.as_dict(),
-        "K": req.K,
-        "scenario": {"name": SCENARIO, "initial_gap_m": req.initial_gap, "t_end_s": req.t_end, "current": req.current},
-        "units": {"t": "s", "gap": "m", "z_e": "m", "z_g": "m", "current": "A", "force": "N", "alpha": "m·s", "beta": "m·s", "gamma": "m·s"},
-        "poles": np.asarray(res.loop.poles),
-        "zeros": np.asarray(res.loop.zeros),
-        "indices": sim.indices,
-        "ripple": sim.ripple,
-        "settling_time": sim.settling_time,
-        "series": {"t": sim.t, "gap": sim.gap, "z_e": sim.z_e, "z_g": sim.z_g, "current": sim.current, "force": sim.force},
-    }
+def export_file(res: GuidewayResult, kind: str) -> tuple[str, bytes]:
+    """``(file name, bytes)`` of the run's CSV table or JSON form."""
+    stem = f"guideway_{res.request.scenario}"
+    if kind == "CSV":
+        return (f"{stem}.csv", res.sim.table().csv().encode())
+    return (f"{stem}.json", dumps(res.run.to_dict()).encode())

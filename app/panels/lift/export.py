@@ -1,19 +1,15 @@
 """Study A export: the plotted curve as CSV or JSON, or the picked solution as a rerun recording.
 
-TO MOVE to the library: ``curve_csv`` becomes ``curve.table().csv()`` (with the
-``branch`` column, byte for byte what ``maglev lift frc --csv`` writes) and
-``curve_json`` the curve's own JSON form; the panel calls only these two
-functions, so the switch is a change here and nowhere else.
+The CSV is the curve's one table (``Curve.table().csv()``, byte for byte what
+``maglev lift frc --csv`` writes) and the JSON the curve's own ``to_dict()``
+form, as ``maglev lift frc --json`` writes it, plus the picked solution.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 
-import numpy as np
-
-from maglev.models.lift import DOFS
-from maglev.results import csv_text, dumps
+from maglev.results import dumps
 from maglev.studies import lift as study
 
 from ..common import send_export
@@ -58,44 +54,15 @@ class ExportPanel:
 
 
 def curve_csv(curve: study.Curve) -> str:
-    """The curve as CSV with units in the header."""
-    amp = np.asarray(curve.amplitude1, dtype=float)
-    a0 = np.asarray(curve.a0, dtype=float)
-    stable = np.asarray([np.nan if s is None else float(bool(s)) for s in curve.stable])
-    header = [f"{curve.parameter} [{curve.unit}]", "stable [1/0]"]
-    cols = [np.asarray(curve.values, dtype=float), stable]
-    for j, d in enumerate(DOFS):
-        header.append(f"amplitude1_{d} [m]")
-        cols.append(amp[:, j])
-    for j, d in enumerate(DOFS):
-        header.append(f"a0_{d} [m]")
-        cols.append(a0[:, j])
-    return csv_text(header, cols)
+    """The curve's one table as CSV: byte for byte what ``maglev lift frc --csv`` writes."""
+    return curve.table().csv()
 
 
 def curve_json(res: LiftResult, sol: study.PeriodicSolution | None) -> dict:
-    """The curve, its request and the picked solution as a JSON-ready dict."""
-    c = res.curve
+    """The curve's own JSON form (``Curve.to_dict()``, as ``maglev lift frc --json``) with the
+    parameters, the request's numerics and the picked solution."""
     r = res.request
-    out = {
-        "study": "A (aerodynamic lift)",
-        "parameters": r.params.as_dict(),
-        "units": {"f": "Hz", "amplitude1": "m", "a0": "m"},
-        "force": r.force,
-        "harmonics": r.harmonics,
-        "curve": {
-            "parameter": c.parameter,
-            "unit": c.unit,
-            "dofs": list(DOFS),
-            "values": np.asarray(c.values, float),
-            "amplitude1": np.asarray(c.amplitude1, float),
-            "a0": np.asarray(c.a0, float),
-            "stable": [None if s is None else bool(s) for s in c.stable],
-            "folds": [{"index": int(fd.index), "value": float(fd.value), "kind": str(fd.kind)} for fd in c.folds],
-            "complete": bool(c.complete),
-            "message": str(c.message),
-        },
-    }
+    out = {"parameters": r.params.as_dict(), "fmin": r.fmin, "fmax": r.fmax, **res.curve.to_dict()}
     if sol is not None:
         out["selected"] = sol.to_dict()
     return out
