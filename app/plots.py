@@ -225,6 +225,17 @@ def compose(
     )
 
 
+def log_range(layers: Sequence[Layer]) -> tuple[float, float]:
+    """A y range for a logarithmic axis: whole decades around the positive data of ``layers``."""
+    ys = np.concatenate([lay.y for lay in layers]) if layers else np.array([1.0])
+    ys = ys[np.isfinite(ys) & (ys > 0)]
+    if ys.size == 0:
+        return (0.1, 10.0)
+    lo, hi = np.floor(np.log10(ys.min())), np.ceil(np.log10(ys.max()))
+    lo = max(lo, hi - 6)  # six decades at most: an amplitude near zero must not flatten the rest
+    return (float(10.0**lo), float(10.0 ** max(hi, lo + 1)))
+
+
 def decimate(x: np.ndarray, y: np.ndarray, max_points: int = 800) -> tuple[np.ndarray, np.ndarray]:
     """Min-max decimation for display: at most ``max_points`` samples, every bucket's extremes kept.
 

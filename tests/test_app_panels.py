@@ -72,11 +72,13 @@ def guideway(server):
 
 # ----------------------------------------------------------------------------- Study A
 
+OPEN = LiftParams(A0=5000.0)  # the dashboard's opening state: inside the model's range
+
 
 def test_default_curve_is_the_engines_and_is_what_is_plotted(lift):
     res = lift.curve.result
-    assert res is not None and res.request.params == LiftParams()
-    direct = lstudy.frequency_response(LiftParams(), 0.2, 30.0, force="taylor3", harmonics=5)
+    assert res is not None and res.request.params == OPEN
+    direct = lstudy.frequency_response(OPEN, 0.2, 30.0, force="taylor3", harmonics=5)
     np.testing.assert_allclose(res.curve.values, direct.values, rtol=1e-9)
     np.testing.assert_allclose(res.curve.amplitude1, direct.amplitude1, rtol=1e-9, atol=1e-12)
     # every computed (f, amplitude of s) pair is on the plotted magnet curve
@@ -95,16 +97,16 @@ def test_default_curve_is_the_engines_and_is_what_is_plotted(lift):
 
 def test_moving_kp_traces_a_new_curve_with_that_gain(lift):
     before = lift.curve.amp_plot.version
-    kp = LiftParams().kp + 1000.0
+    kp = OPEN.kp + 1000.0
     lift.controls.kp.value = kp  # runs on_update -> request_curve on this thread
     assert lift.curve.worker.wait_idle(60)
     res = lift.curve.result
     assert res.request.params.kp == kp
     assert lift.curve.amp_plot.version > before
-    direct = lstudy.frequency_response(LiftParams(kp=kp), 0.2, 30.0)
+    direct = lstudy.frequency_response(OPEN.replace(kp=kp), 0.2, 30.0)
     np.testing.assert_allclose(res.curve.amplitude1[:, S], direct.amplitude1[:, S], rtol=1e-9, atol=1e-12)
     # the paper's claim 4: a larger kp lowers the magnet's resonant amplitude
-    default = lstudy.frequency_response(LiftParams(), 0.2, 30.0)
+    default = lstudy.frequency_response(OPEN, 0.2, 30.0)
     assert res.curve.amplitude1[:, S].max() < default.amplitude1[:, S].max()
 
 
@@ -117,22 +119,45 @@ def test_an_unstable_gain_is_reported_in_words_and_the_old_curve_stays(lift):
     assert "previous curve is still shown" in lift.curve.status.content
 
 
-def test_pin_keeps_a_grey_reference_and_clear_removes_it(lift):
+def test_pins_are_labelled_by_what_differs_in_distinct_colours(lift):
     lift.curve.pin_curve("Pin curve")
-    lift.controls.kd.value = LiftParams().kd + 20.0
+    lift.controls.kd.value = OPEN.kd + 20.0
     assert lift.curve.worker.wait_idle(60)
+    lift.curve.pin_curve("Pin curve")
+    lift.controls.kp.value = OPEN.kp + 500.0
+    assert lift.curve.worker.wait_idle(60)
+    pins = lift.curve.state.pins
+    assert len({p.color for p in pins}) == 2 and not {p.color for p in pins} & {P.BLUE, P.RED, P.GREY}
     colors = [s.get("stroke") for s in lift.curve.amp_plot.last.series[1:]]
-    assert P.GREY in colors
+    assert all(p.color in colors for p in pins)
+    legend = lift.curve.amp_plot.legend.content
+    assert f"kp = {OPEN.kp:g}, kd = {OPEN.kd:g}" in legend and f">kp = {OPEN.kp:g}<" in legend
     lift.curve.pin_curve("Clear pins")
-    assert P.GREY not in [s.get("stroke") for s in lift.curve.amp_plot.last.series[1:]]
+    assert not any(p.color in [s.get("stroke") for s in lift.curve.amp_plot.last.series[1:]] for p in pins)
 
 
-def test_picking_a_frequency_shows_that_periodic_solution(lift):
+def test_pin_and_vary_pins_one_labelled_curve_per_value(lift):
+    lift.curve.request_family("kp", [1000.0, 4000.0])
+    assert lift.curve.family_worker.wait_idle(120)
+    pins = lift.curve.state.pins
+    assert [p.label for p in pins] == ["kp = 1000", "kp = 4000"]
+    direct = lstudy.frequency_response(OPEN.replace(kp=4000.0), 0.2, 30.0)
+    np.testing.assert_allclose(pins[1].curve.amplitude1, direct.amplitude1, rtol=1e-9, atol=1e-12)
+    assert "kp = 4000" in lift.curve.amp_plot.legend.content
+
+
+def test_picking_a_frequency_solves_exactly_there_and_marks_it(lift):
     lift.selection.f_pick.value = 0.6
+    assert lift.selection.pick_worker.wait_idle(60)
     sol = lift.selection.selected
-    curve = lift.curve.result.curve
-    assert sol is curve.points[P.nearest_point(curve, 0.6)]
-    assert f"{sol.f:.5g}" in lift.selection.pick_info.content
+    assert sol.f == pytest.approx(0.6, rel=1e-12) and sol.converged
+    direct = lstudy.periodic_solution(OPEN, 0.6)  # from the linear response, not from the curve
+    np.testing.assert_allclose(sol.amplitude[S][0], direct.amplitude[S][0], rtol=1e-6)
+    assert "solved exactly" in lift.selection.pick_info.content
+    marks = [k for k, s in enumerate(lift.curve.amp_plot.last.series[1:]) if s["label"] == "picked"]
+    assert len(marks) == 1
+    y = lift.curve.amp_plot.last.data[marks[0] + 1]
+    assert np.nanmax(y) == pytest.approx(sol.amplitude[S][0] * 1e3)
     # the trace spans exactly one period T = 1/f
     x = lift.selection.trace_plot.last.data[0]
     assert x.max() == pytest.approx(1.0 / sol.f, rel=1e-9)
@@ -144,6 +169,7 @@ def test_picking_a_frequency_shows_that_periodic_solution(lift):
 
 def test_check_by_time_integration_agrees_with_harmonic_balance(lift):
     lift.selection.f_pick.value = 3.0
+    assert lift.selection.pick_worker.wait_idle(60)
     lift.selection.request_check()
     assert lift.selection.worker.wait_idle(120)
     sim = lift.selection.state.check
@@ -163,6 +189,7 @@ def test_check_by_time_integration_agrees_with_harmonic_balance(lift):
 
 def test_a_disagreeing_integration_is_not_reported_as_agreement(lift):
     lift.selection.f_pick.value = 3.0
+    assert lift.selection.pick_worker.wait_idle(60)
     lift.selection.request_check()
     assert lift.selection.worker.wait_idle(120)
     sol, sim = lift.selection.picked()
@@ -182,11 +209,11 @@ def test_a_disagreeing_integration_is_not_reported_as_agreement(lift):
 
 def test_set_values_moves_several_sliders_and_traces_one_curve(lift):
     done = lift.curve.worker.completed
-    lift.controls.set_values(kp=LiftParams().kp + 500.0, C_L=0.5)
+    lift.controls.set_values(kp=OPEN.kp + 500.0, C_L=0.5)
     assert lift.curve.worker.wait_idle(60)
     assert lift.curve.worker.completed == done + 1
     p = lift.curve.result.request.params
-    assert (p.kp, p.C_L) == (LiftParams().kp + 500.0, 0.5)
+    assert (p.kp, p.C_L) == (OPEN.kp + 500.0, 0.5)
     with pytest.raises(KeyError):
         lift.controls.set_values(mass=1.0)
 
@@ -196,6 +223,7 @@ def test_validity_warnings_appear_in_words(lift):
     lift.controls.A0.value = 45000.0
     assert lift.curve.worker.wait_idle(60)
     lift.selection.f_pick.value = 1.0
+    assert lift.selection.pick_worker.wait_idle(60)
     v = lift.selection.selected.validity
     assert not v.ok and v.warnings
     assert lift.selection.warnings.visible and "Outside the model's range" in lift.selection.warnings.content
@@ -205,6 +233,7 @@ def test_validity_warnings_appear_in_words(lift):
     lift.controls.A0.value = 2000.0
     assert lift.curve.worker.wait_idle(60)
     lift.selection.f_pick.value = 12.0
+    assert lift.selection.pick_worker.wait_idle(60)
     assert lift.selection.selected.validity.ok
     assert not lift.selection.warnings.visible
 

@@ -32,6 +32,7 @@ class PlotWidget:
 
     def __init__(self, gui, title: str, x_label: str, y_label: str, *, aspect: float = 1.7, legend: Sequence[tuple[str, str, bool]] = (), log_x: bool = False) -> None:
         self.log_x = log_x
+        self.log_y = False  #: logarithmic y axis (the data must be positive: see ``plots.log_range``)
         self.title = title
         self.x_label = x_label
         self.y_label = y_label
@@ -75,7 +76,10 @@ class PlotWidget:
         x: dict[str, Any] = {"time": False, "auto": False, "range": pd.x_range}
         if self.log_x and pd.x_range[0] > 0:
             x.update(distr=3, log=10)
-        return {"x": x, "y": {"auto": False, "range": pd.y_range}}
+        y: dict[str, Any] = {"auto": False, "range": pd.y_range}
+        if self.log_y and pd.y_range[0] > 0:
+            y.update(distr=3, log=10)
+        return {"x": x, "y": y}
 
     def show(self, pd: plots.PlotData, *, title: str | None = None) -> None:
         """Send new data; series and scales only when they changed (a change rebuilds the chart)."""

@@ -18,6 +18,13 @@ S, ZF, ZC = DOFS.index("s"), DOFS.index("z_f"), DOFS.index("z_c")  # the engine'
 DOF_COLORS = {S: plots.BLUE, ZF: plots.PURPLE, ZC: plots.ORANGE}
 DOF_NAMES = {S: "magnet s", ZF: "frame z_f", ZC: "car body z_c"}
 PARAMETERS = ("kp", "kd", "C_L", "A0")  # the sliders of "Controller and load"
+#: The dashboard opens on the paper's gains at A0 = 5 kN, not the paper's 25 kN: at 25 kN the coil
+#: current reverses near the resonance, the third-order force is far off the exact one and a time
+#: integration from the harmonic-balance orbit blows up, so the first view would be outside the
+#: model's range. At 5 kN the whole 0.2-30 Hz curve is complete, every point is inside the range,
+#: the picked orbit is Floquet-stable and agrees with the time integration (the figures of the
+#: reproduction use 5 kN for the same reason). The lesson "paper: A0 = 25 kN" is one click away.
+OPENING = {"A0": 5000.0}
 
 
 @dataclass
@@ -41,7 +48,7 @@ class LiftControls:
             self.kp = gui.add_slider("kp [A/m]", min=100.0, max=8000.0, step=50.0, initial_value=float(defaults.kp), hint="proportional gain of the current controller (paper: 700-7000)")
             self.kd = gui.add_slider("kd [A·s/m]", min=0.0, max=120.0, step=1.0, initial_value=float(defaults.kd), hint="derivative gain (paper: 10-70, 70 best)")
             self.C_L = gui.add_slider("C_L", min=-1.6, max=1.6, step=0.05, initial_value=float(defaults.C_L), hint="lift coefficient, > 0 is upward lift")
-            self.A0 = gui.add_slider("A0 [N]", min=0.0, max=50000.0, step=500.0, initial_value=float(defaults.A0), hint="amplitude of the periodic lift")
+            self.A0 = gui.add_slider("A0 [N]", min=0.0, max=50000.0, step=500.0, initial_value=OPENING["A0"], hint="amplitude of the periodic lift (paper: 25 kN; the dashboard opens at 5 kN, inside the model's range)")
         with gui.add_folder("Numerics", expand_by_default=False):
             self.frange = gui.add_multi_slider("f range [Hz]", min=0.2, max=30.0, step=0.1, initial_value=(0.2, 30.0), hint="frequency range of the curve")
             self.harmonics = gui.add_slider("harmonics H", min=1, max=9, step=1, initial_value=5)
@@ -49,7 +56,8 @@ class LiftControls:
         self.display_folder = gui.add_folder("Display")
         with self.display_folder:
             self.linear_overlay = gui.add_checkbox("overlay linear model", False, hint="trace the linearised model too (no offset, no harmonics)")
-            self.show_bodies = gui.add_checkbox("show frame and car body", False)
+            self.show_bodies = gui.add_checkbox("show frame and car body", False, hint="the car body moves ~100 times more than the magnet: use the log axis to read all three")
+            self.log_amp = gui.add_checkbox("log amplitude axis", False, hint="logarithmic amplitude axis, so the 2 mm magnet and the 400 mm car body are both readable")
         self._suspended = False
         self._on_change: list[Callable[[], None]] = []
         for h in (self.kp, self.kd, self.C_L, self.A0, self.frange, self.harmonics, self.force, self.linear_overlay):
@@ -71,6 +79,11 @@ class LiftControls:
         return bool(self.show_bodies.value)
 
     @property
+    def log_amplitude(self) -> bool:
+        """Whether the amplitude chart has a logarithmic axis."""
+        return bool(self.log_amp.value)
+
+    @property
     def linear(self) -> bool:
         return bool(self.linear_overlay.value)
 
@@ -86,6 +99,7 @@ class LiftControls:
     def on_display(self, callback: Callable[[], None]) -> None:
         """Call ``callback()`` when a display-only option changed (no new curve)."""
         self.show_bodies.on_update(lambda _e: callback())
+        self.log_amp.on_update(lambda _e: callback())
 
     def set_values(self, **values: float) -> None:
         """Set several parameter sliders (``kp=..., C_L=...``) and trace one curve, not one per slider."""

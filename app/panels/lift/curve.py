@@ -7,12 +7,14 @@ callback). Listeners (``on_curve``) hear of each new curve after it is drawn.
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from maglev.status import Status
 from maglev.studies import lift as study
 
 from ... import plots
@@ -21,6 +23,11 @@ from ..common import DelayedProgress, PlotWidget, esc, status_html, succeeded
 from .controls import DOF_COLORS, DOF_NAMES, LiftControls, LiftRequest, S
 
 MAX_PINS = 6
+#: distinct colours of the pinned curves, none of them a DOF's colour or the unstable red
+PIN_COLORS = ("#17a2b8", "#8c564b", "#e377c2", "#7f7f00", "#5b6b7d", "#c9a227")
+#: the values "pin and vary" steps through by default for each slider
+FAMILY_VALUES = {"kp": (1000.0, 2000.0, 4000.0, 7000.0), "kd": (10.0, 40.0, 70.0),
+                 "C_L": (-1.6, -0.8, 0.0, 0.8, 1.6), "A0": (2500.0, 5000.0, 10000.0)}
 
 
 @dataclass
@@ -34,10 +41,34 @@ class LiftResult:
 
 
 @dataclass
+class Pin:
+    """A reference curve: its request, and a fixed label (or ``""``: label it by what differs from now)."""
+
+    request: LiftRequest
+    curve: study.Curve
+    label: str = ""
+    color: str = PIN_COLORS[0]
+
+
+@dataclass
 class CurveState:
     result: LiftResult | None = None
-    pins: list[tuple[str, study.Curve]] = field(default_factory=list)
+    pins: list[Pin] = field(default_factory=list)
     error: str | None = None
+    marker: tuple[float, float, float] | None = None  #: picked (f, amplitude of s, a0 of s) [Hz, m, m]
+
+
+def differs(pinned: LiftRequest, now: LiftRequest | None) -> str:
+    """What differs between a pinned request and the current one, e.g. ``"kp = 1500"``."""
+    if now is None:
+        return ""
+    a, b = pinned.params.as_dict(), now.params.as_dict()
+    parts = [f"{name} = {a[name]:g}" for name in a if a[name] != b.get(name)]
+    if pinned.force != now.force:
+        parts.append(f"force {pinned.force}")
+    if pinned.harmonics != now.harmonics:
+        parts.append(f"H = {pinned.harmonics}")
+    return ", ".join(parts) or "as now"
 
 
 class CurvePanel:
@@ -49,8 +80,12 @@ class CurvePanel:
         self.controls = controls
         self._flush = flush or (lambda: None)
         self._listeners: list[Callable[[LiftResult], None]] = []
+        self._family_listeners: list[Callable[[list[Pin]], None]] = []
         with controls.display_folder:
-            self.pin = gui.add_button_group("reference curves", ("Pin curve", "Clear pins"), hint="keep the current curve as a grey reference")
+            self.pin = gui.add_button_group("reference curves", ("Pin curve", "Clear pins"), hint="keep the current curve as a labelled reference (labelled by what differs)")
+            self.vary = gui.add_dropdown("pin and vary", tuple(FAMILY_VALUES), initial_value="kp", hint="pin a family: the current curve with this slider stepped through the values below")
+            self.vary_values = gui.add_text("values", ", ".join(f"{v:g}" for v in FAMILY_VALUES["kp"]))
+            self.vary_button = gui.add_button("Pin family", hint="trace one curve per value and pin each, labelled")
         self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
         self._progress = DelayedProgress(self.progress, delay=0.4)
         self.status = gui.add_html(status_html("Tracing the first curve ..."))
@@ -58,9 +93,12 @@ class CurvePanel:
             self.amp_plot = PlotWidget(gui, "First-harmonic amplitude", "f [Hz] (log)", "amplitude [mm]", legend=self._legend(), log_x=True)
             self.offset_plot = PlotWidget(gui, "Vibration-centre offset a0", "f [Hz] (log)", "a0 [mm]", log_x=True)
         self.worker = LatestWorker("lift-curve", self._done, self._failed, self._progress.progress, self._progress.busy)
+        self.family_worker = LatestWorker("lift-family", self._family_done, self._failed)
         controls.on_change(self.request)
         controls.on_display(self.redraw)
         self.pin.on_click(lambda e: self.pin_curve(e.target.value))
+        self.vary.on_update(lambda _e: setattr(self.vary_values, "value", ", ".join(f"{v:g}" for v in FAMILY_VALUES[str(self.vary.value)])))
+        self.vary_button.on_click(lambda _e: self.request_family(str(self.vary.value), parse_values(str(self.vary_values.value))))
 
     @property
     def result(self) -> LiftResult | None:
@@ -112,17 +150,72 @@ class CurvePanel:
         self.status.content = status_html(f"<b>Cannot trace this curve:</b> {esc(message)}{tail}", "error")
 
     # -- pins ----------------------------------------------------------------------
-    def pin_curve(self, which: str) -> None:
-        """``"Pin curve"`` keeps the current curve as a grey reference; ``"Clear pins"`` drops them all."""
+    def pin_curve(self, which: str, label: str = "") -> None:
+        """``"Pin curve"`` keeps the current curve as a reference; ``"Clear pins"`` drops them all.
+
+        ``label`` names the pin; without one it is labelled by what differs from the current curve.
+        """
         with self._lock:
             if which == "Clear pins":
                 self.state.pins.clear()
             elif self.state.result is not None:
-                r = self.state.result.request
-                label = f"kp={r.params.kp:g}, kd={r.params.kd:g}, C_L={r.params.C_L:g}"
-                self.state.pins.append((label, self.state.result.curve))
-                del self.state.pins[:-MAX_PINS]
+                self._add_pin(Pin(self.state.result.request, self.state.result.curve, label))
         self.redraw()
+
+    def _add_pin(self, pin: Pin) -> None:
+        """Append a pin with the first colour no other pin uses (caller holds the lock)."""
+        used = {p.color for p in self.state.pins[-(MAX_PINS - 1):]}
+        pin.color = next((c for c in PIN_COLORS if c not in used), PIN_COLORS[len(self.state.pins) % len(PIN_COLORS)])
+        self.state.pins.append(pin)
+        del self.state.pins[:-MAX_PINS]
+
+    def request_family(self, name: str, values: list[float], *, labels: list[str] | None = None, clear: bool = True) -> None:
+        """Trace the current request with ``name`` stepped through ``values`` and pin each curve (non-blocking)."""
+        try:
+            base = self.controls.request()
+            reqs = [dataclasses.replace(base, params=base.params.replace(**{name: float(v)}), linear_overlay=False) for v in values]
+        except (ValueError, TypeError) as exc:
+            self._failed(str(exc))
+            return
+        names = labels or [f"{name} = {v:g}" for v in values]
+        self.status.content = status_html(f"Tracing {len(reqs)} curves for the family of {esc(name)} ...")
+
+        def job(ticket):
+            out = []
+            for r, lab in zip(reqs, names, strict=True):
+                if ticket.cancelled:
+                    break
+                c = study.frequency_response(r.params, r.fmin, r.fmax, force=r.force, harmonics=r.harmonics, stability=True, callback=ticket.callback)
+                out.append(Pin(r, c, lab))
+            return clear, out
+
+        self.family_worker.submit(job)
+
+    def _family_done(self, out, seconds: float) -> None:
+        clear, pins = out
+        with self._lock:
+            if clear:
+                self.state.pins.clear()
+            for pin in pins:
+                self._add_pin(pin)
+            res = self.state.result
+        if res is not None:
+            self.status.content = status_html(*summary(res.curve, res.seconds))
+        self.redraw()
+        for cb in self._family_listeners:
+            cb(pins)
+
+    def on_family(self, callback: Callable[[list[Pin]], None]) -> None:
+        """Call ``callback(pins)`` after a family was pinned (worker thread)."""
+        self._family_listeners.append(callback)
+
+    def set_marker(self, marker: tuple[float, float, float] | None) -> None:
+        """Mark the picked solution ``(f, amplitude of s, a0 of s)`` on both charts (``None``: no marker)."""
+        with self._lock:
+            same = marker == self.state.marker
+            self.state.marker = marker
+        if not same:
+            self.redraw()
 
     # -- drawing -------------------------------------------------------------------
     def _legend(self) -> list[tuple[str, str, bool]]:
@@ -136,31 +229,58 @@ class CurvePanel:
             res = self.state.result
             if res is not None and len(res.curve.folds):
                 items.append((plots.DARK, "o fold", False))
-            if self.state.pins:
-                items.append((plots.GREY, f"pinned ({len(self.state.pins)})", False))
+            if self.state.marker is not None:
+                items.append((plots.DARK, "&#9670; picked", False))
+            now = res.request if res is not None else None
+            items += [(p.color, esc(p.label or differs(p.request, now)), False) for p in self.state.pins]
         return items
 
     def redraw(self) -> None:
         with self._lock:
             res = self.state.result
             pins = list(self.state.pins)
+            marker = self.state.marker
         if res is None:
             return
         x_range = (res.request.fmin, res.request.fmax)
+        log_y = self.controls.log_amplitude
         for quantity, widget in (("amplitude1", self.amp_plot), ("a0", self.offset_plot)):
             layers = _curve_layers(res, pins, quantity, self.controls.dofs())
-            widget.show(plots.compose(layers, x_label="f [Hz]", x_range=x_range, include_zero=(quantity == "a0")))
+            if marker is not None:
+                y = marker[1] if quantity == "amplitude1" else marker[2]
+                layers.append(plots.Layer([marker[0]], [y * plots.MM], color=plots.DARK, markers=True, marker_size=12.0, label="picked"))
+            log = log_y and quantity == "amplitude1"
+            y_range = plots.log_range(layers) if log else None
+            widget.log_y = log
+            widget.show(plots.compose(layers, x_label="f [Hz]", x_range=x_range, y_range=y_range, include_zero=(quantity == "a0")))
+        self.amp_plot.set_y_label("amplitude [mm] (log)" if log_y else "amplitude [mm]")
         self.amp_plot.set_legend(self._legend())
 
     def close(self) -> None:
         self.worker.close()
+        self.family_worker.close()
 
 
-def _curve_layers(res: LiftResult, pins, quantity: str, dofs: list[int]) -> list[plots.Layer]:
-    """Pins (grey), the linear model (dashed), the curve per DOF and its folds, back to front."""
+def parse_values(text: str) -> list[float]:
+    """``"700, 2000, 7000"`` as numbers (a bad entry raises ``ValueError`` naming it)."""
+    out = []
+    for item in text.replace(";", ",").split(","):
+        item = item.strip()
+        if item:
+            try:
+                out.append(float(item))
+            except ValueError:
+                raise ValueError(f"not a number in the family values: {item!r}") from None
+    if not out:
+        raise ValueError("give the family values, e.g. 1000, 2000, 4000")
+    return out
+
+
+def _curve_layers(res: LiftResult, pins: list[Pin], quantity: str, dofs: list[int]) -> list[plots.Layer]:
+    """Pins (each its colour), the linear model (dashed), the curve per DOF and its folds, back to front."""
     layers: list[plots.Layer] = []
-    for _label, pc in pins:
-        layers += plots.curve_layers(pc, quantity, S, color=plots.GREY, label="pinned", grey=True)
+    for pin in pins:
+        layers += plots.curve_layers(pin.curve, quantity, S, color=pin.color, label=pin.label or "pinned", grey=True)
     if res.linear is not None:
         lin = res.linear
         y = np.asarray(getattr(lin, quantity), dtype=float)[:, S] * plots.MM
@@ -178,16 +298,38 @@ def two_branches(curve: study.Curve) -> bool:
     return len(curve.segments()) > 1
 
 
+STATUS_WORDS = {
+    Status.GAP: "the curve has a gap: no periodic orbit of the model was found in part of the range",
+    Status.LEFT_GAP: "the run from f min could not reach f max",
+    Status.TURNED_BACK: "a branch turned back at a fold and stopped",
+    Status.STEP_COLLAPSE: "the continuation step collapsed",
+    Status.POINT_LIMIT: "the point limit was reached before the end of the range",
+    Status.START_FAILED: "no solution at the start of the range",
+    Status.STOPPED: "a physical check stopped the run",
+    Status.NOT_CONVERGED: "a harmonic-balance solve did not converge",
+    Status.H_NOT_CONVERGED: "H not converged: more harmonics change the answer",
+    Status.SPURIOUS: "spurious branches: the continuation wandered through many folds while invalid and unstable",
+    Status.INVALID: "outside the model's range",
+    Status.CANCELLED: "cancelled",
+}
+
+
+def status_words(status) -> str:
+    """A status code in a few plain words (never the engine's long message)."""
+    try:
+        return STATUS_WORDS.get(Status(status), str(status))
+    except ValueError:
+        return str(status)
+
+
 def summary(curve: study.Curve, seconds: float) -> tuple[str, str]:
-    """The status line of a traced curve and its kind (``ok`` or ``warn``)."""
+    """The one-line status of a traced curve and its kind (``ok`` or ``warn``); the engine's
+    message is in a collapsed "details" line, on demand."""
     n = len(curve.values)
     folds = len(curve.folds)
     nst = int(np.sum([bool(s) for s in curve.stable if s is not None])) if n else 0
     text = f"{n} points in {seconds * 1e3:.0f} ms, {folds} fold{'s' if folds != 1 else ''}, {nst} stable / {n - nst} unstable."
-    two = two_branches(curve)
+    details = f"<details><summary style='cursor:pointer'>details</summary>{esc(curve.message)}</details>"
     if not succeeded(curve):
-        lead = " Traced from both ends (two branches):" if two else " The continuation stopped early:"
-        return text + f"{lead} {esc(curve.message)}", "warn"
-    if two:
-        text += f" Traced from both ends (two branches): {esc(curve.message)}"
-    return text, "ok"
+        return f"<b>{esc(status_words(curve.status)).capitalize()}.</b> {text}{details}", "warn"
+    return f"<b>Complete.</b> {text}{details}", "ok"

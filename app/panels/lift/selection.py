@@ -1,9 +1,12 @@
-"""Study A selection: the periodic solution nearest to a picked frequency, and its check.
+"""Study A selection: the periodic solution at the picked frequency, and its check.
 
-Picking a frequency shows the periodic solution nearest to it (time trace
-over one period, harmonic spectrum, validity in words) and hands it to the 3D
-animation; "Check by time integration" integrates from that state on this
-sub-panel's worker and overlays the result.
+Picking a frequency shows the nearest curve point at once, then solves the
+orbit at exactly that frequency on this sub-panel's "pick" worker
+(``lift.solutions_at`` when the library has it, else ``periodic_solution``
+continued from the nearest point) and marks it on the amplitude and offset
+charts. Its time trace, harmonic spectrum and validity (in words) follow,
+and it goes to the 3D animation; "Check by time integration" integrates from
+that state on the "check" worker and overlays the result.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from maglev.status import is_good
 from maglev.studies import lift as study
 
 from ... import plots
@@ -21,7 +25,7 @@ from ...animation import Track
 from ...jobs import LatestWorker
 from ..common import PlotWidget, assign, esc, fmt, status_html, table_html
 from .controls import ZC, ZF, LiftControls, S
-from .curve import CurvePanel, LiftResult
+from .curve import CurvePanel, LiftResult, status_words
 
 CHECK_PERIODS = 30
 
@@ -29,8 +33,25 @@ CHECK_PERIODS = 30
 @dataclass
 class SelectionState:
     selected: study.PeriodicSolution | None = None
+    exact: bool = False  # solved at exactly the picked frequency (else: the nearest curve point)
+    others: tuple = ()  # further orbits at the picked frequency (several branches), with their stability
     check: study.LiftSimResult | None = None  # the run of "check by time integration"
     agreement: study.Agreement | None = None
+
+
+def solve_at(res: LiftResult, f: float, near: study.PeriodicSolution) -> list[study.PeriodicSolution]:
+    """The orbits at exactly ``f``: the library's ``solutions_at`` when present, else Newton from ``near``."""
+    req = res.request
+    solutions_at = getattr(study, "solutions_at", None)
+    if solutions_at is not None:
+        try:
+            found = list(solutions_at(res.curve, f))
+        except TypeError:  # another signature: fall back below
+            found = []
+        if found:
+            return found
+    sol = study.periodic_solution(req.params, f, force=req.force, harmonics=req.harmonics, initial=near, stability=True)
+    return [sol] if sol.converged else []
 
 
 class SelectionPanel:
@@ -52,6 +73,7 @@ class SelectionPanel:
             self.trace_plot = PlotWidget(gui, "One period", "t [s]", "displacement [mm]", aspect=2.0)
             self.spectrum_plot = PlotWidget(gui, "Harmonic spectrum of s", "harmonic k", "amplitude [mm]", aspect=2.4)
         self.worker = LatestWorker("lift-check", self._check_done, self._check_failed)
+        self.pick_worker = LatestWorker("lift-pick", self._pick_done, lambda _m: None)
         curve.on_curve(self._curve_changed)
         controls.on_display(self.redraw)
         self.f_pick.on_update(lambda _e: self.select(float(self.f_pick.value)))
@@ -73,18 +95,31 @@ class SelectionPanel:
         self.select(float(self.f_pick.value))
 
     def select(self, f: float) -> None:
-        """Show the periodic solution of the current curve nearest to ``f`` [Hz]."""
+        """Show the curve point nearest to ``f`` [Hz] now, then the orbit solved at exactly ``f``."""
         res = self.curve.result
         if res is None or len(res.curve.values) == 0:
             return
-        sol = res.curve.points[plots.nearest_point(res.curve, f)]
+        near = res.curve.points[plots.nearest_point(res.curve, f)]
+        exact = abs(float(near.f) - f) <= 1e-9 * max(f, 1.0)
+        self._show(near, exact=exact)
+        if not exact:
+            self.pick_worker.submit(lambda _t: (res, f, solve_at(res, f, near)))
+
+    def _pick_done(self, out, _seconds: float) -> None:
+        res, f, sols = out
+        if self.curve.result is not res or not sols:
+            return  # a newer curve, or no orbit at exactly f: the nearest point stays
+        self._show(sols[0], exact=True, others=tuple(sols[1:]))
+
+    def _show(self, sol: study.PeriodicSolution, *, exact: bool, others: tuple = ()) -> None:
         with self._lock:
             changed = sol is not self.state.selected
-            self.state.selected = sol
+            self.state.selected, self.state.exact, self.state.others = sol, exact, others
             if changed:
                 self.state.check = self.state.agreement = None
         if changed:
             assign(self.check_info, content="")
+        self.curve.set_marker((float(sol.f), float(sol.amplitude[S][0]), float(sol.a0[S])))
         self.redraw()
         if self._on_track is not None:
             self._on_track(self.track())
@@ -114,7 +149,7 @@ class SelectionPanel:
         simulated = float(sim.t[-1] - sim.t[0]) if len(sim.t) else 0.0
         text = (f"Integration over {CHECK_PERIODS} periods ({simulated:.3g} s simulated, computed in {seconds:.2f} s): "
                 f"{esc(agreement.message)}.")
-        self.check_info.content = status_html(text, "ok" if agreement.agrees else "warn")
+        self.check_info.content = status_html(text, "ok" if is_good(agreement.status) else "warn")
 
     def _check_failed(self, message: str) -> None:
         self.check_info.content = status_html(f"<b>Time integration failed:</b> {esc(message)}", "error")
@@ -129,11 +164,15 @@ class SelectionPanel:
         self._draw_trace(sol, sim)
         k, amp = plots.spectrum(sol, S)
         self.spectrum_plot.show(plots.compose(plots.stem_layers(k, amp * plots.MM), x_label="k", x_range=(-0.5, k[-1] + 0.5), include_zero=True))
-        assign(self.pick_info, content=solution_html(sol))
+        with self._lock:
+            exact, others = self.state.exact, self.state.others
+        assign(self.pick_info, content=solution_html(sol, exact=exact, others=others))
         v = sol.validity
         if v is not None and not v.ok:
             items = "".join(f"<li>{esc(w)}</li>" for w in v.warnings)
-            assign(self.warnings, content=status_html(f"<b>Outside the model's range:</b><ul style='margin:2px 0 0 16px;padding:0'>{items}</ul>", "warn"), visible=True)
+            assign(self.warnings, content=status_html(
+                "<b>Outside the model's range</b> at this frequency (see \"How to read this\")."
+                f"<details><summary style='cursor:pointer'>details</summary><ul style='margin:2px 0 0 16px;padding:0'>{items}</ul></details>", "warn"), visible=True)
         else:
             assign(self.warnings, visible=False)
 
@@ -165,14 +204,20 @@ class SelectionPanel:
 
     def close(self) -> None:
         self.worker.close()
+        self.pick_worker.close()
 
 
-def solution_html(sol: study.PeriodicSolution) -> str:
-    """The picked solution's numbers as a small table."""
+STABLE_WORDS = {True: "stable", False: "unstable", None: "not computed"}
+
+
+def solution_html(sol: study.PeriodicSolution, *, exact: bool = False, others: tuple = ()) -> str:
+    """The picked solution's numbers as a small table (status in words, never green when doubtful)."""
     v = sol.validity
-    stable = {True: "stable", False: "unstable", None: "not computed"}[sol.stable if sol.stable is None else bool(sol.stable)]
+    stable = STABLE_WORDS[sol.stable if sol.stable is None else bool(sol.stable)]
+    status = "complete" if is_good(sol.status) else status_words(sol.status)
     rows = [
-        ("f (nearest point)", fmt(sol.f, 5, "Hz")),
+        ("f (solved exactly)" if exact else "f (nearest point)", fmt(sol.f, 5, "Hz")),
+        ("status", esc(status)),
         ("stability (Floquet)", stable),
         ("magnet amplitude (k=1)", fmt(sol.amplitude[S][0] * plots.MM, 4, "mm")),
         ("magnet offset a0", fmt(sol.a0[S] * plots.MM, 4, "mm")),
@@ -183,4 +228,6 @@ def solution_html(sol: study.PeriodicSolution) -> str:
         ("Taylor vs exact force", (fmt(100 * v.taylor_error, 3, "%") if v and v.taylor_error is not None else "-")),
         ("HB residual", fmt(sol.residual, 3)),
     ]
+    for k, o in enumerate(others, start=2):
+        rows.append((f"orbit {k} at this f", f"{fmt(o.amplitude[S][0] * plots.MM, 4, 'mm')}, {STABLE_WORDS[o.stable if o.stable is None else bool(o.stable)]}"))
     return table_html(rows)
