@@ -7,9 +7,11 @@ import math
 import numpy as np
 import pytest
 
+from maglev.errors import ParameterError
 from maglev.hb.residual import HBResidual
 from maglev.hb.stability import floquet_stability
 from maglev.models.duffing import DuffingParams, duffing_system, single_harmonic_amplitudes
+from maglev.status import Status
 from maglev.studies.duffing import frequency_response
 from maglev.timeint import monodromy, simulate, steady_state_coefficients
 
@@ -116,3 +118,36 @@ def test_bad_duffing_input():
         frequency_response(DuffingParams(), 2.0, 1.0)
     with pytest.raises(ParameterError):
         DuffingParams(m=-1)
+
+
+def test_time_sweep_up_and_down_shows_the_jump_between_the_folds():
+    """Swept up, the hardening response stays on the upper branch until its fold, swept down on the
+    lower one until the other fold: the jumps bracket the continuation's two folds, and away from
+    them both sweeps agree with the one-harmonic closed form."""
+    from maglev.models.duffing import single_harmonic_amplitudes
+    from maglev.studies.duffing import frequency_response, time_sweep
+
+    p = DuffingParams()
+    w = np.linspace(0.6, 2.4, 37)
+    up = time_sweep(p, w, direction="up", settle_periods=30)
+    down = time_sweep(p, w, direction="down", settle_periods=30)
+    assert up.status is Status.COMPLETE and down.status is Status.COMPLETE
+    folds = sorted(f.value for f in frequency_response(p, 0.5, 3.0).folds)
+    jump_up = up.omega[np.argmax(-np.diff(up.amplitude1)) + 1]  # first frequency after the drop
+    jump_down = down.omega[np.argmax(np.diff(down.amplitude1)) + 1]  # first frequency after the rise
+    step = w[1] - w[0]
+    assert folds[1] - step <= jump_up <= folds[1] + 2 * step
+    assert folds[0] - 2 * step <= jump_down <= folds[0] + step
+    for sweep in (up, down):
+        for om, a in zip(sweep.omega, sweep.amplitude1, strict=True):
+            if om < 0.9 or om > 1.8:  # one orbit only there
+                assert a == pytest.approx(single_harmonic_amplitudes(p, om)[-1], rel=0.03)
+
+
+def test_time_sweep_rejects_bad_input():
+    from maglev.studies.duffing import time_sweep
+
+    with pytest.raises(ParameterError):
+        time_sweep(DuffingParams(), [1.0], direction="sideways")
+    with pytest.raises(ParameterError):
+        time_sweep(DuffingParams(), [-1.0, 1.0])

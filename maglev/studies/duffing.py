@@ -135,3 +135,82 @@ def frequency_response(params: DuffingParams, wmin: float = 0.5, wmax: float = 3
         msg = f"reached wmax = {wmax:g} rad/s with {len(points)} points and {len(folds)} folds"
     return DuffingCurve(points, folds, cr.complete, cr.success, msg, time.perf_counter() - t0, harmonics,
                         cr.status)
+
+
+@dataclass
+class DuffingSweep:
+    """A slow frequency sweep by time integration: each frequency starts from the previous one's end state.
+
+    Swept up and down through a fold region it shows the jump phenomenon: the
+    response follows one stable branch until that branch ends at a fold, then
+    jumps to the other one.
+    """
+
+    omega: np.ndarray  #: [rad/s], in the order swept
+    amplitude1: np.ndarray  #: first-harmonic amplitude of x over the last period [m]
+    direction: str  #: "up" or "down"
+    settle_periods: int
+    status: Status
+    success: bool
+    message: str
+    seconds: float
+
+    def table(self) -> Table:
+        return Table((Column("omega", "rad/s", self.omega), Column("amplitude1", "m", self.amplitude1)))
+
+    def to_dict(self) -> dict:
+        return {"direction": self.direction, "settle_periods": self.settle_periods, "omega": self.omega,
+                "amplitude1": self.amplitude1, "units": {"omega": "rad/s", "amplitude1": "m"},
+                "status": self.status.value, "success": self.success, "message": self.message,
+                "seconds": self.seconds}
+
+
+def _first_harmonic(x: np.ndarray, phase: np.ndarray) -> float:
+    """Amplitude of the first harmonic of samples ``x`` at ``phase`` = omega t over one period."""
+    return float(2.0 * abs(np.mean(x * np.exp(-1j * phase))))
+
+
+def time_sweep(params: DuffingParams, omegas, *, direction: str = "up", settle_periods: int = 40,
+               samples: int = 64, escape: float | None = None) -> DuffingSweep:
+    """Sweep ``omegas`` [rad/s] up (ascending) or down (descending) by time integration.
+
+    At each frequency the state left by the previous one is integrated for
+    ``settle_periods`` periods (transients decay), then one more period is
+    sampled and its first-harmonic amplitude recorded. The sweep stops with
+    status ``DIVERGED`` when ``|x|`` exceeds ``escape`` (default ``100 F/k``:
+    a softening spring can lose its bounded orbit) and keeps what it found.
+    """
+    from scipy.integrate import solve_ivp
+
+    t0 = time.perf_counter()
+    if direction not in ("up", "down"):
+        raise ParameterError(f"direction must be 'up' or 'down', got {direction!r}")
+    w = np.sort(np.asarray(omegas, dtype=float).ravel())
+    if w.size == 0 or not np.all(np.isfinite(w)) or w[0] <= 0:
+        raise ParameterError("omegas must be finite and > 0 rad/s")
+    if int(settle_periods) < 1:
+        raise ParameterError("settle_periods must be >= 1")
+    w = w if direction == "up" else w[::-1]
+    m, c, k, k3, F = params.m, params.c, params.k, params.k3, params.F
+    limit = escape if escape is not None else 100.0 * F / k
+
+    def rhs(t, y, om):
+        return (y[1], (F * math.cos(om * t) - c * y[1] - k * y[0] - k3 * y[0] ** 3) / m)
+
+    y, amps = np.zeros(2), []
+    status, msg = Status.COMPLETE, ""
+    for om in w:
+        T = 2.0 * math.pi / om
+        n = int(settle_periods)
+        t_eval = np.minimum(n * T + np.linspace(0.0, T, samples + 1), (n + 1) * T)  # last sample: the end state (phase 0)
+        sol = solve_ivp(rhs, (0.0, (n + 1) * T), y, args=(om,), t_eval=t_eval, rtol=1e-7, atol=1e-10, method="DOP853")
+        if not sol.success or not np.all(np.isfinite(sol.y)) or np.max(np.abs(sol.y[0])) > limit:
+            status, msg = Status.DIVERGED, f"|x| left the bounded range (> {limit:g} m) at omega = {om:.4g} rad/s"
+            break
+        amps.append(_first_harmonic(sol.y[0, :-1], om * t_eval[:-1]))
+        y = sol.y[:, -1]
+    done = w[:len(amps)]
+    if status is Status.COMPLETE:
+        msg = f"swept {direction} over {done.size} frequencies, {int(settle_periods)} periods each"
+    return DuffingSweep(done, np.asarray(amps), direction, int(settle_periods), status, status is Status.COMPLETE,
+                        msg, time.perf_counter() - t0)
