@@ -16,11 +16,17 @@ from collections.abc import Callable
 import viser
 
 from maglev import geometry as geo
+from maglev.errors import MaglevError
 
 from .animation import Animator
 from .assets import data_url
+from .panels.common import esc, status_html
+from .panels.duffing import DuffingPanel
 from .panels.guideway import GuidewayPanel
+from .panels.lessons import LessonsPanel
 from .panels.lift import LiftPanel
+from .panels.state import DashboardState, to_toml
+from .panels.state import parse as parse_state
 from .scene import VehicleScene
 
 log = logging.getLogger(__name__)
@@ -58,14 +64,19 @@ def _busy(host: str, port: int) -> str:
 
 STUDY_A = "A - Lift"
 STUDY_B = "B - Guideway"
+STUDY_DUFFING = "Duffing"
 BRAND = (31, 111, 209)
-PLOT_PANEL_WIDTH = 560
+#: the plots' docked panel: narrow enough that the 3D view keeps a third of a 1024 px screen
+PLOT_PANEL_WIDTH = 340
+#: CSS for the whole page: number boxes wide enough for "-12871.0"; the presentation mode's larger fonts
+BASE_CSS = ".mantine-NumberInput-input, .mantine-TextInput-input {min-width: 5.5em; font-variant-numeric: tabular-nums}"
+PRESENTATION_CSS = "html {font-size: 125%} .maglev-status {font-size: 1em !important}"
 
 
 class Session:
     """The per-browser state: panels, scene, animation."""
 
-    def __init__(self, client: viser.ClientHandle, *, autoplay: bool = True) -> None:
+    def __init__(self, client: viser.ClientHandle, *, autoplay: bool = True, state: DashboardState | None = None) -> None:
         self.client = client
         self._closed = False
         gui = client.gui
@@ -74,7 +85,7 @@ class Session:
                 "buttons": None,
                 "image": {"image_url_light": data_url("logo.svg"), "image_url_dark": None, "image_alt": "Maglev Studio", "href": None},
             },
-            control_width="large",
+            control_width="medium",
             dark_mode=False,
             show_logo=False,
             show_share_button=False,
@@ -86,22 +97,55 @@ class Session:
         client.camera.up_direction = (0.0, 0.0, 1.0)
 
         self.scene = VehicleScene(client.scene, a=geo.SPAN / 2)
-        self.study = gui.add_button_group("study", (STUDY_A, STUDY_B), hint="Study A: two-stage suspension under aerodynamic lift; Study B: elastic guideway and full-state feedback")
+        self.css = gui.add_html(f"<style>{BASE_CSS}</style>")
+        self.study = gui.add_button_group("study", STUDIES, hint="Study A: two-stage suspension under aerodynamic lift; Study B: elastic guideway and full-state feedback; Duffing: the jump phenomenon")
         # plots live in a panel docked on the left; controls stay in the main panel on the right
-        self.plots_a = gui.add_panel()
-        tab_a = self.plots_a.add_tab("Study A plots")
-        self.plots_b = gui.add_panel(visible=False)
-        tab_b = self.plots_b.add_tab("Study B plots")
-        for panel in (self.plots_a, self.plots_b):
+        self.plot_panels = {}
+        tabs = {}
+        for label in STUDIES:
+            panel = gui.add_panel(visible=(label == STUDY_A))
+            tabs[label] = panel.add_tab(f"{label} plots")
             panel.dock_left()
             panel.set_width(PLOT_PANEL_WIDTH)
-        self.lift = LiftPanel(gui, tab_a, on_track=lambda tr: self._track("lift", tr), send_file=self._send, exaggeration=self._ex, flush=client.flush)
-        self.guideway = GuidewayPanel(gui, tab_b, on_track=lambda tr: self._track("guideway", tr), send_file=self._send, exaggeration=self._ex, visible=False)
+            self.plot_panels[label] = panel
+        self.lessons_slot = gui.add_folder("Lessons", expand_by_default=True)
+        self.lift = LiftPanel(gui, tabs[STUDY_A], on_track=lambda tr: self._track("lift", tr), send_file=self._send, exaggeration=self._ex, flush=client.flush)
+        self.guideway = GuidewayPanel(gui, tabs[STUDY_B], on_track=lambda tr: self._track("guideway", tr), send_file=self._send, exaggeration=self._ex, visible=False)
+        self.duffing = DuffingPanel(gui, tabs[STUDY_DUFFING], visible=False)
+        # the panels of each study button (other studies add one line here and one in STUDIES)
+        self.panels = {STUDY_A: self.lift, STUDY_B: self.guideway, STUDY_DUFFING: self.duffing}
+        with self.lessons_slot:
+            self.lessons = LessonsPanel(gui, lift=self.lift, guideway=self.guideway, duffing=self.duffing, open_study=self._open_lesson_study)
+        self._build_view_folder(gui)
         self.animator = Animator(client, self.scene, exaggeration=100.0, autoplay=autoplay)
         self.study.on_click(lambda e: self.open(e.target.value))
         self.active = STUDY_A
-        self.lift.request_curve()
-        self.guideway.request_simulation()
+        if state is not None:
+            self.apply_state(state)
+        else:
+            self.lift.request_curve()
+            self.guideway.request_simulation()
+        self.duffing.request()
+
+    def _build_view_folder(self, gui) -> None:
+        with gui.add_folder("View and state", expand_by_default=False):
+            self.presentation = gui.add_checkbox("presentation mode", False, hint="larger fonts for a projector")
+            self.full_3d = gui.add_checkbox("full-screen 3D", False, hint="hide the plots: the 3D view takes the whole width")
+            self.state_export = gui.add_button("Export state (TOML)", hint="the active study's parameters and settings; maglev dashboard --params FILE opens on it")
+            self.state_import = gui.add_upload_button("Import state", mime_type=".toml,.json", hint="a file written by Export state, or a plain --params file")
+            self.state_info = gui.add_html("")
+        self.presentation.on_update(lambda _e: self._restyle())
+        self.full_3d.on_update(lambda _e: self._show_plots())
+        self.state_export.on_click(lambda _e: self.export_state())
+        self.state_import.on_upload(lambda e: self.import_state(e.target.value.name, e.target.value.content))
+
+    def _restyle(self) -> None:
+        extra = PRESENTATION_CSS if self.presentation.value else ""
+        self.css.content = f"<style>{BASE_CSS} {extra}</style>"
+
+    def _show_plots(self) -> None:
+        for label, panel in self.plot_panels.items():
+            panel.visible = label == self.active and not self.full_3d.value
 
     def _ex(self) -> float:
         return float(self.animator.exaggeration.value)
@@ -114,35 +158,72 @@ class Session:
         if animator is not None and not self._closed:
             animator.set_track(study, track)
 
+    def _open_lesson_study(self, key: str) -> None:
+        self.open({"A": STUDY_A, "B": STUDY_B, "duffing": STUDY_DUFFING}[key])
+
     def open(self, which: str) -> None:
-        """Show one study's panel; the 3D scene follows it."""
+        """Show one study's panel; the 3D scene follows it (Study A's scene stays for the Duffing panel)."""
         self.active = which
-        a = which == STUDY_A
-        self.lift.folder.visible = a
-        self.guideway.folder.visible = not a
-        self.plots_a.visible = a
-        self.plots_b.visible = not a
-        self.animator.set_active("lift" if a else "guideway")
-        if not a:
-            self.scene.set_magnet_position(self.guideway.defaults.a)
+        self.study.value = which
+        for label, panel in self.panels.items():
+            panel.folder.visible = label == which
+        self._show_plots()
+        a = which != STUDY_B
+        animator = getattr(self, "animator", None)
+        if animator is not None:
+            animator.set_active("lift" if a else "guideway")
+        self.scene.set_magnet_position(geo.SPAN / 2 if a else self.guideway.defaults.a)
+
+    # -- state files -------------------------------------------------------------------
+    def export_state(self) -> tuple[str, bytes]:
+        """Send the active study's state file (TOML); returns what was sent."""
+        panel = self.guideway if self.active == STUDY_B else self.lift
+        st = panel.state()
+        name, data = f"maglev_state_{st.study}.toml", to_toml(st).encode()
+        self._send(name, data)
+        self.state_info.content = status_html(f"Sent {name}: open it with <code>maglev dashboard --params {name}</code>.", "ok")
+        return name, data
+
+    def import_state(self, name: str, content: bytes) -> None:
+        """Open on an uploaded state file; a bad file is reported in one line and changes nothing."""
+        try:
+            st = parse_state(content.decode("utf-8"), json_format=name.lower().endswith(".json"))
+        except (MaglevError, ValueError, UnicodeDecodeError) as exc:
+            self.state_info.content = status_html(f"<b>Cannot import {esc(name)}:</b> {esc(exc)}", "error")
+            return
+        self.apply_state(st)
+        self.state_info.content = status_html(f"Opened {esc(name)} (study {st.study}).", "ok")
+
+    def apply_state(self, st: DashboardState) -> None:
+        if st.study == "A":
+            self.open(STUDY_A)
+            self.lift.apply_state(st)
+            self.guideway.request_simulation()
         else:
-            self.scene.set_magnet_position(geo.SPAN / 2)
+            self.open(STUDY_B)
+            self.guideway.apply_state(st)
+            self.lift.request_curve()
 
     def close(self) -> None:
         self._closed = True
         self.animator.close()
-        self.lift.close()
-        self.guideway.close()
+        for panel in self.panels.values():
+            panel.close()
+
+
+STUDIES = (STUDY_A, STUDY_B, STUDY_DUFFING)
 
 
 class Dashboard:
     """The server and its sessions."""
 
-    def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, autoplay: bool = True, on_session: Callable[[Session], None] | None = None) -> None:
+    def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, autoplay: bool = True, on_session: Callable[[Session], None] | None = None,
+                 state: DashboardState | None = None) -> None:
         """Listen on ``host:port`` exactly: a taken port raises :class:`PortInUseError`.
 
         ``autoplay=False`` starts each client's animation paused (tests and benchmarks:
         software WebGL redrawing at 30 fps competes with the solvers for the CPU).
+        ``state`` (a parsed state file) is what every new browser opens on.
         """
         ensure_port_free(host, port)
         self.server = viser.ViserServer(host=host, port=port, label="Maglev Studio")
@@ -156,7 +237,7 @@ class Dashboard:
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
             try:
-                session = Session(client, autoplay=autoplay)
+                session = Session(client, autoplay=autoplay, state=state)
             except Exception:  # noqa: BLE001 - one broken client must not stop the server
                 log.exception("could not set up the dashboard for client %s", client.client_id)
                 return

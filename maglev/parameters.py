@@ -261,7 +261,7 @@ def parse_assignments(items: list[str] | None) -> dict[str, str]:
 
 
 def load_parameter_file(path: str | Path) -> dict[str, Any]:
-    """Read a flat TOML or JSON table of ``name = value`` pairs."""
+    """Read a flat TOML or JSON table of ``name = value`` pairs (a ``[dashboard]`` table is skipped)."""
     p = Path(path)
     if not p.is_file():
         raise ParameterError(f"parameter file {str(p)!r} does not exist")
@@ -275,6 +275,8 @@ def load_parameter_file(path: str | Path) -> dict[str, Any]:
         raise ParameterError(f"cannot read parameter file {str(p)!r}: {exc}") from None
     if not isinstance(data, dict):
         raise ParameterError(f"parameter file {str(p)!r} must hold a table of name = value")
+    # a [dashboard] table holds the dashboard's own settings (gains, numerics), not parameters
+    data = {k: v for k, v in data.items() if k != "dashboard"}
     # allow one level of nesting, e.g. [params] or {"params": {...}}
     if len(data) == 1 and isinstance(next(iter(data.values())), dict):
         data = next(iter(data.values()))

@@ -222,3 +222,11 @@ def send_export(produce, info, send_file, empty_message: str) -> tuple[str, byte
         send_file(name, data)
     info.content = status_html(f"Sent {esc(name)} ({len(data) / 1024:.1f} KiB).", "ok")
     return out
+
+
+def help_box(gui, markdown: str, *, title: str = "How to read this"):
+    """A collapsed "How to read this" folder with plain-words markdown; returns the folder handle."""
+    folder = gui.add_folder(title, expand_by_default=False)
+    with folder:
+        gui.add_markdown(markdown)
+    return folder

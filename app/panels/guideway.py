@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -24,16 +24,19 @@ from maglev.studies import guideway as study
 from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker
+from . import help as help_text
 from .common import (
     DelayedProgress,
     PlotWidget,
     esc,
     fmt,
+    help_box,
     send_export,
     status_html,
     table_html,
 )
 from .guideway_run import SCENARIO_LABELS, GuidewayRequest, GuidewayResult, export_file, run_request
+from .state import DashboardState
 
 GAINS = study.GAIN_NAMES
 GAIN_UNITS = {name: unit.replace("*", "·") for name, unit in study.GAIN_UNITS.items()}
@@ -42,6 +45,7 @@ GAIN_UNITS = {name: unit.replace("*", "·") for name, unit in study.GAIN_UNITS.i
 GAIN_RANGES = study.GAIN_RANGES
 GAIN_STEP = 0.1  # every slider: the applied gain is the designed one rounded to 0.1
 CANCEL = "Pole-zero cancel"
+COMPARE_COLORS = ("#17a2b8", "#8c564b", "#e377c2", "#7f7f00", "#c9a227")
 PRESET_BUTTONS = ("K", "K1", "K2", "K3", CANCEL)
 DISPLAY_POINTS = 700  # samples per time plot after min-max decimation (the plots are ~450 px wide)
 GAIN_STATES = tuple(study.GAIN_STATES[n] for n in GAINS)  # the state each gain multiplies
@@ -52,6 +56,7 @@ class GuidewayState:
     result: GuidewayResult | None = None  #: last stable, simulated result
     last_loop: GuidewayResult | None = None  #: last analysis (may be unstable)
     sweep: tuple[str, study.GainSweep] | None = None  #: (gain name, sweep)
+    compare: list[tuple[str, str, study.GuidewaySim]] = field(default_factory=list)  #: (label, colour, run)
 
 
 class GuidewayPanel:
@@ -72,6 +77,7 @@ class GuidewayPanel:
             self._build_plots(gui)
         self.sim_worker = LatestWorker("guideway-sim", self._sim_done, self._sim_failed, None, self._progress.busy)
         self.sweep_worker = LatestWorker("guideway-sweep", self._sweep_done, self._sweep_failed)
+        self.compare_worker = LatestWorker("guideway-compare", self._compare_done, self._sim_failed)
         for h in list(self.gains.values()) + [self.initial_gap, self.t_end, self.current, self.coil, self.scenario]:
             h.on_update(lambda _e: self.request_simulation())
         self.preset.on_click(lambda e: self.apply_preset(e.target.value))
@@ -102,6 +108,7 @@ class GuidewayPanel:
             "One magnet under a simply supported beam (first mode), full-state feedback "
             "`u' = -K x` with `x = (z_g, z_g', z_e, z_e')` and precompensation for the 10 mm gap."
         )
+        self.help = help_box(gui, help_text.GUIDEWAY)
         with gui.add_folder("Gain vector K"):
             self.preset = gui.add_button_group("preset", PRESET_BUTTONS, hint="the paper's gain vectors; pole-zero cancellation moves the two poles nearest the zeros onto them")
             K = PRESETS["K"]
@@ -186,6 +193,31 @@ class GuidewayPanel:
         self.gain_info.content = gains_html(designed, applied, source, widened)
         self.request_simulation()
 
+    def state(self) -> DashboardState:
+        """The panel's state for a state file (parameters, gains, scenario)."""
+        return DashboardState("B", self.params(), {
+            "K": [float(k) for k in self.K], "scenario": str(self.scenario.value), "current": str(self.current.value),
+            "initial_gap_mm": float(self.initial_gap.value), "t_end": float(self.t_end.value)})
+
+    def apply_state(self, st: DashboardState) -> None:
+        """Open on a state file's Study B parameters, gains and scenario (one run)."""
+        s = st.settings
+        self._suspend = True
+        try:
+            self.defaults = st.params
+            self.coil.value = st.params.coil_model
+            for name, handle in (("scenario", self.scenario), ("current", self.current)):
+                if name in s:
+                    handle.value = str(s[name])
+            if "initial_gap_mm" in s:
+                self.initial_gap.value = float(s["initial_gap_mm"])
+            if "t_end" in s:
+                self.t_end.value = float(s["t_end"])
+        finally:
+            self._suspend = False
+        K = s.get("K")
+        self.set_gains(np.asarray(K if K is not None else self.K, dtype=float), source="state file")
+
     def apply_preset(self, name: str) -> None:
         if name == CANCEL:
             try:
@@ -236,6 +268,33 @@ class GuidewayPanel:
             return
         self.sweep_info.content = status_html(f"Sweeping {name} over [{start:g}, {stop:g}] ({n} runs) ...")
         self.sweep_worker.submit(lambda _t: (name, study.gain_sweep(params, K, index, start, stop, n)))
+
+    def request_comparison(self, runs: list[tuple[str, np.ndarray]]) -> None:
+        """Simulate each labelled gain vector in the current scenario and pin their gaps on the gap plot."""
+        try:
+            reqs = [(label, GuidewayRequest(self.params(), np.asarray(K, float), float(self.initial_gap.value) * 1e-3,
+                                            float(self.t_end.value), str(self.current.value), str(self.scenario.value)))
+                    for label, K in runs]
+        except ValueError as exc:
+            self._sim_failed(str(exc))
+            return
+        self.compare_worker.submit(lambda _t: [(label, run_request(r)) for label, r in reqs])
+
+    def clear_comparison(self) -> None:
+        with self._lock:
+            self.state.compare = []
+        res = self.result
+        if res is not None:
+            self._draw_sim(res)
+
+    def _compare_done(self, out, _seconds: float) -> None:
+        pinned = [(label, COMPARE_COLORS[k % len(COMPARE_COLORS)], r.sim) for k, (label, r) in enumerate(out) if r.sim is not None]
+        with self._lock:
+            self.state.compare = pinned
+        self.gap_plot.set_legend([(plots.BLUE, "gap (current K)", False)] + [(c, esc(label), False) for label, c, _ in pinned])
+        res = self.result
+        if res is not None:
+            self._draw_sim(res)
 
     # -- worker callbacks ----------------------------------------------------------
     def _sim_done(self, res: GuidewayResult, seconds: float) -> None:
@@ -311,7 +370,16 @@ class GuidewayPanel:
                 layers.append(plots.Layer(tx, np.full(tx.size, ref * scale), color=plots.GREY, dash=(4.0, 4.0), width=1.0, label="reference"))
             return plots.compose(layers, x_label="t [s]", x_range=xr)
 
-        self.gap_plot.show(series(sim.gap, plots.MM, plots.BLUE, "gap", ref=z0))
+        gap = series(sim.gap, plots.MM, plots.BLUE, "gap", ref=z0)
+        with self._lock:
+            compare = list(self.state.compare)
+        if compare:
+            layers = list(gap.layers)
+            for label, color, other in compare:
+                tx, ty = plots.decimate(np.asarray(other.t, float), np.asarray(other.gap, float) * plots.MM, DISPLAY_POINTS)
+                layers.insert(0, plots.Layer(tx, ty, color=color, width=1.5, label=label))
+            gap = plots.compose(layers, x_label="t [s]", x_range=xr)
+        self.gap_plot.show(gap)
         self.ze_plot.show(series(sim.z_e, plots.MM, plots.PURPLE, "z_e"))
         self.zg_plot.show(series(sim.z_g, plots.MM, plots.ORANGE, "z_g", ref=g0))
         self.i_plot.show(series(sim.current, 1.0, plots.GREEN, "i"))
@@ -365,6 +433,7 @@ class GuidewayPanel:
     def close(self) -> None:
         self.sim_worker.close()
         self.sweep_worker.close()
+        self.compare_worker.close()
 
 
 def pole_window(*groups: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:

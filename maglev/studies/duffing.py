@@ -202,7 +202,8 @@ def time_sweep(params: DuffingParams, omegas, *, direction: str = "up", settle_p
     for om in w:
         T = 2.0 * math.pi / om
         n = int(settle_periods)
-        t_eval = np.minimum(n * T + np.linspace(0.0, T, samples + 1), (n + 1) * T)  # last sample: the end state (phase 0)
+        # the last sample is the end state (phase 0 again), the start of the next frequency
+        t_eval = np.minimum(n * T + np.linspace(0.0, T, samples + 1), (n + 1) * T)
         sol = solve_ivp(rhs, (0.0, (n + 1) * T), y, args=(om,), t_eval=t_eval, rtol=1e-7, atol=1e-10, method="DOP853")
         if not sol.success or not np.all(np.isfinite(sol.y)) or np.max(np.abs(sol.y[0])) > limit:
             status, msg = Status.DIVERGED, f"|x| left the bounded range (> {limit:g} m) at omega = {om:.4g} rad/s"

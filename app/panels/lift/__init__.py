@@ -15,6 +15,9 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from ...animation import Track
+from .. import help as help_text
+from ..common import help_box
+from ..state import DashboardState
 from .controls import DOF_COLORS, DOF_NAMES, ZC, ZF, LiftControls, LiftRequest, S
 from .curve import CurvePanel, LiftResult, two_branches
 from .export import ExportPanel, curve_csv, curve_json
@@ -40,6 +43,7 @@ class LiftPanel:
                 "`F_L0 + A0 sin(2 pi f t)`, PD-controlled magnet current. Curves by incremental "
                 "harmonic balance with arc-length continuation."
             )
+            self.help = help_box(gui, help_text.LIFT)
             self.controls = LiftControls(gui)
             self.curve = CurvePanel(gui, plot_area, self.controls, flush=flush)
             self.selection = SelectionPanel(gui, plot_area, self.controls, self.curve, on_track=on_track)
@@ -57,6 +61,20 @@ class LiftPanel:
 
     def export_as(self, kind: str) -> tuple[str, bytes] | None:
         return self.export.export_as(kind)
+
+    def state(self) -> DashboardState:
+        """The panel's state for a state file (parameters and numerics)."""
+        r = self.controls.request()
+        return DashboardState("A", r.params, {"force": r.force, "harmonics": r.harmonics, "fmin": r.fmin, "fmax": r.fmax,
+                                              "f_pick": float(self.selection.f_pick.value)})
+
+    def apply_state(self, st: DashboardState) -> None:
+        """Open on a state file's Study A parameters and numerics (one curve trace)."""
+        s = st.settings
+        frange = (s["fmin"], s["fmax"]) if "fmin" in s and "fmax" in s else None
+        if "f_pick" in s:
+            self.selection.f_pick.value = float(s["f_pick"])
+        self.controls.apply(st.params, force=s.get("force"), harmonics=s.get("harmonics"), frange=frange)
 
     def close(self) -> None:
         for part in self._parts:

@@ -114,6 +114,26 @@ class LiftControls:
             self._suspended = False
         self._changed()
 
+    def apply(self, params: LiftParams, *, force: str | None = None, harmonics: int | None = None,
+              frange: tuple[float, float] | None = None) -> None:
+        """Take every parameter from ``params`` (the sliders show kp, kd, C_L, A0) and the numerics; one curve."""
+        if force is not None and force not in FORCE_MODELS:
+            raise ValueError(f"force model must be one of {', '.join(FORCE_MODELS)}, got {force!r}")
+        self._suspended = True
+        try:
+            self.defaults = params
+            for name in PARAMETERS:
+                getattr(self, name).value = float(getattr(params, name))
+            if force is not None:
+                self.force.value = force
+            if harmonics is not None:
+                self.harmonics.value = int(harmonics)
+            if frange is not None:
+                self.frange.value = (float(frange[0]), float(frange[1]))
+        finally:
+            self._suspended = False
+        self._changed()
+
     def _changed(self) -> None:
         if self._suspended:
             return
