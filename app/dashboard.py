@@ -178,7 +178,7 @@ class Session:
     def export_state(self) -> tuple[str, bytes]:
         """Send the active study's state file (TOML); returns what was sent."""
         panel = self.guideway if self.active == STUDY_B else self.lift
-        st = panel.state()
+        st = panel.state_file()
         name, data = f"maglev_state_{st.study}.toml", to_toml(st).encode()
         self._send(name, data)
         self.state_info.content = status_html(f"Sent {name}: open it with <code>maglev dashboard --params {name}</code>.", "ok")

@@ -193,7 +193,7 @@ class GuidewayPanel:
         self.gain_info.content = gains_html(designed, applied, source, widened)
         self.request_simulation()
 
-    def state(self) -> DashboardState:
+    def state_file(self) -> DashboardState:
         """The panel's state for a state file (parameters, gains, scenario)."""
         return DashboardState("B", self.params(), {
             "K": [float(k) for k in self.K], "scenario": str(self.scenario.value), "current": str(self.current.value),

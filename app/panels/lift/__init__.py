@@ -62,7 +62,7 @@ class LiftPanel:
     def export_as(self, kind: str) -> tuple[str, bytes] | None:
         return self.export.export_as(kind)
 
-    def state(self) -> DashboardState:
+    def state_file(self) -> DashboardState:
         """The panel's state for a state file (parameters and numerics)."""
         r = self.controls.request()
         return DashboardState("A", r.params, {"force": r.force, "harmonics": r.harmonics, "fmin": r.fmin, "fmax": r.fmax,

@@ -1,0 +1,193 @@
+"""Teaching features of the dashboard, Python side: lessons, state files, Study B's designed gains.
+
+A real viser server (no browser): setting handle values runs the callbacks,
+the panels compute on their workers and ``wait_idle`` waits. Numbers are
+checked against the library called directly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import viser
+
+from app.panels.duffing import DuffingPanel
+from app.panels.guideway import GAINS, GuidewayPanel
+from app.panels.lessons import LESSONS, LIFT_BASE, LessonsPanel
+from app.panels.lift import LiftPanel
+from app.panels.state import parse, to_toml
+from maglev.errors import ParameterError
+from maglev.models.guideway import PRESETS, GuidewayParams
+from maglev.models.lift import LiftParams
+from maglev.parameters import load_parameter_file, with_overrides
+from maglev.status import Status
+from maglev.studies import guideway as gstudy
+from maglev.studies import lift as lstudy
+
+
+@pytest.fixture(scope="module")
+def server():
+    s = viser.ViserServer(host="127.0.0.1", port=0)
+    yield s
+    s.stop()
+
+
+@pytest.fixture
+def panels(server):
+    gui = server.gui
+    lift = LiftPanel(gui, gui.add_folder("A plots"))
+    guideway = GuidewayPanel(gui, gui.add_folder("B plots"))
+    duffing = DuffingPanel(gui, gui.add_folder("D plots"))
+    opened = []
+    lessons = LessonsPanel(gui, lift=lift, guideway=guideway, duffing=duffing, open_study=opened.append)
+    lift.request_curve()
+    guideway.request_simulation()
+    assert lift.curve.worker.wait_idle(60) and guideway.sim_worker.wait_idle(60)
+    yield lift, guideway, duffing, lessons, opened
+    for p in (lift, guideway, duffing):
+        p.close()
+        p.folder.remove()
+
+
+def _lesson(title: str):
+    return next(lesson for lesson in LESSONS if lesson.title == title)
+
+
+def test_every_lesson_has_a_caption_of_two_to_four_sentences():
+    assert len(LESSONS) >= 7 and len({lesson.title for lesson in LESSONS}) == len(LESSONS)
+    for lesson in LESSONS:
+        n = lesson.caption.count(". ") + lesson.caption.endswith(".")
+        assert 2 <= n <= 4, (lesson.title, n)
+        assert lesson.study in ("A", "B", "duffing")
+
+
+def test_the_kp_lesson_sets_every_slider_and_pins_labelled_curves(panels):
+    lift, _g, _d, lessons, opened = panels
+    lift.controls.kd.value = 90.0  # the lesson must not inherit this
+    assert lift.curve.worker.wait_idle(60)
+    lesson = _lesson("kp family at 5 kN")
+    lessons.open(lesson)
+    assert lift.curve.worker.wait_idle(60) and lift.curve.family_worker.wait_idle(180)
+    assert opened[-1] == "A"
+    values = {**LIFT_BASE, **lesson.sliders}
+    assert {n: getattr(lift.controls, n).value for n in values} == values
+    pins = lift.curve.state.pins
+    assert [p.label for p in pins] == [f"kp = {v:g}" for v in lesson.family[1]]
+    # each pin is the library's curve for that kp at the lesson's other values
+    direct = lstudy.frequency_response(LiftParams().replace(**{**values, "kp": 700.0}), 0.2, 30.0)
+    np.testing.assert_allclose(pins[0].curve.amplitude1, direct.amplitude1, rtol=1e-9, atol=1e-12)
+    legend = lift.curve.amp_plot.legend.content
+    assert all(p.label in legend for p in pins) and len({p.color for p in pins}) == len(pins)
+    assert "(opened)" in lessons.caption.content
+
+
+def test_the_pole_zero_lesson_runs_the_designed_gain_not_a_clipped_one(panels):
+    _l, guideway, _d, lessons, opened = panels
+    lessons.open(_lesson("pole-zero cancellation"))
+    assert guideway.sim_worker.wait_idle(60) and guideway.compare_worker.wait_idle(60)
+    assert opened[-1] == "B"
+    design = gstudy.cancel_zeros(GuidewayParams(), PRESETS["K3"])
+    np.testing.assert_allclose(guideway.K, np.round(design.K, 1))
+    assert guideway.K[0] == pytest.approx(12753.3) and guideway.gains["f1"].max >= guideway.K[0]
+    np.testing.assert_allclose(guideway.result.request.K, guideway.K)  # the run uses what the sliders show
+    assert "widened for f1" in guideway.gain_info.content
+    assert [label for label, _c, _s in guideway.state.compare] == ["K3"]
+    labels = [s["label"] for s in guideway.gap_plot.last.series[1:]]
+    assert "K3" in labels
+
+
+def test_lqr_with_a_small_R_widens_the_slider_and_R_le_0_is_refused(panels):
+    _l, guideway, *_ = panels
+    guideway.r.value = 1e-4
+    guideway.design_lqr()
+    assert guideway.sim_worker.wait_idle(60)
+    direct = gstudy.lqr_design(GuidewayParams(), np.diag([1e5, 1.0, 1e5, 1.0]), 1e-4)
+    np.testing.assert_allclose(guideway.K, np.round(direct.K, 1))
+    assert guideway.K[2] < gstudy.GAIN_RANGES["f3"][0]  # outside the usual range: widened, not clipped
+    before = guideway.K.copy()
+    for r in (-1.0, 0.0):
+        guideway.r.value = r
+        guideway.design_lqr()
+        assert "refused" in guideway.lqr_info.content and "maglev-error" in guideway.lqr_info.content
+        np.testing.assert_array_equal(guideway.K, before)
+    guideway.r.value = 1e-2
+    guideway.q4.value = -1.0  # an indefinite Q
+    guideway.design_lqr()
+    assert "refused" in guideway.lqr_info.content
+    np.testing.assert_array_equal(guideway.K, before)
+
+
+@pytest.mark.parametrize("scenario", ["step", "disturbance"])
+def test_the_cli_scenarios_run_in_the_panel(panels, scenario):
+    _l, guideway, *_ = panels
+    guideway.scenario.value = scenario
+    assert guideway.sim_worker.wait_idle(60)
+    res = guideway.result
+    assert res.request.scenario == scenario
+    direct = gstudy.simulate(GuidewayParams(), guideway.K, scenario=scenario, t_end=float(guideway.t_end.value))
+    np.testing.assert_allclose(res.sim.gap, direct.gap, rtol=1e-9, atol=1e-12)
+    assert res.status is direct.status
+
+
+def test_gain_labels_carry_units():
+    for name in GAINS:
+        assert gstudy.GAIN_UNITS[name].replace("*", "·") in f"{name} [{gstudy.GAIN_UNITS[name].replace('*', '·')}]"
+
+
+def test_state_file_round_trip_gives_the_same_curve(panels, tmp_path):
+    lift, *_ = panels
+    lift.controls.set_values(kp=3000.0, kd=55.0, C_L=0.4, A0=7000.0)
+    assert lift.curve.worker.wait_idle(60)
+    text = to_toml(lift.state_file())
+    first = lift.curve.result.curve
+    lift.controls.set_values(kp=1000.0)
+    assert lift.curve.worker.wait_idle(60)
+    lift.apply_state(parse(text))
+    assert lift.curve.worker.wait_idle(60)
+    np.testing.assert_allclose(lift.curve.result.curve.amplitude1, first.amplitude1, rtol=1e-12)
+    # the same file is a valid --params file for the CLI
+    path = tmp_path / "state.toml"
+    path.write_text(text)
+    p = with_overrides(LiftParams(), load_parameter_file(path))
+    assert (p.kp, p.kd, p.C_L, p.A0) == (3000.0, 55.0, 0.4, 7000.0)
+
+
+def test_guideway_state_round_trip_keeps_gains_and_scenario(panels):
+    _l, guideway, *_ = panels
+    guideway.apply_preset("K2")
+    guideway.scenario.value = "step"
+    assert guideway.sim_worker.wait_idle(60)
+    st = parse(to_toml(guideway.state_file()))
+    assert st.study == "B" and st.settings["scenario"] == "step"
+    guideway.apply_preset("K")
+    guideway.scenario.value = "liftoff"
+    assert guideway.sim_worker.wait_idle(60)
+    guideway.apply_state(st)
+    assert guideway.sim_worker.wait_idle(60)
+    np.testing.assert_allclose(guideway.K, np.round(PRESETS["K2"], 1))
+    assert guideway.result.request.scenario == "step"
+
+
+def test_a_bad_state_file_is_a_parameter_error():
+    with pytest.raises(ParameterError):
+        parse("kp = -5\n")
+    with pytest.raises(ParameterError):
+        parse("nonsense = 1\n")
+    with pytest.raises(ParameterError):
+        parse("kp = [\n")
+
+
+def test_duffing_lesson_sweeps_up_and_down_and_jumps(panels):
+    _l, _g, duffing, lessons, opened = panels
+    lessons.open(_lesson("the jump at a softening fold"))
+    assert duffing.worker.wait_idle(60) and duffing.sweep_worker.wait_idle(300)
+    assert opened[-1] == "duffing"
+    assert duffing.curve.status is Status.COMPLETE and len(duffing.curve.folds) == 2
+    up, down = duffing.sweeps
+    assert up.status is Status.COMPLETE and down.status is Status.COMPLETE
+    # between the folds the two sweeps sit on different branches: hysteresis
+    lo, hi = sorted(f.value for f in duffing.curve.folds)
+    inside = (up.omega > lo + 0.03) & (up.omega < hi - 0.03)
+    assert inside.any()
+    a_down = np.interp(up.omega[inside], np.sort(down.omega), down.amplitude1[np.argsort(down.omega)])
+    assert np.all(np.abs(up.amplitude1[inside] - a_down) > 0.2 * up.amplitude1[inside])
