@@ -164,7 +164,6 @@ class Session:
     def open(self, which: str) -> None:
         """Show one study's panel; the 3D scene follows it (Study A's scene stays for the Duffing panel)."""
         self.active = which
-        self.study.value = which
         for label, panel in self.panels.items():
             panel.folder.visible = label == which
         self._show_plots()

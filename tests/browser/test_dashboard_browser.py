@@ -50,11 +50,11 @@ def test_a_study_B_preset_changes_the_time_plots_and_an_unstable_gain_warns(page
     page.get_by_role("button", name="K3", exact=True).click()
     after = B.wait_for_plot(page, GAP, min_points=100, differs_from=before["checksum"])
     assert after["checksum"] != before["checksum"]
-    f3 = float(B.slider(page, "f3").get_attribute("aria-valuenow"))
+    f3 = float(B.slider(page, "f3 [A/m]").get_attribute("aria-valuenow"))
     assert f3 == pytest.approx(round(PRESETS["K3"][2], 1))
     # an unstable gain vector: the warning in words, the pole map, no blown-up plot
-    B.slider(page, "f3").focus()
-    B.slider(page, "f3").press("End")  # the range's maximum, f3 = +900: positive feedback on z_e
+    B.slider(page, "f3 [A/m]").focus()
+    B.slider(page, "f3 [A/m]").press("End")  # the range's maximum, f3 = +900: positive feedback on z_e
     warning = page.get_by_text("Unstable gain vector")
     warning.wait_for(timeout=20000)
     assert warning.is_visible()
