@@ -30,7 +30,9 @@ class PlotWidget:
     ``version`` counts redraws (tests and the benchmark read it).
     """
 
-    def __init__(self, gui, title: str, x_label: str, y_label: str, *, aspect: float = 1.7, legend: Sequence[tuple[str, str, bool]] = (), log_x: bool = False) -> None:
+    def __init__(self, gui, title: str, x_label: str, y_label: str, *, aspect: float = 1.7, legend: Sequence[tuple[str, str, bool]] = (), log_x: bool = False,
+                 placeholder: str | None = None) -> None:
+        """``placeholder`` (HTML) says what to press; it stands in for the chart until the first data arrive."""
         self.log_x = log_x
         self.log_y = False  #: logarithmic y axis (the data must be positive: see ``plots.log_range``)
         self.title = title
@@ -52,7 +54,9 @@ class PlotWidget:
             legend={"show": False},
             cursor={"drag": {"x": False, "y": False}},
             padding=(12, 24, 0, 0),  # room for the top tick label
+            visible=placeholder is None,
         )
+        self.placeholder = gui.add_html(status_html(f"<b>{esc(title)}</b>: {placeholder}")) if placeholder else None
 
     def set_x_label(self, label: str) -> None:
         """Change the x-axis label (sent only when it changed)."""
@@ -92,6 +96,10 @@ class PlotWidget:
             h.scales = scales
             self._sent_scales = scales
         h.data = pd.data
+        if self.placeholder is not None:  # the first data replace the hint
+            self.placeholder.visible = False
+            self.placeholder = None
+            h.visible = True
         if title is not None and title != h.title:
             h.title = title
         self.last = pd

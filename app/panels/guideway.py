@@ -158,6 +158,7 @@ class GuidewayPanel:
         with gui.add_folder("Index sweep (stable gains only)", expand_by_default=True):
             self.sweep_plot = PlotWidget(
                 gui, "Indices against the gain (stable gains only)", "f1", "index [mm·s]", aspect=1.6,
+                placeholder="open <i>Index sweep against one gain</i>, choose a gain and press <b>Sweep</b>.",
                 legend=[(plots.BLUE, "alpha (gap)", False), (plots.PURPLE, "beta (magnet)", False), (plots.ORANGE, "gamma (beam)", False)],
             )
 

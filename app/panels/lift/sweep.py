@@ -30,8 +30,9 @@ class SweepPanel:
             self.button = gui.add_button("Trace parameter curve")
             self.info = gui.add_html("")
         with plot_area, gui.add_folder("Parameter curves (Figs. 11-14)", expand_by_default=True):
-            self.offset_plot = PlotWidget(gui, "Offset a0 against the parameter", "C_L", "a0 [mm]")
-            self.amp_plot = PlotWidget(gui, "Amplitude against the parameter", "C_L", "amplitude [mm]")
+            hint = "choose a parameter under <i>Parameter curves at fixed f</i> and press <b>Trace parameter curve</b>."
+            self.offset_plot = PlotWidget(gui, "Offset a0 against the parameter", "C_L", "a0 [mm]", placeholder=hint)
+            self.amp_plot = PlotWidget(gui, "Amplitude against the parameter", "C_L", "amplitude [mm]", placeholder=hint)
         self.worker = LatestWorker("lift-sweep", self._done, self._failed, self._progress)
         self.button.on_click(lambda _e: self.request())
         self.name.on_update(lambda _e: self._name_changed())
