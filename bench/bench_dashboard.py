@@ -6,8 +6,9 @@ the ``keydown`` event to the first animation frame after the chart received
 new data (the request went to the server, the worker computed, the new data
 came back and uPlot drew it). The baseline, run in the same process, is the
 engine call alone for the same parameters; the report gives the median
-latency, its ratio to the baseline and the targets of issue 4 (Study A
-<= 300 ms median with default settings, Study B simulation <= 200 ms).
+and 90th-percentile latency, their ratio to the baseline and the targets
+(Study A from the opening state: median <= 200 ms, p90 <= 350 ms; Study B
+lift-off simulation: median <= 150 ms).
 
     python bench/bench_dashboard.py [--n 15] [--autoplay] [--json out.json]
 
@@ -31,10 +32,12 @@ from maglev.models.guideway import GuidewayParams  # noqa: E402
 from maglev.models.lift import LiftParams  # noqa: E402
 from maglev.studies import guideway as gstudy  # noqa: E402
 from maglev.studies import lift as lstudy  # noqa: E402
+from app.panels.lift.controls import OPENING  # noqa: E402
 from tests.support import browser as B  # noqa: E402
 
-TARGET_A_MS = 300.0
-TARGET_B_MS = 200.0
+TARGET_A_MS = 200.0
+TARGET_A_P90_MS = 350.0
+TARGET_B_MS = 150.0
 
 _ARM = """
 (title) => {
@@ -77,7 +80,7 @@ def measure(page, slider_label: str, plot_title: str, n: int, settle) -> list[fl
 
 
 def baseline_lift(n: int) -> list[float]:
-    p = LiftParams()
+    p = LiftParams().replace(**OPENING)  # the dashboard's opening state
     out = []
     for i in range(n):
         kp = p.kp + (50.0 if i % 2 == 0 else 0.0)
@@ -101,18 +104,20 @@ def baseline_guideway(n: int, K) -> list[float]:
     return out
 
 
-def summary(name: str, ui: list[float], base: list[float], target: float) -> dict:
+def summary(name: str, ui: list[float], base: list[float], target: float, target_p90: float | None = None) -> dict:
     med, base_med = statistics.median(ui), statistics.median(base)
     q = sorted(ui)
+    p90 = q[min(len(q) - 1, int(0.9 * len(q)))]
     return {
         "case": name,
         "n": len(ui),
         "median_ms": round(med, 1),
-        "p90_ms": round(q[min(len(q) - 1, int(0.9 * len(q)))], 1),
+        "p90_ms": round(p90, 1),
         "baseline_engine_median_ms": round(base_med, 1),
         "ratio_to_engine": round(med / base_med, 2) if base_med > 0 else None,
         "target_ms": target,
-        "meets_target": med <= target,
+        "target_p90_ms": target_p90,
+        "meets_target": med <= target and (target_p90 is None or p90 <= target_p90),
     }
 
 
@@ -141,11 +146,11 @@ def main(argv: list[str] | None = None) -> int:
         ui_a = measure(page, "kp [A/m]", "First-harmonic amplitude", args.n, idle_a)
         idle_a()
         base_a = baseline_lift(args.n)
-        results.append(summary("Study A: kp step -> amplitude-frequency curve redrawn", ui_a, base_a, TARGET_A_MS))
+        results.append(summary("Study A: kp step -> amplitude-frequency curve redrawn", ui_a, base_a, TARGET_A_MS, TARGET_A_P90_MS))
 
         page.get_by_role("button", name="B - Guideway").click()
         B.wait_for_plot(page, "Air gap", min_points=100)
-        ui_b = measure(page, "f1", "Air gap", args.n, idle_b)
+        ui_b = measure(page, "f1 [A/m]", "Air gap", args.n, idle_b)
         idle_b()
         base_b = baseline_guideway(args.n, session.guideway.K)
         results.append(summary("Study B: f1 step -> lift-off simulation redrawn", ui_b, base_b, TARGET_B_MS))
@@ -156,6 +161,7 @@ def main(argv: list[str] | None = None) -> int:
         print(
             f"[{flag}] {r['case']}: median {r['median_ms']:.0f} ms (p90 {r['p90_ms']:.0f} ms, n={r['n']}), "
             f"engine alone {r['baseline_engine_median_ms']:.0f} ms -> x{r['ratio_to_engine']}; target <= {r['target_ms']:.0f} ms"
+            + (f" (p90 <= {r['target_p90_ms']:.0f} ms)" if r["target_p90_ms"] else "")
         )
     if args.json:
         Path(args.json).write_text(json.dumps({"autoplay": args.autoplay, "results": results}, indent=2) + "\n")

@@ -185,8 +185,9 @@ class GuidewayPanel:
                 h = self.gains[name]
                 v = float(applied[j])
                 if v < h.min or v > h.max:
-                    span = float(h.max - h.min)
-                    h.min, h.max = min(float(h.min), v - 0.05 * span), max(float(h.max), v + 0.05 * span)
+                    pad = 0.05 * float(h.max - h.min)  # a little room beyond the designed value, in whole hundreds
+                    h.min = min(float(h.min), 100.0 * np.floor((v - pad) / 100.0))
+                    h.max = max(float(h.max), 100.0 * np.ceil((v + pad) / 100.0))
                     widened.append(name)
                 h.value = v
         finally:
@@ -444,8 +445,12 @@ def pole_window(*groups: np.ndarray) -> tuple[tuple[float, float], tuple[float, 
     re = np.append(pts.real, 0.0)
     lo, hi = float(re.min()), float(re.max())
     pad = 0.12 * max(hi - lo, 1.0)
-    ymax = 1.25 * max(float(np.max(np.abs(pts.imag))) if pts.size else 1.0, 1.0)
-    return (lo - pad, hi + pad), (-ymax, ymax)
+    ymax = 1.2 * max(float(np.max(np.abs(pts.imag))) if pts.size else 1.0, 1.0)
+    # rounded out to a 1-2-5 step: a small gain change keeps the axes (a changed range rebuilds the chart)
+    sx, sy = plots.nice_step(hi - lo + 2 * pad), plots.nice_step(2 * ymax)
+    x = (float(np.floor((lo - pad) / sx) * sx), float(np.ceil((hi + pad) / sx) * sx))
+    y = float(np.ceil(ymax / sy) * sy)
+    return x, (-y, y)
 
 
 def scenario_text(req: GuidewayRequest) -> str:
