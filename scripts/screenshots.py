@@ -1,12 +1,14 @@
-"""Screenshots of both dashboard panels for the README, taken in headless Chromium.
+"""Screenshots of the dashboard for the README, taken in headless Chromium.
 
     python scripts/screenshots.py [--out docs/screenshots]
 
-Starts the dashboard on a free port, opens it, sets a few controls through
-the client's session (the same handles the GUI drives) and saves
-``study_a.png`` (a kp family: the default curve pinned as a grey reference
-under the curve for a smaller kp, with the periodic solution at 1 Hz) and
-``study_b.png`` (preset K1 lift-off run, pole map, the 3D scene mid-run).
+Starts the dashboard on a free port, opens it, drives the client's session
+(the same handles the GUI drives) and saves:
+
+- ``study_a.png``: Study A's opening state (A0 = 5 kN) with the picked orbit at 1 Hz marked;
+- ``lesson.png``: the lesson "kp family at 5 kN" (four labelled, coloured pins and its caption);
+- ``study_b.png``: the lesson "pole-zero cancellation" (K3 pinned against the cancelled design);
+- ``closeup_3d.png``: the 3D scene full-screen, the camera close to the vehicle.
 """
 
 from __future__ import annotations
@@ -21,11 +23,47 @@ sys.path.insert(0, str(ROOT))
 from tests.support import browser as B  # noqa: E402
 
 HIDE_NOTICES = ".mantine-Notifications-root { display: none !important; }"
+NAMES = ("study_a.png", "lesson.png", "study_b.png", "closeup_3d.png")
 
 
-def settle(page, worker) -> None:
-    worker.wait_idle(120)
-    page.wait_for_timeout(1200)
+def settle(page, *workers) -> None:
+    for w in workers:
+        w.wait_idle(180)
+    page.wait_for_timeout(1500)
+
+
+def lesson(session, title: str):
+    from app.panels.lessons import LESSONS
+
+    session.lessons.menu.value = title
+    session.lessons.open(next(les for les in LESSONS if les.title == title))
+
+
+def shoot(page, session, out: Path) -> None:
+    lift, gw = session.lift, session.guideway
+    settle(page, lift.curve.worker, lift.selection.pick_worker)
+    page.screenshot(path=str(out / "study_a.png"))
+
+    lesson(session, "kp family at 5 kN")
+    settle(page, lift.curve.worker, lift.curve.family_worker, lift.selection.pick_worker)
+    page.screenshot(path=str(out / "lesson.png"))
+
+    lesson(session, "pole-zero cancellation")
+    settle(page, gw.sim_worker, gw.compare_worker)
+    page.mouse.move(700, 700)  # no tooltip in the picture
+    page.wait_for_timeout(800)
+    page.screenshot(path=str(out / "study_b.png"))
+
+    session.open(session.active)  # the scene of the active study
+    session.full_3d.value = True
+    cam = session.client.camera
+    from maglev import geometry as geo
+
+    cam.position = (geo.SPAN / 2 + 4.0, -9.0, 2.5)
+    cam.look_at = (geo.SPAN / 2, 0.0, 0.3)
+    page.wait_for_timeout(2500)
+    page.screenshot(path=str(out / "closeup_3d.png"))
+    session.full_3d.value = False
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -40,31 +78,9 @@ def main(argv: list[str] | None = None) -> int:
         browser = B.launch(pw)
         page = B.open_dashboard(browser, f"http://127.0.0.1:{dash.port}")
         page.add_style_tag(content=HIDE_NOTICES)
-        session = next(iter(dash.sessions.values()))
-        lift = session.lift
-
-        # Study A: pin the default curve, then lower kp (the paper's figures are such families)
-        settle(page, lift.curve.worker)
-        lift.curve.pin_curve("Pin curve")
-        lift.controls.set_values(kp=float(lift.controls.kp.value) - 500.0)
-        settle(page, lift.curve.worker)
-        lift.selection.f_pick.value = 1.0
-        session.animator.time.value = 0.25 * session.animator.time.max
-        page.wait_for_timeout(1500)
-        page.screenshot(path=str(out / "study_a.png"))
-
-        # Study B: preset K1, the scene stopped mid-run so the beam is bent
-        page.get_by_role("button", name="B - Guideway").click()
-        gw = session.guideway
-        gw.apply_preset("K1")
-        settle(page, gw.sim_worker)
-        session.animator.exaggeration.value = 200.0  # makes the beam's first-mode bending visible
-        session.animator.time.value = 0.37
-        page.mouse.move(760, 700)  # no tooltip in the picture
-        page.wait_for_timeout(1500)
-        page.screenshot(path=str(out / "study_b.png"))
+        shoot(page, next(iter(dash.sessions.values())), out)
         browser.close()
-    for name in ("study_a.png", "study_b.png"):
+    for name in NAMES:
         print(out / name)
     return 0
 

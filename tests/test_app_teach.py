@@ -191,3 +191,17 @@ def test_duffing_lesson_sweeps_up_and_down_and_jumps(panels):
     assert inside.any()
     a_down = np.interp(up.omega[inside], np.sort(down.omega), down.amplitude1[np.argsort(down.omega)])
     assert np.all(np.abs(up.amplitude1[inside] - a_down) > 0.2 * up.amplitude1[inside])
+
+
+@pytest.mark.parametrize("preset", ["K", "K3"])
+def test_the_pole_map_keeps_every_pole_and_zero_inside_its_axes(panels, preset):
+    _l, guideway, *_ = panels
+    guideway.apply_preset(preset)
+    assert guideway.sim_worker.wait_idle(60)
+    pd = guideway.pole_plot.last
+    res = guideway.last_loop
+    pts = np.concatenate([res.loop.poles, res.loop.zeros, res.open_poles])
+    (x0, x1), (y0, y1) = pd.x_range, pd.y_range
+    margin_x, margin_y = 0.02 * (x1 - x0), 0.02 * (y1 - y0)  # a marker's radius
+    assert np.all((pts.real > x0 + margin_x) & (pts.real < x1 - margin_x))
+    assert np.all((pts.imag > y0 + margin_y) & (pts.imag < y1 - margin_y))
