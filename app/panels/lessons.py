@@ -43,23 +43,25 @@ class Lesson:
 LESSONS: tuple[Lesson, ...] = (
     Lesson("kp family at 5 kN", "A",
            "Four proportional gains at the same 5 kN lift. A larger kp stiffens the magnet's "
-           "suspension: the magnet's resonant amplitude falls and the resonance moves up. "
-           "Compare the pinned curves' peaks (each is labelled with its kp).",
+           "suspension: its resonant amplitude falls from about 2 mm (kp = 700) to 0.1 mm (kp = 7000), "
+           "while the peak stays at the car body's mode near 1 Hz. Each pinned curve is labelled with its kp.",
            sliders={"kp": 2000.0}, family=("kp", (700.0, 2000.0, 4000.0, 7000.0))),
     Lesson("kd as a compromise", "A",
-           "Three derivative gains. More kd damps the resonance peak, but it also raises the "
-           "response above resonance (the damper transmits the fast lift). kd around 40-70 is "
-           "the compromise the paper recommends.",
-           sliders={"kd": 40.0}, family=("kd", (10.0, 40.0, 70.0))),
+           "Three derivative gains under upward lift (C_L = 1.6). More kd lowers the magnet's amplitude "
+           "at every frequency, most above the resonance. But look at the offset chart: it also slightly deepens "
+           "the negative offset, the vibration centre moving towards the rail. The paper calls kd = 70 "
+           "the best compromise; here the best depends on how the two are weighed.",
+           sliders={"C_L": 1.6}, family=("kd", (10.0, 40.0, 70.0))),
     Lesson("the offset's sign switch", "A",
            "Look at the offset chart (a0). Below kp = 3 I0/delta0 (about 1560 A/m) the magnet's "
            "vibration centre moves to a larger gap (positive a0), above it to a smaller one: the "
            "quadratic term of the magnet force changes sign there.",
            family=("kp", (700.0, 1200.0, 2000.0, 4000.0))),
     Lesson("C_L from -1.6 to 1.6", "A",
-           "The lift coefficient from downforce (-1.6) to strong upward lift (+1.6). Upward lift "
-           "unloads the magnet: it needs less current and its stiffness changes, which moves the "
-           "offset. The parameter curves at 2 Hz show the offset and amplitude against C_L.",
+           "The lift coefficient from downforce (-1.6) to strong upward lift (+1.6). Upward lift unloads "
+           "the magnet, which then runs on less current and is less stiff: the resonant amplitude grows "
+           "(about 0.38 mm at -1.6, 0.62 mm at +1.6) and the offset deepens. The parameter curves at 2 Hz "
+           "show offset and amplitude against C_L.",
            family=("C_L", (-1.6, 0.0, 1.6)), sweep=("C_L", -1.6, 1.6, 2.0)),
     Lesson("paper: A0 = 25 kN", "A",
            "The paper's own forcing, 25 kN. Near the car-body resonance (about 1 Hz) the coil "
