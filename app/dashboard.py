@@ -134,6 +134,7 @@ class Session:
             self.state_export = gui.add_button("Export state (TOML)", hint="the active study's parameters and settings; maglev dashboard --params FILE opens on it")
             self.state_import = gui.add_upload_button("Import state", mime_type=".toml,.json", hint="a file written by Export state, or a plain --params file")
             self.state_info = gui.add_html("")
+            gui.add_markdown("Tip: **«** and **»** at the top of the side panels collapse them, so the 3D view gets the width.")
         self.presentation.on_update(lambda _e: self._restyle())
         self.full_3d.on_update(lambda _e: self._show_plots())
         self.state_export.on_click(lambda _e: self.export_state())

@@ -81,6 +81,7 @@ class CurvePanel:
         self._flush = flush or (lambda: None)
         self._listeners: list[Callable[[LiftResult], None]] = []
         self._family_listeners: list[Callable[[list[Pin]], None]] = []
+        self._marker_source: Callable[[LiftResult], tuple[float, float, float] | None] | None = None
         with controls.display_folder:
             self.pin = gui.add_button_group("reference curves", ("Pin curve", "Clear pins"), hint="keep the current curve as a labelled reference (labelled by what differs)")
             self.vary = gui.add_dropdown("pin and vary", tuple(FAMILY_VALUES), initial_value="kp", hint="pin a family: the current curve with this slider stepped through the values below")
@@ -133,9 +134,12 @@ class CurvePanel:
     # -- worker callbacks (worker thread) --------------------------------------------
     def _done(self, result: LiftResult, seconds: float) -> None:
         result.seconds = seconds
+        marker = self._marker_source(result) if self._marker_source is not None else None
         with self._lock:
             self.state.result = result
             self.state.error = None
+            if marker is not None:  # drawn with the new curve: no second redraw for it
+                self.state.marker = marker
         self.status.content = status_html(*summary(result.curve, seconds))
         self.redraw()
         self._flush()  # the curves go out first; the listeners' details follow
@@ -208,6 +212,10 @@ class CurvePanel:
     def on_family(self, callback: Callable[[list[Pin]], None]) -> None:
         """Call ``callback(pins)`` after a family was pinned (worker thread)."""
         self._family_listeners.append(callback)
+
+    def marker_source(self, source: Callable[[LiftResult], tuple[float, float, float] | None]) -> None:
+        """``source(result)`` gives the marker to draw with each new curve (the selection's nearest point)."""
+        self._marker_source = source
 
     def set_marker(self, marker: tuple[float, float, float] | None) -> None:
         """Mark the picked solution ``(f, amplitude of s, a0 of s)`` on both charts (``None``: no marker)."""

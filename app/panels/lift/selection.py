@@ -75,6 +75,7 @@ class SelectionPanel:
         self.worker = LatestWorker("lift-check", self._check_done, self._check_failed)
         self.pick_worker = LatestWorker("lift-pick", self._pick_done, lambda _m: None)
         curve.on_curve(self._curve_changed)
+        curve.marker_source(self._nearest_marker)
         controls.on_display(self.redraw)
         self.f_pick.on_update(lambda _e: self.select(float(self.f_pick.value)))
         self.check_button.on_click(lambda _e: self.request_check())
@@ -93,6 +94,14 @@ class SelectionPanel:
     def _curve_changed(self, result: LiftResult) -> None:
         assign(self.f_pick, min=float(result.request.fmin), max=float(result.request.fmax))
         self.select(float(self.f_pick.value))
+
+    def _nearest_marker(self, result: LiftResult) -> tuple[float, float, float] | None:
+        """The marker of the new curve's point nearest to the picked frequency (before it is solved exactly)."""
+        if len(result.curve.values) == 0:
+            return None
+        f = min(max(float(self.f_pick.value), result.request.fmin), result.request.fmax)
+        near = result.curve.points[plots.nearest_point(result.curve, f)]
+        return (float(near.f), float(near.amplitude[S][0]), float(near.a0[S]))
 
     def select(self, f: float) -> None:
         """Show the curve point nearest to ``f`` [Hz] now, then the orbit solved at exactly ``f``."""
