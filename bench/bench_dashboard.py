@@ -28,11 +28,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
+from app.panels.lift.controls import OPENING  # noqa: E402
 from maglev.models.guideway import GuidewayParams  # noqa: E402
 from maglev.models.lift import LiftParams  # noqa: E402
 from maglev.studies import guideway as gstudy  # noqa: E402
 from maglev.studies import lift as lstudy  # noqa: E402
-from app.panels.lift.controls import OPENING  # noqa: E402
 from tests.support import browser as B  # noqa: E402
 
 TARGET_A_MS = 200.0

@@ -20,7 +20,8 @@ def test_dashboard_lift_csv_is_byte_identical_to_the_cli(tmp_path):
     finally:
         server.stop()
     out = tmp_path / "cli.csv"
-    rc = cli_main(["lift", "frc", "--set", "kp=1500", "--set", "kd=40", "--set", "C_L=0", "--set", "A0=5000",
-                   "--csv", str(out)])
+    rc = cli_main(
+        ["lift", "frc", "--set", "kp=1500", "--set", "kd=40", "--set", "C_L=0", "--set", "A0=5000", "--csv", str(out)]
+    )
     assert rc == 0 and name == "lift_curve.csv"
     assert data == out.read_bytes()

@@ -49,15 +49,39 @@ class DuffingPanel:
             help_box(gui, HELP)
             d = self.defaults
             self.c = gui.add_slider("c [N·s/m]", min=0.01, max=0.3, step=0.01, initial_value=float(d.c), hint="damping")
-            self.k3 = gui.add_slider("k3 [N/m^3]", min=-0.3, max=2.0, step=0.01, initial_value=float(d.k3), hint="cubic stiffness: > 0 hardening, < 0 softening")
-            self.F = gui.add_slider("F [N]", min=0.01, max=0.3, step=0.01, initial_value=float(d.F), hint="forcing amplitude")
+            self.k3 = gui.add_slider(
+                "k3 [N/m^3]",
+                min=-0.3,
+                max=2.0,
+                step=0.01,
+                initial_value=float(d.k3),
+                hint="cubic stiffness: > 0 hardening, < 0 softening",
+            )
+            self.F = gui.add_slider(
+                "F [N]", min=0.01, max=0.3, step=0.01, initial_value=float(d.F), hint="forcing amplitude"
+            )
             self.wrange = gui.add_multi_slider("w range [rad/s]", min=0.2, max=4.0, step=0.05, initial_value=(0.5, 3.0))
-            self.sweep_button = gui.add_button("Sweep up and down by time integration", hint="slow sweeps drawn over the curve (a few seconds)")
+            self.sweep_button = gui.add_button(
+                "Sweep up and down by time integration", hint="slow sweeps drawn over the curve (a few seconds)"
+            )
             self.status = gui.add_html(status_html("Tracing the curve ..."))
-            self.sweep_info = gui.add_html(status_html("Press <b>Sweep up and down by time integration</b> to see the jump.", "info"))
+            self.sweep_info = gui.add_html(
+                status_html("Press <b>Sweep up and down by time integration</b> to see the jump.", "info")
+            )
         with plot_area:
-            self.plot = PlotWidget(gui, "Duffing: first-harmonic amplitude", "w [rad/s]", "amplitude [m]", aspect=1.5,
-                                   legend=[(plots.BLUE, "stable", False), (plots.RED, "unstable", True), (UP, "sweep up", False), (DOWN, "sweep down", False)])
+            self.plot = PlotWidget(
+                gui,
+                "Duffing: first-harmonic amplitude",
+                "w [rad/s]",
+                "amplitude [m]",
+                aspect=1.5,
+                legend=[
+                    (plots.BLUE, "stable", False),
+                    (plots.RED, "unstable", True),
+                    (UP, "sweep up", False),
+                    (DOWN, "sweep down", False),
+                ],
+            )
         self.worker = LatestWorker("duffing-curve", self._done, self._failed)
         self.sweep_worker = LatestWorker("duffing-sweep", self._sweep_done, self._sweep_failed)
         for h in (self.c, self.k3, self.F, self.wrange):
@@ -89,7 +113,9 @@ class DuffingPanel:
         lo, hi = (float(v) for v in self.wrange.value)
         w = np.linspace(lo, hi, SWEEP_POINTS)
         self.sweep_info.content = status_html(f"Integrating {2 * SWEEP_POINTS} frequencies, up then down ...")
-        self.sweep_worker.submit(lambda _t: [study.time_sweep(p, w, direction=d, settle_periods=30) for d in ("up", "down")])
+        self.sweep_worker.submit(
+            lambda _t: [study.time_sweep(p, w, direction=d, settle_periods=30) for d in ("up", "down")]
+        )
 
     def _done(self, curve: study.DuffingCurve, seconds: float) -> None:
         with self._lock:
@@ -97,7 +123,10 @@ class DuffingPanel:
         n, folds = len(curve.points), len(curve.folds)
         text = f"{n} points, {folds} fold{'s' if folds != 1 else ''} in {seconds * 1e3:.0f} ms."
         ok = succeeded(curve)
-        self.status.content = status_html(("<b>Complete.</b> " if ok else f"<b>{esc(curve.status.value)}:</b> {esc(curve.message)} ") + text, "ok" if ok else "warn")
+        self.status.content = status_html(
+            ("<b>Complete.</b> " if ok else f"<b>{esc(curve.status.value)}:</b> {esc(curve.message)} ") + text,
+            "ok" if ok else "warn",
+        )
         self.redraw()
 
     def _failed(self, message: str) -> None:
@@ -122,12 +151,33 @@ class DuffingPanel:
         if curve is None or not curve.points:
             return
         stable = np.asarray([True if s is None else bool(s) for s in curve.stable])
-        layers = plots.branch_layers(curve.omega, curve.amplitude1, stable, color=plots.BLUE, unstable_color=plots.RED, label="harmonic balance")
+        layers = plots.branch_layers(
+            curve.omega, curve.amplitude1, stable, color=plots.BLUE, unstable_color=plots.RED, label="harmonic balance"
+        )
         for fd in curve.folds:
-            layers.append(plots.Layer([fd.value], [curve.amplitude1[fd.index]], color=plots.DARK, markers=True, marker_size=9.0, hollow=True, label="fold"))
+            layers.append(
+                plots.Layer(
+                    [fd.value],
+                    [curve.amplitude1[fd.index]],
+                    color=plots.DARK,
+                    markers=True,
+                    marker_size=9.0,
+                    hollow=True,
+                    label="fold",
+                )
+            )
         for s in sweeps:
             color = UP if s.direction == "up" else DOWN
-            layers.append(plots.Layer(np.sort(s.omega), s.amplitude1[np.argsort(s.omega)], color=color, markers=True, marker_size=6.0, label=f"sweep {s.direction}"))
+            layers.append(
+                plots.Layer(
+                    np.sort(s.omega),
+                    s.amplitude1[np.argsort(s.omega)],
+                    color=color,
+                    markers=True,
+                    marker_size=6.0,
+                    label=f"sweep {s.direction}",
+                )
+            )
         lo, hi = (float(v) for v in self.wrange.value)
         self.plot.show(plots.compose(layers, x_label="w [rad/s]", x_range=(lo, hi), include_zero=True))
 

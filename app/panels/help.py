@@ -12,7 +12,7 @@ LIFT = (
     "**Why a curve has a gap.** Near the car-body resonance at large forcing, the model with the "
     "paper's cubic force has no periodic motion at all: the branch turns back at a fold and never "
     "returns. The gap is honest: there is nothing to draw there.\n\n"
-    "**\"Current reverses\".** The coil current I0 + i would become negative during part of the "
+    '**"Current reverses".** The coil current I0 + i would become negative during part of the '
     "period. A real magnet cannot push (it only attracts), so the result is outside the model's "
     "range: read it as a warning, not as a prediction."
 )

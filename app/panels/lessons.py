@@ -41,49 +41,81 @@ class Lesson:
 
 
 LESSONS: tuple[Lesson, ...] = (
-    Lesson("kp family at 5 kN", "A",
-           "Four proportional gains at the same 5 kN lift. A larger kp stiffens the magnet's "
-           "suspension: its resonant amplitude falls from about 2 mm (kp = 700) to 0.1 mm (kp = 7000), "
-           "while the peak stays at the car body's mode near 1 Hz. Each pinned curve is labelled with its kp.",
-           sliders={"kp": 2000.0}, family=("kp", (700.0, 2000.0, 4000.0, 7000.0))),
-    Lesson("kd as a compromise", "A",
-           "Three derivative gains under upward lift (C_L = 1.6). More kd lowers the magnet's amplitude "
-           "at every frequency, most above the resonance. But look at the offset chart: it also slightly deepens "
-           "the negative offset, the vibration centre moving towards the rail. The paper calls kd = 70 "
-           "the best compromise; here the best depends on how the two are weighed.",
-           sliders={"C_L": 1.6}, family=("kd", (10.0, 40.0, 70.0))),
-    Lesson("the offset's sign switch", "A",
-           "Look at the offset chart (a0). Below kp = 3 I0/delta0 (about 1560 A/m) the magnet's "
-           "vibration centre moves to a larger gap (positive a0), above it to a smaller one: the "
-           "quadratic term of the magnet force changes sign there.",
-           family=("kp", (700.0, 1200.0, 2000.0, 4000.0))),
-    Lesson("C_L from -1.6 to 1.6", "A",
-           "The lift coefficient from downforce (-1.6) to strong upward lift (+1.6). Upward lift unloads "
-           "the magnet, which then runs on less current and is less stiff: the resonant amplitude grows "
-           "(about 0.38 mm at -1.6, 0.62 mm at +1.6) and the offset deepens. The parameter curves at 2 Hz "
-           "show offset and amplitude against C_L.",
-           family=("C_L", (-1.6, 0.0, 1.6)), sweep=("C_L", -1.6, 1.6, 2.0)),
-    Lesson("paper: A0 = 25 kN", "A",
-           "The paper's own forcing, 25 kN. Near the car-body resonance (about 1 Hz) the coil "
-           "current reverses and the cubic force is far off the exact one: the status says the "
-           "result is outside the model's range. Show the frame and car body on the log axis to "
-           "see all three bodies.",
-           sliders={"A0": 25000.0}, display={"bodies": True, "log": True}),
-    Lesson("the jump at a softening fold", "duffing",
-           "A softening spring (k3 < 0): the resonance leans to the left and folds over. The sweeps "
-           "by time integration follow one stable branch until it ends at a fold and then jump; "
-           "up and down they jump at different frequencies (hysteresis).",
-           sliders={"c": 0.03, "k3": -0.1, "F": 0.05, "wrange": (0.5, 1.5)}, duffing_sweep=True),
-    Lesson("K vs K1/K2/K3: the ripple trade-off", "B",
-           "The paper's four gain vectors in the lift-off. K1-K3 trade a faster, tighter gap "
-           "(small alpha) against the ripple of the magnet and the beam's vibration (beta, gamma). "
-           "The pinned gaps are labelled; read the indices below the pole map.",
-           preset="K", compare=("K1", "K2", "K3")),
-    Lesson("pole-zero cancellation", "B",
-           "Start from K3 and move the two closed-loop poles nearest the zeros onto them. The "
-           "beam mode then no longer shows in the gap: compare the gap with K3 (pinned). The "
-           "designed f1 = 12753 lies beyond the slider's usual range, so the slider widens.",
-           preset="K3", cancel=True, compare=("K3",)),
+    Lesson(
+        "kp family at 5 kN",
+        "A",
+        "Four proportional gains at the same 5 kN lift. A larger kp stiffens the magnet's "
+        "suspension: its resonant amplitude falls from about 2 mm (kp = 700) to 0.1 mm (kp = 7000), "
+        "while the peak stays at the car body's mode near 1 Hz. Each pinned curve is labelled with its kp.",
+        sliders={"kp": 2000.0},
+        family=("kp", (700.0, 2000.0, 4000.0, 7000.0)),
+    ),
+    Lesson(
+        "kd as a compromise",
+        "A",
+        "Three derivative gains under upward lift (C_L = 1.6). More kd lowers the magnet's amplitude "
+        "at every frequency, most above the resonance. But look at the offset chart: it also slightly deepens "
+        "the negative offset, the vibration centre moving towards the rail. The paper calls kd = 70 "
+        "the best compromise; here the best depends on how the two are weighed.",
+        sliders={"C_L": 1.6},
+        family=("kd", (10.0, 40.0, 70.0)),
+    ),
+    Lesson(
+        "the offset's sign switch",
+        "A",
+        "Look at the offset chart (a0). Below kp = 3 I0/delta0 (about 1560 A/m) the magnet's "
+        "vibration centre moves to a larger gap (positive a0), above it to a smaller one: the "
+        "quadratic term of the magnet force changes sign there.",
+        family=("kp", (700.0, 1200.0, 2000.0, 4000.0)),
+    ),
+    Lesson(
+        "C_L from -1.6 to 1.6",
+        "A",
+        "The lift coefficient from downforce (-1.6) to strong upward lift (+1.6). Upward lift unloads "
+        "the magnet, which then runs on less current and is less stiff: the resonant amplitude grows "
+        "(about 0.38 mm at -1.6, 0.62 mm at +1.6) and the offset deepens. The parameter curves at 2 Hz "
+        "show offset and amplitude against C_L.",
+        family=("C_L", (-1.6, 0.0, 1.6)),
+        sweep=("C_L", -1.6, 1.6, 2.0),
+    ),
+    Lesson(
+        "paper: A0 = 25 kN",
+        "A",
+        "The paper's own forcing, 25 kN. Near the car-body resonance (about 1 Hz) the coil "
+        "current reverses and the cubic force is far off the exact one: the status says the "
+        "result is outside the model's range. Show the frame and car body on the log axis to "
+        "see all three bodies.",
+        sliders={"A0": 25000.0},
+        display={"bodies": True, "log": True},
+    ),
+    Lesson(
+        "the jump at a softening fold",
+        "duffing",
+        "A softening spring (k3 < 0): the resonance leans to the left and folds over. The sweeps "
+        "by time integration follow one stable branch until it ends at a fold and then jump; "
+        "up and down they jump at different frequencies (hysteresis).",
+        sliders={"c": 0.03, "k3": -0.1, "F": 0.05, "wrange": (0.5, 1.5)},
+        duffing_sweep=True,
+    ),
+    Lesson(
+        "K vs K1/K2/K3: the ripple trade-off",
+        "B",
+        "The paper's four gain vectors in the lift-off. K1-K3 trade a faster, tighter gap "
+        "(small alpha) against the ripple of the magnet and the beam's vibration (beta, gamma). "
+        "The pinned gaps are labelled; read the indices below the pole map.",
+        preset="K",
+        compare=("K1", "K2", "K3"),
+    ),
+    Lesson(
+        "pole-zero cancellation",
+        "B",
+        "Start from K3 and move the two closed-loop poles nearest the zeros onto them. The "
+        "beam mode then no longer shows in the gap: compare the gap with K3 (pinned). The "
+        "designed f1 = 12753 lies beyond the slider's usual range, so the slider widens.",
+        preset="K3",
+        cancel=True,
+        compare=("K3",),
+    ),
 )
 
 
@@ -94,9 +126,15 @@ class LessonsPanel:
         self.lift, self.guideway, self.duffing = lift, guideway, duffing
         self._open_study = open_study
         # the widgets go where the caller opened them (the dashboard's "Lessons" folder)
-        self.menu = gui.add_dropdown("lesson", tuple(lesson.title for lesson in LESSONS), initial_value=LESSONS[0].title,
-                                     hint="one-click presets reproducing the papers' figures")
-        self.button = gui.add_button("Open lesson", hint="set every slider, open the right study and pin the comparison curves")
+        self.menu = gui.add_dropdown(
+            "lesson",
+            tuple(lesson.title for lesson in LESSONS),
+            initial_value=LESSONS[0].title,
+            hint="one-click presets reproducing the papers' figures",
+        )
+        self.button = gui.add_button(
+            "Open lesson", hint="set every slider, open the right study and pin the comparison curves"
+        )
         self.caption = gui.add_html(caption_html(LESSONS[0], opened=False))
         self.menu.on_update(lambda _e: setattr(self.caption, "content", caption_html(self.lesson(), opened=False)))
         self.button.on_click(lambda _e: self.open(self.lesson()))

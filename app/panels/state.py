@@ -45,8 +45,11 @@ def _toml_value(v: Any) -> str:
 def to_toml(state: DashboardState) -> str:
     """The state as TOML: the parameters flat (the CLI's ``--params``), then ``[dashboard]``."""
     cli = "maglev lift frc" if state.study == "A" else "maglev guideway sim"
-    lines = [f"# Maglev Studio dashboard state (study {state.study}).",
-             f"# Open it with `maglev dashboard --params FILE`; `{cli} --params FILE` reads the parameters.", ""]
+    lines = [
+        f"# Maglev Studio dashboard state (study {state.study}).",
+        f"# Open it with `maglev dashboard --params FILE`; `{cli} --params FILE` reads the parameters.",
+        "",
+    ]
     lines += [f"{name} = {_toml_value(v)}" for name, v in state.params.as_dict().items()]
     lines += ["", "[dashboard]", f"study = {_toml_value(state.study)}"]
     lines += [f"{k} = {_toml_value(v)}" for k, v in state.settings.items()]
@@ -89,4 +92,4 @@ def _guess_study(data: dict) -> str:
         return "A"
     if names <= set(GuidewayParams.info()):
         return "B"
-    raise ParameterError("cannot tell the study from the parameter names: add [dashboard] study = \"A\" or \"B\"")
+    raise ParameterError('cannot tell the study from the parameter names: add [dashboard] study = "A" or "B"')

@@ -1,12 +1,15 @@
-"""End-to-end teaching checks in a real headless Chromium: opening view, lessons, designed gains, state files, layout."""
+"""End-to-end teaching checks in a real headless Chromium.
+
+Opening view, lessons, designed gains, the LQR designer, state files and the layout at projector sizes.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from maglev.models.guideway import PRESETS, GuidewayParams
 from maglev.studies import guideway as gstudy
-from maglev.models.guideway import GuidewayParams, PRESETS
 from tests.support import browser as B
 
 pytestmark = pytest.mark.browser
@@ -14,7 +17,8 @@ pytestmark = pytest.mark.browser
 AMP = "First-harmonic amplitude"
 #: width [px] of the 3D canvas actually visible at height y (not covered by the panels or a chart)
 VISIBLE_CANVAS_JS = """(y) => { let n = 0; for (let x = 0; x < window.innerWidth; x += 2) {
-  const e = document.elementFromPoint(x, y); if (e && e.tagName === 'CANVAS' && !e.closest('.uplot')) n += 2; } return n; }"""
+  const e = document.elementFromPoint(x, y);
+  if (e && e.tagName === 'CANVAS' && !e.closest('.uplot')) n += 2; } return n; }"""
 
 
 def _session(dashboard):
@@ -32,7 +36,10 @@ def test_opening_view_is_green_and_shows_no_validity_warning(page, dashboard):
     frac = B.screenshot_not_blank(page.screenshot(clip={"x": 360, "y": 250, "width": 450, "height": 450}))
     assert frac > 0.05, f"3D view looks blank ({frac:.3f})"
     page.get_by_text("Complete.").first.wait_for()
-    assert page.get_by_text("Outside the model's range").count() == 0 or not page.get_by_text("Outside the model's range").first.is_visible()
+    assert (
+        page.get_by_text("Outside the model's range").count() == 0
+        or not page.get_by_text("Outside the model's range").first.is_visible()
+    )
     assert "maglev-ok" in s.lift.curve.status.content
     assert "solved exactly" in s.lift.selection.pick_info.content
 
@@ -55,9 +62,13 @@ def test_pole_zero_cancel_after_K3_runs_the_designed_f1(page, dashboard):
     assert B.wait_until(lambda: s.guideway.K[0] == pytest.approx(round(PRESETS["K3"][0], 1)))
     page.get_by_role("button", name="Pole-zero cancel").click()
     want = gstudy.cancel_zeros(GuidewayParams(), PRESETS["K3"]).K
-    assert B.wait_until(lambda: float(B.slider(page, "f1 [A/m]").get_attribute("aria-valuenow")) == pytest.approx(round(want[0], 1)), 20)
+    assert B.wait_until(
+        lambda: float(B.slider(page, "f1 [A/m]").get_attribute("aria-valuenow")) == pytest.approx(round(want[0], 1)), 20
+    )
     assert round(want[0], 1) == pytest.approx(12753.3)
-    assert B.wait_until(lambda: s.guideway.result is not None and s.guideway.result.request.K[0] == pytest.approx(12753.3), 30)
+    assert B.wait_until(
+        lambda: s.guideway.result is not None and s.guideway.result.request.K[0] == pytest.approx(12753.3), 30
+    )
     np.testing.assert_allclose(s.guideway.result.request.K, np.round(want, 1))
 
 
