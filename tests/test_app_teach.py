@@ -205,3 +205,20 @@ def test_the_pole_map_keeps_every_pole_and_zero_inside_its_axes(panels, preset):
     margin_x, margin_y = 0.02 * (x1 - x0), 0.02 * (y1 - y0)  # a marker's radius
     assert np.all((pts.real > x0 + margin_x) & (pts.real < x1 - margin_x))
     assert np.all((pts.imag > y0 + margin_y) & (pts.imag < y1 - margin_y))
+
+
+def test_a_typed_value_beyond_a_slider_widens_it(panels):
+    lift, *_ = panels
+    lift.controls.kp.value = 9500.0
+    assert lift.curve.worker.wait_idle(60)
+    assert lift.controls.kp.max == 9500.0 and lift.curve.result.request.params.kp == 9500.0
+
+
+def test_dashboard_params_with_a_bad_file_exits_2_in_one_line(tmp_path, capsys):
+    from maglev.cli import main as cli_main
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text("kp = -5\n")
+    assert cli_main(["dashboard", "--params", str(bad), "--port", "0"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "kp" in err

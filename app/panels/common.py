@@ -171,6 +171,19 @@ def assign(handle, **props) -> None:
             setattr(handle, name, value)
 
 
+def widen_to_value(handle) -> bool:
+    """Widen a slider's range to include a typed value outside it (the box and the slider then agree,
+    and the run uses what both show); returns whether it widened."""
+    v = float(handle.value)
+    if handle.min <= v <= handle.max:
+        return False
+    if v < handle.min:
+        handle.min = v
+    else:
+        handle.max = v
+    return True
+
+
 def status_html(text: str, kind: str = "info") -> str:
     """A coloured one-paragraph status box (``info``, ``ok``, ``warn``, ``error``)."""
     colors = {

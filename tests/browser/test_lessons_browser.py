@@ -113,3 +113,21 @@ def test_projector_sizes_keep_the_3d_view_wide(page, size):
     page.wait_for_timeout(500)
     widths = [page.evaluate(VISIBLE_CANVAS_JS, y) for y in (size[1] // 2, size[1] - 150)]
     assert min(widths) >= 300 and min(widths) >= size[0] / 3 - 10, widths
+
+
+def test_a_dashboard_started_with_a_state_file_opens_on_it(chromium):
+    from app.dashboard import Dashboard
+    from app.panels.state import parse
+
+    state = parse('kp = 3000.0\nkd = 60.0\nA0 = 4000.0\n\n[dashboard]\nstudy = "A"\nharmonics = 3\n')
+    dash = Dashboard(host="127.0.0.1", port=0, autoplay=False, state=state)
+    try:
+        page = B.open_dashboard(chromium, f"http://127.0.0.1:{dash.port}")
+        s = _session(dash)
+        assert s.lift.curve.worker.wait_idle(30)
+        req = s.lift.curve.result.request
+        assert (req.params.kp, req.params.kd, req.params.A0, req.harmonics) == (3000.0, 60.0, 4000.0, 3)
+        assert float(B.slider(page, "kp [A/m]").get_attribute("aria-valuenow")) == 3000.0
+        page.close()
+    finally:
+        dash.stop()

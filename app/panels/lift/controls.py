@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from maglev.models.lift import DOFS, FORCE_MODELS, LiftParams
 
 from ... import plots
+from ..common import widen_to_value
 
 S, ZF, ZC = DOFS.index("s"), DOFS.index("z_f"), DOFS.index("z_c")  # the engine's DOF axis
 DOF_COLORS = {S: plots.BLUE, ZF: plots.PURPLE, ZC: plots.ORANGE}
@@ -60,6 +61,8 @@ class LiftControls:
             self.log_amp = gui.add_checkbox("log amplitude axis", False, hint="logarithmic amplitude axis, so the 2 mm magnet and the 400 mm car body are both readable")
         self._suspended = False
         self._on_change: list[Callable[[], None]] = []
+        for h in (self.kp, self.kd, self.C_L, self.A0):
+            h.on_update(lambda e: widen_to_value(e.target))  # a typed value beyond the range widens it
         for h in (self.kp, self.kd, self.C_L, self.A0, self.frange, self.harmonics, self.force, self.linear_overlay):
             h.on_update(lambda _e: self._changed())
 
