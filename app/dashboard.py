@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 import socket
 import threading
+import time
 from collections.abc import Callable
 
 import viser
@@ -70,6 +71,7 @@ BRAND = (31, 111, 209)
 PLOT_PANEL_WIDTH = 340
 #: CSS for the whole page: number boxes wide enough for "-12871.0"; the presentation mode's larger fonts
 BASE_CSS = ".mantine-NumberInput-input, .mantine-TextInput-input {min-width: 5.5em; font-variant-numeric: tabular-nums}"
+CURSOR_PERIOD = 0.25  # [s] between redraws of the time cursor on the time plots
 PRESENTATION_CSS = "html {font-size: 125%} .maglev-status {font-size: 1em !important}"
 
 
@@ -118,6 +120,9 @@ class Session:
             self.lessons = LessonsPanel(gui, lift=self.lift, guideway=self.guideway, duffing=self.duffing, open_study=self._open_lesson_study)
         self._build_view_folder(gui)
         self.animator = Animator(client, self.scene, exaggeration=100.0, autoplay=autoplay)
+        self._cursor_at = 0.0
+        self._cursor_timer: threading.Timer | None = None
+        self.animator.time.on_update(lambda _e: self._time_cursor())  # the time-cursor hook
         self.study.on_click(lambda e: self.open(e.target.value))
         self.active = STUDY_A
         if state is not None:
@@ -147,6 +152,29 @@ class Session:
     def _show_plots(self) -> None:
         for label, panel in self.plot_panels.items():
             panel.visible = label == self.active and not self.full_3d.value
+
+    def _time_cursor(self) -> None:
+        """The animation's instant on the active study's time plots (at most 4 redraws a second)."""
+        now = time.monotonic()
+        if self._closed:
+            return
+        if now - self._cursor_at < CURSOR_PERIOD:  # throttled: draw the latest instant a little later
+            if self._cursor_timer is None:
+                self._cursor_timer = threading.Timer(CURSOR_PERIOD, self._cursor_later)
+                self._cursor_timer.daemon = True
+                self._cursor_timer.start()
+            return
+        self._cursor_at = now
+        t = float(self.animator.time.value)
+        if self.active == STUDY_A:
+            self.lift.selection.show_time(t)
+        elif self.active == STUDY_B:
+            self.guideway.show_time(t)
+
+    def _cursor_later(self) -> None:
+        self._cursor_timer = None
+        self._cursor_at = 0.0
+        self._time_cursor()
 
     def _ex(self) -> float:
         return float(self.animator.exaggeration.value)
@@ -206,6 +234,8 @@ class Session:
 
     def close(self) -> None:
         self._closed = True
+        if self._cursor_timer is not None:
+            self._cursor_timer.cancel()
         self.animator.close()
         for panel in self.panels.values():
             panel.close()

@@ -222,3 +222,19 @@ def test_dashboard_params_with_a_bad_file_exits_2_in_one_line(tmp_path, capsys):
     assert cli_main(["dashboard", "--params", str(bad), "--port", "0"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "kp" in err
+
+
+def test_the_time_cursor_is_drawn_on_the_one_period_plot_without_changing_its_axes(panels):
+    lift, *_ = panels
+    assert lift.selection.pick_worker.wait_idle(60)
+    base = lift.selection.trace_plot.last
+    t = 0.3 / float(lift.selection.selected.f)
+    lift.selection.show_time(t)
+    pd = lift.selection.trace_plot.last
+    assert (pd.x_range, pd.y_range) == (base.x_range, base.y_range)
+    now = [k for k, s in enumerate(pd.series[1:]) if s["label"] == "now"]
+    assert len(now) == 1
+    x = pd.data[0][np.isfinite(pd.data[now[0] + 1])]
+    np.testing.assert_allclose(x, t)
+    lift.selection.show_time(None)
+    assert all(s["label"] != "now" for s in lift.selection.trace_plot.last.series)

@@ -40,6 +40,7 @@ class PlotWidget:
         self.y_label = y_label
         self.version = 0
         self.last: plots.PlotData | None = None
+        self._base: plots.PlotData | None = None  # the last data shown without the time cursor
         self.legend = gui.add_html(plots.legend_html(legend), visible=bool(legend))
         empty = plots.compose([], x_label=x_label, x_range=(0.2, 30.0) if log_x else None)
         self._sent_series = empty.series
@@ -87,6 +88,22 @@ class PlotWidget:
 
     def show(self, pd: plots.PlotData, *, title: str | None = None) -> None:
         """Send new data; series and scales only when they changed (a change rebuilds the chart)."""
+        self._base = pd
+        self._send(pd, title)
+
+    def set_cursor(self, x: float | None) -> None:
+        """Draw a vertical time cursor at ``x`` over the last data (``None``: none), keeping the axes."""
+        base = self._base
+        if base is None:
+            return
+        layers = list(base.layers)
+        if x is not None and base.x_range[0] <= x <= base.x_range[1]:
+            layers.append(plots.Layer([x, x], list(base.y_range), color=plots.DARK, width=1.5, dash=(3.0, 3.0), label="now"))
+        pd = plots.compose(layers, x_label=str(base.series[0].get("label", "x")))
+        pd.x_range, pd.y_range = base.x_range, base.y_range  # same scales: no rebuild
+        self._send(pd, None)
+
+    def _send(self, pd: plots.PlotData, title: str | None) -> None:
         h = self.handle
         scales = self._scales(pd)
         if pd.series != self._sent_series:

@@ -401,6 +401,10 @@ class GuidewayPanel:
         ]
         self.indices.content = table_html(rows)
 
+    def show_time(self, t: float | None) -> None:
+        """The animation's instant ``t`` [s] as a cursor on the gap plot (one plot: it redraws a few times a second)."""
+        self.gap_plot.set_cursor(t)
+
     # -- animation ---------------------------------------------------------------------
     def track(self) -> Track | None:
         res = self.result

@@ -203,6 +203,10 @@ class SelectionPanel:
         self.trace_plot.show(plots.compose(layers, x_label="t [s]", x_range=(0.0, float(t[-1]))), title=f"One period at f = {sol.f:.3f} Hz")
         self.trace_plot.set_legend(legend)
 
+    def show_time(self, t: float | None) -> None:
+        """The animation's instant ``t`` [s] (within one period) as a cursor on the one-period plot."""
+        self.trace_plot.set_cursor(t)
+
     # -- animation ---------------------------------------------------------------------
     def track(self) -> Track | None:
         sol = self.selected
