@@ -1,0 +1,50 @@
+"""Study B's small view helpers: designed/applied gains, pole-map axes, the run in words, table cells."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from maglev.studies import guideway as study
+
+from .. import plots
+from .common import esc, fmt, table_html
+from .guideway_run import SCENARIO_LABELS, GuidewayRequest
+
+GAINS = study.GAIN_NAMES
+GAIN_UNITS = {name: unit.replace("*", "·") for name, unit in study.GAIN_UNITS.items()}
+
+
+def pole_window(*groups: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Axes that keep every pole and zero inside, with a margin for the markers, and show Re = 0."""
+    pts = np.concatenate([np.asarray(g, dtype=complex).ravel() for g in groups])
+    pts = pts[np.isfinite(pts)]
+    re = np.append(pts.real, 0.0)
+    lo, hi = float(re.min()), float(re.max())
+    pad = 0.12 * max(hi - lo, 1.0)
+    ymax = 1.2 * max(float(np.max(np.abs(pts.imag))) if pts.size else 1.0, 1.0)
+    # rounded out to a 1-2-5 step: a small gain change keeps the axes (a changed range rebuilds the chart)
+    sx, sy = plots.nice_step(hi - lo + 2 * pad), plots.nice_step(2 * ymax)
+    x = (float(np.floor((lo - pad) / sx) * sx), float(np.ceil((hi + pad) / sx) * sx))
+    y = float(np.ceil(ymax / sy) * sy)
+    return x, (-y, y)
+
+
+def scenario_text(req: GuidewayRequest) -> str:
+    """The run in words: "Lift-off from 15 mm", "Reference step of the gap", ..."""
+    if req.scenario == "liftoff":
+        return f"Lift-off from {req.initial_gap * 1e3:g} mm"
+    return SCENARIO_LABELS[req.scenario].capitalize()
+
+
+def gains_html(designed: np.ndarray, applied: np.ndarray, source: str, widened: list[str]) -> str:
+    """Designed and applied gains side by side (they differ only by the 0.1 rounding), and any widened slider."""
+    rows = [(f"{n} [{GAIN_UNITS[n]}]", f"{fmt(d, 7)} / {fmt(a, 7)}") for n, d, a in zip(GAINS, designed, applied, strict=True)]
+    head = f"<b>{esc(source)}</b>: designed / applied" if source else "designed / applied"
+    note = f"<br>slider range widened for {', '.join(widened)} (nothing clipped)" if widened else ""
+    return f'<div style="font-size:0.8em">{head}{note}</div>' + table_html(rows)
+
+
+def _milli(values: dict, key: str, digits: int, unit: str) -> str:
+    """``values[key]`` (SI, may be ``None`` when not measured) in thousandths, for a table cell."""
+    v = values[key]
+    return fmt(None if v is None else 1e3 * v, digits, unit)
