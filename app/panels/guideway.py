@@ -36,7 +36,7 @@ from .common import (
     table_html,
 )
 from .guideway_run import SCENARIO_LABELS, GuidewayRequest, GuidewayResult, export_file, run_request
-from .guideway_view import GAIN_UNITS, _milli, gains_html, pole_window, scenario_text
+from .guideway_view import GAIN_UNITS, gains_html, milli, pole_window, scenario_text
 from .state import DashboardState
 
 GAINS = study.GAIN_NAMES
@@ -389,11 +389,11 @@ class GuidewayPanel:
         K = res.request.K
         rows = [
             ("K", "[" + ", ".join(f"{k:.1f}" for k in K) + "]"),
-            ("alpha = int |z - z0| dt", _milli(ind, "alpha", 4, "mm·s")),
-            ("beta = int |z_e - z_e,ref| dt", _milli(ind, "beta", 4, "mm·s")),
-            ("gamma = int |z_g - g0| dt", _milli(ind, "gamma", 4, "mm·s")),
-            ("magnet ripple", _milli(rip, "magnet", 3, "mm")),
-            ("gap ripple", _milli(rip, "gap", 3, "mm")),
+            ("alpha = int |z - z0| dt", milli(ind, "alpha", 4, "mm·s")),
+            ("beta = int |z_e - z_e,ref| dt", milli(ind, "beta", 4, "mm·s")),
+            ("gamma = int |z_g - g0| dt", milli(ind, "gamma", 4, "mm·s")),
+            ("magnet ripple", milli(rip, "magnet", 3, "mm")),
+            ("gap ripple", milli(rip, "gap", 3, "mm")),
             ("settling time", fmt(sim.settling_time, 3, "s")),
             ("stability margin", fmt(res.loop.stability_margin, 3, "1/s")),
             ("current source", esc(res.request.current)),

@@ -44,7 +44,7 @@ def gains_html(designed: np.ndarray, applied: np.ndarray, source: str, widened: 
     return f'<div style="font-size:0.8em">{head}{note}</div>' + table_html(rows)
 
 
-def _milli(values: dict, key: str, digits: int, unit: str) -> str:
+def milli(values: dict, key: str, digits: int, unit: str) -> str:
     """``values[key]`` (SI, may be ``None`` when not measured) in thousandths, for a table cell."""
     v = values[key]
     return fmt(None if v is None else 1e3 * v, digits, unit)
