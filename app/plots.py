@@ -361,7 +361,7 @@ def legend_html(items: Iterable[tuple[str, str, bool]]) -> str:
             f'<span style="display:inline-block;width:18px;border-top:3px {style} {color};margin-right:4px"></span>'
             f"{text}</span>"
         )
-    return '<div style="font-size:0.78em;line-height:1.5;padding:0 4px">' + "".join(parts) + "</div>"
+    return '<div class="maglev-legend" style="font-size:0.78em;line-height:1.5;padding:0 4px">' + "".join(parts) + "</div>"
 
 
 # -- Study A -----------------------------------------------------------------

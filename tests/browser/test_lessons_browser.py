@@ -47,9 +47,11 @@ def test_opening_view_is_green_and_shows_no_validity_warning(page, dashboard):
 def test_a_lesson_sets_its_sliders_and_pins_labelled_curves(page, dashboard):
     s = _session(dashboard)
     page.get_by_role("button", name="Open lesson").click()  # the first lesson: the kp family at 5 kN
-    page.get_by_text("kp = 7000").first.wait_for(timeout=60000)  # the legend of the pinned curves
-    for label in ("kp = 700", "kp = 2000", "kp = 4000"):
-        assert page.get_by_text(label, exact=True).count() >= 1
+    assert B.wait_until(lambda: len(s.lift.curve.state.pins) == 4, 120)
+    legend = page.locator(".maglev-legend", has_text="kp = 7000").first  # the amplitude chart's legend
+    legend.wait_for(timeout=20000)
+    for label in ("kp = 700", "kp = 2000", "kp = 4000", "kp = 7000"):  # one entry per pin
+        assert legend.get_by_text(label, exact=True).count() == 1
     assert float(B.slider(page, "A0 [N]").get_attribute("aria-valuenow")) == 5000.0
     assert float(B.slider(page, "kd [A·s/m]").get_attribute("aria-valuenow")) == 40.0
     assert [p.label for p in s.lift.curve.state.pins] == ["kp = 700", "kp = 2000", "kp = 4000", "kp = 7000"]
