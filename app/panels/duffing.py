@@ -62,11 +62,11 @@ class DuffingPanel:
             )
             self.wrange = gui.add_multi_slider("w range [rad/s]", min=0.2, max=4.0, step=0.05, initial_value=(0.5, 3.0))
             self.sweep_button = gui.add_button(
-                "Sweep up and down by time integration", hint="slow sweeps drawn over the curve (a few seconds)"
+                "Sweep up and down", hint="slow sweeps drawn over the curve (a few seconds)"
             )
             self.status = gui.add_html(status_html("Tracing the curve ..."))
             self.sweep_info = gui.add_html(
-                status_html("Press <b>Sweep up and down by time integration</b> to see the jump.", "info")
+                status_html("Press <b>Sweep up and down</b> to integrate slowly through the frequencies and see the jump.", "info")
             )
         with plot_area:
             self.plot = PlotWidget(

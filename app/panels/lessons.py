@@ -144,6 +144,8 @@ class LessonsPanel:
 
     def open(self, lesson: Lesson) -> None:
         """Apply ``lesson``: open its study, set its sliders, pin its comparisons."""
+        if self.menu.value != lesson.title:
+            self.menu.value = lesson.title  # the menu shows the opened lesson
         self._open_study(lesson.study)
         {"A": self._lift, "B": self._guideway, "duffing": self._duffing}[lesson.study](lesson)
         self.caption.content = caption_html(lesson, opened=True)
