@@ -66,7 +66,8 @@ class DuffingPanel:
             )
             self.status = gui.add_html(status_html("Tracing the curve ..."))
             self.sweep_info = gui.add_html(
-                status_html("Press <b>Sweep up and down</b> to integrate slowly through the frequencies and see the jump.", "info")
+                status_html("Press <b>Sweep up and down</b> to integrate slowly through the frequencies "
+                            "and see the jump.", "info")
             )
         with plot_area:
             self.plot = PlotWidget(
