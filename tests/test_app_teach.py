@@ -238,3 +238,14 @@ def test_the_time_cursor_is_drawn_on_the_one_period_plot_without_changing_its_ax
     np.testing.assert_allclose(x, t)
     lift.selection.show_time(None)
     assert all(s["label"] != "now" for s in lift.selection.trace_plot.last.series)
+
+
+def test_no_orbit_at_the_picked_frequency_is_said_in_words(panels, monkeypatch):
+    import app.panels.lift.selection as selection
+
+    lift, *_ = panels
+    monkeypatch.setattr(selection, "solve_at", lambda res, f, near: [])  # e.g. f inside the curve's gap
+    lift.selection.f_pick.value = 0.77
+    assert lift.selection.pick_worker.wait_idle(60)
+    assert "No periodic orbit at exactly f = 0.77 Hz" in lift.selection.pick_info.content
+    assert "nearest point" in lift.selection.pick_info.content

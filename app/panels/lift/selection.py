@@ -35,23 +35,27 @@ class SelectionState:
     selected: study.PeriodicSolution | None = None
     exact: bool = False  # solved at exactly the picked frequency (else: the nearest curve point)
     others: tuple = ()  # further orbits at the picked frequency (several branches), with their stability
+    missing: float | None = None  # a picked frequency [Hz] where no orbit was found (the nearest point is shown)
     check: study.LiftSimResult | None = None  # the run of "check by time integration"
     agreement: study.Agreement | None = None
 
 
 def solve_at(res: LiftResult, f: float, near: study.PeriodicSolution) -> list[study.PeriodicSolution]:
-    """The orbits at exactly ``f``: the library's ``solutions_at`` when present, else Newton from ``near``."""
+    """The orbits at exactly ``f``, the one continuing the nearest curve point first (stable ones before).
+
+    Uses the library's ``solutions_at(params, curve, f)`` (every branch crossing ``f``) when it has
+    it, else Newton from the nearest point (``periodic_solution(..., initial=near)``).
+    """
     req = res.request
     solutions_at = getattr(study, "solutions_at", None)
+    found: list[study.PeriodicSolution] = []
     if solutions_at is not None:
-        try:
-            found = list(solutions_at(res.curve, f))
-        except TypeError:  # another signature: fall back below
-            found = []
-        if found:
-            return found
-    sol = study.periodic_solution(req.params, f, force=req.force, harmonics=req.harmonics, initial=near, stability=True)
-    return [sol] if sol.converged else []
+        found = [s for s in solutions_at(req.params, res.curve, f) if s.converged]
+    if not found:
+        sol = study.periodic_solution(req.params, f, force=req.force, harmonics=req.harmonics, initial=near)
+        found = [sol] if sol.converged else []
+    a = float(near.amplitude[S][0])
+    return sorted(found, key=lambda s: (s.stable is False, abs(float(s.amplitude[S][0]) - a)))
 
 
 class SelectionPanel:
@@ -116,14 +120,20 @@ class SelectionPanel:
 
     def _pick_done(self, out, _seconds: float) -> None:
         res, f, sols = out
-        if self.curve.result is not res or not sols:
-            return  # a newer curve, or no orbit at exactly f: the nearest point stays
+        if self.curve.result is not res:
+            return  # a newer curve
+        if not sols:  # no orbit at exactly f (e.g. in the curve's gap): the nearest point stays, said in words
+            with self._lock:
+                self.state.missing = f
+            self.redraw()
+            return
         self._show(sols[0], exact=True, others=tuple(sols[1:]))
 
     def _show(self, sol: study.PeriodicSolution, *, exact: bool, others: tuple = ()) -> None:
         with self._lock:
             changed = sol is not self.state.selected
             self.state.selected, self.state.exact, self.state.others = sol, exact, others
+            self.state.missing = None
             if changed:
                 self.state.check = self.state.agreement = None
         if changed:
@@ -174,8 +184,12 @@ class SelectionPanel:
         k, amp = plots.spectrum(sol, S)
         self.spectrum_plot.show(plots.compose(plots.stem_layers(k, amp * plots.MM), x_label="k", x_range=(-0.5, k[-1] + 0.5), include_zero=True))
         with self._lock:
-            exact, others = self.state.exact, self.state.others
-        assign(self.pick_info, content=solution_html(sol, exact=exact, others=others))
+            exact, others, missing = self.state.exact, self.state.others, self.state.missing
+        info = solution_html(sol, exact=exact, others=others)
+        if missing is not None:
+            info = status_html(f"No periodic orbit at exactly f = {missing:.4g} Hz (the curve has no point there): "
+                               "the nearest curve point is shown.", "warn") + info
+        assign(self.pick_info, content=info)
         v = sol.validity
         if v is not None and not v.ok:
             items = "".join(f"<li>{esc(w)}</li>" for w in v.warnings)
