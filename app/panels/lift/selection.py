@@ -78,6 +78,7 @@ class SelectionPanel:
             self.spectrum_plot = PlotWidget(gui, "Harmonic spectrum of s", "harmonic k", "amplitude [mm]", aspect=2.4)
         self.worker = LatestWorker("lift-check", self._check_done, self._check_failed)
         self.pick_worker = LatestWorker("lift-pick", self._pick_done, lambda _m: None)
+        self._pick_f: float | None = None  # the frequency of the latest pick
         curve.on_curve(self._curve_changed)
         curve.marker_source(self._nearest_marker)
         controls.on_display(self.redraw)
@@ -114,15 +115,17 @@ class SelectionPanel:
             return
         near = res.curve.points[plots.nearest_point(res.curve, f)]
         exact = abs(float(near.f) - f) <= 1e-9 * max(f, 1.0)
+        self._pick_f = f
         self._show(near, exact=exact)
         if not exact:
-            self.pick_worker.submit(lambda _t: (res, f, solve_at(res, f, near)))
+            self.pick_worker.submit(lambda _t: (res, f, near, solve_at(res, f, near)))
 
     def _pick_done(self, out, _seconds: float) -> None:
-        res, f, sols = out
-        if self.curve.result is not res:
-            return  # a newer curve
-        if not sols:  # no orbit at exactly f (e.g. in the curve's gap): the nearest point stays, said in words
+        res, f, near, sols = out
+        if self.curve.result is not res or f != self._pick_f:
+            return  # a newer curve or a newer pick
+        if not sols:  # no orbit at exactly f (e.g. in the curve's gap): the nearest point, said in words
+            self._show(near, exact=False)
             with self._lock:
                 self.state.missing = f
             self.redraw()
