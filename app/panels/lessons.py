@@ -187,6 +187,6 @@ class LessonsPanel:
 
 
 def caption_html(lesson: Lesson, *, opened: bool) -> str:
-    """The lesson's caption in a box (blue before, green once opened)."""
+    """The lesson's caption in a blue box (green is kept for results that can be believed)."""
     head = f"<b>{esc(lesson.title)}</b>" + (" (opened)" if opened else "")
-    return status_html(f"{head}<br>{esc(lesson.caption)}", "ok" if opened else "info")
+    return status_html(f"{head}<br>{esc(lesson.caption)}", "info")  # a caption, never a green result
