@@ -100,22 +100,21 @@ class Session:
 
         self.scene = VehicleScene(client.scene, a=geo.SPAN / 2)
         self.css = gui.add_html(f"<style>{BASE_CSS}</style>")
-        self.study = gui.add_button_group("study", STUDIES, hint="Study A: two-stage suspension under aerodynamic lift; Study B: elastic guideway and full-state feedback; Duffing: the jump phenomenon")
+        labels = tuple(label for label, _ in STUDY_PANELS)
+        self.study = gui.add_button_group("study", labels, hint="Study A: two-stage suspension under aerodynamic lift; "
+                                          "Study B: elastic guideway and full-state feedback; Duffing: the jump phenomenon")
+        self.lessons_slot = gui.add_folder("Lessons", expand_by_default=True)
         # plots live in a panel docked on the left; controls stay in the main panel on the right
         self.plot_panels = {}
-        tabs = {}
-        for label in STUDIES:
+        self.panels = {}
+        for label, make in STUDY_PANELS:
             panel = gui.add_panel(visible=(label == STUDY_A))
-            tabs[label] = panel.add_tab(f"{label} plots")
+            tab = panel.add_tab(f"{label} plots")
             panel.dock_left()
             panel.set_width(PLOT_PANEL_WIDTH)
             self.plot_panels[label] = panel
-        self.lessons_slot = gui.add_folder("Lessons", expand_by_default=True)
-        self.lift = LiftPanel(gui, tabs[STUDY_A], on_track=lambda tr: self._track("lift", tr), send_file=self._send, exaggeration=self._ex, flush=client.flush)
-        self.guideway = GuidewayPanel(gui, tabs[STUDY_B], on_track=lambda tr: self._track("guideway", tr), send_file=self._send, exaggeration=self._ex, visible=False)
-        self.duffing = DuffingPanel(gui, tabs[STUDY_DUFFING], visible=False)
-        # the panels of each study button (other studies add one line here and one in STUDIES)
-        self.panels = {STUDY_A: self.lift, STUDY_B: self.guideway, STUDY_DUFFING: self.duffing}
+            self.panels[label] = make(self, gui, tab)
+        self.lift, self.guideway, self.duffing = (self.panels[k] for k in (STUDY_A, STUDY_B, STUDY_DUFFING))
         with self.lessons_slot:
             self.lessons = LessonsPanel(gui, lift=self.lift, guideway=self.guideway, duffing=self.duffing, open_study=self._open_lesson_study)
         self._build_view_folder(gui)
@@ -241,7 +240,16 @@ class Session:
             panel.close()
 
 
-STUDIES = (STUDY_A, STUDY_B, STUDY_DUFFING)
+#: One entry per study button: (label, make(session, gui, plot_tab) -> panel with ``folder`` and ``close()``).
+#: A new study panel is one line here.
+STUDY_PANELS: list[tuple[str, Callable[[Session, object, object], object]]] = [
+    (STUDY_A, lambda s, gui, tab: LiftPanel(gui, tab, on_track=lambda tr: s._track("lift", tr), send_file=s._send,
+                                            exaggeration=s._ex, flush=s.client.flush)),
+    (STUDY_B, lambda s, gui, tab: GuidewayPanel(gui, tab, on_track=lambda tr: s._track("guideway", tr), send_file=s._send,
+                                                exaggeration=s._ex, visible=False)),
+    (STUDY_DUFFING, lambda s, gui, tab: DuffingPanel(gui, tab, visible=False)),
+]
+STUDIES = tuple(label for label, _ in STUDY_PANELS)
 
 
 class Dashboard:
