@@ -249,3 +249,12 @@ def test_no_orbit_at_the_picked_frequency_is_said_in_words(panels, monkeypatch):
     assert lift.selection.pick_worker.wait_idle(60)
     assert "No periodic orbit at exactly f = 0.77 Hz" in lift.selection.pick_info.content
     assert "nearest point" in lift.selection.pick_info.content
+
+
+def test_each_panel_has_a_how_to_read_box_in_plain_words():
+    from app.panels import help as help_text
+
+    for word in ("alpha", "beta", "gamma", "pole"):
+        assert word in help_text.GUIDEWAY
+    for phrase in ("gap", "Current reverses", "unstable", "fold"):
+        assert phrase in help_text.LIFT

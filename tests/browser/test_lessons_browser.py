@@ -133,3 +133,16 @@ def test_a_dashboard_started_with_a_state_file_opens_on_it(chromium):
         page.close()
     finally:
         dash.stop()
+
+
+def test_full_screen_3d_and_presentation_mode(page, dashboard):
+    s = _session(dashboard)
+    page.set_viewport_size({"width": 1024, "height": 768})
+    s.full_3d.value = True
+    assert B.wait_until(lambda: page.evaluate(VISIBLE_CANVAS_JS, 400) >= 0.6 * 1024, 10)
+    s.full_3d.value = False
+    assert B.wait_until(lambda: page.evaluate(VISIBLE_CANVAS_JS, 400) < 0.6 * 1024, 10)
+    size = "parseFloat(getComputedStyle(document.documentElement).fontSize)"
+    before = page.evaluate(size)
+    s.presentation.value = True
+    assert B.wait_until(lambda: page.evaluate(size) > 1.2 * before, 10)
