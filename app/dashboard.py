@@ -121,7 +121,10 @@ class Session:
         self.animator = Animator(client, self.scene, exaggeration=100.0, autoplay=autoplay)
         self._cursor_at = 0.0
         self._cursor_timer: threading.Timer | None = None
-        self.animator.time.on_update(lambda _e: self._time_cursor())  # the time-cursor hook
+        # the time-cursor hook: the animator's time slider (moved by playback at 10 Hz, or by the user)
+        slider = getattr(self.animator, "time", None)
+        if slider is not None:
+            slider.on_update(lambda _e: self._time_cursor())
         self.study.on_click(lambda e: self.open(e.target.value))
         self.active = STUDY_A
         if state is not None:
