@@ -168,6 +168,8 @@ class Session:
             return
         self._cursor_at = now
         t = float(self.animator.time.value)
+        if t <= 0.0:  # a new run rewinds the slider: no cursor to draw at its start (saves a redraw)
+            return
         if self.active == STUDY_A:
             self.lift.selection.show_time(t)
         elif self.active == STUDY_B:

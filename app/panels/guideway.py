@@ -28,6 +28,7 @@ from . import help as help_text
 from .common import (
     DelayedProgress,
     PlotWidget,
+    assign,
     esc,
     fmt,
     help_box,
@@ -316,7 +317,7 @@ class GuidewayPanel:
             self.warning.visible = True
             self.status.content = status_html("Closed loop unstable - the time plots show the last stable run.", "warn")
             return
-        self.warning.visible = False
+        assign(self.warning, visible=False)  # only sent when it changes
         sim = res.sim
         ok = is_good(res.status)
         text = f"{scenario_text(res.request)} simulated in {seconds * 1e3:.0f} ms ({res.request.t_end:g} s of motion)."
