@@ -225,15 +225,16 @@ def compose(
     )
 
 
-def log_range(layers: Sequence[Layer]) -> tuple[float, float]:
-    """A y range for a logarithmic axis: whole decades around the positive data of ``layers``."""
-    ys = np.concatenate([lay.y for lay in layers]) if layers else np.array([1.0])
-    ys = ys[np.isfinite(ys) & (ys > 0)]
-    if ys.size == 0:
-        return (0.1, 10.0)
-    lo, hi = np.floor(np.log10(ys.min())), np.ceil(np.log10(ys.max()))
-    lo = max(lo, hi - 6)  # six decades at most: an amplitude near zero must not flatten the rest
-    return (float(10.0**lo), float(10.0 ** max(hi, lo + 1)))
+def log10_layers(layers: Sequence[Layer]) -> list[Layer]:
+    """The layers with ``log10(y)`` (non-positive values become gaps): a logarithmic amplitude drawn
+    on a linear axis in decades, so that a 2 mm and a 400 mm curve are both readable."""
+    out = []
+    for lay in layers:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            y = np.where(lay.y > 0, np.log10(np.where(lay.y > 0, lay.y, 1.0)), np.nan)
+        out.append(Layer(lay.x, y, color=lay.color, label=lay.label, width=lay.width, dash=lay.dash,
+                         markers=lay.markers, marker_size=lay.marker_size, hollow=lay.hollow))
+    return out
 
 
 def decimate(x: np.ndarray, y: np.ndarray, max_points: int = 800) -> tuple[np.ndarray, np.ndarray]:

@@ -258,3 +258,17 @@ def test_each_panel_has_a_how_to_read_box_in_plain_words():
         assert word in help_text.GUIDEWAY
     for phrase in ("gap", "Current reverses", "unstable", "fold"):
         assert phrase in help_text.LIFT
+
+
+def test_the_log_amplitude_axis_draws_decades_of_the_same_curve(panels):
+    lift, *_ = panels
+    lift.controls.log_amp.value = True
+    pd = lift.curve.amp_plot.last
+    curve = lift.curve.result.curve
+    magnet = [k for k, s in enumerate(pd.series[1:]) if s["label"].startswith("magnet s")]
+    drawn = np.concatenate([pd.data[k + 1][np.isfinite(pd.data[k + 1])] for k in magnet])
+    want = np.log10(curve.amplitude1[:, 2] * 1e3)
+    for v in want:
+        assert np.min(np.abs(drawn - v)) < 1e-9
+    assert "log10" in lift.curve.amp_plot.handle.axes[1]["label"]
+    lift.controls.log_amp.value = False

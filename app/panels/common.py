@@ -34,7 +34,6 @@ class PlotWidget:
                  placeholder: str | None = None) -> None:
         """``placeholder`` (HTML) says what to press; it stands in for the chart until the first data arrive."""
         self.log_x = log_x
-        self.log_y = False  #: logarithmic y axis (the data must be positive: see ``plots.log_range``)
         self.title = title
         self.x_label = x_label
         self.y_label = y_label
@@ -81,10 +80,7 @@ class PlotWidget:
         x: dict[str, Any] = {"time": False, "auto": False, "range": pd.x_range}
         if self.log_x and pd.x_range[0] > 0:
             x.update(distr=3, log=10)
-        y: dict[str, Any] = {"auto": False, "range": pd.y_range}
-        if self.log_y and pd.y_range[0] > 0:
-            y.update(distr=3, log=10)
-        return {"x": x, "y": y}
+        return {"x": x, "y": {"auto": False, "range": pd.y_range}}
 
     def show(self, pd: plots.PlotData, *, title: str | None = None) -> None:
         """Send new data; series and scales only when they changed (a change rebuilds the chart)."""

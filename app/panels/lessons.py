@@ -46,9 +46,10 @@ LESSONS: tuple[Lesson, ...] = (
         "A",
         "Four proportional gains at the same 5 kN lift. A larger kp stiffens the magnet's "
         "suspension: its resonant amplitude falls from about 2 mm (kp = 700) to 0.1 mm (kp = 7000), "
-        "while the peak stays at the car body's mode near 1 Hz. Each pinned curve is labelled with its kp.",
+        "while the peak stays at the car body's mode near 1 Hz. Each pinned curve is labelled with its kp; the amplitude axis is logarithmic.",
         sliders={"kp": 2000.0},
         family=("kp", (700.0, 2000.0, 4000.0, 7000.0)),
+        display={"log": True},
     ),
     Lesson(
         "kd as a compromise",

@@ -257,11 +257,10 @@ class CurvePanel:
             if marker is not None:
                 y = marker[1] if quantity == "amplitude1" else marker[2]
                 layers.append(plots.Layer([marker[0]], [y * plots.MM], color=plots.DARK, markers=True, marker_size=12.0, label="picked"))
-            log = log_y and quantity == "amplitude1"
-            y_range = plots.log_range(layers) if log else None
-            widget.log_y = log
-            widget.show(plots.compose(layers, x_label="f [Hz]", x_range=x_range, y_range=y_range, include_zero=(quantity == "a0")))
-        self.amp_plot.set_y_label("amplitude [mm] (log)" if log_y else "amplitude [mm]")
+            if log_y and quantity == "amplitude1":  # decades on a linear axis: gaps stay gaps
+                layers = plots.log10_layers(layers)
+            widget.show(plots.compose(layers, x_label="f [Hz]", x_range=x_range, include_zero=(quantity == "a0")))
+        self.amp_plot.set_y_label("log10(amplitude / 1 mm)" if log_y else "amplitude [mm]")
         self.amp_plot.set_legend(self._legend())
 
     def close(self) -> None:
