@@ -260,7 +260,7 @@ class CurvePanel:
             if log_y and quantity == "amplitude1":  # decades on a linear axis: gaps stay gaps
                 layers = plots.log10_layers(layers)
             widget.show(plots.compose(layers, x_label="f [Hz]", x_range=x_range, include_zero=(quantity == "a0")))
-        self.amp_plot.set_y_label("log10(amplitude / 1 mm)" if log_y else "amplitude [mm]")
+        self.amp_plot.set_y_label("log10(amp / mm)" if log_y else "amplitude [mm]")
         self.amp_plot.set_legend(self._legend())
 
     def close(self) -> None:
