@@ -28,6 +28,7 @@ from .panels.lessons import LessonsPanel
 from .panels.lift import LiftPanel
 from .panels.state import DashboardState, to_toml
 from .panels.state import parse as parse_state
+from .rerun_session import add_controls, open_session_log, wire_panels
 from .scene import VehicleScene
 
 log = logging.getLogger(__name__)
@@ -78,7 +79,8 @@ PRESENTATION_CSS = "html {font-size: 125%} .maglev-status {font-size: 1em !impor
 class Session:
     """The per-browser state: panels, scene, animation."""
 
-    def __init__(self, client: viser.ClientHandle, *, autoplay: bool = True, state: DashboardState | None = None) -> None:
+    def __init__(self, client: viser.ClientHandle, *, autoplay: bool = True, rerun=None, rerun_note: str | None = None,
+                 state: DashboardState | None = None) -> None:
         self.client = client
         self._closed = False
         gui = client.gui
@@ -126,6 +128,9 @@ class Session:
         if slider is not None:
             slider.on_update(lambda _e: self._time_cursor())
         self.study.on_click(lambda e: self.open(e.target.value))
+        self.session_log = open_session_log(rerun, client.client_id)  # the rerun lab notebook (NO_LOG when off)
+        wire_panels(self.session_log, self.lift, self.guideway)
+        add_controls(gui, self.session_log, rerun, self._send, rerun_note)
         self.active = STUDY_A
         if state is not None:
             self.apply_state(state)
@@ -243,6 +248,7 @@ class Session:
         self.animator.close()
         for panel in self.panels.values():
             panel.close()
+        self.session_log.close()
 
 
 #: One entry per study button: (label, make(session, gui, plot_tab) -> panel with ``folder`` and ``close()``).
@@ -260,12 +266,15 @@ STUDIES = tuple(label for label, _ in STUDY_PANELS)
 class Dashboard:
     """The server and its sessions."""
 
-    def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, autoplay: bool = True, on_session: Callable[[Session], None] | None = None,
+    def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, autoplay: bool = True,
+                 on_session: Callable[[Session], None] | None = None, rerun=None, rerun_note: str | None = None,
                  state: DashboardState | None = None) -> None:
         """Listen on ``host:port`` exactly: a taken port raises :class:`PortInUseError`.
 
         ``autoplay=False`` starts each client's animation paused (tests and benchmarks:
         software WebGL redrawing at 30 fps competes with the solvers for the CPU).
+        ``rerun`` (a :class:`maglev.recording.live.LiveViewer`) logs every browser's runs to its own
+        recording; ``rerun_note`` says why rerun logging is off when it is ``None``.
         ``state`` (a parsed state file) is what every new browser opens on.
         """
         ensure_port_free(host, port)
@@ -280,7 +289,7 @@ class Dashboard:
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
             try:
-                session = Session(client, autoplay=autoplay, state=state)
+                session = Session(client, autoplay=autoplay, rerun=rerun, rerun_note=rerun_note, state=state)
             except Exception:  # noqa: BLE001 - one broken client must not stop the server
                 log.exception("could not set up the dashboard for client %s", client.client_id)
                 return

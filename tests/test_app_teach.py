@@ -7,6 +7,8 @@ checked against the library called directly.
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 import viser
@@ -263,6 +265,9 @@ def test_each_panel_has_a_how_to_read_box_in_plain_words():
 def test_the_log_amplitude_axis_draws_decades_of_the_same_curve(panels):
     lift, *_ = panels
     lift.controls.log_amp.value = True
+    deadline = time.monotonic() + 20
+    while "log10" not in lift.curve.amp_plot.handle.axes[1]["label"] and time.monotonic() < deadline:
+        time.sleep(0.02)  # the checkbox's callback may run on viser's pool
     pd = lift.curve.amp_plot.last
     curve = lift.curve.result.curve
     magnet = [k for k, s in enumerate(pd.series[1:]) if s["label"].startswith("magnet s")]

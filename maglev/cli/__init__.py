@@ -14,7 +14,7 @@ import argparse
 import sys
 
 from ..errors import MaglevError
-from . import dashboard, duffing, guideway, lift, record
+from . import coupled, dashboard, duffing, guideway, lift, record
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
@@ -28,6 +28,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="study", metavar="STUDY", required=True)
     record.register_lift(lift.register(sub))
     record.register_guideway(guideway.register(sub))
+    record.register_coupled(coupled.register(sub))
     duffing.register(sub)
     dashboard.register(sub)
     return parser

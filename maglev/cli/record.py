@@ -9,10 +9,14 @@ option of the study's own command (``argparse`` parents), and adds
 
     maglev guideway record [every option of `maglev guideway sim`] [--out PATH] [--spawn]
     maglev lift record     [every option of the lift study commands] [--out PATH] [--spawn]
+    maglev coupled record  [every option of `maglev coupled travel`] [--f HZ --periods N] [--out PATH] [--spawn]
 
 ``--spawn`` opens the file in the rerun viewer when one can be started (the
 ``rerun`` executable of rerun-sdk and a display); otherwise it says so and
-how to open the file later. The file is written either way.
+how to open the file later. ``--serve`` streams the recording to rerun's web
+viewer served from this process (``--grpc-port``, ``--web-port``) and keeps
+it open until Ctrl-C; a taken port is a one-line error. The file is written
+either way.
 
 The study and recording modules are imported inside the commands: they load
 numpy, scipy and rerun, which ``maglev --help`` does not need.
@@ -24,18 +28,23 @@ import argparse
 import copy
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import threading
+from collections.abc import Callable
 from pathlib import Path
 
 from ..errors import NotConvergedError, ParameterError
 from ..geometry import DRAWN_DISPLACEMENT
+from ..status import is_good
 from . import guideway as guideway_cli
 from . import lift as lift_cli
 from .common import emit, number, stdout_taken
 
 DEFAULT_LIFT_OUT = "maglev-lift.rrd"
 DEFAULT_GUIDEWAY_OUT = "maglev-guideway.rrd"
+DEFAULT_COUPLED_OUT = "maglev-coupled.rrd"
 
 
 # --------------------------------------------------------------------------- shared
@@ -47,6 +56,12 @@ def _add_record_options(p: argparse.ArgumentParser, default_out: str) -> None:
                    help=f"write the rerun recording to PATH (default {default_out})")
     g.add_argument("--spawn", action="store_true",
                    help="open the recording in the rerun viewer when one is available")
+    g.add_argument("--serve", action="store_true",
+                   help="also stream the recording to rerun's web viewer, served from here until Ctrl-C")
+    g.add_argument("--grpc-port", type=int, default=9876, metavar="P",
+                   help="with --serve: port of rerun's gRPC server (default 9876; 0: any free port)")
+    g.add_argument("--web-port", type=int, default=9090, metavar="P",
+                   help="with --serve: port of the web viewer (default 9090; 0: any free port)")
     g.add_argument("--exaggeration", type=float, default=None, metavar="X",
                    help="multiply the drawn 3D displacements by X (default: a round factor drawing "
                         f"the largest {DRAWN_DISPLACEMENT:g} m)")
@@ -102,6 +117,31 @@ def _write(args, data: bytes) -> Path:
     return out
 
 
+def serve(args, app_id: str, name: str, blueprint, write: Callable, *, stop: threading.Event | None = None) -> None:
+    """Stream one recording (``write(stream)``) to a served web viewer; return on Ctrl-C (or ``stop``)."""
+    from ..recording.live import live_stream, serve_viewer
+
+    viewer = serve_viewer("127.0.0.1", args.grpc_port, args.web_port, grpc_flag="--grpc-port", web_flag="--web-port")
+    rec, stream = live_stream(viewer, app_id, name)
+    rec.send_blueprint(blueprint, make_active=True, make_default=True)
+    write(stream)
+    rec.flush()
+    stop = stop or threading.Event()
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, lambda *_: stop.set()) if main else None  # Ctrl-C: a clean stop
+    print(f"rerun web viewer: {viewer.web_url}  (Ctrl+C to stop)", file=sys.stderr, flush=True)
+    try:
+        while not stop.wait(0.5):
+            pass
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
+        rec.disconnect()
+        viewer.close()
+
+
 # --------------------------------------------------------------------------- Study B
 
 
@@ -120,7 +160,8 @@ def register_guideway(guideway_sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_guideway_record(args) -> int:
-    from ..recording import guideway_recording
+    from ..recording import guideway_recording, write_guideway
+    from ..recording.guideway import GUIDEWAY_APP_ID, guideway_blueprint, guideway_title
     from ..studies import guideway as study
 
     _out_path(args)  # fail on a bad --out before integrating
@@ -129,6 +170,9 @@ def cmd_guideway_record(args) -> int:
     data = guideway_recording(s, params, exaggeration=args.exaggeration)
     _write(args, data)
     emit(args, s, f"{s.message}", s.table())
+    if args.serve:
+        serve(args, GUIDEWAY_APP_ID, guideway_title(s), guideway_blueprint(),
+              lambda out: write_guideway(out, s, params, exaggeration=args.exaggeration))
     return 0 if s.success else 3
 
 
@@ -168,7 +212,8 @@ def register_lift(lift_sub: argparse._SubParsersAction) -> None:
 
 
 def cmd_lift_record(args) -> int:
-    from ..recording import lift_recording
+    from ..recording import lift_recording, write_lift
+    from ..recording.lift import LIFT_APP_ID, curve_timeline, lift_blueprint, lift_title
     from ..results import to_jsonable
     from ..studies import lift as study
 
@@ -204,4 +249,55 @@ def cmd_lift_record(args) -> int:
         result["simulation"] = sim.to_dict()
         lines.append(f"time integration: {sim.message} ({sim.t.size} samples)")
     emit(args, to_jsonable(result), "\n".join(lines), table)
+    if args.serve:
+        serve(args, LIFT_APP_ID, lift_title(sol, params),
+              lift_blueprint(curve_timeline(curve.parameter) if curve is not None else None),
+              lambda out: write_lift(out, sol, params, curve=curve, sim=sim, periods=args.show_periods,
+                                     exaggeration=args.exaggeration))
     return 0
+
+
+# --------------------------------------------------------------------------- Study C
+
+
+def register_coupled(coupled_sub: argparse._SubParsersAction) -> None:
+    """Add ``record`` under ``maglev coupled`` with the options of ``maglev coupled travel``.
+
+    ``--v`` records a travel run (C2); ``--f`` instead records a time
+    integration of ``--periods`` lift periods of the unit on one span (C1).
+    """
+    p = coupled_sub.add_parser(
+        "record", parents=[copy.deepcopy(coupled_sub.choices["travel"])], add_help=False,
+        conflict_handler="resolve", formatter_class=argparse.RawDescriptionHelpFormatter,
+        help="a travel run (or, with --f, a time integration) as a rerun recording (.rrd)",
+        description="Run `maglev coupled travel` (or, with --f, `maglev coupled timesim`) and write it as a "
+                    "rerun recording: every body, the gap, current, force, each span's midspan deflection "
+                    "and the 3D replay of the vehicle moving along the deflecting guideway.",
+    )
+    p.add_argument("--v", default=None, metavar="KMH", help="speed of the travel run [km/h]")
+    p.add_argument("--f", default=None, metavar="HZ", help="record a C1 time integration at this lift frequency")
+    p.add_argument("--periods", default="20", metavar="N", help="lift periods of the time integration (default 20)")
+    _add_record_options(p, DEFAULT_COUPLED_OUT)
+    p.set_defaults(func=cmd_coupled_record)
+
+
+def cmd_coupled_record(args) -> int:
+    from ..recording.coupled import coupled_recording
+    from ..studies import coupled as study
+    from . import coupled as coupled_cli
+
+    _out_path(args)
+    if (args.v is None) == (args.f is None):
+        raise ParameterError("give exactly one of --v KMH (a travel run) or --f HZ (a time integration)")
+    params = coupled_cli.coupled_params(args)
+    if args.v is not None:
+        run = study.travel(params, number(args.v, "v", positive=True), force=args.force,
+                           dt=number(args.dt, "dt", positive=True))
+        data = coupled_recording(params, travel=run, exaggeration=args.exaggeration)
+    else:
+        run = study.time_simulation(params, number(args.f, "f", positive=True),
+                                    periods=number(args.periods, "periods", positive=True), force=args.force)
+        data = coupled_recording(params, sim=run, exaggeration=args.exaggeration)
+    _write(args, data)
+    emit(args, run.to_dict(), f"[{run.status.value}] {run.message}", run.table())
+    return 0 if is_good(run.status) else 1

@@ -2,7 +2,8 @@
 
 :func:`lift_recording` turns a Study A periodic solution (optionally with its
 amplitude-frequency curve and a time simulation) into the bytes of a rerun
-recording; :func:`guideway_recording` does the same for a Study B simulation.
+recording; :func:`guideway_recording` does the same for a Study B simulation
+and :func:`coupled_recording` for a Study C travel run or time integration.
 :func:`save_recording` writes those bytes to a file and :func:`read_recording`
 reads any ``.rrd`` back into numpy arrays with rerun's own reader.
 
@@ -13,7 +14,12 @@ The rooms:
   stream held in memory) and :func:`save_recording`;
 - :mod:`.lift` and :mod:`.guideway`: one writer per study
   (:func:`write_lift`, :func:`write_guideway`) with its layout and notes;
+- :mod:`.curve2d`: a curve drawn as static 2D geometry (visible at once in a 2D view);
 - :mod:`.scene3d`: the 3D world, beam, bodies and springs shared by both;
+- :mod:`.live`: :func:`~.live.serve_viewer`, rerun's gRPC server (with its memory
+  limit) and web viewer served from this process;
+- :mod:`.session`: :class:`~.session.SessionRecording`, many runs in one recording
+  (``/runs/{n}``, a ``run`` timeline), streamed live and kept in a file;
 - :mod:`.params`: the parameter table and its JSON form;
 - :mod:`.read`: :class:`EntityData` and :func:`read_recording`.
 
@@ -30,6 +36,7 @@ multiplied by the exaggeration.
 
 from __future__ import annotations
 
+from .coupled import COUPLED_APP_ID, coupled_recording, write_coupled
 from .guideway import GUIDEWAY_APP_ID, GUIDEWAY_FPS, MAX_FRAMES, guideway_recording, write_guideway
 from .lift import LIFT_APP_ID, MAX_PERIODS, SAMPLES_PER_PERIOD, lift_recording, write_lift
 from .read import EntityData, read_recording
@@ -38,6 +45,7 @@ from .stream import MemoryRecording, Stream, save_recording
 
 __all__ = [
     "BEAM_SEGMENTS",
+    "COUPLED_APP_ID",
     "GUIDEWAY_APP_ID",
     "GUIDEWAY_FPS",
     "LIFT_APP_ID",
@@ -47,10 +55,12 @@ __all__ = [
     "EntityData",
     "MemoryRecording",
     "Stream",
+    "coupled_recording",
     "guideway_recording",
     "lift_recording",
     "read_recording",
     "save_recording",
+    "write_coupled",
     "write_guideway",
     "write_lift",
 ]

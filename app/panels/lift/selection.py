@@ -23,6 +23,7 @@ from maglev.studies import lift as study
 from ... import plots
 from ...animation import Track
 from ...jobs import LatestWorker
+from ...rerun_session import NO_LOG
 from ..common import PlotWidget, assign, esc, fmt, status_html, table_html
 from .controls import ZC, ZF, LiftControls, S
 from .curve import CurvePanel, LiftResult, status_words
@@ -60,6 +61,8 @@ def solve_at(res: LiftResult, f: float, near: study.PeriodicSolution) -> list[st
 
 class SelectionPanel:
     """The picked solution's widgets, plots, time-integration check and worker."""
+
+    session_log = NO_LOG  #: the browser session's rerun log (app.rerun_session); logs each finished run
 
     def __init__(self, gui, plot_area, controls: LiftControls, curve: CurvePanel, *, on_track: Callable[[Track | None], None] | None = None) -> None:
         self._lock = threading.Lock()
@@ -168,6 +171,7 @@ class SelectionPanel:
                 return  # the selection moved on meanwhile
             self.state.check, self.state.agreement = sim, agreement
         self.redraw()
+        self.session_log.log("lift-check", sol, sim)
         simulated = float(sim.t[-1] - sim.t[0]) if len(sim.t) else 0.0
         text = (f"Integration over {CHECK_PERIODS} periods ({simulated:.3g} s simulated, computed in {seconds:.2f} s): "
                 f"{esc(agreement.message)}.")
