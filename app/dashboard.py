@@ -22,6 +22,7 @@ from maglev.errors import MaglevError
 from .animation import Animator
 from .assets import data_url
 from .panels.common import esc, status_html
+from .panels.coupled import CoupledPanel
 from .panels.duffing import DuffingPanel
 from .panels.guideway import GuidewayPanel
 from .panels.lessons import LessonsPanel
@@ -66,6 +67,7 @@ def _busy(host: str, port: int) -> str:
 
 STUDY_A = "A - Lift"
 STUDY_B = "B - Guideway"
+STUDY_C = "C - Coupled"
 STUDY_DUFFING = "Duffing"
 BRAND = (31, 111, 209)
 #: the plots' docked panel: narrow enough that the 3D view keeps a third of a 1024 px screen
@@ -104,7 +106,8 @@ class Session:
         self.css = gui.add_html(f"<style>{BASE_CSS}</style>")
         labels = tuple(label for label, _ in STUDY_PANELS)
         self.study = gui.add_button_group("study", labels, hint="Study A: two-stage suspension under aerodynamic lift; "
-                                          "Study B: elastic guideway and full-state feedback; Duffing: the jump phenomenon")
+                                          "Study B: elastic guideway and full-state feedback; Study C: the whole vehicle on the "
+                                          "elastic guideway; Duffing: the jump phenomenon")
         self.lessons_slot = gui.add_folder("Lessons", expand_by_default=True)
         # plots live in a panel docked on the left; controls stay in the main panel on the right
         self.plot_panels = {}
@@ -117,6 +120,7 @@ class Session:
             self.plot_panels[label] = panel
             self.panels[label] = make(self, gui, tab)
         self.lift, self.guideway, self.duffing = (self.panels[k] for k in (STUDY_A, STUDY_B, STUDY_DUFFING))
+        self.coupled = self.panels[STUDY_C]
         with self.lessons_slot:
             self.lessons = LessonsPanel(gui, lift=self.lift, guideway=self.guideway, duffing=self.duffing, open_study=self._open_lesson_study)
         self._build_view_folder(gui)
@@ -129,7 +133,7 @@ class Session:
             slider.on_update(lambda _e: self._time_cursor())
         self.study.on_click(lambda e: self.open(e.target.value))
         self.session_log = open_session_log(rerun, client.client_id)  # the rerun lab notebook (NO_LOG when off)
-        wire_panels(self.session_log, self.lift, self.guideway)
+        wire_panels(self.session_log, self.lift, self.guideway, self.coupled)
         add_controls(gui, self.session_log, rerun, self._send, rerun_note)
         self.active = STUDY_A
         if state is not None:
@@ -205,11 +209,16 @@ class Session:
         for label, panel in self.panels.items():
             panel.folder.visible = label == which
         self._show_plots()
-        a = which != STUDY_B
+        if which == STUDY_C:
+            self.coupled.ensure_curve()  # traced the first time Study C is opened
+        kind = {STUDY_B: "guideway", STUDY_C: "coupled"}.get(which, "lift")  # Duffing keeps Study A's scene
         animator = getattr(self, "animator", None)
         if animator is not None:
-            animator.set_active("lift" if a else "guideway")
-        self.scene.set_magnet_position(geo.SPAN / 2 if a else self.guideway.defaults.a)
+            animator.set_active(kind)
+        if which == STUDY_B:
+            self.scene.set_magnet_position(self.guideway.defaults.a)
+        elif which != STUDY_C:
+            self.scene.set_magnet_position(geo.SPAN / 2)
 
     # -- state files -------------------------------------------------------------------
     def export_state(self) -> tuple[str, bytes]:
@@ -258,6 +267,8 @@ STUDY_PANELS: list[tuple[str, Callable[[Session, object, object], object]]] = [
                                             exaggeration=s._ex, flush=s.client.flush)),
     (STUDY_B, lambda s, gui, tab: GuidewayPanel(gui, tab, on_track=lambda tr: s._track("guideway", tr), send_file=s._send,
                                                 exaggeration=s._ex, visible=False)),
+    (STUDY_C, lambda s, gui, tab: CoupledPanel(gui, tab, on_track=lambda tr: s._track("coupled", tr), send_file=s._send,
+                                               exaggeration=s._ex, visible=False)),
     (STUDY_DUFFING, lambda s, gui, tab: DuffingPanel(gui, tab, visible=False)),
 ]
 STUDIES = tuple(label for label, _ in STUDY_PANELS)
