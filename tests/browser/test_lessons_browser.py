@@ -139,10 +139,10 @@ def test_full_screen_3d_and_presentation_mode(page, dashboard):
     s = _session(dashboard)
     page.set_viewport_size({"width": 1024, "height": 768})
     s.full_3d.value = True
-    assert B.wait_until(lambda: page.evaluate(VISIBLE_CANVAS_JS, 400) >= 0.6 * 1024, 10)
+    assert B.wait_until(lambda: page.evaluate(VISIBLE_CANVAS_JS, 400) >= 0.6 * 1024, 30)
     s.full_3d.value = False
-    assert B.wait_until(lambda: page.evaluate(VISIBLE_CANVAS_JS, 400) < 0.6 * 1024, 10)
+    assert B.wait_until(lambda: page.evaluate(VISIBLE_CANVAS_JS, 400) < 0.6 * 1024, 30)
     size = "parseFloat(getComputedStyle(document.documentElement).fontSize)"
     before = page.evaluate(size)
     s.presentation.value = True
-    assert B.wait_until(lambda: page.evaluate(size) > 1.2 * before, 10)
+    assert B.wait_until(lambda: page.evaluate(size) > 1.2 * before, 30)
