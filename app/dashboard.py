@@ -11,17 +11,24 @@ from __future__ import annotations
 import logging
 import socket
 import threading
+import time
 from collections.abc import Callable
 
 import viser
 
 from maglev import geometry as geo
+from maglev.errors import MaglevError
 
 from .animation import Animator
 from .assets import data_url
+from .panels.common import esc, status_html
 from .panels.coupled import CoupledPanel
+from .panels.duffing import DuffingPanel
 from .panels.guideway import GuidewayPanel
+from .panels.lessons import LessonsPanel
 from .panels.lift import LiftPanel
+from .panels.state import DashboardState, to_toml
+from .panels.state import parse as parse_state
 from .rerun_session import add_controls, open_session_log, wire_panels
 from .scene import VehicleScene
 
@@ -61,14 +68,21 @@ def _busy(host: str, port: int) -> str:
 STUDY_A = "A - Lift"
 STUDY_B = "B - Guideway"
 STUDY_C = "C - Coupled"
+STUDY_DUFFING = "Duffing"
 BRAND = (31, 111, 209)
-PLOT_PANEL_WIDTH = 560
+#: the plots' docked panel: narrow enough that the 3D view keeps a third of a 1024 px screen
+PLOT_PANEL_WIDTH = 340
+#: CSS for the whole page: number boxes wide enough for "-12871.0"; the presentation mode's larger fonts
+BASE_CSS = ".mantine-NumberInput-input, .mantine-TextInput-input {min-width: 5.5em; font-variant-numeric: tabular-nums}"
+CURSOR_PERIOD = 0.25  # [s] between redraws of the time cursor on the time plots
+PRESENTATION_CSS = "html {font-size: 125%} .maglev-status {font-size: 1em !important}"
 
 
 class Session:
     """The per-browser state: panels, scene, animation."""
 
-    def __init__(self, client: viser.ClientHandle, *, autoplay: bool = True, rerun=None, rerun_note: str | None = None) -> None:
+    def __init__(self, client: viser.ClientHandle, *, autoplay: bool = True, rerun=None, rerun_note: str | None = None,
+                 state: DashboardState | None = None) -> None:
         self.client = client
         self._closed = False
         gui = client.gui
@@ -77,7 +91,7 @@ class Session:
                 "buttons": None,
                 "image": {"image_url_light": data_url("logo.svg"), "image_url_dark": None, "image_alt": "Maglev Studio", "href": None},
             },
-            control_width="large",
+            control_width="medium",
             dark_mode=False,
             show_logo=False,
             show_share_button=False,
@@ -89,28 +103,91 @@ class Session:
         client.camera.up_direction = (0.0, 0.0, 1.0)
 
         self.scene = VehicleScene(client.scene, a=geo.SPAN / 2)
-        self.study = gui.add_button_group("study", (STUDY_A, STUDY_B, STUDY_C), hint="Study A: two-stage suspension under aerodynamic lift; Study B: elastic guideway and full-state feedback; Study C: the whole vehicle on the elastic guideway")
+        self.css = gui.add_html(f"<style>{BASE_CSS}</style>")
+        labels = tuple(label for label, _ in STUDY_PANELS)
+        self.study = gui.add_button_group("study", labels, hint="Study A: two-stage suspension under aerodynamic lift; "
+                                          "Study B: elastic guideway and full-state feedback; Study C: the whole vehicle on the "
+                                          "elastic guideway; Duffing: the jump phenomenon")
+        self.lessons_slot = gui.add_folder("Lessons", expand_by_default=True)
         # plots live in a panel docked on the left; controls stay in the main panel on the right
-        self.plots_a = gui.add_panel()
-        tab_a = self.plots_a.add_tab("Study A plots")
-        self.plots_b = gui.add_panel(visible=False)
-        tab_b = self.plots_b.add_tab("Study B plots")
-        self.plots_c = gui.add_panel(visible=False)
-        tab_c = self.plots_c.add_tab("Study C plots")
-        for panel in (self.plots_a, self.plots_b, self.plots_c):
+        self.plot_panels = {}
+        self.panels = {}
+        for label, make in STUDY_PANELS:
+            panel = gui.add_panel(visible=(label == STUDY_A))
+            tab = panel.add_tab(f"{label} plots")
             panel.dock_left()
             panel.set_width(PLOT_PANEL_WIDTH)
-        self.lift = LiftPanel(gui, tab_a, on_track=lambda tr: self._track("lift", tr), send_file=self._send, exaggeration=self._ex, flush=client.flush)
-        self.guideway = GuidewayPanel(gui, tab_b, on_track=lambda tr: self._track("guideway", tr), send_file=self._send, exaggeration=self._ex, visible=False)
-        self.coupled = CoupledPanel(gui, tab_c, on_track=lambda tr: self._track("coupled", tr), send_file=self._send, exaggeration=self._ex, visible=False)
+            self.plot_panels[label] = panel
+            self.panels[label] = make(self, gui, tab)
+        self.lift, self.guideway, self.duffing = (self.panels[k] for k in (STUDY_A, STUDY_B, STUDY_DUFFING))
+        self.coupled = self.panels[STUDY_C]
+        with self.lessons_slot:
+            self.lessons = LessonsPanel(gui, lift=self.lift, guideway=self.guideway, duffing=self.duffing, open_study=self._open_lesson_study)
+        self._build_view_folder(gui)
         self.animator = Animator(client, self.scene, exaggeration=100.0, autoplay=autoplay)
+        self._cursor_at = 0.0
+        self._cursor_timer: threading.Timer | None = None
+        # the time-cursor hook: the animator's time slider (moved by playback at 10 Hz, or by the user)
+        slider = getattr(self.animator, "time", None)
+        if slider is not None:
+            slider.on_update(lambda _e: self._time_cursor())
         self.study.on_click(lambda e: self.open(e.target.value))
         self.session_log = open_session_log(rerun, client.client_id)  # the rerun lab notebook (NO_LOG when off)
         wire_panels(self.session_log, self.lift, self.guideway, self.coupled)
         add_controls(gui, self.session_log, rerun, self._send, rerun_note)
         self.active = STUDY_A
-        self.lift.request_curve()
-        self.guideway.request_simulation()
+        if state is not None:
+            self.apply_state(state)
+        else:
+            self.lift.request_curve()
+            self.guideway.request_simulation()
+        self.duffing.request()
+
+    def _build_view_folder(self, gui) -> None:
+        with gui.add_folder("View and state", expand_by_default=False):
+            self.presentation = gui.add_checkbox("presentation mode", False, hint="larger fonts for a projector")
+            self.full_3d = gui.add_checkbox("full-screen 3D", False, hint="hide the plots: the 3D view takes the whole width")
+            self.state_export = gui.add_button("Export state (TOML)", hint="the active study's parameters and settings; maglev dashboard --params FILE opens on it")
+            self.state_import = gui.add_upload_button("Import state", mime_type=".toml,.json", hint="a file written by Export state, or a plain --params file")
+            self.state_info = gui.add_html("")
+            gui.add_markdown("Tip: **«** and **»** at the top of the side panels collapse them, so the 3D view gets the width.")
+        self.presentation.on_update(lambda _e: self._restyle())
+        self.full_3d.on_update(lambda _e: self._show_plots())
+        self.state_export.on_click(lambda _e: self.export_state())
+        self.state_import.on_upload(lambda e: self.import_state(e.target.value.name, e.target.value.content))
+
+    def _restyle(self) -> None:
+        extra = PRESENTATION_CSS if self.presentation.value else ""
+        self.css.content = f"<style>{BASE_CSS} {extra}</style>"
+
+    def _show_plots(self) -> None:
+        for label, panel in self.plot_panels.items():
+            panel.visible = label == self.active and not self.full_3d.value
+
+    def _time_cursor(self) -> None:
+        """The animation's instant on the active study's time plots (at most 4 redraws a second)."""
+        now = time.monotonic()
+        if self._closed:
+            return
+        if now - self._cursor_at < CURSOR_PERIOD:  # throttled: draw the latest instant a little later
+            if self._cursor_timer is None:
+                self._cursor_timer = threading.Timer(CURSOR_PERIOD, self._cursor_later)
+                self._cursor_timer.daemon = True
+                self._cursor_timer.start()
+            return
+        self._cursor_at = now
+        t = float(self.animator.time.value)
+        if t <= 0.0:  # a new run rewinds the slider: no cursor to draw at its start (saves a redraw)
+            return
+        if self.active == STUDY_A:
+            self.lift.selection.show_time(t)
+        elif self.active == STUDY_B:
+            self.guideway.show_time(t)
+
+    def _cursor_later(self) -> None:
+        self._cursor_timer = None
+        self._cursor_at = 0.0
+        self._time_cursor()
 
     def _ex(self) -> float:
         return float(self.animator.exaggeration.value)
@@ -123,42 +200,93 @@ class Session:
         if animator is not None and not self._closed:
             animator.set_track(study, track)
 
+    def _open_lesson_study(self, key: str) -> None:
+        self.open({"A": STUDY_A, "B": STUDY_B, "duffing": STUDY_DUFFING}[key])
+
     def open(self, which: str) -> None:
-        """Show one study's panel; the 3D scene follows it."""
+        """Show one study's panel; the 3D scene follows it (Study A's scene stays for the Duffing panel)."""
         self.active = which
-        a, c = which == STUDY_A, which == STUDY_C
-        self.lift.folder.visible = a
-        self.guideway.folder.visible = not (a or c)
-        self.coupled.folder.visible = self.plots_c.visible = c
-        if c:
+        for label, panel in self.panels.items():
+            panel.folder.visible = label == which
+        self._show_plots()
+        if which == STUDY_C:
             self.coupled.ensure_curve()  # traced the first time Study C is opened
-        self.plots_a.visible = a
-        self.plots_b.visible = not (a or c)
-        self.animator.set_active("lift" if a else "coupled" if c else "guideway")
-        if not (a or c):
+        kind = {STUDY_B: "guideway", STUDY_C: "coupled"}.get(which, "lift")  # Duffing keeps Study A's scene
+        animator = getattr(self, "animator", None)
+        if animator is not None:
+            animator.set_active(kind)
+        if which == STUDY_B:
             self.scene.set_magnet_position(self.guideway.defaults.a)
-        else:
+        elif which != STUDY_C:
             self.scene.set_magnet_position(geo.SPAN / 2)
+
+    # -- state files -------------------------------------------------------------------
+    def export_state(self) -> tuple[str, bytes]:
+        """Send the active study's state file (TOML); returns what was sent."""
+        panel = self.guideway if self.active == STUDY_B else self.lift
+        st = panel.state_file()
+        name, data = f"maglev_state_{st.study}.toml", to_toml(st).encode()
+        self._send(name, data)
+        self.state_info.content = status_html(f"Sent {name}: open it with <code>maglev dashboard --params {name}</code>.", "ok")
+        return name, data
+
+    def import_state(self, name: str, content: bytes) -> None:
+        """Open on an uploaded state file; a bad file is reported in one line and changes nothing."""
+        try:
+            st = parse_state(content.decode("utf-8"), json_format=name.lower().endswith(".json"))
+        except (MaglevError, ValueError, UnicodeDecodeError) as exc:
+            self.state_info.content = status_html(f"<b>Cannot import {esc(name)}:</b> {esc(exc)}", "error")
+            return
+        self.apply_state(st)
+        self.state_info.content = status_html(f"Opened {esc(name)} (study {st.study}).", "ok")
+
+    def apply_state(self, st: DashboardState) -> None:
+        if st.study == "A":
+            self.open(STUDY_A)
+            self.lift.apply_state(st)
+            self.guideway.request_simulation()
+        else:
+            self.open(STUDY_B)
+            self.guideway.apply_state(st)
+            self.lift.request_curve()
 
     def close(self) -> None:
         self._closed = True
+        if self._cursor_timer is not None:
+            self._cursor_timer.cancel()
         self.animator.close()
-        self.lift.close()
-        self.guideway.close()
+        for panel in self.panels.values():
+            panel.close()
         self.session_log.close()
-        self.coupled.close()
+
+
+#: One entry per study button: (label, make(session, gui, plot_tab) -> panel with ``folder`` and ``close()``).
+#: A new study panel is one line here.
+STUDY_PANELS: list[tuple[str, Callable[[Session, object, object], object]]] = [
+    (STUDY_A, lambda s, gui, tab: LiftPanel(gui, tab, on_track=lambda tr: s._track("lift", tr), send_file=s._send,
+                                            exaggeration=s._ex, flush=s.client.flush)),
+    (STUDY_B, lambda s, gui, tab: GuidewayPanel(gui, tab, on_track=lambda tr: s._track("guideway", tr), send_file=s._send,
+                                                exaggeration=s._ex, visible=False)),
+    (STUDY_C, lambda s, gui, tab: CoupledPanel(gui, tab, on_track=lambda tr: s._track("coupled", tr), send_file=s._send,
+                                               exaggeration=s._ex, visible=False)),
+    (STUDY_DUFFING, lambda s, gui, tab: DuffingPanel(gui, tab, visible=False)),
+]
+STUDIES = tuple(label for label, _ in STUDY_PANELS)
 
 
 class Dashboard:
     """The server and its sessions."""
 
-    def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, autoplay: bool = True, on_session: Callable[[Session], None] | None = None, rerun=None, rerun_note: str | None = None) -> None:
+    def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, autoplay: bool = True,
+                 on_session: Callable[[Session], None] | None = None, rerun=None, rerun_note: str | None = None,
+                 state: DashboardState | None = None) -> None:
         """Listen on ``host:port`` exactly: a taken port raises :class:`PortInUseError`.
 
         ``autoplay=False`` starts each client's animation paused (tests and benchmarks:
         software WebGL redrawing at 30 fps competes with the solvers for the CPU).
         ``rerun`` (a :class:`maglev.recording.live.LiveViewer`) logs every browser's runs to its own
         recording; ``rerun_note`` says why rerun logging is off when it is ``None``.
+        ``state`` (a parsed state file) is what every new browser opens on.
         """
         ensure_port_free(host, port)
         self.server = viser.ViserServer(host=host, port=port, label="Maglev Studio")
@@ -172,7 +300,7 @@ class Dashboard:
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
             try:
-                session = Session(client, autoplay=autoplay, rerun=rerun, rerun_note=rerun_note)
+                session = Session(client, autoplay=autoplay, rerun=rerun, rerun_note=rerun_note, state=state)
             except Exception:  # noqa: BLE001 - one broken client must not stop the server
                 log.exception("could not set up the dashboard for client %s", client.client_id)
                 return

@@ -6,6 +6,7 @@ import signal
 import threading
 
 from .dashboard import DEFAULT_HOST, DEFAULT_PORT, Dashboard
+from .panels.state import DashboardState
 
 ALL_INTERFACES = ("0.0.0.0", "::", "")
 
@@ -27,7 +28,7 @@ def start_rerun(host: str, grpc_port: int, web_port: int, memory_limit: str):
 
 def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, stop: threading.Event | None = None,
           rerun: bool = False, rerun_grpc_port: int = 9876, rerun_web_port: int = 9090,
-          rerun_memory_limit: str = "512MiB") -> None:
+          rerun_memory_limit: str = "512MiB", state: DashboardState | None = None) -> None:
     """Run the dashboard until interrupted (or until ``stop`` is set).
 
     Listens on this machine only unless ``host`` says otherwise; a busy port
@@ -35,9 +36,10 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, stop: threading
     ``rerun=True`` also serves a rerun viewer on ``rerun_grpc_port`` /
     ``rerun_web_port`` and logs each browser's runs to it; when those ports
     are taken, the dashboard starts anyway without rerun logging and says so.
+    ``state`` (a parsed state file, :mod:`app.panels.state`) is what every browser opens on.
     """
     viewer, note = start_rerun(host, rerun_grpc_port, rerun_web_port, rerun_memory_limit) if rerun else (None, None)
-    dash = Dashboard(host=host, port=port, rerun=viewer, rerun_note=note)
+    dash = Dashboard(host=host, port=port, rerun=viewer, rerun_note=note, state=state)
     shared = host in ALL_INTERFACES
     shown = "localhost" if shared else host
     where = "  (shared on the network: every interface)" if shared else ""

@@ -225,6 +225,18 @@ def compose(
     )
 
 
+def log10_layers(layers: Sequence[Layer]) -> list[Layer]:
+    """The layers with ``log10(y)`` (non-positive values become gaps): a logarithmic amplitude drawn
+    on a linear axis in decades, so that a 2 mm and a 400 mm curve are both readable."""
+    out = []
+    for lay in layers:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            y = np.where(lay.y > 0, np.log10(np.where(lay.y > 0, lay.y, 1.0)), np.nan)
+        out.append(Layer(lay.x, y, color=lay.color, label=lay.label, width=lay.width, dash=lay.dash,
+                         markers=lay.markers, marker_size=lay.marker_size, hollow=lay.hollow))
+    return out
+
+
 def decimate(x: np.ndarray, y: np.ndarray, max_points: int = 800) -> tuple[np.ndarray, np.ndarray]:
     """Min-max decimation for display: at most ``max_points`` samples, every bucket's extremes kept.
 
@@ -350,7 +362,7 @@ def legend_html(items: Iterable[tuple[str, str, bool]]) -> str:
             f'<span style="display:inline-block;width:18px;border-top:3px {style} {color};margin-right:4px"></span>'
             f"{text}</span>"
         )
-    return '<div style="font-size:0.78em;line-height:1.5;padding:0 4px">' + "".join(parts) + "</div>"
+    return '<div class="maglev-legend" style="font-size:0.78em;line-height:1.5;padding:0 4px">' + "".join(parts) + "</div>"
 
 
 # -- Study A -----------------------------------------------------------------

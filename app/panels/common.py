@@ -9,17 +9,19 @@ from typing import Any
 
 import numpy as np
 
+from maglev.status import is_good
+
 from .. import plots
 
 
 def succeeded(result: Any) -> bool:
-    """Whether a panel shows ``result`` as a plain success: the one place that decides it.
+    """Whether a panel shows ``result`` as a plain success (green): the one place that decides it.
 
-    Today every result carries ``success``; once every result carries
-    ``status`` (a :class:`maglev.status.Status`), this becomes
-    ``maglev.status.is_good(result.status)``.
+    Decided from the result's ``status`` code (:func:`maglev.status.is_good`),
+    never from its message; a result without a status is never green.
     """
-    return bool(result.success)
+    status = getattr(result, "status", None)
+    return status is not None and is_good(status)
 
 
 class PlotWidget:
@@ -28,13 +30,16 @@ class PlotWidget:
     ``version`` counts redraws (tests and the benchmark read it).
     """
 
-    def __init__(self, gui, title: str, x_label: str, y_label: str, *, aspect: float = 1.7, legend: Sequence[tuple[str, str, bool]] = (), log_x: bool = False) -> None:
+    def __init__(self, gui, title: str, x_label: str, y_label: str, *, aspect: float = 1.7, legend: Sequence[tuple[str, str, bool]] = (), log_x: bool = False,
+                 placeholder: str | None = None) -> None:
+        """``placeholder`` (HTML) says what to press; it stands in for the chart until the first data arrive."""
         self.log_x = log_x
         self.title = title
         self.x_label = x_label
         self.y_label = y_label
         self.version = 0
         self.last: plots.PlotData | None = None
+        self._base: plots.PlotData | None = None  # the last data shown without the time cursor
         self.legend = gui.add_html(plots.legend_html(legend), visible=bool(legend))
         empty = plots.compose([], x_label=x_label, x_range=(0.2, 30.0) if log_x else None)
         self._sent_series = empty.series
@@ -49,7 +54,9 @@ class PlotWidget:
             legend={"show": False},
             cursor={"drag": {"x": False, "y": False}},
             padding=(12, 24, 0, 0),  # room for the top tick label
+            visible=placeholder is None,
         )
+        self.placeholder = gui.add_html(status_html(f"<b>{esc(title)}</b>: {placeholder}")) if placeholder else None
 
     def set_x_label(self, label: str) -> None:
         """Change the x-axis label (sent only when it changed)."""
@@ -77,6 +84,22 @@ class PlotWidget:
 
     def show(self, pd: plots.PlotData, *, title: str | None = None) -> None:
         """Send new data; series and scales only when they changed (a change rebuilds the chart)."""
+        self._base = pd
+        self._send(pd, title)
+
+    def set_cursor(self, x: float | None) -> None:
+        """Draw a vertical time cursor at ``x`` over the last data (``None``: none), keeping the axes."""
+        base = self._base
+        if base is None:
+            return
+        layers = list(base.layers)
+        if x is not None and base.x_range[0] <= x <= base.x_range[1]:
+            layers.append(plots.Layer([x, x], list(base.y_range), color=plots.DARK, width=1.5, dash=(3.0, 3.0), label="now"))
+        pd = plots.compose(layers, x_label=str(base.series[0].get("label", "x")))
+        pd.x_range, pd.y_range = base.x_range, base.y_range  # same scales: no rebuild
+        self._send(pd, None)
+
+    def _send(self, pd: plots.PlotData, title: str | None) -> None:
         h = self.handle
         scales = self._scales(pd)
         if pd.series != self._sent_series:
@@ -86,6 +109,10 @@ class PlotWidget:
             h.scales = scales
             self._sent_scales = scales
         h.data = pd.data
+        if self.placeholder is not None:  # the first data replace the hint
+            self.placeholder.visible = False
+            self.placeholder = None
+            h.visible = True
         if title is not None and title != h.title:
             h.title = title
         self.last = pd
@@ -157,6 +184,19 @@ def assign(handle, **props) -> None:
             setattr(handle, name, value)
 
 
+def widen_to_value(handle) -> bool:
+    """Widen a slider's range to include a typed value outside it (the box and the slider then agree,
+    and the run uses what both show); returns whether it widened."""
+    v = float(handle.value)
+    if handle.min <= v <= handle.max:
+        return False
+    if v < handle.min:
+        handle.min = v
+    else:
+        handle.max = v
+    return True
+
+
 def status_html(text: str, kind: str = "info") -> str:
     """A coloured one-paragraph status box (``info``, ``ok``, ``warn``, ``error``)."""
     colors = {
@@ -216,3 +256,11 @@ def send_export(produce, info, send_file, empty_message: str) -> tuple[str, byte
         send_file(name, data)
     info.content = status_html(f"Sent {esc(name)} ({len(data) / 1024:.1f} KiB).", "ok")
     return out
+
+
+def help_box(gui, markdown: str, *, title: str = "How to read this"):
+    """A collapsed "How to read this" folder with plain-words markdown; returns the folder handle."""
+    folder = gui.add_folder(title, expand_by_default=False)
+    with folder:
+        gui.add_markdown(markdown)
+    return folder

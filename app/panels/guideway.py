@@ -12,48 +12,45 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from maglev.errors import MaglevError
 from maglev.models.guideway import COIL_MODELS, PRESETS, GuidewayParams
-from maglev.results import dumps
+from maglev.status import is_good
 from maglev.studies import guideway as study
 
 from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker
 from ..rerun_session import NO_LOG
+from . import help as help_text
 from .common import (
     DelayedProgress,
     PlotWidget,
+    assign,
     esc,
     fmt,
+    help_box,
     send_export,
     status_html,
-    succeeded,
     table_html,
 )
-from .guideway_run import (
-    GuidewayRequest,
-    GuidewayResult,
-    analyse_and_simulate,
-    sim_csv,
-    sim_json,
-)
+from .guideway_run import SCENARIO_LABELS, GuidewayRequest, GuidewayResult, export_file, run_request
+from .guideway_view import GAIN_UNITS, gains_html, milli, pole_window, scenario_text
+from .state import DashboardState
 
 GAINS = study.GAIN_NAMES
-# slider ranges: the paper's one-at-a-time sweeps (Sec. 4.3), widened where a preset lies outside
-GAIN_RANGES = {
-    "f1": (-900.0, 10000.0, 1.0),
-    "f2": (-2000.0, 1200.0, 0.1),
-    "f3": (-13000.0, 900.0, 1.0),  # the paper sweeps [-9000, 900]; K3 has f3 = -12871
-    "f4": (-10000.0, -20.0, 0.1),
-}
+# slider ranges: the paper's one-at-a-time sweeps (Sec. 4.3), f3 widened so that K3 lies inside;
+# a designed gain outside a range widens that slider (never clipped)
+GAIN_RANGES = study.GAIN_RANGES
+GAIN_STEP = 0.1  # every slider: the applied gain is the designed one rounded to 0.1
 CANCEL = "Pole-zero cancel"
+COMPARE_COLORS = ("#17a2b8", "#8c564b", "#e377c2", "#7f7f00", "#c9a227")
 PRESET_BUTTONS = ("K", "K1", "K2", "K3", CANCEL)
 DISPLAY_POINTS = 700  # samples per time plot after min-max decimation (the plots are ~450 px wide)
-GAIN_STATES = ("z_g", "dz_g/dt", "z_e", "dz_e/dt")  # the state each gain multiplies
+GAIN_STATES = tuple(study.GAIN_STATES[n] for n in GAINS)  # the state each gain multiplies
 
 
 @dataclass
@@ -61,6 +58,7 @@ class GuidewayState:
     result: GuidewayResult | None = None  #: last stable, simulated result
     last_loop: GuidewayResult | None = None  #: last analysis (may be unstable)
     sweep: tuple[str, study.GainSweep] | None = None  #: (gain name, sweep)
+    compare: list[tuple[str, str, study.GuidewaySim]] = field(default_factory=list)  #: (label, colour, run)
 
 
 class GuidewayPanel:
@@ -83,7 +81,8 @@ class GuidewayPanel:
             self._build_plots(gui)
         self.sim_worker = LatestWorker("guideway-sim", self._sim_done, self._sim_failed, None, self._progress.busy)
         self.sweep_worker = LatestWorker("guideway-sweep", self._sweep_done, self._sweep_failed)
-        for h in list(self.gains.values()) + [self.initial_gap, self.t_end, self.current, self.coil]:
+        self.compare_worker = LatestWorker("guideway-compare", self._compare_done, self._sim_failed)
+        for h in list(self.gains.values()) + [self.initial_gap, self.t_end, self.current, self.coil, self.scenario]:
             h.on_update(lambda _e: self.request_simulation())
         self.preset.on_click(lambda e: self.apply_preset(e.target.value))
         self.lqr_button.on_click(lambda _e: self.design_lqr())
@@ -113,20 +112,25 @@ class GuidewayPanel:
             "One magnet under a simply supported beam (first mode), full-state feedback "
             "`u' = -K x` with `x = (z_g, z_g', z_e, z_e')` and precompensation for the 10 mm gap."
         )
+        self.help = help_box(gui, help_text.GUIDEWAY)
         with gui.add_folder("Gain vector K"):
             self.preset = gui.add_button_group("preset", PRESET_BUTTONS, hint="the paper's gain vectors; pole-zero cancellation moves the two poles nearest the zeros onto them")
             K = PRESETS["K"]
             self.gains = {}
             for j, name in enumerate(GAINS):
-                lo, hi, step = GAIN_RANGES[name]
-                self.gains[name] = gui.add_slider(name, min=lo, max=hi, step=step, initial_value=float(round(K[j], 1)), hint=f"gain on {GAIN_STATES[j]}")
+                lo, hi, _ = GAIN_RANGES[name]
+                self.gains[name] = gui.add_slider(f"{name} [{GAIN_UNITS[name]}]", min=lo, max=hi, step=GAIN_STEP, initial_value=float(round(K[j], 1)),
+                                                  hint=f"gain on {GAIN_STATES[j]} [{GAIN_UNITS[name]}]; a designed value outside the range widens it")
+            self.gain_info = gui.add_html("")
         with gui.add_folder("LQR designer", expand_by_default=False):
             self.q_diag = gui.add_vector3("Q diag z_g, z_g', z_e", (1e5, 1.0, 1e5), hint="state weights of z_g, z_g', z_e")
-            self.q4 = gui.add_number("Q diag z_e'", 1.0, min=0.0)
-            self.r = gui.add_number("R", 1e-2, min=1e-9)
+            self.q4 = gui.add_number("Q diag z_e'", 1.0, hint="Q must be positive semidefinite (every entry >= 0)")
+            self.r = gui.add_number("R", 1e-2, hint="R must be positive (R <= 0 is refused)")
             self.lqr_button = gui.add_button("Design LQR and set the gains")
             self.lqr_info = gui.add_html("")
         with gui.add_folder("Scenario"):
+            self.scenario = gui.add_dropdown("scenario", study.SCENARIOS, initial_value="liftoff",
+                                             hint="; ".join(f"{k}: {v}" for k, v in SCENARIO_LABELS.items()))
             self.initial_gap = gui.add_slider("initial gap [mm]", min=10.5, max=20.0, step=0.5, initial_value=15.0, hint="lift-off: the magnet starts at rest at this gap, the beam unloaded")
             self.t_end = gui.add_slider("duration [s]", min=0.5, max=6.0, step=0.5, initial_value=3.0)
             self.current = gui.add_dropdown("current", study.CURRENT_SOURCES, initial_value="ideal", hint="ideal: the current follows the command; coil: inner current loop on the coil equation")
@@ -158,6 +162,7 @@ class GuidewayPanel:
         with gui.add_folder("Index sweep (stable gains only)", expand_by_default=True):
             self.sweep_plot = PlotWidget(
                 gui, "Indices against the gain (stable gains only)", "f1", "index [mm·s]", aspect=1.6,
+                placeholder="open <i>Index sweep against one gain</i>, choose a gain and press <b>Sweep</b>.",
                 legend=[(plots.BLUE, "alpha (gap)", False), (plots.PURPLE, "beta (magnet)", False), (plots.ORANGE, "gamma (beam)", False)],
             )
 
@@ -169,19 +174,55 @@ class GuidewayPanel:
     def K(self) -> np.ndarray:
         return np.array([float(self.gains[n].value) for n in GAINS])
 
-    def set_gains(self, K: np.ndarray) -> None:
-        """Set all four sliders, then run one simulation (not four)."""
+    def set_gains(self, K: np.ndarray, *, source: str = "") -> None:
+        """Set all four sliders to ``K`` (rounded to 0.1), then run one simulation (not four).
+
+        A gain outside its slider's range widens that slider: the run always
+        uses the gains the sliders show, and nothing is clipped.
+        """
+        designed = np.asarray(K, dtype=float)
+        applied = np.round(designed, 1)
+        widened = []
         self._suspend = True
         try:
             for j, name in enumerate(GAINS):
-                lo, hi, _ = GAIN_RANGES[name]
-                self.gains[name].value = float(np.clip(round(float(K[j]), 1), lo, hi))
+                h = self.gains[name]
+                v = float(applied[j])
+                if v < h.min or v > h.max:
+                    pad = 0.05 * float(h.max - h.min)  # a little room beyond the designed value, in whole hundreds
+                    h.min = min(float(h.min), 100.0 * np.floor((v - pad) / 100.0))
+                    h.max = max(float(h.max), 100.0 * np.ceil((v + pad) / 100.0))
+                    widened.append(name)
+                h.value = v
         finally:
             self._suspend = False
-        clipped = [GAINS[j] for j in range(4) if not (GAIN_RANGES[GAINS[j]][0] <= K[j] <= GAIN_RANGES[GAINS[j]][1])]
-        if clipped:
-            self.status.content = status_html(f"{', '.join(clipped)} outside the slider range; clipped.", "warn")
+        self.gain_info.content = gains_html(designed, applied, source, widened)
         self.request_simulation()
+
+    def state_file(self) -> DashboardState:
+        """The panel's state for a state file (parameters, gains, scenario)."""
+        return DashboardState("B", self.params(), {
+            "K": [float(k) for k in self.K], "scenario": str(self.scenario.value), "current": str(self.current.value),
+            "initial_gap_mm": float(self.initial_gap.value), "t_end": float(self.t_end.value)})
+
+    def apply_state(self, st: DashboardState) -> None:
+        """Open on a state file's Study B parameters, gains and scenario (one run)."""
+        s = st.settings
+        self._suspend = True
+        try:
+            self.defaults = st.params
+            self.coil.value = st.params.coil_model
+            for name, handle in (("scenario", self.scenario), ("current", self.current)):
+                if name in s:
+                    handle.value = str(s[name])
+            if "initial_gap_mm" in s:
+                self.initial_gap.value = float(s["initial_gap_mm"])
+            if "t_end" in s:
+                self.t_end.value = float(s["t_end"])
+        finally:
+            self._suspend = False
+        K = s.get("K")
+        self.set_gains(np.asarray(K if K is not None else self.K, dtype=float), source="state file")
 
     def apply_preset(self, name: str) -> None:
         if name == CANCEL:
@@ -190,32 +231,36 @@ class GuidewayPanel:
             except ValueError as exc:
                 self._sim_failed(str(exc))
                 return
-            self.set_gains(np.asarray(design.K, dtype=float))
+            self.set_gains(np.asarray(design.K, dtype=float), source="pole-zero cancellation from the current K")
             return
-        self.set_gains(PRESETS[name])
+        self.lqr_info.content = ""
+        self.set_gains(PRESETS[name], source=f"preset {name}")
 
     def design_lqr(self) -> None:
+        """LQR with the designer's weights; R <= 0 or an indefinite Q is refused in words (as the CLI does)."""
         q = [float(v) for v in self.q_diag.value] + [float(self.q4.value)]
         try:
-            design = study.lqr_design(self.params(), np.diag(q), float(self.r.value))
-        except ValueError as exc:
-            self.lqr_info.content = status_html(f"<b>LQR design failed:</b> {esc(exc)}", "error")
+            r = float(self.r.value)
+            design = study.lqr_design(self.params(), np.diag(q), r)
+        except (MaglevError, ValueError) as exc:
+            self.lqr_info.content = status_html(f"<b>LQR design refused:</b> {esc(exc)}", "error")
             return
         K = np.asarray(design.K, dtype=float)
-        self.lqr_info.content = status_html("K = [" + ", ".join(f"{k:.1f}" for k in K) + "]", "ok")
-        self.set_gains(K)
+        self.lqr_info.content = status_html("designed K = [" + ", ".join(f"{k:.1f}" for k in K) + "]", "ok")
+        self.set_gains(K, source=f"LQR (R = {r:g})")
 
     # -- requests ----------------------------------------------------------------
     def request_simulation(self) -> None:
         if self._suspend:
             return
         try:
-            req = GuidewayRequest(self.params(), self.K, float(self.initial_gap.value) * 1e-3, float(self.t_end.value), str(self.current.value))
+            req = GuidewayRequest(self.params(), self.K, float(self.initial_gap.value) * 1e-3, float(self.t_end.value),
+                                  str(self.current.value), str(self.scenario.value))
         except ValueError as exc:
             self._sim_failed(str(exc))
             return
 
-        self.sim_worker.submit(lambda _ticket: analyse_and_simulate(req))
+        self.sim_worker.submit(lambda _ticket: run_request(req))
 
     def request_sweep(self) -> None:
         name = str(self.sweep_gain.value)
@@ -229,6 +274,33 @@ class GuidewayPanel:
             return
         self.sweep_info.content = status_html(f"Sweeping {name} over [{start:g}, {stop:g}] ({n} runs) ...")
         self.sweep_worker.submit(lambda _t: (name, study.gain_sweep(params, K, index, start, stop, n)))
+
+    def request_comparison(self, runs: list[tuple[str, np.ndarray]]) -> None:
+        """Simulate each labelled gain vector in the current scenario and pin their gaps on the gap plot."""
+        try:
+            reqs = [(label, GuidewayRequest(self.params(), np.asarray(K, float), float(self.initial_gap.value) * 1e-3,
+                                            float(self.t_end.value), str(self.current.value), str(self.scenario.value)))
+                    for label, K in runs]
+        except ValueError as exc:
+            self._sim_failed(str(exc))
+            return
+        self.compare_worker.submit(lambda _t: [(label, run_request(r)) for label, r in reqs])
+
+    def clear_comparison(self) -> None:
+        with self._lock:
+            self.state.compare = []
+        res = self.result
+        if res is not None:
+            self._draw_sim(res)
+
+    def _compare_done(self, out, _seconds: float) -> None:
+        pinned = [(label, COMPARE_COLORS[k % len(COMPARE_COLORS)], r.sim) for k, (label, r) in enumerate(out) if r.sim is not None]
+        with self._lock:
+            self.state.compare = pinned
+        self.gap_plot.set_legend([(plots.BLUE, "gap (current K)", False)] + [(c, esc(label), False) for label, c, _ in pinned])
+        res = self.result
+        if res is not None:
+            self._draw_sim(res)
 
     # -- worker callbacks ----------------------------------------------------------
     def _sim_done(self, res: GuidewayResult, seconds: float) -> None:
@@ -249,10 +321,10 @@ class GuidewayPanel:
             self.warning.visible = True
             self.status.content = status_html("Closed loop unstable - the time plots show the last stable run.", "warn")
             return
-        self.warning.visible = False
+        assign(self.warning, visible=False)  # only sent when it changes
         sim = res.sim
-        ok = succeeded(sim)
-        text = f"Lift-off from {res.request.initial_gap * 1e3:g} mm simulated in {seconds * 1e3:.0f} ms."
+        ok = is_good(res.status)
+        text = f"{scenario_text(res.request)} simulated in {seconds * 1e3:.0f} ms ({res.request.t_end:g} s of motion)."
         if not ok:
             text += f" {esc(sim.message)}"
         self.status.content = status_html(text, "ok" if ok else "warn")
@@ -289,7 +361,8 @@ class GuidewayPanel:
     def _draw_poles(self, res: GuidewayResult) -> None:
         layers = plots.pole_layers(np.asarray(res.loop.poles), np.asarray(res.loop.zeros), open_poles=res.open_poles)
         title = f"Closed-loop poles and zeros (margin {res.loop.stability_margin:.3g} 1/s)"
-        self.pole_plot.show(plots.compose(layers, x_label="Re"), title=title)
+        x_range, y_range = pole_window(np.asarray(res.loop.poles), np.asarray(res.loop.zeros), res.open_poles)
+        self.pole_plot.show(plots.compose(layers, x_label="Re", x_range=x_range, y_range=y_range), title=title)
 
     def _draw_sim(self, res: GuidewayResult) -> None:
         sim = res.sim
@@ -305,7 +378,16 @@ class GuidewayPanel:
                 layers.append(plots.Layer(tx, np.full(tx.size, ref * scale), color=plots.GREY, dash=(4.0, 4.0), width=1.0, label="reference"))
             return plots.compose(layers, x_label="t [s]", x_range=xr)
 
-        self.gap_plot.show(series(sim.gap, plots.MM, plots.BLUE, "gap", ref=z0))
+        gap = series(sim.gap, plots.MM, plots.BLUE, "gap", ref=z0)
+        with self._lock:
+            compare = list(self.state.compare)
+        if compare:
+            layers = list(gap.layers)
+            for label, color, other in compare:
+                tx, ty = plots.decimate(np.asarray(other.t, float), np.asarray(other.gap, float) * plots.MM, DISPLAY_POINTS)
+                layers.insert(0, plots.Layer(tx, ty, color=color, width=1.5, label=label))
+            gap = plots.compose(layers, x_label="t [s]", x_range=xr)
+        self.gap_plot.show(gap)
         self.ze_plot.show(series(sim.z_e, plots.MM, plots.PURPLE, "z_e"))
         self.zg_plot.show(series(sim.z_g, plots.MM, plots.ORANGE, "z_g", ref=g0))
         self.i_plot.show(series(sim.current, 1.0, plots.GREEN, "i"))
@@ -313,17 +395,21 @@ class GuidewayPanel:
         K = res.request.K
         rows = [
             ("K", "[" + ", ".join(f"{k:.1f}" for k in K) + "]"),
-            ("alpha = int |z - z0| dt", _milli(ind, "alpha", 4, "mm·s")),
-            ("beta = int |z_e - z_e,ref| dt", _milli(ind, "beta", 4, "mm·s")),
-            ("gamma = int |z_g - g0| dt", _milli(ind, "gamma", 4, "mm·s")),
-            ("magnet ripple", _milli(rip, "magnet", 3, "mm")),
-            ("gap ripple", _milli(rip, "gap", 3, "mm")),
+            ("alpha = int |z - z0| dt", milli(ind, "alpha", 4, "mm·s")),
+            ("beta = int |z_e - z_e,ref| dt", milli(ind, "beta", 4, "mm·s")),
+            ("gamma = int |z_g - g0| dt", milli(ind, "gamma", 4, "mm·s")),
+            ("magnet ripple", milli(rip, "magnet", 3, "mm")),
+            ("gap ripple", milli(rip, "gap", 3, "mm")),
             ("settling time", fmt(sim.settling_time, 3, "s")),
             ("stability margin", fmt(res.loop.stability_margin, 3, "1/s")),
             ("current source", esc(res.request.current)),
             ("coil equation", esc(res.request.params.coil_model)),
         ]
         self.indices.content = table_html(rows)
+
+    def show_time(self, t: float | None) -> None:
+        """The animation's instant ``t`` [s] as a cursor on the gap plot (one plot: it redraws a few times a second)."""
+        self.gap_plot.set_cursor(t)
 
     # -- animation ---------------------------------------------------------------------
     def track(self) -> Track | None:
@@ -338,7 +424,7 @@ class GuidewayPanel:
         if t.size > 600:  # enough for 30 fps playback
             idx = np.linspace(0, t.size - 1, 600).astype(int)
             t, z_g, z_e = t[idx], z_g[idx], z_e[idx]
-        return Track(t=t, z_c=z_e, z_f=z_e, z_e=z_e, z_g=z_g, periodic=False, title="Study B lift-off (frame and car move with the magnet)")
+        return Track(t=t, z_c=z_e, z_f=z_e, z_e=z_e, z_g=z_g, periodic=False, title=f"Study B, {SCENARIO_LABELS[res.request.scenario]} (frame and car move with the magnet)")
 
     # -- export ------------------------------------------------------------------------
     def export_as(self, kind: str) -> tuple[str, bytes] | None:
@@ -350,10 +436,8 @@ class GuidewayPanel:
         res = self.result
         if res is None:
             return None
-        if kind == "CSV":
-            return ("guideway_liftoff.csv", sim_csv(res.sim).encode())
-        if kind == "JSON":
-            return ("guideway_liftoff.json", dumps(sim_json(res)).encode())
+        if kind in ("CSV", "JSON"):
+            return export_file(res, kind)
         from maglev.recording import guideway_recording
 
         return ("guideway.rrd", guideway_recording(res.sim, res.request.params, exaggeration=self._exaggeration()))
@@ -361,9 +445,4 @@ class GuidewayPanel:
     def close(self) -> None:
         self.sim_worker.close()
         self.sweep_worker.close()
-
-
-def _milli(values: dict, key: str, digits: int, unit: str) -> str:
-    """``values[key]`` (SI, may be ``None`` when not measured) in thousandths, for a table cell."""
-    v = values[key]
-    return fmt(None if v is None else 1e3 * v, digits, unit)
+        self.compare_worker.close()

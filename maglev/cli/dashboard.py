@@ -17,6 +17,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="address to listen on (default 127.0.0.1: this machine only; 0.0.0.0 shares it on the network)")
     p.add_argument("--port", type=int, default=8080,
                    help="port (default 8080; a port in use is an error, not silently changed)")
+    p.add_argument("--params", dest="params_file", metavar="FILE", default=None,
+                   help="open on this state file (the dashboard's 'Export state', or a plain --params file of "
+                        "either study)")
     g = p.add_argument_group("rerun lab notebook")
     g.add_argument("--rerun", action="store_true",
                    help="also serve a rerun web viewer and log every finished run of each browser session "
@@ -40,7 +43,9 @@ def run(args: argparse.Namespace) -> int:
             raise ParameterError(f"{flag} {port} must be a port number 0..65535")
     # the GUI is imported only here: maglev itself has no GUI imports
     from app.main import serve
+    from app.panels.state import read
 
-    serve(host=args.host, port=args.port, rerun=args.rerun, rerun_grpc_port=args.rerun_grpc_port,
+    state = read(args.params_file) if args.params_file else None  # a bad file: one line, exit 2, before serving
+    serve(host=args.host, port=args.port, state=state, rerun=args.rerun, rerun_grpc_port=args.rerun_grpc_port,
           rerun_web_port=args.rerun_web_port, rerun_memory_limit=args.rerun_memory_limit)
     return 0

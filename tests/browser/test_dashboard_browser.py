@@ -50,11 +50,11 @@ def test_a_study_B_preset_changes_the_time_plots_and_an_unstable_gain_warns(page
     page.get_by_role("button", name="K3", exact=True).click()
     after = B.wait_for_plot(page, GAP, min_points=100, differs_from=before["checksum"])
     assert after["checksum"] != before["checksum"]
-    f3 = float(B.slider(page, "f3").get_attribute("aria-valuenow"))
+    f3 = float(B.slider(page, "f3 [A/m]").get_attribute("aria-valuenow"))
     assert f3 == pytest.approx(round(PRESETS["K3"][2], 1))
     # an unstable gain vector: the warning in words, the pole map, no blown-up plot
-    B.slider(page, "f3").focus()
-    B.slider(page, "f3").press("End")  # the range's maximum, f3 = +900: positive feedback on z_e
+    B.slider(page, "f3 [A/m]").focus()
+    B.slider(page, "f3 [A/m]").press("End")  # the range's maximum, f3 = +900: positive feedback on z_e
     warning = page.get_by_text("Unstable gain vector")
     warning.wait_for(timeout=20000)
     assert warning.is_visible()
@@ -104,7 +104,7 @@ def test_export_downloads_csv_and_a_readable_recording(page, tmp_path):
         page.get_by_role("button", name="CSV", exact=True).first.click()
     text = d.value.path().read_text()
     header = text.splitlines()[0]
-    assert header.startswith("f [Hz],stable [1/0]") and "amplitude1_s [m]" in header
+    assert header.startswith("f [Hz],") and "s amplitude1 [m]" in header and header.endswith("stable,branch")
     rows = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1)
     assert rows.shape[0] >= 10 and np.all(np.diff(rows[:10, 0]) > 0)
     with page.expect_download() as d:
