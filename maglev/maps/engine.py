@@ -1,0 +1,346 @@
+"""Running a map on Dask (``dask.distributed``): local cluster by default, any cluster by address.
+
+:func:`run_map` is the one entry point (the CLI and the dashboard call it):
+
+1. the spec is already checked (:func:`maglev.maps.make_spec`); the store is
+   checked next (a different map there is an error unless ``resume=False``);
+2. the executor is connected: an existing ``client``, the scheduler at
+   ``scheduler`` (or ``$MAGLEV_DASK_SCHEDULER``), or a new ``LocalCluster``
+   with one single-threaded worker process per core and BLAS threads set to
+   one (``serial=True`` computes in this process instead, for baselines);
+3. the missing cells are grouped into tasks of neighbouring cells, submitted,
+   and written to the store (and the in-memory buffers) as each task finishes.
+
+A worker lost mid-run loses only its task in flight, which the scheduler
+re-runs elsewhere. ``cancel`` (a ``threading.Event``) or Ctrl-C (when
+``handle_sigint``) stops between tasks: what is written stays consistent and a
+second run resumes it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import MaglevError, ParameterError
+from ..status import Status, is_good
+from .grid import block_shape, blocks
+from .spec import MapSpec, compute_chunk
+from .store import (
+    StoreWriter,
+    create_store,
+    empty_buffers,
+    identity_difference,
+    load_buffers,
+    read_identity,
+    to_dataset,
+)
+
+SCHEDULER_ENV = "MAGLEV_DASK_SCHEDULER"
+WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+CONNECT_TIMEOUT = 5.0  # s
+MAX_TASK_CELLS = 16
+
+
+class SchedulerError(MaglevError, ConnectionError):
+    """The Dask scheduler given by address cannot be reached."""
+
+
+@dataclass
+class Progress:
+    """How far a map is: cells done (computed + reused) of total, rate of this run, ETA."""
+
+    done: int
+    total: int
+    computed: int
+    reused: int
+    seconds: float
+
+    @property
+    def rate(self) -> float:
+        """Cells computed per second in this run."""
+        return self.computed / self.seconds if self.seconds > 0 else 0.0
+
+    @property
+    def eta(self) -> float:
+        left = self.total - self.done
+        return left / self.rate if self.rate > 0 else (0.0 if left == 0 else math.inf)
+
+    def line(self) -> str:
+        eta = "?" if math.isinf(self.eta) else f"{self.eta:.0f} s"
+        return (f"map: {self.done}/{self.total} cells ({self.reused} reused), "
+                f"{self.rate:.3g} cells/s, ETA {eta}")
+
+
+@dataclass
+class MapRun:
+    """Summary of one run of :func:`run_map` (``status``: complete or cancelled)."""
+
+    study: str
+    store: str | None
+    dims: tuple[str, ...]
+    shape: tuple[int, ...]
+    cells_total: int
+    cells_computed: int
+    cells_reused: int
+    failed: dict[str, int]  # cells whose status is not good, by status code
+    status: Status
+    success: bool
+    message: str
+    seconds: float
+    workers: int
+    scheduler: str
+    dataset: object = field(default=None, repr=False)  # xarray.Dataset of the whole map
+
+    def to_dict(self) -> dict:
+        return {
+            "study": self.study, "store": self.store, "dims": list(self.dims),
+            "shape": dict(zip(self.dims, self.shape, strict=True)), "cells_total": self.cells_total,
+            "cells_computed": self.cells_computed, "cells_reused": self.cells_reused,
+            "failed": dict(self.failed), "status": self.status.value, "success": self.success,
+            "message": self.message, "seconds": self.seconds, "workers": self.workers,
+            "scheduler": self.scheduler,
+        }
+
+
+class MapState:
+    """The map's arrays while it is computed (shared with a background job)."""
+
+    def __init__(self, spec: MapSpec):
+        self.spec = spec
+        self.buffers = empty_buffers(spec)
+        self.lock = threading.Lock()
+
+    def dataset(self):
+        with self.lock:
+            return to_dataset(self.spec, {k: v.copy() for k, v in self.buffers.items()})
+
+    def done_mask(self) -> np.ndarray:
+        return self.buffers["status"] != ""
+
+
+# --------------------------------------------------------------------------- executors
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def connect(scheduler: str | None = None, workers: int | None = None):
+    """``(client, closer, address)``: a client on ``scheduler`` or on a new local cluster."""
+    import logging
+
+    from dask.distributed import Client, LocalCluster
+
+    address = scheduler or os.environ.get(SCHEDULER_ENV) or None
+    if address:
+        try:
+            client = Client(address, timeout=CONNECT_TIMEOUT)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise SchedulerError(f"cannot reach the Dask scheduler at {address}: "
+                                 f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
+        return client, client.close, address
+    n = int(workers or _cores())
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                           env=dict(WORKER_ENV), silence_logs=logging.ERROR)
+    client = Client(cluster)
+
+    def close() -> None:
+        client.close()
+        cluster.close()
+
+    return client, close, "local"
+
+
+def _serial_results(tasks, args, cancel) -> Iterator[tuple[int, list]]:
+    for i, cells in enumerate(tasks):
+        if cancel.is_set():
+            return
+        yield i, compute_chunk(*args, cells)
+
+
+def _dask_results(client, tasks, args, cancel) -> Iterator[tuple[int, list]]:
+    from dask.distributed import wait
+
+    futures = {client.submit(compute_chunk, *args, cells, pure=False): i for i, cells in enumerate(tasks)}
+    pending = set(futures)
+    try:
+        while pending and not cancel.is_set():
+            try:
+                done, pending = wait(pending, timeout=0.2, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                continue
+            for f in done:
+                yield futures[f], f.result()
+    finally:
+        if pending:
+            client.cancel(list(pending))
+
+
+# --------------------------------------------------------------------------- the run
+
+def _open_store(spec: MapSpec, store, resume: bool) -> bool:
+    """Check the store before any work; True when it holds this map and will be resumed."""
+    if store is None:
+        return False
+    stored = read_identity(store)
+    if stored is None:
+        return False
+    diff = identity_difference(stored, spec.identity())
+    if diff is None:
+        return bool(resume)
+    if resume:
+        raise ParameterError(
+            f"{store!s} holds a different map ({diff}); pass --no-resume to overwrite it or choose another --out")
+    return False
+
+
+def _tasks(spec: MapSpec, done: np.ndarray, cells_per_task: int) -> tuple[list, list]:
+    """Tasks of missing neighbouring cells and the region each one writes."""
+    shape = spec.grid.shape
+    tasks, regions = [], []
+    for region in blocks(shape, block_shape(shape, cells_per_task)):
+        idx = [ix for ix in np.ndindex(*[s.stop - s.start for s in region])]
+        cells = []
+        for local in idx:
+            index = tuple(s.start + k for s, k in zip(region, local, strict=True))
+            if not done[index]:
+                cells.append((int(np.ravel_multi_index(index, shape)), spec.grid.point(index)))
+        if cells:
+            tasks.append(cells)
+            regions.append(region)
+    return tasks, regions
+
+
+def _chunk_size(todo: int, workers: int, chunk: int | None) -> int:
+    if chunk:
+        return max(1, int(chunk))
+    return max(1, min(MAX_TASK_CELLS, math.ceil(todo / (4 * max(1, workers)))))
+
+
+@contextlib.contextmanager
+def _sigint_sets(cancel: threading.Event, enabled: bool):
+    """Ctrl-C sets ``cancel`` (the second one interrupts at once) while the map runs."""
+    if not enabled or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        cancel.set()
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+    old = signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
+@dataclass
+class _Run:
+    spec: MapSpec
+    state: MapState
+    writer: StoreWriter | None
+    on_progress: Callable[[Progress], None] | None
+    on_cell: Callable[[tuple, dict, Status], None] | None
+    reused: int
+    t0: float  # start of the run (for its total seconds)
+    computed: int = 0
+    t_tasks: float = field(default_factory=time.perf_counter)  # start of the tasks (for the rate)
+
+    def progress(self) -> Progress:
+        done = self.reused + self.computed
+        return Progress(done, self.spec.grid.size, self.computed, self.reused, time.perf_counter() - self.t_tasks)
+
+    def take(self, region: tuple[slice, ...], results: list) -> None:
+        """Store one finished task's cells (buffers, then the store), then report them."""
+        b = self.state.buffers
+        shape = self.spec.grid.shape
+        with self.state.lock:
+            for flat, values, status, seconds in results:
+                index = np.unravel_index(flat, shape)
+                for m, v in zip(self.spec.metrics, values, strict=True):
+                    b[m][index] = v
+                b["seconds"][index] = seconds
+                b["status"][index] = status
+            if self.writer is not None:
+                self.writer.write(region, b)
+        self.computed += len(results)
+        if self.on_cell is not None:
+            for flat, values, status, _ in results:
+                index = tuple(int(i) for i in np.unravel_index(flat, shape))
+                self.on_cell(index, dict(zip(self.spec.metrics, values, strict=True)), Status(status))
+        if self.on_progress is not None:
+            self.on_progress(self.progress())
+
+
+def _summary(run: _Run, store, cancelled: bool, workers: int, address: str) -> MapRun:
+    spec = run.spec
+    status_arr = run.state.buffers["status"]
+    codes, counts = np.unique(status_arr[status_arr != ""], return_counts=True)
+    failed = {str(c): int(n) for c, n in zip(codes, counts, strict=True) if not is_good(Status(str(c)))}
+    done = int(np.count_nonzero(status_arr != ""))
+    status = Status.CANCELLED if cancelled else Status.COMPLETE
+    bad = ", ".join(f"{n} {c}" for c, n in failed.items())
+    message = (f"{'stopped' if cancelled else 'done'}: {done} of {spec.grid.size} cells "
+               f"({run.computed} computed, {run.reused} reused)" + (f"; not good: {bad}" if bad else ""))
+    return MapRun(
+        study=spec.study, store=None if store is None else str(store), dims=spec.grid.names,
+        shape=spec.grid.shape, cells_total=spec.grid.size, cells_computed=run.computed,
+        cells_reused=run.reused, failed=failed, status=status, success=not cancelled and not failed,
+        message=message, seconds=time.perf_counter() - run.t0, workers=workers, scheduler=address,
+        dataset=run.state.dataset())
+
+
+def run_map(spec: MapSpec, store=None, *, resume: bool = True, client=None, scheduler: str | None = None,
+            workers: int | None = None, chunk: int | None = None, serial: bool = False,
+            on_progress: Callable[[Progress], None] | None = None,
+            on_cell: Callable[[tuple, dict, Status], None] | None = None,
+            cancel: threading.Event | None = None, handle_sigint: bool = False,
+            state: MapState | None = None) -> MapRun:
+    """Compute the cells of ``spec`` missing from ``store`` (None: in memory only); see the module doc.
+
+    ``on_cell(index, {metric: value}, status)`` and ``on_progress(Progress)``
+    are called in this thread after each finished task.
+    """
+    t0 = time.perf_counter()
+    cancel = cancel or threading.Event()
+    state = state or MapState(spec)
+    resuming = _open_store(spec, store, resume)
+    closer, address = None, "in-process"
+    if not serial:
+        if client is None:
+            client, closer, address = connect(scheduler, workers)
+        else:
+            address = str(client.scheduler.address)
+    try:
+        if resuming:
+            state.buffers.update(load_buffers(spec, store))
+        elif store is not None:
+            create_store(spec, store, state.buffers)
+        n_workers = 1 if serial else max(1, len(client.scheduler_info()["workers"]))
+        done = state.done_mask()
+        run = _Run(spec, state, None if store is None else StoreWriter(store, tuple(state.buffers)),
+                   on_progress, on_cell, reused=int(np.count_nonzero(done)), t0=t0)
+        tasks, regions = _tasks(spec, done, _chunk_size(spec.grid.size - run.reused, n_workers, chunk))
+        args = (spec.study, spec.params.as_dict(), spec.settings, spec.metrics)
+        with _sigint_sets(cancel, handle_sigint):
+            results = (_serial_results(tasks, args, cancel) if serial
+                       else _dask_results(client, tasks, args, cancel))
+            for i, res in results:
+                run.take(regions[i], res)
+        cancelled = run.reused + run.computed < spec.grid.size
+        return _summary(run, store, cancelled, n_workers, address)
+    finally:
+        if closer is not None:
+            closer()

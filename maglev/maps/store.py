@@ -1,0 +1,149 @@
+"""The map as an ``xarray.Dataset`` and its Zarr store.
+
+Layout (Zarr format 2, readable by zarr-python 2 and 3, xarray, and pandas
+through xarray)::
+
+    STORE/
+      <axis>      one coordinate per grid axis (units, origin, long_name)
+      <metric>    float64 over the grid axes, NaN until the cell is computed
+      status      string code per cell ("" = not computed yet; else a maglev Status value)
+      seconds     compute time of each cell [s] (diagnostic; not a metric)
+      attrs       maglev_map (JSON: study, axes, parameters, settings, metrics),
+                  parameter provenance (JSON), title, format version
+
+Cells are written in place as they finish (one region per task), metrics
+first and ``status`` last, each Zarr chunk by an atomic file replace: a cell
+counts as done once its status is written, so an interrupted run leaves a
+store whose finished cells are complete and whose other cells are empty.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..status import Status
+from .grid import block_shape
+from .spec import MapSpec
+
+FORMAT = "maglev-map/1"
+STATUS_DTYPE = "<U16"
+#: Cells per Zarr chunk (the write unit; a task writes a part of one chunk).
+STORE_CHUNK_CELLS = 4096
+
+
+def _status_meanings() -> str:
+    return " ".join(s.value for s in Status)
+
+
+def empty_buffers(spec: MapSpec) -> dict[str, np.ndarray]:
+    """In-memory arrays of a map with no cell computed."""
+    shape = spec.grid.shape
+    out = {m: np.full(shape, math.nan) for m in spec.metrics}
+    out["seconds"] = np.full(shape, math.nan)
+    out["status"] = np.full(shape, "", dtype=STATUS_DTYPE)
+    return out
+
+
+def to_dataset(spec: MapSpec, buffers: dict[str, np.ndarray]):
+    """The labelled map: dims = grid axes, one variable per metric, ``status`` per cell."""
+    import xarray as xr
+
+    study = spec.definition
+    dims = spec.grid.names
+    coords = {a.name: (a.name, np.asarray(a.values, float), study.axis_attrs(a.name)) for a in spec.grid.axes}
+    units = {m.name: m for m in study.metrics}
+    data = {}
+    for m in spec.metrics:
+        data[m] = (dims, buffers[m], {"units": units[m].unit, "long_name": units[m].long_name})
+    data["status"] = (dims, buffers["status"], {
+        "long_name": "cell status code; empty = not computed yet",
+        "flag_meanings": _status_meanings()})
+    data["seconds"] = (dims, buffers["seconds"], {"units": "s", "long_name": "compute time of the cell"})
+    info = spec.params.info()
+    provenance = {n: {"value": getattr(spec.params, n), "unit": i.unit, "origin": i.origin, "source": i.source}
+                  for n, i in info.items()}
+    attrs = {
+        "title": study.title,
+        "format": FORMAT,
+        "study": spec.study,
+        "maglev_map": json.dumps(spec.identity()),
+        "parameters": json.dumps(provenance),
+    }
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def read_identity(path: str | Path) -> dict | None:
+    """The map identity stored at ``path``; None if nothing is there.
+
+    Raises :class:`ParameterError` if ``path`` exists but is not a map store.
+    """
+    p = Path(path)
+    if not p.exists():
+        return None
+    try:
+        import zarr
+
+        attrs = dict(zarr.open_group(str(p), mode="r").attrs)
+        return json.loads(attrs["maglev_map"])
+    except Exception:  # noqa: BLE001 - anything unreadable is "not a map store"
+        raise ParameterError(f"{str(p)!r} exists and is not a maglev map store; "
+                             "choose another --out or remove it") from None
+
+
+def identity_difference(stored: dict, wanted: dict) -> str | None:
+    """None when a stored map is the same map; else what differs (one phrase)."""
+    for key in ("study", "axes", "parameters", "settings", "metrics"):
+        if json.loads(json.dumps(stored.get(key))) != json.loads(json.dumps(wanted.get(key))):
+            if key == "parameters":
+                diff = [k for k in wanted[key] if stored[key].get(k) != wanted[key][k]]
+                return f"fixed parameters differ ({', '.join(diff) or 'names'})"
+            return f"its {key} differ" if key.endswith("s") else f"its {key} differs"
+    return None
+
+
+def create_store(spec: MapSpec, path: str | Path, buffers: dict[str, np.ndarray]) -> None:
+    """Write a new store (replacing a map store already at ``path``)."""
+    ds = to_dataset(spec, buffers)
+    chunks = block_shape(spec.grid.shape, STORE_CHUNK_CELLS)
+    enc = {v: {"chunks": chunks} for v in ds.data_vars}
+    ds.to_zarr(str(path), mode="w", zarr_format=2, encoding=enc, consolidated=True)
+
+
+def load_buffers(spec: MapSpec, path: str | Path) -> dict[str, np.ndarray]:
+    """The arrays of an existing store of this map (for resuming)."""
+    import zarr
+
+    g = zarr.open_group(str(path), mode="r")
+    out = empty_buffers(spec)
+    for name in out:
+        out[name][...] = g[name][...]
+    return out
+
+
+class StoreWriter:
+    """Writes finished regions of the in-memory buffers into an open store."""
+
+    def __init__(self, path: str | Path, names: tuple[str, ...]):
+        import zarr
+
+        self.group = zarr.open_group(str(path), mode="r+")
+        self.names = tuple(n for n in names if n != "status") + ("status",)  # status last
+
+    def write(self, region: tuple[slice, ...], buffers: dict[str, np.ndarray]) -> None:
+        for name in self.names:
+            self.group[name][region] = buffers[name][region]
+
+
+def open_map(path: str | Path):
+    """The map stored at ``path`` as a loaded ``xarray.Dataset``."""
+    import xarray as xr
+
+    if read_identity(path) is None:
+        raise ParameterError(f"no map store at {str(path)!r}")
+    with xr.open_zarr(str(path)) as ds:
+        return ds.load()

@@ -1,0 +1,261 @@
+"""What a map can compute: one entry per study in :data:`STUDIES`.
+
+A :class:`MapStudy` names its parameter set (any numeric field can be a grid
+axis), extra axes that are run arguments rather than parameters (the gain
+entries ``f1..f4`` of Study B), its default run settings with a checker, the
+scalar metrics it keeps per cell (name, unit, meaning) and the function that
+computes one cell from the public study API.
+
+Each study has ONE small function turning its result into a cell status
+(:func:`lift_status`, :func:`guideway_status`); failures raised as typed
+errors become a status too (:func:`status_of_error`), so a failed cell is a
+visible, explained hole in the map, never a silent NaN.
+
+Adding a study is a few lines: its metrics, a settings checker, a cell
+function and one :class:`MapStudy` row in :data:`STUDIES`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import GapClosedError, MaglevError, NotConvergedError, ParameterError, UnstableEquilibriumError
+from ..models.guideway import GuidewayParams
+from ..models.lift import DOFS, LiftParams
+from ..parameters import ParameterSet, positive_number
+from ..status import Status
+
+#: Relative change of the peak magnet amplitude with two more harmonics above
+#: which a lift cell is marked ``h_not_converged``.
+H_CHECK_TOL = 0.02
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One scalar kept per cell."""
+
+    name: str
+    unit: str
+    long_name: str
+
+
+@dataclass(frozen=True)
+class MapStudy:
+    """A study as the map engine sees it."""
+
+    name: str
+    title: str
+    params: type[ParameterSet]
+    metrics: tuple[Metric, ...]
+    settings: dict[str, Any]  # defaults of the run settings
+    check_settings: Callable[[dict], dict]
+    # cell(params, extra axis values, settings, kept metric names) -> (metric values, status)
+    cell: Callable[[ParameterSet, dict, dict, tuple], tuple[dict[str, float], Status]]
+    extra_axes: dict[str, tuple[str, str]] = field(default_factory=dict)  # name -> (unit, meaning)
+
+    @property
+    def metric_names(self) -> tuple[str, ...]:
+        return tuple(m.name for m in self.metrics)
+
+    def axis_names(self) -> list[str]:
+        info = self.params.info()
+        return [n for n, i in info.items() if i.choices is None] + list(self.extra_axes)
+
+    def axis_attrs(self, name: str) -> dict[str, str]:
+        """Unit and provenance of an axis (its parameter's, or the run argument's)."""
+        if name in self.extra_axes:
+            unit, meaning = self.extra_axes[name]
+            return {"units": unit, "origin": "run argument", "long_name": meaning}
+        inf = self.params.info()[name]
+        return {"units": inf.unit, "origin": inf.origin, "long_name": inf.source}
+
+
+def status_of_error(exc: MaglevError) -> Status:
+    """The cell status for a typed error raised while computing it."""
+    if isinstance(exc, UnstableEquilibriumError):
+        return Status.UNSTABLE
+    if isinstance(exc, NotConvergedError):
+        return Status.NOT_CONVERGED
+    if isinstance(exc, GapClosedError):
+        return Status.GAP_CLOSED
+    return Status.FAILED
+
+
+def _check_choice(value: Any, name: str, choices: tuple[str, ...]) -> str:
+    if value not in choices:
+        raise ParameterError(f"{name} must be one of {', '.join(choices)}, not {value!r}")
+    return str(value)
+
+
+# --------------------------------------------------------------------------- Study A
+
+LIFT_METRICS = (
+    *(Metric(f"amp1_{d}", "m", f"peak first-harmonic amplitude of {d} over the curve") for d in DOFS),
+    *(Metric(f"f_peak_{d}", "Hz", f"lift frequency of the peak first-harmonic amplitude of {d}") for d in DOFS),
+    *(Metric(f"offset_{d}", "m", f"offset a0 of {d} of largest magnitude over the curve (signed)") for d in DOFS),
+    Metric("folds", "-", "number of folds (turning points) on the curve"),
+    Metric("valid_fraction", "-", "fraction of the curve's points inside the model's range of validity"),
+    Metric("unstable_fraction", "-",
+           "fraction of the curve's points with a Floquet multiplier outside the unit circle"),
+    Metric("h_check", "-", "relative change of the peak magnet amplitude with two more harmonics"),
+    Metric("points", "-", "number of points on the curve"),
+)
+
+
+def check_lift_settings(s: dict) -> dict:
+    from ..models.magnet_force import FORCE_MODELS
+
+    out = dict(s)
+    out["fmin"] = positive_number(s["fmin"], "fmin", "Hz")
+    out["fmax"] = positive_number(s["fmax"], "fmax", "Hz")
+    if out["fmax"] <= out["fmin"]:
+        raise ParameterError(f"fmax ({out['fmax']:g} Hz) must be larger than fmin ({out['fmin']:g} Hz)")
+    H = positive_number(s["harmonics"], "harmonics")
+    if H != int(H) or H > 50:
+        raise ParameterError(f"harmonics must be an integer from 1 to 50, not {s['harmonics']!r}")
+    out["harmonics"] = int(H)
+    out["force"] = _check_choice(s["force"], "force", FORCE_MODELS)
+    return out
+
+
+def lift_status(curve) -> Status:
+    """Cell status of a lift curve from what it carries today (``complete``, ``points``, ``gap``, ``branch``)."""
+    if curve.complete:
+        return Status.COMPLETE
+    if not curve.points:
+        return Status.START_FAILED
+    if curve.gap is not None:
+        return Status.GAP if np.any(curve.branch == 1) else Status.LEFT_GAP
+    return Status.FAILED
+
+
+def _h_check(params: LiftParams, sol, s: dict) -> float:
+    """|A(H+2) - A(H)| / A(H) of the magnet's first harmonic at the solution ``sol``."""
+    from ..studies.lift import periodic_solution
+
+    finer = periodic_solution(params, sol.f, force=s["force"], harmonics=s["harmonics"] + 2,
+                              initial=sol, stability=False)
+    if not finer.converged:
+        return math.inf
+    a, b = float(sol.amplitude[2, 0]), float(finer.amplitude[2, 0])
+    return abs(b - a) / max(abs(a), 1e-300)
+
+
+def lift_cell(params: LiftParams, extra: dict, s: dict,
+              metrics: tuple[str, ...]) -> tuple[dict[str, float], Status]:
+    """One frequency-response curve ``fmin..fmax`` and its scalars.
+
+    Floquet stability is computed only when ``unstable_fraction`` is kept, the
+    check with two more harmonics only when ``h_check`` is kept.
+    """
+    from ..studies.lift import frequency_response
+
+    stability = "unstable_fraction" in metrics
+    curve = frequency_response(params, s["fmin"], s["fmax"], force=s["force"], harmonics=s["harmonics"],
+                               stability=stability)
+    status = lift_status(curve)
+    out: dict[str, float] = {"points": float(len(curve.points)), "folds": float(len(curve.folds))}
+    if not curve.points:
+        return out, status
+    amp, a0, f = curve.amplitude1, curve.a0, curve.values
+    for j, d in enumerate(DOFS):
+        k = int(np.argmax(amp[:, j]))
+        out[f"amp1_{d}"] = float(amp[k, j])
+        out[f"f_peak_{d}"] = float(f[k])
+        out[f"offset_{d}"] = float(a0[int(np.argmax(np.abs(a0[:, j]))), j])
+    out["valid_fraction"] = float(np.mean([p.validity.ok for p in curve.points]))
+    if stability:
+        out["unstable_fraction"] = float(np.mean([p.stable is False for p in curve.points]))
+    if "h_check" in metrics:
+        peak = curve.points[int(np.argmax(amp[:, 2]))]
+        out["h_check"] = _h_check(params, peak, s)
+        if status is Status.COMPLETE and not out["h_check"] <= H_CHECK_TOL:
+            status = Status.H_NOT_CONVERGED
+    return out, status
+
+
+# --------------------------------------------------------------------------- Study B
+
+GAIN_AXES = {f"f{k}": ("-", f"entry f{k} of the gain vector K (u' = -K x), replacing the --gain value")
+             for k in range(1, 5)}
+
+GUIDEWAY_METRICS = (
+    Metric("alpha", "m s", "gap index: integral of |z - z_ref| (paper eq. 34)"),
+    Metric("beta", "m s", "magnet index: integral of |z_e - z_e_ref| (paper eq. 35)"),
+    Metric("gamma", "m s", "beam index: integral of |z_g - g0| (paper eq. 36)"),
+    Metric("ripple_magnet", "m", "largest magnet deviation after ripple_start"),
+    Metric("ripple_gap", "m", "largest gap deviation after ripple_start"),
+    Metric("ripple_beam", "m", "largest beam deviation after ripple_start"),
+    Metric("settling_time", "s", "last exit of the gap from the settle band (inf: not settled by t_end)"),
+    Metric("stability_margin", "1/s", "-max Re of the closed-loop poles (negative: unstable)"),
+)
+
+
+def check_guideway_settings(s: dict) -> dict:
+    from ..studies.guideway import CURRENT_SOURCES, SCENARIOS, resolve_gain
+
+    out = dict(s)
+    out["gain"] = [float(v) for v in resolve_gain(s["gain"])]
+    out["scenario"] = _check_choice(s["scenario"], "scenario", SCENARIOS)
+    out["current"] = _check_choice(s["current"], "current", CURRENT_SOURCES)
+    out["t_end"] = positive_number(s["t_end"], "t_end", "s")
+    return out
+
+
+_EVENT_STATUS = {"gap_closed": Status.GAP_CLOSED, "levitation_lost": Status.DIVERGED}
+
+
+def guideway_status(sim) -> Status:
+    """Cell status of a guideway run from what it carries today (``success``, ``events[].kind``)."""
+    if sim.success:
+        return Status.COMPLETE
+    kinds = [e["kind"] for e in sim.events]
+    return _EVENT_STATUS.get(kinds[0], Status.FAILED) if kinds else Status.FAILED
+
+
+def guideway_cell(params: GuidewayParams, extra: dict, s: dict,
+                  metrics: tuple[str, ...]) -> tuple[dict[str, float], Status]:
+    """One nonlinear closed-loop run; the stability margin is kept even when the loop is unstable."""
+    from ..studies.guideway import closed_loop, simulate
+
+    K = np.array(s["gain"], dtype=float)
+    for k in range(4):
+        K[k] = extra.get(f"f{k + 1}", K[k])
+    cl = closed_loop(params, K, current=s["current"], zeros=False)
+    out = {"stability_margin": float(cl.stability_margin)}
+    if not cl.stable:
+        return out, Status.UNSTABLE
+    sim = simulate(params, K, scenario=s["scenario"], t_end=s["t_end"], current=s["current"])
+    out.update({k: float(v) for k, v in sim.indices.items()})
+    for k in ("magnet", "gap", "beam"):
+        if sim.ripple[k] is not None:
+            out[f"ripple_{k}"] = float(sim.ripple[k])
+    if sim.success:
+        out["settling_time"] = math.inf if sim.settling_time is None else float(sim.settling_time)
+    return out, guideway_status(sim)
+
+
+# --------------------------------------------------------------------------- registry
+
+STUDIES: dict[str, MapStudy] = {
+    "lift": MapStudy(
+        name="lift", title="Study A: frequency-response curve of the two-stage suspension per cell",
+        params=LiftParams, metrics=LIFT_METRICS, check_settings=check_lift_settings, cell=lift_cell,
+        settings={"fmin": 0.2, "fmax": 30.0, "harmonics": 5, "force": "taylor3"}),
+    "guideway": MapStudy(
+        name="guideway", title="Study B: nonlinear closed-loop run of the levitation point per cell",
+        params=GuidewayParams, metrics=GUIDEWAY_METRICS, check_settings=check_guideway_settings,
+        cell=guideway_cell, extra_axes=GAIN_AXES,
+        settings={"gain": "K", "scenario": "liftoff", "current": "ideal", "t_end": 3.0}),
+}
+
+
+def get_study(name: str) -> MapStudy:
+    if name not in STUDIES:
+        raise ParameterError(f"unknown map study {name!r} (known: {', '.join(STUDIES)})")
+    return STUDIES[name]
