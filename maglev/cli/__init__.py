@@ -13,7 +13,7 @@ import argparse
 import sys
 
 from ..errors import MaglevError
-from . import dashboard, duffing, guideway, lift
+from . import dashboard, duffing, guideway, lift, map
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
@@ -29,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
     guideway.register(sub)
     duffing.register(sub)
     dashboard.register(sub)
+    map.register(sub)
     return parser
 
 

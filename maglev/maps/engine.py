@@ -317,25 +317,26 @@ def run_map(spec: MapSpec, store=None, *, resume: bool = True, client=None, sche
     cancel = cancel or threading.Event()
     state = state or MapState(spec)
     resuming = _open_store(spec, store, resume)
-    closer, address = None, "in-process"
-    if not serial:
+    if resuming:
+        state.buffers.update(load_buffers(spec, store))
+    done = state.done_mask()
+    reused = int(np.count_nonzero(done))
+    closer, address, n_workers = None, "in-process", 1
+    if not serial and reused < spec.grid.size:
         if client is None:
             client, closer, address = connect(scheduler, workers)
         else:
             address = str(client.scheduler.address)
+        n_workers = max(1, len(client.scheduler_info()["workers"]))
     try:
-        if resuming:
-            state.buffers.update(load_buffers(spec, store))
-        elif store is not None:
+        if store is not None and not resuming:
             create_store(spec, store, state.buffers)
-        n_workers = 1 if serial else max(1, len(client.scheduler_info()["workers"]))
-        done = state.done_mask()
         run = _Run(spec, state, None if store is None else StoreWriter(store, tuple(state.buffers)),
-                   on_progress, on_cell, reused=int(np.count_nonzero(done)), t0=t0)
-        tasks, regions = _tasks(spec, done, _chunk_size(spec.grid.size - run.reused, n_workers, chunk))
+                   on_progress, on_cell, reused=reused, t0=t0)
+        tasks, regions = _tasks(spec, done, _chunk_size(spec.grid.size - reused, n_workers, chunk))
         args = (spec.study, spec.params.as_dict(), spec.settings, spec.metrics)
         with _sigint_sets(cancel, handle_sigint):
-            results = (_serial_results(tasks, args, cancel) if serial
+            results = (_serial_results(tasks, args, cancel) if serial or not tasks
                        else _dask_results(client, tasks, args, cancel))
             for i, res in results:
                 run.take(regions[i], res)

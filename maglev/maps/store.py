@@ -147,3 +147,52 @@ def open_map(path: str | Path):
         raise ParameterError(f"no map store at {str(path)!r}")
     with xr.open_zarr(str(path)) as ds:
         return ds.load()
+
+
+def flat_csv(ds) -> str:
+    """One row per cell: the axis values, every metric, ``status`` and ``seconds`` (headers carry units)."""
+    import csv
+    import io
+
+    dims = list(ds.status.dims)
+    names = [n for n in ds.data_vars if n != "status"] + ["status"]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+
+    def head(name: str) -> str:
+        unit = ds[name].attrs.get("units", "")
+        return f"{name} [{unit}]" if unit and unit != "-" else name
+
+    w.writerow([head(d) for d in dims] + [head(n) for n in names])
+    arrays = [ds[n].values for n in names]
+    for index in np.ndindex(*ds.status.shape):
+        row = [f"{float(ds[d].values[i]):.10g}" for d, i in zip(dims, index, strict=True)]
+        for n, a in zip(names, arrays, strict=True):
+            row.append(str(a[index]) if n == "status" else f"{float(a[index]):.10g}")
+        w.writerow(row)
+    return buf.getvalue()
+
+
+def summarise(ds) -> dict:
+    """Axes, cell counts by status, and each metric's range over the good cells (plain data)."""
+    status = ds.status.values
+    codes, counts = np.unique(status, return_counts=True)
+    good = status == Status.COMPLETE.value
+    metrics = {}
+    for n in ds.data_vars:
+        if n in ("status", "seconds"):
+            continue
+        v = ds[n].values[good]
+        v = v[np.isfinite(v)]
+        metrics[n] = {"units": ds[n].attrs.get("units", ""), "min": float(v.min()) if v.size else None,
+                      "max": float(v.max()) if v.size else None}
+    return {
+        "study": ds.attrs.get("study"),
+        "title": ds.attrs.get("title"),
+        "axes": [{"name": d, "size": int(ds.sizes[d]), "min": float(ds[d].min()), "max": float(ds[d].max()),
+                  "units": ds[d].attrs.get("units", "")} for d in ds.status.dims],
+        "cells_total": int(status.size),
+        "cells_done": int(np.count_nonzero(status != "")),
+        "status_counts": {(str(c) or "not computed"): int(k) for c, k in zip(codes, counts, strict=True)},
+        "metrics": metrics,
+    }

@@ -1,0 +1,172 @@
+"""``maglev map ...``: a study over a grid of parameters (design maps).
+
+``maglev map lift|guideway --grid NAME=SPEC ... [--set NAME=VALUE ...] [--metrics a,b]
+--out STORE [--scheduler tcp://HOST:PORT] [--workers N] [--resume/--no-resume] [--yes] [--json -]``
+computes every cell on a local Dask cluster (one worker per core) or on the
+cluster at ``--scheduler`` (or ``$MAGLEV_DASK_SCHEDULER``), writing each cell
+to the Zarr store as it finishes; running the same command again resumes.
+The run settings of each study (``--fmin``, ``--harmonics``, ``--gain``,
+``--t-end`` ...) are options of its subcommand.
+
+``maglev map show STORE [--csv [PATH]] [--json PATH]``: a summary table, or
+one CSV row per cell.
+
+Grid specs: ``kp=700:7000:10`` (10 values, linear), ``A0=1e3:3e4:8:log``,
+``kd=10,40,70`` (a list).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+
+from ..errors import ParameterError
+from ..results import write_json
+from .common import add_parameter_options, parameters_from_args
+
+EXIT_INTERRUPTED = 130
+
+
+def _positive_int(value, name: str) -> int:
+    try:
+        n = float(value)
+    except (TypeError, ValueError):
+        n = math.nan
+    if not (n >= 1 and n == int(n)):
+        raise ParameterError(f"--{name} must be a positive integer, not {value!r}")
+    return int(n)
+
+
+class _ProgressPrinter:
+    """Progress on stderr: one rewritten line on a terminal, a line every few seconds otherwise."""
+
+    def __init__(self, quiet: bool):
+        self.quiet = quiet
+        self.tty = sys.stderr.isatty()
+        self.last = 0.0
+        self.pending = ""
+
+    def __call__(self, p) -> None:
+        if self.quiet:
+            return
+        now = time.monotonic()
+        self.pending = p.line()
+        if self.tty:
+            print("\r" + self.pending, end="", file=sys.stderr, flush=True)
+        elif now - self.last >= 2.0:
+            print(self.pending, file=sys.stderr, flush=True)
+            self.last = now
+
+    def finish(self) -> None:
+        if self.quiet or not self.pending:
+            return
+        print("\r" + self.pending if self.tty else self.pending, file=sys.stderr, flush=True)
+
+
+def _spec_from_args(args):
+    from ..maps import get_study, make_spec
+
+    study = get_study(args.map_study)
+    params = parameters_from_args(study.params(), args)
+    settings = {name: getattr(args, f"setting_{name}") for name in study.settings
+                if getattr(args, f"setting_{name}") is not None}
+    metrics = None if args.metrics is None else args.metrics.split(",")
+    return make_spec(study.name, args.grid, params=params, settings=settings, metrics=metrics,
+                     confirm=args.yes)
+
+
+def _cmd_run(args) -> int:
+    from ..maps import run_map
+
+    spec = _spec_from_args(args)
+    workers = None if args.workers is None else _positive_int(args.workers, "workers")
+    chunk = None if args.chunk is None else _positive_int(args.chunk, "chunk")
+    printer = _ProgressPrinter(args.quiet or args.json_path == "-")
+    run = run_map(spec, args.out, resume=args.resume, scheduler=args.scheduler, workers=workers, chunk=chunk,
+                  on_progress=printer, handle_sigint=True)
+    printer.finish()
+    if args.json_path:
+        write_json(run.to_dict(), args.json_path)
+    if args.json_path != "-":
+        print(f"{run.message} in {run.seconds:.1f} s on {run.workers} workers ({run.scheduler}); store {run.store}")
+    if run.status.value == "cancelled":
+        print(f"maglev: interrupted: {run.cells_reused + run.cells_computed} of {run.cells_total} cells are in "
+              f"{run.store}; run the same command again to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return 0
+
+
+def _summary_text(s: dict) -> str:
+    lines = [f"{s['title']}", f"cells: {s['cells_done']} of {s['cells_total']} computed"]
+    lines.append("axis        size  min          max          unit")
+    for a in s["axes"]:
+        lines.append(f"{a['name']:<10}  {a['size']:4d}  {a['min']:<11.6g}  {a['max']:<11.6g}  {a['units']}")
+    lines.append("status: " + ", ".join(f"{c} {n}" for c, n in s["status_counts"].items()))
+    lines.append("metric (over complete cells)  min          max          unit")
+    for name, m in s["metrics"].items():
+        lo = "-" if m["min"] is None else f"{m['min']:.6g}"
+        hi = "-" if m["max"] is None else f"{m['max']:.6g}"
+        lines.append(f"{name:<28}  {lo:<11}  {hi:<11}  {m['units']}")
+    return "\n".join(lines)
+
+
+def _cmd_show(args) -> int:
+    from ..maps import open_map
+    from ..maps.store import flat_csv, summarise
+
+    ds = open_map(args.store)
+    summary = summarise(ds)
+    if args.json_path:
+        write_json(summary, args.json_path)
+    if args.csv_path:
+        text = flat_csv(ds)
+        if args.csv_path == "-":
+            sys.stdout.write(text)
+        else:
+            with open(args.csv_path, "w", encoding="utf-8") as fh:
+                fh.write(text)
+    if args.json_path != "-" and args.csv_path != "-":
+        print(_summary_text(summary))
+    return 0
+
+
+def _add_study(msub, study) -> None:
+    p = msub.add_parser(study.name, help=study.title)
+    p.add_argument("--grid", action="append", required=True, metavar="NAME=SPEC",
+                   help="one grid axis (repeatable): kp=700:7000:10, A0=1e3:3e4:8:log, kd=10,40,70")
+    add_parameter_options(p)
+    for name, default in study.settings.items():
+        p.add_argument("--" + name.replace("_", "-"), dest=f"setting_{name}", metavar="VALUE",
+                       help=f"run setting {name} (default {default})")
+    p.add_argument("--metrics", metavar="A,B,...",
+                   help="metrics to keep (default all: " + ", ".join(study.metric_names) + ")")
+    p.add_argument("--out", required=True, metavar="STORE", help="Zarr store directory (created or resumed)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                   help="an existing Dask scheduler (default $MAGLEV_DASK_SCHEDULER, else a local cluster)")
+    p.add_argument("--workers", metavar="N", help="local worker processes (default: one per core)")
+    p.add_argument("--chunk", metavar="N", help="cells per task (default: about 4 tasks per worker, at most 16)")
+    p.add_argument("--resume", action=argparse.BooleanOptionalAction, default=True,
+                   help="compute only the cells missing from a store of the same map (default); "
+                        "--no-resume overwrites it")
+    p.add_argument("--yes", action="store_true", help="compute a grid larger than the cell limit")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument("--json", dest="json_path", metavar="PATH", help="write the run summary as JSON ('-': stdout)")
+    p.set_defaults(func=_cmd_run, map_study=study.name)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    from ..maps import STUDIES
+
+    m = sub.add_parser("map", help="design maps: a study over a grid of parameters, on Dask",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    msub = m.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for study in STUDIES.values():
+        _add_study(msub, study)
+    p = msub.add_parser("show", help="summary of a map store, or one CSV row per cell")
+    p.add_argument("store", metavar="STORE")
+    p.add_argument("--csv", dest="csv_path", nargs="?", const="-", metavar="PATH",
+                   help="one row per cell as CSV (to PATH, or stdout without PATH)")
+    p.add_argument("--json", dest="json_path", metavar="PATH", help="the summary as JSON ('-': stdout)")
+    p.set_defaults(func=_cmd_show)
