@@ -47,6 +47,7 @@ from .store import (
 SCHEDULER_ENV = "MAGLEV_DASK_SCHEDULER"
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 CONNECT_TIMEOUT = 5.0  # s
+FLUSH_SECONDS = 0.5  # finished cells reach the store at most this long after they finish
 MAX_TASK_CELLS = 16
 
 
@@ -152,7 +153,7 @@ def connect(scheduler: str | None = None, workers: int | None = None):
         return client, client.close, address
     n = int(workers or _cores())
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           env=dict(WORKER_ENV), silence_logs=logging.ERROR)
+                           env=dict(WORKER_ENV), silence_logs=logging.CRITICAL)
     client = Client(cluster)
 
     def close() -> None:
@@ -205,10 +206,10 @@ def _open_store(spec: MapSpec, store, resume: bool) -> bool:
     return False
 
 
-def _tasks(spec: MapSpec, done: np.ndarray, cells_per_task: int) -> tuple[list, list]:
-    """Tasks of missing neighbouring cells and the region each one writes."""
+def _tasks(spec: MapSpec, done: np.ndarray, cells_per_task: int) -> list:
+    """Tasks of missing neighbouring cells (each a list of ``(flat index, axis values)``)."""
     shape = spec.grid.shape
-    tasks, regions = [], []
+    tasks = []
     for region in blocks(shape, block_shape(shape, cells_per_task)):
         idx = [ix for ix in np.ndindex(*[s.stop - s.start for s in region])]
         cells = []
@@ -218,8 +219,7 @@ def _tasks(spec: MapSpec, done: np.ndarray, cells_per_task: int) -> tuple[list, 
                 cells.append((int(np.ravel_multi_index(index, shape)), spec.grid.point(index)))
         if cells:
             tasks.append(cells)
-            regions.append(region)
-    return tasks, regions
+    return tasks
 
 
 def _chunk_size(todo: int, workers: int, chunk: int | None) -> int:
@@ -257,13 +257,20 @@ class _Run:
     t0: float  # start of the run (for its total seconds)
     computed: int = 0
     t_tasks: float = field(default_factory=time.perf_counter)  # start of the tasks (for the rate)
+    flushed: float = field(default_factory=time.perf_counter)
+
+    def flush(self) -> None:
+        if self.writer is not None and self.writer.dirty:
+            with self.state.lock:
+                self.writer.flush(self.state.buffers)
+        self.flushed = time.perf_counter()
 
     def progress(self) -> Progress:
         done = self.reused + self.computed
         return Progress(done, self.spec.grid.size, self.computed, self.reused, time.perf_counter() - self.t_tasks)
 
-    def take(self, region: tuple[slice, ...], results: list) -> None:
-        """Store one finished task's cells (buffers, then the store), then report them."""
+    def take(self, results: list) -> None:
+        """Keep one finished task's cells (buffers; the store within FLUSH_SECONDS), then report them."""
         b = self.state.buffers
         shape = self.spec.grid.shape
         with self.state.lock:
@@ -273,9 +280,11 @@ class _Run:
                     b[m][index] = v
                 b["seconds"][index] = seconds
                 b["status"][index] = status
-            if self.writer is not None:
-                self.writer.write(region, b)
+                if self.writer is not None:
+                    self.writer.mark(index)
         self.computed += len(results)
+        if time.perf_counter() - self.flushed >= FLUSH_SECONDS:
+            self.flush()
         if self.on_cell is not None:
             for flat, values, status, _ in results:
                 index = tuple(int(i) for i in np.unravel_index(flat, shape))
@@ -333,13 +342,16 @@ def run_map(spec: MapSpec, store=None, *, resume: bool = True, client=None, sche
             create_store(spec, store, state.buffers)
         run = _Run(spec, state, None if store is None else StoreWriter(store, tuple(state.buffers)),
                    on_progress, on_cell, reused=reused, t0=t0)
-        tasks, regions = _tasks(spec, done, _chunk_size(spec.grid.size - reused, n_workers, chunk))
+        tasks = _tasks(spec, done, _chunk_size(spec.grid.size - reused, n_workers, chunk))
         args = (spec.study, spec.params.as_dict(), spec.settings, spec.metrics)
         with _sigint_sets(cancel, handle_sigint):
             results = (_serial_results(tasks, args, cancel) if serial or not tasks
                        else _dask_results(client, tasks, args, cancel))
-            for i, res in results:
-                run.take(regions[i], res)
+            try:
+                for _, res in results:
+                    run.take(res)
+            finally:
+                run.flush()
         cancelled = run.reused + run.computed < spec.grid.size
         return _summary(run, store, cancelled, n_workers, address)
     finally:

@@ -11,10 +11,11 @@ through xarray)::
       attrs       maglev_map (JSON: study, axes, parameters, settings, metrics),
                   parameter provenance (JSON), title, format version
 
-Cells are written in place as they finish (one region per task), metrics
-first and ``status`` last, each Zarr chunk by an atomic file replace: a cell
-counts as done once its status is written, so an interrupted run leaves a
-store whose finished cells are complete and whose other cells are empty.
+Finished cells are written in place, at most ``FLUSH_SECONDS`` after they
+finish (and at once when the run ends or is stopped), metrics first and
+``status`` last, each Zarr chunk by an atomic file replace: a cell counts as
+done once its status is written, so an interrupted run leaves a store whose
+finished cells are complete and whose other cells are empty.
 """
 
 from __future__ import annotations
@@ -126,17 +127,32 @@ def load_buffers(spec: MapSpec, path: str | Path) -> dict[str, np.ndarray]:
 
 
 class StoreWriter:
-    """Writes finished regions of the in-memory buffers into an open store."""
+    """Writes finished cells of the in-memory buffers into an open store, a whole Zarr chunk at a time.
+
+    :meth:`mark` records the cells that finished; :meth:`flush` writes every
+    chunk holding one of them (metrics first, ``status`` last), each a full
+    chunk (no read-modify-write), each by an atomic file replace.
+    """
 
     def __init__(self, path: str | Path, names: tuple[str, ...]):
         import zarr
 
-        self.group = zarr.open_group(str(path), mode="r+")
-        self.names = tuple(n for n in names if n != "status") + ("status",)  # status last
+        group = zarr.open_group(str(path), mode="r+")
+        order = tuple(n for n in names if n != "status") + ("status",)  # status last
+        self.arrays = [(n, group[n]) for n in order]
+        self.chunks = tuple(self.arrays[0][1].chunks)
+        self.dirty: set[tuple[int, ...]] = set()
 
-    def write(self, region: tuple[slice, ...], buffers: dict[str, np.ndarray]) -> None:
-        for name in self.names:
-            self.group[name][region] = buffers[name][region]
+    def mark(self, index: tuple[int, ...]) -> None:
+        self.dirty.add(tuple(int(i) // c for i, c in zip(index, self.chunks, strict=True)))
+
+    def flush(self, buffers: dict[str, np.ndarray]) -> None:
+        regions = [tuple(slice(k * c, (k + 1) * c) for k, c in zip(ck, self.chunks, strict=True))
+                   for ck in sorted(self.dirty)]
+        for name, arr in self.arrays:
+            for region in regions:
+                arr[region] = buffers[name][region]
+        self.dirty.clear()
 
 
 def open_map(path: str | Path):

@@ -1,0 +1,154 @@
+"""Design maps: throughput on 2 local Dask workers against the same cells serially in this process.
+
+Run from the repository root::
+
+    python bench/bench_maps.py            # about a minute on 2 cores
+    python bench/bench_maps.py --quick    # a smoke run
+
+Cases (each map's cells are first computed serially in this process with
+``serial_map``, the baseline; then the same map goes through ``run_map`` on a
+local cluster of ``--workers`` single-threaded worker processes already
+running, writing a Zarr store; the results are compared cell by cell before
+any time is reported):
+
+1. Study A, ``taylor3``: a kp x kd map at A0 = 5 kN, each cell the 0.2-30 Hz
+   curve at H = 5 with Floquet stability and the H+2 check (every metric).
+2. Study A, ``bounded`` magnet force (only when that force model exists).
+3. Study B: an f1 x f3 gain map, each cell the default 3 s lift-off.
+4. Engine overhead per cell: cells that cost almost nothing (gains with no
+   stable equilibrium, rejected before any continuation), through the whole
+   engine with and without a store, per cell.
+
+Printed: cells/s serial and on the cluster, the speed-up (target >= 1.7x on
+2 workers), the time to start the local cluster, and the overhead per cell.
+Exit code 1 if a map differs from its serial cells.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from _common import machine_line  # noqa: E402  (also puts the checkout on sys.path)
+
+TARGET_SPEEDUP = 1.7
+
+
+def _same(run, ref, spec) -> bool:
+    ds = run.dataset
+    ok = all(np.array_equal(ds[m].values, ref[m], equal_nan=True) for m in spec.metrics)
+    return ok and bool((ds["status"].values == ref["status"]).all())
+
+
+def _warm(spec, client) -> None:
+    """Import the study and fill its caches here and on every worker (first-call costs are not throughput)."""
+    from maglev.maps import compute_chunk
+
+    first = [(0, spec.grid.point((0,) * len(spec.grid.shape)))]
+    args = (spec.study, spec.params.as_dict(), spec.settings, spec.metrics, first)
+    compute_chunk(*args)
+    client.run(compute_chunk, *args)
+
+
+def _case(name, spec, client, tmp: Path) -> dict:
+    from maglev.maps import run_map, serial_map
+
+    _warm(spec, client)
+    t0 = time.perf_counter()
+    ref = serial_map(spec)
+    t_serial = time.perf_counter() - t0
+    run = run_map(spec, tmp / f"{name}.zarr", client=client, resume=False)
+    n = spec.grid.size
+    row = {"case": name, "cells": n, "serial_s": t_serial, "map_s": run.seconds,
+           "serial_cells_per_s": n / t_serial, "map_cells_per_s": n / run.seconds,
+           "speedup": t_serial / run.seconds, "same": _same(run, ref, spec), "failed": run.failed}
+    print(f"{name:<22} {n:5d} cells  serial {n / t_serial:8.2f} cells/s  map {n / run.seconds:8.2f} cells/s  "
+          f"speed-up {t_serial / run.seconds:5.2f}x  {'same cells' if row['same'] else 'DIFFERENT'}"
+          + (f"  (not good: {run.failed})" if run.failed else ""))
+    return row
+
+
+def _overhead(client, tmp: Path, n: int) -> dict:
+    """Cells that cost ~nothing (kp below kp_min): the engine's fixed cost per map and its cost per cell.
+
+    Maps of n and 4n tiny cells: per cell = (t(4n) - t(n)) / 3n, fixed = t(n) - n * per cell.
+    """
+    from maglev.maps import make_spec, run_map, serial_map
+
+    def spec(k):
+        return make_spec("lift", [f"kp=1:500:{k}"], metrics=["amp1_s"], confirm=True)
+
+    _warm(spec(1), client)
+    t0 = time.perf_counter()
+    serial_map(spec(4 * n))
+    cell_us = 1e6 * (time.perf_counter() - t0) / (4 * n)
+    out = {"cell_compute_us": cell_us}
+    for label, store in (("memory", None), ("store", tmp / "overhead.zarr")):
+        t1 = run_map(spec(n), store, client=client, resume=False).seconds
+        t4 = run_map(spec(4 * n), store, client=client, resume=False).seconds
+        per = (t4 - t1) / (3 * n)
+        out[f"{label}_us_per_cell"] = 1e6 * per
+        out[f"{label}_fixed_s"] = t1 - n * per
+    print(f"overhead: tiny cells cost {cell_us:.0f} us each in-process; the engine adds "
+          f"{out['memory_us_per_cell']:.0f} us/cell + {out['memory_fixed_s']:.2f} s per map in memory, "
+          f"{out['store_us_per_cell']:.0f} us/cell + {out['store_fixed_s']:.2f} s per map with the Zarr store")
+    return out
+
+
+def _specs(quick: bool) -> list:
+    from maglev.maps import make_spec
+    from maglev.models.magnet_force import FORCE_MODELS
+
+    nkp, nkd, ng = (4, 2, 3) if quick else (12, 6, 8)
+    kpkd = [f"kp=700:7000:{nkp}", f"kd=10:70:{nkd}"]
+    out = [("A taylor3", make_spec("lift", kpkd, params={"A0": 5000.0}))]
+    if "bounded" in FORCE_MODELS:
+        out.append(("A bounded", make_spec("lift", kpkd, params={"A0": 5000.0}, settings={"force": "bounded"})))
+    else:
+        print("Study A bounded: the 'bounded' force model does not exist yet (skipped)")
+    out.append(("B lift-off", make_spec("guideway", [f"f1=3000:8000:{ng}", f"f3=-9000:-3000:{ng}"])))
+    print("Study C: not available yet (skipped)")
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="tiny maps (a smoke run)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--json", dest="json_path", default=None, help="write the numbers as JSON")
+    args = ap.parse_args(argv)
+    import xarray  # noqa: F401 - imported once here: the first import (seconds) is not the engine's cost
+    import zarr  # noqa: F401
+
+    from maglev.maps import connect
+
+    print(machine_line())
+    specs = _specs(args.quick)
+    t0 = time.perf_counter()
+    client, close, _ = connect(workers=args.workers)
+    client.wait_for_workers(args.workers)
+    t_start = time.perf_counter() - t0
+    print(f"local cluster of {args.workers} workers started in {t_start:.2f} s")
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            rows = [_case(name, spec, client, Path(tmp)) for name, spec in specs]
+            overhead = _overhead(client, Path(tmp), 50 if args.quick else 400)
+    finally:
+        close()
+    for r in rows:
+        met = "met" if r["speedup"] >= TARGET_SPEEDUP else "NOT met"
+        print(f"target speed-up >= {TARGET_SPEEDUP}x on {args.workers} workers, {r['case']}: {met}")
+    result = {"machine": machine_line(), "workers": args.workers, "cluster_start_s": t_start,
+              "cases": rows, "overhead": overhead}
+    if args.json_path:
+        Path(args.json_path).write_text(json.dumps(result, indent=2))
+    return 0 if all(r["same"] for r in rows) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
