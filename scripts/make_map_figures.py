@@ -31,6 +31,7 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import matplotlib  # noqa: E402
+import matplotlib.patches  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -47,6 +48,12 @@ def numbers(ds) -> dict:
     out: dict = {"grid": GRID, "fixed": FIXED, "status_counts": {}, "cases": []}
     codes, counts = np.unique(ds["status"].values, return_counts=True)
     out["status_counts"] = {str(c): int(n) for c, n in zip(codes, counts, strict=True)}
+    out["h_check_max"] = float(ds["h_check"].max())
+    bad = ds["status"].values != "complete"
+    out["not_complete"] = [{"kp": float(ds["kp"][i]), "kd": float(ds["kd"][j]), "C_L": float(ds["C_L"][k]),
+                            "status": str(ds["status"].values[i, j, k]),
+                            "valid_fraction": float(ds["valid_fraction"].values[i, j, k])}
+                           for i, j, k in zip(*np.nonzero(bad), strict=True)]
     kd = ds["kd"].values
     for cl in ds["C_L"].values:
         for kp in ds["kp"].values:
@@ -72,8 +79,10 @@ def _panel(ax, d, z, cmap, norm):
     kp, kd = d["kp"].values, d["kd"].values
     bad = d["status"].values != "complete"
     im = ax.pcolormesh(kd, kp, np.ma.masked_where(bad, z), cmap=cmap, norm=norm, shading="nearest")
-    if bad.any():
-        ax.pcolor(kd, kp, np.ma.masked_where(~bad, np.ones_like(z)), hatch="xx", alpha=0.0, shading="nearest")
+    dkd, dkp = np.gradient(kd) if kd.size > 1 else [1.0], np.gradient(kp) if kp.size > 1 else [1.0]
+    for i, j in zip(*np.nonzero(bad), strict=True):
+        ax.add_patch(matplotlib.patches.Rectangle((kd[j] - dkd[j] / 2, kp[i] - dkp[i] / 2), dkd[j], dkp[i],
+                                                  facecolor="0.85", edgecolor="0.3", hatch="xx", lw=0.0))
     ax.set_title(f"C_L = {float(d['C_L']):g}", fontsize=9)
     return im
 

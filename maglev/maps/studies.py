@@ -124,9 +124,13 @@ def check_lift_settings(s: dict) -> dict:
 
 
 def lift_status(curve) -> Status:
-    """Cell status of a lift curve from what it carries today (``complete``, ``points``, ``gap``, ``branch``)."""
+    """Cell status of a lift curve from what it carries today (``complete``, ``points``, ``gap``, ``branch``).
+
+    A complete curve with a point outside the model's range of validity is
+    ``invalid`` (its metrics are kept; ``valid_fraction`` says how much).
+    """
     if curve.complete:
-        return Status.COMPLETE
+        return Status.COMPLETE if all(p.validity.ok for p in curve.points) else Status.INVALID
     if not curve.points:
         return Status.START_FAILED
     if curve.gap is not None:
