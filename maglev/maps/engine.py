@@ -137,6 +137,20 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
+@contextlib.contextmanager
+def _workers_ignore_ctrl_c():
+    """Start local workers with SIGINT ignored (inherited): Ctrl-C in a terminal reaches the whole
+    process group, and only this process should act on it (stop between tasks, close the cluster)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+
+
 def connect(scheduler: str | None = None, workers: int | None = None):
     """``(client, closer, address)``: a client on ``scheduler`` or on a new local cluster."""
     import logging
@@ -152,9 +166,10 @@ def connect(scheduler: str | None = None, workers: int | None = None):
                                  f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
         return client, client.close, address
     n = int(workers or _cores())
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           env=dict(WORKER_ENV), silence_logs=logging.CRITICAL)
-    client = Client(cluster)
+    with _workers_ignore_ctrl_c():
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               env=dict(WORKER_ENV), silence_logs=logging.CRITICAL)
+        client = Client(cluster)
 
     def close() -> None:
         client.close()
