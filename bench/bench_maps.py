@@ -137,7 +137,7 @@ def main(argv=None) -> int:
     try:
         with tempfile.TemporaryDirectory() as tmp:
             rows = [_case(name, spec, client, Path(tmp)) for name, spec in specs]
-            overhead = _overhead(client, Path(tmp), 50 if args.quick else 400)
+            overhead = _overhead(client, Path(tmp), 20 if args.quick else 400)
     finally:
         close()
     for r in rows:

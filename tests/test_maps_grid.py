@@ -89,3 +89,15 @@ def test_registry_axes_are_numeric_parameters_and_run_arguments():
     for study in STUDIES.values():
         assert len(set(study.metric_names)) == len(study.metrics)
         assert all(m.unit for m in study.metrics)
+
+
+def test_docs_list_every_metric_and_setting():
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "maps.md").read_text(encoding="utf-8")
+    for study in STUDIES.values():
+        assert f"`{study.name}`" in text
+        for m in study.metric_names:
+            assert f"`{m}`" in text, m
+        for name in study.settings:
+            assert f"--{name.replace('_', '-')}" in text, name
