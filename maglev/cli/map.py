@@ -90,7 +90,8 @@ def _cmd_run(args) -> int:
     if args.json_path:
         write_json(run.to_dict(), args.json_path)
     if args.json_path != "-":
-        print(f"{run.message} in {run.seconds:.1f} s on {run.workers} workers ({run.scheduler}); store {run.store}")
+        where = f" on {run.workers} workers ({run.scheduler})" if run.cells_computed else ""
+        print(f"{run.message} in {run.seconds:.1f} s{where}; store {run.store}")
     if run.status.value == "cancelled":
         print(f"maglev: interrupted: {run.cells_reused + run.cells_computed} of {run.cells_total} cells are in "
               f"{run.store}; run the same command again to resume", file=sys.stderr)
