@@ -104,7 +104,7 @@ def _specs(quick: bool) -> list:
     from maglev.maps import make_spec
     from maglev.models.magnet_force import FORCE_MODELS
 
-    nkp, nkd, ng = (4, 2, 3) if quick else (12, 6, 8)
+    nkp, nkd, ng = (4, 2, 3) if quick else (20, 10, 16)
     kpkd = [f"kp=700:7000:{nkp}", f"kd=10:70:{nkd}"]
     out = [("A taylor3", make_spec("lift", kpkd, params={"A0": 5000.0}))]
     if "bounded" in FORCE_MODELS:

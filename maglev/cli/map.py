@@ -147,7 +147,7 @@ def _add_study(msub, study) -> None:
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                    help="an existing Dask scheduler (default $MAGLEV_DASK_SCHEDULER, else a local cluster)")
     p.add_argument("--workers", metavar="N", help="local worker processes (default: one per core)")
-    p.add_argument("--chunk", metavar="N", help="cells per task (default: about 4 tasks per worker, at most 16)")
+    p.add_argument("--chunk", metavar="N", help="cells per task (default: at least 16 tasks per worker, at most 16 cells)")
     p.add_argument("--resume", action=argparse.BooleanOptionalAction, default=True,
                    help="compute only the cells missing from a store of the same map (default); "
                         "--no-resume overwrites it")

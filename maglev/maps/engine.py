@@ -49,6 +49,7 @@ WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THRE
 CONNECT_TIMEOUT = 5.0  # s
 FLUSH_SECONDS = 0.5  # finished cells reach the store at most this long after they finish
 MAX_TASK_CELLS = 16
+TASKS_PER_WORKER = 16  # at least this many tasks per worker (a short tail when the map ends)
 
 
 class SchedulerError(MaglevError, ConnectionError):
@@ -240,7 +241,7 @@ def _tasks(spec: MapSpec, done: np.ndarray, cells_per_task: int) -> list:
 def _chunk_size(todo: int, workers: int, chunk: int | None) -> int:
     if chunk:
         return max(1, int(chunk))
-    return max(1, min(MAX_TASK_CELLS, math.ceil(todo / (4 * max(1, workers)))))
+    return max(1, min(MAX_TASK_CELLS, math.ceil(todo / (TASKS_PER_WORKER * max(1, workers)))))
 
 
 @contextlib.contextmanager
