@@ -56,6 +56,10 @@ class SchedulerError(MaglevError, ConnectionError):
     """The Dask scheduler given by address cannot be reached."""
 
 
+class WorkerLostError(MaglevError, RuntimeError):
+    """A task was lost with every worker that tried it (the scheduler gave up on it)."""
+
+
 @dataclass
 class Progress:
     """How far a map is: cells done (computed + reused) of total, rate of this run, ETA."""
@@ -187,7 +191,7 @@ def _serial_results(tasks, args, cancel) -> Iterator[tuple[int, list]]:
 
 
 def _dask_results(client, tasks, args, cancel) -> Iterator[tuple[int, list]]:
-    from dask.distributed import wait
+    from dask.distributed import KilledWorker, wait
 
     futures = {client.submit(compute_chunk, *args, cells, pure=False): i for i, cells in enumerate(tasks)}
     pending = set(futures)
@@ -198,7 +202,12 @@ def _dask_results(client, tasks, args, cancel) -> Iterator[tuple[int, list]]:
             except TimeoutError:
                 continue
             for f in done:
-                yield futures[f], f.result()
+                try:
+                    res = f.result()
+                except KilledWorker as exc:
+                    raise WorkerLostError(f"a task of {len(tasks[futures[f]])} cells killed every worker that "
+                                          f"ran it ({exc}); the finished cells are in the store") from None
+                yield futures[f], res
     finally:
         if pending:
             client.cancel(list(pending))

@@ -124,7 +124,8 @@ def compute_cell(study: MapStudy, base: ParameterSet, point: dict[str, float], s
         values, status = {}, Status.INVALID
     except MaglevError as exc:
         values, status = {}, status_of_error(exc)
-    except (ArithmeticError, np.linalg.LinAlgError):
+    except (ArithmeticError, np.linalg.LinAlgError, ValueError, RuntimeError):
+        # a numerical failure inside scipy/numpy (not a typed maglev error): this cell failed, the map goes on
         values, status = {}, Status.FAILED
     return [float(values.get(m, math.nan)) for m in metrics], status
 
