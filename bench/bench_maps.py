@@ -5,11 +5,11 @@ Run from the repository root::
     python bench/bench_maps.py            # about a minute on 2 cores
     python bench/bench_maps.py --quick    # a smoke run
 
-Cases (each map's cells are first computed serially in this process with
-``serial_map``, the baseline; then the same map goes through ``run_map`` on a
+Cases (each map's cells are computed serially in this process with
+``serial_map``, the baseline, and the same map goes through ``run_map`` on a
 local cluster of ``--workers`` single-threaded worker processes already
-running, writing a Zarr store; the results are compared cell by cell before
-any time is reported):
+running, writing a Zarr store; best of ``--repeats``, the two alternated; the
+results are compared cell by cell before any time is reported):
 
 1. Study A, ``taylor3``: a kp x kd map at A0 = 5 kN, each cell the 0.2-30 Hz
    curve at H = 5 with Floquet stability and the H+2 check (every metric).
@@ -55,21 +55,27 @@ def _warm(spec, client) -> None:
     client.run(compute_chunk, *args)
 
 
-def _case(name, spec, client, tmp: Path) -> dict:
+def _case(name, spec, client, tmp: Path, repeats: int) -> dict:
+    """Best of ``repeats`` (serial and map alternated, so a busy moment of the machine hits both alike)."""
     from maglev.maps import run_map, serial_map
 
     _warm(spec, client)
-    t0 = time.perf_counter()
-    ref = serial_map(spec)
-    t_serial = time.perf_counter() - t0
-    run = run_map(spec, tmp / f"{name}.zarr", client=client, resume=False)
-    n = spec.grid.size
-    row = {"case": name, "cells": n, "serial_s": t_serial, "map_s": run.seconds,
-           "serial_cells_per_s": n / t_serial, "map_cells_per_s": n / run.seconds,
-           "speedup": t_serial / run.seconds, "same": _same(run, ref, spec), "failed": run.failed}
-    print(f"{name:<22} {n:5d} cells  serial {n / t_serial:8.2f} cells/s  map {n / run.seconds:8.2f} cells/s  "
-          f"speed-up {t_serial / run.seconds:5.2f}x  {'same cells' if row['same'] else 'DIFFERENT'}"
-          + (f"  (not good: {run.failed})" if run.failed else ""))
+    t_serial, t_map, same, failed = [], [], True, {}
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        ref = serial_map(spec)
+        t_serial.append(time.perf_counter() - t0)
+        run = run_map(spec, tmp / f"{name}.zarr", client=client, resume=False)
+        t_map.append(run.seconds)
+        same = same and _same(run, ref, spec)
+        failed = run.failed
+    n, ts, tm = spec.grid.size, min(t_serial), min(t_map)
+    row = {"case": name, "cells": n, "serial_s": ts, "map_s": tm, "repeats": repeats,
+           "serial_cells_per_s": n / ts, "map_cells_per_s": n / tm, "speedup": ts / tm, "same": same,
+           "failed": failed}
+    print(f"{name:<12} {n:5d} cells  serial {n / ts:8.2f} cells/s  map {n / tm:8.2f} cells/s  "
+          f"speed-up {ts / tm:5.2f}x  {'same cells' if same else 'DIFFERENT'}"
+          + (f"  (not good: {failed})" if failed else ""))
     return row
 
 
@@ -120,6 +126,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="tiny maps (a smoke run)")
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=None, help="best of N (default 3, 1 with --quick)")
     ap.add_argument("--json", dest="json_path", default=None, help="write the numbers as JSON")
     args = ap.parse_args(argv)
     import xarray  # noqa: F401 - imported once here: the first import (seconds) is not the engine's cost
@@ -136,7 +143,8 @@ def main(argv=None) -> int:
     print(f"local cluster of {args.workers} workers started in {t_start:.2f} s")
     try:
         with tempfile.TemporaryDirectory() as tmp:
-            rows = [_case(name, spec, client, Path(tmp)) for name, spec in specs]
+            repeats = args.repeats or (1 if args.quick else 3)
+            rows = [_case(name, spec, client, Path(tmp), repeats) for name, spec in specs]
             overhead = _overhead(client, Path(tmp), 20 if args.quick else 400)
     finally:
         close()

@@ -14,7 +14,7 @@ computes per cell, the registry), :mod:`.spec` (checks, the worker task),
 :mod:`.job` (a map in the background).
 """
 
-from .engine import SCHEDULER_ENV, MapRun, MapState, Progress, SchedulerError, connect, run_map
+from .engine import SCHEDULER_ENV, MapRun, MapState, Progress, SchedulerError, WorkerLostError, connect, run_map
 from .grid import DEFAULT_MAX_CELLS, Axis, Grid, parse_axis, parse_grid
 from .job import MapJob, start_map
 from .spec import MapSpec, compute_cell, compute_chunk, make_spec, serial_map
@@ -22,7 +22,7 @@ from .store import open_map
 from .studies import STUDIES, MapStudy, Metric, get_study
 
 __all__ = [
-    "SCHEDULER_ENV", "MapRun", "MapState", "Progress", "SchedulerError", "connect", "run_map",
+    "SCHEDULER_ENV", "MapRun", "MapState", "Progress", "SchedulerError", "WorkerLostError", "connect", "run_map",
     "DEFAULT_MAX_CELLS", "Axis", "Grid", "parse_axis", "parse_grid", "MapJob", "start_map",
     "MapSpec", "compute_cell", "compute_chunk", "make_spec", "serial_map", "open_map",
     "STUDIES", "MapStudy", "Metric", "get_study",
