@@ -47,6 +47,7 @@ from .store import (
 SCHEDULER_ENV = "MAGLEV_DASK_SCHEDULER"
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 CONNECT_TIMEOUT = 5.0  # s
+POLL_SECONDS = 0.02  # how often the client looks for finished tasks (and for a cancel)
 FLUSH_SECONDS = 0.5  # finished cells reach the store at most this long after they finish
 MAX_TASK_CELLS = 16
 TASKS_PER_WORKER = 16  # at least this many tasks per worker (a short tail when the map ends)
@@ -191,26 +192,26 @@ def _serial_results(tasks, args, cancel) -> Iterator[tuple[int, list]]:
 
 
 def _dask_results(client, tasks, args, cancel) -> Iterator[tuple[int, list]]:
-    from dask.distributed import KilledWorker, wait
+    """Results of the tasks as they finish (gathered in the background); stops when ``cancel`` is set."""
+    from dask.distributed import KilledWorker, as_completed
 
     futures = {client.submit(compute_chunk, *args, cells, pure=False): i for i, cells in enumerate(tasks)}
-    pending = set(futures)
+    ac = as_completed(futures, with_results=True)
     try:
-        while pending and not cancel.is_set():
+        while not ac.is_empty() and not cancel.is_set():
             try:
-                done, pending = wait(pending, timeout=0.2, return_when="FIRST_COMPLETED")
-            except TimeoutError:
-                continue
-            for f in done:
-                try:
-                    res = f.result()
-                except KilledWorker as exc:
-                    raise WorkerLostError(f"a task of {len(tasks[futures[f]])} cells killed every worker that "
-                                          f"ran it ({exc}); the finished cells are in the store") from None
+                batch = ac.next_batch(block=False)
+            except KilledWorker as exc:
+                raise WorkerLostError(f"a task killed every worker that ran it ({exc}); "
+                                      "the finished cells are in the store") from None
+            if not batch:
+                time.sleep(POLL_SECONDS)
+            for f, res in batch:
                 yield futures[f], res
     finally:
-        if pending:
-            client.cancel(list(pending))
+        left = [f for f in futures if not f.done()]
+        if left:
+            client.cancel(left)
 
 
 # --------------------------------------------------------------------------- the run
