@@ -237,9 +237,8 @@ def _tasks(spec: MapSpec, done: np.ndarray, cells_per_task: int) -> list:
     shape = spec.grid.shape
     tasks = []
     for region in blocks(shape, block_shape(shape, cells_per_task)):
-        idx = [ix for ix in np.ndindex(*[s.stop - s.start for s in region])]
         cells = []
-        for local in idx:
+        for local in np.ndindex(*[s.stop - s.start for s in region]):
             index = tuple(s.start + k for s, k in zip(region, local, strict=True))
             if not done[index]:
                 cells.append((int(np.ravel_multi_index(index, shape)), spec.grid.point(index)))
