@@ -20,7 +20,9 @@ results are compared cell by cell before any time is reported):
    engine with and without a store, per cell.
 
 Printed: cells/s serial and on the cluster, the speed-up (target >= 1.7x on
-2 workers), the time to start the local cluster, and the overhead per cell.
+2 workers), the time to start the local cluster, the overhead per cell, and
+(``--scaling``, default 1..cores workers) the Study A map's cells/s against
+the number of workers.
 Exit code 1 if a map differs from its serial cells.
 """
 
@@ -122,40 +124,72 @@ def _specs(quick: bool) -> list:
     return out
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="tiny maps (a smoke run)")
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--repeats", type=int, default=None, help="best of N (default 3, 1 with --quick)")
-    ap.add_argument("--json", dest="json_path", default=None, help="write the numbers as JSON")
-    args = ap.parse_args(argv)
-    import xarray  # noqa: F401 - imported once here: the first import (seconds) is not the engine's cost
-    import zarr  # noqa: F401
+def _scaling(spec, tmp: Path, counts: list[int]) -> list[dict]:
+    """The Study A map on 1..N workers (a new local cluster each): cells/s against the worker count."""
+    from maglev.maps import connect, run_map
 
+    rows = []
+    for n in counts:
+        client, close, _ = connect(workers=n)
+        try:
+            client.wait_for_workers(n)
+            _warm(spec, client)
+            t = min(run_map(spec, tmp / "scaling.zarr", client=client, resume=False).seconds for _ in range(2))
+        finally:
+            close()
+        rows.append({"workers": n, "map_s": t, "cells_per_s": spec.grid.size / t})
+        print(f"scaling: {n} workers  {spec.grid.size / t:8.2f} cells/s  "
+              f"({rows[-1]['cells_per_s'] / rows[0]['cells_per_s']:.2f}x the first)")
+    return rows
+
+
+def _run(args, specs, tmp: Path) -> dict:
     from maglev.maps import connect
 
-    print(machine_line())
-    specs = _specs(args.quick)
     t0 = time.perf_counter()
     client, close, _ = connect(workers=args.workers)
     client.wait_for_workers(args.workers)
     t_start = time.perf_counter() - t0
     print(f"local cluster of {args.workers} workers started in {t_start:.2f} s")
     try:
-        with tempfile.TemporaryDirectory() as tmp:
-            repeats = args.repeats or (1 if args.quick else 3)
-            rows = [_case(name, spec, client, Path(tmp), repeats) for name, spec in specs]
-            overhead = _overhead(client, Path(tmp), 20 if args.quick else 400)
+        repeats = args.repeats or (1 if args.quick else 3)
+        rows = [_case(name, spec, client, tmp, repeats) for name, spec in specs]
+        overhead = _overhead(client, tmp, 20 if args.quick else 400)
     finally:
         close()
-    for r in rows:
+    return {"cluster_start_s": t_start, "cases": rows, "overhead": overhead}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="tiny maps (a smoke run)")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--repeats", type=int, default=None, help="best of N (default 3, 1 with --quick)")
+    ap.add_argument("--scaling", default=None, metavar="N,N,...",
+                    help="also run the Study A map on these worker counts (default 1..cores; 'none' to skip)")
+    ap.add_argument("--json", dest="json_path", default=None, help="write the numbers as JSON")
+    args = ap.parse_args(argv)
+    import xarray  # noqa: F401 - imported once here: the first import (seconds) is not the engine's cost
+    import zarr  # noqa: F401
+
+    from maglev.maps.engine import _cores
+
+    print(machine_line())
+    specs = _specs(args.quick)
+    if args.scaling is None:
+        counts = [] if args.quick else list(range(1, _cores() + 1))
+    else:
+        counts = [] if args.scaling == "none" else [int(v) for v in args.scaling.split(",")]
+    with tempfile.TemporaryDirectory() as tmp:
+        result = _run(args, specs, Path(tmp))
+        result["scaling"] = _scaling(specs[0][1], Path(tmp), counts) if counts else []
+    for r in result["cases"]:
         met = "met" if r["speedup"] >= TARGET_SPEEDUP else "NOT met"
         print(f"target speed-up >= {TARGET_SPEEDUP}x on {args.workers} workers, {r['case']}: {met}")
-    result = {"machine": machine_line(), "workers": args.workers, "cluster_start_s": t_start,
-              "cases": rows, "overhead": overhead}
+    result.update({"machine": machine_line(), "workers": args.workers})
     if args.json_path:
         Path(args.json_path).write_text(json.dumps(result, indent=2))
-    return 0 if all(r["same"] for r in rows) else 1
+    return 0 if all(r["same"] for r in result["cases"]) else 1
 
 
 if __name__ == "__main__":
