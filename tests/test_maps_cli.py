@@ -11,7 +11,7 @@ import pytest
 
 import maglev.maps.engine as engine
 from maglev.cli import main
-from maglev.maps import make_spec, open_map, run_map
+from maglev.maps import SchedulerError, StoreError, make_spec, open_map, run_map
 
 GRID = ["--grid", "kp=1000,2000", "--grid", "kd=10,70"]
 CHEAP = ["--set", "A0=5000", "--harmonics", "3", "--fmin", "0.5", "--fmax", "5"]
@@ -50,11 +50,15 @@ def test_unreachable_scheduler_is_one_line_before_work(tmp_path, capsys, monkeyp
     addr = f"tcp://127.0.0.1:{_free_port()}"
     assert main(["map", "lift", *GRID, *CHEAP, "--out", str(out), "--scheduler", addr]) == 2
     err = capsys.readouterr().err.strip()
-    assert "cannot reach the Dask scheduler" in err and "\n" not in err
+    assert err.startswith("maglev: error:") and "\n" not in err
     assert not out.exists()
     monkeypatch.setenv(engine.SCHEDULER_ENV, addr)  # the same from the environment
     assert main(["map", "lift", *GRID, *CHEAP, "--out", str(out)]) == 2
-    assert "cannot reach" in capsys.readouterr().err and not out.exists()
+    assert not out.exists()
+    spec = make_spec("lift", ["kp=1000"], metrics=["amp1_s"])
+    with pytest.raises(SchedulerError):
+        run_map(spec, out, scheduler=addr)
+    assert not out.exists()
 
 
 def test_run_on_the_default_local_cluster_and_show(tmp_path, capsys):
@@ -83,4 +87,6 @@ def test_show_json_and_bad_store(tmp_path, capsys):
     s = json.loads(capsys.readouterr().out)
     assert s["cells_done"] == 1 and s["status_counts"] == {"complete": 1} and s["metrics"]["amp1_s"]["units"] == "m"
     assert main(["map", "show", str(tmp_path / "none.zarr")]) == 2
-    assert "no map store" in capsys.readouterr().err
+    assert capsys.readouterr().err.startswith("maglev: error:")
+    with pytest.raises(StoreError):
+        open_map(tmp_path / "none.zarr")

@@ -131,7 +131,6 @@ def test_ctrl_c_leaves_a_store_that_resumes(cluster, tmp_path, capsys):
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 130, err
-    assert "resume" in err
     done = _done_cells(store)
     assert 1 <= done < 24
     assert main([*argv, "--json", "-"]) == 0

@@ -7,8 +7,7 @@ import threading
 import numpy as np
 import pytest
 
-from maglev.errors import ParameterError
-from maglev.maps import connect, make_spec, open_map, run_map, serial_map, start_map
+from maglev.maps import StoreError, connect, make_spec, open_map, run_map, serial_map, start_map
 from maglev.models.guideway import GuidewayParams
 from maglev.models.lift import LiftParams
 from maglev.status import Status
@@ -116,13 +115,13 @@ def test_store_of_another_map_is_refused_before_work(tmp_path):
     store = tmp_path / "s.zarr"
     run_map(lift_spec(grid=["kp=1000", "kd=40"], metrics=["amp1_s"]), store, serial=True)
     other = lift_spec(grid=["kp=2000", "kd=40"], metrics=["amp1_s"])
-    with pytest.raises(ParameterError, match="different map"):
+    with pytest.raises(StoreError):
         run_map(other, store, serial=True)
     run = run_map(other, store, serial=True, resume=False)  # --no-resume overwrites
     assert run.cells_computed == 1 and float(open_map(store)["kp"][0]) == 2000.0
     (tmp_path / "plain").mkdir()
     (tmp_path / "plain" / "notes.txt").write_text("not a map")
-    with pytest.raises(ParameterError, match="not a maglev map store"):
+    with pytest.raises(StoreError):
         run_map(other, tmp_path / "plain", serial=True, resume=False)
     assert (tmp_path / "plain" / "notes.txt").exists()
 

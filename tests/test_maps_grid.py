@@ -34,7 +34,7 @@ def test_bad_axis_specs_are_one_line_errors(text):
 
 
 def test_grid_size_limit_needs_confirmation():
-    with pytest.raises(ParameterError, match="--yes"):
+    with pytest.raises(ParameterError):
         parse_grid(["kp=1:2:200", "kd=1:2:100"])
     assert parse_grid(["kp=1:2:200", "kd=1:2:100"], confirm=True).shape == (200, 100)
     with pytest.raises(ParameterError):

@@ -18,12 +18,12 @@ from .engine import SCHEDULER_ENV, MapRun, MapState, Progress, SchedulerError, W
 from .grid import DEFAULT_MAX_CELLS, Axis, Grid, parse_axis, parse_grid
 from .job import MapJob, start_map
 from .spec import MapSpec, compute_cell, compute_chunk, make_spec, serial_map
-from .store import open_map
+from .store import StoreError, open_map
 from .studies import STUDIES, MapStudy, Metric, get_study
 
 __all__ = [
     "SCHEDULER_ENV", "MapRun", "MapState", "Progress", "SchedulerError", "WorkerLostError", "connect", "run_map",
     "DEFAULT_MAX_CELLS", "Axis", "Grid", "parse_axis", "parse_grid", "MapJob", "start_map",
-    "MapSpec", "compute_cell", "compute_chunk", "make_spec", "serial_map", "open_map",
+    "MapSpec", "compute_cell", "compute_chunk", "make_spec", "serial_map", "open_map", "StoreError",
     "STUDIES", "MapStudy", "Metric", "get_study",
 ]

@@ -30,11 +30,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import MaglevError, ParameterError
+from ..errors import MaglevError
 from ..status import Status, is_good
 from .grid import block_shape, blocks
 from .spec import MapSpec, compute_chunk
 from .store import (
+    StoreError,
     StoreWriter,
     create_store,
     empty_buffers,
@@ -227,7 +228,7 @@ def _open_store(spec: MapSpec, store, resume: bool) -> bool:
     if diff is None:
         return bool(resume)
     if resume:
-        raise ParameterError(
+        raise StoreError(
             f"{store!s} holds a different map ({diff}); pass --no-resume to overwrite it or choose another --out")
     return False
 

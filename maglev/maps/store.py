@@ -26,12 +26,18 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ParameterError
+from ..errors import MaglevError
 from ..status import Status
 from .grid import block_shape
 from .spec import MapSpec
 
 FORMAT = "maglev-map/1"
+
+
+class StoreError(MaglevError, ValueError):
+    """A map store that cannot be used: missing, not a map store, or holding a different map."""
+
+
 STATUS_DTYPE = "<U16"
 #: Cells per Zarr chunk (the write unit; a task writes a part of one chunk).
 STORE_CHUNK_CELLS = 4096
@@ -81,7 +87,7 @@ def to_dataset(spec: MapSpec, buffers: dict[str, np.ndarray]):
 def read_identity(path: str | Path) -> dict | None:
     """The map identity stored at ``path``; None if nothing is there.
 
-    Raises :class:`ParameterError` if ``path`` exists but is not a map store.
+    Raises :class:`StoreError` if ``path`` exists but is not a map store.
     """
     p = Path(path)
     if not p.exists():
@@ -92,7 +98,7 @@ def read_identity(path: str | Path) -> dict | None:
         attrs = dict(zarr.open_group(str(p), mode="r").attrs)
         return json.loads(attrs["maglev_map"])
     except Exception:  # noqa: BLE001 - anything unreadable is "not a map store"
-        raise ParameterError(f"{str(p)!r} exists and is not a maglev map store; "
+        raise StoreError(f"{str(p)!r} exists and is not a maglev map store; "
                              "choose another --out or remove it") from None
 
 
@@ -160,7 +166,7 @@ def open_map(path: str | Path):
     import xarray as xr
 
     if read_identity(path) is None:
-        raise ParameterError(f"no map store at {str(path)!r}")
+        raise StoreError(f"no map store at {str(path)!r}")
     with xr.open_zarr(str(path)) as ds:
         return ds.load()
 
