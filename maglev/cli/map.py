@@ -140,14 +140,15 @@ def _add_study(msub, study) -> None:
     add_parameter_options(p)
     for name, default in study.settings.items():
         p.add_argument("--" + name.replace("_", "-"), dest=f"setting_{name}", metavar="VALUE",
-                       help=f"run setting {name} (default {default})")
+                       help=f"{study.settings_help.get(name, 'run setting ' + name)} (default {default})")
     p.add_argument("--metrics", metavar="A,B,...",
                    help="metrics to keep (default all: " + ", ".join(study.metric_names) + ")")
     p.add_argument("--out", required=True, metavar="STORE", help="Zarr store directory (created or resumed)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                    help="an existing Dask scheduler (default $MAGLEV_DASK_SCHEDULER, else a local cluster)")
     p.add_argument("--workers", metavar="N", help="local worker processes (default: one per core)")
-    p.add_argument("--chunk", metavar="N", help="cells per task (default: at least 16 tasks per worker, at most 16 cells)")
+    p.add_argument("--chunk", metavar="N",
+                   help="cells per task (default: at least 16 tasks per worker, at most 16 cells)")
     p.add_argument("--resume", action=argparse.BooleanOptionalAction, default=True,
                    help="compute only the cells missing from a store of the same map (default); "
                         "--no-resume overwrites it")

@@ -57,6 +57,7 @@ class MapStudy:
     # cell(params, extra axis values, settings, kept metric names) -> (metric values, status)
     cell: Callable[[ParameterSet, dict, dict, tuple], tuple[dict[str, float], Status]]
     extra_axes: dict[str, tuple[str, str]] = field(default_factory=dict)  # name -> (unit, meaning)
+    settings_help: dict[str, str] = field(default_factory=dict)  # name -> meaning (CLI help)
 
     @property
     def metric_names(self) -> tuple[str, ...]:
@@ -250,12 +251,17 @@ STUDIES: dict[str, MapStudy] = {
     "lift": MapStudy(
         name="lift", title="Study A: frequency-response curve of the two-stage suspension per cell",
         params=LiftParams, metrics=LIFT_METRICS, check_settings=check_lift_settings, cell=lift_cell,
-        settings={"fmin": 0.2, "fmax": 30.0, "harmonics": 5, "force": "taylor3"}),
+        settings={"fmin": 0.2, "fmax": 30.0, "harmonics": 5, "force": "taylor3"},
+        settings_help={"fmin": "start of each curve [Hz]", "fmax": "end of each curve [Hz]",
+                       "harmonics": "harmonics incl. the constant term", "force": "magnet force model"}),
     "guideway": MapStudy(
         name="guideway", title="Study B: nonlinear closed-loop run of the levitation point per cell",
         params=GuidewayParams, metrics=GUIDEWAY_METRICS, check_settings=check_guideway_settings,
         cell=guideway_cell, extra_axes=GAIN_AXES,
-        settings={"gain": "K", "scenario": "liftoff", "current": "ideal", "t_end": 3.0}),
+        settings={"gain": "K", "scenario": "liftoff", "current": "ideal", "t_end": 3.0},
+        settings_help={"gain": "base gain: a preset (K, K1, K2, K3) or f1,f2,f3,f4",
+                       "scenario": "liftoff, step or disturbance", "current": "ideal or coil",
+                       "t_end": "length of each run [s]"}),
 }
 
 
