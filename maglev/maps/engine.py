@@ -162,6 +162,7 @@ def connect(scheduler: str | None = None, workers: int | None = None):
     """``(client, closer, address)``: a client on ``scheduler`` or on a new local cluster."""
     import logging
 
+    import dask
     from dask.distributed import Client, LocalCluster
 
     address = scheduler or os.environ.get(SCHEDULER_ENV) or None
@@ -173,7 +174,8 @@ def connect(scheduler: str | None = None, workers: int | None = None):
                                  f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}") from None
         return client, client.close, address
     n = int(workers or _cores())
-    with _workers_ignore_ctrl_c():
+    # no statistical profiler in the workers: it samples the computing thread's stack every 10 ms
+    with _workers_ignore_ctrl_c(), dask.config.set({"distributed.worker.profile.enabled": False}):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
                                env=dict(WORKER_ENV), silence_logs=logging.CRITICAL)
         client = Client(cluster)
