@@ -95,10 +95,14 @@ def _check_choice(value: Any, name: str, choices: tuple[str, ...]) -> str:
 
 # --------------------------------------------------------------------------- Study A
 
+_DOF_NAMES = {"z_c": "car body (z_c)", "z_f": "magnet frame (z_f)", "s": "magnet (s)"}
 LIFT_METRICS = (
-    *(Metric(f"amp1_{d}", "m", f"peak first-harmonic amplitude of {d} over the curve") for d in DOFS),
-    *(Metric(f"f_peak_{d}", "Hz", f"lift frequency of the peak first-harmonic amplitude of {d}") for d in DOFS),
-    *(Metric(f"offset_{d}", "m", f"offset a0 of {d} of largest magnitude over the curve (signed)") for d in DOFS),
+    *(Metric(f"amp1_{d}", "m", f"peak first-harmonic amplitude of the {_DOF_NAMES[d]} over the curve")
+      for d in DOFS),
+    *(Metric(f"f_peak_{d}", "Hz", f"lift frequency of the peak first-harmonic amplitude of the {_DOF_NAMES[d]}")
+      for d in DOFS),
+    *(Metric(f"offset_{d}", "m", f"offset a0 of the {_DOF_NAMES[d]} of largest magnitude over the curve (signed)")
+      for d in DOFS),
     Metric("folds", "-", "number of folds (turning points) on the curve"),
     Metric("valid_fraction", "-", "fraction of the curve's points inside the model's range of validity"),
     Metric("unstable_fraction", "-",
