@@ -169,12 +169,16 @@ def main(argv=None) -> int:
                     help="also run the Study A map on these worker counts (default 1..cores; 'none' to skip)")
     ap.add_argument("--json", dest="json_path", default=None, help="write the numbers as JSON")
     args = ap.parse_args(argv)
+    import os
+
     import xarray  # noqa: F401 - imported once here: the first import (seconds) is not the engine's cost
     import zarr  # noqa: F401
 
     from maglev.maps.engine import _cores
 
     print(machine_line())
+    load0 = os.getloadavg()[0]
+    print(f"load average (1 min) at the start: {load0:.2f} (speed-ups need the cores free)")
     specs = _specs(args.quick)
     if args.scaling is None:
         counts = [] if args.quick else list(range(1, _cores() + 1))
@@ -186,7 +190,9 @@ def main(argv=None) -> int:
     for r in result["cases"]:
         met = "met" if r["speedup"] >= TARGET_SPEEDUP else "NOT met"
         print(f"target speed-up >= {TARGET_SPEEDUP}x on {args.workers} workers, {r['case']}: {met}")
-    result.update({"machine": machine_line(), "workers": args.workers})
+    load1 = os.getloadavg()[0]
+    print(f"load average (1 min) at the end: {load1:.2f}")
+    result.update({"machine": machine_line(), "workers": args.workers, "load_average": [load0, load1]})
     if args.json_path:
         Path(args.json_path).write_text(json.dumps(result, indent=2))
     return 0 if all(r["same"] for r in result["cases"]) else 1
