@@ -129,11 +129,18 @@ def check_lift_settings(s: dict) -> dict:
 
 
 def lift_status(curve) -> Status:
-    """Cell status of a lift curve from what it carries today (``complete``, ``points``, ``gap``, ``branch``).
+    """Cell status of a lift curve: its own ``status`` when it carries one, else derived from
+    ``complete``, ``points``, ``gap`` and ``branch``.
 
     A complete curve with a point outside the model's range of validity is
     ``invalid`` (its metrics are kept; ``valid_fraction`` says how much).
     """
+    own = getattr(curve, "status", None)
+    if own is not None:
+        own = Status(own)
+        if own is Status.COMPLETE and not all(p.validity.ok for p in curve.points):
+            return Status.INVALID
+        return own
     if curve.complete:
         return Status.COMPLETE if all(p.validity.ok for p in curve.points) else Status.INVALID
     if not curve.points:
@@ -220,7 +227,11 @@ _EVENT_STATUS = {"gap_closed": Status.GAP_CLOSED, "levitation_lost": Status.DIVE
 
 
 def guideway_status(sim) -> Status:
-    """Cell status of a guideway run from what it carries today (``success``, ``events[].kind``)."""
+    """Cell status of a guideway run: its own ``status`` when it carries one, else derived from
+    ``success`` and ``events[].kind``."""
+    own = getattr(sim, "status", None)
+    if own is not None:
+        return Status(own)
     if sim.success:
         return Status.COMPLETE
     kinds = [e["kind"] for e in sim.events]
