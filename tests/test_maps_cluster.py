@@ -99,7 +99,11 @@ def test_map_completes_when_a_worker_is_killed(cluster, tmp_path):
     for m in spec.metrics:
         assert np.array_equal(ds[m].values, ref[m], equal_nan=True), m
     assert (ds["status"].values == ref["status"]).all()
-    with Client(address, timeout=20) as c:
+    with Client(address, timeout=20) as c:  # the scheduler has seen the worker go (it may take a moment)
+        for _ in range(200):
+            if len(c.scheduler_info()["workers"]) == 1:
+                break
+            time.sleep(0.05)
         assert len(c.scheduler_info()["workers"]) == 1
 
 
