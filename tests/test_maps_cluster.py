@@ -119,7 +119,7 @@ def _done_cells(store: Path) -> int:
 def test_ctrl_c_leaves_a_store_that_resumes(cluster, tmp_path, capsys):
     address, _ = cluster
     store = tmp_path / "i.zarr"
-    argv = ["map", "lift", "--grid", "kp=1000:4000:12", "--grid", "kd=10,70", "--set", "A0=5000",
+    argv = ["map", "lift", "--grid", "kp=1000:4000:30", "--grid", "kd=10,40,70", "--set", "A0=5000",
             "--harmonics", "3", "--fmin", "0.5", "--fmax", "5", "--metrics", "amp1_s,offset_s,folds",
             "--scheduler", address, "--chunk", "1", "--out", str(store)]
     proc = subprocess.Popen([sys.executable, "-m", "maglev", *argv], env=_env(), cwd=ROOT,
@@ -136,12 +136,14 @@ def test_ctrl_c_leaves_a_store_that_resumes(cluster, tmp_path, capsys):
             proc.kill()
     assert proc.returncode == 130, err
     done = _done_cells(store)
-    assert 1 <= done < 24
+    assert 1 <= done < 90
     assert main([*argv, "--json", "-"]) == 0
     summary = json.loads(capsys.readouterr().out)
-    assert (summary["cells_reused"], summary["cells_computed"]) == (done, 24 - done)
+    assert (summary["cells_reused"], summary["cells_computed"]) == (done, 90 - done)
     assert summary["status"] == "complete" and summary["failed"] == {}
-    ref = serial_map(lift_spec(12))
+    ref = serial_map(make_spec("lift", ["kp=1000:4000:30", "kd=10,40,70"], params={"A0": 5000.0},
+                               settings={"harmonics": 3, "fmin": 0.5, "fmax": 5.0},
+                               metrics=["amp1_s", "offset_s", "folds"]))
     ds = open_map(store)
     for m in ("amp1_s", "offset_s", "folds"):
         assert np.array_equal(ds[m].values, ref[m], equal_nan=True), m

@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
 import sys
+import threading
 import time
 
 from ..errors import ParameterError
@@ -86,6 +88,8 @@ def _cmd_run(args) -> int:
     printer = _ProgressPrinter(args.quiet or args.json_path == "-")
     run = run_map(spec, args.out, resume=args.resume, scheduler=args.scheduler, workers=workers, chunk=chunk,
                   on_progress=printer, handle_sigint=True)
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the map is saved: a late Ctrl-C changes nothing
     printer.finish()
     if args.json_path:
         write_json(run.to_dict(), args.json_path)

@@ -365,23 +365,32 @@ def run_map(spec: MapSpec, store=None, *, resume: bool = True, client=None, sche
         else:
             address = str(client.scheduler.address)
         n_workers = max(1, len(client.scheduler_info()["workers"]))
+    with _sigint_sets(cancel, handle_sigint):  # from here to the cluster's close, Ctrl-C only sets cancel
+        try:
+            return _compute(spec, store, state, resuming, client if not serial else None, chunk,
+                            (on_progress, on_cell), cancel, t0, (n_workers, address))
+        finally:
+            if closer is not None:
+                closer()
+
+
+def _compute(spec, store, state, resuming, client, chunk, callbacks, cancel, t0, where) -> MapRun:
+    """Create the store if new, run the missing cells (on ``client``, or here when None), summarise."""
+    n_workers, address = where
+    if store is not None and not resuming:
+        create_store(spec, store, state.buffers)
+    done = state.done_mask()
+    reused = int(np.count_nonzero(done))
+    run = _Run(spec, state, None if store is None else StoreWriter(store, tuple(state.buffers)),
+               *callbacks, reused=reused, t0=t0)
+    tasks = _tasks(spec, done, _chunk_size(spec.grid.size - reused, n_workers, chunk))
+    args = (spec.study, spec.params.as_dict(), spec.settings, spec.metrics)
+    results = (_serial_results(tasks, args, cancel) if client is None or not tasks
+               else _dask_results(client, tasks, args, cancel))
     try:
-        if store is not None and not resuming:
-            create_store(spec, store, state.buffers)
-        run = _Run(spec, state, None if store is None else StoreWriter(store, tuple(state.buffers)),
-                   on_progress, on_cell, reused=reused, t0=t0)
-        tasks = _tasks(spec, done, _chunk_size(spec.grid.size - reused, n_workers, chunk))
-        args = (spec.study, spec.params.as_dict(), spec.settings, spec.metrics)
-        with _sigint_sets(cancel, handle_sigint):
-            results = (_serial_results(tasks, args, cancel) if serial or not tasks
-                       else _dask_results(client, tasks, args, cancel))
-            try:
-                for _, res in results:
-                    run.take(res)
-            finally:
-                run.flush()
-        cancelled = run.reused + run.computed < spec.grid.size
-        return _summary(run, store, cancelled, n_workers, address)
+        for _, res in results:
+            run.take(res)
     finally:
-        if closer is not None:
-            closer()
+        run.flush()
+    cancelled = run.reused + run.computed < spec.grid.size
+    return _summary(run, store, cancelled, n_workers, address)
