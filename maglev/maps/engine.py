@@ -285,7 +285,7 @@ class _Run:
     t0: float  # start of the run (for its total seconds)
     computed: int = 0
     t_tasks: float = field(default_factory=time.perf_counter)  # start of the tasks (for the rate)
-    flushed: float = field(default_factory=time.perf_counter)
+    flushed: float = -math.inf  # the first finished task is written at once
 
     def flush(self) -> None:
         if self.writer is not None and self.writer.dirty:
