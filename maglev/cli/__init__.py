@@ -14,7 +14,7 @@ import argparse
 import sys
 
 from ..errors import MaglevError
-from . import coupled, dashboard, duffing, guideway, lift, record
+from . import coupled, dashboard, duffing, guideway, lift, map, record
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
@@ -31,6 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     record.register_coupled(coupled.register(sub))
     duffing.register(sub)
     dashboard.register(sub)
+    map.register(sub)
     return parser
 
 
