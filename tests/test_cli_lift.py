@@ -45,9 +45,10 @@ def test_frc_json_and_csv(capsys, tmp_path):
     csv = tmp_path / "c.csv"
     code, out, err = run(capsys, "lift", "frc", "--fmin", "0.5", "--fmax", "5", "--no-stability",
                          "--json", str(tmp_path / "c.json"), "--csv", str(csv))
-    assert code == 0, err
     assert "points" in out and "complete" in out  # the summary
     d = json.loads((tmp_path / "c.json").read_text())
+    # exit 0 only for a plain success; a computed but doubtful curve (e.g. outside validity at 25 kN) exits 1
+    assert code == (0 if d["status"] == "complete" else 1), err
     assert d["complete"] is True and d["parameter"] == "f" and d["folds"] == []
     assert isinstance(d["message"], str) and d["seconds"] > 0
     p0 = d["points"][0]
@@ -61,8 +62,8 @@ def test_frc_json_and_csv(capsys, tmp_path):
 def test_sweep_and_duffing(capsys):
     code, out, err = run(capsys, "lift", "sweep", "--param", "kp", "--from", "2000", "--to", "5000", "--f", "2",
                          "--no-stability", "--json", "-")
-    assert code == 0, err
     d = json.loads(out)
+    assert code == (0 if d["status"] == "complete" else 1), err
     assert d["parameter"] == "kp" and d["points"][0]["kp"] == 2000.0 and d["complete"]
     code, out, err = run(capsys, "duffing", "frc", "--closed-form", "--json", "-")
     assert code == 0, err
@@ -134,9 +135,9 @@ def test_timesim_bounded_runs_through_the_resonance(capsys, tmp_path):
 def test_frc_bounded_json_has_fractions_and_h_convergence(capsys):
     code, out, err = run(capsys, "lift", "frc", "--force", "bounded", "--fmin", "0.5", "--fmax", "2",
                          "--json", "-")
-    assert code == 0, err
     d = json.loads(out)
     assert d["force"] == "bounded" and d["status"] in ("complete", "h_not_converged")
+    assert code == (0 if d["status"] == "complete" else 1), err
     hc = d["h_convergence"]
     assert hc["harmonics"] == 7 and "max_difference" in hc and hc["points"]
     assert d["success"] == (d["status"] == "complete")
@@ -148,6 +149,18 @@ def test_frc_bounded_json_has_fractions_and_h_convergence(capsys):
 
 def test_frc_spurious_case_is_not_a_success(capsys):
     code, out, err = run(capsys, "lift", "frc", "--set", "kp=1950", "--set", "kd=72", "--json", "-")
-    assert code == 0, err
+    assert code == 1, err  # computed, but not to be believed: not a plain success
     d = json.loads(out)
     assert d["status"] == "spurious" and d["success"] is False and len(d["folds"]) < 12
+
+
+def test_exit_codes_follow_the_status(capsys):
+    from maglev.cli.common import exit_code
+    from maglev.status import Status
+
+    assert exit_code(Status.COMPLETE) == 0
+    assert exit_code(Status.GAP) == exit_code(Status.H_NOT_CONVERGED) == exit_code(Status.SPURIOUS) == 1
+    assert exit_code(Status.DIVERGED) == exit_code(Status.GAP_CLOSED) == exit_code(Status.UNSTABLE) == 3
+    # a clean curve at 5 kN exits 0 and says complete
+    code, out, err = run(capsys, "lift", "frc", "--fmin", "2", "--fmax", "5", "--set", "A0=5000", "--json", "-")
+    assert code == 0 and json.loads(out)["status"] == "complete", err

@@ -8,6 +8,7 @@ from typing import Any, TypeVar
 from ..parameters import ParameterSet, load_parameter_file, parse_assignments, with_overrides
 from ..parameters import number as check_number
 from ..results import Table, write_json
+from ..status import Status, is_good
 
 P = TypeVar("P", bound=ParameterSet)
 
@@ -78,3 +79,21 @@ def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | Non
         table.write(csv_path)
     if json_path != "-" and csv_path != "-":
         print(summary)
+
+
+#: statuses whose computation ran but failed outright (exit code 3); other doubtful ones exit 1
+FAILED_STATUSES = frozenset({Status.DIVERGED, Status.GAP_CLOSED, Status.FAILED, Status.UNSTABLE})
+
+
+def exit_code(status: Status) -> int:
+    """The command's exit code for a result's status, the same for every study.
+
+    0: a plain success; 1: computed, but not to be believed as it stands (a gap in a
+    curve, not converged in H, spurious, outside the model's range, a point limit...);
+    3: the computation failed (diverged, gap closed, unstable, solver failure).
+    2 (bad input) is returned by :func:`maglev.cli.main` for a raised error.
+    """
+    status = Status(status)
+    if is_good(status):
+        return 0
+    return 3 if status in FAILED_STATUSES else 1

@@ -22,11 +22,11 @@ from ..errors import NotConvergedError, ParameterError
 from ..models.coupled import CoupledParams
 from ..models.magnet_force import FORCE_MODELS
 from ..parameters import harmonics_count
-from ..status import is_good
 from .common import (
     add_output_options,
     add_parameter_options,
     emit,
+    exit_code,
     parameters_from_args,
 )
 from .common import number as _number
@@ -64,7 +64,7 @@ def _with_params(d: dict, p: CoupledParams) -> dict:
 def _finish(args, result, p: CoupledParams, summary: str) -> int:
     table = result.table() if hasattr(result, "table") else None
     emit(args, _with_params(result.to_dict(), p), f"[{result.status.value}] {summary}", table)
-    return 0 if is_good(result.status) else 1
+    return exit_code(result.status)
 
 
 def _cmd_params(args) -> int:
@@ -103,7 +103,7 @@ def _cmd_lqr(args) -> int:
     d = lqr_design(p, Q, R)
     gain = ",".join(f"{k:.6g}" for k in d.K)
     emit(args, _with_params(d.to_dict(), p), f"[{d.status.value}] {d.message}\nuse it with --gain {gain}")
-    return 0 if is_good(d.status) else 1
+    return exit_code(d.status)
 
 
 def _solution_summary(sol) -> str:

@@ -24,7 +24,7 @@ from ..errors import ParameterError
 from ..models.guideway import PRESETS, GuidewayParams
 from ..status import Status
 from ..studies import guideway as study
-from .common import add_output_options, add_parameter_options, emit, parameters_from_args
+from .common import add_output_options, add_parameter_options, emit, exit_code, parameters_from_args
 
 
 def _numbers(text: str, what: str, kind=float) -> list:
@@ -241,7 +241,7 @@ def cmd_sim(args) -> int:
         f"(static deflection {s.g0 * 1e3:.3f} mm)\n{s.message}"
     )
     emit(args, s, summary, s.table())
-    return 0 if s.success else 3
+    return exit_code(s.status)
 
 
 def cmd_sweep(args) -> int:

@@ -19,9 +19,7 @@ from ..errors import NotConvergedError
 from ..models.lift import DOFS, LiftParams
 from ..models.magnet_force import FORCE_MODELS
 from ..parameters import harmonics_count, number
-from .common import add_output_options, add_parameter_options, emit, parameters_from_args
-
-EXIT_FAILED = 3  # as maglev.cli.EXIT_FAILED: the computation ran but failed (diverged, gap closed)
+from .common import add_output_options, add_parameter_options, emit, exit_code, parameters_from_args
 
 
 def add_lift_options(p: argparse.ArgumentParser, *, hb: bool = True) -> None:
@@ -94,7 +92,7 @@ def _cmd_periodic(args) -> int:
     emit(args, _with_params(sol.to_dict(), params), solution_summary(sol), sol.table())
     if not sol.converged:
         raise NotConvergedError(sol.message)
-    return 0
+    return exit_code(sol.status)
 
 
 def curve_summary(curve) -> str:
@@ -126,7 +124,7 @@ def _cmd_frc(args) -> int:
     curve = study.frequency_response(params, fmin, fmax, force=args.force, harmonics=harmonics(args),
                                      stability=not args.no_stability, h_check=not args.no_h_check)
     emit(args, _with_params(curve.to_dict(), params), curve_summary(curve), curve.table())
-    return 0
+    return exit_code(curve.status)
 
 
 def _cmd_sweep(args) -> int:
@@ -138,7 +136,7 @@ def _cmd_sweep(args) -> int:
                                   harmonics=harmonics(args), stability=not args.no_stability,
                                   h_check=not args.no_h_check)
     emit(args, _with_params(curve.to_dict(), params), curve_summary(curve), curve.table())
-    return 0
+    return exit_code(curve.status)
 
 
 def _cmd_timesim(args) -> int:
@@ -169,8 +167,7 @@ def _cmd_timesim(args) -> int:
     emit(args, _with_params(d, params), "\n".join(lines), sim.table())
     if not sim.success:
         print(f"maglev: {sim.status.value}: {sim.message}", file=sys.stderr)
-        return EXIT_FAILED
-    return 0
+    return exit_code(sim.status)
 
 
 def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
