@@ -32,6 +32,7 @@ FPS = 25.0  # frames sent per second: above the 20 fps target, below what softwa
 CURSOR_HZ = 10.0  # time slider, gap gauge and time-cursor callbacks
 HOLD_END = 1.0  # s of wall time a run's last frame is held before it loops
 GAUGE_PX_PER_MM, GAUGE_MAX_MM = 3.0, 20.0  # the gap gauge's scale and range
+CONTACT_GAP = 1e-6  # [m] a gap at or below this (rounding of a drawn contact frame) reads as contact
 EX_MIN, EX_MAX = geo.EXAGGERATION_MIN, geo.EXAGGERATION_MAX
 PER_BODY, ONE_FACTOR = "per body (auto)", "one factor"
 CAMERA_BUTTONS = ("side", "section", "follow")
@@ -97,7 +98,7 @@ def gauge_html(gap: float, gap0: float) -> str:
     px_mm = GAUGE_PX_PER_MM
     g = float(np.clip(gap * 1e3, 0.0, GAUGE_MAX_MM)) * px_mm
     nom = gap0 * 1e3 * px_mm
-    state = "CONTACT" if gap <= 0 else "near contact" if ratio < 0.25 else ""
+    state = "CONTACT" if gap <= CONTACT_GAP else "near contact" if ratio < 0.25 else ""
     return (
         '<div style="font-size:0.8em; padding: 0 0.75em">'
         f'<svg width="240" height="{int(22 + GAUGE_MAX_MM * px_mm + 14)}" role="img" aria-label="air gap gauge">'

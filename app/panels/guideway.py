@@ -5,7 +5,10 @@ The gain vector ``K = [f1 f2 f3 f4]`` (``u' = -K x``, states
 pole-zero cancellation or the LQR designer. Each change runs on the panel's
 worker: the closed-loop poles first; an unstable loop is shown as such (pole
 map with right-half-plane poles and a warning, no simulation); a stable one
-is simulated for the lift-off scenario and its indices are shown.
+is simulated for the lift-off scenario and its indices are shown. An unstable
+loop can be run anyway on request ("Run anyway (unstable)", with a red
+warning): it runs until the gap closes and is drawn on the time plots and in
+the 3D scene, its status in words and never as a success.
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ import numpy as np
 
 from maglev.errors import MaglevError
 from maglev.models.guideway import COIL_MODELS, PRESETS, GuidewayParams
-from maglev.status import is_good
+from maglev.status import Status, is_good
 from maglev.studies import guideway as study
 
 from .. import plots
@@ -37,8 +40,8 @@ from .common import (
     status_html,
     table_html,
 )
-from .guideway_run import SCENARIO_LABELS, GuidewayRequest, GuidewayResult, export_file, run_request
-from .guideway_view import GAIN_UNITS, gains_html, milli, pole_window, scenario_text
+from .guideway_run import SCENARIO_LABELS, GuidewayRequest, GuidewayResult, export_file, run_request, unstable_text
+from .guideway_view import GAIN_UNITS, contact_frame, gains_html, milli, pole_window, scenario_text
 from .state import DashboardState
 
 GAINS = study.GAIN_NAMES
@@ -57,6 +60,7 @@ GAIN_STATES = tuple(study.GAIN_STATES[n] for n in GAINS)  # the state each gain 
 class GuidewayState:
     result: GuidewayResult | None = None  #: last stable, simulated result
     last_loop: GuidewayResult | None = None  #: last analysis (may be unstable)
+    shown: GuidewayResult | None = None  #: the run on the time plots: the last stable one or an unstable one on request
     sweep: tuple[str, study.GainSweep] | None = None  #: (gain name, sweep)
     compare: list[tuple[str, str, study.GuidewaySim]] = field(default_factory=list)  #: (label, colour, run)
 
@@ -85,6 +89,7 @@ class GuidewayPanel:
         for h in list(self.gains.values()) + [self.initial_gap, self.t_end, self.current, self.coil, self.scenario]:
             h.on_update(lambda _e: self.request_simulation())
         self.preset.on_click(lambda e: self.apply_preset(e.target.value))
+        self.run_anyway.on_click(lambda _e: self.request_simulation(allow_unstable=True))
         self.lqr_button.on_click(lambda _e: self.design_lqr())
         self.sweep_button.on_click(lambda _e: self.request_sweep())
         self.sweep_gain.on_update(lambda _e: self._sweep_gain_changed())
@@ -139,6 +144,10 @@ class GuidewayPanel:
         self._progress = DelayedProgress(self.progress, delay=0.25)
         self.status = gui.add_html(status_html("Simulating preset K ..."))
         self.warning = gui.add_html("", visible=False)
+        self.run_anyway = gui.add_button(
+            "Run anyway (unstable)", color="red", visible=False,
+            hint="integrate the unstable loop until the gap closes (the magnet strikes the rail) or it falls away",
+        )
         self.indices = gui.add_html("")
         with gui.add_folder("Index sweep against one gain", expand_by_default=False):
             self.sweep_gain = gui.add_dropdown("gain", GAINS, initial_value="f1")
@@ -250,12 +259,13 @@ class GuidewayPanel:
         self.set_gains(K, source=f"LQR (R = {r:g})")
 
     # -- requests ----------------------------------------------------------------
-    def request_simulation(self) -> None:
+    def request_simulation(self, *, allow_unstable: bool = False) -> None:
+        """Analyse (and, if stable or ``allow_unstable``, simulate) the gains the sliders show."""
         if self._suspend:
             return
         try:
             req = GuidewayRequest(self.params(), self.K, float(self.initial_gap.value) * 1e-3, float(self.t_end.value),
-                                  str(self.current.value), str(self.scenario.value))
+                                  str(self.current.value), str(self.scenario.value), allow_unstable)
         except ValueError as exc:
             self._sim_failed(str(exc))
             return
@@ -289,7 +299,7 @@ class GuidewayPanel:
     def clear_comparison(self) -> None:
         with self._lock:
             self.state.compare = []
-        res = self.result
+        res = self.shown
         if res is not None:
             self._draw_sim(res)
 
@@ -298,36 +308,68 @@ class GuidewayPanel:
         with self._lock:
             self.state.compare = pinned
         self.gap_plot.set_legend([(plots.BLUE, "gap (current K)", False)] + [(c, esc(label), False) for label, c, _ in pinned])
-        res = self.result
+        res = self.shown
         if res is not None:
             self._draw_sim(res)
 
     # -- worker callbacks ----------------------------------------------------------
+    @property
+    def shown(self) -> GuidewayResult | None:
+        """The run on the time plots and in the scene: the last stable one, or an unstable one run on request."""
+        with self._lock:
+            return self.state.shown
+
     def _sim_done(self, res: GuidewayResult, seconds: float) -> None:
         res.seconds = seconds
+        forced = res.sim is not None and not res.loop.stable
         with self._lock:
             self.state.last_loop = res
             if res.sim is not None:
-                self.state.result = res
+                self.state.shown = res
+                if not forced:
+                    self.state.result = res
         self.session_log.log("guideway-run", res)
         if res.sim is None:
-            self._draw_poles(res)
-            worst = max(res.loop.poles, key=lambda p: p.real)
-            self.warning.content = status_html(
-                f"<b>Unstable gain vector:</b> the closed loop has a pole at {worst.real:+.3g} {worst.imag:+.3g}j "
-                f"(right half-plane), so it is not simulated. Choose other gains or a preset.",
-                "error",
-            )
-            self.warning.visible = True
-            self.status.content = status_html("Closed loop unstable - the time plots show the last stable run.", "warn")
+            self._show_unstable(res)
+            return
+        if forced:
+            self._forced_done(res)
             return
         assign(self.warning, visible=False)  # only sent when it changes
+        assign(self.run_anyway, visible=False)
         sim = res.sim
         ok = is_good(res.status)
         text = f"{scenario_text(res.request)} simulated in {seconds * 1e3:.0f} ms ({res.request.t_end:g} s of motion)."
         if not ok:
             text += f" {esc(sim.message)}"
         self.status.content = status_html(text, "ok" if ok else "warn")
+        self._draw_sim(res)
+        self._draw_poles(res)
+        if self._on_track is not None:
+            self._on_track(self.track())
+
+    def _show_unstable(self, res: GuidewayResult) -> None:
+        """An unstable loop, not simulated: its poles, a red warning and the "Run anyway (unstable)" button."""
+        self._draw_poles(res)
+        worst = max(res.loop.poles, key=lambda p: p.real)
+        self.warning.content = status_html(
+            f"<b>Unstable gain vector:</b> the closed loop has a pole at {worst.real:+.3g} {worst.imag:+.3g}j "
+            "(right half-plane), so it is not simulated. Choose other gains or a preset, or press "
+            "<b>Run anyway (unstable)</b> to watch the gap close.",
+            "error",
+        )
+        self.warning.visible = True
+        self.run_anyway.visible = True
+        self.status.content = status_html("Closed loop unstable - the time plots show the last stable run.", "warn")
+
+    def _forced_done(self, res: GuidewayResult) -> None:
+        """An unstable loop run on request: its ending in words (red, never green), on the plots and in the scene."""
+        self.warning.content = status_html(unstable_text(res), "error")
+        self.warning.visible = True
+        self.run_anyway.visible = True
+        self.status.content = status_html(
+            f"{scenario_text(res.request)} with an unstable gain vector, run on request: {esc(res.sim.message)}.",
+            "error")
         self._draw_sim(res)
         self._draw_poles(res)
         if self._on_track is not None:
@@ -413,7 +455,8 @@ class GuidewayPanel:
 
     # -- animation ---------------------------------------------------------------------
     def track(self) -> Track | None:
-        res = self.result
+        """The shown run for the 3D scene (an unstable run's gap goes to zero: the scene shows the contact)."""
+        res = self.shown
         if res is None:
             return None
         sim = res.sim
@@ -424,7 +467,13 @@ class GuidewayPanel:
         if t.size > 600:  # enough for 30 fps playback
             idx = np.linspace(0, t.size - 1, 600).astype(int)
             t, z_g, z_e = t[idx], z_g[idx], z_e[idx]
-        return Track(t=t, z_c=z_e, z_f=z_e, z_e=z_e, z_g=z_g, periodic=False, title=f"Study B, {SCENARIO_LABELS[res.request.scenario]} (frame and car move with the magnet)")
+        if sim.status is Status.GAP_CLOSED:  # the run stops at gap_min: draw the magnet striking the rail
+            t, z_g, z_e = contact_frame(sim, t, z_g, z_e)
+        what = SCENARIO_LABELS[res.request.scenario]
+        if not res.loop.stable:
+            what = f"UNSTABLE gain run on request, {what}"
+        return Track(t=t, z_c=z_e, z_f=z_e, z_e=z_e, z_g=z_g, periodic=False, gap0=res.request.params.z0,
+                     title=f"Study B, {what} (frame and car move with the magnet)")
 
     # -- export ------------------------------------------------------------------------
     def export_as(self, kind: str) -> tuple[str, bytes] | None:

@@ -2,7 +2,8 @@
 
 The computation is :func:`maglev.studies.guideway.analyse_and_simulate`
 (closed-loop poles first; the nonlinear run only when the loop is stable);
-the exports are the run's own forms: ``sim.table().csv()`` (the columns of
+an unstable loop is run only on request (``allow_unstable``, until the gap
+closes; never a success). The exports are the run's own forms: ``sim.table().csv()`` (the columns of
 ``maglev guideway sim --csv``) and ``GuidewayRun.to_dict()`` (its one JSON
 form). This module only carries the panel's request and the time it took.
 """
@@ -34,6 +35,7 @@ class GuidewayRequest:
     t_end: float  #: [s]
     current: str  #: one of ``study.CURRENT_SOURCES``
     scenario: str = "liftoff"  #: one of ``study.SCENARIOS``
+    allow_unstable: bool = False  #: run an unstable loop anyway (until the gap closes; never a success)
 
     def sim_kwargs(self) -> dict:
         """The keyword arguments of :func:`maglev.studies.guideway.simulate` for this request."""
@@ -71,11 +73,30 @@ class GuidewayResult:
 def run_request(req: GuidewayRequest) -> GuidewayResult:
     """The library's analysed run for one request."""
     try:
-        run = study.analyse_and_simulate(req.params, req.K, **req.sim_kwargs())
+        run = study.analyse_and_simulate(req.params, req.K, allow_unstable=req.allow_unstable,
+                                         **req.sim_kwargs())
     except UnstableEquilibriumError as exc:  # stable on the ideal source, unstable with the coil
         loop = study.closed_loop(req.params, req.K, current=req.current)
-        run = study.GuidewayRun(loop, study.open_loop(req.params), None, Status.UNSTABLE, False, str(exc), req.params)
+        run = study.GuidewayRun(loop, study.open_loop(req.params), None, Status.UNSTABLE, False, str(exc),
+                                req.params)
     return GuidewayResult(req, run)
+
+
+#: an unstable run's ending in words (the status decides; the library's message gives the details)
+UNSTABLE_ENDINGS = {
+    Status.GAP_CLOSED: "the gap closed: the magnet struck the rail",
+    Status.DIVERGED: "the magnet fell away from the rail (levitation lost)",
+    Status.UNSTABLE: "the gap stayed open to the end of the run, but the loop is unstable",
+    Status.FAILED: "the integration failed",
+}
+
+
+def unstable_text(res: GuidewayResult) -> str:
+    """An unstable run made on request, in words: how it ended and when (never a success)."""
+    sim = res.sim
+    ending = UNSTABLE_ENDINGS.get(sim.status, f"status {sim.status.value}")
+    return (f"<b>Unstable gain run anyway:</b> {ending} at t = {float(sim.t[-1]):.3g} s "
+            f"(status <code>{sim.status.value}</code>). This is not a working design.")
 
 
 def export_file(res: GuidewayResult, kind: str) -> tuple[str, bytes]:

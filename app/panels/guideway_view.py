@@ -48,3 +48,19 @@ def milli(values: dict, key: str, digits: int, unit: str) -> str:
     """``values[key]`` (SI, may be ``None`` when not measured) in thousandths, for a table cell."""
     v = values[key]
     return fmt(None if v is None else 1e3 * v, digits, unit)
+
+
+def contact_frame(sim: study.GuidewaySim, t: np.ndarray, z_g: np.ndarray,
+                  z_e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The drawn track with one last frame at contact (gap 0) for a run that ended by the gap closing.
+
+    The integration stops at ``gap_min`` (the force ``C i^2/z^2`` has no
+    contact model); the contact frame follows one step later at the final
+    closing speed (a straight-line extrapolation over the last millimetre),
+    so the scene and the gauge show the magnet striking the rail.
+    """
+    gap = float(sim.gap[-1])
+    closing = -float(sim.z_e_dot[-1] - sim.z_g_dot[-1])  # > 0 when the gap shrinks
+    dt = gap / closing if closing > 0 else float(np.median(np.diff(t))) if t.size > 1 else 1e-3
+    z_e_contact = float(z_e[-1]) - gap  # the drawn magnet closes the remaining gap: 0 at contact
+    return np.append(t, t[-1] + dt), np.append(z_g, z_g[-1]), np.append(z_e, z_e_contact)
