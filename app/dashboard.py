@@ -122,7 +122,8 @@ class Session:
         self.lift, self.guideway, self.duffing = (self.panels[k] for k in (STUDY_A, STUDY_B, STUDY_DUFFING))
         self.coupled = self.panels[STUDY_C]
         with self.lessons_slot:
-            self.lessons = LessonsPanel(gui, lift=self.lift, guideway=self.guideway, duffing=self.duffing, open_study=self._open_lesson_study)
+            self.lessons = LessonsPanel(gui, lift=self.lift, guideway=self.guideway, duffing=self.duffing,
+                                        coupled=self.coupled, open_study=self._open_lesson_study)
         self._build_view_folder(gui)
         self.animator = Animator(client, self.scene, exaggeration=100.0, autoplay=autoplay)
         self._cursor_at = 0.0
@@ -201,7 +202,7 @@ class Session:
             animator.set_track(study, track)
 
     def _open_lesson_study(self, key: str) -> None:
-        self.open({"A": STUDY_A, "B": STUDY_B, "duffing": STUDY_DUFFING}[key])
+        self.open({"A": STUDY_A, "B": STUDY_B, "C": STUDY_C, "duffing": STUDY_DUFFING}[key])
 
     def open(self, which: str) -> None:
         """Show one study's panel; the 3D scene follows it (Study A's scene stays for the Duffing panel)."""

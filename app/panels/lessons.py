@@ -3,10 +3,10 @@
 A lesson is plain data (:class:`Lesson`): which study it opens, the values
 of every slider, what it pins for comparison and a two-to-four-sentence
 caption saying what to look at. :data:`LESSONS` is the menu; a new lesson
-(e.g. one of the coupled beam-and-car study) is one more entry.
+is one more entry.
 :class:`LessonsPanel` applies a lesson through the panels' public methods
 (``LiftControls.set_values``, ``CurvePanel.request_family``,
-``GuidewayPanel.set_gains`` ...), so a lesson sets the sliders the user sees
+``GuidewayPanel.set_gains``, ``CoupledPanel.set_values`` ...), so a lesson sets the sliders the user sees
 and the run uses exactly them.
 """
 
@@ -28,9 +28,11 @@ class Lesson:
     """One teaching preset (plain data)."""
 
     title: str
-    study: str  #: "A" (lift), "B" (guideway) or "duffing"
+    study: str  #: "A" (lift), "B" (guideway), "C" (coupled) or "duffing"
     caption: str  #: two to four sentences: what to look at
-    sliders: dict = field(default_factory=dict)  #: slider values (Study A: kp, kd, C_L, A0; Duffing: c, k3, F)
+    #: slider values (Study A: kp, kd, C_L, A0; Study C: controller, kp, kd, C_L, A0, f_range, f_show;
+    #: Duffing: c, k3, F)
+    sliders: dict = field(default_factory=dict)
     family: tuple[str, tuple[float, ...]] | None = None  #: Study A: pin one curve per value of this slider
     display: dict = field(default_factory=dict)  #: Study A display options: bodies, log
     sweep: tuple[str, float, float, float] | None = None  #: Study A parameter curve (name, start, stop, f)
@@ -117,14 +119,25 @@ LESSONS: tuple[Lesson, ...] = (
         cancel=True,
         compare=("K3",),
     ),
+    Lesson(
+        "the beam and car resonances interacting",
+        "C",
+        "The vehicle on the elastic beam at 5 kN, PD control (kp = 2000, kd = 40). Two resonances "
+        "show in every curve: the car body's near 1.0 Hz (about 90 mm, its largest) and the beam's "
+        "near 1.34 Hz (about 10 mm, the beam's largest), and each body also moves at the other's "
+        "frequency because the magnet couples them. The gap change stays near 0.5 mm or less, largest at "
+        "the car body's resonance, while the magnet follows the beam (nearly equal amplitudes at 1.34 Hz).",
+        sliders={"controller": "pd", "kp": 2000.0, "kd": 40.0, "C_L": 0.0, "A0": 5000.0,
+                 "f_range": (0.5, 3.0), "f_show": 1.0},
+    ),
 )
 
 
 class LessonsPanel:
     """The lessons menu: pick one, read its caption, press "Open lesson"."""
 
-    def __init__(self, gui, *, lift, guideway, duffing, open_study: Callable[[str], None]) -> None:
-        self.lift, self.guideway, self.duffing = lift, guideway, duffing
+    def __init__(self, gui, *, lift, guideway, duffing, open_study: Callable[[str], None], coupled=None) -> None:
+        self.lift, self.guideway, self.duffing, self.coupled = lift, guideway, duffing, coupled
         self._open_study = open_study
         # the widgets go where the caller opened them (the dashboard's "Lessons" folder)
         self.menu = gui.add_dropdown(
@@ -148,7 +161,7 @@ class LessonsPanel:
         if self.menu.value != lesson.title:
             self.menu.value = lesson.title  # the menu shows the opened lesson
         self._open_study(lesson.study)
-        {"A": self._lift, "B": self._guideway, "duffing": self._duffing}[lesson.study](lesson)
+        {"A": self._lift, "B": self._guideway, "C": self._coupled, "duffing": self._duffing}[lesson.study](lesson)
         self.caption.content = caption_html(lesson, opened=True)
 
     def _lift(self, lesson: Lesson) -> None:
@@ -178,6 +191,11 @@ class LessonsPanel:
             g.apply_preset("Pole-zero cancel")
         if lesson.compare:
             g.request_comparison([(name, PRESETS[name]) for name in lesson.compare])
+
+    def _coupled(self, lesson: Lesson) -> None:
+        if self.coupled is None:
+            raise ValueError("this dashboard has no Study C panel")
+        self.coupled.set_values(**lesson.sliders)  # one curve with every slider set
 
     def _duffing(self, lesson: Lesson) -> None:
         d = self.duffing
