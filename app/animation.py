@@ -1,8 +1,8 @@
 """Animation of the 3D scene: one background thread per client at 25 frames per second.
 
 Each study hands the animator a :class:`Track` (sampled displacements over
-time); the animator shows the track of the study whose panel is open. Speed 1
-is real time in both studies: a Study A track (one period of a periodic
+time); the animator shows the track of the study whose panel is open.
+"speed 1 = real time" in every study: a Study A track (one period of a periodic
 solution) loops seamlessly, a Study B track (the simulated run) loops
 after holding its last frame a second (an unstable run ends with
 the magnet at the rail). Exaggeration is per body by default (automatic factors from
@@ -145,7 +145,7 @@ class Animator:
             self.info = gui.add_markdown("*No motion yet.*")
             self.play = gui.add_button("Pause" if autoplay else "Play", hint="play or pause the animation")
             self.speed = gui.add_slider(
-                "speed", min=0.02, max=2.0, step=0.02, initial_value=1.0, hint="playback speed: 1 is real time"
+                "speed", min=0.02, max=2.0, step=0.02, initial_value=1.0, hint="playback speed: speed 1 = real time (one simulated second per second)"
             )
             self.time = gui.add_slider(
                 "time [s]",
@@ -171,7 +171,7 @@ class Animator:
                 max=EX_MAX,
                 step=1.0,
                 initial_value=1.0,
-                hint="beam bending drawn this many times larger",
+                hint="beam bending drawn this many times larger (Studies B and C; Study A's guideway is rigid)",
             )
             self.ex_frame = gui.add_slider(
                 "frame x",
@@ -397,9 +397,9 @@ class Animator:
         if tr is None:
             text = "*No motion yet.*"
         elif tr.periodic:
-            text = f"{tr.title}: one period (T = {tr.duration:.3g} s) looped; speed 1 is real time."
+            text = f"{tr.title}: one period (T = {tr.duration:.3g} s) looped; speed 1 = real time."
         else:
-            text = f"{tr.title}: {tr.duration:.2f} s run; speed 1 is real time."
+            text = f"{tr.title}: {tr.duration:.2f} s run; speed 1 = real time."
         if self.info.content != text:
             self.info.content = text
 
