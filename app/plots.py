@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from itertools import pairwise
 from typing import Any
 
 import numpy as np
@@ -136,7 +137,7 @@ def monotone_pieces(layer: Layer) -> list[Layer]:
     cuts = np.flatnonzero(dx[1:] * dx[:-1] < 0) + 1
     bounds = [0, *cuts.tolist(), x.size - 1]
     out = []
-    for a, b in zip(bounds[:-1], bounds[1:]):
+    for a, b in pairwise(bounds):
         xs, ys = x[a : b + 1], y[a : b + 1]
         if xs[-1] < xs[0]:
             xs, ys = xs[::-1], ys[::-1]
@@ -251,7 +252,7 @@ def decimate(x: np.ndarray, y: np.ndarray, max_points: int = 800) -> tuple[np.nd
     buckets = max(max_points // 2 - 1, 1)
     edges = np.linspace(1, n - 1, buckets + 1).astype(int)  # first and last samples kept apart
     keep = [0]
-    for a, b in zip(edges[:-1], edges[1:]):
+    for a, b in pairwise(edges):
         if b <= a:
             continue
         seg = y[a:b]
@@ -311,7 +312,7 @@ def runs(mask: np.ndarray) -> list[tuple[int, int, bool]]:
     starts = np.concatenate([[0], edges])
     stops = np.concatenate([edges, [n]])
     out = []
-    for i, (a, b) in enumerate(zip(starts, stops)):
+    for i, (a, b) in enumerate(zip(starts, stops, strict=True)):
         b_draw = min(int(b) + 1, n) if i < len(starts) - 1 else int(b)
         out.append((int(a), b_draw, bool(mask[a])))
     return out
@@ -347,7 +348,7 @@ def branch_layers(
 
 def stem_layers(k: np.ndarray, amp: np.ndarray, *, color: str = BLUE, label: str = "") -> list[Layer]:
     """A line spectrum: one vertical stem per harmonic plus a marker on top."""
-    layers = [Layer(np.array([kk, kk]), np.array([0.0, aa]), color=color, width=3.0, label=label) for kk, aa in zip(k, amp)]
+    layers = [Layer(np.array([kk, kk]), np.array([0.0, aa]), color=color, width=3.0, label=label) for kk, aa in zip(k, amp, strict=True)]
     layers.append(Layer(np.asarray(k, float), np.asarray(amp, float), color=color, markers=True, label=label))
     return layers
 

@@ -41,9 +41,10 @@ import statistics
 import sys
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -149,7 +150,7 @@ def bench_lift_hb(params, fmin: float, fmax: float, harmonics: int, repeats: int
     report.check("stability computed on every point", bool(stab.all()), f"{int(stab.sum())}/{n} points")
     report.rows.append(
         Row(
-            "maglev HB lift curve (H=%d, stability)" % harmonics,
+            f"maglev HB lift curve (H={harmonics}, stability)",
             n,
             med,
             med / n,
@@ -163,7 +164,7 @@ def bench_lift_hb(params, fmin: float, fmax: float, harmonics: int, repeats: int
     )
     report.rows.append(
         Row(
-            "maglev HB lift curve (H=%d, no stability)" % harmonics,
+            f"maglev HB lift curve (H={harmonics}, no stability)",
             len(c2.points),
             hb_no_stab,
             hb_no_stab / len(c2.points),
@@ -325,7 +326,7 @@ class DuffingCase:
     harmonics: int = 5
 
     @classmethod
-    def from_defaults(cls, harmonics: int = 5) -> "DuffingCase":
+    def from_defaults(cls, harmonics: int = 5) -> DuffingCase:
         from maglev.models.duffing import DuffingParams
 
         d = DuffingParams()
@@ -450,7 +451,7 @@ def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: 
     med_ns, t_ns, mg = timed(lambda: run_maglev_duffing(case, stability=False), repeats)
     report.rows.append(
         Row(
-            "maglev Duffing curve (H=%d, no stability)" % case.harmonics,
+            f"maglev Duffing curve (H={case.harmonics}, no stability)",
             mg.points,
             med_ns,
             med_ns / mg.points,
@@ -461,7 +462,7 @@ def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: 
         med_s, t_s, mg_s = timed(lambda: run_maglev_duffing(case, stability=True), min(repeats, 3))
         report.rows.append(
             Row(
-                "maglev Duffing curve (H=%d, stability)" % case.harmonics,
+                f"maglev Duffing curve (H={case.harmonics}, stability)",
                 mg_s.points,
                 med_s,
                 med_s / mg_s.points,
@@ -514,14 +515,14 @@ def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: 
     )
     f_ph = sorted(ph.folds)
     f_mg = sorted(mg.folds)
-    ok_folds = len(f_ph) == len(f_mg) and all(abs(a - b) / b < 0.01 for a, b in zip(f_ph, f_mg))
+    ok_folds = len(f_ph) == len(f_mg) and all(abs(a - b) / b < 0.01 for a, b in zip(f_ph, f_mg, strict=True))
     report.check(
         "pyHarm and maglev Duffing folds agree (1%)",
         ok_folds,
         "pyHarm " + ", ".join(f"{w:.4f}" for w in f_ph) + " rad/s; maglev " + ", ".join(f"{w:.4f}" for w in f_mg),
     )
     row = Row(
-        "pyHarm Duffing curve (H=%d, no stability)" % case.harmonics,
+        f"pyHarm Duffing curve (H={case.harmonics}, no stability)",
         ph.points,
         med,
         med / ph.points,

@@ -7,6 +7,7 @@ import sys
 import time
 
 from _common import ROOT  # noqa: F401  (puts the checkout on sys.path when run as a script)
+
 from maglev.models.lift import LiftParams
 from maglev.studies.lift import frequency_response
 

@@ -348,6 +348,59 @@ def _end(out: ContinuationResult, status: Status, message: str) -> ContinuationR
     return out
 
 
+def _start(fun: Fun, y0: np.ndarray, lam0: float, direction: float, s: Settings):
+    """``((y, t, it, rn, J), rn)`` at the converged start, its tangent towards ``direction``; ``(None, rn)`` if none."""
+    y, ok, it, rn, J, Jl = newton(fun, y0, lam0, s)
+    if not ok:
+        return None, rn
+    n = y.size
+    t0 = np.zeros(n + 1)
+    t0[n] = direction
+    t = _tangent(J, Jl, t0)
+    if t[n] * direction < 0:
+        t = -t
+    return (y, t, it, rn, J), rn
+
+
+def _emit(out: ContinuationResult, p: ContinuationPoint, on_point, frame: tuple[float, float, float]) -> bool:
+    """Append ``p`` and report it with its progress in ``[0, 1]``; False when the callback cancels."""
+    out.points.append(p)
+    if on_point is None:
+        return True
+    lam0, direction, span = frame
+    progress = min(1.0, max(0.0, direction * (p.lam - lam0) / span))
+    return on_point(p, progress) is not False
+
+
+def _record_fold(out: ContinuationResult, fun: Fun, u: np.ndarray, t: np.ndarray, h: float, t_new: np.ndarray,
+                 s: Settings) -> None:
+    """A fold between the last point and the new one (the tangent's parameter component changed sign)."""
+    n = u.size - 1
+    if t_new[n] * t[n] < 0.0:
+        lam_f = _locate_fold(fun, u, t, h, t_new, s)
+        out.folds.append(Fold(index=len(out.points), value=lam_f, direction="max" if t[n] > 0 else "min"))
+
+
+def _land_if_passed(fun: Fun, u: np.ndarray, t: np.ndarray, step: tuple, lam_end: float, direction: float,
+                    s: Settings) -> tuple:
+    """The accepted step ``(u, t, it, rn, J, sharp, passed)``, landed exactly on ``lam_end`` if it went past."""
+    u_new, t_new, it, rn, J, sharp = step
+    passed = direction * (float(u_new[-1]) - lam_end) >= 0.0
+    if passed:
+        u_new, t_new, it, rn, J = _land(fun, u, u_new, t, t_new, it, rn, J, lam_end, s)
+    return u_new, t_new, it, rn, J, sharp, passed
+
+
+def _ending(out: ContinuationResult, stop_on_turn: bool, passed: bool) -> ContinuationResult | None:
+    """The finished result after an accepted point (turned back on request, or the end reached); else None."""
+    if stop_on_turn and out.folds:
+        return _end(out, Status.TURNED_BACK,
+                    f"the branch turned back at a fold near parameter {out.folds[-1].value:.6g}")
+    if passed:
+        return _end(out, Status.COMPLETE, "reached the end of the range")
+    return None
+
+
 def continue_curve(
     fun: Fun,
     y0: np.ndarray,
@@ -365,22 +418,14 @@ def continue_curve(
     direction = 1.0 if lam_end >= lam0 else -1.0
     span = abs(lam_end - lam0) or 1.0
 
-    y, ok, it, rn, J, Jl = newton(fun, y0, lam0, s)
-    if not ok:
+    start, rn = _start(fun, y0, lam0, direction, s)
+    if start is None:
         return _end(out, Status.START_FAILED, f"no converged solution at the start (residual {rn:.3g})")
+    y, t, it, rn, J = start
     n = y.size
-    t0 = np.zeros(n + 1)
-    t0[n] = direction
-    t = _tangent(J, Jl, t0)
-    if t[n] * direction < 0:
-        t = -t
 
     def emit(p: ContinuationPoint) -> bool:
-        out.points.append(p)
-        if on_point is None:
-            return True
-        progress = min(1.0, max(0.0, direction * (p.lam - lam0) / span))
-        return on_point(p, progress) is not False
+        return _emit(out, p, on_point, (lam0, direction, span))
 
     verdict = check(y, lam0) if check else None
     if verdict:
@@ -399,23 +444,16 @@ def continue_curve(
                 return _end(out, Status.STEP_COLLAPSE, f"step size collapsed near parameter {float(u[n]):.6g} "
                             "(no convergence with a smaller step)")
             continue
-        u_new, t_new, it, rn, J, sharp = step
-        passed = direction * (float(u_new[n]) - lam_end) >= 0.0
-        if passed:
-            u_new, t_new, it, rn, J = _land(fun, u, u_new, t, t_new, it, rn, J, lam_end, s)
+        u_new, t_new, it, rn, J, sharp, passed = _land_if_passed(fun, u, t, step, lam_end, direction, s)
         lam_new = float(u_new[n])
         verdict = check(u_new[:n], lam_new) if check else None
         if verdict:
             return _stop(out, verdict)
-        if t_new[n] * t[n] < 0.0:
-            lam_f = _locate_fold(fun, u, t, h, t_new, s)
-            out.folds.append(Fold(index=len(out.points), value=lam_f, direction="max" if t[n] > 0 else "min"))
+        _record_fold(out, fun, u, t, h, t_new, s)
         if not emit(ContinuationPoint(u_new[:n].copy(), lam_new, t_new, it, rn, J)):
             return _end(out, Status.CANCELLED, "cancelled")
-        if stop_on_turn and out.folds:
-            return _end(out, Status.TURNED_BACK,
-                        f"the branch turned back at a fold near parameter {out.folds[-1].value:.6g}")
-        if passed:
-            return _end(out, Status.COMPLETE, "reached the end of the range")
+        ended = _ending(out, stop_on_turn, passed)
+        if ended is not None:
+            return ended
         u, t = u_new, t_new
         h = _next_step(h, sharp, it, s)

@@ -148,7 +148,7 @@ def _validation(params: LiftParams) -> dict:
             "max_abs_a0_diff_mm": max(da0) if da0 else None,
             "peak_amplitude_mm": float(amp.max()),
             "peak_frequency_hz": float(curve.values[int(np.argmax(amp))]),
-            "unstable_hb_points_hz": [float(x) for x, st in zip(curve.values, _stable_mask(curve)) if not st],
+            "unstable_hb_points_hz": [float(x) for x, st in zip(curve.values, _stable_mask(curve), strict=True) if not st],
             "invalid_hb_points": int(sum(not q.validity.ok for q in curve.points)),
         },
     }
@@ -195,7 +195,7 @@ def fig_ihb_vs_ti(out: Path, params: LiftParams) -> None:
     cases = {"A0 = 15 kN": params.replace(A0=15000.0), "A0 = 25 kN (paper)": params}
     fig, axs = plt.subplots(2, 2, figsize=(13, 8.5))
     NUMBERS["fig2"] = {}
-    for (label, p), color in zip(cases.items(), ("C0", "C2")):
+    for (label, p), color in zip(cases.items(), ("C0", "C2"), strict=True):
         v = _validation(p)
         NUMBERS["fig2"][label] = {"summary": v["summary"], "rows": v["rows"]}
         c = v["curve"]
@@ -271,7 +271,7 @@ def fig_linear_vs_nonlinear(out: Path, params: LiftParams) -> None:
             axs[row, 1].text(0.3, 0.95, "no periodic solution found (not plotted) for: " + ", ".join(failed)
                              + "\n(messages in lift_numbers.json)", transform=axs[row, 1].transAxes, va="top",
                              fontsize=8)
-        for (m, s), c in zip(sol.items(), ("C2", "C0", "C1")):
+        for (m, s), c in zip(sol.items(), ("C2", "C0", "C1"), strict=True):
             if not s.converged:
                 continue
             axs[row, 0].plot(t, s.displacement(t)[S] * MM, color=c, label=m)
@@ -398,7 +398,7 @@ def fig_cl_sweep(out: Path, params: LiftParams) -> None:
                 a0 = curve.a0[:, S] * MM
                 amp = curve.amplitude1[:, S] * MM
                 drawn += 1
-                ls = "C%d" % (i if conv == "physical" else i + 5)
+                ls = f"C{i if conv == 'physical' else i + 5}"
                 _plot_curve(axs[0, col], x, a0, st, ls, f"{name}={v:g}", curve)
                 _plot_curve(axs[1, col], x, amp, st, ls, f"{name}={v:g}", curve)
                 _mark_invalid(axs[0, col], x, a0, curve)

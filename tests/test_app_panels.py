@@ -24,12 +24,12 @@ import viser
 from app import plots as P
 from app.panels.guideway import GAINS, GuidewayPanel
 from app.panels.lift import LiftPanel, S
-from maglev.studies.lift import compare_with_time_integration, last_period
 from maglev.models.guideway import PRESETS, GuidewayParams, matrices4
 from maglev.models.lift import LiftParams
 from maglev.status import Status
 from maglev.studies import guideway as gstudy
 from maglev.studies import lift as lstudy
+from maglev.studies.lift import compare_with_time_integration, last_period
 
 
 @pytest.fixture(scope="module")
@@ -89,8 +89,8 @@ def test_default_curve_is_the_engines_and_is_what_is_plotted(lift):
         if s["label"].startswith("magnet s"):
             y = pd.data[k + 1]
             m = np.isfinite(y)
-            on_plot |= {(round(a, 9), round(b, 9)) for a, b in zip(x[m], y[m])}
-    for f, a in zip(direct.values, direct.amplitude1[:, S] * 1e3):
+            on_plot |= {(round(a, 9), round(b, 9)) for a, b in zip(x[m], y[m], strict=True)}
+    for f, a in zip(direct.values, direct.amplitude1[:, S] * 1e3, strict=True):
         assert (round(f, 9), round(a, 9)) in on_plot
     assert "points in" in lift.curve.status.content
 

@@ -67,8 +67,8 @@ def test_folded_curve_is_split_into_monotone_pieces_that_cover_it():
     for p in pieces:
         assert np.all(np.diff(p.x) >= 0)
     # every original point is in some piece with its own y
-    got = {(float(a), float(b)) for p in pieces for a, b in zip(p.x, p.y)}
-    assert {(float(a), float(b)) for a, b in zip(x, y)} <= got
+    got = {(float(a), float(b)) for p in pieces for a, b in zip(p.x, p.y, strict=True)}
+    assert {(float(a), float(b)) for a, b in zip(x, y, strict=True)} <= got
 
 
 def test_densify_inserts_points_on_the_straight_segments_only():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -64,7 +65,7 @@ def test_convergence_in_harmonics():
     for H in (1, 2, 3, 5, 8):
         sol = periodic_solution(p, 0.7, force="exact", harmonics=H)
         errs.append(abs(sol.amplitude[2, 0] - ref.amplitude[2, 0]) + abs(sol.a0[2] - ref.a0[2]))
-    assert all(e1 > e2 for e1, e2 in zip(errs, errs[1:])), errs
+    assert all(e1 > e2 for e1, e2 in pairwise(errs)), errs
     assert errs[-1] < 1e-6 * ref.amplitude[2, 0]
 
 
