@@ -145,7 +145,12 @@ class Animator:
             self.info = gui.add_markdown("*No motion yet.*")
             self.play = gui.add_button("Pause" if autoplay else "Play", hint="play or pause the animation")
             self.speed = gui.add_slider(
-                "speed", min=0.02, max=2.0, step=0.02, initial_value=1.0, hint="playback speed: speed 1 = real time (one simulated second per second)"
+                "speed",
+                min=0.02,
+                max=2.0,
+                step=0.02,
+                initial_value=1.0,
+                hint="playback speed: speed 1 = real time (one simulated second per second)",
             )
             self.time = gui.add_slider(
                 "time [s]",

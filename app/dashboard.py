@@ -51,7 +51,8 @@ def ensure_port_free(host: str, port: int) -> None:
     if port == 0:
         return
     try:
-        family, kind, proto, _, addr = socket.getaddrinfo(host or None, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)[0]
+        family, kind, proto, _, addr = socket.getaddrinfo(host or None, port, type=socket.SOCK_STREAM,
+                                                          flags=socket.AI_PASSIVE)[0]
     except socket.gaierror as exc:
         raise PortInUseError(f"cannot listen on host {host!r}: {exc.strerror}") from exc
     with socket.socket(family, kind, proto) as probe:
@@ -63,7 +64,8 @@ def ensure_port_free(host: str, port: int) -> None:
 
 
 def _busy(host: str, port: int) -> str:
-    return f"port {port} on {host or '0.0.0.0'} is already in use (another dashboard?): stop it or choose another --port"
+    return (f"port {port} on {host or '0.0.0.0'} is already in use (another dashboard?): "
+            "stop it or choose another --port")
 
 STUDY_A = "A - Lift"
 STUDY_B = "B - Guideway"
@@ -89,7 +91,8 @@ class Session:
         gui.configure_theme(
             titlebar_content={
                 "buttons": None,
-                "image": {"image_url_light": data_url("logo.svg"), "image_url_dark": None, "image_alt": "Maglev Studio", "href": None},
+                "image": {"image_url_light": data_url("logo.svg"), "image_url_dark": None,
+                          "image_alt": "Maglev Studio", "href": None},
             },
             control_width="medium",
             dark_mode=False,
@@ -106,7 +109,8 @@ class Session:
         self.css = gui.add_html(f"<style>{BASE_CSS}</style>")
         labels = tuple(label for label, _ in STUDY_PANELS)
         self.study = gui.add_button_group("study", labels, hint="Study A: two-stage suspension under aerodynamic lift; "
-                                          "Study B: elastic guideway and full-state feedback; Study C: the whole vehicle on the "
+                                          "Study B: elastic guideway and full-state feedback; Study C: the whole "
+                                          "vehicle on the "
                                           "elastic guideway; Duffing: the jump phenomenon")
         self.lessons_slot = gui.add_folder("Lessons", expand_by_default=True)
         # plots live in a panel docked on the left; controls stay in the main panel on the right
@@ -147,11 +151,15 @@ class Session:
     def _build_view_folder(self, gui) -> None:
         with gui.add_folder("View and state", expand_by_default=False):
             self.presentation = gui.add_checkbox("presentation mode", False, hint="larger fonts for a projector")
-            self.full_3d = gui.add_checkbox("full-screen 3D", False, hint="hide the plots: the 3D view takes the whole width")
-            self.state_export = gui.add_button("Export state (TOML)", hint="the active study's parameters and settings; maglev dashboard --params FILE opens on it")
-            self.state_import = gui.add_upload_button("Import state", mime_type=".toml,.json", hint="a file written by Export state, or a plain --params file")
+            self.full_3d = gui.add_checkbox("full-screen 3D", False,
+                                            hint="hide the plots: the 3D view takes the whole width")
+            self.state_export = gui.add_button("Export state (TOML)", hint="the active study's parameters and "
+                                               "settings; maglev dashboard --params FILE opens on it")
+            self.state_import = gui.add_upload_button("Import state", mime_type=".toml,.json",
+                                                      hint="a file written by Export state, or a plain --params file")
             self.state_info = gui.add_html("")
-            gui.add_markdown("Tip: **«** and **»** at the top of the side panels collapse them, so the 3D view gets the width.")
+            gui.add_markdown("Tip: **«** and **»** at the top of the side panels collapse them, so the 3D view "
+                             "gets the width.")
         self.presentation.on_update(lambda _e: self._restyle())
         self.full_3d.on_update(lambda _e: self._show_plots())
         self.state_export.on_click(lambda _e: self.export_state())
@@ -228,7 +236,8 @@ class Session:
         st = panel.state_file()
         name, data = f"maglev_state_{st.study}.toml", to_toml(st).encode()
         self._send(name, data)
-        self.state_info.content = status_html(f"Sent {name}: open it with <code>maglev dashboard --params {name}</code>.", "ok")
+        self.state_info.content = status_html(
+            f"Sent {name}: open it with <code>maglev dashboard --params {name}</code>.", "ok")
         return name, data
 
     def import_state(self, name: str, content: bytes) -> None:
@@ -266,7 +275,8 @@ class Session:
 STUDY_PANELS: list[tuple[str, Callable[[Session, object, object], object]]] = [
     (STUDY_A, lambda s, gui, tab: LiftPanel(gui, tab, on_track=lambda tr: s._track("lift", tr), send_file=s._send,
                                             exaggeration=s._ex, flush=s.client.flush)),
-    (STUDY_B, lambda s, gui, tab: GuidewayPanel(gui, tab, on_track=lambda tr: s._track("guideway", tr), send_file=s._send,
+    (STUDY_B, lambda s, gui, tab: GuidewayPanel(gui, tab, on_track=lambda tr: s._track("guideway", tr),
+                                                send_file=s._send,
                                                 exaggeration=s._ex, visible=False)),
     (STUDY_C, lambda s, gui, tab: CoupledPanel(gui, tab, on_track=lambda tr: s._track("coupled", tr), send_file=s._send,
                                                exaggeration=s._ex, visible=False)),

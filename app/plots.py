@@ -172,7 +172,8 @@ def densify(layer: Layer, step: float) -> Layer:
 
 
 def _style(layer: Layer) -> dict[str, Any]:
-    return dict(color=layer.color, label=layer.label, width=layer.width, dash=layer.dash, markers=layer.markers, marker_size=layer.marker_size, hollow=layer.hollow)
+    return dict(color=layer.color, label=layer.label, width=layer.width, dash=layer.dash, markers=layer.markers,
+                marker_size=layer.marker_size, hollow=layer.hollow)
 
 
 def compose(
@@ -192,7 +193,8 @@ def compose(
     that fold back are split first (:func:`monotone_pieces`).
     """
     given = [layer for layer in layers if layer.x.size > 0]
-    if given and all(not g.markers for g in given) and all(np.array_equal(g.x, given[0].x) for g in given[1:]) and np.all(np.diff(given[0].x) >= 0):
+    if (given and all(not g.markers for g in given) and all(np.array_equal(g.x, given[0].x) for g in given[1:])
+            and np.all(np.diff(given[0].x) >= 0)):
         return _aligned(given, x_label=x_label, x_range=x_range, y_range=y_range, include_zero=include_zero)
     pieces: list[Layer] = []
     for layer in given:
@@ -348,7 +350,8 @@ def branch_layers(
 
 def stem_layers(k: np.ndarray, amp: np.ndarray, *, color: str = BLUE, label: str = "") -> list[Layer]:
     """A line spectrum: one vertical stem per harmonic plus a marker on top."""
-    layers = [Layer(np.array([kk, kk]), np.array([0.0, aa]), color=color, width=3.0, label=label) for kk, aa in zip(k, amp, strict=True)]
+    layers = [Layer(np.array([kk, kk]), np.array([0.0, aa]), color=color, width=3.0, label=label)
+              for kk, aa in zip(k, amp, strict=True)]
     layers.append(Layer(np.asarray(k, float), np.asarray(amp, float), color=color, markers=True, label=label))
     return layers
 
@@ -363,7 +366,8 @@ def legend_html(items: Iterable[tuple[str, str, bool]]) -> str:
             f'<span style="display:inline-block;width:18px;border-top:3px {style} {color};margin-right:4px"></span>'
             f"{text}</span>"
         )
-    return '<div class="maglev-legend" style="font-size:0.78em;line-height:1.5;padding:0 4px">' + "".join(parts) + "</div>"
+    return ('<div class="maglev-legend" style="font-size:0.78em;line-height:1.5;padding:0 4px">' + "".join(parts)
+            + "</div>")
 
 
 # -- Study A -----------------------------------------------------------------
@@ -454,12 +458,14 @@ def pole_layers(poles: np.ndarray, zeros: np.ndarray, *, open_poles: np.ndarray 
         op = np.asarray(open_poles, dtype=complex)
         layers.append(Layer(op.real, op.imag, color=GREY, markers=True, marker_size=6.0, label="open-loop poles"))
     if zeros.size:  # hollow rings first, so a pole sitting on a zero shows as a dot inside its ring
-        layers.append(Layer(zeros.real, zeros.imag, color=GREEN, markers=True, marker_size=13.0, hollow=True, label="zeros"))
+        layers.append(Layer(zeros.real, zeros.imag, color=GREEN, markers=True, marker_size=13.0, hollow=True,
+                            label="zeros"))
     lhp = poles.real < 0
     if lhp.any():
         layers.append(Layer(poles.real[lhp], poles.imag[lhp], color=BLUE, markers=True, marker_size=7.0, label="poles"))
     if (~lhp).any():
-        layers.append(Layer(poles.real[~lhp], poles.imag[~lhp], color=RED, markers=True, marker_size=10.0, label="unstable poles"))
+        layers.append(Layer(poles.real[~lhp], poles.imag[~lhp], color=RED, markers=True, marker_size=10.0,
+                            label="unstable poles"))
     return layers
 
 

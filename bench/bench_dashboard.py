@@ -43,7 +43,8 @@ _ARM = """
 (title) => {
   const find = () => Object.values((window.__viserTestpoints || {}).uplots || {})
       .map(tp => tp.chart)
-      .find(u => u.root.offsetParent !== null && (u.root.querySelector('.u-title') || {}).textContent?.startsWith(title));
+      .find(u => u.root.offsetParent !== null
+                 && (u.root.querySelector('.u-title') || {}).textContent?.startsWith(title));
   if (!window.__maglevKeyHook) {
     document.addEventListener('keydown', () => { window.__maglevKeyT0 = performance.now(); }, true);
     window.__maglevKeyHook = true;
@@ -146,7 +147,9 @@ def main(argv: list[str] | None = None) -> int:
         ui_a = measure(page, "kp [A/m]", "First-harmonic amplitude", args.n, idle_a)
         idle_a()
         base_a = baseline_lift(args.n)
-        results.append(summary("Study A: kp step -> amplitude-frequency curve redrawn", ui_a, base_a, TARGET_A_MS, TARGET_A_P90_MS))
+        results.append(
+            summary("Study A: kp step -> amplitude-frequency curve redrawn", ui_a, base_a, TARGET_A_MS, TARGET_A_P90_MS)
+        )
 
         page.get_by_role("button", name="B - Guideway").click()
         B.wait_for_plot(page, "Air gap", min_points=100)
@@ -160,7 +163,8 @@ def main(argv: list[str] | None = None) -> int:
         flag = "OK " if r["meets_target"] else "MISS"
         print(
             f"[{flag}] {r['case']}: median {r['median_ms']:.0f} ms (p90 {r['p90_ms']:.0f} ms, n={r['n']}), "
-            f"engine alone {r['baseline_engine_median_ms']:.0f} ms -> x{r['ratio_to_engine']}; target <= {r['target_ms']:.0f} ms"
+            f"engine alone {r['baseline_engine_median_ms']:.0f} ms -> x{r['ratio_to_engine']}; "
+            f"target <= {r['target_ms']:.0f} ms"
             + (f" (p90 <= {r['target_p90_ms']:.0f} ms)" if r["target_p90_ms"] else "")
         )
     if args.json:

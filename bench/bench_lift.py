@@ -187,20 +187,33 @@ def bench_trust(params, fmin: float, fmax: float, repeats: int, report: Report, 
     for name, t, c in (("taylor3 curve + check in H", t_t3, c_t3), ("bounded curve + check in H", t_bd, c_bd)):
         n = len(c.points)
         hc = c.h_convergence
-        note = (f"median of {len(times)}; {c.status.value}; H check: {hc.harmonics} harmonics, "
-                f"max difference {hc.max_difference:.3g}")
+        note = (
+            f"median of {len(times)}; {c.status.value}; H check: {hc.harmonics} harmonics, "
+            f"max difference {hc.max_difference:.3g}"
+        )
         report.rows.append(Row(f"maglev HB lift {name}", n, t, t / n, note, t / hb_total))
         report.check(f"{name}: ran and checked", hc is not None and bool(hc.points), c.message[:160])
     v = c_bd.values
-    report.check("bounded curve inside [fmin, fmax] and complete", bool(c_bd.complete and v.min() >= fmin * (1 - 1e-9)
-                                                                         and v.max() <= fmax * (1 + 1e-9)),
-                 f"{len(v)} points, {c_bd.status.value}")
+    report.check(
+        "bounded curve inside [fmin, fmax] and complete",
+        bool(c_bd.complete and v.min() >= fmin * (1 - 1e-9) and v.max() <= fmax * (1 + 1e-9)),
+        f"{len(v)} points, {c_bd.status.value}",
+    )
     if not quick:
-        report.targets.append((f"taylor3 curve with the check in H <= {TARGET_TAYLOR3_H_SECONDS * 1e3:g} ms",
-                               t_t3 <= TARGET_TAYLOR3_H_SECONDS, f"{t_t3 * 1e3:.1f} ms"))
-        report.targets.append((f"bounded curve 0.2-30 Hz with stability and the check in H <= "
-                               f"{TARGET_BOUNDED_SECONDS:g} s", t_bd <= TARGET_BOUNDED_SECONDS,
-                               f"{t_bd * 1e3:.0f} ms for {len(c_bd.points)} points"))
+        report.targets.append(
+            (
+                f"taylor3 curve with the check in H <= {TARGET_TAYLOR3_H_SECONDS * 1e3:g} ms",
+                t_t3 <= TARGET_TAYLOR3_H_SECONDS,
+                f"{t_t3 * 1e3:.1f} ms",
+            )
+        )
+        report.targets.append(
+            (
+                f"bounded curve 0.2-30 Hz with stability and the check in H <= {TARGET_BOUNDED_SECONDS:g} s",
+                t_bd <= TARGET_BOUNDED_SECONDS,
+                f"{t_bd * 1e3:.0f} ms for {len(c_bd.points)} points",
+            )
+        )
 
 
 # ---------------------------------------------------------------------------
@@ -293,8 +306,11 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
         i = int(unstable[len(unstable) // 2])
         f = float(values[i])
         sim = time_simulation(params, f, periods=settle_periods(params, f), harmonics=curve.points[i].harmonics)
-        settled = sim.success and sim.steady is not None and bool(
-            compare_with_time_integration(curve.points[i], sim).first_harmonic_difference[2] < 0.01)
+        settled = (
+            sim.success
+            and sim.steady is not None
+            and bool(compare_with_time_integration(curve.points[i], sim).first_harmonic_difference[2] < 0.01)
+        )
         report.check(
             f"brute force does not settle on the unstable HB orbit at {f:.4g} Hz",
             not settled,
@@ -591,7 +607,9 @@ def report_json(report: Report) -> dict:
     }
 
 
-def run(quick: bool = False, repeats: int | None = None, no_pyharm: bool = False, brute_freqs: int | None = None) -> Report:
+def run(
+    quick: bool = False, repeats: int | None = None, no_pyharm: bool = False, brute_freqs: int | None = None
+) -> Report:
     from maglev.models.lift import LiftParams
 
     report = Report(machine_info())

@@ -114,20 +114,22 @@ def _validation(params: LiftParams) -> dict:
         sim = time_simulation(params, float(fi), periods=_periods(params, fi))
         ok = sim.success and sim.steady is not None
         agreement = compare_with_time_integration(hb, sim)
-        rows.append({
-            "f": float(fi),
-            "hb_amp_mm": float(hb.amplitude[S, 0]) * MM,
-            "hb_a0_mm": float(hb.a0[S]) * MM,
-            "hb_stable": hb.stable,
-            "hb_valid": hb.validity.ok,
-            "ti_settled": bool(ok),
-            "ti_amp_mm": _steady_amplitude(sim, S, 0) * MM if ok else None,
-            "ti_a0_mm": _steady_a0(sim, S) * MM if ok else None,
-            "ti_message": sim.message,
-            "ti_status": sim.status.value,
-            "rel_first_harmonic": float(agreement.first_harmonic_difference[S]) if ok else None,
-            "agrees": agreement.agrees,
-        })
+        rows.append(
+            {
+                "f": float(fi),
+                "hb_amp_mm": float(hb.amplitude[S, 0]) * MM,
+                "hb_a0_mm": float(hb.a0[S]) * MM,
+                "hb_stable": hb.stable,
+                "hb_valid": hb.validity.ok,
+                "ti_settled": bool(ok),
+                "ti_amp_mm": _steady_amplitude(sim, S, 0) * MM if ok else None,
+                "ti_a0_mm": _steady_a0(sim, S) * MM if ok else None,
+                "ti_message": sim.message,
+                "ti_status": sim.status.value,
+                "rel_first_harmonic": float(agreement.first_harmonic_difference[S]) if ok else None,
+                "agrees": agreement.agrees,
+            }
+        )
     t_ti = time.perf_counter() - t1
     settled = [r for r in rows if r["ti_settled"]]
     rel = [r["rel_first_harmonic"] for r in settled]
@@ -148,7 +150,9 @@ def _validation(params: LiftParams) -> dict:
             "max_abs_a0_diff_mm": max(da0) if da0 else None,
             "peak_amplitude_mm": float(amp.max()),
             "peak_frequency_hz": float(curve.values[int(np.argmax(amp))]),
-            "unstable_hb_points_hz": [float(x) for x, st in zip(curve.values, _stable_mask(curve), strict=True) if not st],
+            "unstable_hb_points_hz": [
+                float(x) for x, st in zip(curve.values, _stable_mask(curve), strict=True) if not st
+            ],
             "invalid_hb_points": int(sum(not q.validity.ok for q in curve.points)),
         },
     }
@@ -175,15 +179,27 @@ def _trace(ax, params: LiftParams, f: float, title: str) -> dict:
         else:
             label += f" (first {t[-1]:.0f} s shown;\nthe full {_periods(params, f)}-period run diverges)"
     ax.plot(tt, np.asarray(sim.q)[S, keep] * MM, color="C3", lw=2.5, alpha=0.5, label=label)
-    ax.plot(tt, p.displacement(tt)[S] * MM, "--", color="C0", lw=1.2,
-            label=f"IHB, H = 5 ({'stable' if p.stable else 'unstable'})")
+    ax.plot(
+        tt,
+        p.displacement(tt)[S] * MM,
+        "--",
+        color="C0",
+        lw=1.2,
+        label=f"IHB, H = 5 ({'stable' if p.stable else 'unstable'})",
+    )
     ax.set_xlabel("t [s]")
     ax.set_ylabel("magnet displacement s [mm]")
     ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    out = {"f": f, "ti_success": bool(full.success), "ti_status": full.status.value, "ti_message": full.message,
-           "hb_stable": p.stable, "hb_validity_warnings": p.validity.warnings}
+    out = {
+        "f": f,
+        "ti_success": bool(full.success),
+        "ti_status": full.status.value,
+        "ti_message": full.message,
+        "hb_stable": p.stable,
+        "hb_validity_warnings": p.validity.warnings,
+    }
     if full.success:
         out["max_abs_diff_mm"] = float(np.max(np.abs(np.asarray(sim.q)[S, keep] - p.displacement(tt)[S])) * MM)
         out["hb_peak_to_peak_mm"] = float(np.ptp(p.displacement(tt)[S]) * MM)
@@ -205,11 +221,24 @@ def fig_ihb_vs_ti(out: Path, params: LiftParams) -> None:
             _plot_curve(ax, f, y, st, color, f"IHB, {label}", c)
             ok = [r for r in v["rows"] if r["ti_settled"]]
             bad = [r for r in v["rows"] if not r["ti_settled"]]
-            ax.plot([r["f"] for r in ok], [r[f"ti_{key}_mm"] for r in ok], "o", mfc="none", color="C3", ms=7,
-                    label=f"time integration, {label}")
+            ax.plot(
+                [r["f"] for r in ok],
+                [r[f"ti_{key}_mm"] for r in ok],
+                "o",
+                mfc="none",
+                color="C3",
+                ms=7,
+                label=f"time integration, {label}",
+            )
             if bad:
-                ax.plot([r["f"] for r in bad], [r[f"hb_{key}_mm"] for r in bad], "x", color="k", ms=8,
-                        label="time integration from rest escapes")
+                ax.plot(
+                    [r["f"] for r in bad],
+                    [r[f"hb_{key}_mm"] for r in bad],
+                    "x",
+                    color="k",
+                    ms=8,
+                    label="time integration from rest escapes",
+                )
     for ax in axs[0]:
         ax.set_xscale("log")
         ax.set_xlabel("lift frequency f [Hz]")
@@ -220,10 +249,10 @@ def fig_ihb_vs_ti(out: Path, params: LiftParams) -> None:
     axs[0, 1].set_ylabel("magnet vibration centre a30 [mm] (+ = gap opens)")
     axs[0, 1].set_title("Offset a30: IHB vs mean of the last integrated period", fontsize=10)
     axs[0, 1].axhline(0, color="k", lw=0.5)
-    NUMBERS["fig2"]["trace_15kN"] = _trace(axs[1, 0], cases["A0 = 15 kN"], 1.0,
-                                           "f = 1 Hz, A0 = 15 kN: last 3 periods")
-    NUMBERS["fig2"]["trace_25kN"] = _trace(axs[1, 1], params, 1.0,
-                                           "f = 1 Hz, A0 = 25 kN (paper): the truncated model escapes")
+    NUMBERS["fig2"]["trace_15kN"] = _trace(axs[1, 0], cases["A0 = 15 kN"], 1.0, "f = 1 Hz, A0 = 15 kN: last 3 periods")
+    NUMBERS["fig2"]["trace_25kN"] = _trace(
+        axs[1, 1], params, 1.0, "f = 1 Hz, A0 = 25 kN (paper): the truncated model escapes"
+    )
     fig.suptitle(_param_caption(params) + "   (dotted: Floquet-unstable)", fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "lift_ihb_vs_ti.png", dpi=110)
@@ -238,8 +267,9 @@ def _periods(params, f: float) -> int:
 
 def _param_caption(params: LiftParams, skip: tuple = ()) -> str:
     d = params.as_dict()
-    keys = [k for k in ("kp", "kd", "C_L", "A0", "delta0", "m_e", "pole_area", "turns", "lift_convention")
-            if k not in skip]
+    keys = [
+        k for k in ("kp", "kd", "C_L", "A0", "delta0", "m_e", "pole_area", "turns", "lift_convention") if k not in skip
+    ]
     return "  ".join(f"{k}={d[k]:g}" if isinstance(d[k], float) else f"{k}={d[k]}" for k in keys)
 
 
@@ -268,9 +298,16 @@ def fig_linear_vs_nonlinear(out: Path, params: LiftParams) -> None:
         t = np.linspace(0, 2.0 / f, 400)
         failed = [m for m, s in sol.items() if not s.converged]
         if failed:
-            axs[row, 1].text(0.3, 0.95, "no periodic solution found (not plotted) for: " + ", ".join(failed)
-                             + "\n(messages in lift_numbers.json)", transform=axs[row, 1].transAxes, va="top",
-                             fontsize=8)
+            axs[row, 1].text(
+                0.3,
+                0.95,
+                "no periodic solution found (not plotted) for: "
+                + ", ".join(failed)
+                + "\n(messages in lift_numbers.json)",
+                transform=axs[row, 1].transAxes,
+                va="top",
+                fontsize=8,
+            )
         for (m, s), c in zip(sol.items(), ("C2", "C0", "C1"), strict=True):
             if not s.converged:
                 continue
@@ -359,8 +396,11 @@ def _family(out: Path, params: LiftParams, name: str, values, fname: str, title:
         axs[0, 0].set_ylabel("offset a30 [mm] (+ = gap opens)")
         axs[1, 0].set_ylabel("first-harmonic amplitude [mm]")
         axs[0, 0].legend(fontsize=8)
-        fig.suptitle(f"{title}, A0 = {A0 / 1e3:g} kN    (dotted: unstable; grey dots: outside the model's validity;"
-                     f" bar: curve stopped)\n" + _param_caption(params.replace(**base, A0=A0), skip=(name, "C_L")), fontsize=9)
+        fig.suptitle(
+            f"{title}, A0 = {A0 / 1e3:g} kN    (dotted: unstable; grey dots: outside the model's validity;"
+            f" bar: curve stopped)\n" + _param_caption(params.replace(**base, A0=A0), skip=(name, "C_L")),
+            fontsize=9,
+        )
         fig.tight_layout()
         name_out = fname.removesuffix(".png") + suffix + ".png"
         fig.savefig(out / name_out, dpi=110)
@@ -373,8 +413,9 @@ def fig_kp_family(out: Path, params: LiftParams) -> None:
 
 
 def fig_kd_family(out: Path, params: LiftParams) -> None:
-    _family(out, params, "kd", KD_FAMILY, "lift_kd_family.png", "kd family (paper Figs. 8-10), kp = 1000",
-            {"kp": 1000.0})
+    _family(
+        out, params, "kd", KD_FAMILY, "lift_kd_family.png", "kd family (paper Figs. 8-10), kp = 1000", {"kp": 1000.0}
+    )
 
 
 def fig_cl_sweep(out: Path, params: LiftParams) -> None:
@@ -382,8 +423,11 @@ def fig_cl_sweep(out: Path, params: LiftParams) -> None:
     for suffix, A0 in A0_CASES.items():
         fig, axs = plt.subplots(2, 3, figsize=(16, 7.5), sharex=True)
         numbers = {}
-        cols = (("kp", KP_FAMILY, {"kd": 10.0}, "physical"), ("kd", KD_FAMILY, {"kp": 1000.0}, "physical"),
-                ("kp", (1000.0, 5000.0), {"kd": 10.0}, "paper"))
+        cols = (
+            ("kp", KP_FAMILY, {"kd": 10.0}, "physical"),
+            ("kd", KD_FAMILY, {"kp": 1000.0}, "physical"),
+            ("kp", (1000.0, 5000.0), {"kd": 10.0}, "paper"),
+        )
         for col, (name, values, base, conv) in enumerate(cols):
             drawn = 0
             for i, v in enumerate(values):
@@ -406,9 +450,16 @@ def fig_cl_sweep(out: Path, params: LiftParams) -> None:
                 i0 = int(np.argmin(np.abs(x)))
                 numbers[key] = {
                     "C_L_range": [float(x.min()), float(x.max())],
-                    "a0_mm_at_CL_min_0_max": [float(a0[int(np.argmin(x))]), float(a0[i0]), float(a0[int(np.argmax(x))])],
-                    "amp_mm_at_CL_min_0_max": [float(amp[int(np.argmin(x))]), float(amp[i0]),
-                                               float(amp[int(np.argmax(x))])],
+                    "a0_mm_at_CL_min_0_max": [
+                        float(a0[int(np.argmin(x))]),
+                        float(a0[i0]),
+                        float(a0[int(np.argmax(x))]),
+                    ],
+                    "amp_mm_at_CL_min_0_max": [
+                        float(amp[int(np.argmin(x))]),
+                        float(amp[i0]),
+                        float(amp[int(np.argmax(x))]),
+                    ],
                     "C_L_of_max_amp": float(x[int(np.argmax(amp))]),
                     "complete": bool(curve.complete),
                     "status": curve.status.value,
@@ -418,9 +469,18 @@ def fig_cl_sweep(out: Path, params: LiftParams) -> None:
             fixed = ", ".join(f"{k} = {v:g}" for k, v in base.items())
             axs[0, col].set_title(f"varying {name} ({fixed}), lift convention: {conv}", fontsize=10)
             if drawn < len(values):
-                missing = ", ".join(f"{name}={v:g}" for v in values if "C_L_range" not in numbers[f"{conv},{name}={v:g}"])
-                axs[1, col].text(0.02, 0.98, f"no periodic orbit inside the gap at C_L = -1.6 for {missing}",
-                                 transform=axs[1, col].transAxes, va="top", fontsize=8, wrap=True)
+                missing = ", ".join(
+                    f"{name}={v:g}" for v in values if "C_L_range" not in numbers[f"{conv},{name}={v:g}"]
+                )
+                axs[1, col].text(
+                    0.02,
+                    0.98,
+                    f"no periodic orbit inside the gap at C_L = -1.6 for {missing}",
+                    transform=axs[1, col].transAxes,
+                    va="top",
+                    fontsize=8,
+                    wrap=True,
+                )
             axs[1, col].set_xlabel("lift coefficient C_L (> 0: upward)")
             axs[0, col].axhline(0, color="k", lw=0.5)
             axs[0, col].legend(fontsize=8)
@@ -429,10 +489,12 @@ def fig_cl_sweep(out: Path, params: LiftParams) -> None:
                 ax.set_xlim(-1.7, 1.7)  # a sweep that folds back may run past the requested range
         axs[0, 0].set_ylabel("offset a30 [mm] (+ = gap opens)")
         axs[1, 0].set_ylabel("first-harmonic amplitude [mm]")
-        fig.suptitle(f"C_L sweeps at f = 1 Hz (paper Figs. 11-14), A0 = {A0 / 1e3:g} kN   "
-                     "(dotted: unstable; grey dots: outside validity)\n"
-                     + _param_caption(params.replace(A0=A0), skip=("kp", "kd", "C_L", "lift_convention")),
-                     fontsize=9)
+        fig.suptitle(
+            f"C_L sweeps at f = 1 Hz (paper Figs. 11-14), A0 = {A0 / 1e3:g} kN   "
+            "(dotted: unstable; grey dots: outside validity)\n"
+            + _param_caption(params.replace(A0=A0), skip=("kp", "kd", "C_L", "lift_convention")),
+            fontsize=9,
+        )
         fig.tight_layout()
         fig.savefig(out / f"lift_cl_sweep{suffix}.png", dpi=110)
         plt.close(fig)
@@ -504,14 +566,29 @@ def fig_bounded_kp_family(out: Path, params: LiftParams) -> None:
         axes[1, 1].plot(f, 100 * fr[:, 1], color=color, label=f"kp = {kp:g}")
         i = int(np.argmax(c.amplitude1[:, S]))
         hc = c.h_convergence
-        rows.append({"kp": kp, "kd": BOUNDED_KD, "status": c.status.value, "points": len(c.points),
-                     "folds": [fd.value for fd in c.folds], "peak_f": float(f[i]),
-                     "peak_amplitude_mm": float(c.amplitude1[i, S] * MM), "peak_a0_mm": float(c.a0[i, S] * MM),
-                     "max_current_zero": float(fr[:, 0].max()), "max_rail_contact": float(fr[:, 1].max()),
-                     "unstable_points": int(np.sum(~st)), "h_check_max_difference": hc.max_difference,
-                     "seconds": c.seconds})
-    titles = ("magnet amplitude |s1| [mm]", "magnet offset a30 [mm]", "current at zero [% of period]",
-              "rail contact [% of period]")
+        rows.append(
+            {
+                "kp": kp,
+                "kd": BOUNDED_KD,
+                "status": c.status.value,
+                "points": len(c.points),
+                "folds": [fd.value for fd in c.folds],
+                "peak_f": float(f[i]),
+                "peak_amplitude_mm": float(c.amplitude1[i, S] * MM),
+                "peak_a0_mm": float(c.a0[i, S] * MM),
+                "max_current_zero": float(fr[:, 0].max()),
+                "max_rail_contact": float(fr[:, 1].max()),
+                "unstable_points": int(np.sum(~st)),
+                "h_check_max_difference": hc.max_difference,
+                "seconds": c.seconds,
+            }
+        )
+    titles = (
+        "magnet amplitude |s1| [mm]",
+        "magnet offset a30 [mm]",
+        "current at zero [% of period]",
+        "rail contact [% of period]",
+    )
     for ax, t in zip(axes.ravel(), titles, strict=True):
         ax.set_xscale("log")
         ax.set_title(t)
@@ -519,9 +596,12 @@ def fig_bounded_kp_family(out: Path, params: LiftParams) -> None:
     axes[0, 0].legend(fontsize=8)
     for ax in axes[1]:
         ax.set_xlabel("lift frequency f [Hz]")
-    fig.suptitle(f"bounded magnet at the paper's A0 = 25 kN, kd = {BOUNDED_KD:g} "
-                 f"(i_max = {params.i_max:g} A, skid gap {params.skid_gap * MM:g} mm, set-down at "
-                 f"{params.gap_max * MM:g} mm); dotted: Floquet-unstable", fontsize=10)
+    fig.suptitle(
+        f"bounded magnet at the paper's A0 = 25 kN, kd = {BOUNDED_KD:g} "
+        f"(i_max = {params.i_max:g} A, skid gap {params.skid_gap * MM:g} mm, set-down at "
+        f"{params.gap_max * MM:g} mm); dotted: Floquet-unstable",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(out / "lift_bounded_kp_family.png", dpi=110)
     plt.close(fig)
@@ -558,9 +638,12 @@ def fig_bounded_orbit(out: Path, params: LiftParams) -> None:
     gap = p.delta0 + sim.q[S][-400:]
     a_ti = float(np.asarray(sim.steady["amplitude"])[S, 0])
     NUMBERS["lift_bounded_orbit"] = {
-        "hb_amplitude_mm": float(sol.amplitude[S, 0] * MM), "ti_amplitude_mm": a_ti * MM,
-        "relative_difference": float(abs(sol.amplitude[S, 0] - a_ti) / a_ti), "hb_stable": sol.stable,
-        "hb_fractions": sol.validity.fractions, "ti_gap_mm": [float(gap.min() * MM), float(gap.max() * MM)],
+        "hb_amplitude_mm": float(sol.amplitude[S, 0] * MM),
+        "ti_amplitude_mm": a_ti * MM,
+        "relative_difference": float(abs(sol.amplitude[S, 0] - a_ti) / a_ti),
+        "hb_stable": sol.stable,
+        "hb_fractions": sol.validity.fractions,
+        "ti_gap_mm": [float(gap.min() * MM), float(gap.max() * MM)],
         "ti_fractions": time_fractions(p, sim, 400),
         "weak_no_set_down": {"status": drop.status.value, "event": drop.event},
         "weak_with_set_down": {"status": held.status.value, "fractions": time_fractions(weak, held, 200)},

@@ -74,8 +74,14 @@ def test_progress_is_reported_while_current_and_clamped():
 @pytest.mark.parametrize(
     "exc, text",
     [
-        (ParameterError("kp = -1 A/m is non-physical: it must be >= 0"), "kp = -1 A/m is non-physical: it must be >= 0"),
-        (NotConvergedError("Newton corrector did not converge at f = 3.1 Hz"), "Newton corrector did not converge at f = 3.1 Hz"),
+        (
+            ParameterError("kp = -1 A/m is non-physical: it must be >= 0"),
+            "kp = -1 A/m is non-physical: it must be >= 0",
+        ),
+        (
+            NotConvergedError("Newton corrector did not converge at f = 3.1 Hz"),
+            "Newton corrector did not converge at f = 3.1 Hz",
+        ),
         (KeyError("x"), "internal error (KeyError): 'x'"),
     ],
 )

@@ -30,8 +30,18 @@ class PlotWidget:
     ``version`` counts redraws (tests and the benchmark read it).
     """
 
-    def __init__(self, gui, title: str, x_label: str, y_label: str, *, aspect: float = 1.7, legend: Sequence[tuple[str, str, bool]] = (), log_x: bool = False,
-                 placeholder: str | None = None) -> None:
+    def __init__(
+        self,
+        gui,
+        title: str,
+        x_label: str,
+        y_label: str,
+        *,
+        aspect: float = 1.7,
+        legend: Sequence[tuple[str, str, bool]] = (),
+        log_x: bool = False,
+        placeholder: str | None = None,
+    ) -> None:
         """``placeholder`` (HTML) says what to press; it stands in for the chart until the first data arrive."""
         self.log_x = log_x
         self.title = title
@@ -94,7 +104,9 @@ class PlotWidget:
             return
         layers = list(base.layers)
         if x is not None and base.x_range[0] <= x <= base.x_range[1]:
-            layers.append(plots.Layer([x, x], list(base.y_range), color=plots.DARK, width=1.5, dash=(3.0, 3.0), label="now"))
+            layers.append(
+                plots.Layer([x, x], list(base.y_range), color=plots.DARK, width=1.5, dash=(3.0, 3.0), label="now")
+            )
         pd = plots.compose(layers, x_label=str(base.series[0].get("label", "x")))
         pd.x_range, pd.y_range = base.x_range, base.y_range  # same scales: no rebuild
         self._send(pd, None)
@@ -230,7 +242,8 @@ def fmt(value: Any, digits: int = 4, unit: str = "") -> str:
 
 def table_html(rows: Sequence[tuple[str, str]]) -> str:
     cells = "".join(
-        f'<tr><td style="padding:1px 8px 1px 0;color:#5b6570">{esc(k)}</td><td style="padding:1px 0;font-variant-numeric:tabular-nums">{v}</td></tr>'
+        f'<tr><td style="padding:1px 8px 1px 0;color:#5b6570">{esc(k)}</td>'
+        f'<td style="padding:1px 0;font-variant-numeric:tabular-nums">{v}</td></tr>'
         for k, v in rows
     )
     return f'<table style="font-size:0.82em;border-collapse:collapse;margin:2px 4px">{cells}</table>'

@@ -28,20 +28,20 @@ from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker
 from ..rerun_session import NO_LOG
+from . import guideway_view as view
 from . import help as help_text
 from .common import (
     DelayedProgress,
     PlotWidget,
     assign,
     esc,
-    fmt,
     help_box,
     send_export,
     status_html,
     table_html,
 )
 from .guideway_run import SCENARIO_LABELS, GuidewayRequest, GuidewayResult, export_file, run_request, unstable_text
-from .guideway_view import GAIN_UNITS, contact_frame, gains_html, milli, pole_window, scenario_text
+from .guideway_view import GAIN_UNITS
 from .state import DashboardState
 
 GAINS = study.GAIN_NAMES
@@ -54,6 +54,7 @@ COMPARE_COLORS = ("#17a2b8", "#8c564b", "#e377c2", "#7f7f00", "#c9a227")
 PRESET_BUTTONS = ("K", "K1", "K2", "K3", CANCEL)
 DISPLAY_POINTS = 700  # samples per time plot after min-max decimation (the plots are ~450 px wide)
 GAIN_STATES = tuple(study.GAIN_STATES[n] for n in GAINS)  # the state each gain multiplies
+PRESET_HINT = "the paper's gain vectors; pole-zero cancellation moves the two poles nearest the zeros onto them"
 
 
 @dataclass
@@ -70,7 +71,9 @@ class GuidewayPanel:
 
     session_log = NO_LOG  #: the browser session's rerun log (app.rerun_session); logs each finished run
 
-    def __init__(self, gui, plot_area, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None, visible: bool = True) -> None:
+    def __init__(self, gui, plot_area, *, on_track: Callable[[Track | None], None] | None = None,
+                 send_file: Callable[[str, bytes], None] | None = None,
+                 exaggeration: Callable[[], float] | None = None, visible: bool = True) -> None:
         self._lock = threading.Lock()
         self.state = GuidewayState()
         self._on_track = on_track
@@ -119,16 +122,19 @@ class GuidewayPanel:
         )
         self.help = help_box(gui, help_text.GUIDEWAY)
         with gui.add_folder("Gain vector K"):
-            self.preset = gui.add_button_group("preset", PRESET_BUTTONS, hint="the paper's gain vectors; pole-zero cancellation moves the two poles nearest the zeros onto them")
+            self.preset = gui.add_button_group("preset", PRESET_BUTTONS, hint=PRESET_HINT)
             K = PRESETS["K"]
             self.gains = {}
             for j, name in enumerate(GAINS):
                 lo, hi, _ = GAIN_RANGES[name]
-                self.gains[name] = gui.add_slider(f"{name} [{GAIN_UNITS[name]}]", min=lo, max=hi, step=GAIN_STEP, initial_value=float(round(K[j], 1)),
-                                                  hint=f"gain on {GAIN_STATES[j]} [{GAIN_UNITS[name]}]; a designed value outside the range widens it")
+                self.gains[name] = gui.add_slider(f"{name} [{GAIN_UNITS[name]}]", min=lo, max=hi, step=GAIN_STEP,
+                                                  initial_value=float(round(K[j], 1)),
+                                                  hint=f"gain on {GAIN_STATES[j]} [{GAIN_UNITS[name]}]; "
+                                                  "a designed value outside the range widens it")
             self.gain_info = gui.add_html("")
         with gui.add_folder("LQR designer", expand_by_default=False):
-            self.q_diag = gui.add_vector3("Q diag z_g, z_g', z_e", (1e5, 1.0, 1e5), hint="state weights of z_g, z_g', z_e")
+            self.q_diag = gui.add_vector3("Q diag z_g, z_g', z_e", (1e5, 1.0, 1e5),
+                                          hint="state weights of z_g, z_g', z_e")
             self.q4 = gui.add_number("Q diag z_e'", 1.0, hint="Q must be positive semidefinite (every entry >= 0)")
             self.r = gui.add_number("R", 1e-2, hint="R must be positive (R <= 0 is refused)")
             self.lqr_button = gui.add_button("Design LQR and set the gains")
@@ -136,10 +142,14 @@ class GuidewayPanel:
         with gui.add_folder("Scenario"):
             self.scenario = gui.add_dropdown("scenario", study.SCENARIOS, initial_value="liftoff",
                                              hint="; ".join(f"{k}: {v}" for k, v in SCENARIO_LABELS.items()))
-            self.initial_gap = gui.add_slider("initial gap [mm]", min=10.5, max=20.0, step=0.5, initial_value=15.0, hint="lift-off: the magnet starts at rest at this gap, the beam unloaded")
+            self.initial_gap = gui.add_slider("initial gap [mm]", min=10.5, max=20.0, step=0.5, initial_value=15.0,
+                                              hint="lift-off: the magnet starts at rest at this gap, the beam unloaded")
             self.t_end = gui.add_slider("duration [s]", min=0.5, max=6.0, step=0.5, initial_value=3.0)
-            self.current = gui.add_dropdown("current", study.CURRENT_SOURCES, initial_value="ideal", hint="ideal: the current follows the command; coil: inner current loop on the coil equation")
-            self.coil = gui.add_dropdown("coil equation", COIL_MODELS, initial_value="paper", hint="paper: as printed; complete: with the motional term")
+            self.current = gui.add_dropdown("current", study.CURRENT_SOURCES, initial_value="ideal",
+                                            hint="ideal: the current follows the command; "
+                                            "coil: inner current loop on the coil equation")
+            self.coil = gui.add_dropdown("coil equation", COIL_MODELS, initial_value="paper",
+                                         hint="paper: as printed; complete: with the motional term")
         self.progress = gui.add_progress_bar(50.0, visible=False, animated=True)
         self._progress = DelayedProgress(self.progress, delay=0.25)
         self.status = gui.add_html(status_html("Simulating preset K ..."))
@@ -156,14 +166,17 @@ class GuidewayPanel:
             self.sweep_button = gui.add_button("Sweep")
             self.sweep_info = gui.add_html("")
         with gui.add_folder("Export", expand_by_default=False):
-            self.export = gui.add_button_group("export", ("CSV", "JSON", "Recording (.rrd)"), hint="download the simulated series (units in the headers) or a rerun recording")
+            self.export = gui.add_button_group("export", ("CSV", "JSON", "Recording (.rrd)"),
+                                               hint="download the simulated series (units in the headers) or a rerun "
+                                               "recording")
             self.export_info = gui.add_html("")
 
     def _build_plots(self, gui) -> None:
         self.gap_plot = PlotWidget(gui, "Air gap z = z_e - z_g", "t [s]", "gap [mm]", aspect=2.3)
         self.pole_plot = PlotWidget(
             gui, "Closed-loop poles and zeros", "Re [1/s]", "Im [rad/s]", aspect=1.5,
-            legend=[(plots.BLUE, "poles", False), (plots.RED, "unstable poles", False), (plots.GREEN, "zeros (hollow)", False), (plots.GREY, "open loop", False)],
+            legend=[(plots.BLUE, "poles", False), (plots.RED, "unstable poles", False),
+                    (plots.GREEN, "zeros (hollow)", False), (plots.GREY, "open loop", False)],
         )
         self.ze_plot = PlotWidget(gui, "Magnet displacement z_e", "t [s]", "z_e [mm]", aspect=2.3)
         self.zg_plot = PlotWidget(gui, "Beam displacement z_g at the magnet", "t [s]", "z_g [mm]", aspect=2.3)
@@ -172,7 +185,8 @@ class GuidewayPanel:
             self.sweep_plot = PlotWidget(
                 gui, "Indices against the gain (stable gains only)", "f1", "index [mm·s]", aspect=1.6,
                 placeholder="open <i>Index sweep against one gain</i>, choose a gain and press <b>Sweep</b>.",
-                legend=[(plots.BLUE, "alpha (gap)", False), (plots.PURPLE, "beta (magnet)", False), (plots.ORANGE, "gamma (beam)", False)],
+                legend=[(plots.BLUE, "alpha (gap)", False), (plots.PURPLE, "beta (magnet)", False),
+                        (plots.ORANGE, "gamma (beam)", False)],
             )
 
     # -- gains ---------------------------------------------------------------------
@@ -205,7 +219,7 @@ class GuidewayPanel:
                 h.value = v
         finally:
             self._suspend = False
-        self.gain_info.content = gains_html(designed, applied, source, widened)
+        self.gain_info.content = view.gains_html(designed, applied, source, widened)
         self.request_simulation()
 
     def state_file(self) -> DashboardState:
@@ -304,10 +318,12 @@ class GuidewayPanel:
             self._draw_sim(res)
 
     def _compare_done(self, out, _seconds: float) -> None:
-        pinned = [(label, COMPARE_COLORS[k % len(COMPARE_COLORS)], r.sim) for k, (label, r) in enumerate(out) if r.sim is not None]
+        pinned = [(label, COMPARE_COLORS[k % len(COMPARE_COLORS)], r.sim)
+                  for k, (label, r) in enumerate(out) if r.sim is not None]
         with self._lock:
             self.state.compare = pinned
-        self.gap_plot.set_legend([(plots.BLUE, "gap (current K)", False)] + [(c, esc(label), False) for label, c, _ in pinned])
+        self.gap_plot.set_legend([(plots.BLUE, "gap (current K)", False)]
+                                 + [(c, esc(label), False) for label, c, _ in pinned])
         res = self.shown
         if res is not None:
             self._draw_sim(res)
@@ -339,7 +355,8 @@ class GuidewayPanel:
         assign(self.run_anyway, visible=False)
         sim = res.sim
         ok = is_good(res.status)
-        text = f"{scenario_text(res.request)} simulated in {seconds * 1e3:.0f} ms ({res.request.t_end:g} s of motion)."
+        text = (f"{view.scenario_text(res.request)} simulated in {seconds * 1e3:.0f} ms "
+                f"({res.request.t_end:g} s of motion).")
         if not ok:
             text += f" {esc(sim.message)}"
         self.status.content = status_html(text, "ok" if ok else "warn")
@@ -351,13 +368,7 @@ class GuidewayPanel:
     def _show_unstable(self, res: GuidewayResult) -> None:
         """An unstable loop, not simulated: its poles, a red warning and the "Run anyway (unstable)" button."""
         self._draw_poles(res)
-        worst = max(res.loop.poles, key=lambda p: p.real)
-        self.warning.content = status_html(
-            f"<b>Unstable gain vector:</b> the closed loop has a pole at {worst.real:+.3g} {worst.imag:+.3g}j "
-            "(right half-plane), so it is not simulated. Choose other gains or a preset, or press "
-            "<b>Run anyway (unstable)</b> to watch the gap close.",
-            "error",
-        )
+        self.warning.content = status_html(view.unstable_loop_text(res), "error")
         self.warning.visible = True
         self.run_anyway.visible = True
         self.status.content = status_html("Closed loop unstable - the time plots show the last stable run.", "warn")
@@ -368,7 +379,7 @@ class GuidewayPanel:
         self.warning.visible = True
         self.run_anyway.visible = True
         self.status.content = status_html(
-            f"{scenario_text(res.request)} with an unstable gain vector, run on request: {esc(res.sim.message)}.",
+            f"{view.scenario_text(res.request)} with an unstable gain vector, run on request: {esc(res.sim.message)}.",
             "error")
         self._draw_sim(res)
         self._draw_poles(res)
@@ -388,9 +399,11 @@ class GuidewayPanel:
         ok = np.asarray(sw.stable, dtype=bool)
         layers = []
         for key, color in (("alpha", plots.BLUE), ("beta", plots.PURPLE), ("gamma", plots.ORANGE)):
-            layers += plots.masked_layers(x, np.ma.filled(np.ma.asarray(getattr(sw, key), dtype=float), np.nan) * 1e3, ok, color=color, label=key)
+            y = np.ma.filled(np.ma.asarray(getattr(sw, key), dtype=float), np.nan) * 1e3
+            layers += plots.masked_layers(x, y, ok, color=color, label=key)
         self.sweep_plot.set_x_label(name)
-        self.sweep_plot.show(plots.compose(layers, x_label=name, x_range=(float(x.min()), float(x.max())), include_zero=True))
+        self.sweep_plot.show(plots.compose(layers, x_label=name, x_range=(float(x.min()), float(x.max())),
+                                           include_zero=True))
         self.sweep_info.content = status_html(f"{int(ok.sum())} of {ok.size} gains stable; {seconds:.1f} s.", "ok")
 
     def _sweep_failed(self, message: str) -> None:
@@ -403,7 +416,7 @@ class GuidewayPanel:
     def _draw_poles(self, res: GuidewayResult) -> None:
         layers = plots.pole_layers(np.asarray(res.loop.poles), np.asarray(res.loop.zeros), open_poles=res.open_poles)
         title = f"Closed-loop poles and zeros (margin {res.loop.stability_margin:.3g} 1/s)"
-        x_range, y_range = pole_window(np.asarray(res.loop.poles), np.asarray(res.loop.zeros), res.open_poles)
+        x_range, y_range = view.pole_window(np.asarray(res.loop.poles), np.asarray(res.loop.zeros), res.open_poles)
         self.pole_plot.show(plots.compose(layers, x_label="Re", x_range=x_range, y_range=y_range), title=title)
 
     def _draw_sim(self, res: GuidewayResult) -> None:
@@ -417,7 +430,8 @@ class GuidewayPanel:
             tx, ty = plots.decimate(t, np.asarray(y, dtype=float) * scale, DISPLAY_POINTS)
             layers = [plots.Layer(tx, ty, color=color, label=label)]
             if ref is not None:  # a constant reference on the same abscissae (cheap for uPlot)
-                layers.append(plots.Layer(tx, np.full(tx.size, ref * scale), color=plots.GREY, dash=(4.0, 4.0), width=1.0, label="reference"))
+                layers.append(plots.Layer(tx, np.full(tx.size, ref * scale), color=plots.GREY, dash=(4.0, 4.0),
+                                          width=1.0, label="reference"))
             return plots.compose(layers, x_label="t [s]", x_range=xr)
 
         gap = series(sim.gap, plots.MM, plots.BLUE, "gap", ref=z0)
@@ -426,28 +440,15 @@ class GuidewayPanel:
         if compare:
             layers = list(gap.layers)
             for label, color, other in compare:
-                tx, ty = plots.decimate(np.asarray(other.t, float), np.asarray(other.gap, float) * plots.MM, DISPLAY_POINTS)
+                tx, ty = plots.decimate(np.asarray(other.t, float), np.asarray(other.gap, float) * plots.MM,
+                                        DISPLAY_POINTS)
                 layers.insert(0, plots.Layer(tx, ty, color=color, width=1.5, label=label))
             gap = plots.compose(layers, x_label="t [s]", x_range=xr)
         self.gap_plot.show(gap)
         self.ze_plot.show(series(sim.z_e, plots.MM, plots.PURPLE, "z_e"))
         self.zg_plot.show(series(sim.z_g, plots.MM, plots.ORANGE, "z_g", ref=g0))
         self.i_plot.show(series(sim.current, 1.0, plots.GREEN, "i"))
-        ind, rip = sim.indices, sim.ripple
-        K = res.request.K
-        rows = [
-            ("K", "[" + ", ".join(f"{k:.1f}" for k in K) + "]"),
-            ("alpha = int |z - z0| dt", milli(ind, "alpha", 4, "mm·s")),
-            ("beta = int |z_e - z_e,ref| dt", milli(ind, "beta", 4, "mm·s")),
-            ("gamma = int |z_g - g0| dt", milli(ind, "gamma", 4, "mm·s")),
-            ("magnet ripple", milli(rip, "magnet", 3, "mm")),
-            ("gap ripple", milli(rip, "gap", 3, "mm")),
-            ("settling time", fmt(sim.settling_time, 3, "s")),
-            ("stability margin", fmt(res.loop.stability_margin, 3, "1/s")),
-            ("current source", esc(res.request.current)),
-            ("coil equation", esc(res.request.params.coil_model)),
-        ]
-        self.indices.content = table_html(rows)
+        self.indices.content = table_html(view.indices_rows(res))
 
     def show_time(self, t: float | None) -> None:
         """The animation's instant ``t`` [s] as a cursor on the gap plot (one plot: it redraws a few times a second)."""
@@ -468,7 +469,7 @@ class GuidewayPanel:
             idx = np.linspace(0, t.size - 1, 600).astype(int)
             t, z_g, z_e = t[idx], z_g[idx], z_e[idx]
         if sim.status is Status.GAP_CLOSED:  # the run stops at gap_min: draw the magnet striking the rail
-            t, z_g, z_e = contact_frame(sim, t, z_g, z_e)
+            t, z_g, z_e = view.contact_frame(sim, t, z_g, z_e)
         what = SCENARIO_LABELS[res.request.scenario]
         if not res.loop.stable:
             what = f"UNSTABLE gain run on request, {what}"

@@ -8,7 +8,7 @@ from maglev.studies import guideway as study
 
 from .. import plots
 from .common import esc, fmt, table_html
-from .guideway_run import SCENARIO_LABELS, GuidewayRequest
+from .guideway_run import SCENARIO_LABELS, GuidewayRequest, GuidewayResult
 
 GAINS = study.GAIN_NAMES
 GAIN_UNITS = {name: unit.replace("*", "·") for name, unit in study.GAIN_UNITS.items()}
@@ -38,7 +38,10 @@ def scenario_text(req: GuidewayRequest) -> str:
 
 def gains_html(designed: np.ndarray, applied: np.ndarray, source: str, widened: list[str]) -> str:
     """Designed and applied gains side by side (they differ only by the 0.1 rounding), and any widened slider."""
-    rows = [(f"{n} [{GAIN_UNITS[n]}]", f"{fmt(d, 7)} / {fmt(a, 7)}") for n, d, a in zip(GAINS, designed, applied, strict=True)]
+    rows = [
+        (f"{n} [{GAIN_UNITS[n]}]", f"{fmt(d, 7)} / {fmt(a, 7)}")
+        for n, d, a in zip(GAINS, designed, applied, strict=True)
+    ]
     head = f"<b>{esc(source)}</b>: designed / applied" if source else "designed / applied"
     note = f"<br>slider range widened for {', '.join(widened)} (nothing clipped)" if widened else ""
     return f'<div style="font-size:0.8em">{head}{note}</div>' + table_html(rows)
@@ -50,8 +53,9 @@ def milli(values: dict, key: str, digits: int, unit: str) -> str:
     return fmt(None if v is None else 1e3 * v, digits, unit)
 
 
-def contact_frame(sim: study.GuidewaySim, t: np.ndarray, z_g: np.ndarray,
-                  z_e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def contact_frame(
+    sim: study.GuidewaySim, t: np.ndarray, z_g: np.ndarray, z_e: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The drawn track with one last frame at contact (gap 0) for a run that ended by the gap closing.
 
     The integration stops at ``gap_min`` (the force ``C i^2/z^2`` has no
@@ -64,3 +68,30 @@ def contact_frame(sim: study.GuidewaySim, t: np.ndarray, z_g: np.ndarray,
     dt = gap / closing if closing > 0 else float(np.median(np.diff(t))) if t.size > 1 else 1e-3
     z_e_contact = float(z_e[-1]) - gap  # the drawn magnet closes the remaining gap: 0 at contact
     return np.append(t, t[-1] + dt), np.append(z_g, z_g[-1]), np.append(z_e, z_e_contact)
+
+
+def indices_rows(res: GuidewayResult) -> list[tuple[str, str]]:
+    """The indices table of a simulated run: gains, alpha/beta/gamma, ripple, settling, margin, sources."""
+    sim = res.sim
+    ind, rip = sim.indices, sim.ripple
+    K = res.request.K
+    return [
+        ("K", "[" + ", ".join(f"{k:.1f}" for k in K) + "]"),
+        ("alpha = int |z - z0| dt", milli(ind, "alpha", 4, "mm·s")),
+        ("beta = int |z_e - z_e,ref| dt", milli(ind, "beta", 4, "mm·s")),
+        ("gamma = int |z_g - g0| dt", milli(ind, "gamma", 4, "mm·s")),
+        ("magnet ripple", milli(rip, "magnet", 3, "mm")),
+        ("gap ripple", milli(rip, "gap", 3, "mm")),
+        ("settling time", fmt(sim.settling_time, 3, "s")),
+        ("stability margin", fmt(res.loop.stability_margin, 3, "1/s")),
+        ("current source", esc(res.request.current)),
+        ("coil equation", esc(res.request.params.coil_model)),
+    ]
+
+
+def unstable_loop_text(res: GuidewayResult) -> str:
+    """An unstable loop in words: its worst pole, and the choice of other gains or running it anyway."""
+    worst = max(res.loop.poles, key=lambda p: p.real)
+    return (f"<b>Unstable gain vector:</b> the closed loop has a pole at {worst.real:+.3g} {worst.imag:+.3g}j "
+            "(right half-plane), so it is not simulated. Choose other gains or a preset, or press "
+            "<b>Run anyway (unstable)</b> to watch the gap close.")

@@ -48,7 +48,8 @@ LESSONS: tuple[Lesson, ...] = (
         "A",
         "Four proportional gains at the same 5 kN lift. A larger kp stiffens the magnet's "
         "suspension: its resonant amplitude falls from about 2 mm (kp = 700) to 0.1 mm (kp = 7000), "
-        "while the peak stays at the car body's mode near 1 Hz. Each pinned curve is labelled with its kp; the amplitude axis is logarithmic.",
+        "while the peak stays at the car body's mode near 1 Hz. Each pinned curve is labelled with its kp; "
+        "the amplitude axis is logarithmic.",
         sliders={"kp": 2000.0},
         family=("kp", (700.0, 2000.0, 4000.0, 7000.0)),
         display={"log": True},
@@ -127,8 +128,15 @@ LESSONS: tuple[Lesson, ...] = (
         "near 1.34 Hz (about 10 mm, the beam's largest), and each body also moves at the other's "
         "frequency because the magnet couples them. The gap change stays near 0.5 mm or less, largest at "
         "the car body's resonance, while the magnet follows the beam (nearly equal amplitudes at 1.34 Hz).",
-        sliders={"controller": "pd", "kp": 2000.0, "kd": 40.0, "C_L": 0.0, "A0": 5000.0,
-                 "f_range": (0.5, 3.0), "f_show": 1.0},
+        sliders={
+            "controller": "pd",
+            "kp": 2000.0,
+            "kd": 40.0,
+            "C_L": 0.0,
+            "A0": 5000.0,
+            "f_range": (0.5, 3.0),
+            "f_show": 1.0,
+        },
     ),
 )
 

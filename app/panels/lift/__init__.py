@@ -25,8 +25,22 @@ from .selection import SelectionPanel
 from .sweep import SweepPanel
 
 __all__ = [
-    "LiftPanel", "LiftControls", "LiftRequest", "LiftResult", "CurvePanel", "SelectionPanel", "SweepPanel",
-    "ExportPanel", "curve_csv", "curve_json", "two_branches", "S", "ZF", "ZC", "DOF_COLORS", "DOF_NAMES",
+    "LiftPanel",
+    "LiftControls",
+    "LiftRequest",
+    "LiftResult",
+    "CurvePanel",
+    "SelectionPanel",
+    "SweepPanel",
+    "ExportPanel",
+    "curve_csv",
+    "curve_json",
+    "two_branches",
+    "S",
+    "ZF",
+    "ZC",
+    "DOF_COLORS",
+    "DOF_NAMES",
 ]
 
 _two_branches = two_branches  # the name older callers import
@@ -35,7 +49,16 @@ _two_branches = two_branches  # the name older callers import
 class LiftPanel:
     """Study A for one client: the folder with its sub-panels, and the plot area."""
 
-    def __init__(self, gui, plot_area, *, on_track: Callable[[Track | None], None] | None = None, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None, flush: Callable[[], None] | None = None) -> None:
+    def __init__(
+        self,
+        gui,
+        plot_area,
+        *,
+        on_track: Callable[[Track | None], None] | None = None,
+        send_file: Callable[[str, bytes], None] | None = None,
+        exaggeration: Callable[[], float] | None = None,
+        flush: Callable[[], None] | None = None,
+    ) -> None:
         self.folder = gui.add_folder("Study A - aerodynamic lift", expand_by_default=True)
         with self.folder:
             gui.add_markdown(
@@ -65,8 +88,17 @@ class LiftPanel:
     def state_file(self) -> DashboardState:
         """The panel's state for a state file (parameters and numerics)."""
         r = self.controls.request()
-        return DashboardState("A", r.params, {"force": r.force, "harmonics": r.harmonics, "fmin": r.fmin, "fmax": r.fmax,
-                                              "f_pick": float(self.selection.f_pick.value)})
+        return DashboardState(
+            "A",
+            r.params,
+            {
+                "force": r.force,
+                "harmonics": r.harmonics,
+                "fmin": r.fmin,
+                "fmax": r.fmax,
+                "f_pick": float(self.selection.f_pick.value),
+            },
+        )
 
     def apply_state(self, st: DashboardState) -> None:
         """Open on a state file's Study A parameters and numerics (one curve trace)."""

@@ -46,19 +46,70 @@ class LiftControls:
     def __init__(self, gui) -> None:
         self.defaults = defaults = LiftParams()
         with gui.add_folder("Controller and load"):
-            self.kp = gui.add_slider("kp [A/m]", min=100.0, max=8000.0, step=50.0, initial_value=float(defaults.kp), hint="proportional gain of the current controller (paper: 700-7000)")
-            self.kd = gui.add_slider("kd [A·s/m]", min=0.0, max=120.0, step=1.0, initial_value=float(defaults.kd), hint="derivative gain (paper: 10-70, 70 best)")
-            self.C_L = gui.add_slider("C_L", min=-1.6, max=1.6, step=0.05, initial_value=float(defaults.C_L), hint="lift coefficient, > 0 is upward lift")
-            self.A0 = gui.add_slider("A0 [N]", min=0.0, max=50000.0, step=500.0, initial_value=OPENING["A0"], hint="amplitude of the periodic lift (paper: 25 kN; the dashboard opens at 5 kN, inside the model's range)")
+            self.kp = gui.add_slider(
+                "kp [A/m]",
+                min=100.0,
+                max=8000.0,
+                step=50.0,
+                initial_value=float(defaults.kp),
+                hint="proportional gain of the current controller (paper: 700-7000)",
+            )
+            self.kd = gui.add_slider(
+                "kd [A·s/m]",
+                min=0.0,
+                max=120.0,
+                step=1.0,
+                initial_value=float(defaults.kd),
+                hint="derivative gain (paper: 10-70, 70 best)",
+            )
+            self.C_L = gui.add_slider(
+                "C_L",
+                min=-1.6,
+                max=1.6,
+                step=0.05,
+                initial_value=float(defaults.C_L),
+                hint="lift coefficient, > 0 is upward lift",
+            )
+            self.A0 = gui.add_slider(
+                "A0 [N]",
+                min=0.0,
+                max=50000.0,
+                step=500.0,
+                initial_value=OPENING["A0"],
+                hint="amplitude of the periodic lift (paper: 25 kN; the dashboard opens at 5 kN, "
+                "inside the model's range)",
+            )
         with gui.add_folder("Numerics", expand_by_default=False):
-            self.frange = gui.add_multi_slider("f range [Hz]", min=0.2, max=30.0, step=0.1, initial_value=(0.2, 30.0), hint="frequency range of the curve")
+            self.frange = gui.add_multi_slider(
+                "f range [Hz]",
+                min=0.2,
+                max=30.0,
+                step=0.1,
+                initial_value=(0.2, 30.0),
+                hint="frequency range of the curve",
+            )
             self.harmonics = gui.add_slider("harmonics H", min=1, max=9, step=1, initial_value=5)
-            self.force = gui.add_dropdown("force model", FORCE_MODELS, initial_value="taylor3", hint="linear: mu1, mu2 only; taylor3: the paper's cubic expansion; exact: rational magnet force")
+            self.force = gui.add_dropdown(
+                "force model",
+                FORCE_MODELS,
+                initial_value="taylor3",
+                hint="linear: mu1, mu2 only; taylor3: the paper's cubic expansion; exact: rational magnet force",
+            )
         self.display_folder = gui.add_folder("Display")
         with self.display_folder:
-            self.linear_overlay = gui.add_checkbox("overlay linear model", False, hint="trace the linearised model too (no offset, no harmonics)")
-            self.show_bodies = gui.add_checkbox("show frame and car body", False, hint="the car body moves ~100 times more than the magnet: use the log axis to read all three")
-            self.log_amp = gui.add_checkbox("log amplitude axis", False, hint="logarithmic amplitude axis, so the 2 mm magnet and the 400 mm car body are both readable")
+            self.linear_overlay = gui.add_checkbox(
+                "overlay linear model", False, hint="trace the linearised model too (no offset, no harmonics)"
+            )
+            self.show_bodies = gui.add_checkbox(
+                "show frame and car body",
+                False,
+                hint="the car body moves ~100 times more than the magnet: use the log axis to read all three",
+            )
+            self.log_amp = gui.add_checkbox(
+                "log amplitude axis",
+                False,
+                hint="logarithmic amplitude axis, so the 2 mm magnet and the 400 mm car body are both readable",
+            )
         self._suspended = False
         self._on_change: list[Callable[[], None]] = []
         for h in (self.kp, self.kd, self.C_L, self.A0):
@@ -73,8 +124,14 @@ class LiftControls:
 
     def request(self) -> LiftRequest:
         lo, hi = (float(v) for v in self.frange.value)
-        return LiftRequest(params=self.params(), fmin=lo, fmax=hi, force=str(self.force.value),
-                           harmonics=int(self.harmonics.value), linear_overlay=bool(self.linear_overlay.value))
+        return LiftRequest(
+            params=self.params(),
+            fmin=lo,
+            fmax=hi,
+            force=str(self.force.value),
+            harmonics=int(self.harmonics.value),
+            linear_overlay=bool(self.linear_overlay.value),
+        )
 
     @property
     def bodies(self) -> bool:
@@ -117,8 +174,14 @@ class LiftControls:
             self._suspended = False
         self._changed()
 
-    def apply(self, params: LiftParams, *, force: str | None = None, harmonics: int | None = None,
-              frange: tuple[float, float] | None = None) -> None:
+    def apply(
+        self,
+        params: LiftParams,
+        *,
+        force: str | None = None,
+        harmonics: int | None = None,
+        frange: tuple[float, float] | None = None,
+    ) -> None:
         """Take every parameter from ``params`` (the sliders show kp, kd, C_L, A0) and the numerics; one curve."""
         if force is not None and force not in FORCE_MODELS:
             raise ValueError(f"force model must be one of {', '.join(FORCE_MODELS)}, got {force!r}")

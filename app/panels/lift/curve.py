@@ -26,8 +26,12 @@ MAX_PINS = 6
 #: distinct colours of the pinned curves, none of them a DOF's colour or the unstable red
 PIN_COLORS = ("#17a2b8", "#8c564b", "#e377c2", "#7f7f00", "#5b6b7d", "#c9a227")
 #: the values "pin and vary" steps through by default for each slider
-FAMILY_VALUES = {"kp": (1000.0, 2000.0, 4000.0, 7000.0), "kd": (10.0, 40.0, 70.0),
-                 "C_L": (-1.6, -0.8, 0.0, 0.8, 1.6), "A0": (2500.0, 5000.0, 10000.0)}
+FAMILY_VALUES = {
+    "kp": (1000.0, 2000.0, 4000.0, 7000.0),
+    "kd": (10.0, 40.0, 70.0),
+    "C_L": (-1.6, -0.8, 0.0, 0.8, 1.6),
+    "A0": (2500.0, 5000.0, 10000.0),
+}
 
 
 @dataclass
@@ -83,23 +87,40 @@ class CurvePanel:
         self._family_listeners: list[Callable[[list[Pin]], None]] = []
         self._marker_source: Callable[[LiftResult], tuple[float, float, float] | None] | None = None
         with controls.display_folder:
-            self.pin = gui.add_button_group("reference curves", ("Pin curve", "Clear pins"), hint="keep the current curve as a labelled reference (labelled by what differs)")
-            self.vary = gui.add_dropdown("pin and vary", tuple(FAMILY_VALUES), initial_value="kp", hint="pin a family: the current curve with this slider stepped through the values below")
+            self.pin = gui.add_button_group(
+                "reference curves",
+                ("Pin curve", "Clear pins"),
+                hint="keep the current curve as a labelled reference (labelled by what differs)",
+            )
+            self.vary = gui.add_dropdown(
+                "pin and vary",
+                tuple(FAMILY_VALUES),
+                initial_value="kp",
+                hint="pin a family: the current curve with this slider stepped through the values below",
+            )
             self.vary_values = gui.add_text("values", ", ".join(f"{v:g}" for v in FAMILY_VALUES["kp"]))
             self.vary_button = gui.add_button("Pin family", hint="trace one curve per value and pin each, labelled")
         self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
         self._progress = DelayedProgress(self.progress, delay=0.4)
         self.status = gui.add_html(status_html("Tracing the first curve ..."))
         with plot_area:
-            self.amp_plot = PlotWidget(gui, "First-harmonic amplitude", "f [Hz] (log)", "amplitude [mm]", legend=self._legend(), log_x=True)
+            self.amp_plot = PlotWidget(
+                gui, "First-harmonic amplitude", "f [Hz] (log)", "amplitude [mm]", legend=self._legend(), log_x=True
+            )
             self.offset_plot = PlotWidget(gui, "Vibration-centre offset a0", "f [Hz] (log)", "a0 [mm]", log_x=True)
         self.worker = LatestWorker("lift-curve", self._done, self._failed, self._progress.progress, self._progress.busy)
         self.family_worker = LatestWorker("lift-family", self._family_done, self._failed)
         controls.on_change(self.request)
         controls.on_display(self.redraw)
         self.pin.on_click(lambda e: self.pin_curve(e.target.value))
-        self.vary.on_update(lambda _e: setattr(self.vary_values, "value", ", ".join(f"{v:g}" for v in FAMILY_VALUES[str(self.vary.value)])))
-        self.vary_button.on_click(lambda _e: self.request_family(str(self.vary.value), parse_values(str(self.vary_values.value))))
+        self.vary.on_update(
+            lambda _e: setattr(
+                self.vary_values, "value", ", ".join(f"{v:g}" for v in FAMILY_VALUES[str(self.vary.value)])
+            )
+        )
+        self.vary_button.on_click(
+            lambda _e: self.request_family(str(self.vary.value), parse_values(str(self.vary_values.value)))
+        )
 
     @property
     def result(self) -> LiftResult | None:
@@ -123,10 +144,26 @@ class CurvePanel:
             return
 
         def job(ticket):
-            curve = study.frequency_response(req.params, req.fmin, req.fmax, force=req.force, harmonics=req.harmonics, stability=True, callback=ticket.callback)
+            curve = study.frequency_response(
+                req.params,
+                req.fmin,
+                req.fmax,
+                force=req.force,
+                harmonics=req.harmonics,
+                stability=True,
+                callback=ticket.callback,
+            )
             linear = None
             if req.linear_overlay and not ticket.cancelled and req.force != "linear":
-                linear = study.frequency_response(req.params, req.fmin, req.fmax, force="linear", harmonics=1, stability=False, callback=ticket.callback)
+                linear = study.frequency_response(
+                    req.params,
+                    req.fmin,
+                    req.fmax,
+                    force="linear",
+                    harmonics=1,
+                    stability=False,
+                    callback=ticket.callback,
+                )
             return LiftResult(req, curve, linear)
 
         self.worker.submit(job)
@@ -168,16 +205,21 @@ class CurvePanel:
 
     def _add_pin(self, pin: Pin) -> None:
         """Append a pin with the first colour no other pin uses (caller holds the lock)."""
-        used = {p.color for p in self.state.pins[-(MAX_PINS - 1):]}
+        used = {p.color for p in self.state.pins[-(MAX_PINS - 1) :]}
         pin.color = next((c for c in PIN_COLORS if c not in used), PIN_COLORS[len(self.state.pins) % len(PIN_COLORS)])
         self.state.pins.append(pin)
         del self.state.pins[:-MAX_PINS]
 
-    def request_family(self, name: str, values: list[float], *, labels: list[str] | None = None, clear: bool = True) -> None:
+    def request_family(
+        self, name: str, values: list[float], *, labels: list[str] | None = None, clear: bool = True
+    ) -> None:
         """Trace the current request with ``name`` stepped through ``values`` and pin each curve (non-blocking)."""
         try:
             base = self.controls.request()
-            reqs = [dataclasses.replace(base, params=base.params.replace(**{name: float(v)}), linear_overlay=False) for v in values]
+            reqs = [
+                dataclasses.replace(base, params=base.params.replace(**{name: float(v)}), linear_overlay=False)
+                for v in values
+            ]
         except (ValueError, TypeError) as exc:
             self._failed(str(exc))
             return
@@ -189,7 +231,15 @@ class CurvePanel:
             for r, lab in zip(reqs, names, strict=True):
                 if ticket.cancelled:
                     break
-                c = study.frequency_response(r.params, r.fmin, r.fmax, force=r.force, harmonics=r.harmonics, stability=True, callback=ticket.callback)
+                c = study.frequency_response(
+                    r.params,
+                    r.fmin,
+                    r.fmax,
+                    force=r.force,
+                    harmonics=r.harmonics,
+                    stability=True,
+                    callback=ticket.callback,
+                )
                 out.append(Pin(r, c, lab))
             return clear, out
 
@@ -256,7 +306,11 @@ class CurvePanel:
             layers = _curve_layers(res, pins, quantity, self.controls.dofs())
             if marker is not None:
                 y = marker[1] if quantity == "amplitude1" else marker[2]
-                layers.append(plots.Layer([marker[0]], [y * plots.MM], color=plots.DARK, markers=True, marker_size=12.0, label="picked"))
+                layers.append(
+                    plots.Layer(
+                        [marker[0]], [y * plots.MM], color=plots.DARK, markers=True, marker_size=12.0, label="picked"
+                    )
+                )
             if log_y and quantity == "amplitude1":  # decades on a linear axis: gaps stay gaps
                 layers = plots.log10_layers(layers)
             widget.show(plots.compose(layers, x_label="f [Hz]", x_range=x_range, include_zero=(quantity == "a0")))
@@ -335,7 +389,8 @@ def summary(curve: study.Curve, seconds: float) -> tuple[str, str]:
     n = len(curve.values)
     folds = len(curve.folds)
     nst = int(np.sum([bool(s) for s in curve.stable if s is not None])) if n else 0
-    text = f"{n} points in {seconds * 1e3:.0f} ms, {folds} fold{'s' if folds != 1 else ''}, {nst} stable / {n - nst} unstable."
+    text = (f"{n} points in {seconds * 1e3:.0f} ms, {folds} fold{'s' if folds != 1 else ''}, "
+            f"{nst} stable / {n - nst} unstable.")
     details = f"<details><summary style='cursor:pointer'>details</summary>{esc(curve.message)}</details>"
     if not succeeded(curve):
         return f"<b>{esc(status_words(curve.status)).capitalize()}.</b> {text}{details}", "warn"

@@ -22,20 +22,31 @@ KINDS = ("CSV", "JSON", "Recording (.rrd)")
 class ExportPanel:
     """The export buttons; reads the curve and the selection, owns no computation."""
 
-    def __init__(self, gui, curve: CurvePanel, selection: SelectionPanel, *, send_file: Callable[[str, bytes], None] | None = None, exaggeration: Callable[[], float] | None = None) -> None:
+    def __init__(
+        self,
+        gui,
+        curve: CurvePanel,
+        selection: SelectionPanel,
+        *,
+        send_file: Callable[[str, bytes], None] | None = None,
+        exaggeration: Callable[[], float] | None = None,
+    ) -> None:
         self.curve = curve
         self.selection = selection
         self._send_file = send_file
         self._exaggeration = exaggeration or (lambda: 100.0)
         with gui.add_folder("Export", expand_by_default=False):
-            self.buttons = gui.add_button_group("export", KINDS, hint="download the plotted curves (units in the headers) or a rerun recording")
+            self.buttons = gui.add_button_group(
+                "export", KINDS, hint="download the plotted curves (units in the headers) or a rerun recording"
+            )
             self.info = gui.add_html("")
         self.buttons.on_click(lambda e: self.export_as(e.target.value))
 
     def export_as(self, kind: str) -> tuple[str, bytes] | None:
         """Build the download for ``kind`` ("CSV", "JSON", "Recording (.rrd)") and send it."""
-        return send_export(lambda: self._bytes(kind), self.info, self._send_file,
-                           "Nothing to export yet: wait for the first curve.")
+        return send_export(
+            lambda: self._bytes(kind), self.info, self._send_file, "Nothing to export yet: wait for the first curve."
+        )
 
     def _bytes(self, kind: str) -> tuple[str, bytes] | None:
         res = self.curve.result
@@ -50,7 +61,10 @@ class ExportPanel:
 
         if sol is None:
             return None
-        return ("lift.rrd", lift_recording(sol, res.request.params, curve=res.curve, sim=sim, exaggeration=self._exaggeration()))
+        return (
+            "lift.rrd",
+            lift_recording(sol, res.request.params, curve=res.curve, sim=sim, exaggeration=self._exaggeration()),
+        )
 
 
 def curve_csv(curve: study.Curve) -> str:

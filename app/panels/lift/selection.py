@@ -64,7 +64,15 @@ class SelectionPanel:
 
     session_log = NO_LOG  #: the browser session's rerun log (app.rerun_session); logs each finished run
 
-    def __init__(self, gui, plot_area, controls: LiftControls, curve: CurvePanel, *, on_track: Callable[[Track | None], None] | None = None) -> None:
+    def __init__(
+        self,
+        gui,
+        plot_area,
+        controls: LiftControls,
+        curve: CurvePanel,
+        *,
+        on_track: Callable[[Track | None], None] | None = None,
+    ) -> None:
         self._lock = threading.Lock()
         self.state = SelectionState()
         self.controls = controls
@@ -72,9 +80,14 @@ class SelectionPanel:
         self._on_track = on_track
         self.warnings = gui.add_html("", visible=False)
         with gui.add_folder("Selected periodic solution"):
-            self.f_pick = gui.add_slider("f [Hz]", min=0.2, max=30.0, step=0.01, initial_value=1.0, hint="pick a frequency on the curve")
+            self.f_pick = gui.add_slider(
+                "f [Hz]", min=0.2, max=30.0, step=0.01, initial_value=1.0, hint="pick a frequency on the curve"
+            )
             self.pick_info = gui.add_html("")
-            self.check_button = gui.add_button("Check by time integration", hint="integrate the equations of motion from this state and overlay the result")
+            self.check_button = gui.add_button(
+                "Check by time integration",
+                hint="integrate the equations of motion from this state and overlay the result",
+            )
             self.check_info = gui.add_html("")
         with plot_area:
             self.trace_plot = PlotWidget(gui, "One period", "t [s]", "displacement [mm]", aspect=2.0)
@@ -159,7 +172,9 @@ class SelectionPanel:
         self.check_info.content = status_html(f"Integrating from the periodic state at f = {sol.f:.3f} Hz ...")
 
         def job(_ticket):
-            sim = study.time_simulation(req.params, float(sol.f), periods=CHECK_PERIODS, force=req.force, initial=sol, harmonics=req.harmonics)
+            sim = study.time_simulation(
+                req.params, float(sol.f), periods=CHECK_PERIODS, force=req.force, initial=sol, harmonics=req.harmonics
+            )
             return sol, sim, study.compare_with_time_integration(sol, sim)
 
         self.worker.submit(job)
@@ -173,8 +188,10 @@ class SelectionPanel:
         self.redraw()
         self.session_log.log("lift-check", sol, sim)
         simulated = float(sim.t[-1] - sim.t[0]) if len(sim.t) else 0.0
-        text = (f"Integration over {CHECK_PERIODS} periods ({simulated:.3g} s simulated, computed in {seconds:.2f} s): "
-                f"{esc(agreement.message)}.")
+        text = (
+            f"Integration over {CHECK_PERIODS} periods ({simulated:.3g} s simulated, computed in {seconds:.2f} s): "
+            f"{esc(agreement.message)}."
+        )
         self.check_info.content = status_html(text, "ok" if is_good(agreement.status) else "warn")
 
     def _check_failed(self, message: str) -> None:
@@ -189,20 +206,37 @@ class SelectionPanel:
             return
         self._draw_trace(sol, sim)
         k, amp = plots.spectrum(sol, S)
-        self.spectrum_plot.show(plots.compose(plots.stem_layers(k, amp * plots.MM), x_label="k", x_range=(-0.5, k[-1] + 0.5), include_zero=True))
+        self.spectrum_plot.show(
+            plots.compose(
+                plots.stem_layers(k, amp * plots.MM), x_label="k", x_range=(-0.5, k[-1] + 0.5), include_zero=True
+            )
+        )
         with self._lock:
             exact, others, missing = self.state.exact, self.state.others, self.state.missing
         info = solution_html(sol, exact=exact, others=others)
         if missing is not None:
-            info = status_html(f"No periodic orbit at exactly f = {missing:.4g} Hz (the curve has no point there): "
-                               "the nearest curve point is shown.", "warn") + info
+            info = (
+                status_html(
+                    f"No periodic orbit at exactly f = {missing:.4g} Hz (the curve has no point there): "
+                    "the nearest curve point is shown.",
+                    "warn",
+                )
+                + info
+            )
         assign(self.pick_info, content=info)
         v = sol.validity
         if v is not None and not v.ok:
             items = "".join(f"<li>{esc(w)}</li>" for w in v.warnings)
-            assign(self.warnings, content=status_html(
-                "<b>Outside the model's range</b> at this frequency (see \"How to read this\")."
-                f"<details><summary style='cursor:pointer'>details</summary><ul style='margin:2px 0 0 16px;padding:0'>{items}</ul></details>", "warn"), visible=True)
+            assign(
+                self.warnings,
+                content=status_html(
+                    '<b>Outside the model\'s range</b> at this frequency (see "How to read this").'
+                    "<details><summary style='cursor:pointer'>details</summary>"
+                    f"<ul style='margin:2px 0 0 16px;padding:0'>{items}</ul></details>",
+                    "warn",
+                ),
+                visible=True,
+            )
         else:
             assign(self.warnings, visible=False)
 
@@ -219,9 +253,16 @@ class SelectionPanel:
         if sim is not None:
             tt, qq = study.last_period(sim, sol)
             if tt.size:
-                layers.append(plots.Layer(tt, qq[S] * plots.MM, color=plots.DARK, dash=(3.0, 3.0), width=1.5, label="time integration s"))
+                layers.append(
+                    plots.Layer(
+                        tt, qq[S] * plots.MM, color=plots.DARK, dash=(3.0, 3.0), width=1.5, label="time integration s"
+                    )
+                )
                 legend.append((plots.DARK, "time integration", True))
-        self.trace_plot.show(plots.compose(layers, x_label="t [s]", x_range=(0.0, float(t[-1]))), title=f"One period at f = {sol.f:.3f} Hz")
+        self.trace_plot.show(
+            plots.compose(layers, x_label="t [s]", x_range=(0.0, float(t[-1]))),
+            title=f"One period at f = {sol.f:.3f} Hz",
+        )
         self.trace_plot.set_legend(legend)
 
     def show_time(self, t: float | None) -> None:
@@ -234,7 +275,15 @@ class SelectionPanel:
         if sol is None:
             return None
         t, q = plots.period_trace(sol, n=121)
-        return Track(t=t, z_c=q[ZC], z_f=q[ZF], z_e=q[S], z_g=np.zeros_like(t), periodic=True, title=f"Study A, f = {sol.f:.3f} Hz")
+        return Track(
+            t=t,
+            z_c=q[ZC],
+            z_f=q[ZF],
+            z_e=q[S],
+            z_g=np.zeros_like(t),
+            periodic=True,
+            title=f"Study A, f = {sol.f:.3f} Hz",
+        )
 
     def close(self) -> None:
         self.worker.close()
@@ -263,5 +312,11 @@ def solution_html(sol: study.PeriodicSolution, *, exact: bool = False, others: t
         ("HB residual", fmt(sol.residual, 3)),
     ]
     for k, o in enumerate(others, start=2):
-        rows.append((f"orbit {k} at this f", f"{fmt(o.amplitude[S][0] * plots.MM, 4, 'mm')}, {STABLE_WORDS[o.stable if o.stable is None else bool(o.stable)]}"))
+        rows.append(
+            (
+                f"orbit {k} at this f",
+                f"{fmt(o.amplitude[S][0] * plots.MM, 4, 'mm')}, "
+                f"{STABLE_WORDS[o.stable if o.stable is None else bool(o.stable)]}",
+            )
+        )
     return table_html(rows)

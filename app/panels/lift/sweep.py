@@ -35,7 +35,9 @@ class SweepPanel:
         with plot_area, gui.add_folder("Parameter curves (Figs. 11-14)", expand_by_default=True):
             hint = "choose a parameter under <i>Parameter curves at fixed f</i> and press <b>Trace parameter curve</b>."
             self.offset_plot = PlotWidget(gui, "Offset a0 against the parameter", "C_L", "a0 [mm]", placeholder=hint)
-            self.amp_plot = PlotWidget(gui, "Amplitude against the parameter", "C_L", "amplitude [mm]", placeholder=hint)
+            self.amp_plot = PlotWidget(
+                gui, "Amplitude against the parameter", "C_L", "amplitude [mm]", placeholder=hint
+            )
         self.worker = LatestWorker("lift-sweep", self._done, self._failed, self._progress)
         self.button.on_click(lambda _e: self.request())
         self.name.on_update(lambda _e: self._name_changed())
@@ -53,7 +55,17 @@ class SweepPanel:
         self.info.content = status_html(f"Tracing offset and amplitude against {esc(name)} at f = {f:g} Hz ...")
 
         def job(ticket):
-            return study.parameter_sweep(req.params, name, start, stop, f=f, force=req.force, harmonics=req.harmonics, stability=True, callback=ticket.callback)
+            return study.parameter_sweep(
+                req.params,
+                name,
+                start,
+                stop,
+                f=f,
+                force=req.force,
+                harmonics=req.harmonics,
+                stability=True,
+                callback=ticket.callback,
+            )
 
         self.worker.submit(job)
 
@@ -71,7 +83,13 @@ class SweepPanel:
         for widget, layers in ((self.offset_plot, off), (self.amp_plot, amp)):
             widget.set_x_label(xl)
             widget.show(plots.compose(layers, x_label=xl, include_zero=True))
-        self.offset_plot.set_legend([(DOF_COLORS[S], DOF_NAMES[S], False), (DOF_COLORS[ZF], DOF_NAMES[ZF], False), (plots.RED, "unstable", True)])
+        self.offset_plot.set_legend(
+            [
+                (DOF_COLORS[S], DOF_NAMES[S], False),
+                (DOF_COLORS[ZF], DOF_NAMES[ZF], False),
+                (plots.RED, "unstable", True),
+            ]
+        )
         msg = f"{len(curve.values)} points in {seconds:.2f} s."
         ok = succeeded(curve)
         if not ok:
