@@ -80,3 +80,23 @@ def test_a_magnet_falling_away_is_diverged_and_a_stable_gain_hides_the_button(pa
     assert panel.sim_worker.wait_idle(60)
     assert panel.shown is panel.result and is_good(panel.result.status)
     assert not panel.run_anyway.visible and not panel.warning.visible
+
+
+def test_an_unstable_run_on_request_is_logged_as_a_run_with_its_status(tmp_path):
+    from app.panels.guideway_run import GuidewayRequest, run_request
+    from app.rerun_session import SessionLog
+    from maglev.recording import read_recording
+
+    K = np.round(PRESETS["K"], 1)
+    K[3] = 5.0
+    res = run_request(GuidewayRequest(GuidewayParams(), K, 0.015, 3.0, "ideal", "liftoff", allow_unstable=True))
+    assert res.status is Status.GAP_CLOSED and res.sim is not None
+    log = SessionLog(None, 4, folder=str(tmp_path))
+    try:
+        log.log("guideway-run", res)
+        ents = read_recording(log.export())
+        gap = np.asarray(ents["/runs/0/series/gap/gap"].scalars(), float)
+        assert gap.min() == pytest.approx(float(res.sim.gap.min()), rel=1e-6)  # the logged run closes the gap [m]
+        assert "/runs/0/info/parameters" in ents
+    finally:
+        log.close()
