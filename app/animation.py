@@ -1,8 +1,8 @@
 """Animation of the 3D scene: one background thread per client at 25 frames per second.
 
 Each study hands the animator a :class:`Track` (sampled displacements over
-time); the animator shows the track of the study whose panel is open. Speed 1
-is real time in both studies: a Study A track (one period of a periodic
+time); the animator shows the track of the study whose panel is open.
+"speed 1 = real time" in every study: a Study A track (one period of a periodic
 solution) loops seamlessly, a Study B track (the simulated run) loops
 after holding its last frame a second (an unstable run ends with
 the magnet at the rail). Exaggeration is per body by default (automatic factors from
@@ -32,6 +32,7 @@ FPS = 25.0  # frames sent per second: above the 20 fps target, below what softwa
 CURSOR_HZ = 10.0  # time slider, gap gauge and time-cursor callbacks
 HOLD_END = 1.0  # s of wall time a run's last frame is held before it loops
 GAUGE_PX_PER_MM, GAUGE_MAX_MM = 3.0, 20.0  # the gap gauge's scale and range
+CONTACT_GAP = 1e-6  # [m] a gap at or below this (rounding of a drawn contact frame) reads as contact
 EX_MIN, EX_MAX = geo.EXAGGERATION_MIN, geo.EXAGGERATION_MAX
 PER_BODY, ONE_FACTOR = "per body (auto)", "one factor"
 CAMERA_BUTTONS = ("side", "section", "follow")
@@ -97,7 +98,7 @@ def gauge_html(gap: float, gap0: float) -> str:
     px_mm = GAUGE_PX_PER_MM
     g = float(np.clip(gap * 1e3, 0.0, GAUGE_MAX_MM)) * px_mm
     nom = gap0 * 1e3 * px_mm
-    state = "CONTACT" if gap <= 0 else "near contact" if ratio < 0.25 else ""
+    state = "CONTACT" if gap <= CONTACT_GAP else "near contact" if ratio < 0.25 else ""
     return (
         '<div style="font-size:0.8em; padding: 0 0.75em">'
         f'<svg width="240" height="{int(22 + GAUGE_MAX_MM * px_mm + 14)}" role="img" aria-label="air gap gauge">'
@@ -144,7 +145,12 @@ class Animator:
             self.info = gui.add_markdown("*No motion yet.*")
             self.play = gui.add_button("Pause" if autoplay else "Play", hint="play or pause the animation")
             self.speed = gui.add_slider(
-                "speed", min=0.02, max=2.0, step=0.02, initial_value=1.0, hint="playback speed: 1 is real time"
+                "speed",
+                min=0.02,
+                max=2.0,
+                step=0.02,
+                initial_value=1.0,
+                hint="playback speed: speed 1 = real time (one simulated second per second)",
             )
             self.time = gui.add_slider(
                 "time [s]",
@@ -170,7 +176,7 @@ class Animator:
                 max=EX_MAX,
                 step=1.0,
                 initial_value=1.0,
-                hint="beam bending drawn this many times larger",
+                hint="beam bending drawn this many times larger (Studies B and C; Study A's guideway is rigid)",
             )
             self.ex_frame = gui.add_slider(
                 "frame x",
@@ -396,9 +402,9 @@ class Animator:
         if tr is None:
             text = "*No motion yet.*"
         elif tr.periodic:
-            text = f"{tr.title}: one period (T = {tr.duration:.3g} s) looped; speed 1 is real time."
+            text = f"{tr.title}: one period (T = {tr.duration:.3g} s) looped; speed 1 = real time."
         else:
-            text = f"{tr.title}: {tr.duration:.2f} s run; speed 1 is real time."
+            text = f"{tr.title}: {tr.duration:.2f} s run; speed 1 = real time."
         if self.info.content != text:
             self.info.content = text
 

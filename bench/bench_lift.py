@@ -41,9 +41,10 @@ import statistics
 import sys
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -149,7 +150,7 @@ def bench_lift_hb(params, fmin: float, fmax: float, harmonics: int, repeats: int
     report.check("stability computed on every point", bool(stab.all()), f"{int(stab.sum())}/{n} points")
     report.rows.append(
         Row(
-            "maglev HB lift curve (H=%d, stability)" % harmonics,
+            f"maglev HB lift curve (H={harmonics}, stability)",
             n,
             med,
             med / n,
@@ -163,7 +164,7 @@ def bench_lift_hb(params, fmin: float, fmax: float, harmonics: int, repeats: int
     )
     report.rows.append(
         Row(
-            "maglev HB lift curve (H=%d, no stability)" % harmonics,
+            f"maglev HB lift curve (H={harmonics}, no stability)",
             len(c2.points),
             hb_no_stab,
             hb_no_stab / len(c2.points),
@@ -186,20 +187,33 @@ def bench_trust(params, fmin: float, fmax: float, repeats: int, report: Report, 
     for name, t, c in (("taylor3 curve + check in H", t_t3, c_t3), ("bounded curve + check in H", t_bd, c_bd)):
         n = len(c.points)
         hc = c.h_convergence
-        note = (f"median of {len(times)}; {c.status.value}; H check: {hc.harmonics} harmonics, "
-                f"max difference {hc.max_difference:.3g}")
+        note = (
+            f"median of {len(times)}; {c.status.value}; H check: {hc.harmonics} harmonics, "
+            f"max difference {hc.max_difference:.3g}"
+        )
         report.rows.append(Row(f"maglev HB lift {name}", n, t, t / n, note, t / hb_total))
         report.check(f"{name}: ran and checked", hc is not None and bool(hc.points), c.message[:160])
     v = c_bd.values
-    report.check("bounded curve inside [fmin, fmax] and complete", bool(c_bd.complete and v.min() >= fmin * (1 - 1e-9)
-                                                                         and v.max() <= fmax * (1 + 1e-9)),
-                 f"{len(v)} points, {c_bd.status.value}")
+    report.check(
+        "bounded curve inside [fmin, fmax] and complete",
+        bool(c_bd.complete and v.min() >= fmin * (1 - 1e-9) and v.max() <= fmax * (1 + 1e-9)),
+        f"{len(v)} points, {c_bd.status.value}",
+    )
     if not quick:
-        report.targets.append((f"taylor3 curve with the check in H <= {TARGET_TAYLOR3_H_SECONDS * 1e3:g} ms",
-                               t_t3 <= TARGET_TAYLOR3_H_SECONDS, f"{t_t3 * 1e3:.1f} ms"))
-        report.targets.append((f"bounded curve 0.2-30 Hz with stability and the check in H <= "
-                               f"{TARGET_BOUNDED_SECONDS:g} s", t_bd <= TARGET_BOUNDED_SECONDS,
-                               f"{t_bd * 1e3:.0f} ms for {len(c_bd.points)} points"))
+        report.targets.append(
+            (
+                f"taylor3 curve with the check in H <= {TARGET_TAYLOR3_H_SECONDS * 1e3:g} ms",
+                t_t3 <= TARGET_TAYLOR3_H_SECONDS,
+                f"{t_t3 * 1e3:.1f} ms",
+            )
+        )
+        report.targets.append(
+            (
+                f"bounded curve 0.2-30 Hz with stability and the check in H <= {TARGET_BOUNDED_SECONDS:g} s",
+                t_bd <= TARGET_BOUNDED_SECONDS,
+                f"{t_bd * 1e3:.0f} ms for {len(c_bd.points)} points",
+            )
+        )
 
 
 # ---------------------------------------------------------------------------
@@ -292,8 +306,11 @@ def bench_brute_force(params, curve, n_freq: int, hb_per_point: float, report: R
         i = int(unstable[len(unstable) // 2])
         f = float(values[i])
         sim = time_simulation(params, f, periods=settle_periods(params, f), harmonics=curve.points[i].harmonics)
-        settled = sim.success and sim.steady is not None and bool(
-            compare_with_time_integration(curve.points[i], sim).first_harmonic_difference[2] < 0.01)
+        settled = (
+            sim.success
+            and sim.steady is not None
+            and bool(compare_with_time_integration(curve.points[i], sim).first_harmonic_difference[2] < 0.01)
+        )
         report.check(
             f"brute force does not settle on the unstable HB orbit at {f:.4g} Hz",
             not settled,
@@ -325,7 +342,7 @@ class DuffingCase:
     harmonics: int = 5
 
     @classmethod
-    def from_defaults(cls, harmonics: int = 5) -> "DuffingCase":
+    def from_defaults(cls, harmonics: int = 5) -> DuffingCase:
         from maglev.models.duffing import DuffingParams
 
         d = DuffingParams()
@@ -450,7 +467,7 @@ def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: 
     med_ns, t_ns, mg = timed(lambda: run_maglev_duffing(case, stability=False), repeats)
     report.rows.append(
         Row(
-            "maglev Duffing curve (H=%d, no stability)" % case.harmonics,
+            f"maglev Duffing curve (H={case.harmonics}, no stability)",
             mg.points,
             med_ns,
             med_ns / mg.points,
@@ -461,7 +478,7 @@ def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: 
         med_s, t_s, mg_s = timed(lambda: run_maglev_duffing(case, stability=True), min(repeats, 3))
         report.rows.append(
             Row(
-                "maglev Duffing curve (H=%d, stability)" % case.harmonics,
+                f"maglev Duffing curve (H={case.harmonics}, stability)",
                 mg_s.points,
                 med_s,
                 med_s / mg_s.points,
@@ -514,14 +531,14 @@ def bench_duffing(case: DuffingCase, repeats: int, report: Report, skip_pyharm: 
     )
     f_ph = sorted(ph.folds)
     f_mg = sorted(mg.folds)
-    ok_folds = len(f_ph) == len(f_mg) and all(abs(a - b) / b < 0.01 for a, b in zip(f_ph, f_mg))
+    ok_folds = len(f_ph) == len(f_mg) and all(abs(a - b) / b < 0.01 for a, b in zip(f_ph, f_mg, strict=True))
     report.check(
         "pyHarm and maglev Duffing folds agree (1%)",
         ok_folds,
         "pyHarm " + ", ".join(f"{w:.4f}" for w in f_ph) + " rad/s; maglev " + ", ".join(f"{w:.4f}" for w in f_mg),
     )
     row = Row(
-        "pyHarm Duffing curve (H=%d, no stability)" % case.harmonics,
+        f"pyHarm Duffing curve (H={case.harmonics}, no stability)",
         ph.points,
         med,
         med / ph.points,
@@ -590,7 +607,9 @@ def report_json(report: Report) -> dict:
     }
 
 
-def run(quick: bool = False, repeats: int | None = None, no_pyharm: bool = False, brute_freqs: int | None = None) -> Report:
+def run(
+    quick: bool = False, repeats: int | None = None, no_pyharm: bool = False, brute_freqs: int | None = None
+) -> Report:
     from maglev.models.lift import LiftParams
 
     report = Report(machine_info())
