@@ -32,6 +32,7 @@ from ...models.coupled import (
 from ...models.magnet_force import check_force_model
 from ...parameters import positive_number
 from ...status import Status
+from ..sweep_problem import ScaledSweep
 from ..two_sided import Run, TurnBack, point_collector, two_sided
 from .results import Curve, PeriodicSolution, Validity
 
@@ -332,22 +333,15 @@ def frequency_response(params: CoupledParams, fmin: float = 0.2, fmax: float = 3
     return curve
 
 
-class _SweepProblem:
+class _SweepProblem(ScaledSweep):
     """HB residual at fixed omega as a function of one parameter (scaled by ``SWEEP_SCALES``)."""
 
     def __init__(self, params: CoupledParams, name: str, force: str, H: int, omega: float):
-        self.base, self.name, self.force, self.H, self.omega = params, name, force, H, omega
-        self.scale = SWEEP_SCALES[name]
-        self.ref = CoupledHB(params, force, H)
-        self._cache: dict[float, CoupledHB] = {}
+        self.force, self.H = force, H
+        super().__init__(params, name, SWEEP_SCALES[name], omega, CoupledHB(params, force, H))
 
-    def hb(self, lam: float) -> CoupledHB:
-        hb = self._cache.get(lam)
-        if hb is None:
-            if len(self._cache) > 8:
-                self._cache.clear()
-            hb = self._cache[lam] = CoupledHB(self.base.replace(**{self.name: lam * self.scale}), self.force, self.H)
-        return hb
+    def build(self, params: CoupledParams) -> CoupledHB:
+        return CoupledHB(params, self.force, self.H)
 
     def rescale(self, values) -> None:
         """Unknowns scaled by the linear response's size at the sweep's ends (as in Study A)."""
@@ -357,19 +351,6 @@ class _SweepProblem:
             lin = np.abs(self.hb(v / self.scale).res.linear_solution(self.omega)).reshape(ref.res.n, ref.res.m)
             scale = np.maximum(scale, lin.max(axis=1))
         ref.dof_scale, ref.xs = scale, np.repeat(scale, ref.res.m)
-
-    def fun(self, y: np.ndarray, lam: float):
-        ref = self.ref
-        a = y * ref.xs
-        try:
-            R, J, _ = self.hb(lam).res.evaluate(a, self.omega)
-            dl = 1e-6 * max(1.0, abs(lam))
-            R2 = self.hb(lam + dl).res.evaluate(a, self.omega, jacobian=False)
-        except MaglevError:
-            n = y.size
-            return np.full(n, np.nan), np.full((n, n), np.nan), np.full(n, np.nan)
-        inv = 1.0 / ref.F_ref
-        return R * inv, J * (ref.xs * inv), (R2 - R) / dl * inv
 
 
 def _sweep_ends(params: CoupledParams, name: str, start, stop) -> tuple[float, float]:

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -12,26 +12,7 @@ from ...hb.basis import evaluate_series, evaluate_series_derivative
 from ...models.coupled import CoupledParams, current_rows, force_model, gap_row
 from ...results import Column, Table
 from ...status import Status
-
-
-@dataclass
-class Validity:
-    """Whether a periodic solution lies where the model means something."""
-
-    peak_gap_ratio: float  # peak |s| / delta0
-    peak_current_ratio: float  # peak |i| / I0
-    current_reverses: bool  # I0 + i < 0 somewhere on the orbit
-    taylor_error: float | None  # max |dF_taylor - dF_exact| / max |dF_exact| (taylor3 only)
-    warnings: list = field(default_factory=list)
-
-    @property
-    def ok(self) -> bool:
-        return not self.warnings
-
-    def to_dict(self) -> dict:
-        return {"peak_gap_ratio": self.peak_gap_ratio, "peak_current_ratio": self.peak_current_ratio,
-                "current_reverses": self.current_reverses, "taylor_error": self.taylor_error,
-                "warnings": list(self.warnings), "ok": self.ok}
+from ..lift.results import Validity  # the one validity type, shared with Study A
 
 
 @dataclass

@@ -17,13 +17,13 @@ import math
 
 import numpy as np
 
-from ...errors import MaglevError
 from ...hb.basis import nonsmooth_samples
 from ...hb.residual import HBResidual
 from ...hb.stability import floquet_stability
 from ...models.lift import LiftParams, lift_system
 from ...models.magnet_force import MagnetForce, check_force_model
 from ...parameters import harmonics_count
+from ..sweep_problem import ScaledSweep
 from .results import PeriodicSolution, Validity
 
 OMEGA_REF = 2.0 * math.pi  # rad/s: frequency scale of the continuation (1 Hz)
@@ -168,7 +168,7 @@ class LiftHB:
         )
 
 
-class SweepProblem:
+class SweepProblem(ScaledSweep):
     """Residual of the lift HB at fixed omega as a function of one parameter (scaled by ``scale``).
 
     The unknowns are scaled by the response's size over the sweep, not by the
@@ -181,8 +181,8 @@ class SweepProblem:
 
     def __init__(self, params: LiftParams, name: str, force: str, H: int, omega: float, scale: float,
                  values: tuple[float, ...] = ()):
-        self.base, self.name, self.force, self.H, self.omega, self.scale = params, name, force, H, omega, scale
-        self._cache: dict[float, LiftHB] = {}
+        self.force, self.H = force, H
+        super().__init__(params, name, scale, omega, None)
         static = LiftHB(params, force, H)
         dof_scale = static.dof_scale.copy()
         for v in values:
@@ -190,26 +190,5 @@ class SweepProblem:
             dof_scale = np.maximum(dof_scale, lin.max(axis=1))
         self.ref = LiftHB(params, force, H, dof_scale=dof_scale)
 
-    def hb(self, lam: float) -> LiftHB:
-        hb = self._cache.get(lam)
-        if hb is None:
-            if len(self._cache) > 8:
-                self._cache.clear()
-            p = self.base.replace(**{self.name: lam * self.scale})
-            hb = LiftHB(p, self.force, self.H)
-            self._cache[lam] = hb
-        return hb
-
-    def fun(self, y: np.ndarray, lam: float):
-        ref = self.ref
-        a = y * ref.xs
-        try:
-            hb = self.hb(lam)
-            R, J, _ = hb.res.evaluate(a, self.omega)
-            dl = 1e-6 * max(1.0, abs(lam))
-            R2 = self.hb(lam + dl).res.evaluate(a, self.omega, jacobian=False)
-        except MaglevError:
-            n = y.size
-            return np.full(n, np.nan), np.full((n, n), np.nan), np.full(n, np.nan)
-        inv = 1.0 / ref.F_ref
-        return R * inv, J * (ref.xs * inv), (R2 - R) / dl * inv
+    def build(self, params: LiftParams) -> LiftHB:
+        return LiftHB(params, self.force, self.H)
