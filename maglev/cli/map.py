@@ -1,6 +1,6 @@
 """``maglev map ...``: a study over a grid of parameters (design maps).
 
-``maglev map lift|guideway --grid NAME=SPEC ... [--set NAME=VALUE ...] [--metrics a,b]
+``maglev map lift|guideway|coupled|coupled-travel --grid NAME=SPEC ... [--set NAME=VALUE ...] [--metrics a,b]
 --out STORE [--scheduler tcp://HOST:PORT] [--workers N] [--resume/--no-resume] [--yes] [--json -]``
 computes every cell on a local Dask cluster (one worker per core) or on the
 cluster at ``--scheduler`` (or ``$MAGLEV_DASK_SCHEDULER``), writing each cell

@@ -7,7 +7,7 @@ scalar metrics it keeps per cell (name, unit, meaning) and the function that
 computes one cell from the public study API.
 
 Each study has ONE small function turning its result into a cell status
-(:func:`lift_status`, :func:`guideway_status`); failures raised as typed
+(:func:`lift_status`, :func:`guideway_status`; Study C's travel runs keep theirs); failures raised as typed
 errors become a status too (:func:`status_of_error`), so a failed cell is a
 visible, explained hole in the map, never a silent NaN.
 
@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import GapClosedError, MaglevError, NotConvergedError, ParameterError, UnstableEquilibriumError
+from ..models.coupled import CoupledParams
 from ..models.guideway import GuidewayParams
 from ..models.lift import DOFS, LiftParams
 from ..parameters import ParameterSet, positive_number
@@ -129,25 +130,13 @@ def check_lift_settings(s: dict) -> dict:
 
 
 def lift_status(curve) -> Status:
-    """Cell status of a lift curve: its own ``status`` when it carries one, else derived from
-    ``complete``, ``points``, ``gap`` and ``branch``.
-
-    A complete curve with a point outside the model's range of validity is
-    ``invalid`` (its metrics are kept; ``valid_fraction`` says how much).
-    """
-    own = getattr(curve, "status", None)
-    if own is not None:
-        own = Status(own)
-        if own is Status.COMPLETE and not all(p.validity.ok for p in curve.points):
-            return Status.INVALID
-        return own
-    if curve.complete:
-        return Status.COMPLETE if all(p.validity.ok for p in curve.points) else Status.INVALID
-    if not curve.points:
-        return Status.START_FAILED
-    if curve.gap is not None:
-        return Status.GAP if np.any(curve.branch == 1) else Status.LEFT_GAP
-    return Status.FAILED
+    """Cell status of a lift (or coupled) curve: its own ``status``; a complete curve with a point
+    outside the model's range of validity is ``invalid`` (its metrics are kept; ``valid_fraction``
+    says how much)."""
+    own = Status(curve.status)
+    if own is Status.COMPLETE and not all(p.validity.ok for p in curve.points):
+        return Status.INVALID
+    return own
 
 
 def _h_check(params: LiftParams, sol, s: dict) -> float:
@@ -223,19 +212,9 @@ def check_guideway_settings(s: dict) -> dict:
     return out
 
 
-_EVENT_STATUS = {"gap_closed": Status.GAP_CLOSED, "levitation_lost": Status.DIVERGED}
-
-
 def guideway_status(sim) -> Status:
-    """Cell status of a guideway run: its own ``status`` when it carries one, else derived from
-    ``success`` and ``events[].kind``."""
-    own = getattr(sim, "status", None)
-    if own is not None:
-        return Status(own)
-    if sim.success:
-        return Status.COMPLETE
-    kinds = [e["kind"] for e in sim.events]
-    return _EVENT_STATUS.get(kinds[0], Status.FAILED) if kinds else Status.FAILED
+    """Cell status of a guideway run: its own ``status``."""
+    return Status(sim.status)
 
 
 def guideway_cell(params: GuidewayParams, extra: dict, s: dict,
@@ -260,6 +239,92 @@ def guideway_cell(params: GuidewayParams, extra: dict, s: dict,
     return out, guideway_status(sim)
 
 
+# --------------------------------------------------------------------------- Study C
+
+_C_DOF_NAMES = {"z_c": "car body (z_c)", "z_f": "magnet frame (z_f)", "z_e": "magnet (z_e)",
+                "z_g": "beam at the levitation point (z_g)"}
+COUPLED_METRICS = (
+    *(Metric(f"amp1_{d}", "m", f"peak first-harmonic amplitude of the {_C_DOF_NAMES[d]} over the curve")
+      for d in _C_DOF_NAMES),
+    *(Metric(f"f_peak_{d}", "Hz", f"lift frequency of the peak first-harmonic amplitude of the {_C_DOF_NAMES[d]}")
+      for d in _C_DOF_NAMES),
+    *(Metric(f"offset_{d}", "m", f"offset a0 of the {_C_DOF_NAMES[d]} of largest magnitude over the curve (signed)")
+      for d in _C_DOF_NAMES),
+    Metric("amp1_gap", "m", "peak first-harmonic amplitude of the air gap s = z_e - z_g over the curve"),
+    Metric("beam_max", "m", "largest |z_g| bound |a0| + sum of harmonic amplitudes of the beam over the curve "
+           "(NaN on a rigid guideway)"),
+    Metric("folds", "-", "number of folds (turning points) on the curve"),
+    Metric("valid_fraction", "-", "fraction of the curve's points inside the model's range of validity"),
+    Metric("unstable_fraction", "-",
+           "fraction of the curve's points with a Floquet multiplier outside the unit circle"),
+    Metric("h_check", "-", "relative change of the amplitudes with two more harmonics at the peak gap amplitude"),
+    Metric("points", "-", "number of points on the curve"),
+)
+
+
+def coupled_cell(params, extra: dict, s: dict, metrics: tuple[str, ...]) -> tuple[dict[str, float], Status]:
+    """One Study C frequency-response curve ``fmin..fmax``: the Study A metrics plus gap and beam maxima.
+
+    The check with two more harmonics is part of the curve's status when ``h_check`` is kept.
+    """
+    from ..studies.coupled import frequency_response
+
+    stability = "unstable_fraction" in metrics
+    curve = frequency_response(params, s["fmin"], s["fmax"], force=s["force"], harmonics=s["harmonics"],
+                               stability=stability, h_check="h_check" in metrics)
+    status = lift_status(curve)
+    out: dict[str, float] = {"points": float(len(curve.points)), "folds": float(len(curve.folds))}
+    if not curve.points:
+        return out, status
+    amp, f = curve.amplitude1, curve.values
+    a0 = np.array([p.a0 for p in curve.points])
+    for j, d in enumerate(curve.dofs):
+        k = int(np.argmax(amp[:, j]))
+        out[f"amp1_{d}"] = float(amp[k, j])
+        out[f"f_peak_{d}"] = float(f[k])
+        out[f"offset_{d}"] = float(a0[int(np.argmax(np.abs(a0[:, j]))), j])
+    out["amp1_gap"] = float(np.max(curve.gap_amplitude1))
+    if "z_g" in curve.dofs:
+        j = curve.dofs.index("z_g")
+        out["beam_max"] = float(max(abs(p.a0[j]) + float(np.sum(p.amplitude[j])) for p in curve.points))
+    out["valid_fraction"] = float(np.mean([p.validity.ok for p in curve.points]))
+    if stability:
+        out["unstable_fraction"] = float(np.mean([p.stable is False for p in curve.points]))
+    if curve.h_change is not None:
+        out["h_check"] = float(curve.h_change)
+    return out, status
+
+
+SPEED_AXIS = {"v_kmh": ("km/h", "vehicle speed of the travel run (replaces the parameter v)")}
+
+TRAVEL_METRICS = (
+    Metric("max_gap", "m", "largest air-gap deviation |s| during the passage"),
+    Metric("max_deflection", "m", "largest beam deflection |w| under the vehicle"),
+    Metric("max_midspan", "m", "largest midspan deflection over every span, loaded or vibrating freely"),
+    Metric("static_sag", "m", "midspan sag of one span under F0 at rest (the reference for the deflection)"),
+)
+
+
+def check_travel_settings(s: dict) -> dict:
+    from ..models.magnet_force import FORCE_MODELS
+
+    out = dict(s)
+    out["force"] = _check_choice(s["force"], "force", FORCE_MODELS)
+    out["dt"] = positive_number(s["dt"], "dt", "s")
+    return out
+
+
+def travel_cell(params, extra: dict, s: dict, metrics: tuple[str, ...]) -> tuple[dict[str, float], Status]:
+    """One passage of the vehicle over the multi-span guideway (speed: axis ``v_kmh``, else the parameter ``v``)."""
+    from ..studies.coupled import travel
+
+    v_kmh = float(extra.get("v_kmh", params.v * 3.6))
+    run = travel(params, v_kmh, force=s["force"], dt=s["dt"])
+    out = {"max_gap": run.max_gap, "max_deflection": run.max_deflection, "max_midspan": run.max_midspan,
+           "static_sag": run.static_sag}
+    return {k: float(v) for k, v in out.items()}, Status(run.status)
+
+
 # --------------------------------------------------------------------------- registry
 
 STUDIES: dict[str, MapStudy] = {
@@ -277,6 +342,17 @@ STUDIES: dict[str, MapStudy] = {
         settings_help={"gain": "base gain: a preset (K, K1, K2, K3) or f1,f2,f3,f4",
                        "scenario": "liftoff, step or disturbance", "current": "ideal or coil",
                        "t_end": "length of each run [s]"}),
+    "coupled": MapStudy(
+        name="coupled", title="Study C: frequency-response curve of the vehicle on the elastic guideway per cell",
+        params=CoupledParams, metrics=COUPLED_METRICS, check_settings=check_lift_settings, cell=coupled_cell,
+        settings={"fmin": 0.2, "fmax": 30.0, "harmonics": 5, "force": "taylor3"},
+        settings_help={"fmin": "start of each curve [Hz]", "fmax": "end of each curve [Hz]",
+                       "harmonics": "harmonics incl. the constant term", "force": "magnet force model"}),
+    "coupled-travel": MapStudy(
+        name="coupled-travel", title="Study C: one passage of the vehicle over the multi-span guideway per cell",
+        params=CoupledParams, metrics=TRAVEL_METRICS, check_settings=check_travel_settings, cell=travel_cell,
+        extra_axes=SPEED_AXIS, settings={"force": "taylor3", "dt": 1e-3},
+        settings_help={"force": "magnet force model", "dt": "time step of each run [s]"}),
 }
 
 
