@@ -27,6 +27,7 @@ from .panels.duffing import DuffingPanel
 from .panels.guideway import GuidewayPanel
 from .panels.lessons import LessonsPanel
 from .panels.lift import LiftPanel
+from .panels.map import MapCluster, MapPanel
 from .panels.state import DashboardState, to_toml
 from .panels.state import parse as parse_state
 from .rerun_session import add_controls, open_session_log, wire_panels
@@ -69,6 +70,7 @@ STUDY_A = "A - Lift"
 STUDY_B = "B - Guideway"
 STUDY_C = "C - Coupled"
 STUDY_DUFFING = "Duffing"
+STUDY_MAP = "Design map"
 BRAND = (31, 111, 209)
 #: the plots' docked panel: narrow enough that the 3D view keeps a third of a 1024 px screen
 PLOT_PANEL_WIDTH = 340
@@ -82,8 +84,9 @@ class Session:
     """The per-browser state: panels, scene, animation."""
 
     def __init__(self, client: viser.ClientHandle, *, autoplay: bool = True, rerun=None, rerun_note: str | None = None,
-                 state: DashboardState | None = None) -> None:
+                 state: DashboardState | None = None, map_cluster: MapCluster | None = None) -> None:
         self.client = client
+        self.map_cluster = map_cluster  # the dashboard's Dask cluster for design maps (None: the map view owns one)
         self._closed = False
         gui = client.gui
         gui.configure_theme(
@@ -270,6 +273,7 @@ STUDY_PANELS: list[tuple[str, Callable[[Session, object, object], object]]] = [
     (STUDY_C, lambda s, gui, tab: CoupledPanel(gui, tab, on_track=lambda tr: s._track("coupled", tr), send_file=s._send,
                                                exaggeration=s._ex, visible=False)),
     (STUDY_DUFFING, lambda s, gui, tab: DuffingPanel(gui, tab, visible=False)),
+    (STUDY_MAP, lambda s, gui, tab: MapPanel(gui, tab, s, cluster=getattr(s, "map_cluster", None))),
 ]
 STUDIES = tuple(label for label, _ in STUDY_PANELS)
 
@@ -294,13 +298,15 @@ class Dashboard:
             self.server.stop()
             raise PortInUseError(_busy(host, port))
         self.sessions: dict[int, Session] = {}
+        self.map_cluster = MapCluster()  # started by the first design map, closed by stop()
         self._lock = threading.Lock()
         self._on_session = on_session
 
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
             try:
-                session = Session(client, autoplay=autoplay, rerun=rerun, rerun_note=rerun_note, state=state)
+                session = Session(client, autoplay=autoplay, rerun=rerun, rerun_note=rerun_note, state=state,
+                                  map_cluster=self.map_cluster)
             except Exception:  # noqa: BLE001 - one broken client must not stop the server
                 log.exception("could not set up the dashboard for client %s", client.client_id)
                 return
@@ -326,4 +332,5 @@ class Dashboard:
             self.sessions.clear()
         for s in sessions:
             s.close()
+        self.map_cluster.close()
         self.server.stop()

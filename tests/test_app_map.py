@@ -1,0 +1,132 @@
+"""The "Design map" view without a browser: a map started from Python fills the heatmap with exactly the
+cells computed one by one, failed cells show their status, a cell opens in its panel, a new map cancels the
+running one."""
+
+from __future__ import annotations
+
+import types
+
+import numpy as np
+import pytest
+import viser
+
+from app.panels.lift import LiftPanel
+from app.panels.map import STUDY_A, STUDY_B, MapCluster, MapPanel, colour, heatmap_svg
+from maglev.maps import make_spec, serial_map
+from maglev.status import Status
+
+
+@pytest.fixture(scope="module")
+def server():
+    s = viser.ViserServer(host="127.0.0.1", port=0)
+    yield s
+    s.stop()
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    c = MapCluster(workers=2)
+    yield c
+    c.close()
+
+
+class FakeGuideway:
+    """Study B's panel as the map view reads it: parameters, gains, scenario, current, duration."""
+
+    def __init__(self):
+        from maglev.models.guideway import GuidewayParams
+        from maglev.studies.guideway import resolve_gain
+
+        self.K = np.array(resolve_gain("K"), dtype=float)
+        self.scenario, self.current, self.t_end = (types.SimpleNamespace(value=v) for v in ("liftoff", "ideal", 0.5))
+        self._params = GuidewayParams()
+        self.gains_set = []
+
+    def params(self):
+        return self._params
+
+    def set_gains(self, K, source=""):
+        self.gains_set.append(np.array(K))
+
+
+@pytest.fixture
+def view(server, cluster):
+    gui = server.gui
+    lift = LiftPanel(gui, gui.add_folder("plots A"))
+    session = types.SimpleNamespace(lift=lift, guideway=FakeGuideway(), coupled=None, opened=[])
+    session.open = session.opened.append
+    v = MapPanel(gui, gui.add_folder("plots map"), session, cluster=cluster)
+    yield v
+    v.close()
+    v.folder.remove()
+    lift.close()
+
+
+def _cheap_lift(view):
+    view.session.lift.controls.set_values(A0=5000.0)
+    view.session.lift.controls.harmonics.value = 3
+    view.session.lift.controls.frange.value = (0.5, 5.0)
+
+
+def test_a_3x2_lift_map_equals_the_serial_cells_and_opens_a_cell(view):
+    _cheap_lift(view)
+    view.x_spec.value, view.y_spec.value = "1000:3000:3", "40,70"
+    job = view.request()
+    assert job is not None and job.wait(300).status == Status.COMPLETE
+    view.redraw()
+    params, settings = view.base()
+    ref = serial_map(make_spec("lift", ["kp=1000:3000:3", "kd=40,70"], params=params, settings=settings,
+                               metrics=list(job.spec.metrics)))
+    xs, ys, values, status = view.heatmap_data()
+    assert values.shape == (3, 2)
+    np.testing.assert_array_equal(xs, [1000.0, 2000.0, 3000.0])
+    np.testing.assert_array_equal(values, ref["amp1_s"])
+    np.testing.assert_array_equal(status, ref["status"])
+    assert "<svg" in view.heatmap.content and "amp1_s [m]" in view.heatmap.content
+    view.pick_x.value, view.pick_y.value = 2, 1
+    assert view.open_cell() == {"kp": 3000.0, "kd": 70.0}
+    assert view.session.opened == [STUDY_A]
+    c = view.session.lift.controls
+    assert float(c.kp.value) == 3000.0 and float(c.kd.value) == 70.0
+
+
+def test_a_failed_cell_shows_its_status(view):
+    view.study.value = STUDY_B
+    view._study_changed()
+    view.x_name.value, view.y_name.value = "f3", "f1"
+    view.x_spec.value, view.y_spec.value = "-6000,0", f"{view.session.guideway.K[0]:g}"
+    view.metric.value = "stability_margin"
+    job = view.request()
+    assert job.wait(300) is not None
+    view.redraw()
+    ref = serial_map(job.spec)
+    xs, ys, values, status = view.heatmap_data()
+    np.testing.assert_array_equal(status, ref["status"])
+    np.testing.assert_array_equal(values, ref["stability_margin"])
+    assert Status.UNSTABLE.value in status
+    assert "unstable" in view.table.content and "url(#hatch)" in view.heatmap.content
+    view.open_cell()
+    assert view.session.opened == [STUDY_B] and len(view.session.guideway.gains_set) == 1
+
+
+def test_a_new_map_cancels_the_running_one(view):
+    _cheap_lift(view)
+    view.x_spec.value, view.y_spec.value = "700:7000:10", "10:80:8"
+    first = view.request()
+    view.x_spec.value, view.y_spec.value = "1000,2000", "40"
+    second = view.request()
+    assert first.wait(300).status == Status.CANCELLED
+    assert second.wait(300).status == Status.COMPLETE and view.job is second
+
+
+def test_bad_axes_are_a_message_not_a_map(view):
+    before = view.job
+    view.x_spec.value = "1,x"
+    assert view.request() is None and view.job is before
+
+
+def test_colour_bar_and_svg():
+    assert colour(0) == "#440154" and colour(1) == "#fde725"
+    svg = heatmap_svg([1.0, 2.0], [3.0], np.array([[1.0], [np.nan]]), np.array([["complete"], ["failed"]]),
+                      ("kp", "kd", "amp1_s [m]"))
+    assert svg.count("<rect") >= 2 + 20 and "failed" in svg and "url(#hatch)" in svg
