@@ -13,9 +13,10 @@ results are compared cell by cell before any time is reported):
 
 1. Study A, ``taylor3``: a kp x kd map at A0 = 5 kN, each cell the 0.2-30 Hz
    curve at H = 5 with Floquet stability and the H+2 check (every metric).
-2. Study A, ``bounded`` magnet force (only when that force model exists).
+2. Study A, ``bounded`` magnet force.
 3. Study B: an f1 x f3 gain map, each cell the default 3 s lift-off.
-4. Engine overhead per cell: cells that cost almost nothing (gains with no
+4. Study C: a kp x kd map of coupled curves, and a speed axis of travel runs.
+5. Engine overhead per cell: cells that cost almost nothing (gains with no
    stable equilibrium, rejected before any continuation), through the whole
    engine with and without a store, per cell.
 
@@ -110,17 +111,16 @@ def _overhead(client, tmp: Path, n: int) -> dict:
 
 def _specs(quick: bool) -> list:
     from maglev.maps import make_spec
-    from maglev.models.magnet_force import FORCE_MODELS
 
     nkp, nkd, ng = (4, 2, 3) if quick else (20, 10, 16)
     kpkd = [f"kp=700:7000:{nkp}", f"kd=10:70:{nkd}"]
     out = [("A taylor3", make_spec("lift", kpkd, params={"A0": 5000.0}))]
-    if "bounded" in FORCE_MODELS:
-        out.append(("A bounded", make_spec("lift", kpkd, params={"A0": 5000.0}, settings={"force": "bounded"})))
-    else:
-        print("Study A bounded: the 'bounded' force model does not exist yet (skipped)")
+    out.append(("A bounded", make_spec("lift", kpkd, params={"A0": 5000.0}, settings={"force": "bounded"})))
     out.append(("B lift-off", make_spec("guideway", [f"f1=3000:8000:{ng}", f"f3=-9000:-3000:{ng}"])))
-    print("Study C: not available yet (skipped)")
+    nc = (2, 2) if quick else (8, 5)
+    out.append(("C curve", make_spec("coupled", [f"kp=700:7000:{nc[0]}", f"kd=10:70:{nc[1]}"],
+                                     params={"A0": 5000.0})))
+    out.append(("C travel", make_spec("coupled-travel", [f"v_kmh=100:500:{4 * nc[0]}"])))
     return out
 
 
