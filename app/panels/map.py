@@ -163,6 +163,7 @@ class MapPanel:
         self._own_cluster = cluster is None
         self.cluster = cluster or MapCluster()
         self.job: MapJob | None = None
+        self._closed = False
         self._lock = threading.Lock()
         self.folder = gui.add_folder("Design map", expand_by_default=True, visible=visible)
         with self.folder:
@@ -262,7 +263,7 @@ class MapPanel:
             job.cancel()
 
     def _progress(self, job: MapJob) -> None:
-        if job is self.job:
+        if job is self.job and not self._closed:  # a map of a closed browser draws nothing
             self.redraw()
 
     # -- drawing ---------------------------------------------------------------------
@@ -326,6 +327,7 @@ class MapPanel:
         return values
 
     def close(self) -> None:
+        self._closed = True
         self.cancel()
         if self._own_cluster:
             self.cluster.close()
