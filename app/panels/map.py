@@ -64,6 +64,11 @@ class MapCluster:
         self._closer: Callable[[], None] | None = None
         self.workers = workers
 
+    @property
+    def started(self) -> bool:
+        with self._lock:
+            return self._client is not None
+
     def client(self):
         from maglev.maps import connect
 
@@ -161,6 +166,7 @@ class MapPanel:
     def __init__(self, gui, plot_area, session, *, cluster: MapCluster | None = None, visible: bool = False) -> None:
         self.session = session
         self._own_cluster = cluster is None
+        self._request_lock = threading.Lock()
         self.cluster = cluster or MapCluster()
         self.job: MapJob | None = None
         self._closed = False
@@ -191,7 +197,7 @@ class MapPanel:
         self.metric.on_update(lambda _e: self.redraw())
         for h in (self.pick_x, self.pick_y):
             h.on_update(lambda _e: self.redraw())
-        self.compute_button.on_click(lambda _e: self.request())
+        self.compute_button.on_click(lambda _e: self._request_in_background())
         self.cancel_button.on_click(lambda _e: self.cancel())
         self.open_button.on_click(lambda _e: self.open_cell())
         self._study_changed()
@@ -230,6 +236,16 @@ class MapPanel:
         return c.params(), {"fmin": lo, "fmax": hi, "harmonics": int(c.harmonics.value)}
 
     # -- running ---------------------------------------------------------------------
+    def _request_in_background(self) -> None:
+        """The button: the first map also starts the local cluster (~2 s), so it runs off the GUI callback."""
+        if not self.cluster.started:
+            self.info.content = status_html("starting the local Dask cluster ...", "info")
+        def run() -> None:
+            with self._request_lock:  # presses in a row: each cancels the map before it, in order
+                self.request()
+
+        threading.Thread(target=run, name="map-request", daemon=True).start()
+
     def request(self, *, client=None) -> MapJob | None:
         """Start the map of the current choices (cancelling a running one); None with a message on bad input."""
         x, y = str(self.x_name.value), str(self.y_name.value)
