@@ -105,11 +105,13 @@ def curve_summary(curve) -> str:
     if len(curve.points):
         i = int(np.argmax(curve.amplitude1[:, 2]))
         lines.append(f"largest magnet amplitude {curve.amplitude1[i, 2] * 1e3:.4g} mm at {curve.parameter} = "
-                     f"{curve.values[i]:.4g} {curve.unit}; {n_unst} unstable points")
+                     f"{curve.values[i]:.4g} {curve.unit}; {n_unst} unstable point{"" if n_unst == 1 else "s"}")
     hc = curve.h_convergence
     if hc is not None:
-        lines.append(f"check in H: with {hc.harmonics} harmonics the orbits at {len(hc.points)} points change by "
-                     f"up to {100 * hc.max_difference:.3g} % (tolerance {100 * hc.tolerance:g} %)")
+        change = (f"change by up to {100 * hc.max_difference:.3g} %" if np.isfinite(hc.max_difference)
+                  else "could not all be solved (no convergence)")
+        lines.append(f"check in H: with {hc.harmonics} harmonics the orbits at {len(hc.points)} points {change} "
+                     f"(tolerance {100 * hc.tolerance:g} %)")
     for fd in curve.folds:
         lines.append(f"fold ({fd.direction}) at {curve.parameter} = {fd.value:.5g} {curve.unit}")
     return "\n".join(lines)

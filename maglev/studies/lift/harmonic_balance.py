@@ -237,9 +237,10 @@ def _curve(b: _Branches, parameter: str, unit: str, start: float, stop: float, f
         hc = curve.h_convergence = h_convergence(curve)
         if not hc.converged and status is Status.COMPLETE:
             curve.status = Status.H_NOT_CONVERGED
+            change = (f"amplitude or offset changes by {100 * hc.max_difference:.3g} %"
+                      if math.isfinite(hc.max_difference) else "orbit could not be solved at all (no convergence)")
             curve.message = (f"{message}; not converged in H: with {hc.harmonics} harmonics the magnet's "
-                             f"amplitude or offset changes by {100 * hc.max_difference:.3g} % "
-                             f"(tolerance {100 * hc.tolerance:g} %)")
+                             f"{change} (tolerance {100 * hc.tolerance:g} %)")
     curve.success = is_good(curve.status)
     curve.seconds = time.perf_counter() - t0
     return curve
