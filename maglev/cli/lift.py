@@ -105,7 +105,7 @@ def curve_summary(curve) -> str:
     if len(curve.points):
         i = int(np.argmax(curve.amplitude1[:, 2]))
         lines.append(f"largest magnet amplitude {curve.amplitude1[i, 2] * 1e3:.4g} mm at {curve.parameter} = "
-                     f"{curve.values[i]:.4g} {curve.unit}; {n_unst} unstable point{"" if n_unst == 1 else "s"}")
+                     f"{curve.values[i]:.4g} {curve.unit}; {n_unst} unstable point{'' if n_unst == 1 else 's'}")
     hc = curve.h_convergence
     if hc is not None:
         change = (f"change by up to {100 * hc.max_difference:.3g} %" if np.isfinite(hc.max_difference)
