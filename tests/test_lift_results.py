@@ -26,8 +26,9 @@ def orbit():
 
 def test_cli_csv_is_the_curve_table_byte_for_byte(tmp_path, capsys):
     out = tmp_path / "c.csv"
+    # exit 1: computed, but not a plain success (h_not_converged, below)
     assert main(["lift", "frc", "--fmin", "0.5", "--fmax", "3", "--no-stability", "--csv", str(out),
-                 "--json", str(tmp_path / "c.json")]) == 0
+                 "--json", str(tmp_path / "c.json")]) == 1
     capsys.readouterr()
     c = lift.frequency_response(LiftParams(), 0.5, 3.0, stability=False)
     assert out.read_text() == c.table().csv()
