@@ -12,6 +12,7 @@ from ...hb.basis import evaluate_series, evaluate_series_derivative
 from ...models.coupled import CoupledParams, current_rows, force_model, gap_row
 from ...results import Column, Table
 from ...status import Status
+from ..curve_points import PointArrays
 from ..lift.results import Validity  # the one validity type, shared with Study A
 
 
@@ -145,7 +146,7 @@ def fold_dict(fd: Fold) -> dict:
 
 
 @dataclass
-class Curve:
+class Curve(PointArrays):
     """Periodic solutions against ``f`` or a swept parameter (``branch`` 0: from the start, 1: from the end)."""
 
     parameter: str
@@ -165,26 +166,8 @@ class Curve:
     h_change: float | None = None  # at the point of largest gap amplitude
 
     @property
-    def values(self) -> np.ndarray:
-        if self.parameter == "f":
-            return np.array([p.f for p in self.points])
-        return np.array([getattr(p.params, self.parameter) for p in self.points])
-
-    @property
-    def amplitude1(self) -> np.ndarray:
-        """First-harmonic amplitudes, shape (points, n) [m]."""
-        return np.array([p.amplitude[:, 0] for p in self.points]).reshape(-1, len(self.dofs))
-
-    @property
     def gap_amplitude1(self) -> np.ndarray:
         return np.array([math.hypot(p.gap_coefficients[1][0], p.gap_coefficients[2][0]) for p in self.points])
-
-    @property
-    def stable(self) -> np.ndarray:
-        return np.array([p.stable for p in self.points], dtype=object)
-
-    def segments(self) -> list:
-        return [np.flatnonzero(self.branch == b) for b in np.unique(self.branch)]
 
     def to_dict(self) -> dict:
         pts = [{self.parameter: float(v), "f": p.f, "a0": p.a0, "amplitude1": p.amplitude[:, 0],

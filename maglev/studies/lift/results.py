@@ -13,6 +13,7 @@ from ...models.lift import DOFS, LiftParams, magnet_force
 from ...models.magnet_force import MagnetForce
 from ...results import Column, Table
 from ...status import Status, is_good
+from ..curve_points import PointArrays
 
 
 @dataclass
@@ -194,7 +195,7 @@ class HConvergence:
 
 
 @dataclass
-class Curve:
+class Curve(PointArrays):
     """Periodic solutions against ``f`` or a swept parameter, in one or two branches.
 
     ``branch[i]`` is 0 for points traced from the start of the range (``fmin``
@@ -223,6 +224,7 @@ class Curve:
     status: Status | None = None  # COMPLETE when complete and not given
     branch_status: tuple = ()  # how each continuation run ended (branch 0, then 1)
     h_convergence: HConvergence | None = None  # the check in H (None if not run)
+    dofs: tuple = DOFS
 
     def __post_init__(self) -> None:
         if self.branch is None:
@@ -232,28 +234,6 @@ class Curve:
             raise ValueError("Curve.branch needs one entry per point")
         if self.status is None:
             self.status = Status.COMPLETE if self.complete else Status.FAILED
-
-    def segments(self) -> list:
-        """Index arrays of the branches (0 first), each in continuation order; empty branches omitted."""
-        return [np.flatnonzero(self.branch == b) for b in np.unique(self.branch)]
-
-    @property
-    def values(self) -> np.ndarray:
-        if self.parameter == "f":
-            return np.array([p.f for p in self.points])
-        return np.array([getattr(p.params, self.parameter) for p in self.points])
-
-    @property
-    def amplitude1(self) -> np.ndarray:
-        return np.array([p.amplitude[:, 0] for p in self.points]).reshape(-1, 3)
-
-    @property
-    def a0(self) -> np.ndarray:
-        return np.array([p.a0 for p in self.points]).reshape(-1, 3)
-
-    @property
-    def stable(self) -> np.ndarray:
-        return np.array([p.stable for p in self.points], dtype=object)
 
     def table(self) -> Table:
         """The curve's one table: parameter, offsets, first-harmonic amplitudes, stability, branch.
