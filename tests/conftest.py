@@ -19,3 +19,13 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "browser" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(scope="module")
+def server():
+    """A viser server on a free local port, shared by one test module's panels (no browser needed)."""
+    import viser
+
+    s = viser.ViserServer(host="127.0.0.1", port=0)
+    yield s
+    s.stop()

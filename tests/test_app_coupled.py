@@ -10,7 +10,6 @@ import time
 
 import numpy as np
 import pytest
-import viser
 
 from app.panels.coupled import CURVES, CoupledPanel, periodic_track, travel_track
 from maglev.models.coupled import CoupledParams
@@ -29,12 +28,6 @@ def wait_until(predicate, timeout: float = 20.0) -> bool:
         time.sleep(0.02)
     return predicate()
 
-
-@pytest.fixture(scope="module")
-def server():
-    s = viser.ViserServer(host="127.0.0.1", port=0)
-    yield s
-    s.stop()
 
 
 @pytest.fixture

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import viser
 
 from app.panels.coupled import CoupledPanel
 from app.panels.lessons import LESSONS, LessonsPanel
@@ -14,12 +13,6 @@ from maglev.studies import coupled as cstudy
 
 TITLE = "the beam and car resonances interacting"
 
-
-@pytest.fixture(scope="module")
-def server():
-    s = viser.ViserServer(host="127.0.0.1", port=0)
-    yield s
-    s.stop()
 
 
 def _peaks(f: np.ndarray, a: np.ndarray) -> list[tuple[float, float]]:

@@ -8,19 +8,11 @@ import types
 
 import numpy as np
 import pytest
-import viser
 
 from app.panels.lift import LiftPanel
 from app.panels.map import STUDY_A, STUDY_B, MapCluster, MapPanel, colour, heatmap_svg
 from maglev.maps import make_spec, serial_map
 from maglev.status import Status
-
-
-@pytest.fixture(scope="module")
-def server():
-    s = viser.ViserServer(host="127.0.0.1", port=0)
-    yield s
-    s.stop()
 
 
 @pytest.fixture(scope="module")

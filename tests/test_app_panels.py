@@ -19,7 +19,6 @@ import json
 import numpy as np
 import pytest
 import scipy.linalg
-import viser
 
 from app import plots as P
 from app.panels.guideway import GAINS, GuidewayPanel
@@ -30,13 +29,6 @@ from maglev.status import Status
 from maglev.studies import guideway as gstudy
 from maglev.studies import lift as lstudy
 from maglev.studies.lift import compare_with_time_integration, last_period
-
-
-@pytest.fixture(scope="module")
-def server():
-    s = viser.ViserServer(host="127.0.0.1", port=0)
-    yield s
-    s.stop()
 
 
 class Downloads(list):

@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import viser
 
 from app import assets
 from app.animation import GAUGE_PX_PER_MM, Animator, Track, auto_exaggeration, gauge_html
@@ -82,12 +81,6 @@ class _FakeClient:
         self.scene = server.scene
         self.atomic = server.atomic
 
-
-@pytest.fixture(scope="module")
-def server():
-    s = viser.ViserServer(host="127.0.0.1", port=0)
-    yield s
-    s.stop()
 
 
 def test_scene_moves_bodies_by_the_exaggerated_displacements(server):

@@ -11,7 +11,6 @@ import time
 
 import numpy as np
 import pytest
-import viser
 
 from app.panels.duffing import DuffingPanel
 from app.panels.guideway import GAINS, GuidewayPanel
@@ -25,13 +24,6 @@ from maglev.parameters import load_parameter_file, with_overrides
 from maglev.status import Status
 from maglev.studies import guideway as gstudy
 from maglev.studies import lift as lstudy
-
-
-@pytest.fixture(scope="module")
-def server():
-    s = viser.ViserServer(host="127.0.0.1", port=0)
-    yield s
-    s.stop()
 
 
 @pytest.fixture

@@ -4,20 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import viser
 
 from app.animation import gauge_html
 from app.panels.guideway import GuidewayPanel
 from maglev.models.guideway import PRESETS, GuidewayParams, matrices4
 from maglev.status import Status, is_good
 from maglev.studies import guideway as gstudy
-
-
-@pytest.fixture(scope="module")
-def server():
-    s = viser.ViserServer(host="127.0.0.1", port=0)
-    yield s
-    s.stop()
 
 
 @pytest.fixture
