@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any, TypeVar
 
+from ..errors import ParameterError
 from ..parameters import ParameterSet, load_parameter_file, parse_assignments, with_overrides
 from ..parameters import number as check_number
 from ..results import Table, write_json
@@ -20,6 +21,14 @@ def number(value: Any, name: str, *, positive: bool = False, integer: bool = Fal
     (the check itself is :func:`maglev.parameters.number`).
     """
     return check_number(value, f"--{name}", positive=positive, integer=integer)
+
+
+def number_list(text: str, name: str, kind=float) -> list:
+    """``--name``'s comma-separated numbers (``kind`` converts each, e.g. ``complex``); one clear error otherwise."""
+    try:
+        return [kind(v.strip().replace(" ", "")) for v in str(text).replace(";", ",").split(",") if v.strip()]
+    except ValueError:
+        raise ParameterError(f"{name} must be comma-separated numbers, not {text!r}") from None
 
 
 def stdout_taken(args: argparse.Namespace) -> bool:

@@ -27,22 +27,16 @@ from .common import (
     add_parameter_options,
     emit,
     exit_code,
+    number_list,
     parameters_from_args,
 )
 from .common import number as _number
 
 
-def _numbers(text: str, name: str) -> list[float]:
-    try:
-        return [float(x) for x in str(text).split(",") if x.strip()]
-    except ValueError:
-        raise ParameterError(f"{name} must be numbers separated by commas, not {text!r}") from None
-
-
 def coupled_params(args) -> CoupledParams:
     p = parameters_from_args(CoupledParams(), args)
     if getattr(args, "gain", None):
-        K = _numbers(args.gain, "--gain")
+        K = number_list(args.gain, "--gain")
         if len(K) != 4:
             raise ParameterError(f"--gain needs four numbers f1,f2,f3,f4, got {len(K)}")
         p = p.with_gains(K)
@@ -95,7 +89,7 @@ def _cmd_lqr(args) -> int:
     p = coupled_params(args)
     Q = DEFAULT_Q
     if args.Q:
-        q = _numbers(args.Q, "--Q")
+        q = number_list(args.Q, "--Q")
         if len(q) not in (1, 4, 16):
             raise ParameterError(f"--Q needs 1, 4 (diagonal) or 16 numbers, got {len(q)}")
         Q = q[0] if len(q) == 1 else (np.array(q).reshape(4, 4) if len(q) == 16 else np.array(q))

@@ -24,14 +24,7 @@ from ..errors import ParameterError
 from ..models.guideway import PRESETS, GuidewayParams
 from ..status import Status
 from ..studies import guideway as study
-from .common import add_output_options, add_parameter_options, emit, exit_code, parameters_from_args
-
-
-def _numbers(text: str, what: str, kind=float) -> list:
-    try:
-        return [kind(v.strip().replace(" ", "")) for v in text.replace(";", ",").split(",") if v.strip()]
-    except ValueError:
-        raise ParameterError(f"{what} must be comma-separated numbers, not {text!r}") from None
+from .common import add_output_options, add_parameter_options, emit, exit_code, number_list, parameters_from_args
 
 
 def _fmt_c(z: complex) -> str:
@@ -201,14 +194,14 @@ def _design_summary(d) -> str:
 
 def cmd_lqr(args) -> int:
     params = guideway_params(args)
-    q = _numbers(args.Q, "--Q")
+    q = number_list(args.Q, "--Q")
     if len(q) == 16:
         Q = np.array(q).reshape(4, 4)
     elif len(q) in (1, 4):
         Q = np.array(q) if len(q) == 4 else q[0]
     else:
         raise ParameterError(f"--Q needs 4 diagonal entries or 16 matrix entries, got {len(q)}")
-    r = _numbers(args.R, "--R")
+    r = number_list(args.R, "--R")
     if len(r) != 1:
         raise ParameterError(f"--R needs one number (single input), got {len(r)}")
     d = study.lqr_design(params, Q, r[0])
@@ -221,7 +214,7 @@ def cmd_place(args) -> int:
     if args.cancel_zeros:
         d = study.cancel_zeros(params, args.gain)
     else:
-        poles = _numbers(args.poles, "--poles", kind=lambda s: complex(s.replace("i", "j")))
+        poles = number_list(args.poles, "--poles", kind=lambda s: complex(s.replace("i", "j")))
         d = study.place_design(params, poles)
     emit(args, d, _design_summary(d))
     return 0

@@ -30,7 +30,7 @@ from ...models.coupled import (
     require_stable_equilibrium,
 )
 from ...models.magnet_force import check_force_model
-from ...parameters import positive_number
+from ...parameters import harmonics_count, positive_number
 from ...status import Status
 from ..sweep_problem import ScaledSweep
 from ..two_sided import Run, TurnBack, point_collector, two_sided
@@ -45,18 +45,12 @@ VALIDITY_SAMPLES = 128
 H_CHECK_TOL = 0.01  # relative change of the first-harmonic amplitudes allowed when 2 harmonics are added
 
 
-def check_harmonics(harmonics) -> int:
-    if isinstance(harmonics, bool) or int(harmonics) != harmonics or not 1 <= harmonics <= 50:
-        raise ParameterError(f"harmonics must be an integer between 1 and 50, not {harmonics!r}")
-    return int(harmonics)
-
-
 class CoupledHB:
     """Scaled HB problem of the coupled model at fixed parameters."""
 
     def __init__(self, params: CoupledParams, force: str, harmonics: int):
         check_force_model(force)
-        self.params, self.force, self.H = params, force, check_harmonics(harmonics)
+        self.params, self.force, self.H = params, force, harmonics_count(harmonics)
         self.system, self.mf = coupled_system(params, force)
         self.res = HBResidual(self.system, self.H)
         self.dofs = dofs(params)
@@ -380,7 +374,7 @@ def parameter_sweep(params: CoupledParams, name: str, start: float, stop: float,
     f = positive_number(f, "f", "Hz")
     start, stop = _sweep_ends(params, name, start, stop)
     omega = 2 * math.pi * f
-    prob = _SweepProblem(params.replace(**{name: start}), name, force, check_harmonics(harmonics), omega)
+    prob = _SweepProblem(params.replace(**{name: start}), name, force, harmonics_count(harmonics), omega)
     prob.rescale((start, stop))
     ref, scale = prob.ref, prob.scale
     span = abs(stop - start) / scale
