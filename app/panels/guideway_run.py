@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from maglev.errors import UnstableEquilibriumError
 from maglev.models.guideway import GuidewayParams
 from maglev.results import dumps
 from maglev.status import Status
@@ -72,13 +71,7 @@ class GuidewayResult:
 
 def run_request(req: GuidewayRequest) -> GuidewayResult:
     """The library's analysed run for one request."""
-    try:
-        run = study.analyse_and_simulate(req.params, req.K, allow_unstable=req.allow_unstable,
-                                         **req.sim_kwargs())
-    except UnstableEquilibriumError as exc:  # stable on the ideal source, unstable with the coil
-        loop = study.closed_loop(req.params, req.K, current=req.current)
-        run = study.GuidewayRun(loop, study.open_loop(req.params), None, Status.UNSTABLE, False, str(exc),
-                                req.params)
+    run = study.analyse_and_simulate(req.params, req.K, allow_unstable=req.allow_unstable, **req.sim_kwargs())
     return GuidewayResult(req, run)
 
 

@@ -419,5 +419,8 @@ def analyse_and_simulate(params: GuidewayParams, K, *, allow_unstable: bool = Fa
     if not loop.stable:
         return GuidewayRun(loop, ol, None, Status.UNSTABLE, False, f"not simulated: closed loop {loop.message}",
                            params)
-    sim = simulate(params, loop.K, **sim_kwargs)
+    try:
+        sim = simulate(params, loop.K, **sim_kwargs)
+    except UnstableEquilibriumError as exc:  # simulate's own check refused it (e.g. stable only on the ideal source)
+        return GuidewayRun(loop, ol, None, Status.UNSTABLE, False, str(exc), params)
     return GuidewayRun(loop, ol, sim, sim.status, sim.success, sim.message, params)
