@@ -139,3 +139,71 @@ def test_validity_kernels_match_their_python_originals_and_numpy():
     assert phase_counts(prm, s, i) == phase_counts.py_func(prm, s, i) == counts
     s[5] = np.nan
     assert all(np.isnan(taylor_error_terms(prm, s, i)))
+
+
+def _corrector_cases():
+    """(scaled fun with the compiled corrector, the same fun without it, predictor, tangent, settings)."""
+    from maglev.continuation import Scaling
+    from maglev.models.duffing import DuffingParams, duffing_system
+    from maglev.periodic.families import FrequencyFamily, MethodSpec
+    from maglev.periodic.solve import solve_point
+
+    cases = []
+    for label, model, fs in (("A", LiftModel(LiftParams(), "taylor3"), (0.3, 1.0, 8.0)),
+                             ("A 25 kN fold", LiftModel(LiftParams(kp=5000.0, kd=40.0, A0=25000.0), "taylor3"),
+                              (0.85, 0.9)),
+                             ("C", CoupledModel(CoupledParams(A0=5000.0), "taylor3"), (1.0, 5.0))):
+        fam = FrequencyFamily(model, MethodSpec(harmonics=5))
+        m = fam.method("hb")
+        fun = fam.fun("hb")
+        for f in fs:
+            ps = solve_point(m, 2 * np.pi * f)
+            assert ps.converged
+            cases.append((f"{label} {f} Hz", m.scaling(), fun, ps.u, fam.lam(f), m.settings()))
+    res = HBResidual(duffing_system(DuffingParams()), 5)
+    wref = 1.0
+    from maglev.kernels.corrector import LINEAR
+
+    def dfun(a, lam):
+        R, J, Jw = res.evaluate(a, lam * wref)
+        return R, J, Jw * wref
+
+    dfun.scaled_corrector = lambda su, sr: res.corrector(LINEAR, wref, su, sr)
+    a = res.linear_solution(0.8)
+    cases.append(("Duffing", Scaling(np.full(res.size, 2.0), 0.1), dfun, a, 0.8, None))
+    return cases
+
+
+def test_compiled_corrector_is_the_python_corrector():
+    """The continuation's corrector compiled (:mod:`maglev.kernels.corrector`) against its Python original,
+    from predictors along and off the tangent of converged orbits: same iterations, same point to
+    round-off, same Jacobians, and the same refusal where the Python one gives up."""
+    from maglev.continuation import Settings
+    from maglev.continuation.curve import _corrector, _tangent
+
+    rng = np.random.default_rng(7)
+    seen_fail = False
+    for label, sc, fun, y, lam, st in _corrector_cases():
+        st = st or Settings()
+        fast = sc.wrap(fun)
+        slow = sc.wrap(lambda u, lam_, fun=fun: fun(u, lam_))  # the same function, no compiled corrector
+        assert getattr(fast, "corrector", None) is not None and getattr(slow, "corrector", None) is None
+        u0 = np.concatenate([sc.scaled(y), [lam]])
+        R, J, Jl = slow(u0[:-1], lam)
+        t0 = np.zeros(u0.size)
+        t0[-1] = 1.0
+        t = _tangent(J, Jl, t0)
+        for h in (0.01, 0.05, 0.2, 3.0):
+            kick = rng.normal(size=u0.size) * 1e-3 * h
+            u_pred = u0 + h * t + kick
+            a, b = _corrector(fast, u_pred, t, st), _corrector(slow, u_pred, t, st)
+            assert (a is None) == (b is None), (label, h)
+            if a is None:
+                seen_fail = True
+                continue
+            assert a[1] == b[1], (label, h)
+            np.testing.assert_allclose(a[0], b[0], rtol=1e-12, atol=1e-13, err_msg=label)
+            assert a[2] == pytest.approx(b[2], rel=1e-6, abs=1e-15)
+            np.testing.assert_allclose(a[3], b[3], rtol=1e-10, atol=1e-12 * np.abs(b[3]).max())
+            np.testing.assert_allclose(a[4], b[4], rtol=1e-10, atol=1e-12 * np.abs(b[4]).max())
+    assert seen_fail  # (a long step off the branch: both give up)

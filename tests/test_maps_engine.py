@@ -145,3 +145,38 @@ def test_background_job_reports_cells_and_cancels(client):
     started.set()
     run2 = jobs[0].wait(120)
     assert run2.status is Status.CANCELLED and run2.cells_computed < 6
+
+
+def test_a_costly_store_is_written_less_often_and_still_completely(tmp_path):
+    """Each flush writes every array's chunks; when that is slow the next one waits longer (the store takes
+    at most FLUSH_SHARE of the client's time), and the run's end still writes every finished cell."""
+    import time
+
+    from maglev.maps import engine
+
+    spec = lift_spec()
+
+    class SlowWriter:
+        dirty = True
+
+        def __init__(self):
+            self.flushes = 0
+
+        def mark(self, index):
+            pass
+
+        def flush(self, buffers):
+            time.sleep(0.02)
+            self.flushes += 1
+
+    w = SlowWriter()
+    run = engine._Run(spec, engine.MapState(spec), w, None, None, reused=0, t0=time.perf_counter())
+    run.flush()
+    assert run.interval >= 0.9 * 0.02 / engine.FLUSH_SHARE > engine.FLUSH_SECONDS
+    fast = engine._Run(spec, engine.MapState(spec), None, None, None, reused=0, t0=time.perf_counter())
+    fast.flush()
+    assert fast.interval == engine.FLUSH_SECONDS
+    r = run_map(spec, tmp_path / "m.zarr", serial=True)  # the real store: every cell there at the end
+    ds = open_map(tmp_path / "m.zarr")
+    assert r.cells_computed == spec.grid.size
+    assert np.all(ds["status"].values != "")

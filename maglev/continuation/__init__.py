@@ -4,7 +4,7 @@ Knows nothing of maglev; see :func:`continue_curve`.
 """
 
 from .curve import Check, ContinuationPoint, ContinuationResult, Fold, continue_curve
-from .newton import Fun, NewtonResult, Scaling, Settings, newton, solve_at
+from .newton import Fun, NewtonResult, Scaling, Settings, chord_at, newton, solve_at
 
 __all__ = ["Check", "ContinuationPoint", "ContinuationResult", "Fold", "continue_curve", "Fun", "NewtonResult",
-           "Scaling", "Settings", "newton", "solve_at"]
+           "chord_at", "Scaling", "Settings", "newton", "solve_at"]

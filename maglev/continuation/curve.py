@@ -14,6 +14,10 @@ and follows the solution curve from ``lam0`` towards ``lam_end``:
   ``max_angle`` is rejected, since it may have jumped to another branch);
 - turning points (folds) detected by a sign change of the tangent's
   ``lam`` component and located by regula falsi along the arc;
+- a ``fun`` may carry ``scaled_corrector(su, sr)``, which returns the same
+  plain corrector compiled for the scaled problem (``correct(u_pred, t,
+  settings)``, e.g. :meth:`maglev.hb.residual.HBResidual.corrector`); it
+  serves the steps without backtracking or a contraction test;
 - a ``check(y, lam)`` hook that may stop the run with a reason (leaving a
   physical region), a per-point ``on_point(point, progress)`` hook that may
   cancel it by returning ``False``, a point limit;
@@ -104,6 +108,9 @@ def _tangent(J: np.ndarray, Jl: np.ndarray, t_prev: np.ndarray) -> np.ndarray:
 
 
 def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
+    fast = getattr(fun, "corrector", None)  # the same iteration compiled (a plain corrector only)
+    if fast is not None and not s.damped and not s.contraction:
+        return fast(u_pred, t, s)
     u = u_pred.copy()
     n = u.size - 1
     A = np.empty((n + 1, n + 1))

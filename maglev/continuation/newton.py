@@ -58,6 +58,9 @@ class Scaling:
                 return R * inv, J * col, Jl * inv
             return R * inv, (J * su) * inv[:, None], Jl * inv
 
+        make = getattr(fun, "scaled_corrector", None)  # a compiled corrector of the problem, if it has one
+        if make is not None:
+            scaled.corrector = make(su, sr)
         return scaled
 
     def scaled(self, y: np.ndarray) -> np.ndarray:
@@ -132,3 +135,36 @@ def newton(fun: Fun, y: np.ndarray, lam: float, settings: Settings | None = None
     return y, False, settings.max_iter + 4, rn, J, Jl
 
 
+def chord_at(residual: Callable[[np.ndarray, float], np.ndarray], y0: np.ndarray, lam: float,
+             jacobian: np.ndarray, *, scaling: Scaling | None = None, settings: Settings | None = None,
+             ) -> NewtonResult:
+    """The chord method on ``R(y, lam) = 0`` at fixed ``lam``: Newton's iteration with one fixed Jacobian
+    ``jacobian`` (the caller's units, ``dR/dy``), the residual alone evaluated at each iterate.
+
+    For a problem whose Jacobian is dear (shooting's variational equations) and known approximately (the
+    monodromy of a nearby orbit of another method): it converges to the same zero as Newton, linearly at
+    the rate of how far ``jacobian`` is from the true one, and gives up (``converged=False``) as soon as an
+    iteration fails to halve the residual. Same stopping rules as :func:`newton`; the result's Jacobian
+    is the scaled fixed one.
+    """
+    s = settings or Settings()
+    sc = scaling or Scaling()
+    su = np.broadcast_to(np.asarray(sc.unknowns, dtype=float), (np.size(y0),))
+    sr = np.broadcast_to(np.asarray(sc.residual, dtype=float), (np.size(y0),))
+    Js = np.asarray(jacobian, dtype=float) * su[None, :] / sr[:, None]
+    y = np.array(y0, dtype=float) / su
+    rn, rn_prev = math.inf, math.inf
+    for it in range(s.max_iter + 4):
+        R = np.asarray(residual(y * su, lam), dtype=float) / sr
+        rn = _maxabs(R)
+        if not math.isfinite(rn) or rn > 0.5 * rn_prev:
+            return NewtonResult(y * su, False, it, rn, Js, None)
+        if rn <= s.rtol:
+            return NewtonResult(y * su, True, it, rn, Js, None)
+        try:
+            dy = _solve(Js.copy(), -R)
+        except np.linalg.LinAlgError:
+            return NewtonResult(y * su, False, it, rn, Js, None)
+        y = y + dy
+        rn_prev = rn
+    return NewtonResult(y * su, False, s.max_iter + 4, rn, Js, None)

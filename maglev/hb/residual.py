@@ -91,6 +91,29 @@ class HBResidual:
     def size(self) -> int:
         return self.n * self.m
 
+    def corrector(self, lam_map: int, ref: float, su, sr):
+        """The continuation's compiled corrector for this residual (:mod:`maglev.kernels.corrector`), in the
+        scaled unknowns ``y / su`` and residual ``R / sr``, the frequency ``omega`` from the continuation
+        parameter by ``lam_map`` (``LOG``: ``ref exp(lam)``; ``LINEAR``: ``ref lam``); ``None`` for a force
+        that is not a compiled gap law. Returns ``correct(u_pred, t, settings) -> (u, it, rn, J, Jl) | None``
+        with the contract of the Python corrector."""
+        if self._kernel_ops is None:
+            return None
+        from ..kernels.corrector import gap_corrector
+
+        N = self.size
+        su = np.ascontiguousarray(np.broadcast_to(np.asarray(su, dtype=float), (N,)))
+        inv = np.ascontiguousarray(1.0 / np.broadcast_to(np.asarray(sr, dtype=float), (N,)))
+        ops = self._kernel_ops
+
+        def correct(u_pred: np.ndarray, t: np.ndarray, s):
+            ok, u, it, rn, J, Jl = gap_corrector(np.ascontiguousarray(u_pred, dtype=float),
+                                                 np.ascontiguousarray(t, dtype=float), su, inv, lam_map,
+                                                 float(ref), float(s.rtol), float(s.xtol), int(s.max_iter), *ops)
+            return (u, it, rn, J, Jl) if ok else None
+
+        return correct
+
     def nonlinear_samples(self, a: np.ndarray, omega: float):
         """Samples ``x, x_tau, g, g_x, g_v`` of the nonlinear DOF (``None`` if linear; scalar form only)."""
         if self.system.g is None:

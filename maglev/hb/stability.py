@@ -272,6 +272,21 @@ def _monodromy_gap(res: HBResidual, a: np.ndarray, omega: float, steps: int, cac
     return monodromy_product(X, 2 * res.n, TAYLOR)
 
 
+def monodromy_matrix(res: HBResidual, a: np.ndarray, omega: float, steps: int = FLOQUET_STEPS,
+                     cache: StabilityCache | None = None) -> np.ndarray | None:
+    """The monodromy matrix of the HB orbit ``a`` in the state ``(q, q')``, from ``t = 0`` over one period
+    (the Magnus product :func:`floquet_stability` takes its multipliers from, unbalanced); ``None`` for a
+    force that is not a compiled gap law, or an orbit that is not finite."""
+    if res.system.law is None:
+        return None
+    cache = _cache(res, cache)
+    m = _monodromy_gap(res, a, omega, steps, cache)
+    if m is None or not math.isfinite(float(np.abs(m[0]).max())) or m[1] > 700.0:
+        return None
+    W = _floquet_grid(res, steps, cache)[3]  # Phi_balanced = D^-1 Phi D with D^-1 A0 D = A0 * W
+    return m[0] / W * math.exp(m[1])
+
+
 def _floquet(res: HBResidual, a: np.ndarray, omega: float, steps: int, cache: StabilityCache) -> FloquetResult:
     n = res.system.n
     m = _monodromy(res, a, omega, steps, cache)
@@ -420,7 +435,7 @@ def multipliers_of(Phi: np.ndarray, T: float) -> FloquetResult:
 
 
 def _multipliers(Phi: np.ndarray, logscale: float, T: float, n: int) -> FloquetResult:
-    if not math.isfinite(float(np.abs(Phi).max())):
+    if not math.isfinite(float(Phi.sum())):  # (a NaN or an inf entry makes the sum NaN or inf)
         nan = np.full(2 * n, np.nan + 0j)
         return FloquetResult(nan, nan, False, float("nan"))
     wr, wi, _, _, info = _dgeev(Phi, compute_vl=0, compute_vr=0)  # LAPACK geev as np.linalg.eigvals, less overhead
@@ -428,7 +443,14 @@ def _multipliers(Phi: np.ndarray, logscale: float, T: float, n: int) -> FloquetR
         mu = np.linalg.eigvals(Phi).astype(complex)  # (raises LinAlgError as before)
     else:
         mu = wr + 1j * wi
-    mu = mu[np.argsort(-np.abs(mu))]
+    a = np.abs(mu)
+    order = np.argsort(-a)
+    mu, a = mu[order], a[order]
+    if a[-1] > 0.0 and logscale < 700.0 and logscale + math.log(a[0]) < 700.0:  # (no zero, no overflow)
+        exps = (np.log(mu) + logscale) / T
+        mult = mu * math.exp(logscale)
+        top = math.log(a[0]) + logscale  # the largest real part of the exponents times T (|mu| sorted)
+        return FloquetResult(exps, mult, bool(top < STABILITY_TOL), float(a[0] * math.exp(logscale)))
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
         exps = (np.log(mu) + logscale) / T
         mult = mu * math.exp(min(logscale, 700.0)) if logscale < 700 else np.where(mu != 0, np.inf, 0.0)

@@ -1,5 +1,6 @@
 """Compiled kernels (numba): the one definition of each force law, the shooting integrator, the
-harmonic-balance residual (:mod:`.aft`) and the Floquet monodromy product (:mod:`.floquet`).
+harmonic-balance residual (:mod:`.aft`) and the continuation's corrector around it (:mod:`.corrector`), and the
+Floquet monodromy product (:mod:`.floquet`).
 
 Everything here is a plain function over numbers and arrays, compiled with
 ``numba.njit(cache=True)`` (the machine code is cached on disk beside the
@@ -32,11 +33,13 @@ def warm_up() -> float:
 
     t0 = time.perf_counter()
     from .aft import warm_up as _warm_aft
+    from .corrector import warm_up as _warm_corrector
     from .floquet import warm_up as _warm_floquet
     from .shooting import warm_up as _warm_shooting
 
     _warm_shooting()
     _warm_aft()
+    _warm_corrector()
     _warm_floquet()
     return time.perf_counter() - t0
 

@@ -62,7 +62,11 @@ LOCAL_WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
 CONNECT_TIMEOUT = 5.0  # s
 LOCALHOST = "127.0.0.1"  # a local cluster listens on this machine only
 POLL_SECONDS = 0.02  # how often the client looks for finished tasks (and for a cancel)
-FLUSH_SECONDS = 0.5  # finished cells reach the store at most this long after they finish
+FLUSH_SECONDS = 0.5  # finished cells reach the store this long after they finish (or later, see FLUSH_SHARE)
+#: The store may take at most this share of this process's time: writing every array's chunks takes 20-90 ms
+#: (18 arrays, one file each), which every 0.5 s took 4-18 % of a core from the workers on a 2-core machine
+#: (bench/README.md, "Design maps"); the interval stretches to the last flush's cost / FLUSH_SHARE.
+FLUSH_SHARE = 0.03
 MAX_TASK_CELLS = 16
 TASKS_PER_WORKER = 16  # at least this many tasks per worker (a short tail when the map ends)
 TAIL_TASKS_PER_WORKER = 2  # the map's last blocks, this many per worker, go out one cell per task
@@ -319,19 +323,22 @@ class _Run:
     computed: int = 0
     t_tasks: float = field(default_factory=time.perf_counter)  # start of the tasks (for the rate)
     flushed: float = -math.inf  # the first finished task is written at once
+    interval: float = FLUSH_SECONDS  # until the next flush: FLUSH_SECONDS, or longer when a flush is costly
 
     def flush(self) -> None:
+        t = time.perf_counter()
         if self.writer is not None and self.writer.dirty:
             with self.state.lock:
                 self.writer.flush(self.state.buffers)
         self.flushed = time.perf_counter()
+        self.interval = max(FLUSH_SECONDS, (self.flushed - t) / FLUSH_SHARE)
 
     def progress(self) -> Progress:
         done = self.reused + self.computed
         return Progress(done, self.spec.grid.size, self.computed, self.reused, time.perf_counter() - self.t_tasks)
 
     def take(self, results: list) -> None:
-        """Keep one finished task's cells (buffers; the store within FLUSH_SECONDS), then report them."""
+        """Keep one finished task's cells (buffers; the store within ``interval``), then report them."""
         b = self.state.buffers
         shape = self.spec.grid.shape
         with self.state.lock:
@@ -344,7 +351,7 @@ class _Run:
                 if self.writer is not None:
                     self.writer.mark(index)
         self.computed += len(results)
-        if time.perf_counter() - self.flushed >= FLUSH_SECONDS:
+        if time.perf_counter() - self.flushed >= self.interval:
             self.flush()
         if self.on_cell is not None:
             for flat, values, status, _ in results:

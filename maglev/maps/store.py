@@ -11,8 +11,9 @@ through xarray)::
       attrs       maglev_map (JSON: study, axes, parameters, settings, metrics),
                   parameter provenance (JSON), title, format version
 
-Finished cells are written in place, at most ``FLUSH_SECONDS`` after they
-finish (and at once when the run ends or is stopped), metrics first and
+Finished cells are written in place, ``FLUSH_SECONDS`` after they finish, or
+later when a write is costly (the store takes at most ``FLUSH_SHARE`` of the
+client's time), and at once when the run ends or is stopped, metrics first and
 ``status`` last, each Zarr chunk by an atomic file replace: a cell counts as
 done once its status is written, so an interrupted run leaves a store whose
 finished cells are complete and whose other cells are empty.

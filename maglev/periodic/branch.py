@@ -211,6 +211,9 @@ def _solution(tr: Tracer, name: str, pt: ContinuationPoint) -> PeriodicSolution:
     if name == "shooting":  # the monodromy from the point's Jacobian (residual and unknowns share scales)
         su = np.asarray(fam.scaling(name).unknowns, dtype=float)
         return method.solution(pt.y, omega, stability=tr.stability, jacobian=pt.jacobian * su[:, None] / su)
+    sr = fam.scaling(name).residual
+    if np.ndim(sr) == 0:  # the corrector's scaled max-norm at this very point, in N
+        return method.solution(pt.y, omega, stability=tr.stability, residual=pt.residual * float(sr))
     return method.solution(pt.y, omega, stability=tr.stability)
 
 

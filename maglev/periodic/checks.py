@@ -46,9 +46,13 @@ def resolve(sol: PeriodicSolution, method: str, *, harmonics: int | None = None,
     H = harmonics if harmonics else (sol.harmonics if sol.method == "hb" else 5)
     spec = MethodSpec(harmonics=H, segments=segments)
     m = spec.make(method, sol.model)
+    jacobian = None
     if method == "shooting":
         m.anchor(sol)  # the section in the quietest stretch of the orbit
-    ps = solve_point(m, sol.omega, m.unknowns(sol), fallbacks=False)
+        if sol.method == "hb":  # the chord method on the harmonic-balance orbit's own monodromy
+            M = spec.make("hb", sol.model).monodromy(sol)
+            jacobian = None if M is None else m.jacobian_from_monodromy(M, sol.omega)
+    ps = solve_point(m, sol.omega, m.unknowns(sol), fallbacks=False, jacobian=jacobian)
     return m.solution(ps.u, sol.omega, stability=stability, converged=ps.converged, message=ps.message)
 
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import MaglevError
+from ..kernels.corrector import LOG
 from ..status import Status
 from .hb import HarmonicBalance
 from .model import OrbitModel, linear_response
@@ -99,6 +100,8 @@ class FrequencyFamily:
             R, J, Jw = method.evaluate(u, w)
             return R, J, Jw * w
 
+        if name == "hb":  # the same corrector compiled, where the force is a compiled gap law
+            fun.scaled_corrector = lambda su, sr: method.res.corrector(LOG, OMEGA_REF, su, sr)
         return fun
 
     def verdict(self, lam: float, branch: int, lam_from: float):

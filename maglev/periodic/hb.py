@@ -18,7 +18,7 @@ import numpy as np
 from ..continuation import Scaling, Settings
 from ..hb.basis import evaluate_series, evaluate_series_derivative, nonsmooth_samples, pad_harmonics
 from ..hb.residual import HBResidual
-from ..hb.stability import StabilityCache, floquet_stability
+from ..hb.stability import StabilityCache, floquet_stability, monodromy_matrix
 from ..parameters import harmonics_count
 from .model import OrbitModel
 from .results import PeriodicSolution
@@ -124,15 +124,22 @@ class HarmonicBalance:
         s, sd, i = self._inputs(a, omega, samples_per_period(self.model))
         return any(x > 0 for x in self.model.magnet.shares(s, sd, i).values())
 
+    def monodromy(self, sol: PeriodicSolution) -> np.ndarray | None:
+        """The monodromy matrix of the state ``(q, q')`` from ``t = 0`` along ``sol`` (its series cut or padded
+        to this ``H``); ``None`` where the stability routines give none (see :func:`monodromy_matrix`)."""
+        return monodromy_matrix(self.res, self.unknowns(sol), sol.omega, cache=self.stability_cache)
+
     # --- the result -----------------------------------------------------------------------------------
     def solution(self, a: np.ndarray, omega: float, *, stability: bool = True, converged: bool = True,
-                 message: str = "") -> PeriodicSolution:
-        """The periodic solution of coefficients ``a`` at ``omega``: residual [N], validity, stability."""
+                 message: str = "", residual: float | None = None) -> PeriodicSolution:
+        """The periodic solution of coefficients ``a`` at ``omega``: residual [N] (``max |R|``, evaluated
+        unless the caller has it), validity, stability."""
         model = self.model
         a0, cos, sin = self.res.unpack(a)
-        with np.errstate(all="ignore"):
-            R = self.evaluate(a, omega, jacobian=False)
-        residual = float(np.max(np.abs(R))) if R.size else 0.0
+        if residual is None:
+            with np.errstate(all="ignore"):
+                R = self.evaluate(a, omega, jacobian=False)
+            residual = float(np.max(np.abs(R))) if R.size else 0.0
         exps, mult, stable = np.zeros(0, complex), np.zeros(0, complex), None
         if stability and converged:
             fr = floquet_stability(self.res, a, omega, cache=self.stability_cache)

@@ -263,6 +263,18 @@ class Shooting:
         self.tau0 = quiet_phase(switch_phases(self.model, sol)) if sol is not None else 0.0
         return self.tau0
 
+    def jacobian_from_monodromy(self, monodromy: np.ndarray, omega: float) -> np.ndarray | None:
+        """``dR/du`` [m/m] from a monodromy matrix of the state ``(q, q')`` that starts at ``t = 0`` (e.g. a
+        harmonic-balance orbit's, for the chord method); ``None`` where it does not apply (multiple
+        shooting, or a section away from ``t = 0``)."""
+        if self.segments != 1 or self.tau0 != 0.0:
+            return None
+        n = self.n
+        J = np.array(monodromy, dtype=float)  # D^-1 M D with y = D u, D = diag(I, omega I)
+        J[:, n:] *= omega
+        J[n:, :] /= omega
+        return J - np.eye(2 * n)
+
     def _monodromy(self, jacobian: np.ndarray, omega: float) -> np.ndarray:
         """The monodromy matrix in the state ``(q, q')`` from the segments' blocks of ``jacobian``."""
         n, n2 = self.n, 2 * self.n

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..continuation import ContinuationResult, continue_curve, solve_at
+from ..continuation import ContinuationResult, chord_at, continue_curve, solve_at
 from ..status import Status
 from .families import ForcingFamily, MethodSpec
 from .model import OrbitModel
@@ -56,11 +56,19 @@ def homotopy(method, omega: float, *, gap_check=None) -> ContinuationResult:
                           scaling=method.scaling())
 
 
-def solve_point(method, omega: float, guess: np.ndarray | None = None, *, fallbacks: bool = True) -> PointSolve:
+def solve_point(method, omega: float, guess: np.ndarray | None = None, *, fallbacks: bool = True,
+                jacobian: np.ndarray | None = None) -> PointSolve:
     """The orbit at ``omega`` by ``method`` (an instance of harmonic balance or shooting); without
-    ``fallbacks`` only Newton from the guess (a check of an orbit found otherwise)."""
+    ``fallbacks`` only Newton from the guess (a check of an orbit found otherwise). With ``jacobian`` (an
+    approximate ``dR/du`` at the guess) the chord method is tried first: the residual alone at each
+    iterate, which for shooting skips the variational equations; Newton follows if it does not converge."""
     u0 = method.guess(omega) if guess is None else np.asarray(guess, dtype=float)
     sc, st = method.scaling(), method.settings()
+    if jacobian is not None:
+        rc = chord_at(lambda u, w: method.evaluate(u, w, jacobian=False), u0, omega, jacobian, scaling=sc,
+                      settings=st)
+        if rc.converged:
+            return PointSolve(rc.y, True, rc.residual, "")
     r = solve_at(method.evaluate, u0, omega, scaling=sc, settings=st)
     if r.converged:
         return PointSolve(r.y, True, r.residual, "")

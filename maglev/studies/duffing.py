@@ -20,6 +20,7 @@ from ..continuation import ContinuationPoint, Fold, Scaling, Settings, continue_
 from ..errors import ParameterError, UnstableEquilibriumError
 from ..hb.residual import HBResidual
 from ..hb.stability import floquet_stability
+from ..kernels.corrector import LINEAR
 from ..models.duffing import DuffingParams, duffing_system
 from ..parameters import frequency_range, harmonics_count
 from ..periodic.model import OrbitModel
@@ -143,6 +144,8 @@ def frequency_response(params: DuffingParams, wmin: float = 0.5, wmax: float = 3
     def fun(a, lam):  # lam = omega / w_n
         R, J, Jw = res.evaluate(a, lam * wref)
         return R, J, Jw * wref
+
+    fun.scaled_corrector = lambda su, sr: res.corrector(LINEAR, wref, su, sr)  # the same corrector, compiled
 
     points: list[DuffingPoint] = []
 
