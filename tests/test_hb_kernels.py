@@ -177,7 +177,7 @@ def _corrector_cases():
 def test_compiled_corrector_is_the_python_corrector():
     """The continuation's corrector compiled (:mod:`maglev.kernels.corrector`) against its Python original,
     from predictors along and off the tangent of converged orbits: same iterations, same point to
-    round-off, same Jacobians, and the same refusal where the Python one gives up."""
+    round-off, same Jacobians and new tangent, and the same refusal where the Python one gives up."""
     from maglev.continuation import Settings
     from maglev.continuation.curve import _corrector, _tangent
 
@@ -206,4 +206,5 @@ def test_compiled_corrector_is_the_python_corrector():
             assert a[2] == pytest.approx(b[2], rel=1e-6, abs=1e-15)
             np.testing.assert_allclose(a[3], b[3], rtol=1e-10, atol=1e-12 * np.abs(b[3]).max())
             np.testing.assert_allclose(a[4], b[4], rtol=1e-10, atol=1e-12 * np.abs(b[4]).max())
+            np.testing.assert_allclose(a[5], _tangent(b[3], b[4], t), rtol=1e-10, atol=1e-13)  # the new tangent
     assert seen_fail  # (a long step off the branch: both give up)

@@ -16,8 +16,9 @@ and follows the solution curve from ``lam0`` towards ``lam_end``:
   ``lam`` component and located by regula falsi along the arc;
 - a ``fun`` may carry ``scaled_corrector(su, sr)``, which returns the same
   plain corrector compiled for the scaled problem (``correct(u_pred, t,
-  settings)``, e.g. :meth:`maglev.hb.residual.HBResidual.corrector`); it
-  serves the steps without backtracking or a contraction test;
+  settings)``, e.g. :meth:`maglev.hb.residual.HBResidual.corrector`, which
+  also gives the new tangent); it serves the steps without backtracking or
+  a contraction test;
 - a ``check(y, lam)`` hook that may stop the run with a reason (leaving a
   physical region), a per-point ``on_point(point, progress)`` hook that may
   cancel it by returning ``False``, a point limit;
@@ -189,7 +190,7 @@ def _locate_fold(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, t_new: np.nda
         res = _corrector(fun, u + sig * t, t, s)
         if res is None:
             break
-        uc, _, _, J, Jl = res
+        uc, _, _, J, Jl = res[:5]
         try:
             tc = _tangent(J, Jl, t)
         except np.linalg.LinAlgError:
@@ -219,11 +220,13 @@ def _step(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, s: Settings):
     res = _corrector(fun, u + h * t, t, s)
     if res is None:
         return None
-    u_new, it, rn, J, Jl = res
-    try:
-        t_new = _tangent(J, Jl, t)
-    except np.linalg.LinAlgError:
-        return None
+    u_new, it, rn, J, Jl = res[:5]
+    t_new = res[5] if len(res) > 5 else None  # (a compiled corrector gives the new tangent as well)
+    if t_new is None:
+        try:
+            t_new = _tangent(J, Jl, t)
+        except np.linalg.LinAlgError:
+            return None
     c = float(t_new @ t)
     if c < 0.0 or (c < math.cos(2 * s.max_angle) and (h > s.min_step * 4 or not s.sharp_at_min_step)):
         return None  # (c < 0: it would retrace its path)

@@ -95,8 +95,8 @@ class HBResidual:
         """The continuation's compiled corrector for this residual (:mod:`maglev.kernels.corrector`), in the
         scaled unknowns ``y / su`` and residual ``R / sr``, the frequency ``omega`` from the continuation
         parameter by ``lam_map`` (``LOG``: ``ref exp(lam)``; ``LINEAR``: ``ref lam``); ``None`` for a force
-        that is not a compiled gap law. Returns ``correct(u_pred, t, settings) -> (u, it, rn, J, Jl) | None``
-        with the contract of the Python corrector."""
+        that is not a compiled gap law. Returns ``correct(u_pred, t, settings) -> (u, it, rn, J, Jl, tangent) |
+        None`` with the contract of the Python corrector (``tangent``: the new unit tangent, or None)."""
         if self._kernel_ops is None:
             return None
         from ..kernels.corrector import gap_corrector
@@ -107,10 +107,10 @@ class HBResidual:
         ops = self._kernel_ops
 
         def correct(u_pred: np.ndarray, t: np.ndarray, s):
-            ok, u, it, rn, J, Jl = gap_corrector(np.ascontiguousarray(u_pred, dtype=float),
+            ok, u, it, rn, J, Jl, tn = gap_corrector(np.ascontiguousarray(u_pred, dtype=float),
                                                  np.ascontiguousarray(t, dtype=float), su, inv, lam_map,
                                                  float(ref), float(s.rtol), float(s.xtol), int(s.max_iter), *ops)
-            return (u, it, rn, J, Jl) if ok else None
+            return (u, it, rn, J, Jl, tn if tn.size else None) if ok else None
 
         return correct
 

@@ -60,8 +60,9 @@ def _scaled(u, n, su, inv_sr, lam_map, ref, L3, F, nd, E, ED, P, kind, prm, b, c
 @njit(cache=True)
 def gap_corrector(u_pred, t, su, inv_sr, lam_map, ref, rtol, xtol, max_iter, L3, F, nd, E, ED, P, kind, prm, b,
                   cq, cv):
-    """``(ok, u, iterations, rn, J, Jl)``: the corrected point (scaled), the scaled residual's max-norm there
-    and the scaled Jacobians at it; ``ok`` False where the Python corrector returns ``None``."""
+    """``(ok, u, iterations, rn, J, Jl, tangent)``: the corrected point (scaled), the scaled residual's max-norm
+    there, the scaled Jacobians at it and the unit tangent there oriented by ``t`` (empty if singular); ``ok``
+    False where the Python corrector returns ``None``."""
     n = u_pred.size - 1
     u = u_pred.copy()
     A = np.empty((n + 1, n + 1))
@@ -71,9 +72,9 @@ def gap_corrector(u_pred, t, su, inv_sr, lam_map, ref, rtol, xtol, max_iter, L3,
         ok, R, J, Jl = _scaled(u, n, su, inv_sr, lam_map, ref, L3, F, nd, E, ED, P, kind, prm, b, cq, cv)
         rn = _maxabs(R) if ok else math.nan
         if not (rn == rn):
-            return False, u, it, rn, empty[0], empty[1]
+            return False, u, it, rn, empty[0], empty[1], empty[1]
         if rn <= rtol and it > 0:
-            return True, u, it, rn, J, Jl
+            return True, u, it, rn, J, Jl, _tangent(J, Jl, t)
         d = 0.0
         for i in range(n + 1):
             d += t[i] * (u[i] - u_pred[i])
@@ -88,15 +89,36 @@ def gap_corrector(u_pred, t, su, inv_sr, lam_map, ref, rtol, xtol, max_iter, L3,
         try:
             du = np.linalg.solve(A, rhs)
         except Exception:  # a singular system
-            return False, u, it, rn, empty[0], empty[1]
+            return False, u, it, rn, empty[0], empty[1], empty[1]
         u = u + du
         if _maxabs(du) <= xtol * (1.0 + _maxabs(u)):
             ok, R, J, Jl = _scaled(u, n, su, inv_sr, lam_map, ref, L3, F, nd, E, ED, P, kind, prm, b, cq, cv)
             rn = _maxabs(R) if ok else math.nan
             if rn <= 1e3 * rtol:
-                return True, u, it + 1, rn, J, Jl
-            return False, u, it + 1, rn, empty[0], empty[1]
-    return False, u, max_iter, math.nan, empty[0], empty[1]
+                return True, u, it + 1, rn, J, Jl, _tangent(J, Jl, t)
+            return False, u, it + 1, rn, empty[0], empty[1], empty[1]
+    return False, u, max_iter, math.nan, empty[0], empty[1], empty[1]
+
+
+@njit(cache=True)
+def _tangent(J, Jl, t_prev):
+    """The unit tangent at the corrected point, oriented by ``t_prev`` (as :func:`maglev.continuation.curve._tangent`);
+    empty if its system is singular."""
+    n = J.shape[0]
+    A = np.empty((n + 1, n + 1))
+    for r in range(n):
+        for c in range(n):
+            A[r, c] = J[r, c]
+        A[r, n] = Jl[r]
+    for c in range(n + 1):
+        A[n, c] = t_prev[c]
+    rhs = np.zeros(n + 1)
+    rhs[n] = 1.0
+    try:
+        x = np.linalg.solve(A, rhs)
+    except Exception:
+        return np.empty(0)
+    return x / math.sqrt(np.dot(x, x))
 
 
 def warm_up() -> None:
