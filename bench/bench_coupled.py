@@ -13,9 +13,9 @@ Cases, each the median of repeated runs in one process:
 2. **Study C, rigid guideway**: the same curve through the coupled model's
    vector-form force; it must agree with case 1 to round-off before any time
    is reported.
-3. **Study C curves** on the flexible guideway: default parameters
-   (A0 = 25 kN, where the orbit near the car resonance needs a negative coil
-   current and the curve has a gap) and A0 = 5 kN (one complete run).
+3. **Study C curves** on the flexible guideway: the paper's A0 = 25 kN (where
+   the orbit near the car resonance needs a negative coil current and the curve
+   is traced in two runs) and the default A0 = 5 kN (one complete run).
    Target: <= 1.5x the Study A curve.
 4. **travel**: 10 spans at 500 km/h, 3 modes per span, by the compiled stepping
    against the same run by the plain-numpy stepping it replaced (the baseline,
@@ -88,8 +88,8 @@ def run(quick: bool = False, repeats: int = 5) -> dict:
     t = cpu_time(lambda: frequency_response(CoupledParams(guideway="rigid"), 0.2, fmax, h_check=False), repeats)
     rows.append({"case": "Study C curve, rigid guideway", "seconds": t, "points": len(rigid.points),
                  "ratio": t / base})
-    for label, p in (("Study C curve, flexible, default (A0 = 25 kN)", CoupledParams()),
-                     ("Study C curve, flexible, A0 = 5 kN", CoupledParams(A0=5000.0))):
+    for label, p in (("Study C curve, flexible, the paper's A0 = 25 kN", CoupledParams(A0=25000.0)),
+                     ("Study C curve, flexible, default (A0 = 5 kN)", CoupledParams())):
         c = frequency_response(p, 0.2, fmax)
         t = cpu_time(lambda p=p: frequency_response(p, 0.2, fmax), repeats)
         rows.append({"case": label, "seconds": t, "points": len(c.points), "ratio": t / base,

@@ -203,7 +203,7 @@ def test_compiled_corrector_is_the_python_corrector():
                 continue
             assert a[1] == b[1], (label, h)
             np.testing.assert_allclose(a[0], b[0], rtol=1e-12, atol=1e-13, err_msg=label)
-            assert a[2] == pytest.approx(b[2], rel=1e-6, abs=1e-15)
+            assert a[2] == pytest.approx(b[2], rel=1e-6, abs=1e-3 * st.rtol)  # (a residual at round-off)
             np.testing.assert_allclose(a[3], b[3], rtol=1e-10, atol=1e-12 * np.abs(b[3]).max())
             np.testing.assert_allclose(a[4], b[4], rtol=1e-10, atol=1e-12 * np.abs(b[4]).max())
             np.testing.assert_allclose(a[5], _tangent(b[3], b[4], t), rtol=1e-10, atol=1e-13)  # the new tangent

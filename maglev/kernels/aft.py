@@ -60,20 +60,38 @@ def gap_samples(a, omega, n, E, ED, b, cq, cv):
             cb[h] += b[k] * x
             cqv[h] += cq[k] * x
             cvv[h] += cv[k] * x
-    s, sdt, i, it = E @ cb, ED @ cb, E @ cqv, ED @ cvv
-    return s, omega * sdt, i + omega * it, sdt, it
+    Ns = E.shape[0]  # (loops, not BLAS: for these 21 x 11 products the calls cost more than the arithmetic)
+    s, sd, i, sdt, it = np.empty(Ns), np.empty(Ns), np.empty(Ns), np.empty(Ns), np.empty(Ns)
+    for t in range(Ns):
+        xs = xsd = xi = xit = 0.0
+        for h in range(m):
+            e, ed = E[t, h], ED[t, h]
+            xs += e * cb[h]
+            xsd += ed * cb[h]
+            xi += e * cqv[h]
+            xit += ed * cvv[h]
+        s[t], sdt[t], i[t], it[t] = xs, xsd, xi, xit
+        sd[t] = omega * xsd
+    for t in range(Ns):
+        i[t] += omega * it[t]
+    return s, sd, i, sdt, it
 
 
 @njit(cache=True)
 def _galerkin_block(P, E, ED, wx, wv, omega, G):
     """``G = P diag(wx) E + w P diag(wv) ED`` (``m x m``)."""
     m, Ns = P.shape[0], P.shape[1]
-    for r in range(m):
+    Q = np.empty((Ns, m))  # diag(wx) E + w diag(wv) ED, then G = P Q with the contiguous index innermost
+    for t in range(Ns):
+        x, v = wx[t], omega * wv[t]
         for c in range(m):
-            acc = 0.0
-            for t in range(Ns):
-                acc += P[r, t] * (wx[t] * E[t, c] + omega * wv[t] * ED[t, c])
-            G[r, c] = acc
+            Q[t, c] = x * E[t, c] + v * ED[t, c]
+    G[:, :] = 0.0
+    for r in range(m):
+        for t in range(Ns):
+            p = P[r, t]
+            for c in range(m):
+                G[r, c] += p * Q[t, c]
 
 
 @njit(cache=True)
@@ -91,8 +109,14 @@ def gap_residual(a, omega, L3, F, n, E, ED, P, kind, prm, b, cq, cv, jacobian):
     mode = np.zeros(N_SURFACES, dtype=np.int64)
     for t in range(Ns):
         g[t], gs[t], gsd[t], gi[t] = law_value(kind, prm, s[t], sd[t], i[t], mode)
-    Pg = P @ g
-    Pw = P @ (gsd * sdt + gi * it) if jacobian else Pg
+    Pg, Pw = np.zeros(m), np.zeros(m)
+    for h in range(m):
+        acc = accw = 0.0
+        for t in range(Ns):
+            acc += P[h, t] * g[t]
+            if jacobian:
+                accw += P[h, t] * (gsd[t] * sdt[t] + gi[t] * it[t])
+        Pg[h], Pw[h] = acc, accw
     for k in range(n):
         if b[k] != 0.0:
             for h in range(m):
