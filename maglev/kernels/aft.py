@@ -95,6 +95,21 @@ def _galerkin_block(P, E, ED, wx, wv, omega, G):
 
 
 @njit(cache=True)
+def _project(P, g, gsd, sdt, gi, it, jacobian):
+    """``P g`` and (with ``jacobian``) ``P (g_sd sd_tau + g_i i_tau)``, each ``(m,)``."""
+    m, Ns = P.shape[0], P.shape[1]
+    Pg, Pw = np.zeros(m), np.zeros(m)
+    for h in range(m):
+        acc = accw = 0.0
+        for t in range(Ns):
+            acc += P[h, t] * g[t]
+            if jacobian:
+                accw += P[h, t] * (gsd[t] * sdt[t] + gi[t] * it[t])
+        Pg[h], Pw[h] = acc, accw
+    return Pg, Pw
+
+
+@njit(cache=True)
 def gap_residual(a, omega, L3, F, n, E, ED, P, kind, prm, b, cq, cv, jacobian):
     """``(R, dR/da, dR/dw)`` of the harmonic-balance residual (see the module doc); without ``jacobian``
     the last two are empty. ``a`` ``(n m,)`` [m], ``omega`` [rad/s], ``L3`` ``(3, n m, n m)``, ``F``
@@ -109,14 +124,7 @@ def gap_residual(a, omega, L3, F, n, E, ED, P, kind, prm, b, cq, cv, jacobian):
     mode = np.zeros(N_SURFACES, dtype=np.int64)
     for t in range(Ns):
         g[t], gs[t], gsd[t], gi[t] = law_value(kind, prm, s[t], sd[t], i[t], mode)
-    Pg, Pw = np.zeros(m), np.zeros(m)
-    for h in range(m):
-        acc = accw = 0.0
-        for t in range(Ns):
-            acc += P[h, t] * g[t]
-            if jacobian:
-                accw += P[h, t] * (gsd[t] * sdt[t] + gi[t] * it[t])
-        Pg[h], Pw[h] = acc, accw
+    Pg, Pw = _project(P, g, gsd, sdt, gi, it, jacobian)
     for k in range(n):
         if b[k] != 0.0:
             for h in range(m):
