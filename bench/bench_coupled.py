@@ -15,8 +15,11 @@ Cases, each the median of repeated runs in one process:
    is reported.
 3. **Study C curves** on the flexible guideway: the paper's A0 = 25 kN (where
    the orbit near the car resonance needs a negative coil current and the curve
-   is traced in two runs) and the default A0 = 5 kN (one complete run).
-   Target: <= 1.5x the Study A curve.
+   is traced in two runs) and the default A0 = 5 kN (one complete run), each
+   against Study A's curve at the same settings, the two timed in alternation.
+   Target: <= 1.5x that Study A curve per point (the whole curves' ratio is
+   printed too: at 25 kN the coupled curve folds twice near the car-body
+   resonance and is traced from both ends, with about three times Study A's points).
 4. **travel**: 10 spans at 500 km/h, 3 modes per span, by the compiled stepping
    against the same run by the plain-numpy stepping it replaced (the baseline,
    ``bench/_stepping_numpy.py``, checked equal first): target <= 0.25 s, judged as
@@ -75,6 +78,18 @@ def cpu_time(fn, repeats: int) -> float:
     return median_time(fn, repeats, clock=time.process_time)
 
 
+def alternated(fa, fb, repeats: int) -> tuple[float, float]:
+    """Median process CPU times of ``fa()`` and ``fb()`` called in alternation, after one warm-up each [s]."""
+    fa(), fb()
+    ta, tb = [], []
+    for _ in range(max(1, repeats)):
+        for fn, out in ((fa, ta), (fb, tb)):
+            c0 = time.process_time()
+            fn()
+            out.append(time.process_time() - c0)
+    return float(np.median(ta)), float(np.median(tb))
+
+
 def run(quick: bool = False, repeats: int = 5) -> dict:
     rows, checks = [], []
     fmax = 3.0 if quick else 30.0
@@ -88,13 +103,20 @@ def run(quick: bool = False, repeats: int = 5) -> dict:
     t = cpu_time(lambda: frequency_response(CoupledParams(guideway="rigid"), 0.2, fmax, h_check=False), repeats)
     rows.append({"case": "Study C curve, rigid guideway", "seconds": t, "points": len(rigid.points),
                  "ratio": t / base})
-    for label, p in (("Study C curve, flexible, the paper's A0 = 25 kN", CoupledParams(A0=25000.0)),
-                     ("Study C curve, flexible, default (A0 = 5 kN)", CoupledParams())):
+    for label, a0 in (("the paper's A0 = 25 kN", 25000.0), ("default A0 = 5 kN", None)):
+        # against Study A at the same settings, the two timed in alternation (a drifting machine hits both)
+        p = CoupledParams() if a0 is None else CoupledParams(A0=a0)
+        pa = LiftParams() if a0 is None else LiftParams(A0=a0)
         c = frequency_response(p, 0.2, fmax)
-        t = cpu_time(lambda p=p: frequency_response(p, 0.2, fmax), repeats)
-        rows.append({"case": label, "seconds": t, "points": len(c.points), "ratio": t / base,
-                     "status": c.status.value, "target": f"<= {TARGET_CURVE_RATIO:g}x baseline",
-                     "met": t / base <= TARGET_CURVE_RATIO})
+        ca = lift_study.frequency_response(pa, 0.2, fmax)
+        ta, t = alternated(lambda pa=pa: lift_study.frequency_response(pa, 0.2, fmax),
+                           lambda p=p: frequency_response(p, 0.2, fmax), repeats)
+        rows.append({"case": f"Study A curve, {label} (baseline of the next row)", "seconds": ta,
+                     "points": len(ca.points), "status": ca.status.value, "ratio": ta / base})
+        per_point = (t / len(c.points)) / (ta / len(ca.points))
+        rows.append({"case": f"Study C curve, flexible, {label}", "seconds": t, "points": len(c.points),
+                     "ratio": t / ta, "per_point_ratio": per_point, "status": c.status.value,
+                     "target": f"<= {TARGET_CURVE_RATIO:g}x Study A per point", "met": per_point <= TARGET_CURVE_RATIO})
     travel_rows(rows, checks, quick, repeats)
     return {"machine": machine_line(), "rows": rows, "checks": checks,
             "first_call": None if quick else first_call(), "load_average": os.getloadavg()}
@@ -170,6 +192,10 @@ def main(argv=None) -> int:
         print(f"check: {c['check']}: {'ok' if c['ok'] else 'FAILED'}")
     for r in report["rows"]:
         extra = f"  ratio {r['ratio']:.2f}" if "ratio" in r else ""
+        if "points" in r:
+            extra += f"  {r['points']} points"
+        if "per_point_ratio" in r:
+            extra += f", per point {r['per_point_ratio']:.2f}"
         tgt = f"  target {r['target']}: {'met' if r['met'] else 'NOT met'}" if "target" in r else ""
         st = f"  [{r['status']}]" if "status" in r else ""
         print(f"{r['case']:<64} {r['seconds'] * 1e3:9.1f} ms CPU{extra}{st}{tgt}")
