@@ -109,6 +109,8 @@ def _tangent(J: np.ndarray, Jl: np.ndarray, t_prev: np.ndarray) -> np.ndarray:
 
 
 def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
+    """``(u, iterations, rn, J, Jl, tangent)`` at the corrected point (``tangent``: the new unit tangent when
+    a compiled corrector gives it, else None), or None if the corrector fails."""
     fast = getattr(fun, "corrector", None)  # the same iteration compiled (a plain corrector only)
     if fast is not None and not s.damped and not s.contraction:
         return fast(u_pred, t, s)
@@ -132,7 +134,7 @@ def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
         A[:n, n] = Jl
         A[n, :] = t
         if rn <= s.rtol and it > 0:
-            return u, it, rn, J, Jl
+            return u, it, rn, J, Jl, None
         rhs[:n] = -R
         rhs[n] = -float(t @ (u - u_pred))
         try:
@@ -145,7 +147,7 @@ def _corrector(fun: Fun, u_pred: np.ndarray, t: np.ndarray, s: Settings):
             R, J, Jl = fun(u[:n], float(u[n]))
             rn = _maxabs(R)
             if rn <= 1e3 * s.rtol:
-                return u, it + 1, rn, J, Jl
+                return u, it + 1, rn, J, Jl, None
             return None
     return None
 
@@ -190,7 +192,7 @@ def _locate_fold(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, t_new: np.nda
         res = _corrector(fun, u + sig * t, t, s)
         if res is None:
             break
-        uc, _, _, J, Jl = res[:5]
+        uc, _, _, J, Jl, _ = res
         try:
             tc = _tangent(J, Jl, t)
         except np.linalg.LinAlgError:
@@ -220,8 +222,7 @@ def _step(fun: Fun, u: np.ndarray, t: np.ndarray, h: float, s: Settings):
     res = _corrector(fun, u + h * t, t, s)
     if res is None:
         return None
-    u_new, it, rn, J, Jl = res[:5]
-    t_new = res[5] if len(res) > 5 else None  # (a compiled corrector gives the new tangent as well)
+    u_new, it, rn, J, Jl, t_new = res
     if t_new is None:
         try:
             t_new = _tangent(J, Jl, t)

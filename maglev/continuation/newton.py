@@ -162,7 +162,7 @@ def chord_at(residual: Callable[[np.ndarray, float], np.ndarray], y0: np.ndarray
         if rn <= s.rtol:
             return NewtonResult(y * su, True, it, rn, Js, None)
         try:
-            dy = _solve(Js.copy(), -R)
+            dy = _solve(Js, -R)  # (dgesv on a copy: Js stays as it is)
         except np.linalg.LinAlgError:
             return NewtonResult(y * su, False, it, rn, Js, None)
         y = y + dy

@@ -446,14 +446,13 @@ def _multipliers(Phi: np.ndarray, logscale: float, T: float, n: int) -> FloquetR
     a = np.abs(mu)
     order = np.argsort(-a)
     mu, a = mu[order], a[order]
-    if a[-1] > 0.0 and logscale < 700.0 and logscale + math.log(a[0]) < 700.0:  # (no zero, no overflow)
+    if a[-1] > 0.0 and logscale < 700.0 and logscale + math.log(a[0]) < 700.0:
+        # no zero multiplier, no overflow: no floating-point warnings to silence (numpy's errstate is slow), and
+        # the largest real part of the exponents is that of the largest |mu| (sorted)
         exps = (np.log(mu) + logscale) / T
-        mult = mu * math.exp(logscale)
-        top = math.log(a[0]) + logscale  # the largest real part of the exponents times T (|mu| sorted)
-        return FloquetResult(exps, mult, bool(top < STABILITY_TOL), float(a[0] * math.exp(logscale)))
+        top = math.log(a[0]) + logscale
+        return FloquetResult(exps, mu * math.exp(logscale), bool(top < STABILITY_TOL), float(a[0] * math.exp(logscale)))
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
         exps = (np.log(mu) + logscale) / T
         mult = mu * math.exp(min(logscale, 700.0)) if logscale < 700 else np.where(mu != 0, np.inf, 0.0)
-    mx = float(np.max(np.abs(mult)))
-    stable = bool(np.max(exps.real) * T < STABILITY_TOL)
-    return FloquetResult(exps, mult, stable, mx)
+    return FloquetResult(exps, mult, bool(np.max(exps.real) * T < STABILITY_TOL), float(np.max(np.abs(mult))))
