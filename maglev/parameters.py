@@ -97,7 +97,7 @@ class ParameterSet:
         return {n: getattr(self, n) for n in self.names()}
 
     def validate(self) -> None:
-        """Raise :class:`ParameterError` for a value outside its physical range."""
+        """Raise :class:`ParameterError` for a value outside its physical range or the arithmetic's."""
         for name, inf in self.info().items():
             v = getattr(self, name)
             if inf.choices is not None:
@@ -108,21 +108,7 @@ class ParameterSet:
                 continue
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise ParameterError(f"{name} must be a number, not {v!r}")
-            if not math.isfinite(v):
-                raise ParameterError(f"{name} must be finite, not {v!r}")
-            if inf.minimum is not None:
-                if inf.exclusive_minimum and v <= inf.minimum:
-                    raise ParameterError(
-                        f"{name} = {v:g} {inf.unit} is non-physical: it must be > {inf.minimum:g}"
-                    )
-                if not inf.exclusive_minimum and v < inf.minimum:
-                    raise ParameterError(
-                        f"{name} = {v:g} {inf.unit} is non-physical: it must be >= {inf.minimum:g}"
-                    )
-            if inf.maximum is not None and v > inf.maximum:
-                raise ParameterError(
-                    f"{name} = {v:g} {inf.unit} is out of range: it must be <= {inf.maximum:g}"
-                )
+            _check_value(name, float(v), inf)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -143,6 +129,40 @@ class ParameterSet:
 
 
 P = TypeVar("P", bound=ParameterSet)
+
+
+#: the largest magnitude of any parameter: products of a dozen parameters stay finite in double precision
+#: (about 1e308), so no model overflows to inf or NaN on a value it accepted
+MAX_MAGNITUDE = 1e24
+#: the smallest non-zero magnitude, for the same reason in a quotient
+MIN_MAGNITUDE = 1e-24
+
+
+def _quantity(name: str, v: float, unit: str) -> str:
+    """``"kp = 2000 A/m"``; a dimensionless value (unit ``-`` or none) has no unit word."""
+    unit = "" if unit.strip() in ("", "-") else f" {unit.strip()}"
+    return f"{name} = {v:g}{unit}"
+
+
+def _check_value(name: str, v: float, inf: ParamInfo) -> None:
+    if not math.isfinite(v):
+        raise ParameterError(f"{name} must be finite, not {v!r}")
+    what = _quantity(name, v, inf.unit)
+    if inf.minimum is not None:
+        if inf.exclusive_minimum and v <= inf.minimum:
+            raise ParameterError(f"{what} is non-physical: it must be > {inf.minimum:g}")
+        if not inf.exclusive_minimum and v < inf.minimum:
+            raise ParameterError(f"{what} is non-physical: it must be >= {inf.minimum:g}")
+    if inf.maximum is not None and v > inf.maximum:
+        raise ParameterError(f"{what} is out of range: it must be <= {inf.maximum:g}")
+    if abs(v) > MAX_MAGNITUDE:
+        raise ParameterError(f"{what} is out of range: its magnitude must be at most {MAX_MAGNITUDE:g} "
+                             "(beyond it the model's arithmetic overflows)")
+    if 0 < abs(v) < MIN_MAGNITUDE:
+        raise ParameterError(f"{what} is out of range: its magnitude must be 0 or at least {MIN_MAGNITUDE:g} "
+                             "(below it the model's arithmetic overflows in a quotient)")
+
+
 
 
 def positive_number(value: Any, name: str, unit: str = "") -> float:
@@ -205,6 +225,28 @@ def harmonics_count(value: Any, name: str = "harmonics") -> int:
     if not (math.isfinite(x) and x == int(x) and 1 <= x <= MAX_HARMONICS):
         raise ParameterError(f"{name} must be an integer between 1 and {MAX_HARMONICS}, not {value!r}")
     return int(x)
+
+
+#: the highest vehicle speed any model accepts [km/h], and why
+MAX_SPEED_KMH = 1000.0
+SPEED_REASON = ("its lift F ~ v^2 is incompressible aerodynamics, valid only well below the speed of sound, "
+                "1235 km/h; no maglev has run faster than 603 km/h")
+
+
+def speed_kmh(value: Any, name: str = "v") -> float:
+    """A vehicle speed [km/h]: positive, finite and at most :data:`MAX_SPEED_KMH` (the models' range)."""
+    v = positive_number(value, name, "km/h")
+    if v > MAX_SPEED_KMH:
+        raise ParameterError(f"{name} = {v:g} km/h is outside the model's range: at most {MAX_SPEED_KMH:g} km/h "
+                             f"({SPEED_REASON})")
+    return v
+
+
+def port_number(value: Any, name: str) -> int:
+    """A TCP port for a server: a whole number in 0..65535 (0: any free port), or one clear error."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= 65535:
+        raise ParameterError(f"{name} {value!r} must be a port number 0..65535")
+    return value
 
 
 def frequency_range(low: Any, high: Any, unit: str = "Hz", names: tuple[str, str] = ("fmin", "fmax")

@@ -22,6 +22,7 @@ import sys
 
 from ..errors import MaglevError
 from . import coupled, dashboard, duffing, guideway, lift, map, record
+from .common import check_outputs
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
@@ -57,6 +58,12 @@ def subcommands(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentP
     return out
 
 
+def command_parser(parser: argparse.ArgumentParser, args: argparse.Namespace) -> argparse.ArgumentParser:
+    """The parser of the command ``args`` ran (``maglev ride speeds``), the top level's if none."""
+    name = " ".join(str(n) for n in (getattr(args, "study", None), getattr(args, "command", None)) if n)
+    return subcommands(parser).get(name, parser)
+
+
 def _describe(parser: argparse.ArgumentParser) -> None:
     """A command without a description of its own shows its one-line help as one (``maglev lift frc --help``)."""
     for action in parser._actions:
@@ -70,8 +77,11 @@ def _describe(parser: argparse.ArgumentParser) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # refused by the command that was given, with its usage (argparse would show the top level's)
+        command_parser(parser, args).error(f"unrecognized arguments: {' '.join(extra)}")
     try:
+        check_outputs(args)  # an unwritable --json/--csv/--plot is bad input, found before computing
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print("maglev: interrupted", file=sys.stderr)

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from pathlib import Path
 from typing import Any, TypeVar
 
 from ..errors import ParameterError
@@ -30,6 +32,35 @@ def number_list(text: str, name: str, kind=float) -> list:
         return [kind(v.strip().replace(" ", "")) for v in str(text).replace(";", ",").split(",") if v.strip()]
     except ValueError:
         raise ParameterError(f"{name} must be comma-separated numbers, not {text!r}") from None
+
+
+#: the options that name a file a command writes (argparse dest -> option), checked before any computation
+OUTPUT_OPTIONS = {"json_path": "--json", "csv_path": "--csv", "plot_path": "--plot", "series_path": "--series"}
+
+
+def check_output_path(path: str | Path, option: str) -> Path:
+    """A file a command will write: not a folder, in a folder that exists and may be written.
+
+    Anything else is one :class:`~maglev.errors.ParameterError` naming ``option``, raised before the
+    computation rather than an ``OSError`` after it.
+    """
+    out = Path(path)
+    if out.is_dir():
+        raise ParameterError(f"{option} {str(out)!r} is a folder, not a file name")
+    folder = out.parent
+    if not folder.is_dir():
+        raise ParameterError(f"{option}: folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK) or (out.exists() and not os.access(out, os.W_OK)):
+        raise ParameterError(f"{option}: {str(out)!r} cannot be written (no permission)")
+    return out
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Every output file ``args`` names (:data:`OUTPUT_OPTIONS`; ``-`` is standard output) can be written."""
+    for dest, option in OUTPUT_OPTIONS.items():
+        path = getattr(args, dest, None)
+        if path and path != "-":
+            check_output_path(path, option)
 
 
 def stdout_taken(args: argparse.Namespace) -> bool:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 
-from ..errors import ParameterError
+from ..parameters import port_number
 
 DEFAULT_RERUN_GRPC_PORT = 9876
 DEFAULT_RERUN_WEB_PORT = 9090
@@ -52,10 +52,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..recording.live import check_memory_limit
 
+    # every bad value is one line before anything starts (a port viser cannot bind would fail in its thread)
+    for flag, port in (("--port", args.port), ("--rerun-grpc-port", args.rerun_grpc_port),
+                       ("--rerun-web-port", args.rerun_web_port)):
+        port_number(port, flag)
     check_memory_limit(args.rerun_memory_limit)
-    for flag, port in (("--rerun-grpc-port", args.rerun_grpc_port), ("--rerun-web-port", args.rerun_web_port)):
-        if not 0 <= port <= 65535:
-            raise ParameterError(f"{flag} {port} must be a port number 0..65535")
     # rerun warns once per session file that it has no footer (on purpose: see maglev.recording.session_io);
     # its Rust logger reads RUST_LOG when rerun is first imported, which is below
     os.environ.setdefault("RUST_LOG", "warn,re_log_encoding::rrd::file_sink=error")

@@ -37,10 +37,11 @@ from pathlib import Path
 
 from ..errors import NotConvergedError, ParameterError
 from ..geometry import DRAWN_DISPLACEMENT, SCALE
+from ..parameters import port_number
 from ..status import is_good
 from . import guideway as guideway_cli
 from . import lift as lift_cli
-from .common import emit, number, stdout_taken
+from .common import check_output_path, emit, number, stdout_taken
 
 DEFAULT_LIFT_OUT = "maglev-lift.rrd"
 DEFAULT_GUIDEWAY_OUT = "maglev-guideway.rrd"
@@ -68,13 +69,12 @@ def _add_record_options(p: argparse.ArgumentParser, default_out: str) -> None:
 
 
 def _out_path(args) -> Path:
-    out = Path(args.out)
+    out = check_output_path(args.out, "--out")
     if out.suffix.lower() != ".rrd":
         raise ParameterError(f"--out {str(out)!r} must end in .rrd")
-    if out.is_dir():
-        raise ParameterError(f"--out {str(out)!r} is a folder, not a file name")
-    if not out.parent.exists():
-        raise ParameterError(f"--out: folder {str(out.parent)!r} does not exist")
+    if args.serve:  # the viewer's ports are checked before the computation too
+        port_number(args.grpc_port, "--grpc-port")
+        port_number(args.web_port, "--web-port")
     return out
 
 

@@ -56,11 +56,12 @@ def _check_axes(study: MapStudy, grid: Grid, base: ParameterSet) -> None:
         if axis.name not in known:
             raise ParameterError(f"unknown grid axis {axis.name!r} for the {study.name} study "
                                  f"(known: {', '.join(known)})")
-        if axis.name not in pnames:
+        check = study.axis_checks.get(axis.name)
+        if check is None and axis.name not in pnames:
             continue
         for v in axis.values:
             try:
-                base.replace(**{axis.name: v})
+                check(v) if check is not None else base.replace(**{axis.name: v})
             except ParameterError as exc:
                 raise ParameterError(f"grid axis {axis.name}: {exc}") from None
 

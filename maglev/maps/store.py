@@ -85,10 +85,11 @@ def to_dataset(spec: MapSpec, buffers: dict[str, np.ndarray]):
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def read_identity(path: str | Path) -> dict | None:
+def read_identity(path: str | Path, advice: str = "choose another --out or remove it") -> dict | None:
     """The map identity stored at ``path``; None if nothing is there.
 
-    Raises :class:`StoreError` if ``path`` exists but is not a map store.
+    Raises :class:`StoreError` if ``path`` exists but is not a map store (``advice`` ends the message: what
+    to do instead, which depends on whether a map is to be written or read).
     """
     p = Path(path)
     if not p.exists():
@@ -99,8 +100,7 @@ def read_identity(path: str | Path) -> dict | None:
         attrs = dict(zarr.open_group(str(p), mode="r").attrs)
         return json.loads(attrs["maglev_map"])
     except Exception:  # noqa: BLE001 - anything unreadable is "not a map store"
-        raise StoreError(f"{str(p)!r} exists and is not a maglev map store; "
-                             "choose another --out or remove it") from None
+        raise StoreError(f"{str(p)!r} exists and is not a maglev map store; {advice}") from None
 
 
 def identity_difference(stored: dict, wanted: dict) -> str | None:
@@ -166,7 +166,7 @@ def open_map(path: str | Path):
     """The map stored at ``path`` as a loaded ``xarray.Dataset``."""
     import xarray as xr
 
-    if read_identity(path) is None:
+    if read_identity(path, advice="give the folder a map run wrote (its --out)") is None:
         raise StoreError(f"no map store at {str(path)!r}")
     with xr.open_zarr(str(path)) as ds:
         return ds.load()

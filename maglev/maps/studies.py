@@ -28,7 +28,7 @@ from ..errors import MaglevError, NotConvergedError, ParameterError, UnstableEqu
 from ..models.coupled import CoupledParams
 from ..models.guideway import GuidewayParams
 from ..models.lift import DOFS, LiftParams
-from ..parameters import ParameterSet, positive_number
+from ..parameters import ParameterSet, positive_number, speed_kmh
 from ..status import Status
 
 
@@ -55,6 +55,7 @@ class MapStudy:
     cell: Callable[[ParameterSet, dict, dict, tuple], tuple[dict[str, float], Status]]
     extra_axes: dict[str, tuple[str, str]] = field(default_factory=dict)  # name -> (unit, meaning)
     settings_help: dict[str, str] = field(default_factory=dict)  # name -> meaning (CLI help)
+    axis_checks: dict[str, Callable[[Any], Any]] = field(default_factory=dict)  # extra axis -> value check
 
     @property
     def metric_names(self) -> tuple[str, ...]:
@@ -263,6 +264,7 @@ def guideway_cell(params: GuidewayParams, extra: dict, s: dict,
 
 
 SPEED_AXIS = {"v_kmh": ("km/h", "vehicle speed of the travel run (replaces the parameter v)")}
+SPEED_CHECK = {"v_kmh": speed_kmh}  # positive and within the models' speed range
 
 TRAVEL_METRICS = (
     Metric("max_gap", "m", "largest air-gap deviation |s| during the passage"),
@@ -364,12 +366,12 @@ STUDIES: dict[str, MapStudy] = {
     "coupled-travel": MapStudy(
         name="coupled-travel", title="Study C: one passage of the vehicle over the multi-span guideway per cell",
         params=CoupledParams, metrics=TRAVEL_METRICS, check_settings=check_travel_settings, cell=travel_cell,
-        extra_axes=SPEED_AXIS, settings={"force": "taylor3", "dt": 1e-3},
+        extra_axes=SPEED_AXIS, axis_checks=SPEED_CHECK, settings={"force": "taylor3", "dt": 1e-3},
         settings_help={"force": "magnet force model", "dt": "time step of each run [s]"}),
     "ride": MapStudy(
         name="ride", title="Ride quality: comfort indices and margins of the vehicle on a rough guideway per cell",
         params=CoupledParams, metrics=RIDE_METRICS, check_settings=check_ride_settings, cell=ride_cell,
-        extra_axes=SPEED_AXIS,
+        extra_axes=SPEED_AXIS, axis_checks=SPEED_CHECK,
         settings={"spectrum": "german-low", "level": 1.0, "lambda_min": 1.0, "lambda_max": 100.0, "method": "auto",
                   "seeds": 4, "length": 2000.0, "force": "taylor3"},
         settings_help={"spectrum": "german-low, german-high or a PSD table's CSV file",

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ParameterError, UnstableEquilibriumError
-from ..parameters import ParameterSet, param
+from ..parameters import MAX_SPEED_KMH, ParameterSet, param
 from .magnet_force import FORCE_MODELS, Limits, MagnetForce, check_force_model
 from .system import ForcedSystem
 
@@ -72,7 +72,8 @@ class LiftParams(ParameterSet):
                        minimum=-5.0, maximum=5.0)
     rho: float = param(1.2, "kg/m^3", "paper", "air density, eq. 1", minimum=0.0)
     A_v: float = param(11.86, "m^2", "paper", "reference area of the car, section 3.1", minimum=0.0)
-    v: float = param(600.0 / 3.6, "m/s", "paper", "600 km/h, section 3.1", minimum=0.0)
+    v: float = param(600.0 / 3.6, "m/s", "paper", "600 km/h, section 3.1", minimum=0.0,
+                     maximum=MAX_SPEED_KMH / 3.6)
     lift_share: float = param(0.125, "-", "paper", "1/8 of the car's lift, section 3.1",
                               minimum=0.0, exclusive_minimum=True, maximum=1.0)
     A0: float = param(5000.0, "N", "assumed", "lift fluctuation amplitude; the paper's 25 kN (section 3.1) drives "

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import rerun as rr
 
 from ..errors import MaglevError, ParameterError
+from ..parameters import port_number
 from .stream import Stream
 
 DEFAULT_GRPC_PORT = 9876
@@ -168,8 +169,7 @@ class LiveViewer:
 
 
 def _check_port(host: str, port: int, flag: str) -> int:
-    if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
-        raise ParameterError(f"{flag} {port!r} must be a port number 0..65535")
+    port_number(port, flag)
     if not port_free(host, port):
         raise ViewerPortError(f"rerun viewer: port {port} is already in use: "
                               f"stop what holds it or choose another {flag}")

@@ -28,7 +28,7 @@ from ...errors import ParameterError
 from ...models.coupled import CoupledParams, require_stable_equilibrium
 from ...models.irregularity import ProfileSample, rail_offsets
 from ...models.magnet_force import check_force_model
-from ...parameters import positive_number
+from ...parameters import positive_number, speed_kmh
 from ...results import Column, Table
 from ...status import Status
 from . import stepping
@@ -117,7 +117,7 @@ def travel(params: CoupledParams, v_kmh: float, *, force: str = "taylor3", dt: f
     bending beam under the magnet in the gap the magnet and the controller see.
     """
     t0 = time.perf_counter()
-    v_kmh = positive_number(v_kmh, "v", "km/h")
+    v_kmh = speed_kmh(v_kmh, "v")
     dt = positive_number(dt, "dt", "s")
     check_force_model(force)
     if load not in LOADS:
@@ -188,7 +188,7 @@ def speed_sweep(params: CoupledParams, v_from: float = 50.0, v_to: float = 600.0
     finer above, coarser below where the passage is slow and smooth).
     """
     t0 = time.perf_counter()
-    v_from, v_to = positive_number(v_from, "from", "km/h"), positive_number(v_to, "to", "km/h")
+    v_from, v_to = speed_kmh(v_from, "from"), speed_kmh(v_to, "to")
     if isinstance(n, bool) or int(n) != n or not 1 <= n <= 2000:
         raise ParameterError(f"n must be a whole number between 1 and 2000, not {n!r}")
     if isinstance(steps_per_span, bool) or int(steps_per_span) != steps_per_span or not 4 <= steps_per_span <= 1e5:
@@ -260,7 +260,7 @@ def moving_force_response(params: CoupledParams, v_kmh: float, force: float, t) 
     ``k1 = m_b w1^2`` (the textbook moving-load solution, e.g. Fryba,
     "Vibration of solids and structures under moving loads").
     """
-    v = positive_number(v_kmh, "v", "km/h") * KMH
+    v = speed_kmh(v_kmh, "v") * KMH
     bd = params.beam()
     m = bd.mass_per_length * params.span / 2.0
     W = math.pi * v / params.span

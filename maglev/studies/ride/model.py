@@ -33,7 +33,7 @@ from ...errors import ParameterError
 from ...models.coupled import CoupledParams, force_model, linear_matrices, passive_matrices, require_stable_equilibrium
 from ...models.irregularity import rail_offsets
 from ...models.magnet_force import MagnetForce, check_force_model
-from ...parameters import positive_number
+from ...parameters import positive_number, speed_kmh
 
 KMH = 1.0 / 3.6
 #: outputs of the linear model per unit rail displacement, in :meth:`RideModel.response`
@@ -42,7 +42,7 @@ OUTPUTS = ("acc", "gap", "gap_rate", "current", "z_c", "z_e")
 
 def speed_params(params: CoupledParams, v_kmh: float) -> CoupledParams:
     """The parameters at ``v_kmh`` [km/h]: the steady lift follows the speed (``LiftParams.v``)."""
-    v_kmh = positive_number(v_kmh, "v", "km/h")
+    v_kmh = speed_kmh(v_kmh, "v")
     return params.replace(v=v_kmh * KMH)
 
 

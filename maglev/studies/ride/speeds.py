@@ -15,7 +15,7 @@ import numpy as np
 from ...errors import ParameterError
 from ...models.coupled import CoupledParams
 from ...models.irregularity import Irregularity, MeasuredProfile
-from ...parameters import number, positive_number
+from ...parameters import number, positive_number, speed_kmh
 from ...status import Status
 from .montecarlo import DEFAULT_LENGTH, montecarlo_ride
 from .results import METHODS, IrregularityReport, RideCurve, RideResult
@@ -51,7 +51,7 @@ def ride(params: CoupledParams, irr: Irregularity, v_kmh: float, *, method: str 
 
 def speeds_grid(v_from, v_to, n) -> np.ndarray:
     """``n`` speeds from ``v_from`` to ``v_to`` [km/h], both positive, ``v_from < v_to`` unless ``n = 1``."""
-    lo, hi = positive_number(v_from, "from", "km/h"), positive_number(v_to, "to", "km/h")
+    lo, hi = speed_kmh(v_from, "from"), speed_kmh(v_to, "to")
     k = int(number(n, "n", positive=True, integer=True, maximum=MAX_SPEEDS))
     if k > 1 and not lo < hi:
         raise ParameterError(f"the speed range needs from < to, not {lo:g} and {hi:g} km/h")
@@ -96,6 +96,7 @@ def comfort_limit(params: CoupledParams, irr: Irregularity, *, limit: float = NO
                   force: str = "taylor3") -> float | None:
     """The lowest speed [km/h] at which the Wk-weighted RMS acceleration reaches ``limit`` [m/s^2] (spectral
     method, rigid guideway; to 0.1 km/h by bisection after a scan in ``step``), ``None`` if not below ``v_to``."""
+    v_from, v_to = speed_kmh(v_from, "from"), speed_kmh(v_to, "to")
     if params.flexible:
         params = params.replace(guideway="rigid")
 
