@@ -136,10 +136,22 @@ def parameters_from_args(default: P, args: argparse.Namespace) -> P:
     return params
 
 
-def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | None = None, *, plot: Any = None) -> None:
+def status_line(result: Any, text: str) -> str:
+    """``text`` led by the result's status, ``"[complete] ..."``: the one format of every study's summary
+    (``result`` a result object, its JSON dict or a :class:`~maglev.status.Status`; none: ``text`` alone)."""
+    status = result if isinstance(result, (Status, str)) else (
+        result.get("status") if isinstance(result, dict) else getattr(result, "status", None))
+    if status is None:
+        return text
+    return f"[{Status(status).value}] {text}"
+
+
+def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | None = None, *, plot: Any = None,
+         lead: bool = True) -> None:
     """Write JSON/CSV where asked (the CSV is the result's one :class:`~maglev.results.Table`) and the
-    figure of ``plot`` (the result object) to ``--plot FILE``; print the one-paragraph summary unless JSON
-    or CSV goes to stdout."""
+    figure of ``plot`` (the result object) to ``--plot FILE``; print the one-paragraph summary, led by
+    the result's status (:func:`status_line`; not with ``lead=False``: a listing, nothing computed), unless
+    JSON or CSV goes to stdout."""
     json_path = getattr(args, "json_path", None)
     if json_path:
         write_json(result, json_path)
@@ -148,7 +160,7 @@ def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | Non
         table.write(csv_path)
     write_plot(args, plot)
     if json_path != "-" and csv_path != "-":
-        print(summary)
+        print(status_line(result, summary) if lead else summary)
 
 
 #: statuses whose computation ran but failed outright (exit code 3); other doubtful ones exit 1

@@ -60,7 +60,7 @@ def _with_params(d: dict, p: CoupledParams) -> dict:
 
 def _finish(args, result, p: CoupledParams, summary: str) -> int:
     table = result.table() if hasattr(result, "table") else None
-    emit(args, _with_params(result.to_dict(), p), f"[{result.status.value}] {summary}", table, plot=result)
+    emit(args, _with_params(result.to_dict(), p), summary, table, plot=result)
     return exit_code(result.status)
 
 
@@ -99,7 +99,7 @@ def _cmd_lqr(args) -> int:
     R = _number(args.R, "R", positive=True) if args.R else DEFAULT_R
     d = lqr_design(p, Q, R)
     gain = ",".join(f"{k:.6g}" for k in d.K)
-    emit(args, _with_params(d.to_dict(), p), f"[{d.status.value}] {d.message}\nuse it with --gain {gain}")
+    emit(args, _with_params(d.to_dict(), p), f"{d.message}\nuse it with --gain {gain}")
     return exit_code(d.status)
 
 

@@ -33,8 +33,7 @@ def _cmd_frc(args) -> int:
     curve = frequency_response(params, wmin, wmax, harmonics=H, stability=not args.no_stability)
     d = curve.to_dict()
     d["parameters"] = params.as_dict()
-    lines = [f"{len(curve.points)} points in {curve.seconds * 1e3:.0f} ms (H = {H}, {curve.status.value}): "
-             f"{curve.message}"]
+    lines = [f"{len(curve.points)} points in {curve.seconds * 1e3:.0f} ms (H = {H}): {curve.message}"]
     for fd in curve.folds:
         lines.append(f"fold ({fd.direction}) at omega = {fd.value:.5g} rad/s")
     table = curve.table()

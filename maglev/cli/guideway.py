@@ -178,7 +178,8 @@ def cmd_params(args) -> int:
 
     lines = [f"{r['name']:>11} = {val(r['value']):<14} {r['unit']:<8} {r['origin']}" for r in rows]
     lines += [f"{k:>17} = {v:.7g} (derived)" for k, v in derived.items()]
-    emit(args, {"status": Status.COMPLETE.value, "parameters": rows, "derived": derived}, "\n".join(lines))
+    emit(args, {"status": Status.COMPLETE.value, "parameters": rows, "derived": derived}, "\n".join(lines),
+         lead=False)
     return 0
 
 

@@ -14,7 +14,7 @@ import time
 
 from ..errors import ParameterError
 from ..results import write_json
-from .common import add_parameter_options, add_plot_option, parameters_from_args, write_plot
+from .common import add_parameter_options, add_plot_option, parameters_from_args, status_line, write_plot
 
 EXIT_INTERRUPTED = 130
 
@@ -104,7 +104,7 @@ def _cmd_run(args) -> int:
     write_plot(args, run.dataset)
     if args.json_path != "-":
         where = f" on {run.workers} workers ({run.scheduler})" if run.cells_computed else ""
-        print(f"{run.message} in {run.seconds:.1f} s{where}; store {run.store}")
+        print(status_line(run, f"{run.message} in {run.seconds:.1f} s{where}; store {run.store}"))
     if run.status.value == "cancelled":
         print(f"maglev: interrupted: {run.cells_reused + run.cells_computed} of {run.cells_total} cells are in "
               f"{run.store}; run the same command again to resume", file=sys.stderr)

@@ -59,8 +59,8 @@ def curve_summary(curve) -> str:
     """The paragraph printed for a frequency or parameter curve."""
     n_unst = sum(1 for s in curve.stable if s is False)
     lines = [f"{len(curve.points)} points in {curve.seconds * 1e3:.0f} ms ({curve.force}, H = {curve.harmonics}, "
-             f"{_methods_line(curve)}); {'complete' if curve.complete else 'incomplete'} ({curve.status.value}): "
-             f"{curve.message}"]
+             f"{_methods_line(curve)}): {curve.message}"
+             + ("" if curve.complete else " (the points found do not cover the range)")]
     if curve.points:
         g = curve.gap_amplitude1
         i = int(np.argmax(g))

@@ -41,7 +41,7 @@ from ..parameters import port_number
 from ..status import is_good
 from . import guideway as guideway_cli
 from . import lift as lift_cli
-from .common import check_output_path, emit, number, stdout_taken
+from .common import check_output_path, emit, number, status_line, stdout_taken
 
 DEFAULT_LIFT_OUT = "maglev-lift.rrd"
 DEFAULT_GUIDEWAY_OUT = "maglev-guideway.rrd"
@@ -239,11 +239,11 @@ def cmd_lift_record(args) -> int:
                           exaggeration=args.exaggeration)
     _write(args, data)
     result = {"periodic": sol.to_dict(), "parameters": params.as_dict(), "derived": params.derived().to_dict()}
-    lines = [lift_cli.solution_summary(sol)]
+    lines = [status_line(sol, lift_cli.solution_summary(sol))]
     table = None
     if curve is not None:
         result["curve"] = curve.to_dict()
-        lines.append(lift_cli.curve_summary(curve))
+        lines.append(status_line(curve, lift_cli.curve_summary(curve)))
         table = curve.table()
     if sim is not None:
         result["simulation"] = sim.to_dict()
@@ -299,5 +299,5 @@ def cmd_coupled_record(args) -> int:
                                     periods=number(args.periods, "periods", positive=True), force=args.force)
         data = coupled_recording(params, sim=run, exaggeration=args.exaggeration)
     _write(args, data)
-    emit(args, run.to_dict(), f"[{run.status.value}] {run.message}", run.table())
+    emit(args, run.to_dict(), run.message, run.table())
     return 0 if is_good(run.status) else 1

@@ -25,7 +25,7 @@ from __future__ import annotations
 import argparse
 
 from ..models.magnet_force import FORCE_MODELS
-from .common import add_output_options, add_parameter_options, emit, exit_code
+from .common import add_output_options, add_parameter_options, add_plot_option, emit, exit_code
 from .common import number as _number
 from .coupled import coupled_params
 
@@ -73,7 +73,7 @@ def _result_lines(r) -> list[str]:
     i = r.indices
     ci = r.interval.get("acc_wk_rms") if r.interval else None
     band = f" (95 % interval {ci[0]:.3g}..{ci[1]:.3g})" if ci and ci[0] == ci[0] else ""
-    return [f"[{r.status.value}] {r.message} ({r.seconds:.2f} s)",
+    return [f"{r.message} ({r.seconds:.2f} s)",
             f"car-body acceleration {i.acc_rms:.4g} m/s^2 RMS, Wk-weighted {i.acc_wk_rms:.4g} m/s^2{band}: "
             f"{r.comfort} (ISO 2631-1); Sperling Wz {i.sperling_wz:.3g}",
             f"gap change {i.gap_rms * 1e3:.4g} mm RMS, closures to the skid clearance {i.skid_per_km:.3g} per km; "
@@ -89,7 +89,7 @@ def _cmd_run(args) -> int:
     r = ride(p, _irregularity(args), _number(args.v, "v", positive=True), method=args.method, seeds=args.seeds,
              length=args.length, force=args.force, lift_f=_lift_f(args), seed0=_number(args.seed, "seed",
                                                                                       integer=True))
-    emit(args, _with_params(r.to_dict(), p), "\n".join(_result_lines(r)), r.table())
+    emit(args, _with_params(r.to_dict(), p), "\n".join(_result_lines(r)), r.table(), plot=r)
     if args.series_path and r.series is not None:
         r.series.table().write(args.series_path)
     return exit_code(r.status)
@@ -101,11 +101,11 @@ def _cmd_speeds(args) -> int:
     p = coupled_params(args)
     c = speed_curve(p, _irregularity(args), args.start, args.stop, args.n, method=args.method, seeds=args.seeds,
                     length=args.length, force=args.force, lift_f=_lift_f(args))
-    lines = [f"[{c.status.value}] {c.message} ({c.seconds:.2f} s)", "v [km/h]  a_w [m/s^2]  Wz     s [mm]   status"]
+    lines = [f"{c.message} ({c.seconds:.2f} s)", "v [km/h]  a_w [m/s^2]  Wz     s [mm]   status"]
     lines += [f"{pt.v_kmh:8.4g}  {pt.indices.acc_wk_rms:10.4g}  {pt.indices.sperling_wz:5.3g}  "
               f"{pt.indices.gap_rms * 1e3:7.4g}  {pt.status.value}" for pt in c.points]
     lines += [f"  {pt.v_kmh:.4g} km/h [{pt.status.value}]: {pt.message}" for pt in c.points if not pt.success]
-    emit(args, _with_params(c.to_dict(), p), "\n".join(lines), c.table())
+    emit(args, _with_params(c.to_dict(), p), "\n".join(lines), c.table(), plot=c)
     return exit_code(c.status)
 
 
@@ -114,7 +114,7 @@ def _cmd_psd(args) -> int:
 
     rep = irregularity_report(_irregularity(args), length=_number(args.length, "length", positive=True),
                               seed=_number(args.seed, "seed", integer=True))
-    emit(args, rep.to_dict(), f"[{rep.status.value}] {rep.message}", rep.table())
+    emit(args, rep.to_dict(), rep.message, rep.table())
     return exit_code(rep.status)
 
 
@@ -130,7 +130,7 @@ def _cmd_limit(args) -> int:
              f"the Wk-weighted RMS acceleration stays below {limit:g} m/s^2 up to {float(args.stop):g} km/h")
     emit(args, {"limit": limit, "v_kmh": v, "method": "spectral", "guideway": "rigid", "status": "complete",
                 "success": True, "message": words, "parameters": p.as_dict()},
-         f"[complete] {words} (spectral method, rigid guideway, {args.spectrum if not args.profile else args.profile})")
+         f"{words} (spectral method, rigid guideway, {args.spectrum if not args.profile else args.profile})")
     return exit_code(Status.COMPLETE)
 
 
@@ -172,6 +172,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--from", dest="start", default="50", metavar="KMH", help="lowest speed [km/h] (default 50)")
     p.add_argument("--to", dest="stop", default="600", metavar="KMH", help="highest speed [km/h] (default 600)")
     p.add_argument("--n", default="50", metavar="N", help="number of speeds (default 50)")
+    for name in ("run", "speeds"):  # a run and a speed curve draw their figure
+        add_plot_option(rs.choices[name])
     p = _add(rs, "psd", "the spectrum over its band and one seeded sample", _cmd_psd, vehicle=False, method=False)
     p.add_argument("--length", default="1000", metavar="M", help="length of the sample [m] (default 1000)")
     p.add_argument("--seed", default="0", metavar="S", help="seed of the sample (default 0)")

@@ -21,6 +21,7 @@ FILE.png|FILE.svg`` and the dashboard's PNG/SVG buttons both end here.
 from __future__ import annotations
 
 from .chart import FORMATS, Chart, Figure, Heatmap, Line, figure_format, render, save
+from .ride import ride_run_figure, ride_speed_figure
 from .studies import (
     branch_lines,
     coupled_run_figure,
@@ -39,5 +40,6 @@ from .units import display_unit, number, with_unit
 __all__ = [
     "FORMATS", "Chart", "Figure", "Heatmap", "Line", "figure_format", "render", "save", "branch_lines",
     "coupled_run_figure", "curve_figure", "duffing_figure", "figure_of", "gain_sweep_figure", "guideway_run_figure",
-    "lift_run_figure", "map_figure", "speed_sweep_figure", "travel_figure", "display_unit", "number", "with_unit",
+    "lift_run_figure", "map_figure", "ride_run_figure", "ride_speed_figure", "speed_sweep_figure", "travel_figure",
+    "display_unit", "number", "with_unit",
 ]

@@ -109,7 +109,7 @@ def render(figure: Figure | Chart, fmt: str = "png", *, scale: float = 1.0) -> b
         FigureCanvasAgg(mpl)
         base = 10.0 * scale
         for k, chart in enumerate(fig.charts):
-            _draw(mpl.add_subplot(rows, cols, k + 1), chart, base)
+            _draw(mpl.add_subplot(rows, cols, k + 1), chart, base, width=size[0] / cols)
         if fig.title:
             mpl.suptitle(fig.title, fontsize=base * 1.3)
         out = io.BytesIO()
@@ -130,13 +130,23 @@ def _ticks(ax, axis: str, log: bool) -> None:
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     where = ax.xaxis if axis == "x" else ax.yaxis
-    if log:
-        where.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+    if log:  # 2 and 5 between the decades while they fit; over many decades the decades alone, every labelled
+        lo, hi = sorted(ax.get_xlim() if axis == "x" else ax.get_ylim())
+        decades = np.log10(hi / lo) if lo > 0 else np.inf
+        where.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)) if decades <= 3 else
+                                LogLocator(base=10.0, subs=(1.0,), numticks=12))
         where.set_minor_formatter(NullFormatter())
     where.set_major_formatter(FuncFormatter(lambda v, _pos: number(v)))
 
 
-def _draw(ax, chart: Chart, base: float) -> None:
+def note_columns(width: float, fontsize: float) -> int:
+    """How many characters of a note at ``fontsize`` [pt] fit a chart ``width`` [in] wide: the column less
+    an inch for the y axis's labels (the note starts at the axes' left edge), at a generous 0.62 em per
+    character (DejaVu Sans averages about 0.55)."""
+    return max(20, int((width - 1.0) * 72.0 / (0.62 * fontsize)))
+
+
+def _draw(ax, chart: Chart, base: float, width: float = 6.4) -> None:
     ax.set_title(chart.title, fontsize=base * 1.2)
     ax.set_xlabel(chart.x_label, fontsize=base * 1.1)
     ax.set_ylabel(chart.y_label, fontsize=base * 1.1)
@@ -146,7 +156,7 @@ def _draw(ax, chart: Chart, base: float) -> None:
     else:
         _draw_lines(ax, chart)
     if chart.note:
-        note = "\n".join(textwrap.wrap(chart.note, 110))
+        note = "\n".join(textwrap.wrap(chart.note, note_columns(width, base * 0.8)))
         ax.annotate(note, (0, 0), xycoords="axes fraction", xytext=(0, -3.2 * base), textcoords="offset points",
                     fontsize=base * 0.8, color="#555", va="top")
 

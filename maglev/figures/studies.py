@@ -52,6 +52,15 @@ def _fold_markers(curve, y: np.ndarray) -> list[Line]:
     return [Line(x[idx], y[idx], color=DARK, markers=True, hollow=True, marker_size=9.0, label="fold")]
 
 
+def _shooting_markers(curve, x: np.ndarray, y: np.ndarray, color: str) -> list[Line]:
+    """Hollow rings on the points shooting made, when the curve mixes both methods (``--method auto``)."""
+    shot = np.asarray(curve.methods) == "shooting"
+    if not shot.any() or shot.all():
+        return []
+    return [Line(x[shot], y[shot], color=color, markers=True, hollow=True, marker_size=5.0,
+                 label="solved by shooting (the rest by harmonic balance)")]
+
+
 def curve_figure(curve, *, title: str = "") -> Figure:
     """A Study A or Study C curve: first-harmonic amplitudes and offsets against f (log axis) or a parameter.
 
@@ -67,7 +76,8 @@ def curve_figure(curve, *, title: str = "") -> Figure:
         for quantity, name in (("amplitude1", "First-harmonic amplitude of the magnet s"),
                                ("a0", "Vibration-centre offset a0 of s")):
             y = np.asarray(getattr(curve, quantity), dtype=float)[:, 2] * MM
-            lines = branch_lines(x, y, st, color=BLUE, label="magnet s", segments=segs) + _fold_markers(curve, y)
+            lines = (branch_lines(x, y, st, color=BLUE, label="magnet s", segments=segs)
+                     + _shooting_markers(curve, x, y, BLUE) + _fold_markers(curve, y))
             charts.append(Chart(name, x_label, "amplitude [mm]" if quantity == "amplitude1" else "a0 [mm]", lines,
                                 log_x=freq))
     else:  # Study C: z_c, z_f, z_e, z_g and the gap
@@ -75,7 +85,9 @@ def curve_figure(curve, *, title: str = "") -> Figure:
         for name, y, color in (("Car body z_c", amp[:, 0], BLUE), ("Magnet z_e", amp[:, 2], PURPLE),
                                ("Gap change s = z_e - z_g", np.asarray(curve.gap_amplitude1), GREEN),
                                ("Beam z_g at the magnet", amp[:, 3], ORANGE)):
-            lines = branch_lines(x, np.asarray(y) * MM, st, color=color, label=name, segments=segs)
+            y = np.asarray(y) * MM
+            lines = branch_lines(x, y, st, color=color, label=name, segments=segs) + _shooting_markers(curve, x, y,
+                                                                                                       color)
             charts.append(Chart(name, x_label, "amplitude [mm]", lines, log_x=freq))
     charts[-1].note = _status(curve)
     return Figure(charts, title=title, columns=2)
@@ -135,9 +147,17 @@ def travel_figure(run, *, title: str = "") -> Figure:
 def speed_sweep_figure(sw, *, title: str = "") -> Figure:
     """Study C's speed sweep: largest gap change and beam deflections against the speed [mm]."""
     v = np.asarray(sw.v_kmh, dtype=float)
-    lines = [Line(v, np.asarray(sw.max_gap) * MM, color=RED, label="max |s|", markers=False),
-             Line(v, np.asarray(sw.max_deflection) * MM, color=ORANGE, label="max |w| under the vehicle"),
-             Line(v, np.asarray(sw.max_midspan) * MM, color=BLUE, label="max midspan")]
+    status = np.array([getattr(s, "value", s) for s in sw.statuses])
+    lines, marks = [], []
+    for y, color, name in ((sw.max_gap, RED, "max |s|"), (sw.max_deflection, ORANGE, "max |w| under the vehicle"),
+                           (sw.max_midspan, BLUE, "max midspan")):
+        y = np.asarray(y, dtype=float) * MM
+        lines.append(Line(v, y, color=color, label=name))
+        for st in sorted(set(status) - {"complete"}):  # every speed that is not a plain success, by its status
+            bad = status == st
+            marks.append(Line(v[bad], y[bad], color=DARK, markers=True, hollow=True, marker_size=6.0,
+                              label=f"{st} run (see the note)"))
+    lines += marks
     return Figure([Chart("Travel runs against speed", "v [km/h]", "[mm]", lines, note=_status(sw))], title=title)
 
 
@@ -177,8 +197,11 @@ def map_figure(ds, metric: str | None = None, *, title: str = "") -> Figure:
 
 def figure_of(result, **kwargs) -> Figure:
     """The builder for ``result``'s type (a curve, run, sweep or map Dataset)."""
+    from .ride import ride_run_figure, ride_speed_figure
+
     kind = type(result).__name__
     builders = {"Curve": curve_figure, "LiftSimResult": lift_run_figure, "CoupledSimResult": coupled_run_figure,
+                "RideResult": ride_run_figure, "RideCurve": ride_speed_figure,
                 "GuidewaySim": guideway_run_figure, "GainSweep": gain_sweep_figure, "TravelResult": travel_figure,
                 "SpeedSweep": speed_sweep_figure, "DuffingCurve": duffing_figure, "Dataset": map_figure}
     if kind not in builders:

@@ -39,7 +39,7 @@ class MethodSpec:
         if name == "hb":
             return HarmonicBalance(model, self.harmonics)
         if name == "shooting":
-            return Shooting(model, self.segments, self.rtol)
+            return Shooting(model, self.segments, self.rtol, reported_harmonics=self.harmonics)
         raise ValueError(f"unknown method {name!r}")
 
 

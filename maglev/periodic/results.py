@@ -108,6 +108,9 @@ class PeriodicSolution:
     model: OrbitModel | None = field(default=None, repr=False, compare=False)
     h_change: float | None = None  # relative change of the chart quantities with 2 more harmonics (if checked)
     switch_phases: np.ndarray | None = field(default=None, repr=False)  # tau of the force's switches (shooting)
+    #: harmonics the JSON and CSV carry: shooting's series holds the orbit's Fourier coefficients from dense
+    #: samples (about a thousand harmonics), of which the requested H are written; None: all of them
+    reported_harmonics: int | None = None
 
     def __post_init__(self) -> None:
         if self.status is None:
@@ -125,6 +128,11 @@ class PeriodicSolution:
     @property
     def amplitude(self) -> np.ndarray:
         return np.hypot(self.cos, self.sin)
+
+    @property
+    def reported(self) -> int:
+        """How many harmonics the JSON and CSV write: ``harmonics``, or fewer for shooting (the requested H)."""
+        return self.harmonics if self.reported_harmonics is None else min(self.reported_harmonics, self.harmonics)
 
     @property
     def period(self) -> float:
@@ -179,19 +187,21 @@ class PeriodicSolution:
 
     def table(self) -> Table:
         """Fourier coefficients per harmonic (row 0: the offset ``a0``)."""
-        cols = [Column("harmonic", "", np.arange(0, self.harmonics + 1))]
-        amp = self.amplitude
+        H = self.reported
+        cols = [Column("harmonic", "", np.arange(0, H + 1))]
+        amp = self.amplitude[:, :H]
         for j, d in enumerate(self.dofs):
-            cols += [Column(f"{d} cos", "m", np.r_[self.a0[j], self.cos[j]]),
-                     Column(f"{d} sin", "m", np.r_[0.0, self.sin[j]]),
+            cols += [Column(f"{d} cos", "m", np.r_[self.a0[j], self.cos[j, :H]]),
+                     Column(f"{d} sin", "m", np.r_[0.0, self.sin[j, :H]]),
                      Column(f"{d} amplitude", "m", np.r_[abs(self.a0[j]), amp[j]])]
         return Table(tuple(cols))
 
     def to_dict(self) -> dict:
+        H = self.reported
         return {
-            "f": self.f, "omega": self.omega, "harmonics": self.harmonics, "force": self.force,
-            "method": self.method, "dofs": list(self.dofs), "a0": self.a0, "cos": self.cos, "sin": self.sin,
-            "amplitude": self.amplitude, "stable": self.stable, "multipliers": self.multipliers,
+            "f": self.f, "omega": self.omega, "harmonics": H, "force": self.force, "method": self.method,
+            "dofs": list(self.dofs), "a0": self.a0, "cos": self.cos[:, :H], "sin": self.sin[:, :H],
+            "amplitude": self.amplitude[:, :H], "stable": self.stable, "multipliers": self.multipliers,
             "instability": self.instability, "validity": self.validity.to_dict(), "residual": self.residual,
             "residual_unit": self.residual_unit, "converged": self.converged, "h_change": self.h_change,
             "status": self.status.value, "success": self.success, "message": self.message,
@@ -385,7 +395,8 @@ class Curve:
         for p, v, b, g in zip(self.points, self.values, self.branch, self.gap_amplitude1, strict=True):
             pts.append({
                 self.parameter: float(v), "f": p.f, "a0": p.a0, "amplitude1": p.amplitude[:, 0],
-                "amplitude": p.amplitude, "gap_amplitude1": float(g), "stable": p.stable, "branch": int(b),
+                "amplitude": p.amplitude[:, :p.reported], "gap_amplitude1": float(g), "stable": p.stable,
+                "branch": int(b),
                 "method": p.method, "validity_ok": p.validity.ok, "peak_gap_ratio": p.validity.peak_gap_ratio,
                 "fractions": p.validity.fractions, "highest_harmonic": p.validity.highest_harmonic,
                 "instability": p.instability, "peak_stroke": p.validity.peak_stroke,

@@ -41,7 +41,8 @@ class Shooting:
 
     name = "shooting"
 
-    def __init__(self, model: OrbitModel, segments: int = 1, rtol: float = RTOL, tau0: float = 0.0):
+    def __init__(self, model: OrbitModel, segments: int = 1, rtol: float = RTOL, tau0: float = 0.0,
+                 reported_harmonics: int | None = None):
         if int(segments) != segments or not 1 <= segments <= 64:
             raise ValueError("segments must be a whole number in 1..64")
         self.model = model
@@ -54,6 +55,7 @@ class Shooting:
         self._last = None  # (u, omega, mu, samples, quadratures, end state, switch phases) of the last evaluation
         self.last_jacobian = None  # (dR/du, omega) of the last evaluation that computed it
         self.H = 0  # harmonics of the series a solution carries (set by :meth:`solution`)
+        self.reported_harmonics = reported_harmonics  # how many of them its JSON and CSV write (None: all)
 
     @property
     def size(self) -> int:
@@ -255,7 +257,7 @@ class Shooting:
             stable=stable, multipliers=mult, validity=assess(model, q, v), residual=residual,
             converged=converged, message=message or ("converged" if converged else "not converged"),
             params=model.params, exponents=exps, dofs=model.dofs, method=self.name, state0=y0, model=model,
-            switch_phases=np.mod(phases, 2 * math.pi))
+            switch_phases=np.mod(phases, 2 * math.pi), reported_harmonics=self.reported_harmonics)
 
     def anchor(self, sol: PeriodicSolution | None = None) -> float:
         """Put the section in the longest stretch of ``sol``'s period without a switch (``tau0 = 0`` for an
