@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from maglev.errors import ParameterError
 from maglev.models.coupled import CoupledParams
 from maglev.models.irregularity import GermanConstants, IrregularityParams, irregularity
 from maglev.status import Status
@@ -35,7 +36,8 @@ def first_invalid(spectrum: str) -> float:
 def test_the_rigid_guideway_numbers_of_the_worked_answer():
     low, high = irregularity("german-low"), irregularity("german-high")
     assert comfort_limit(RIGID, low, v_to=1000.0) is None  # "never leaves the band" below 1000 km/h
-    assert comfort_limit(RIGID, low, v_to=1200.0) == pytest.approx(1070.0, abs=2.0)
+    with pytest.raises(ParameterError, match="at most 1000 km/h"):  # beyond it the lift model does not hold
+        comfort_limit(RIGID, low, v_to=1200.0)
     assert comfort_limit(RIGID, high, v_to=600.0) == pytest.approx(503.0, abs=1.0)
     assert first_invalid("german-low") == pytest.approx(503.0, abs=1.5)
     assert first_invalid("german-high") == pytest.approx(344.0, abs=1.5)
