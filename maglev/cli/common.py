@@ -143,7 +143,7 @@ def status_line(result: Any, text: str) -> str:
         result.get("status") if isinstance(result, dict) else getattr(result, "status", None))
     if status is None:
         return text
-    return f"[{Status(status).value}] {text}"
+    return f"[{getattr(status, 'value', status)}] {text}"
 
 
 def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | None = None, *, plot: Any = None,
