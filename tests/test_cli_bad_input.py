@@ -60,6 +60,18 @@ def test_a_port_out_of_range_is_one_line_before_anything_starts(argv, needle):
     assert report["loaded"] == [], "neither the GUI nor its servers may start for a bad port"
 
 
+def test_a_recordings_viewer_port_is_checked_before_the_run(capsys, tmp_path, monkeypatch):
+    from maglev.studies import lift
+
+    def no_computation(*_a, **_k):
+        raise AssertionError("the ports must be checked before any computation")
+
+    monkeypatch.setattr(lift, "periodic_solution", no_computation)
+    line = one_line_error(capsys, "lift", "record", "--f", "2", "--out", str(tmp_path / "r.rrd"), "--serve",
+                          "--web-port", "70000")
+    assert "--web-port 70000 must be a port number 0..65535" in line
+
+
 # --------------------------------------------------------------------------- speeds
 
 
