@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from pathlib import Path
 from typing import Any, TypeVar
 
 from ..errors import ParameterError
@@ -30,6 +32,35 @@ def number_list(text: str, name: str, kind=float) -> list:
         return [kind(v.strip().replace(" ", "")) for v in str(text).replace(";", ",").split(",") if v.strip()]
     except ValueError:
         raise ParameterError(f"{name} must be comma-separated numbers, not {text!r}") from None
+
+
+#: the options that name a file a command writes (argparse dest -> option), checked before any computation
+OUTPUT_OPTIONS = {"json_path": "--json", "csv_path": "--csv", "plot_path": "--plot", "series_path": "--series"}
+
+
+def check_output_path(path: str | Path, option: str) -> Path:
+    """A file a command will write: not a folder, in a folder that exists and may be written.
+
+    Anything else is one :class:`~maglev.errors.ParameterError` naming ``option``, raised before the
+    computation rather than an ``OSError`` after it.
+    """
+    out = Path(path)
+    if out.is_dir():
+        raise ParameterError(f"{option} {str(out)!r} is a folder, not a file name")
+    folder = out.parent
+    if not folder.is_dir():
+        raise ParameterError(f"{option}: folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK) or (out.exists() and not os.access(out, os.W_OK)):
+        raise ParameterError(f"{option}: {str(out)!r} cannot be written (no permission)")
+    return out
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Every output file ``args`` names (:data:`OUTPUT_OPTIONS`; ``-`` is standard output) can be written."""
+    for dest, option in OUTPUT_OPTIONS.items():
+        path = getattr(args, dest, None)
+        if path and path != "-":
+            check_output_path(path, option)
 
 
 def stdout_taken(args: argparse.Namespace) -> bool:
@@ -105,10 +136,22 @@ def parameters_from_args(default: P, args: argparse.Namespace) -> P:
     return params
 
 
-def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | None = None, *, plot: Any = None) -> None:
+def status_line(result: Any, text: str) -> str:
+    """``text`` led by the result's status, ``"[complete] ..."``: the one format of every study's summary
+    (``result`` a result object, its JSON dict or a :class:`~maglev.status.Status`; none: ``text`` alone)."""
+    status = result if isinstance(result, (Status, str)) else (
+        result.get("status") if isinstance(result, dict) else getattr(result, "status", None))
+    if status is None:
+        return text
+    return f"[{getattr(status, 'value', status)}] {text}"
+
+
+def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | None = None, *, plot: Any = None,
+         lead: bool = True) -> None:
     """Write JSON/CSV where asked (the CSV is the result's one :class:`~maglev.results.Table`) and the
-    figure of ``plot`` (the result object) to ``--plot FILE``; print the one-paragraph summary unless JSON
-    or CSV goes to stdout."""
+    figure of ``plot`` (the result object) to ``--plot FILE``; print the one-paragraph summary, led by
+    the result's status (:func:`status_line`; not with ``lead=False``: a listing, nothing computed), unless
+    JSON or CSV goes to stdout."""
     json_path = getattr(args, "json_path", None)
     if json_path:
         write_json(result, json_path)
@@ -117,7 +160,7 @@ def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | Non
         table.write(csv_path)
     write_plot(args, plot)
     if json_path != "-" and csv_path != "-":
-        print(summary)
+        print(status_line(result, summary) if lead else summary)
 
 
 #: statuses whose computation ran but failed outright (exit code 3); other doubtful ones exit 1

@@ -37,10 +37,11 @@ from pathlib import Path
 
 from ..errors import NotConvergedError, ParameterError
 from ..geometry import DRAWN_DISPLACEMENT, SCALE
+from ..parameters import port_number
 from ..status import is_good
 from . import guideway as guideway_cli
 from . import lift as lift_cli
-from .common import emit, number, stdout_taken
+from .common import check_output_path, emit, number, status_line, stdout_taken
 
 DEFAULT_LIFT_OUT = "maglev-lift.rrd"
 DEFAULT_GUIDEWAY_OUT = "maglev-guideway.rrd"
@@ -68,13 +69,12 @@ def _add_record_options(p: argparse.ArgumentParser, default_out: str) -> None:
 
 
 def _out_path(args) -> Path:
-    out = Path(args.out)
+    out = check_output_path(args.out, "--out")
     if out.suffix.lower() != ".rrd":
         raise ParameterError(f"--out {str(out)!r} must end in .rrd")
-    if out.is_dir():
-        raise ParameterError(f"--out {str(out)!r} is a folder, not a file name")
-    if not out.parent.exists():
-        raise ParameterError(f"--out: folder {str(out.parent)!r} does not exist")
+    if args.serve:  # the viewer's ports are checked before the computation too
+        port_number(args.grpc_port, "--grpc-port")
+        port_number(args.web_port, "--web-port")
     return out
 
 
@@ -239,11 +239,11 @@ def cmd_lift_record(args) -> int:
                           exaggeration=args.exaggeration)
     _write(args, data)
     result = {"periodic": sol.to_dict(), "parameters": params.as_dict(), "derived": params.derived().to_dict()}
-    lines = [lift_cli.solution_summary(sol)]
+    lines = [status_line(sol, lift_cli.solution_summary(sol))]
     table = None
     if curve is not None:
         result["curve"] = curve.to_dict()
-        lines.append(lift_cli.curve_summary(curve))
+        lines.append(status_line(curve, lift_cli.curve_summary(curve)))
         table = curve.table()
     if sim is not None:
         result["simulation"] = sim.to_dict()
@@ -299,5 +299,5 @@ def cmd_coupled_record(args) -> int:
                                     periods=number(args.periods, "periods", positive=True), force=args.force)
         data = coupled_recording(params, sim=run, exaggeration=args.exaggeration)
     _write(args, data)
-    emit(args, run.to_dict(), f"[{run.status.value}] {run.message}", run.table())
+    emit(args, run.to_dict(), run.message, run.table())
     return 0 if is_good(run.status) else 1
