@@ -27,6 +27,9 @@ CURRENT_SOURCES = ("ideal", "coil")
 #: target (~0.1 s with K) hardly depends on it: it is set by the closed-loop poles.
 DEFAULT_INITIAL_GAP = 0.016
 
+#: The default disturbance is this share of the carried weight, on the magnet (negative: upward, a lift gust).
+DISTURBANCE_SHARE = -0.1
+
 #: The paper's sweep ranges (Figs. 13-16), f1..f4.
 SWEEP_RANGES = ((-900.0, 10000.0), (-2000.0, 1200.0), (-9000.0, 900.0), (-10000.0, -20.0))
 
@@ -184,7 +187,7 @@ def resolve_gain(K) -> np.ndarray:
     return arr
 
 
-def _coil_loop_matrices(params: GuidewayParams) -> tuple[np.ndarray, np.ndarray]:
+def coil_loop_matrices(params: GuidewayParams) -> tuple[np.ndarray, np.ndarray]:
     """5-state model with the inner current loop: input current command, states (x, i)."""
     A5, _, _ = matrices5(params)
     d = params.derived()
@@ -214,7 +217,7 @@ def closed_loop(params: GuidewayParams, K, *, current: str = "ideal", zeros: boo
         poles = ctl.closed_loop_poles(A4, B4, Kv)
         Acl, Bcl, Ccl = A4 - B4 @ Kv[None, :], B4, H
     else:
-        A, B = _coil_loop_matrices(params)
+        A, B = coil_loop_matrices(params)
         K5 = np.concatenate([Kv, [0.0]])
         poles = ctl.closed_loop_poles(A, B, K5)
         Acl, Bcl, Ccl = A - B @ K5[None, :], B, np.concatenate([H, [[0.0]]], axis=1)

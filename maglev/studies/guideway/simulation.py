@@ -23,6 +23,7 @@ from ...results import Column, Table
 from ...status import Status
 from .design import (
     DEFAULT_INITIAL_GAP,
+    DISTURBANCE_SHARE,
     SCENARIOS,
     ClosedLoopAnalysis,
     OpenLoopAnalysis,
@@ -149,7 +150,7 @@ class Scenario:
 
 
 def _disturbance(pl: Plant, disturbance, disturbance_start, disturbance_duration) -> tuple[float, float, float]:
-    d_value = float(disturbance if disturbance is not None else -0.1 * pl.weight)
+    d_value = float(disturbance if disturbance is not None else DISTURBANCE_SHARE * pl.weight)
     if not math.isfinite(d_value):
         raise ParameterError("disturbance must be a finite force in N")
     dur = math.inf if disturbance_duration is None else float(disturbance_duration)
