@@ -196,7 +196,7 @@ def _candidates(loop: Loop, pc: list[float]) -> list[Crossing]:
         if re < 0.0:
             k = -1.0 / re
             ev = np.linalg.eigvals(loop.closed(k))
-            out.append(Crossing(k, w, float(np.min(np.abs(ev - 1j * w)) / max(1.0, w))))
+            out.append(Crossing(float(k), float(w), float(np.min(np.abs(ev - 1j * w)) / max(1.0, w))))
     out.sort(key=lambda c: c.factor)
     return out
 
