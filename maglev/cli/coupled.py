@@ -19,10 +19,11 @@ import argparse
 import numpy as np
 
 from ..errors import NotConvergedError, ParameterError
-from ..models.coupled import CoupledParams
+from ..models.coupled import UNCERTAIN, CoupledParams
 from ..models.magnet_force import FORCE_MODELS
 from ..parameters import harmonics_count
 from ..status import Status
+from . import loops
 from .common import (
     add_output_options,
     add_parameter_options,
@@ -237,7 +238,40 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
                    help="time steps per span at every speed (default 450: 1 ms at 200 km/h)")
     for name in ("frc", "sweep", "timesim", "travel", "speeds"):  # the curve and run commands draw their figure
         add_plot_option(cs.choices[name])
+    _gain(loops.add_margins(cs, _cmd_margins, "stability margins of the controller broken at the magnet's current"))
+    _gain(loops.add_locus(cs, _cmd_locus, ("gain", "kp", "kd", "f1", "f2", "f3", "f4"), "gain"))
+    _gain(loops.add_robust(cs, _cmd_robust, UNCERTAIN))
     return cs
+
+
+def _gain(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--gain", metavar="f1,f2,f3,f4", help="state-feedback gain (sets controller=state_feedback)")
+
+
+def _cmd_margins(args) -> int:
+    from ..studies.coupled import loop
+
+    p = coupled_params(args)
+    a = loop.margins(p)
+    return loops.finish(args, a, f"{p.controller}, {p.guideway} guideway\n" + loops.margins_text(a))
+
+
+def _cmd_locus(args) -> int:
+    from ..studies.coupled import loop
+
+    lq = loop.locus(coupled_params(args), args.over, points=loops.points_of(args))
+    return loops.finish(args, lq, loops.locus_text(lq))
+
+
+def _cmd_robust(args) -> int:
+    from ..studies.coupled import loop
+
+    p = coupled_params(args)
+    box = loops.box_of(args)
+    n, seed = loops.samples_of(args)
+    loop.robustness(p, box, samples=0)  # every bound checked before the cluster starts
+    r = loop.robustness(p, box, samples=n, seed=seed, runner=loops.runner_of(args))
+    return loops.finish(args, r, loops.robust_text(r))
 
 
 #: ``maglev coupled --help``: plain text for a terminal (the module docstring is for the reader of the code)
@@ -253,6 +287,9 @@ guideway, under PD or full-state feedback.
   maglev coupled travel --v KMH                      the vehicle crossing n_spans spans
   maglev coupled speeds --from 50 --to 600 --n 50    travel runs over a range of speeds
   maglev coupled record --v KMH --out run.rrd        a rerun recording
+  maglev coupled margins [--gain f1,f2,f3,f4]        margins of the PD or state-feedback loop
+  maglev coupled locus --over gain|kp|kd|f1..f4      root locus
+  maglev coupled robust --vary m_e=540:660 --vary omega1=7:9.5
 
 Every command takes --set NAME=VALUE (Study A's names plus omega1 eta phi_a
 span n_spans n_modes guideway controller f1..f4; guideway=flexible|rigid),

@@ -7,9 +7,10 @@ import argparse
 import numpy as np
 
 from ..errors import ParameterError
-from ..models.guideway import PRESETS, GuidewayParams
+from ..models.guideway import PRESETS, UNCERTAIN, GuidewayParams
 from ..status import Status
 from ..studies import guideway as study
+from . import loops
 from .common import (
     add_output_options,
     add_parameter_options,
@@ -27,7 +28,11 @@ with full-state feedback and precompensation.
 
   maglev guideway params
   maglev guideway poles [--gain K|f1,f2,f3,f4] [--current ideal|coil]
-  maglev guideway lqr --Q q1,q2,q3,q4 --R r
+  maglev guideway lqr --Q q1,q2,q3,q4 --R r [--margins]
+  maglev guideway margins --gain K|K1|K2|K3|f1,f2,f3,f4 [--current ideal|coil]
+  maglev guideway locus --gain K2 --over gain|rho|f1..f4 [--points 200]
+  maglev guideway step-info --gain K1 [--spec reference.rise_time=0.1 ...]
+  maglev guideway robust --gain K --vary m_e=540:660 --vary z0=0.009:0.011 [--samples 200]
   maglev guideway place --poles=p1,p2,p3,p4 | --cancel-zeros [--gain K]
   maglev guideway sim --gain K1 [--scenario liftoff|step|disturbance] [--initial-gap M]
                       [--t-end S] [--current ideal|coil]
@@ -86,8 +91,10 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     p.add_argument("--Q", required=True, metavar="q1,..,q4|16 numbers",
                    help="state weight: 4 diagonal entries or a full 4x4 matrix row by row")
     p.add_argument("--R", required=True, metavar="r", help="input weight (positive, A^-2)")
+    p.add_argument("--margins", action="store_true", help="also the design's margins at the plant input")
     _common(p)
     p.set_defaults(func=cmd_lqr)
+    _register_loop(gsub)
 
     p = gsub.add_parser("place", help="pole placement, or the paper's pole-zero cancellation")
     g = p.add_mutually_exclusive_group(required=True)
@@ -207,20 +214,113 @@ def _design_summary(d) -> str:
             + ", ".join(_fmt_c(p) for p in d.poles) + f"\n{d.message}")
 
 
-def cmd_lqr(args) -> int:
+def _register_loop(gsub) -> None:
+    def gain_current(p: argparse.ArgumentParser) -> None:
+        _gain_option(p, default="K")
+        p.add_argument("--current", choices=study.CURRENT_SOURCES, default="ideal",
+                       help="loop on the ideal current source (default) or the coil with its current loop")
+
+    gain_current(loops.add_margins(gsub, cmd_margins))
+    p = loops.add_locus(gsub, cmd_locus, ("gain", "rho", *study.GAIN_NAMES), "gain")
+    gain_current(p)
+    p.add_argument("--Q", metavar="q1,..,q4", help="LQR state weight of --over rho (default: the preset's weights)")
+    p.add_argument("--R", metavar="r", help="LQR input weight of --over rho (default: the preset's)")
+    p = gsub.add_parser("step-info", help="rise, settling, overshoot and steady-state error against a specification")
+    gain_current(p)
+    p.add_argument("--spec", action="append", default=[], metavar="NAME=LIMIT|off",
+                   help="change a row of the default specification (repeatable); rows: "
+                        "reference.rise_time, reference.settling_time, reference.overshoot, "
+                        "reference.steady_state_error, disturbance.peak, disturbance.settling_time, "
+                        "disturbance.steady_state_error")
+    p.add_argument("--disturbance", default=None, metavar="N", help="force step on the magnet in N "
+                   "(default -10%% of the weight: a lift gust)")
+    p.add_argument("--t-end", default="5", metavar="S", help="length of the step responses in s (default 5; a "
+                   "response not settled by then fails its settling row)")
+    loops._outputs(p)
+    p.set_defaults(func=cmd_step_info)
+    gain_current(loops.add_robust(gsub, cmd_robust, UNCERTAIN))
+
+
+def cmd_margins(args) -> int:
+    from ..studies.guideway import loop
+
     params = guideway_params(args)
-    q = number_list(args.Q, "--Q")
+    a = loop.margins(params, args.gain, args.current)
+    return loops.finish(args, a, f"K = {_fmt_K(study.resolve_gain(args.gain))}, {args.current} current\n"
+                        + loops.margins_text(a), {"K": study.resolve_gain(args.gain), "current": args.current})
+
+
+def _weights(args):
+    if (args.Q is None) != (args.R is None):
+        raise ParameterError("--over rho with your own weights needs both --Q and --R")
+    if args.Q is None:
+        return None, None
+    return _q_weight(args.Q), _r_weight(args.R)
+
+
+def cmd_locus(args) -> int:
+    from ..studies.guideway import loop
+
+    params = guideway_params(args)
+    Q, R = _weights(args)
+    lq = loop.locus(params, args.gain, args.over, current=args.current, points=loops.points_of(args), Q=Q, R=R)
+    return loops.finish(args, lq, loops.locus_text(lq))
+
+
+def cmd_step_info(args) -> int:
+    from ..studies.guideway import loop
+
+    params = guideway_params(args)
+    spec = loop.DEFAULT_SPEC.with_limits(loops.spec_changes(args.spec)) if args.spec else loop.DEFAULT_SPEC
+    d = None if args.disturbance is None else loops.number(args.disturbance, "disturbance")
+    rep = loop.step_info(params, args.gain, spec, current=args.current, disturbance=d,
+                         t_final=loops.number(args.t_end, "t-end", positive=True))
+    code = loops.finish(args, rep, loops.step_text(rep))
+    return code or (0 if rep.passed else 1)
+
+
+def cmd_robust(args) -> int:
+    from ..studies.guideway import loop
+
+    params = guideway_params(args)
+    box = loops.box_of(args)
+    n, seed = loops.samples_of(args)
+    loop.robustness(params, args.gain, box, current=args.current, samples=0)  # every bound checked first
+    r = loop.robustness(params, args.gain, box, current=args.current, samples=n, seed=seed,
+                        runner=loops.runner_of(args))
+    return loops.finish(args, r, loops.robust_text(r))
+
+
+def _q_weight(text: str):
+    q = number_list(text, "--Q")
     if len(q) == 16:
-        Q = np.array(q).reshape(4, 4)
-    elif len(q) in (1, 4):
-        Q = np.array(q) if len(q) == 4 else q[0]
-    else:
-        raise ParameterError(f"--Q needs 4 diagonal entries or 16 matrix entries, got {len(q)}")
-    r = number_list(args.R, "--R")
+        return np.array(q).reshape(4, 4)
+    if len(q) in (1, 4):
+        return np.array(q) if len(q) == 4 else q[0]
+    raise ParameterError(f"--Q needs 4 diagonal entries or 16 matrix entries, got {len(q)}")
+
+
+def _r_weight(text: str) -> float:
+    r = number_list(text, "--R")
     if len(r) != 1:
         raise ParameterError(f"--R needs one number (single input), got {len(r)}")
-    d = study.lqr_design(params, Q, r[0])
-    emit(args, d, _design_summary(d))
+    return r[0]
+
+
+def cmd_lqr(args) -> int:
+    params = guideway_params(args)
+    d = study.lqr_design(params, _q_weight(args.Q), _r_weight(args.R))
+    if not args.margins:
+        emit(args, d, _design_summary(d))
+        return 0
+    from ..studies.guideway import loop
+
+    a = loop.margins(params, d.K)
+    out = d.to_dict()
+    out["margins"] = a.to_dict()
+    out.update({k: out["margins"][k] for k in ("gain_margin", "phase_margin_deg", "crossover_hz", "delay_margin_s",
+                                                "disk_margin", "sensitivity_peak", "complementary_peak")})
+    emit(args, out, _design_summary(d) + "\n" + loops.margins_text(a))
     return 0
 
 

@@ -10,9 +10,10 @@ import argparse
 import sys
 
 from ..errors import NotConvergedError
-from ..models.lift import DOFS, LiftParams
+from ..models.lift import DOFS, UNCERTAIN, LiftParams
 from ..models.magnet_force import FORCE_MODELS
 from ..parameters import harmonics_count, number
+from . import loops
 from .common import add_output_options, add_parameter_options, add_plot_option, emit, exit_code, parameters_from_args
 from .periodic import add_method_option, curve_summary, solution_summary
 
@@ -27,6 +28,9 @@ aerodynamic lift F_L0 + A0 sin(2 pi f t), with a PD-controlled magnet current.
   maglev lift sweep --param kp --from 2000 --to 7000 --f 2
   maglev lift timesim --f 2 --periods 20 --from-hb   time integration from the orbit
   maglev lift record --f 2 --out lift.rrd            a rerun recording
+  maglev lift margins                                margins of the PD loop at the magnet current
+  maglev lift locus --over kp|kd|gain                root locus of the PD loop
+  maglev lift robust --vary m_c=4000:6000 --vary delta0=0.009:0.011
 
 Every command takes --set NAME=VALUE (repeatable, SI units), --params FILE,
 --json PATH (or - for standard output) and --csv PATH; all but modes also
@@ -193,4 +197,33 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     p.set_defaults(func=_cmd_timesim)
     for name in ("frc", "sweep", "timesim"):  # the curve and run commands draw their figure
         add_plot_option(lsub.choices[name])
+    loops.add_margins(lsub, _cmd_margins, "stability margins of the PD loop broken at the magnet's current")
+    loops.add_locus(lsub, _cmd_locus, ("kp", "kd", "gain"), "kp")
+    loops.add_robust(lsub, _cmd_robust, UNCERTAIN)
     return lsub
+
+
+def _cmd_margins(args) -> int:
+    from ..studies.lift import loop
+
+    params = lift_params(args)
+    a = loop.margins(params)
+    return loops.finish(args, a, f"kp = {params.kp:g} A/m, kd = {params.kd:g} A s/m\n" + loops.margins_text(a))
+
+
+def _cmd_locus(args) -> int:
+    from ..studies.lift import loop
+
+    lq = loop.locus(lift_params(args), args.over, points=loops.points_of(args))
+    return loops.finish(args, lq, loops.locus_text(lq))
+
+
+def _cmd_robust(args) -> int:
+    from ..studies.lift import loop
+
+    params = lift_params(args)
+    box = loops.box_of(args)
+    n, seed = loops.samples_of(args)
+    loop.robustness(params, box, samples=0)  # every bound checked before the cluster starts
+    r = loop.robustness(params, box, samples=n, seed=seed, runner=loops.runner_of(args))
+    return loops.finish(args, r, loops.robust_text(r))

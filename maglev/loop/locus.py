@@ -13,7 +13,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from ..errors import ParameterError
 from ..results import Column, Table
@@ -64,6 +63,8 @@ class RootLocus:
 
 def track(eigs: list[np.ndarray]) -> np.ndarray:
     """Order each step's eigenvalues so that column ``j`` follows one branch (least total jump per step)."""
+    from scipy.optimize import linear_sum_assignment
+
     out = np.empty((len(eigs), eigs[0].size), dtype=complex)
     out[0] = eigs[0]
     for i in range(1, len(eigs)):

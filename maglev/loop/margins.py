@@ -20,7 +20,6 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
 
 from ..results import Column, Table
 from ..status import Status
@@ -132,6 +131,8 @@ def frequency_response(loop: Loop, omega=None) -> FrequencyResponse:
 
 def _log_roots(fun, w: np.ndarray, values: np.ndarray) -> list[float]:
     """Frequencies where ``fun`` changes sign between grid points, refined by Brent's method in log w."""
+    from scipy.optimize import brentq
+
     out = []
     idx = np.flatnonzero(np.sign(values[:-1]) * np.sign(values[1:]) < 0)
     for i in idx:
@@ -144,6 +145,8 @@ def _refine_near(fun, w0: float, found: list[float]) -> float | None:
     """A root of ``fun`` within 2 % of ``w0`` that ``found`` does not hold yet."""
     if not (math.isfinite(w0) and w0 > 0) or any(abs(w0 - f) <= 1e-3 * f for f in found):
         return None
+    from scipy.optimize import brentq
+
     a, b = math.log(w0 / 1.02), math.log(w0 * 1.02)
     fa, fb = fun(math.exp(a)), fun(math.exp(b))
     if not fa * fb < 0:
@@ -230,6 +233,8 @@ def gain_margins(loop: Loop, crossings: list[Crossing]) -> tuple[Crossing | None
 
 def _peak(fun, w: np.ndarray, values: np.ndarray) -> tuple[float, float]:
     """The largest value of ``fun`` over the grid, refined between the neighbours of the grid's peak."""
+    from scipy.optimize import minimize_scalar
+
     i = int(np.nanargmax(values))
     a, b = math.log(w[max(i - 1, 0)]), math.log(w[min(i + 1, w.size - 1)])
     if b <= a:
@@ -308,5 +313,5 @@ def summary(a: LoopAnalysis) -> str:
     pm = "no gain crossover" if a.phase_margin_deg is None else (
         f"phase margin {a.phase_margin_deg:.2f} deg at {a.crossover_hz:.4g} Hz")
     dm = "unbounded" if a.delay_margin_s is None else f"{a.delay_margin_s * 1e3:.4g} ms"
-    return (f"gain x{_factor(a.gain_margin['upper'])} up, {lo}; {pm}; delay margin {dm}; "
+    return (f"gain margin {_factor(a.gain_margin['upper'])} up, {lo}; {pm}; delay margin {dm}; "
             f"disk margin {a.disk_margin:.4g}; Ms {a.sensitivity_peak:.4g}, Mt {a.complementary_peak:.4g}")

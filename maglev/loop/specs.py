@@ -142,6 +142,9 @@ def step_report(loop: Loop, spec: Spec, *, reference_input, disturbance_input, d
         "disturbance.settling_time": dist["SettlingTime"],
         "disturbance.steady_state_error": abs(dist["final"]),
     }
+    for name in ("reference.settling_time", "disturbance.settling_time"):
+        if values[name] >= t[-2]:  # not settled inside the window: no settling time to report
+            values[name] = math.inf
     rows = []
     for name, (limit, why) in spec.rows.items():
         v = float(values[name])

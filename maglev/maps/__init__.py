@@ -11,7 +11,8 @@
 Modules: :mod:`.grid` (axis specs), :mod:`.studies` (what each study
 computes per cell, the registry), :mod:`.spec` (checks, the worker task),
 :mod:`.store` (Dataset and Zarr layout), :mod:`.engine` (Dask execution),
-:mod:`.job` (a map in the background).
+:mod:`.job` (a map in the background), :mod:`.samples` (chunks of Monte Carlo samples on the
+same cluster).
 """
 
 from .engine import SCHEDULER_ENV, MapRun, MapState, Progress, SchedulerError, WorkerLostError, connect, run_map

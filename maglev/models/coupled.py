@@ -46,6 +46,9 @@ DOFS = ("z_c", "z_f", "z_e", "z_g")
 DOFS_RIGID = ("z_c", "z_f", "z_e")
 GUIDEWAYS = ("flexible", "rigid")
 CONTROLLERS = ("pd", "state_feedback")
+#: The parameters a robustness box may hold: Study A's masses and gap, the beam's frequency, damping and mode
+#: shape (the last three only on the flexible guideway).
+UNCERTAIN = ("m_e", "m_c", "m_f", "delta0", "omega1", "eta", "phi_a")
 STUDY_B = "Vehicle-guideway coupling vibration suppression based on precompensation and full-state feedback control"
 _B = GuidewayParams()
 
@@ -250,7 +253,7 @@ def design_plant(p: CoupledParams) -> tuple[np.ndarray, np.ndarray]:
 
 
 __all__ = [
-    "DOFS", "DOFS_RIGID", "GUIDEWAYS", "CONTROLLERS", "CoupledParams", "BeamDerived", "dofs", "force_model",
-    "gap_row", "current_rows", "passive_matrices", "linear_matrices", "coupled_system", "state_matrix",
+    "DOFS", "DOFS_RIGID", "UNCERTAIN", "GUIDEWAYS", "CONTROLLERS", "CoupledParams", "BeamDerived", "dofs",
+    "force_model", "gap_row", "current_rows", "passive_matrices", "linear_matrices", "coupled_system", "state_matrix",
     "equilibrium_eigenvalues", "require_stable_equilibrium", "design_plant",
 ]

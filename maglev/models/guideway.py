@@ -152,6 +152,10 @@ PRESETS: dict[str, np.ndarray] = {
 
 STATES4 = ("z_g", "z_g_dot", "z_e", "z_e_dot")
 
+#: The parameters a robustness box may hold (physically uncertain): magnet mass, carried (bogie) mass, nominal
+#: gap, the beam's frequency (its stiffness) and damping ratio, the coil constant C (the inductance 2 C / z0).
+UNCERTAIN = ("m_e", "m_b", "z0", "omega1", "eta", "C")
+
 
 def matrices5(params: GuidewayParams) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``A_m, B_m, C_m`` of the paper's eq. (13)-(16): voltage in, gap out.

@@ -35,6 +35,9 @@ from .magnet_force import FORCE_MODELS, Limits, MagnetForce, check_force_model
 from .system import ForcedSystem
 
 DOFS = ("z_c", "z_f", "s")
+#: The parameters a robustness box may hold (physically uncertain): the magnet, car-body and frame masses, the
+#: nominal gap, the primary and secondary suspension.
+UNCERTAIN = ("m_e", "m_c", "m_f", "delta0", "k_f", "c_f", "k_s", "c_s")
 LIFT_CONVENTIONS = ("physical", "paper")
 
 
@@ -232,6 +235,6 @@ def require_stable_equilibrium(params: LiftParams) -> None:
 
 
 __all__ = [
-    "DOFS", "FORCE_MODELS", "LIFT_CONVENTIONS", "LiftParams", "LiftDerived", "magnet_force",
+    "DOFS", "UNCERTAIN", "FORCE_MODELS", "LIFT_CONVENTIONS", "LiftParams", "LiftDerived", "magnet_force",
     "linear_matrices", "state_matrix", "lift_system", "equilibrium_eigenvalues", "require_stable_equilibrium",
 ]

@@ -13,9 +13,8 @@ import numpy as np
 
 from ... import loop as la
 from ...errors import ParameterError
-from ...models.coupled import CoupledParams, current_rows, force_model, gap_row, linear_matrices
+from ...models.coupled import UNCERTAIN, CoupledParams, current_rows, force_model, gap_row, linear_matrices
 
-UNCERTAIN = ("m_e", "m_c", "m_f", "delta0", "omega1", "eta", "phi_a")
 GAIN_UNITS = {"f1": "A/m", "f2": "A s/m", "f3": "A/m", "f4": "A s/m"}
 LOCUS_RANGES = {"kp": (0.0, 10000.0, "A/m"), "kd": (0.0, 200.0, "A s/m")}
 

@@ -15,7 +15,7 @@ import numpy as np
 from ... import control as ctl
 from ... import loop as la
 from ...errors import ParameterError
-from ...models.guideway import PRESETS, GuidewayParams, matrices4
+from ...models.guideway import PRESETS, UNCERTAIN, GuidewayParams, matrices4
 from .design import (
     DISTURBANCE_SHARE,
     GAIN_NAMES,
@@ -28,9 +28,6 @@ from .design import (
     resolve_gain,
 )
 
-#: Parameters a robustness box may hold: magnet mass, carried (bogie) mass, nominal gap, the beam's frequency
-#: (its stiffness) and damping ratio, and the coil constant C (the inductance 2 C / z0).
-UNCERTAIN = ("m_e", "m_b", "z0", "omega1", "eta", "C")
 LOCUS_OVER = ("gain", "rho", *GAIN_NAMES)
 
 #: Default step specification: (limit, why). The paper's gap reaches its 10 mm target in about 0.2 s, so a rise
@@ -113,7 +110,7 @@ def locus(params: GuidewayParams, K="K", over: str = "gain", *, current: str = "
 
 
 def step_info(params: GuidewayParams, K="K", spec: la.Spec = DEFAULT_SPEC, *, current: str = "ideal",
-              disturbance: float | None = None, t_final: float = 2.0) -> la.StepReport:
+              disturbance: float | None = None, t_final: float = 5.0) -> la.StepReport:
     """The step specifications: the gap reference step with the precompensation ``(M + K N)`` and a force step
     on the magnet (default 10 % of the weight, upward)."""
     lp = loop_of(params, K, current)

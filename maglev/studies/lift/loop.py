@@ -14,11 +14,8 @@ import numpy as np
 
 from ... import loop as la
 from ...errors import ParameterError
-from ...models.lift import LiftParams, linear_matrices
+from ...models.lift import UNCERTAIN, LiftParams, linear_matrices
 
-#: Parameters a robustness box may hold (the magnet, car-body and frame masses, the nominal gap, the primary
-#: and secondary suspension).
-UNCERTAIN = ("m_e", "m_c", "m_f", "delta0", "k_f", "c_f", "k_s", "c_s")
 LOCUS_OVER = ("gain", "kp", "kd")
 #: Root-locus ranges [A/m], [A s/m]: the paper's kp 700..7000 and kd 10..70, widened to show where stability
 #: starts (kp > I0/delta0, kd > 0).
