@@ -15,6 +15,7 @@ but is not a plain success (see its status), 2 for bad input.
 from __future__ import annotations
 
 import argparse
+from functools import partial
 
 import numpy as np
 
@@ -259,19 +260,13 @@ def _cmd_margins(args) -> int:
 def _cmd_locus(args) -> int:
     from ..studies.coupled import loop
 
-    lq = loop.locus(coupled_params(args), args.over, points=loops.points_of(args))
-    return loops.finish(args, lq, loops.locus_text(lq))
+    return loops.locus_command(args, partial(loop.locus, coupled_params(args)))
 
 
 def _cmd_robust(args) -> int:
     from ..studies.coupled import loop
 
-    p = coupled_params(args)
-    box = loops.box_of(args)
-    n, seed = loops.samples_of(args)
-    loop.robustness(p, box, samples=0)  # every bound checked before the cluster starts
-    r = loop.robustness(p, box, samples=n, seed=seed, runner=loops.runner_of(args))
-    return loops.finish(args, r, loops.robust_text(r))
+    return loops.robust_command(args, partial(loop.robustness, coupled_params(args)))
 
 
 #: ``maglev coupled --help``: plain text for a terminal (the module docstring is for the reader of the code)

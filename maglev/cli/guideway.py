@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from functools import partial
 
 import numpy as np
 
@@ -282,13 +283,8 @@ def cmd_step_info(args) -> int:
 def cmd_robust(args) -> int:
     from ..studies.guideway import loop
 
-    params = guideway_params(args)
-    box = loops.box_of(args)
-    n, seed = loops.samples_of(args)
-    loop.robustness(params, args.gain, box, current=args.current, samples=0)  # every bound checked first
-    r = loop.robustness(params, args.gain, box, current=args.current, samples=n, seed=seed,
-                        runner=loops.runner_of(args))
-    return loops.finish(args, r, loops.robust_text(r))
+    return loops.robust_command(args, partial(loop.robustness, guideway_params(args), args.gain,
+                                              current=args.current))
 
 
 def _q_weight(text: str):

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from functools import partial
 
 from ..errors import NotConvergedError
 from ..models.lift import DOFS, UNCERTAIN, LiftParams
@@ -214,16 +215,10 @@ def _cmd_margins(args) -> int:
 def _cmd_locus(args) -> int:
     from ..studies.lift import loop
 
-    lq = loop.locus(lift_params(args), args.over, points=loops.points_of(args))
-    return loops.finish(args, lq, loops.locus_text(lq))
+    return loops.locus_command(args, partial(loop.locus, lift_params(args)))
 
 
 def _cmd_robust(args) -> int:
     from ..studies.lift import loop
 
-    params = lift_params(args)
-    box = loops.box_of(args)
-    n, seed = loops.samples_of(args)
-    loop.robustness(params, box, samples=0)  # every bound checked before the cluster starts
-    r = loop.robustness(params, box, samples=n, seed=seed, runner=loops.runner_of(args))
-    return loops.finish(args, r, loops.robust_text(r))
+    return loops.robust_command(args, partial(loop.robustness, lift_params(args)))

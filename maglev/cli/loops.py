@@ -142,6 +142,22 @@ def _c(z: complex) -> str:
     return f"{z.real:.4g}" if abs(z.imag) < 1e-9 else f"{z.real:.4g}{'+' if z.imag >= 0 else '-'}{abs(z.imag):.4g}i"
 
 
+def locus_command(args, locus) -> int:
+    """``locus(over, points=N) -> RootLocus`` for the study's parameters: run and write it."""
+    lq = locus(args.over, points=points_of(args))
+    return finish(args, lq, locus_text(lq))
+
+
+def robust_command(args, robustness) -> int:
+    """``robustness(box, samples=, seed=, runner=)`` for the study's loop: every bound checked before the cluster
+    starts (a run without samples), then the corners and the Monte Carlo."""
+    box = box_of(args)
+    n, seed = samples_of(args)
+    robustness(box, samples=0)
+    r = robustness(box, samples=n, seed=seed, runner=runner_of(args))
+    return finish(args, r, robust_text(r))
+
+
 def finish(args, result, text: str, extra: dict | None = None) -> int:
     """Write JSON/CSV/plot as asked, print ``text`` and return the exit code of the result's status."""
     d = result.to_dict()
