@@ -45,6 +45,7 @@ from .common import (
     table_html,
 )
 from .lift.controls import ORBIT_METHODS
+from .loop_analysis import LoopAnalysisView, coupled_source
 
 GAINS = ("f1", "f2", "f3", "f4")
 GAIN_RANGES = {"f1": (-10000.0, 10000.0, 10.0), "f2": (-300.0, 300.0, 1.0), "f3": (-10000.0, 10000.0, 10.0),
@@ -155,6 +156,9 @@ class CoupledPanel:
         self.lqr_button.on_click(lambda _e: self.design_lqr())
         self.travel_button.on_click(lambda _e: self.request_travel())
         self.export.on_click(lambda e: self.export_as(e.target.value))
+        with self.folder:  # last in the folder and the plot area; follows the controller and its gains
+            self.loop = LoopAnalysisView(gui, plot_area, coupled_source(self))
+        self.loop.request()
 
     def _build_controls(self, gui) -> None:
         d = self.defaults
@@ -382,6 +386,7 @@ class CoupledPanel:
     def close(self) -> None:
         self.curve_worker.close()
         self.travel_worker.close()
+        self.loop.close()
 
 
 def periodic_track(sol: study.PeriodicSolution) -> Track:

@@ -30,18 +30,10 @@ from ..jobs import LatestWorker, Throttle
 from ..rerun_session import NO_LOG
 from . import guideway_view as view
 from . import help as help_text
-from .common import (
-    DelayedProgress,
-    PlotWidget,
-    assign,
-    esc,
-    help_box,
-    send_export,
-    status_html,
-    table_html,
-)
+from .common import DelayedProgress, PlotWidget, assign, esc, help_box, send_export, status_html, table_html
 from .guideway_run import SCENARIO_LABELS, GuidewayRequest, GuidewayResult, export_file, run_request, unstable_text
 from .guideway_view import GAIN_UNITS
+from .loop_analysis import LoopAnalysisView, guideway_source
 from .state import DashboardState
 
 GAINS = study.GAIN_NAMES
@@ -95,6 +87,9 @@ class GuidewayPanel:
             self._build_controls(gui)
         with plot_area:
             self._build_plots(gui)
+        with self.folder:  # last in the folder and the plot area; follows the gain sliders and the current source
+            self.loop = LoopAnalysisView(gui, plot_area, guideway_source(self))
+        self.loop.request()
         self.sim_worker = LatestWorker("guideway-sim", self._sim_done, self._sim_failed, None, self._progress.busy)
         self.sweep_worker = LatestWorker("guideway-sweep", self._sweep_done, self._sweep_failed)
         self.compare_worker = LatestWorker("guideway-compare", self._compare_done, self._sim_failed)
@@ -498,3 +493,4 @@ class GuidewayPanel:
         self.sim_worker.close()
         self.sweep_worker.close()
         self.compare_worker.close()
+        self.loop.close()

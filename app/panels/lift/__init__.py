@@ -17,6 +17,7 @@ from collections.abc import Callable
 from ...animation import Track
 from .. import help as help_text
 from ..common import help_box
+from ..loop_analysis import LoopAnalysisView, lift_source
 from ..state import DashboardState
 from .controls import DOF_COLORS, DOF_NAMES, ZC, ZF, LiftControls, LiftRequest, S
 from .curve import CurvePanel, LiftResult, two_branches
@@ -71,7 +72,9 @@ class LiftPanel:
             self.selection = SelectionPanel(gui, plot_area, self.controls, self.curve, on_track=on_track)
             self.sweep = SweepPanel(gui, plot_area, self.controls)
             self.export = ExportPanel(gui, self.curve, self.selection, send_file=send_file, exaggeration=exaggeration)
-        self._parts = (self.curve, self.selection, self.sweep)
+            self.loop = LoopAnalysisView(gui, plot_area, lift_source(self.controls), default_over="kp")
+        self._parts = (self.curve, self.selection, self.sweep, self.loop)
+        self.loop.request()
 
     def request_curve(self) -> None:
         """Trace the curve of the current controls (non-blocking)."""
