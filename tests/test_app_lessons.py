@@ -67,3 +67,27 @@ def test_the_kd_lessons_numbers_are_the_librarys():
         c = lift.frequency_response(base.replace(kd=kd), 0.2, 30.0)
         at20.append(float(np.interp(20.0, c.values, c.amplitude1[:, 2])) * 1e6)
     np.testing.assert_allclose(at20, [4.4, 1.3, 0.85], rtol=0.1)  # um, the caption's "4.4, 1.3 and 0.8"
+
+
+def test_the_margin_lessons_numbers_are_the_librarys():
+    """The numbers the three loop-analysis captions name that their charts do not show."""
+    from app.panels.lessons import margin_designs
+    from maglev.models.guideway import PRESETS, GuidewayParams
+    from maglev.models.lift import LiftParams
+    from maglev.studies.guideway import loop as gl
+    from maglev.studies.lift import loop as ll
+
+    d = margin_designs(GuidewayParams())
+    assert d["lqr"].phase_margin_deg == pytest.approx(63.5, abs=0.05)
+    assert d["lqr"].gain_margin == {"upper": None, "lower": pytest.approx(0.39, abs=0.005)}
+    assert d["placed"].phase_margin_deg == pytest.approx(23.5, abs=0.05)
+    assert d["placed"].gain_margin["lower"] == pytest.approx(0.83, abs=0.005)
+    k = [gl.margins(GuidewayParams(), PRESETS[n]) for n in ("K", "K1", "K2", "K3")]
+    np.testing.assert_allclose([a.phase_margin_deg for a in k[::3]], (60.0, 70.6), atol=0.05)
+    np.testing.assert_allclose([a.crossover_hz for a in k[::3]], (14.8, 32.1), atol=0.05)
+    np.testing.assert_allclose([a.delay_margin_s * 1e3 for a in k[::3]], (11.3, 6.1), atol=0.05)
+    assert all(a.gain_margin["upper"] is None for a in k)
+    p = LiftParams(kp=2000.0)
+    lowers = {ll.margins(p.replace(kd=kd)).gain_margin["lower"] for kd in (10.0, 40.0, 70.0)}
+    assert max(lowers) - min(lowers) < 1e-9 and min(lowers) == pytest.approx(p.derived().kp_min / 2000.0)
+    assert round(min(lowers), 2) == 0.26

@@ -166,6 +166,38 @@ LESSONS: tuple[Lesson, ...] = (
         sliders={"spectrum": "german-high", "level": 1.0, "band": (1.0, 100.0), "speed": 500.0,
                  "controller": "pd", "kp": 2000.0, "kd": 40.0},
     ),
+    Lesson(
+        "LQR's guaranteed margins",
+        "B",
+        "An LQR design seen from the plant input keeps |1 + L| >= 1: its Nyquist curve (the design from K2's "
+        "weights, blue) never enters the unit circle about -1 (grey), and that alone guarantees a phase margin "
+        "of at least 60 deg, a downward gain margin of 1/2 or less and an unbounded upward one (here 63.5 deg, "
+        "0.39 and unbounded). A pole-placement design (poles -20, -30, -0.17 +- 8.35i, red) enters the circle and "
+        "loses the guarantee: 23.5 deg and a downward margin of 0.83. The Loop analysis folder shows the sliders' K.",
+        preset="K2",
+        chart="lqr",
+    ),
+    Lesson(
+        "the paper's K1, K2, K3 compared by their margins",
+        "B",
+        "The four gain vectors by their margins at the plant input. From K to K3 the downward gain margin falls "
+        "from 0.50 to 0.20 and the disk margin (gain and phase changing together) grows from 0.67 to 1.19, the "
+        "phase margin from 60 to 71 deg: K3 is the more robust loop. Its crossover moves from 15 to 32 Hz, so its "
+        "delay margin shrinks from 11 to 6 ms. Every upward gain margin is unbounded.",
+        preset="K",
+        compare=("K1", "K2", "K3"),
+        chart="margins",
+    ),
+    Lesson(
+        "why kd buys phase",
+        "A",
+        "Study A's PD loop at kp = 2000: the phase margin at the plant input against kd. The derivative term adds "
+        "phase lead at the crossover, so the margin climbs from 37 deg at kd = 10 to 86 deg at kd = 40 and 90 deg "
+        "at kd = 70, while the downward gain margin stays at (I0/delta0)/kp = 0.26 whatever kd (it is set by the "
+        "magnet's negative stiffness, at zero frequency).",
+        sliders={"kd": 40.0},
+        chart="kd",
+    ),
 )
 
 
@@ -174,7 +206,20 @@ RIPPLE_PRESETS = ("K", "K1", "K2", "K3")
 LESSON_CHARTS = {
     "ripple": ("Lift-off ripple after 0.5 s", "gain vector", "ripple [mm]",
                ([0.0, 1.0, 2.0, 3.0], list(RIPPLE_PRESETS))),
+    "margins": ("Margins at the plant input", "gain vector", "factor", ([0.0, 1.0, 2.0, 3.0], list(RIPPLE_PRESETS))),
+    "lqr": ("Nyquist: LQR against pole placement", "Re L", "Im L", None),
+    "kd": ("Study A: phase margin against kd (kp = 2000)", "kd [A·s/m]", "phase margin [deg]", None),
 }
+#: the lesson charts' legends
+LESSON_LEGENDS = {
+    "ripple": [(plots.BLUE, "gap", False), (plots.PURPLE, "magnet", False), (plots.ORANGE, "beam", False)],
+    "margins": [(plots.BLUE, "lower gain margin", False), (plots.GREEN, "disk margin", False)],
+    "lqr": [(plots.BLUE, "LQR (K2's weights)", False), (plots.RED, "pole placement", False),
+            (plots.GREY, "|1 + L| = 1", False)],
+    "kd": [(plots.BLUE, "phase margin", False)],
+}
+PLACED_POLES = (-20.0, -30.0, -0.17 + 8.35j, -0.17 - 8.35j)  #: the lesson's pole-placement design
+KD_VALUES = tuple(float(v) for v in np.linspace(5.0, 100.0, 39))
 
 
 def ripple_runs(params, t_end: float) -> list:
@@ -182,6 +227,58 @@ def ripple_runs(params, t_end: float) -> list:
     from maglev.studies import guideway as gstudy
 
     return [gstudy.simulate(params, PRESETS[name], scenario="liftoff", t_end=t_end) for name in RIPPLE_PRESETS]
+
+
+def margin_designs(params) -> dict:
+    """The lesson charts' margins: K..K3, the LQR design from K2's weights and a pole placement."""
+    from maglev.studies import guideway as gstudy
+    from maglev.studies.guideway import loop as gl
+
+    q, r = gstudy.PAPER_LQR_WEIGHTS["K2"]
+    lqr = gstudy.lqr_design(params, q, r).K
+    placed = gstudy.place_design(params, PLACED_POLES).K
+    return {"presets": [gl.margins(params, PRESETS[k]) for k in RIPPLE_PRESETS],
+            "lqr": gl.margins(params, lqr), "placed": gl.margins(params, placed)}
+
+
+def kd_margins(params) -> list:
+    """Study A's PD loop margins at each of :data:`KD_VALUES`."""
+    from maglev.studies.lift import loop as ll
+
+    return [ll.margins(params.replace(kd=kd)) for kd in KD_VALUES]
+
+
+def lesson_chart_data(name: str, guideway_params, t_end: float, lift_params):
+    """The data of the lesson chart ``name`` (computed on the chart worker)."""
+    if name == "ripple":
+        return ripple_runs(guideway_params, t_end)
+    if name == "kd":
+        return kd_margins(lift_params)
+    return margin_designs(guideway_params)
+
+
+def lesson_chart_layers(name: str, data) -> tuple[list[plots.Layer], dict]:
+    """Layers and ``compose`` ranges of the lesson chart ``name``."""
+    if name == "ripple":
+        return ripple_layers(data), {"x_range": (-0.3, len(data) - 0.7), "include_zero": True}
+    if name == "kd":
+        pm = np.array([a.phase_margin_deg for a in data], dtype=float)
+        return [plots.Layer(np.array(KD_VALUES), pm, color=plots.BLUE, label="phase margin")], {"include_zero": True}
+    if name == "margins":
+        x = np.arange(len(data["presets"]), dtype=float)
+        out = []
+        for key, color, label in ((lambda a: a.gain_margin["lower"], plots.BLUE, "lower gain margin"),
+                                  (lambda a: a.disk_margin, plots.GREEN, "disk margin")):
+            y = np.array([key(a) for a in data["presets"]], dtype=float)
+            out += [plots.Layer(x, y, color=color, label=label), plots.Layer(x, y, color=color, markers=True,
+                                                                             label=label)]
+        return out, {"x_range": (-0.3, len(x) - 0.7), "include_zero": True}
+    th = np.linspace(0.0, 2 * np.pi, 241)
+    out = [plots.Layer(-1.0 + np.cos(th), np.sin(th), color=plots.GREY, label="|1 + L| = 1")]
+    for key, color, label in (("lqr", plots.BLUE, "LQR"), ("placed", plots.RED, "pole placement")):
+        L = data[key].response.L
+        out.append(plots.Layer(L.real, L.imag, color=color, label=label))
+    return out, {"x_range": (-4.0, 1.0), "y_range": (-2.5, 2.5)}
 
 
 def ripple_layers(runs) -> list[plots.Layer]:
@@ -217,11 +314,10 @@ class LessonsPanel:
         self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
         self._progress = DelayedProgress(self.progress, delay=0.25)
         self.chart_folder = gui.add_folder("The lesson's chart", expand_by_default=True, visible=False)
-        with self.chart_folder:
-            title, xl, yl, ticks = LESSON_CHARTS["ripple"]
-            self.chart = PlotWidget(gui, title, xl, yl, aspect=1.0, x_ticks=ticks,
-                                    legend=[(plots.BLUE, "gap", False), (plots.PURPLE, "magnet", False),
-                                            (plots.ORANGE, "beam", False)])
+        with self.chart_folder:  # one chart per kind, the lesson's own shown
+            self.charts = {name: PlotWidget(gui, title, xl, yl, aspect=1.0, x_ticks=ticks, legend=LESSON_LEGENDS[name])
+                           for name, (title, xl, yl, ticks) in LESSON_CHARTS.items()}
+        self.chart = self.charts["ripple"]
         self.chart_worker = LatestWorker("lesson-chart", self._chart_done, self._chart_failed,
                                          self._progress.progress, self._progress.busy)
         self.menu.on_update(lambda _e: setattr(self.caption, "content", caption_html(self.lesson(), opened=False)))
@@ -240,18 +336,26 @@ class LessonsPanel:
         self.caption.content = caption_html(lesson, opened=True)
         self.chart_folder.visible = lesson.chart is not None
         if lesson.chart is not None:
+            self.chart = self.charts[lesson.chart]
+            for name, widget in self.charts.items():
+                widget.handle.visible = name == lesson.chart
+                widget.legend.visible = name == lesson.chart
+                if widget.figure is not None:
+                    widget.figure.visible = name == lesson.chart
             self.chart.clear()
             self.request_chart(lesson)
 
     def request_chart(self, lesson: Lesson) -> None:
         """Compute and draw the lesson's own chart (non-blocking)."""
+        name = lesson.chart
         params, t_end = self.guideway.params(), float(self.guideway.t_end.value)
-        self.chart_worker.submit(lambda _t: ripple_runs(params, t_end))
+        lift_params = self.lift.controls.params().replace(**{**LIFT_BASE, **lesson.sliders})
+        self.chart_worker.submit(lambda _t: (name, lesson_chart_data(name, params, t_end, lift_params)))
 
-    def _chart_done(self, runs, _seconds: float) -> None:
-        x_range = (-0.3, len(runs) - 0.7)
-        self.chart.show(plots.compose(ripple_layers(runs), x_label="gain vector", x_range=x_range,
-                                      include_zero=True))
+    def _chart_done(self, out, _seconds: float) -> None:
+        name, data = out
+        layers, ranges = lesson_chart_layers(name, data)
+        self.charts[name].show(plots.compose(layers, x_label=LESSON_CHARTS[name][1], **ranges))
 
     def _chart_failed(self, message: str) -> None:
         self.caption.content += status_html(f"<b>The lesson's chart failed:</b> {esc(message)}", "error")

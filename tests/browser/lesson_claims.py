@@ -249,6 +249,37 @@ def ride_limits(s, view: View) -> None:
     assert bad.size and 320.0 <= bad.min() <= 370.0 and bad.max() >= 500.0, bad
 
 
+def lqr_guarantee(s, view: View) -> None:
+    """The LQR curve stays outside the unit circle about -1, the pole-placement curve enters it."""
+    chart = view(s.lessons.chart)
+    dist = {}
+    for label in ("LQR", "pole placement"):
+        x, y = chart.series(label)
+        dist[label] = float(np.min(np.hypot(x + 1.0, y)))
+    assert dist["LQR"] >= 0.99 and dist["pole placement"] <= 0.9, dist
+    x, y = chart.series("|1 + L| = 1")
+    assert np.allclose(np.hypot(x + 1.0, y), 1.0, atol=1e-6)
+
+
+def k_margins(s, view: View) -> None:
+    """Lower gain margin 0.50 -> 0.20 and disk margin 0.67 -> 1.19 from K to K3, each step visible."""
+    chart = view(s.lessons.chart)
+    lower = np.array([chart.at("lower gain margin", x) for x in range(4)])
+    disk = np.array([chart.at("disk margin", x) for x in range(4)])
+    np.testing.assert_allclose(lower, (0.50, 0.48, 0.39, 0.20), atol=0.01)
+    np.testing.assert_allclose(disk, (0.67, 0.70, 0.86, 1.19), atol=0.01)
+    assert np.all(np.diff(lower) < 0) and np.all(np.diff(disk) > 0)
+    assert chart.seen(chart.frac(disk[-1]) - chart.frac(disk[0]))
+
+
+def kd_phase(s, view: View) -> None:
+    """Phase margin 37 deg at kd = 10, 86 at 40, 90 at 70, rising."""
+    chart = view(s.lessons.chart)
+    for kd, want in ((10.0, 37.0), (40.0, 86.0), (70.0, 90.0)):
+        assert abs(chart.at("phase margin", kd) - want) <= 1.5, (kd, chart.at("phase margin", kd))
+    assert chart.seen(chart.frac(chart.at("phase margin", 40.0)) - chart.frac(chart.at("phase margin", 10.0)))
+
+
 CLAIMS: dict[str, Callable[[object, View], None]] = {
     "kp family at 5 kN": kp_family,
     "kd as a compromise": kd_compromise,
@@ -260,13 +291,16 @@ CLAIMS: dict[str, Callable[[object, View], None]] = {
     "pole-zero cancellation": pole_zero,
     "the beam and car resonances interacting": coupled_resonances,
     "why the guideway's quality limits speed": ride_limits,
+    "LQR's guaranteed margins": lqr_guarantee,
+    "the paper's K1, K2, K3 compared by their margins": k_margins,
+    "why kd buys phase": kd_phase,
 }
 
 
 def settle(s, lesson, timeout: float = 300.0) -> None:
     """Wait for every worker a lesson starts."""
     workers = {"A": [s.lift.curve.worker, s.lift.curve.family_worker, s.lift.sweep.worker,
-                     s.lift.selection.pick_worker],
+                     s.lift.selection.pick_worker, s.lessons.chart_worker],
                "B": [s.guideway.sim_worker, s.guideway.compare_worker, s.lessons.chart_worker],
                "C": [s.coupled.curve_worker], "duffing": [s.duffing.worker, s.duffing.sweep_worker],
                "ride": [s.ride.live_worker, s.ride.run_worker, s.ride.curve_worker]}[lesson.study]
