@@ -8,19 +8,21 @@ only the newest request, and a request that is overtaken while running is
 cancelled through the engines' ``callback(point, progress) -> bool`` hook
 (returning ``False`` stops the continuation) and its result is dropped.
 
-Errors raised on purpose by :mod:`maglev` (one-line messages) reach
-``on_error`` as text; the panel shows them in words and keeps its previous
-good result. Anything else is also logged with its traceback (level ERROR),
-and a callback that fails is logged (level WARNING): nothing fails silently.
+Errors raised on purpose by :mod:`maglev` (:class:`~maglev.errors.MaglevError`,
+one-line messages) reach ``on_error`` as text; the panel shows them in words and
+keeps its previous good result. Anything else (a plain ``ValueError`` from a
+numpy shape mismatch included) is a defect: the panel shows one line labelled
+"internal error" and the traceback is logged at WARNING, as is a callback that
+fails: nothing fails silently.
 
-Delivery is atomic with the stale check: a result (or error) is handed to
-``on_result`` (``on_error``) under the worker's lock, so no newer request can
-be submitted between the check and the delivery (a ``submit`` from another
-thread waits for the delivery to finish; one from inside a callback, on the
-worker's own thread, does not, the lock being re-entrant), and after
-:meth:`LatestWorker.close` returns no callback runs. Callbacks must therefore
-only update GUI handles and hand work on (``submit`` to a worker, put on a
-queue), never wait for another thread.
+Delivery: a result (or error) is handed to ``on_result`` (``on_error``) only if
+its request was still the newest when the delivery began, and outside the
+worker's state lock, so a ``submit`` from a GUI callback never waits for a
+delivery (a panel's ``on_result`` may log runs to the rerun writer, which can
+block on its bounded queue). A request submitted during a delivery is delivered
+after it, on the same thread, so the newest result is always drawn last. After
+:meth:`LatestWorker.close` returns no callback runs (``close`` waits for a
+delivery in progress, unless called from inside one).
 """
 
 from __future__ import annotations
@@ -63,9 +65,14 @@ class Ticket:
 JobFn = Callable[[Ticket], Any]
 
 
+def expected(exc: BaseException) -> bool:
+    """Whether ``exc`` was raised on purpose by the library (a message for the user, not a defect)."""
+    return isinstance(exc, MaglevError)
+
+
 def describe_error(exc: BaseException) -> str:
     """One line for the panel: the library's own message, or a labelled internal error."""
-    if isinstance(exc, (MaglevError, ValueError, ArithmeticError)):
+    if expected(exc):
         text = str(exc).strip() or type(exc).__name__
     else:
         text = f"internal error ({type(exc).__name__}): {str(exc).strip()}"
@@ -99,6 +106,7 @@ class LatestWorker:
         self._generation = 0
         self._running: int | None = None
         self._closed = False
+        self._delivery = threading.RLock()  # held while a callback runs: close() waits for it
         self.completed = 0  # results delivered
         self.dropped = 0  # requests overtaken (never started, or cancelled/discarded)
         self._thread = threading.Thread(target=self._loop, name=f"maglev-{name}", daemon=True)
@@ -140,6 +148,8 @@ class LatestWorker:
             self._pending = None
             self._cond.notify_all()
         if threading.current_thread() is not self._thread:
+            if self._delivery.acquire(timeout=timeout):  # a delivery in progress ends before close returns
+                self._delivery.release()
             self._thread.join(timeout)
 
     # -- internals -------------------------------------------------------------
@@ -161,22 +171,30 @@ class LatestWorker:
             except Exception:
                 log.warning("job %s: busy callback failed", self.name, exc_info=True)
 
-    def _deliver(self, ticket: Ticket, result: Any, seconds: float) -> None:
-        """Hand ``result`` to ``on_result`` unless a newer request came first (checked and delivered atomically)."""
+    def _current(self, ticket: Ticket) -> bool:
+        """Under the delivery lock: whether ``ticket`` is still the newest request (else counted as dropped)."""
         with self._cond:
             if ticket.cancelled:
                 self.dropped += 1
+                return False
+            return True
+
+    def _deliver(self, ticket: Ticket, result: Any, seconds: float) -> None:
+        """Hand ``result`` to ``on_result`` unless a newer request came first (the state lock is not held)."""
+        with self._delivery:
+            if not self._current(ticket):
                 return
             self._on_result(result, seconds)
-            self.completed += 1
+            with self._cond:
+                self.completed += 1
 
     def _fail(self, ticket: Ticket, exc: Exception) -> None:
         """Show ``exc`` through ``on_error`` (and log an unexpected one) unless a newer request came first."""
-        with self._cond:
+        if not expected(exc):
+            log.warning("job %s failed: %s", self.name, describe_error(exc), exc_info=exc)
+        with self._delivery:
             if ticket.cancelled:
                 return
-            if not isinstance(exc, (MaglevError, ValueError, ArithmeticError)):
-                log.error("job %s failed", self.name, exc_info=exc)
             try:
                 self._on_error(describe_error(exc))
             except Exception:

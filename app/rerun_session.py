@@ -77,6 +77,7 @@ class SessionLog:
         self.viewer = viewer
         self.failures = 0
         self._closed = False
+        self._closing = threading.Lock()  # the closed check and the put are one step: nothing queued after the stop
         self._queue: queue.Queue = queue.Queue(maxsize=QUEUE_LENGTH)
         self._thread = threading.Thread(target=self._work, name=f"rerun-session-{client_id}", daemon=True)
         self._thread.start()
@@ -90,8 +91,9 @@ class SessionLog:
         """Queue one finished run of ``kind`` (a key of :data:`WRITERS`) for writing."""
         if kind not in WRITERS:
             raise KeyError(f"unknown run kind {kind!r}")
-        if not self._closed:
-            self._queue.put((kind, payload))
+        with self._closing:  # a put may wait for room (back-pressure); close() waits for it, then stops the thread
+            if not self._closed:
+                self._queue.put((kind, payload))
 
     def _work(self) -> None:
         while True:
@@ -136,10 +138,11 @@ class SessionLog:
 
     def close(self) -> None:
         """Write what is queued, stop the thread, stop streaming and delete the session file."""
-        if self._closed:
-            return
-        self._closed = True
-        self._queue.put(None)
+        with self._closing:
+            if self._closed:
+                return
+            self._closed = True
+            self._queue.put(None)  # after every queued run: each is written and marked done before the thread ends
         self._thread.join(timeout=30.0)
         self.recording.close()
 

@@ -131,49 +131,45 @@ def test_close_stops_the_thread_and_ignores_later_requests():
 
 
 def test_describe_error_keeps_only_the_first_line():
-    assert describe_error(ValueError("one\ntwo")) == "one"
+    assert describe_error(ParameterError("one\ntwo")) == "one"
 
 
-class _RacingWorker(LatestWorker):
-    """A worker that, at its last stale check of a job, lets another thread submit a newer request.
-
-    Without an atomic check-and-deliver the newer request lands between the check and ``on_result``,
-    and a stale result is delivered; with it, the other thread's ``submit`` waits for the delivery.
-    """
-
-    race_generation: int | None = None
-    raced = threading.Event()  # set once the racing thread's submit returned
-
-    def _is_stale(self, generation: int) -> bool:
-        stale = super()._is_stale(generation)
-        if generation == self.race_generation and not stale:
-            self.race_generation = None
-            done = self.raced = threading.Event()
-            threading.Thread(target=lambda: (self.submit(lambda t: "newer"), done.set()), daemon=True).start()
-            done.wait(0.5)  # returns at once when nothing holds the worker's lock during the delivery
-        return stale
-
-
-def test_a_result_is_delivered_only_while_it_is_the_latest_request():
+def test_a_submit_never_waits_for_a_delivery_and_the_newest_result_comes_last():
+    """A slow ``on_result`` (a panel logging runs to the rerun writer) must not hold a GUI callback's ``submit``:
+    the submit returns at once, and the newer request's result is delivered after the slow one."""
+    in_delivery, release = threading.Event(), threading.Event()
     delivered = []
-    w = _RacingWorker("race", lambda r, s: delivered.append((r, w._generation)), lambda m: None)
+
+    def on_result(r, _s):
+        delivered.append(r)
+        if r == "first":
+            in_delivery.set()
+            release.wait(10)
+
+    w = LatestWorker("slow-delivery", on_result, lambda m: None)
     try:
-        first_done = threading.Event()
-
-        def first(ticket):
-            w.race_generation = ticket.generation  # race at the check after this job returns
-            first_done.set()
-            return "first"
-
-        gen = w.submit(first)
-        assert first_done.wait(10)
-        while w.race_generation is not None:  # the race has not started yet
-            threading.Event().wait(0.01)
-        assert w.raced.wait(10) and w.wait_idle(10)
-        # every delivery saw itself as the newest request: the first one before "newer" was submitted
-        assert delivered == [("first", gen), ("newer", gen + 1)]
+        w.submit(lambda t: "first")
+        assert in_delivery.wait(10)
+        submitted = threading.Event()
+        threading.Thread(target=lambda: (w.submit(lambda t: "newer"), submitted.set()), daemon=True).start()
+        assert submitted.wait(5), "submit waited for another request's on_result"
+        release.set()
+        assert w.wait_idle(10)
+        assert delivered == ["first", "newer"] and w.completed == 2
     finally:
+        release.set()
         w.close()
+
+
+def test_close_waits_for_a_delivery_in_progress():
+    in_delivery, release = threading.Event(), threading.Event()
+    ended = []
+    w = LatestWorker("closing", lambda r, s: (in_delivery.set(), release.wait(10), ended.append(r)), lambda m: None)
+    w.submit(lambda t: 1)
+    assert in_delivery.wait(10)
+    threading.Timer(0.2, release.set).start()
+    w.close()
+    assert ended == [1]  # close returned only after the callback finished
 
 
 def test_a_failing_callback_is_logged_not_swallowed(caplog):
@@ -190,5 +186,38 @@ def test_a_failing_callback_is_logged_not_swallowed(caplog):
         assert w.wait_idle(10)
     w.close()
     warned = [r for r in caplog.records if r.levelno == logging.WARNING and "progress callback failed" in r.message]
-    failed = [r for r in caplog.records if r.levelno == logging.ERROR and "job logged failed" in r.message]
+    failed = [r for r in caplog.records if r.levelno == logging.WARNING and "job logged failed" in r.message]
     assert warned and warned[0].exc_info and failed and failed[0].exc_info[0] is KeyError
+
+
+@pytest.mark.parametrize("exc", [ValueError("operands could not be broadcast together with shapes (3,) (4,)"),
+                                 ZeroDivisionError("float division by zero")])
+def test_a_plain_value_or_arithmetic_error_is_a_defect_logged_with_its_traceback(exc, caplog):
+    """Only the library's own errors are the user's: a numpy shape bug is labelled internal and logged."""
+    import logging
+
+    rec = Recorder()
+    w = rec.worker("defect")
+
+    def job(_t):
+        raise exc
+
+    with caplog.at_level(logging.WARNING, logger="app.jobs"):
+        w.submit(job)
+        assert w.wait_idle(10)
+    w.close()
+    assert rec.errors == [f"internal error ({type(exc).__name__}): {exc}"]
+    logged = [r for r in caplog.records if "job defect failed" in r.message]
+    assert len(logged) == 1 and logged[0].levelno == logging.WARNING and logged[0].exc_info[1] is exc
+
+
+def test_the_librarys_own_errors_are_not_logged_as_defects(caplog):
+    import logging
+
+    rec = Recorder()
+    w = rec.worker("user")
+    with caplog.at_level(logging.WARNING, logger="app.jobs"):
+        w.submit(lambda t: (_ for _ in ()).throw(ParameterError("kp = -1 A/m is non-physical")))
+        assert w.wait_idle(10)
+    w.close()
+    assert rec.errors == ["kp = -1 A/m is non-physical"] and not caplog.records
