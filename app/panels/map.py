@@ -230,21 +230,27 @@ class MapPanel:
         self.cancel()
         self.pick_x.max, self.pick_y.max = max(1, spec.grid.shape[0] - 1), max(1, spec.grid.shape[1] - 1)
         self.info.content = status_html(f"starting {spec.grid.size} cells ...", "info")
+        started: list[MapJob] = []  # the job once start_map returns: a fast first task reports before that
         with self._lock:
             self.job = job = start_map(spec, client=client or self.cluster.client(),
-                                       on_progress=lambda _p: self._progress(job))
+                                       on_progress=lambda _p: self._progress(started[0] if started else None))
+            started.append(job)
         self.progress.value, self.progress.visible = 0.0, True
         threading.Thread(target=self._watch, args=(job,), name="map-watch", daemon=True).start()
         return job
 
-    def cancel(self) -> None:
+    def current(self) -> MapJob | None:
+        """The shown map (read once per use: a new request may replace it from another thread)."""
         with self._lock:
-            job = self.job
+            return self.job
+
+    def cancel(self) -> None:
+        job = self.current()
         if job is not None and not job.done:
             job.cancel()
 
-    def _progress(self, job: MapJob) -> None:
-        if job is self.job and not self._closed:  # a map of a closed browser draws nothing
+    def _progress(self, job: MapJob | None) -> None:
+        if job is not None and job is self.current() and not self._closed:  # a map of a closed browser draws nothing
             self.redraw()
 
     def _watch(self, job: MapJob) -> None:
@@ -253,16 +259,16 @@ class MapPanel:
             job.wait()
         except Exception:  # noqa: BLE001 - the error is in job.error, drawn below
             log.warning("design map failed", exc_info=job.error)
-        if job is self.job and not self._closed:
+        if job is self.current() and not self._closed:
             try:
                 self.redraw()
             except Exception:  # noqa: BLE001 - a browser gone between the check and the draw
                 log.debug("final redraw of a design map failed", exc_info=True)
 
     # -- drawing ---------------------------------------------------------------------
-    def heatmap_data(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
-        """``(xs, ys, values, status)`` of the current map and metric (values shape (len(xs), len(ys)))."""
-        job = self.job
+    def heatmap_data(self, job: MapJob | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """``(xs, ys, values, status)`` of ``job`` (the current map) and metric (values shape (len(xs), len(ys)))."""
+        job = self.current() if job is None else job
         if job is None:
             return None
         ds = job.dataset()
@@ -285,7 +291,8 @@ class MapPanel:
             self._redraw()
 
     def _redraw(self) -> None:
-        data, job = self.heatmap_data(), self.job
+        job = self.current()
+        data = self.heatmap_data(job)
         if data is None:
             return
         xs, ys, values, status = data
@@ -334,7 +341,7 @@ class MapPanel:
         """The map as a PNG or SVG figure (:func:`maglev.figures.map_figure`), or ``None`` without a map."""
         from maglev.figures import map_figure, render
 
-        job = self.job
+        job = self.current()
         if job is None:
             return None
         name = self._metric(job)[0]
@@ -356,7 +363,8 @@ class MapPanel:
 
     def open_cell(self) -> dict | None:
         """Set the chosen study's sliders to the picked cell and trace it; returns the values set."""
-        data, job = self.heatmap_data(), self.job
+        job = self.current()
+        data = self.heatmap_data(job)
         if data is None:
             return None
         xs, ys, _, _ = data
