@@ -343,11 +343,11 @@ class Animator:
     # -- internals -------------------------------------------------------------
     def _apply_exaggeration(self) -> None:
         """The one-factor slider shows the user's choice for this study, else the policy's one factor."""
-        tr = self.track()
-        if tr is not None:
+        with self._lock:  # the track and its factors in one read: set_track(study, None) removes both at once
+            tr, auto = self._tracks.get(self._active), self._auto.get(self._active)
+            one = None if auto is None else self._user_one.get(self._active, auto[1])
+        if tr is not None and one is not None:
             self.scene.set_rigid_guideway(not np.any(np.asarray(tr.z_g)) and tr.spans is None)
-            with self._lock:
-                one = self._user_one.get(self._active, self._auto[self._active][1])
             if float(self.exaggeration.value) != one:
                 with self._programmatic():
                     self.exaggeration.value = one
@@ -401,8 +401,8 @@ class Animator:
             self.info.content = text
 
     def _car_offset(self) -> float:
-        p = self.scene.pose
-        return geo.drawn_offsets(p.z_c, p.z_f, p.z_e, p.z_g, self.scene.exaggeration)["car"]
+        with self.scene.lock:  # the pose and its exaggeration as one frame drew them
+            return geo.drawn_offsets(**vars(self.scene.pose), exaggeration=self.scene.exaggeration)["car"]
 
     def _advance(self, dt: float) -> tuple[Track, float] | None:
         """Step the clock; the track and time to draw, or ``None`` when nothing changed."""

@@ -109,3 +109,66 @@ def test_a_redraw_pairs_a_map_with_its_own_spec(map_view):
     map_view.job = _StillJob(make_spec("lift", ["kp=1000:3000:3", "kd=40,70"]), on_read=replaced)
     map_view.redraw()
     assert "kd = " in map_view.cell_info.content and "C_L" not in map_view.cell_info.content
+
+
+class _Client:
+    def __init__(self, server):
+        self.gui, self.scene, self.atomic = server.gui, server.scene, server.atomic
+
+
+@pytest.fixture
+def animator(server):
+    from app.animation import Animator
+    from app.scene import VehicleScene
+
+    scene = VehicleScene(server.scene, root="/test_races")
+    anim = Animator(_Client(server), scene, autoplay=False)
+    yield anim
+    anim.close()
+
+
+def _track(n: int = 40):
+    import numpy as np
+
+    from app.animation import Track
+
+    t = np.linspace(0.0, 1.0, n)
+    return Track(t=t, z_c=0.004 * np.sin(6 * t), z_f=0 * t, z_e=0 * t, z_g=0 * t, periodic=False)
+
+
+def test_a_track_removed_while_its_exaggeration_is_applied(animator, monkeypatch):
+    """The track was read under one lock and its factors under a second: a ``set_track(study, None)`` in
+    between left the track without its factors, a ``KeyError``."""
+    animator.set_track("lift", _track())
+    real = animator.scene.set_rigid_guideway
+    removed = []
+
+    def meanwhile(rigid):  # runs between the two reads: another thread removes the track
+        real(rigid)
+        if not removed:
+            removed.append(True)
+            animator.set_track("lift", None)
+
+    monkeypatch.setattr(animator.scene, "set_rigid_guideway", meanwhile)
+    animator._apply_exaggeration()
+    assert removed and animator.track("lift") is None
+
+
+def test_the_car_offset_reads_the_pose_and_its_exaggeration_as_one_frame(animator):
+    """``_car_offset`` read ``scene.pose`` outside the scene lock: a frame half drawn (the pose set, its
+    exaggeration not yet) gave the camera an offset no frame ever had."""
+    from app.scene import Pose
+    from maglev import geometry as geo
+
+    scene = animator.scene
+    new_pose, new_ex = Pose(z_c=0.004, z_f=0.002, z_e=0.001), geo.Exaggeration.uniform(5.0)
+    seen = []
+    with scene.lock:  # a frame being drawn: the pose first, then its exaggeration
+        scene.pose = new_pose
+        reader = threading.Thread(target=lambda: seen.append(animator._car_offset()), daemon=True)
+        reader.start()
+        reader.join(0.3)
+        scene.exaggeration = new_ex
+    reader.join(10)
+    expected = geo.drawn_offsets(new_pose.z_c, new_pose.z_f, new_pose.z_e, new_pose.z_g, new_ex)["car"]
+    assert seen == [expected]
