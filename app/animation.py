@@ -30,14 +30,14 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from maglev import geometry as geo
 
+from .quiet import Quiet
 from .scene import Pose, VehicleScene, camera_view, frame_camera
 
 log = logging.getLogger(__name__)
@@ -147,7 +147,7 @@ class Animator:
         self.scene = scene
         self._lock = threading.Lock()  # the animator's state below
         self._camera_lock = threading.Lock()  # camera writes come from the animation thread and GUI callbacks
-        self._local = threading.local()  # per thread: "the GUI update being made is ours" (see _programmatic)
+        self._quiet = Quiet()  # per thread: "the GUI update being made is ours" (see _programmatic)
         self._tracks: dict[str, Track] = {}
         self._auto: dict[str, tuple[geo.Exaggeration, float]] = {}  # the policy's factors per study's track
         self._active = "lift"
@@ -197,17 +197,12 @@ class Animator:
         self._mode_changed()
 
     # -- GUI updates: the user's, or ours --------------------------------------------
-    @contextmanager
-    def _programmatic(self) -> Iterator[None]:
+    def _programmatic(self):
         """Mark GUI values set inside as ours: their ``on_update`` runs on this thread and ignores them."""
-        self._local.depth = getattr(self._local, "depth", 0) + 1
-        try:
-            yield
-        finally:
-            self._local.depth -= 1
+        return self._quiet()
 
     def _ours(self) -> bool:
-        return getattr(self._local, "depth", 0) > 0
+        return bool(self._quiet)
 
     def _user_scrubbed(self) -> None:
         if self._ours():

@@ -172,3 +172,62 @@ def test_the_car_offset_reads_the_pose_and_its_exaggeration_as_one_frame(animato
     reader.join(10)
     expected = geo.drawn_offsets(new_pose.z_c, new_pose.z_f, new_pose.z_e, new_pose.z_g, new_ex)["car"]
     assert seen == [expected]
+
+
+def _ride(server):
+    from app.panels.ride import RidePanel
+
+    p = RidePanel(server.gui, server.gui.add_folder("plots ride races"))
+    return p, lambda: p.set_values(kp=p.kp.value + 100.0), p.kp, p.kd, p.live_worker, p.close
+
+
+def _coupled(server):
+    from app.panels.coupled import CoupledPanel
+
+    p = CoupledPanel(server.gui, server.gui.add_folder("plots C races"))
+    return p, lambda: p.set_values(kp=p.kp.value + 100.0), p.kp, p.kd, p.curve_worker, p.close
+
+
+def _guideway(server):
+    import numpy as np
+
+    from app.panels.guideway import GuidewayPanel
+
+    p = GuidewayPanel(server.gui, server.gui.add_folder("plots B races"))
+    first, second = list(p.gains.values())[:2]
+    return p, lambda: p.set_gains(np.asarray(p.K, dtype=float) * 1.01), first, second, p.sim_worker, p.close
+
+
+def _lift(server):
+    from app.panels.lift import LiftPanel
+
+    p = LiftPanel(server.gui, server.gui.add_folder("plots A races"))
+    c = p.controls
+    return p, lambda: c.set_values(kp=c.kp.value + 100.0), c.kp, c.kd, p.curve.worker, p.close
+
+
+@pytest.mark.parametrize("build", [_ride, _coupled, _guideway, _lift], ids=["ride", "coupled", "guideway", "lift"])
+def test_a_users_change_while_a_panel_sets_its_own_values_still_runs(server, build, monkeypatch):
+    """Four panels shared one "values being set are ours" flag across threads: a user's slider change on
+    another thread while a lesson or a map cell set the sliders was taken for the panel's own and dropped."""
+    panel, set_own, own_handle, user_handle, worker, close = build(server)
+    paused, gate, submitted = threading.Event(), threading.Event(), []
+    monkeypatch.setattr(worker, "submit", lambda fn: submitted.append(threading.current_thread()))
+    setter = threading.Thread(target=set_own, daemon=True)
+
+    @own_handle.on_update
+    def _(_e) -> None:  # the panel's own update pauses half-way, still inside its set_values
+        if threading.current_thread() is setter:
+            paused.set()
+            gate.wait(10)
+
+    try:
+        setter.start()
+        assert paused.wait(10)
+        user_handle.value = float(user_handle.value) + 1.0  # the user, on a callback thread
+        assert threading.current_thread() in submitted, "the user's change was dropped as the panel's own"
+    finally:
+        gate.set()
+        setter.join(10)
+        close()
+    assert submitted.count(setter) == 1  # the panel's own values: one computation, not one per slider

@@ -30,6 +30,7 @@ from maglev.studies import coupled as study
 from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker
+from ..quiet import Quiet
 from ..rerun_session import NO_LOG
 from .common import (
     DelayedProgress,
@@ -135,7 +136,7 @@ class CoupledPanel:
         self._on_track = on_track
         self._send_file = send_file
         self._exaggeration = exaggeration or (lambda: 100.0)
-        self._suspend = False
+        self._suspend = Quiet()  # per thread: the values being set are the panel's own
         self._requested = False
         self.defaults = CoupledParams()
         self.folder = gui.add_folder("Study C - vehicle on the elastic guideway", expand_by_default=True,
@@ -219,13 +220,10 @@ class CoupledPanel:
 
     def set_values(self, **values) -> None:
         """Set several controls (names of the handles: ``kp``, ``C_L``, ``f1``, ...) and trace one curve."""
-        self._suspend = True
-        try:
+        with self._suspend():
             for name, v in values.items():
                 handle = self.gains[name] if name in self.gains else getattr(self, name)
                 handle.value = v
-        finally:
-            self._suspend = False
         self.request_curve()
 
     def design_lqr(self) -> None:

@@ -27,6 +27,7 @@ from maglev.studies import guideway as study
 from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker, Throttle
+from ..quiet import Quiet
 from ..rerun_session import NO_LOG
 from . import guideway_view as view
 from . import help as help_text
@@ -89,7 +90,7 @@ class GuidewayPanel:
         self._send_file = send_file
         self._exaggeration = exaggeration or (lambda: 100.0)
         self.defaults = GuidewayParams()
-        self._suspend = False
+        self._suspend = Quiet()  # per thread: the values being set are the panel's own
         self.folder = gui.add_folder("Study B - elastic guideway", expand_by_default=True, visible=visible)
         with self.folder:
             self._build_controls(gui)
@@ -216,8 +217,7 @@ class GuidewayPanel:
         designed = np.asarray(K, dtype=float)
         applied = np.round(designed, 1)
         widened = []
-        self._suspend = True
-        try:
+        with self._suspend():
             for j, name in enumerate(GAINS):
                 h = self.gains[name]
                 v = float(applied[j])
@@ -227,8 +227,6 @@ class GuidewayPanel:
                     h.max = max(float(h.max), 100.0 * np.ceil((v + pad) / 100.0))
                     widened.append(name)
                 h.value = v
-        finally:
-            self._suspend = False
         self.gain_info.content = view.gains_html(designed, applied, source, widened)
         self.request_simulation()
 
@@ -241,8 +239,7 @@ class GuidewayPanel:
     def apply_state(self, st: DashboardState) -> None:
         """Open on a state file's Study B parameters, gains and scenario (one run)."""
         s = st.settings
-        self._suspend = True
-        try:
+        with self._suspend():
             self.defaults = st.params
             self.coil.value = st.params.coil_model
             for name, handle in (("scenario", self.scenario), ("current", self.current)):
@@ -252,8 +249,6 @@ class GuidewayPanel:
                 self.initial_gap.value = float(s["initial_gap_mm"])
             if "t_end" in s:
                 self.t_end.value = float(s["t_end"])
-        finally:
-            self._suspend = False
         K = s.get("K")
         self.set_gains(np.asarray(K if K is not None else self.K, dtype=float), source="state file")
 

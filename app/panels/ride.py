@@ -32,6 +32,7 @@ from maglev.studies import ride as study
 
 from .. import plots
 from ..jobs import LatestWorker
+from ..quiet import Quiet
 from ..rerun_session import NO_LOG
 from . import ride_view as view
 from .common import PlotWidget, esc, send_export, status_html, succeeded
@@ -110,7 +111,7 @@ class RidePanel:
         self._scene = scene or (lambda: (None, None))  # () -> (client scene, animator) once both exist
         self._overlay: view.RailOverlay | None = None
         self._track = None
-        self._suspend = False
+        self._suspend = Quiet()  # per thread: the values being set are the panel's own
         self._requested = False
         self._table_path: str | None = None
         self._rail_key: tuple | None = None  # the irregularity whose sample the rail chart shows
@@ -169,13 +170,10 @@ class RidePanel:
 
     def set_values(self, **values) -> None:
         """Set several controls (``kp``, ``speed``, ``spectrum``, ``f1``, ...) and run the live view once."""
-        self._suspend = True
-        try:
+        with self._suspend():
             for name, v in values.items():
                 handle = self.gains[name] if name in self.gains else getattr(self, name)
                 handle.value = v
-        finally:
-            self._suspend = False
         self.request_live()
 
     def use_table(self, name: str, content: bytes) -> None:

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from maglev.models.lift import DOFS, FORCE_MODELS, LiftParams
 
 from ... import plots
+from ...quiet import Quiet
 from ..common import widen_to_value
 
 S, ZF, ZC = DOFS.index("s"), DOFS.index("z_f"), DOFS.index("z_c")  # the engine's DOF axis
@@ -91,7 +92,7 @@ class LiftControls:
                 False,
                 hint="logarithmic amplitude axis, so the 2 mm magnet and the 400 mm car body are both readable",
             )
-        self._suspended = False
+        self._suspended = Quiet()  # per thread: the values being set are the panel's own
         self._on_change: list[Callable[[], None]] = []
         for h in (self.kp, self.kd, self.C_L, self.A0):
             h.on_update(lambda e: widen_to_value(e.target))  # a typed value beyond the range widens it
@@ -179,14 +180,11 @@ class LiftControls:
             raise KeyError(f"not a Study A slider: {', '.join(sorted(unknown))}")
         if force is not None and force not in FORCE_MODELS:
             raise ValueError(f"force model must be one of {', '.join(FORCE_MODELS)}, got {force!r}")
-        self._suspended = True
-        try:
+        with self._suspended():
             if force is not None:
                 self.force.value = force
             for name, value in values.items():
                 getattr(self, name).value = float(value)
-        finally:
-            self._suspended = False
         self._changed()
 
     def apply(
@@ -200,8 +198,7 @@ class LiftControls:
         """Take every parameter from ``params`` (the sliders show kp, kd, C_L, A0) and the numerics; one curve."""
         if force is not None and force not in FORCE_MODELS:
             raise ValueError(f"force model must be one of {', '.join(FORCE_MODELS)}, got {force!r}")
-        self._suspended = True
-        try:
+        with self._suspended():
             self.defaults = params
             for name in PARAMETERS:
                 getattr(self, name).value = float(getattr(params, name))
@@ -211,8 +208,6 @@ class LiftControls:
                 self.harmonics.value = int(harmonics)
             if frange is not None:
                 self.frange.value = (float(frange[0]), float(frange[1]))
-        finally:
-            self._suspended = False
         self._changed()
 
     def _changed(self) -> None:
