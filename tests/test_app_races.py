@@ -231,3 +231,37 @@ def test_a_users_change_while_a_panel_sets_its_own_values_still_runs(server, bui
         setter.join(10)
         close()
     assert submitted.count(setter) == 1  # the panel's own values: one computation, not one per slider
+
+
+def test_the_ride_psd_pairs_a_monte_carlo_run_with_the_live_result_it_was_checked_against(server, monkeypatch):
+    """``_draw_psd`` read the live result and the run, then ``_run_matches`` read them again: a live result
+    landing in between (another worker) put the spectral PSD where the matching run's belonged."""
+    import numpy as np
+
+    from app.panels import ride
+
+    panel = ride.RidePanel(server.gui, server.gui.add_folder("plots ride psd"))
+    drawn = []
+    monkeypatch.setattr(ride.view, "psd_layers", lambda main, spectral=None, f_range=None: drawn.append(main) or [])
+    monkeypatch.setattr(ride.plots, "compose", lambda *a, **k: None)
+    monkeypatch.setattr(panel.psd_plot, "show", lambda *a, **k: None)
+
+    def live_at(v):
+        return types.SimpleNamespace(point=types.SimpleNamespace(f=np.array([1.0, 2.0])),
+                                     request=types.SimpleNamespace(v_kmh=v))
+
+    class Run:
+        v_kmh = 100.0
+
+        @property
+        def f(self):  # read after the first look at the results: the live view moves to another speed
+            panel.live_result = live_at(200.0)
+            return np.array([1.0, 2.0, 3.0])
+
+    run = Run()
+    try:
+        panel.live_result, panel.run_result = live_at(100.0), run
+        panel._draw_psd()
+        assert drawn == [run]  # the run matched the live result it was drawn with
+    finally:
+        panel.close()

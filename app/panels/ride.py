@@ -105,7 +105,8 @@ class RidePanel:
     def __init__(self, gui, plot_area, *, on_track: Callable | None = None,
                  send_file: Callable[[str, bytes], None] | None = None, scene: Callable | None = None,
                  visible: bool = True) -> None:
-        self._lock = threading.Lock()
+        self._lock = threading.Lock()  # the results below: written and read by three workers and the GUI
+        self._draw_lock = threading.Lock()  # one chart drawn at a time, from the newest results
         self._on_track = on_track
         self._send_file = send_file
         self._scene = scene or (lambda: (None, None))  # () -> (client scene, animator) once both exist
@@ -204,7 +205,7 @@ class RidePanel:
         except ValueError as exc:
             self._failed(str(exc))
             return
-        self.live_worker.submit(lambda _t: live(req, self.live_result))
+        self.live_worker.submit(lambda _t: live(req, self._results()[0]))
 
     def request_run(self) -> None:
         try:
@@ -253,7 +254,7 @@ class RidePanel:
         self._show_track(res.series, f"Ride at {pt.v_kmh:.0f} km/h, rigid guideway (linearised)", res.request)
 
     def _failed(self, message: str) -> None:
-        keep = " The previous results are still shown." if self.live_result is not None else ""
+        keep = " The previous results are still shown." if self._results()[0] is not None else ""
         self.status.content = status_html(f"<b>Cannot compute:</b> {esc(message)}{keep}", "error")
 
     def _run_failed(self, message: str) -> None:
@@ -290,35 +291,46 @@ class RidePanel:
         self.acc_plot.show(plots.compose(view.acceleration_layers(series, label), x_label="t [s]",
                                          include_zero=True), title=f"Car-body vertical acceleration ({label})")
 
+    def _results(self) -> tuple[LiveResult | None, study.RideResult | None, study.RideCurve | None]:
+        """The live result, the Monte Carlo run and speed curve, read together."""
+        with self._lock:
+            return self.live_result, self.run_result, self.mc_curve
+
     def _draw_psd(self) -> None:
-        live_res, run = self.live_result, self.run_result
+        with self._draw_lock:
+            self._draw_psd_of(*self._results()[:2])
+
+    def _draw_psd_of(self, live_res: LiveResult | None, run: study.RideResult | None) -> None:
         if live_res is None and run is None:
             return
         spectral = live_res.point if live_res is not None else None
-        main = run if run is not None and run.f.size and self._run_matches() else spectral
+        main = run if run is not None and run.f.size and self._run_matches(live_res, run) else spectral
         ref = spectral if spectral is not None else main
         f = ref.f[ref.f > 0]  # the band's frequencies at this speed (a Monte Carlo PSD reaches far beyond)
         x_range = (float(f.min()), float(f.max())) if f.size else None
         layers = view.psd_layers(main, spectral=spectral, f_range=x_range)
         self.psd_plot.show(plots.compose(layers, x_label="f [Hz]", x_range=x_range))
 
-    def _run_matches(self) -> bool:
-        """Whether the last Monte Carlo run was at the speed the live view shows."""
-        live_res, run = self.live_result, self.run_result
+    @staticmethod
+    def _run_matches(live_res: LiveResult | None, run: study.RideResult | None) -> bool:
+        """Whether the Monte Carlo run was at the speed the live view shows."""
         return live_res is not None and run is not None and math.isclose(run.v_kmh, live_res.request.v_kmh)
 
     def _draw_curve(self) -> None:
-        live_res = self.live_result
-        if live_res is None:
-            return
+        with self._draw_lock:
+            live_res, _, mc_curve = self._results()
+            if live_res is not None:
+                self._draw_curve_of(live_res, mc_curve)
+
+    def _draw_curve_of(self, live_res: LiveResult, mc_curve: study.RideCurve | None) -> None:
         layers = view.speed_layers(live_res.curve, live_res.request.v_kmh)
         tops = [float(np.nanmax(live_res.curve.values("acc_wk_rms")))]
-        if self.mc_curve is not None:
-            layers += view.speed_layers(self.mc_curve, None, color=plots.GREEN)
-            tops.append(float(np.nanmax(self.mc_curve.values("acc_wk_rms"))))
+        if mc_curve is not None:
+            layers += view.speed_layers(mc_curve, None, color=plots.GREEN)
+            tops.append(float(np.nanmax(mc_curve.values("acc_wk_rms"))))
         top = max(max(tops), view.BAND_LINES[0][0]) * 1.1
         layers += view.band_layers(LIVE_SPEEDS[:2], top)
-        self.curve_plot.set_legend(view.band_legend(top, monte_carlo=self.mc_curve is not None))
+        self.curve_plot.set_legend(view.band_legend(top, monte_carlo=mc_curve is not None))
         self.curve_plot.show(plots.compose(layers, x_label="v [km/h]", x_range=LIVE_SPEEDS[:2], include_zero=True))
 
     def _show_track(self, series: study.RideSeries, title: str, req: RideRequest) -> None:
@@ -326,10 +338,11 @@ class RidePanel:
         with self._lock:
             self._track = (track, np.asarray(series.x, dtype=float), np.asarray(series.rail, dtype=float))
         scene, animator = self._scene()
-        if scene is not None and self._overlay is None:
-            self._overlay = view.RailOverlay(scene)
-            if animator is not None:
-                animator.on_time(self._on_time)
+        with self._draw_lock:  # two workers' first tracks make one overlay
+            if scene is not None and self._overlay is None:
+                self._overlay = view.RailOverlay(scene)
+                if animator is not None:
+                    animator.on_time(self._on_time)
         if self._overlay is not None:
             self._overlay.set_profile(np.asarray(series.x) - series.x[0], np.asarray(series.rail), req.params.span)
         if self._on_track is not None:
@@ -357,7 +370,7 @@ class RidePanel:
                            "Nothing to export yet: wait for the first result.")
 
     def _export_bytes(self, kind: str) -> tuple[str, bytes] | None:
-        live_res, run = self.live_result, self.run_result
+        live_res, run, mc_curve = self._results()
         r = run if run is not None else (live_res.point if live_res is not None else None)
         if r is None:
             return None
@@ -366,7 +379,7 @@ class RidePanel:
         if kind == "Result JSON":
             return "ride.json", dumps(r.to_dict()).encode()
         if kind == "Curve CSV":
-            curve = self.mc_curve or (live_res.curve if live_res is not None else None)
+            curve = mc_curve or (live_res.curve if live_res is not None else None)
             return None if curve is None else ("ride_speeds.csv", curve.table().csv().encode())
         from maglev.recording import ride_recording
 
