@@ -6,12 +6,19 @@ sweeps, maps) carries ``status: Status`` beside ``success: bool`` and a human
 code, never on the message text. JSON carries ``status`` as its string value.
 
 A status is *good* when the result can be believed as it stands
-(:func:`is_good`); every other code says why not.
+(:func:`is_good`, :func:`good_cells` for a map's array of codes); every other
+code says why not. This is the one definition: the CLI's exit code, the
+dashboard's colours, a map's count of cells that are not good, the range of
+its metrics and which of its cells are drawn in colour (the others hatched)
+all use it, so ``h_not_converged`` (more harmonics move the answer) is
+counted, ranged and drawn alike: not good.
 """
 
 from __future__ import annotations
 
 from enum import StrEnum
+
+import numpy as np
 
 
 class Status(StrEnum):
@@ -49,3 +56,8 @@ GOOD = frozenset({Status.COMPLETE})
 def is_good(status: Status) -> bool:
     """True when a result with this status can be shown as a plain success."""
     return Status(status) in GOOD
+
+
+def good_cells(statuses) -> np.ndarray:
+    """Element-wise :func:`is_good` of an array of status codes as text ("" is a cell not computed yet)."""
+    return np.isin(np.asarray(statuses).astype(str), sorted(s.value for s in GOOD))

@@ -29,6 +29,7 @@ import numpy as np
 from maglev.errors import MaglevError
 from maglev.figures.units import display_unit, number
 from maglev.maps import MapJob, get_study, make_spec, start_map
+from maglev.status import GOOD as GOOD_STATUSES
 from maglev.status import Status
 
 from .common import FIGURE_FORMATS, esc, status_html
@@ -55,8 +56,8 @@ CHOICES = {
     STUDY_C: MapChoice("coupled", {"kp": "700:7000:8", "kd": "10:80:6", "C_L": "0:2:6", "A0": "1e3:3e4:6:log"},
                        "amp1_gap"),
 }
-#: statuses drawn in colour (their metric is a number); every other status is hatched grey
-GOOD = frozenset({Status.COMPLETE.value, Status.H_NOT_CONVERGED.value})
+#: statuses drawn in colour: the good ones (maglev.status), as the map counts them; every other is hatched grey
+GOOD = frozenset(s.value for s in GOOD_STATUSES)
 #: metrics computed only when they are the one shown (Floquet stability, a second solve per curve)
 COSTLY = frozenset({"unstable_fraction", "h_check"})
 PANEL_WIDTH = 700  # px: the map's plot panel (the other studies' panels stay narrow for the 3D view)

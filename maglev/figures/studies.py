@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..status import good_cells
 from .chart import Chart, Figure, Heatmap, Line
 from .units import display_unit, number, with_unit
 
@@ -17,7 +18,6 @@ BLUE, RED, GREEN, ORANGE, PURPLE, DARK, GREY = ("#1f6fd1", "#d1352b", "#2e9d5b",
                                                 "#9aa3ad")
 UP, DOWN = "#17a2b8", "#8c564b"
 MM = 1e3
-GOOD = ("complete", "h_not_converged")  # map cells drawn in colour (as the dashboard)
 
 
 def _status(result) -> str:
@@ -187,11 +187,12 @@ def map_figure(ds, metric: str | None = None, *, title: str = "") -> Figure:
     factor, unit = display_unit(ds[metric].attrs.get("units", ""))
     values = ds[metric].transpose(x, y).values.astype(float) * factor
     status = ds["status"].transpose(x, y).values.astype(str)
-    bad = ~np.isin(status, GOOD) | ~np.isfinite(values)
+    bad = ~good_cells(status) | ~np.isfinite(values)
     labels = [with_unit(n, display_unit(ds[n].attrs.get("units", ""))[1]) for n in (x, y)]
     hm = Heatmap(ds[x].values, ds[y].values, values, bad, with_unit(metric, unit))
     long = ds[metric].attrs.get("long_name", "")
-    note = f"{int((status != '').sum())} of {status.size} cells; hatched: failed or outside the model's range"
+    note = (f"{int((status != '').sum())} of {status.size} cells; hatched: not complete (failed, outside the "
+            "model's range, or changed by more harmonics)")
     return Figure([Chart(long or metric, labels[0], labels[1], heatmap=hm, note=note)], title=title)
 
 

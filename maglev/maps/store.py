@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import MaglevError
-from ..status import Status
+from ..status import Status, good_cells
 from .grid import block_shape
 from .spec import MapSpec
 
@@ -200,7 +200,7 @@ def summarise(ds) -> dict:
     """Axes, cell counts by status, and each metric's range over the good cells (plain data)."""
     status = ds.status.values
     codes, counts = np.unique(status, return_counts=True)
-    good = status == Status.COMPLETE.value
+    good = good_cells(status)
     metrics = {}
     for n in ds.data_vars:
         if n in ("status", "seconds"):
