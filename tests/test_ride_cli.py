@@ -98,17 +98,26 @@ def test_bad_input_is_one_line_and_exit_2(capsys, tmp_path, text, argv):
 
 
 def test_coupled_speeds_say_why_each_run_is_not_complete(capsys):
+    # from 350 km/h the current reverses for an instant at each pier: well under the share a run may spend
+    # there, so the runs are complete and say so
     code, out, err = run(capsys, "coupled", "speeds", "--from", "300", "--to", "420", "--n", "3", "--set",
                          "n_spans=3", "--json", "-")
     d = json.loads(out)
-    assert code == 1 and d["status"] == "invalid"
-    bad = [m for m, s in zip(d["messages"], d["statuses"], strict=True) if s != "complete"]
-    assert bad and all("current" in m and "negative" in m for m in bad)
-    assert "current" in d["message"] and "km/h" in d["message"]
+    assert code == 0 and d["status"] == "complete" and set(d["statuses"]) == {"complete"}
+    brief = [m for m in d["messages"] if "negative for only" in m]
+    assert len(brief) == 2 and all("a pier" in m for m in brief)
+    # a doubled kd closes the gap at the first pier: each run that is not complete says why
     code, out, err = run(capsys, "coupled", "speeds", "--from", "300", "--to", "420", "--n", "3", "--set",
-                         "n_spans=3")
+                         "n_spans=3", "--set", "kd=80", "--json", "-")
+    d = json.loads(out)
+    assert code == 3 and d["status"] == "failed"  # the gap closed: a failure (exit code 3)
+    bad = [m for m, s in zip(d["messages"], d["statuses"], strict=True) if s != "complete"]
+    assert len(bad) == 2 and all("gap closed" in m for m in bad)
+    assert "gap closed" in d["message"] and "km/h" in d["message"]
+    code, out, err = run(capsys, "coupled", "speeds", "--from", "300", "--to", "420", "--n", "3", "--set",
+                         "n_spans=3", "--set", "kd=80")
     lines = out.splitlines()
-    assert any(line.strip().startswith(("380 km/h [invalid]", "420 km/h [invalid]")) for line in lines[1:])
+    assert any(line.strip().startswith(("380 km/h [gap_closed]", "420 km/h [gap_closed]")) for line in lines[1:])
 
 
 def test_coupled_travel_has_a_default_speed(capsys):

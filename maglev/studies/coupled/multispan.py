@@ -29,6 +29,7 @@ from ...models.coupled import CoupledParams, require_stable_equilibrium
 from ...models.irregularity import ProfileSample, rail_offsets
 from ...models.magnet_force import check_force_model
 from ...parameters import positive_number, speed_kmh
+from ...periodic.validity import reversal
 from ...results import Column, Table
 from ...status import Status
 from . import stepping
@@ -165,13 +166,13 @@ def _result(g: Guideway, res: stepping.Passage, j: int, p: CoupledParams, n_span
         if peak > 0.5:
             status = Status.INVALID
             msg += f"; the gap changes by up to {peak:.2f} delta0, far outside the small-gap model"
-        if float(cur.min()) < 0:
-            status = Status.INVALID
-            x_rev = float(v * t[int(np.argmin(cur))])
+        rev = reversal(cur)
+        if rev.share > 0:
+            status = Status.INVALID if rev.outside else status
+            x_rev = float(v * t[rev.index])
             pier = abs(x_rev - p.span * round(x_rev / p.span)) <= 0.02 * p.span
             where = ", a pier, where the gap rate jumps with the rail's slope" if pier else ""
-            msg += (f"; the coil current I0 + i becomes negative, which a real magnet cannot do "
-                    f"({float(cur.min()):.3g} A at x = {x_rev:.4g} m{where})")
+            msg += "; " + rev.words(f"x = {x_rev:.4g} m{where}")
     acc = None if res.acc is None else res.acc[:last + 1, j]
     return TravelResult(v=v, t=t, x=v * t, q=q, gap=gap, deflection=w, current=cur, force=frc, midspan=mid,
                         max_gap=float(np.abs(gap).max()), max_deflection=float(np.abs(w).max()),
@@ -228,7 +229,7 @@ def _not_complete(runs: list[TravelResult], params: CoupledParams) -> str:
         elif r.status == Status.DIVERGED:
             reasons.setdefault("the integration failed", []).append(v)
         else:
-            if float(np.min(r.current)) < 0:
+            if reversal(r.current).outside:
                 reasons.setdefault("the coil current I0 + i becomes negative, which a real magnet cannot do",
                                    []).append(v)
             if r.max_gap > 0.5 * params.delta0:

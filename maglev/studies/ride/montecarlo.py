@@ -29,6 +29,7 @@ from ...errors import ParameterError
 from ...models.coupled import CoupledParams
 from ...models.irregularity import Irregularity, MeasuredProfile, ProfileSample
 from ...parameters import number
+from ...periodic.validity import reversal
 from ...status import Status
 from .indices import Indices, combine, from_record
 from .model import RideModel, TimeSystem, speed_params
@@ -116,7 +117,7 @@ def sample_verdict(p: CoupledParams, force: str, end: Status, last: int, steps: 
             return Status.GAP_CLOSED, f"the air gap closed at x = {where:.4g} m"
         return Status.DIVERGED, f"the integration failed at x = {where:.4g} m"
     gap, cur = rec[:, 1], p.derived().I0 + rec[:, 2]
-    words = []
+    words, note = [], ""
     if force == "bounded":
         contact = np.mean(p.delta0 + gap < p.skid_gap)
         down = np.mean(p.delta0 + gap > p.gap_max)
@@ -127,13 +128,13 @@ def sample_verdict(p: CoupledParams, force: str, end: Status, last: int, steps: 
         if float(np.max(np.abs(gap))) > 0.5 * p.delta0:
             words.append(f"the gap changes by up to {float(np.max(np.abs(gap))) / p.delta0:.2f} delta0, beyond the "
                          "small-gap model")
-        if float(cur.min()) < 0:
-            x_rev = x0 + v * h * int(np.argmin(cur))
-            words.append(f"the coil current becomes negative ({float(cur.min()):.3g} A at x = {x_rev:.4g} m), which a "
-                         "real magnet cannot do")
+        rev = reversal(cur)
+        note = rev.words(f"x = {x0 + v * h * rev.index:.4g} m")
+        if rev.outside:
+            words.append(note)
     if words:
         return Status.INVALID, "; ".join(words)
-    return Status.COMPLETE, f"travelled {v * h * steps:.4g} m"
+    return Status.COMPLETE, f"travelled {v * h * steps:.4g} m" + (f"; {note}" if note else "")
 
 
 def chunks(seeds: list, size: int = BATCH):
@@ -189,7 +190,9 @@ def summarise(statuses: list[Status], messages: list[str]) -> tuple[Status, str]
     """The run's status from its samples' (complete only if every sample is) and the reasons in words."""
     bad = [(i, s, m) for i, (s, m) in enumerate(zip(statuses, messages, strict=True)) if s != Status.COMPLETE]
     if not bad:
-        return Status.COMPLETE, f"all {len(statuses)} samples complete"
+        noted = [(i, m.split("; ", 1)[1]) for i, m in enumerate(messages) if "; " in m]
+        return Status.COMPLETE, f"all {len(statuses)} samples complete" + (
+            f"; sample {noted[0][0]}: {noted[0][1]}" if noted else "")
     failed = {s for _, s, _ in bad if s != Status.INVALID}
     status = Status.INVALID if not failed else (failed.pop() if len(failed) == 1 else Status.FAILED)
     first = bad[0]
