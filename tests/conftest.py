@@ -4,10 +4,14 @@ from __future__ import annotations
 
 import os
 import shutil
+import time
 
 import pytest
 
 CHROMIUM = "/usr/bin/chromium"
+#: a test outside the ``slow`` set may take this long (its call, wall clock); more fails it on CI
+SLOW_LIMIT = float(os.environ.get("MAGLEV_SLOW_LIMIT", "5"))
+_too_slow: list[tuple[str, float, float]] = []  # (test id, wall s, CPU s of this process)
 
 
 def pytest_collection_modifyitems(config, items):
@@ -19,6 +23,42 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "browser" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_call(item):
+    """Time each test's call (setup and shared fixtures excluded) in wall and CPU seconds."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    yield
+    item.user_properties.append(("call_cpu_s", time.process_time() - cpu))
+    item.user_properties.append(("call_wall_s", time.perf_counter() - wall))
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """The guard: a passing test outside the ``slow`` set whose call takes over :data:`SLOW_LIMIT` seconds is
+    named at the end of the run, and on CI (``CI=true``) it fails, so the ``slow`` mark follows measurement.
+    Browser tests are timed the same way (they are ``browser``, not exempt)."""
+    outcome = yield
+    rep = outcome.get_result()
+    if rep.when != "call" or not rep.passed or "slow" in item.keywords:
+        return
+    props = dict(item.user_properties)
+    wall, cpu = props.get("call_wall_s", rep.duration), props.get("call_cpu_s", float("nan"))
+    if wall <= SLOW_LIMIT:
+        return
+    _too_slow.append((item.nodeid, wall, cpu))
+    if os.environ.get("CI") == "true":
+        rep.outcome = "failed"
+        rep.longrepr = (f"{item.nodeid} took {wall:.1f} s (CPU {cpu:.1f} s in this process), over the {SLOW_LIMIT:g} s "
+                        "a test outside the slow set may take: mark it @pytest.mark.slow or make it faster")
+
+
+def pytest_terminal_summary(terminalreporter):
+    if _too_slow:
+        terminalreporter.section(f"tests outside the slow set over {SLOW_LIMIT:g} s (mark them slow)")
+        for nodeid, wall, cpu in sorted(_too_slow, key=lambda r: -r[1]):
+            terminalreporter.write_line(f"{wall:7.1f} s wall {cpu:7.1f} s CPU  {nodeid}")
 
 
 @pytest.fixture(scope="session", autouse=True)

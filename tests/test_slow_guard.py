@@ -1,0 +1,45 @@
+"""The test suite's guard: a test outside the ``slow`` set that takes over the limit is named, and fails on CI."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+pytest_plugins = ["pytester"]
+
+INNER = '''
+import time
+import pytest
+
+def test_quick():
+    pass
+
+def test_dawdles():
+    time.sleep(0.6)
+
+@pytest.mark.slow
+def test_marked():
+    time.sleep(0.6)
+'''
+
+
+def _run(pytester, monkeypatch, ci: bool):
+    conftest = Path(__file__).with_name("conftest.py").read_text()
+    pytester.makeconftest(conftest.replace("def compiled_kernels():", "def compiled_kernels_unused():"))
+    pytester.makeini("[pytest]\nmarkers =\n    slow: slow\n    browser: browser\n")
+    pytester.makepyfile(test_inner=INNER)
+    monkeypatch.setenv("MAGLEV_SLOW_LIMIT", "0.3")
+    monkeypatch.setenv("CI", "true" if ci else "false")
+    return pytester.runpytest("-p", "no:cacheprovider")
+
+
+def test_on_ci_an_unmarked_slow_test_fails_and_a_marked_one_passes(pytester, monkeypatch):
+    result = _run(pytester, monkeypatch, ci=True)
+    result.assert_outcomes(passed=2, failed=1)
+    result.stdout.fnmatch_lines(["*test_dawdles took * s*mark it @pytest.mark.slow*",
+                                 "*tests outside the slow set over 0.3 s*", "*test_inner.py::test_dawdles"])
+
+
+def test_off_ci_it_is_named_but_passes(pytester, monkeypatch):
+    result = _run(pytester, monkeypatch, ci=False)
+    result.assert_outcomes(passed=3)
+    result.stdout.fnmatch_lines(["*tests outside the slow set over 0.3 s*", "*test_inner.py::test_dawdles"])
