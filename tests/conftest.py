@@ -79,3 +79,28 @@ def server():
     s = viser.ViserServer(host="127.0.0.1", port=0)
     yield s
     s.stop()
+
+
+# --------------------------------------------------------------------------- expensive results, computed once
+# Shared by every module that needs them (a test must not modify them). Each is what its users computed
+# themselves before, with the same arguments.
+
+
+@pytest.fixture(scope="session")
+def dask_client():
+    """One local Dask cluster with two worker processes for the whole run (a test must not stop its workers)."""
+    from maglev.maps import connect
+
+    client, close, _ = connect(workers=2)
+    client.wait_for_workers(2)
+    yield client
+    close()
+
+
+@pytest.fixture(scope="session")
+def default_lift_curve():
+    """Study A's default curve, 0.2-30 Hz, without stability (the library's checks of H and methods on)."""
+    from maglev.models.lift import LiftParams
+    from maglev.studies.lift import frequency_response
+
+    return frequency_response(LiftParams(), stability=False)

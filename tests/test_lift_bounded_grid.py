@@ -1,6 +1,7 @@
 """The bounded magnet on the paper's grid at A0 = 25 kN: every 0.2-30 Hz curve is complete (the orbits that
 clip the current or strike the rail by shooting, across the corners where a contact grazes in). Five curves
-are quick; the other 40 are marked slow (the README's test command runs them all)."""
+are the ones this version must get complete; every curve takes longer than a quick test may, so all are
+marked slow (the README's test command runs them all)."""
 
 from __future__ import annotations
 
@@ -36,6 +37,7 @@ def _check(kp, kd, C_L):
     return c
 
 
+@pytest.mark.slow  # measured: 98 s for the five (63 s for 7000-10-1.6), each over the 5 s of a quick test
 @pytest.mark.parametrize("kp,kd,C_L", FAST)
 def test_bounded_grid_curve(kp, kd, C_L):
     c = _check(kp, kd, C_L)

@@ -95,8 +95,8 @@ def test_plot_layers_do_not_draw_across_the_gap(two_sided):
     assert two_branches(c) and not two_branches(frequency_response(LiftParams(), 0.5, 3.0, stability=False))
 
 
-def test_complete_curve_has_one_branch():
-    c = frequency_response(LiftParams(), stability=False)
+def test_complete_curve_has_one_branch(default_lift_curve):
+    c = default_lift_curve
     assert c.complete and c.gap is None
     assert len(c.segments()) == 1 and np.all(c.branch == 0)
     empty = Curve("f", "Hz", [], [], False, False, "x", 0.0)
@@ -133,7 +133,7 @@ def test_amplitude_sweep_near_resonance_takes_reasonable_steps():
     np.testing.assert_allclose(c.points[-1].amplitude[:, 0], ref.amplitude[:, 0], rtol=1e-6)
 
 
-def test_run_stopped_by_the_point_limit_is_completed_from_the_other_end():
+def test_run_stopped_by_the_point_limit_is_completed_from_the_other_end(default_lift_curve):
     # the first run stops after 40 points; the run from fmax meets it, so the union covers the range
     c = frequency_response(LiftParams(), 0.2, 30.0, stability=False, max_points=40, h_check=False)
     seg = c.segments()
@@ -147,7 +147,7 @@ def test_run_stopped_by_the_point_limit_is_completed_from_the_other_end():
     reach = np.max(c.values[seg[0]])
     assert np.min(c.values[seg[1]]) <= reach * 1.5 and c.values[seg[1]][0] == pytest.approx(30.0)
     # the two runs agree where they meet (same branch of the default, single-valued curve)
-    full = frequency_response(LiftParams(), 0.2, 30.0, stability=False)
+    full = default_lift_curve  # frequency_response(LiftParams(), 0.2, 30.0, stability=False)
     j = seg[1][-1]
     ref = full.points[int(np.argmin(np.abs(full.values - c.values[j])))]
     assert abs(ref.f - c.values[j]) < 0.05 * c.values[j]

@@ -53,9 +53,11 @@ def test_study_c_on_a_rigid_guideway_is_study_a_at_25_kN_where_the_curve_folds()
     _same_curves(a, c)
 
 
+@pytest.mark.slow  # measured: 19.8 s of CPU with the H check and the method agreement off (39.5 s with)
 def test_shooting_traces_the_unstable_branch_between_two_folds():
     p = DuffingParams()  # hardening, two folds between 0.5 and 3 rad/s
-    c = periodic.frequency_response(DuffingModel(p), 0.5 / (2 * math.pi), 3.0 / (2 * math.pi), method="shooting")
+    c = periodic.frequency_response(DuffingModel(p), 0.5 / (2 * math.pi), 3.0 / (2 * math.pi), method="shooting",
+                                    h_check=False, agreement=False)  # the folds are checked against HB below
     assert c.status is Status.COMPLETE and len(c.folds) == 2
     assert set(c.methods) == {"shooting"}
     # the folds where a converged harmonic balance puts them

@@ -43,3 +43,12 @@ def test_off_ci_it_is_named_but_passes(pytester, monkeypatch):
     result = _run(pytester, monkeypatch, ci=False)
     result.assert_outcomes(passed=3)
     result.stdout.fnmatch_lines(["*tests outside the slow set over 0.3 s*", "*test_inner.py::test_dawdles"])
+
+
+def test_the_readmes_test_command_is_what_ci_runs_verbatim():
+    root = Path(__file__).resolve().parents[1]
+    ci = (root / ".ci" / "run").read_text().strip().splitlines()[-1].strip()
+    readme = [line.strip() for line in (root / "README.md").read_text().splitlines()]
+    i = readme.index("Install and run the tests:")
+    assert ci == 'pip install ".[test]" && python -m pytest' and ci == next(x for x in readme[i + 1:] if x)
+    assert 'export NUMBA_CACHE_DIR=' in (root / ".ci" / "run").read_text()  # the kernels' cache outlives the venv
