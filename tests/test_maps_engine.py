@@ -7,7 +7,7 @@ import threading
 import numpy as np
 import pytest
 
-from maglev.maps import StoreError, connect, make_spec, open_map, run_map, serial_map, start_map
+from maglev.maps import StoreError, make_spec, open_map, run_map, serial_map, start_map
 from maglev.models.guideway import GuidewayParams
 from maglev.models.lift import LiftParams
 from maglev.status import Status
@@ -28,11 +28,9 @@ def guideway_spec():
     return make_spec("guideway", ["f3=-6000,-3000,0", "f1=3000,6000"], settings={"t_end": 1.0})
 
 
-@pytest.fixture(scope="module")
-def client():
-    c, close, _ = connect(workers=2)  # the default local cluster, with two workers
-    yield c
-    close()
+@pytest.fixture
+def client(dask_client):
+    return dask_client  # the run's local cluster with two workers (conftest.py)
 
 
 def assert_same_map(ds, ref, metrics):

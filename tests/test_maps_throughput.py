@@ -13,7 +13,7 @@ import os
 import numpy as np
 import pytest
 
-from maglev.maps import connect, make_spec, run_map, serial_map
+from maglev.maps import make_spec, run_map, serial_map
 from maglev.maps.engine import TAIL_TASKS_PER_WORKER, _chunk_size, _tasks
 from maglev.status import Status
 
@@ -40,12 +40,9 @@ def test_tasks_cover_every_missing_cell_once_in_order_with_a_tail_of_single_cell
     assert len(tasks) == len(blocks) - split + sum(len(t) for t in blocks[len(blocks) - split:])
 
 
-@pytest.fixture(scope="module")
-def client():
-    c, close, _ = connect(workers=2)
-    c.wait_for_workers(2)
-    yield c
-    close()
+@pytest.fixture
+def client(dask_client):
+    return dask_client  # the run's local cluster with two workers (conftest.py)
 
 
 def test_the_local_workers_run_without_malloc_trimming_and_one_blas_thread(client):
