@@ -68,7 +68,7 @@ def test_recorded_current_and_force_follow_the_pd_law_and_the_expansion(point):
 
 def test_recorded_curve_peaks_at_the_car_body_mode():
     params = LiftParams(A0=5000.0)
-    curve = lift.frequency_response(params, 0.3, 4.0)
+    curve = lift.frequency_response(params, 0.3, 4.0, h_check=False, agreement=False)
     sol = curve.points[len(curve.points) // 2]
     ents = rec.read_recording(rec.lift_recording(sol, params, curve=curve))
     e = ents["/curve/amplitude1/z_c"]
@@ -92,7 +92,7 @@ def test_cli_lift_record_matches_the_study(tmp_path, capsys):
     assert f"wrote {out}" in capsys.readouterr().out
     params = LiftParams(kd=70.0)
     sol = lift.periodic_solution(params, 2.0)
-    curve = lift.frequency_response(params, 0.2, 3.0)
+    curve = lift.frequency_response(params, 0.2, 3.0, h_check=False, agreement=False)
     ents = rec.read_recording(out)
     s = ents["/series/displacement/periodic/s"]
     assert s.rows == 2 * rec.SAMPLES_PER_PERIOD + 1
@@ -177,7 +177,7 @@ def test_docs_list_exactly_the_entities_of_full_recordings():
 
     lp = LiftParams(kd=70.0)
     sol = lift.periodic_solution(lp, 2.0)
-    curve = lift.frequency_response(lp, 0.2, 3.0)
+    curve = lift.frequency_response(lp, 0.2, 3.0, h_check=False, agreement=False)
     sim = lift.time_simulation(lp, 2.0, periods=4)
     lift_ents = set(rec.read_recording(rec.lift_recording(sol, lp, curve=curve, sim=sim))) - {"/__properties"}
     assert lift_ents == _documented_entities("## Study A")

@@ -57,7 +57,8 @@ def test_a_periodic_solution_missing_a_field_raises(lifted, field):
 
 def test_a_curve_or_simulation_missing_a_field_raises(lifted):
     params, sol = lifted
-    curve = lift.frequency_response(params, 1.5, 2.5, harmonics=3, stability=False)
+    curve = lift.frequency_response(params, 1.5, 2.5, harmonics=3, stability=False, h_check=False,
+                                   agreement=False)
     with pytest.raises(AttributeError, match="folds"):
         rec.lift_recording(sol, params, curve=_without(curve, "folds"))
     sim = lift.time_simulation(params, 2.0, periods=3, harmonics=3)
@@ -125,7 +126,8 @@ def test_every_view_of_the_layouts_shows_logged_entities(gw, lifted, root):
     from maglev.recording.lift import lift_blueprint
 
     (gp, run), (lp, sol) = gw, lifted
-    curve = lift.frequency_response(lp, 1.5, 2.5, harmonics=3, stability=False)
+    curve = lift.frequency_response(lp, 1.5, 2.5, harmonics=3, stability=False, h_check=False,
+                                   agreement=False)
     for write, bp in (
         (lambda s: rec.write_lift(s, sol, lp, curve=curve), lift_blueprint("f_mHz", root=root)),
         (lambda s: rec.write_guideway(s, run, gp), guideway_blueprint(root=root)),

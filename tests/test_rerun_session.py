@@ -22,7 +22,7 @@ from maglev.studies import guideway, lift
 def runs():
     """A curve, a solution with its time integration (Study A) and a closed-loop run (Study B)."""
     lp = LiftParams(kd=70.0)
-    curve = lift.frequency_response(lp, 0.5, 3.0, harmonics=3)
+    curve = lift.frequency_response(lp, 0.5, 3.0, harmonics=3, h_check=False, agreement=False)
     sol = curve.points[len(curve.points) // 2]
     sim = lift.time_simulation(lp, float(sol.f), periods=4, initial=sol, harmonics=3)
     gp = GuidewayParams()
@@ -224,7 +224,8 @@ def test_sweeps_are_logged_as_runs(tmp_path):
     from maglev.models.guideway import PRESETS
 
     lp, gp = LiftParams(kd=70.0), GuidewayParams()
-    psweep = lift.parameter_sweep(lp, "C_L", -0.4, 0.4, f=2.0, harmonics=3, stability=True)
+    psweep = lift.parameter_sweep(lp, "C_L", -0.4, 0.4, f=2.0, harmonics=3, stability=True, h_check=False,
+                                  agreement=False)
     gsweep = guideway.gain_sweep(gp, np.asarray(PRESETS["K1"], dtype=float), 0, 3000.0, 4000.0, 5)
     log = SessionLog(None, 4, folder=str(tmp_path))
     try:
