@@ -143,7 +143,7 @@ def _speeds(out: Path, numbers: dict) -> None:
     fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     bad = np.array([s.value != "complete" for s in sw.statuses])
     axes[0].plot(sw.v_kmh, 1e3 * sw.max_gap, "C0.-")
-    axes[0].plot(sw.v_kmh[bad], 1e3 * sw.max_gap[bad], "rx", label="coil current reverses (invalid)")
+    axes[0].plot(sw.v_kmh[bad], 1e3 * sw.max_gap[bad], "rx", label="run not complete")
     axes[0].set_ylabel("max |s| [mm]")
     axes[0].legend(fontsize=8)
     axes[1].plot(sw.v_kmh, 1e3 * sw.max_midspan, "C3.-", label="max midspan deflection")
