@@ -22,7 +22,8 @@ def test_every_paper_combination_finishes_or_stops_with_a_reason(kp):
     for kd in (10, 40, 70):
         for C_L in (-1.6, 0.0, 1.6):
             p = LiftParams(kp=kp, kd=kd, C_L=C_L, A0=25000.0)
-            c = frequency_response(p, 0.2, 30.0, force="taylor3", harmonics=5, stability=False)
+            c = frequency_response(p, 0.2, 30.0, force="taylor3", harmonics=5, stability=False, h_check=False,
+                                   agreement=False)  # about how a run ends, not about its checks
             assert c.message and len(c.points) < 600
             assert c.branch_status and set(c.branch_status) <= RUN_ENDS, (c.branch_status, c.message)
             if c.status is Status.SPURIOUS:
@@ -42,7 +43,8 @@ def test_every_paper_combination_finishes_or_stops_with_a_reason(kp):
 
 @pytest.mark.parametrize("kp", [5000, 7000])
 def test_softening_fold_near_1hz_is_traversed_not_trapped(kp):
-    c = frequency_response(LiftParams(kp=kp, kd=40, A0=25000.0), force="taylor3", stability=True)
+    c = frequency_response(LiftParams(kp=kp, kd=40, A0=25000.0), force="taylor3", stability=True, h_check=False,
+                           agreement=False)
     assert c.folds, c.message
     fold = c.folds[0]
     assert 0.8 < fold.value < 1.05 and fold.direction == "max"
@@ -54,7 +56,7 @@ def test_softening_fold_near_1hz_is_traversed_not_trapped(kp):
 
 
 def test_linear_curve_complete_and_resonance_at_first_mode():
-    c = frequency_response(LiftParams(), force="linear", stability=True)
+    c = frequency_response(LiftParams(), force="linear", stability=True, h_check=False, agreement=False)
     assert c.complete and not c.folds
     i = int(np.argmax(c.amplitude1[:, 2]))
     assert 0.95 < c.values[i] < 1.06  # paper claim 2: largest magnet amplitude near the first mode (1.03 Hz)
@@ -75,7 +77,7 @@ def test_callback_reports_progress_and_cancels():
 
 
 def test_parameter_sweep_points_match_direct_solutions():
-    c = parameter_sweep(LiftParams(kd=40), "kp", 2000, 7000, f=2.0, force="exact")
+    c = parameter_sweep(LiftParams(kd=40), "kp", 2000, 7000, f=2.0, force="exact", h_check=False, agreement=False)
     assert c.status is Status.COMPLETE and c.branch_status == (Status.COMPLETE,)
     assert c.complete and c.parameter == "kp" and c.unit == "A/m"
     assert c.values[0] == 2000 and c.values[-1] == pytest.approx(7000)
@@ -89,7 +91,7 @@ def test_parameter_sweep_points_match_direct_solutions():
 
 
 def test_amplitude_sweep_is_linear_for_small_a0():
-    c = parameter_sweep(LiftParams(), "A0", 1000, 25000, f=2.0, stability=False)
+    c = parameter_sweep(LiftParams(), "A0", 1000, 25000, f=2.0, stability=False, h_check=False, agreement=False)
     assert c.complete
     a1 = c.amplitude1[:, 2]
     A0 = c.values
@@ -99,7 +101,8 @@ def test_amplitude_sweep_is_linear_for_small_a0():
 
 
 def test_sweep_that_folds_back_stops_with_reason():
-    c = parameter_sweep(LiftParams(kp=5000, kd=10, A0=25000.0), "C_L", -1.6, 1.6, f=1.0, stability=False)
+    c = parameter_sweep(LiftParams(kp=5000, kd=10, A0=25000.0), "C_L", -1.6, 1.6, f=1.0, stability=False,
+                        h_check=False, agreement=False)
     assert not c.complete and c.status in (Status.GAP, Status.LEFT_GAP) and c.message
     assert c.branch_status[0] in (Status.TURNED_BACK, Status.STEP_COLLAPSE), c.branch_status
 
