@@ -104,3 +104,14 @@ def default_lift_curve():
     from maglev.studies.lift import frequency_response
 
     return frequency_response(LiftParams(), stability=False)
+
+
+@pytest.fixture(scope="session")
+def fold_curve_25kN():
+    """kp = 5000 A/m, kd = 40 under the paper's 25 kN, taylor3, 26 points: the curve folds near 0.9 Hz (its
+    users test stability and the kernels, not the checks in H or between methods, which are off)."""
+    from maglev.models.lift import LiftParams
+    from maglev.studies.lift import frequency_response
+
+    return frequency_response(LiftParams(kp=5000, kd=40, A0=25000.0), force="taylor3", max_points=26,
+                              h_check=False, agreement=False)

@@ -59,9 +59,8 @@ def test_monodromy_kernel_renormalises_and_rejects_non_finite_input():
     assert np.isnan(monodromy_product(X, 2, TAYLOR)[0]).all()
 
 
-def _orbits():
-    """A stable Study A orbit, the unstable one after the 0.9 Hz fold at 25 kN, a Study C orbit."""
-    fold = lift.frequency_response(LiftParams(kp=5000, kd=40, A0=25000.0), force="taylor3", max_points=26)
+def _orbits(fold):
+    """A stable Study A orbit, the unstable one after the 0.9 Hz fold at 25 kN (``fold``), a Study C orbit."""
     i = fold.folds[0].index
     out = [(LiftModel(LiftParams(), "taylor3"), lift.periodic_solution(LiftParams(), 3.0)),
            (LiftModel(fold.points[i].params, "taylor3"), fold.points[i - 3]),
@@ -71,11 +70,11 @@ def _orbits():
     return out
 
 
-def test_compiled_floquet_multipliers_equal_the_numpy_route(monkeypatch):
+def test_compiled_floquet_multipliers_equal_the_numpy_route(monkeypatch, fold_curve_25kN):
     """New (compiled exponents of the gap law, compiled product) against old (the force as a Python function,
     numpy exponentials): the same multipliers, the same decisions, on both sides of a fold."""
     decisions = []
-    for model, q in _orbits():
+    for model, q in _orbits(fold_curve_25kN):
         hb = HarmonicBalance(model, q.harmonics)
         a = hb.unknowns(q)
         new = floquet_stability(hb.res, a, q.omega, cache=StabilityCache(hb.res))

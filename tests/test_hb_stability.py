@@ -7,7 +7,7 @@ import pytest
 
 from maglev.hb.stability import expm_batched
 from maglev.models.lift import LiftParams, lift_system
-from maglev.studies.lift import frequency_response, periodic_solution, time_simulation
+from maglev.studies.lift import periodic_solution, time_simulation
 from maglev.timeint import monodromy
 
 
@@ -18,10 +18,10 @@ def _monodromy_multipliers(q):
     return mu[np.argsort(-np.abs(mu))]
 
 
-@pytest.fixture(scope="module")
-def fold_curve():
+@pytest.fixture
+def fold_curve(fold_curve_25kN):
     """kp = 5000 under the paper's 25 kN: the curve folds near 0.9 Hz; the points after the fold are unstable."""
-    return frequency_response(LiftParams(kp=5000, kd=40, A0=25000.0), force="taylor3", max_points=26)
+    return fold_curve_25kN
 
 
 def test_multipliers_agree_with_monodromy_on_stable_points():
