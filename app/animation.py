@@ -30,14 +30,14 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from maglev import geometry as geo
 
+from .quiet import Quiet
 from .scene import Pose, VehicleScene, camera_view, frame_camera
 
 log = logging.getLogger(__name__)
@@ -147,7 +147,7 @@ class Animator:
         self.scene = scene
         self._lock = threading.Lock()  # the animator's state below
         self._camera_lock = threading.Lock()  # camera writes come from the animation thread and GUI callbacks
-        self._local = threading.local()  # per thread: "the GUI update being made is ours" (see _programmatic)
+        self._quiet = Quiet()  # per thread: "the GUI update being made is ours" (see _programmatic)
         self._tracks: dict[str, Track] = {}
         self._auto: dict[str, tuple[geo.Exaggeration, float]] = {}  # the policy's factors per study's track
         self._active = "lift"
@@ -197,17 +197,12 @@ class Animator:
         self._mode_changed()
 
     # -- GUI updates: the user's, or ours --------------------------------------------
-    @contextmanager
-    def _programmatic(self) -> Iterator[None]:
+    def _programmatic(self):
         """Mark GUI values set inside as ours: their ``on_update`` runs on this thread and ignores them."""
-        self._local.depth = getattr(self._local, "depth", 0) + 1
-        try:
-            yield
-        finally:
-            self._local.depth -= 1
+        return self._quiet()
 
     def _ours(self) -> bool:
-        return getattr(self._local, "depth", 0) > 0
+        return bool(self._quiet)
 
     def _user_scrubbed(self) -> None:
         if self._ours():
@@ -343,11 +338,11 @@ class Animator:
     # -- internals -------------------------------------------------------------
     def _apply_exaggeration(self) -> None:
         """The one-factor slider shows the user's choice for this study, else the policy's one factor."""
-        tr = self.track()
-        if tr is not None:
+        with self._lock:  # the track and its factors in one read: set_track(study, None) removes both at once
+            tr, auto = self._tracks.get(self._active), self._auto.get(self._active)
+            one = None if auto is None else self._user_one.get(self._active, auto[1])
+        if tr is not None and one is not None:
             self.scene.set_rigid_guideway(not np.any(np.asarray(tr.z_g)) and tr.spans is None)
-            with self._lock:
-                one = self._user_one.get(self._active, self._auto[self._active][1])
             if float(self.exaggeration.value) != one:
                 with self._programmatic():
                     self.exaggeration.value = one
@@ -401,8 +396,8 @@ class Animator:
             self.info.content = text
 
     def _car_offset(self) -> float:
-        p = self.scene.pose
-        return geo.drawn_offsets(p.z_c, p.z_f, p.z_e, p.z_g, self.scene.exaggeration)["car"]
+        with self.scene.lock:  # the pose and its exaggeration as one frame drew them
+            return geo.drawn_offsets(**vars(self.scene.pose), exaggeration=self.scene.exaggeration)["car"]
 
     def _advance(self, dt: float) -> tuple[Track, float] | None:
         """Step the clock; the track and time to draw, or ``None`` when nothing changed."""
