@@ -9,7 +9,9 @@ import time
 import pytest
 
 CHROMIUM = "/usr/bin/chromium"
-#: a test outside the ``slow`` set may take this long (its call, wall clock); more fails it on CI
+#: a test outside the ``slow`` set may take this long (its call, wall clock); more is named at the end of the run,
+#: and fails the test where ``MAGLEV_SLOW_STRICT=1`` (not on CI by default: a loaded machine's wall clock is no
+#: verdict, and a 5.1 s test must not turn CI red; run it strict on a quiet machine to re-mark by measurement)
 SLOW_LIMIT = float(os.environ.get("MAGLEV_SLOW_LIMIT", "5"))
 _too_slow: list[tuple[str, float, float]] = []  # (test id, wall s, CPU s of this process)
 
@@ -37,8 +39,9 @@ def pytest_runtest_call(item):
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_makereport(item, call):
     """The guard: a passing test outside the ``slow`` set whose call takes over :data:`SLOW_LIMIT` seconds is
-    named at the end of the run, and on CI (``CI=true``) it fails, so the ``slow`` mark follows measurement.
-    Browser tests are timed the same way (they are ``browser``, not exempt)."""
+    named at the end of the run, and with ``MAGLEV_SLOW_STRICT=1`` it fails, so the ``slow`` mark follows
+    measurement. Browser tests are timed and named the same way, but never failed: a real browser's start-up and
+    first render are theirs to pay."""
     outcome = yield
     rep = outcome.get_result()
     if rep.when != "call" or not rep.passed or "slow" in item.keywords:
@@ -48,7 +51,7 @@ def pytest_runtest_makereport(item, call):
     if wall <= SLOW_LIMIT:
         return
     _too_slow.append((item.nodeid, wall, cpu))
-    if os.environ.get("CI") == "true":
+    if os.environ.get("MAGLEV_SLOW_STRICT") == "1" and "browser" not in item.keywords:
         rep.outcome = "failed"
         rep.longrepr = (f"{item.nodeid} took {wall:.1f} s (CPU {cpu:.1f} s in this process), over the {SLOW_LIMIT:g} s "
                         "a test outside the slow set may take: mark it @pytest.mark.slow or make it faster")

@@ -1,4 +1,4 @@
-"""The test suite's guard: a test outside the ``slow`` set that takes over the limit is named, and fails on CI."""
+"""The test suite's guard: a test outside the ``slow`` set over the limit is named, and fails when strict."""
 
 from __future__ import annotations
 
@@ -22,25 +22,25 @@ def test_marked():
 '''
 
 
-def _run(pytester, monkeypatch, ci: bool):
+def _run(pytester, monkeypatch, strict: bool):
     conftest = Path(__file__).with_name("conftest.py").read_text()
     pytester.makeconftest(conftest.replace("def compiled_kernels():", "def compiled_kernels_unused():"))
     pytester.makeini("[pytest]\nmarkers =\n    slow: slow\n    browser: browser\n")
     pytester.makepyfile(test_inner=INNER)
     monkeypatch.setenv("MAGLEV_SLOW_LIMIT", "0.3")
-    monkeypatch.setenv("CI", "true" if ci else "false")
+    monkeypatch.setenv("MAGLEV_SLOW_STRICT", "1" if strict else "0")
     return pytester.runpytest("-p", "no:cacheprovider")
 
 
-def test_on_ci_an_unmarked_slow_test_fails_and_a_marked_one_passes(pytester, monkeypatch):
-    result = _run(pytester, monkeypatch, ci=True)
+def test_strict_an_unmarked_slow_test_fails_and_a_marked_one_passes(pytester, monkeypatch):
+    result = _run(pytester, monkeypatch, strict=True)
     result.assert_outcomes(passed=2, failed=1)
     result.stdout.fnmatch_lines(["*test_dawdles took * s*mark it @pytest.mark.slow*",
                                  "*tests outside the slow set over 0.3 s*", "*test_inner.py::test_dawdles"])
 
 
-def test_off_ci_it_is_named_but_passes(pytester, monkeypatch):
-    result = _run(pytester, monkeypatch, ci=False)
+def test_not_strict_it_is_named_but_passes(pytester, monkeypatch):
+    result = _run(pytester, monkeypatch, strict=False)
     result.assert_outcomes(passed=3)
     result.stdout.fnmatch_lines(["*tests outside the slow set over 0.3 s*", "*test_inner.py::test_dawdles"])
 
