@@ -145,10 +145,13 @@ class LiftDerived:
     kp_min: float  # I0/delta0: kp must exceed it [A/m]
 
     @staticmethod
-    def of(p: LiftParams) -> LiftDerived:
+    def of(p: LiftParams, F0: float | None = None) -> LiftDerived:
+        """The derived values; ``F0`` [N] overrides the magnet's static force (a magnet of a whole car whose
+        share of the load differs from the 1/8-car's)."""
         weight = (p.m_c + p.m_f + p.m_e) * p.g
         F_L0 = 0.5 * p.C_L * p.rho * p.A_v * p.v**2 * p.lift_share
-        F0 = weight - F_L0 if p.lift_convention == "physical" else weight + F_L0
+        if F0 is None:
+            F0 = weight - F_L0 if p.lift_convention == "physical" else weight + F_L0
         G = p.mu0 * p.pole_area * p.turns**2 / 4.0
         d0 = p.delta0
         I0 = (2 * d0 / p.turns) * math.sqrt(max(F0, 0.0) / (p.mu0 * p.pole_area))
@@ -176,8 +179,9 @@ class LiftDerived:
         }
 
 
-def magnet_force(params: LiftParams, force: str = "taylor3") -> MagnetForce:
-    d = params.derived()
+def magnet_force(params: LiftParams, force: str = "taylor3", F0: float | None = None) -> MagnetForce:
+    """The magnet's force model; ``F0`` [N] overrides its static force (see :meth:`LiftDerived.of`)."""
+    d = params.derived() if F0 is None else LiftDerived.of(params, F0)
     limits = Limits(params.i_max, params.skid_gap, params.gap_max, params.k_contact, params.c_contact)
     return MagnetForce(check_force_model(force), d.G, d.I0, params.delta0, params.kp, params.kd, d.mu, limits)
 
