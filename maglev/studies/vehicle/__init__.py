@@ -5,7 +5,7 @@ magnet, and its ride at the front, centre and rear of the body.
   its kinetic energy;
 - :mod:`.linear`: the responses per unit rail displacement, every magnet meeting the same rail ``x_k / v``
   earlier or later than the body's centre, and per newton of periodic lift;
-- :mod:`.ride`: the ride indices by the spectral method (the magnets' inputs are one rail delayed: their
+- :mod:`.ride_quality`: the ride indices by the spectral method (the magnets' inputs are one rail delayed: their
   cross-spectral matrix ``S(Omega) e^(j omega (x_k - x_l) / v)`` has rank one) and by Monte Carlo (seeded
   samples of the rail through the linearised car in the time domain), with every magnet's margins.
 """
@@ -13,7 +13,7 @@ magnet, and its ride at the front, centre and rear of the body.
 from .linear import POSITIONS, VehicleLinear
 from .modes import linear_modes
 from .results import VehicleModes, VehicleRide
-from .ride import montecarlo_ride, ride, spectral_ride, speed_curve
+from .ride_quality import montecarlo_ride, ride, spectral_ride, speed_curve
 
 __all__ = ["POSITIONS", "VehicleLinear", "linear_modes", "VehicleModes", "VehicleRide", "montecarlo_ride", "ride",
            "spectral_ride", "speed_curve"]

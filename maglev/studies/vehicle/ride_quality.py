@@ -35,8 +35,8 @@ from .linear import POSITIONS, VehicleLinear
 from .results import VehicleRide, worst
 
 KMH = 1.0 / 3.6
-LEAD_TIME = 2.0  # [s] run before the record (the body's ~1 Hz modes settle)
-STEPS_PER_METRE = 8  # time steps per metre travelled at most (dt <= 1 / (8 v))
+LEAD_TIME = 6.0  # [s] run before the record (the body's ~1 Hz modes, damped 15 %, settle to 0.4 %)
+STEPS_PER_PERIOD = 40  # time steps per period of the shortest wavelength's excitation (as the ride study's)
 DT_MAX = 1e-3  # [s]
 
 
@@ -123,7 +123,7 @@ def _sample_indices(lin, ss, irr, length, seed, lims, near) -> tuple[dict, list]
 
     p = lin.params
     v = float(p.v)
-    dt = min(DT_MAX, 1.0 / (STEPS_PER_METRE * v))
+    dt = min(DT_MAX, 2 * math.pi / irr.band[1] / (STEPS_PER_PERIOD * v))
     lead = LEAD_TIME * v
     smp = irr.sample(length + lead + p.body_length, seed, repeat=True)
     t = np.arange(int(math.ceil((length + lead) / (v * dt))) + 1) * dt
