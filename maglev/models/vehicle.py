@@ -5,16 +5,18 @@ positive forward from the body's centre of mass; the body's point at ``x`` moves
 
     m_b z_b''  + sum_i  [k_2 a_i + c_2 a_i']          = F(t)           a_i = z_b + x_i theta - z_f,i
     J theta''  + sum_i x_i [k_2 a_i + c_2 a_i']        = Q(t)
-    m_2 z_f,i'' - k_2 a_i - c_2 a_i' + sum_j [k_f p_ij + c_f p_ij'] = 0    p_ij = z_f,i - z_e,ij
+    m_2 z_f,i'' - k_2 a_i - c_2 a_i' + sum_j [k_f p_ij + c_f p_ij'] = 0    p_ij = z_f,i + u_ij th_i - z_e,ij
+    J_2 th_i''  + sum_j u_ij [k_f p_ij + c_f p_ij'] = 0                   (two or more magnets: the frame pitches)
     m_e z_e,ij'' - k_f p_ij - c_f p_ij' + dF_ij = 0
     m_g z_g''  + c_g z_g' + k_g z_g - sum_ij phi_ij dF_ij = 0            (flexible guideway only)
 
 ``dF_ij`` is Study A's magnet force change (any of its force models) on the magnet's own gap change
 ``s_ij = z_e,ij - phi_ij z_g`` and its own current deviation (PD or Study C's state feedback, read at the
-magnet). Every magnet is a copy of Study A's levitation point: the body, frame and secondary suspension
+magnet; ``u_ij`` is its offset from the module's centre, where the secondary suspension acts). Every magnet is a copy of Study A's levitation point: the body, frame and secondary suspension
 of a module with ``M`` magnets are ``M`` of Study A's 1/8-car shares (``m_2 = M m_f``, ``k_2 = M k_s``,
 ``c_2 = M c_s``; the body ``m_b = N M m_c``), so the default car (4 modules of 2 magnets) is Study A's
-car whole. The body's pitch inertia is ``J = m_b r^2`` with the radius of gyration ``r``.
+car whole. The body's pitch inertia is ``J = m_b r^2`` with the radius of gyration ``r``, a frame's
+``J_2 = m_2 r_2^2``.
 
 The flexible guideway is Study C's: the first bending mode of the span the car stands on, centred on it
 (``z_g`` is the midspan deflection, modal mass ``m_g = 1/phi_a^2``); a magnet at ``x`` sees
@@ -67,6 +69,11 @@ class VehicleParams(CoupledParams):
     body_gyration: float = param(7.16, "m", "assumed",
                                  "pitch radius of gyration of the car body: L/sqrt(12), a body with its mass spread "
                                  "evenly over its length (J = m L^2 / 12)", minimum=0.0, exclusive_minimum=True)
+    module_gyration: float = param(0.92, "m", "assumed",
+                                   "pitch radius of gyration of a module's frame (two or more magnets): a uniform "
+                                   "frame 3.2 m long (two magnets 1.6 m apart), L/sqrt(12); a frame that could not "
+                                   "pitch would carry its magnets' share of a bending span statically indeterminate",
+                                   minimum=0.0, exclusive_minimum=True)
     lift_front: float = param(0.5, "-", "assumed",
                               "share of the aerodynamic lift on the front half of the body (0.5: no pitch moment); "
                               "the halves' lift acts at x = +-L/4", minimum=0.0, maximum=1.0)
@@ -191,12 +198,16 @@ class DofMap:
         self.N, self.M = N, M
         self.theta = 1 if lay.pitch else None
         self.f0 = 2 if lay.pitch else 1
-        self.e0 = self.f0 + N
+        self.p0 = self.f0 + N if M >= 2 else None  # the frames' pitch
+        self.e0 = self.f0 + N * (2 if M >= 2 else 1)
         self.g = self.e0 + N * M if lay.flexible else None
         self.n = self.e0 + N * M + (1 if lay.flexible else 0)
 
     def frame(self, i: int) -> int:
         return self.f0 + i
+
+    def frame_pitch(self, i: int) -> int | None:
+        return None if self.p0 is None else self.p0 + i
 
     def magnet(self, k: int) -> int:
         return self.e0 + k
@@ -204,6 +215,7 @@ class DofMap:
     def names(self) -> tuple[str, ...]:
         out = ["z_b"] + (["theta"] if self.theta is not None else [])
         out += [f"z_f{i + 1}" for i in range(self.N)]
+        out += [f"theta_f{i + 1}" for i in range(self.N)] if self.p0 is not None else []
         out += [f"z_e{k // self.M + 1}.{k % self.M + 1}" for k in range(self.N * self.M)]
         return tuple(out + (["z_g"] if self.g is not None else []))
 
@@ -214,7 +226,7 @@ class DofMap:
         if j == self.theta:
             return "pitch", 0
         if j < self.e0:
-            return "module", j - self.f0 + 1
+            return "module", (j - self.f0) % self.N + 1
         if self.g is not None and j == self.g:
             return "guideway", 0
         return "magnet", j - self.e0 + 1
@@ -244,6 +256,9 @@ def passive_matrices(p: VehicleParams) -> tuple[np.ndarray, np.ndarray, np.ndarr
     for i in range(N):
         f = dm.frame(i)
         Mm[f, f] = Mg * p.m_f
+        fp = dm.frame_pitch(i)
+        if fp is not None:
+            Mm[fp, fp] = Mg * p.m_f * p.module_gyration**2
         a = dm.body_row(float(lay.x_modules[i]), lay)
         a[f] -= 1.0
         _spring(K, a, Mg * p.k_s)
@@ -253,6 +268,8 @@ def passive_matrices(p: VehicleParams) -> tuple[np.ndarray, np.ndarray, np.ndarr
             Mm[e, e] = p.m_e
             r = np.zeros(n)
             r[f], r[e] = 1.0, -1.0
+            if fp is not None:
+                r[fp] = float(lay.x_magnets[i, j] - lay.x_modules[i])
             _spring(K, r, p.k_f)
             _spring(C, r, p.c_f)
     if dm.g is not None:
