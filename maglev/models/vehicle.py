@@ -12,8 +12,9 @@ positive forward from the body's centre of mass; the body's point at ``x`` moves
 
 ``dF_ij`` is Study A's magnet force change (any of its force models) on the magnet's own gap change
 ``s_ij = z_e,ij - phi_ij z_g`` and its own current deviation (PD or Study C's state feedback, read at the
-magnet; ``u_ij`` is its offset from the module's centre, where the secondary suspension acts). Every magnet is a copy of Study A's levitation point: the body, frame and secondary suspension
-of a module with ``M`` magnets are ``M`` of Study A's 1/8-car shares (``m_2 = M m_f``, ``k_2 = M k_s``,
+magnet; ``u_ij`` is its offset from the module's centre, where the secondary suspension acts). Every
+magnet is a copy of Study A's levitation point: the body, frame and secondary suspension of a module
+with ``M`` magnets are ``M`` of Study A's 1/8-car shares (``m_2 = M m_f``, ``k_2 = M k_s``,
 ``c_2 = M c_s``; the body ``m_b = N M m_c``), so the default car (4 modules of 2 magnets) is Study A's
 car whole. The body's pitch inertia is ``J = m_b r^2`` with the radius of gyration ``r``, a frame's
 ``J_2 = m_2 r_2^2``.
