@@ -21,7 +21,7 @@ import argparse
 import sys
 
 from ..errors import MaglevError
-from . import coupled, dashboard, duffing, guideway, lift, map, record
+from . import coupled, dashboard, duffing, guideway, lift, map, record, vehicle
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 3
@@ -39,6 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
     from . import ride  # registered here: its study and numba load only when a ride command runs
 
     ride.register(sub)
+    vehicle.register(sub)
     duffing.register(sub)
     dashboard.register(sub)
     map.register(sub)

@@ -134,14 +134,23 @@ def _cmd_limit(args) -> int:
     return exit_code(Status.COMPLETE)
 
 
-def _add(sub, name: str, help_: str, func, *, vehicle: bool = True, method: bool = True) -> argparse.ArgumentParser:
-    p = sub.add_parser(name, help=help_)
-    p.add_argument("--spectrum", default="german-low", metavar="NAME|FILE",
+def add_irregularity_options(p: argparse.ArgumentParser, default: str = "german-low") -> None:
+    """``--spectrum``, ``--profile``, ``--level``, ``--lambda-min``, ``--lambda-max``: the rail's irregularity
+    (read back by :func:`irregularity_from_args`)."""
+    p.add_argument("--spectrum", default=default, metavar="NAME|FILE",
                    help="german-low, german-high or a PSD table (CSV: wavelength [m] or Omega [rad/m], S)")
     p.add_argument("--profile", default=None, metavar="FILE", help="a measured profile (CSV: x [m], z [m]) instead")
     p.add_argument("--level", default="1", metavar="L", help="factor on the profile's amplitude (default 1)")
     p.add_argument("--lambda-min", dest="lambda_min", default="1", metavar="M", help="shortest wavelength [m] (1)")
     p.add_argument("--lambda-max", dest="lambda_max", default="100", metavar="M", help="longest wavelength [m] (100)")
+
+
+irregularity_from_args = _irregularity
+
+
+def _add(sub, name: str, help_: str, func, *, vehicle: bool = True, method: bool = True) -> argparse.ArgumentParser:
+    p = sub.add_parser(name, help=help_)
+    add_irregularity_options(p)
     if vehicle:
         add_parameter_options(p)
         p.add_argument("--gain", metavar="f1,f2,f3,f4", help="state-feedback gain (sets controller=state_feedback)")

@@ -181,6 +181,9 @@ def figure_of(result, **kwargs) -> Figure:
     builders = {"Curve": curve_figure, "LiftSimResult": lift_run_figure, "CoupledSimResult": coupled_run_figure,
                 "GuidewaySim": guideway_run_figure, "GainSweep": gain_sweep_figure, "TravelResult": travel_figure,
                 "SpeedSweep": speed_sweep_figure, "DuffingCurve": duffing_figure, "Dataset": map_figure}
+    from .vehicle import BUILDERS as VEHICLE  # the whole car's results
+
+    builders.update(VEHICLE)
     if kind not in builders:
         raise TypeError(f"no figure for a {kind}")
     return builders[kind](result, **kwargs)

@@ -113,4 +113,41 @@ def worst(margins: list) -> Indices:
     return max(margins, key=lambda m: m.gap_rms)
 
 
-__all__ = ["MARGIN_KEYS", "Mode", "VehicleModes", "VehicleRide", "worst"]
+
+
+@dataclass
+class VehicleRideCurve:
+    """The spectral ride at every speed of a range."""
+
+    points: list  # VehicleRide per speed
+    status: Status
+    success: bool
+    message: str
+    seconds: float = 0.0
+
+    @property
+    def v_kmh(self) -> np.ndarray:
+        return np.array([p.v_kmh for p in self.points])
+
+    def values(self, position: str, name: str) -> np.ndarray:
+        return np.array([getattr(p.positions[position], name) for p in self.points])
+
+    def to_dict(self) -> dict:
+        pos = {k: {n: self.values(k, n) for n in ("acc_rms", "acc_wk_rms", "sperling_wz", "gap_rms")}
+               for k in self.points[0].positions}
+        return {"v_kmh": self.v_kmh, "positions": pos,
+                "max_gap_rms": np.array([worst(p.margins).gap_rms for p in self.points]),
+                "statuses": [p.status.value for p in self.points], "units": dict(INDEX_UNITS),
+                "status": self.status.value, "success": self.success, "message": self.message,
+                "seconds": self.seconds}
+
+    def table(self) -> Table:
+        cols = [Column("v", "km/h", self.v_kmh)]
+        for k in self.points[0].positions:
+            cols += [Column(f"{k} Wk-weighted acceleration", "m/s^2", self.values(k, "acc_wk_rms")),
+                     Column(f"{k} Sperling Wz", "", self.values(k, "sperling_wz"))]
+        cols.append(Column("largest gap RMS", "m", np.array([worst(p.margins).gap_rms for p in self.points])))
+        return Table(tuple(cols))
+
+
+__all__ = ["MARGIN_KEYS", "Mode", "VehicleModes", "VehicleRide", "VehicleRideCurve", "worst"]

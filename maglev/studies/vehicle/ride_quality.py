@@ -32,7 +32,7 @@ from ..ride.indices import Limits, combine, from_psd, from_record
 from ..ride.montecarlo import t_quantile
 from ..ride.spectral import GRID, verdict
 from .linear import POSITIONS, VehicleLinear
-from .results import VehicleRide, worst
+from .results import VehicleRide, VehicleRideCurve, worst
 
 KMH = 1.0 / 3.6
 LEAD_TIME = 6.0  # [s] run before the record (the body's ~1 Hz modes, damped 15 %, settle to 0.4 %)
@@ -168,13 +168,19 @@ def ride(params: VehicleParams, irr: Irregularity, v_kmh: float, *, method: str 
     raise ParameterError(f"method must be spectral or montecarlo, not {method!r}")
 
 
-def speed_curve(params: VehicleParams, irr: Irregularity, v_from: float, v_to: float, n: int) -> list[VehicleRide]:
+def speed_curve(params: VehicleParams, irr: Irregularity, v_from: float, v_to: float, n: int) -> VehicleRideCurve:
     """The spectral ride at ``n`` speeds from ``v_from`` to ``v_to`` [km/h]."""
+    t0 = time.perf_counter()
     lo, hi = positive_number(v_from, "from", "km/h"), positive_number(v_to, "to", "km/h")
     n = int(positive_number(n, "n", "-"))
     if hi < lo:
         raise ParameterError(f"--to ({hi:g} km/h) must not be below --from ({lo:g} km/h)")
-    return [spectral_ride(params, irr, float(v)) for v in np.linspace(lo, hi, n)]
+    pts = [spectral_ride(params, irr, float(v)) for v in np.linspace(lo, hi, n)]
+    bad = [p for p in pts if not p.success]
+    status = Status.COMPLETE if not bad else bad[0].status
+    msg = (f"spectral ride at {n} speeds from {lo:g} to {hi:g} km/h on {irr.name}"
+           + (f"; {len(bad)} outside the linear model's range, first at {bad[0].v_kmh:.4g} km/h" if bad else ""))
+    return VehicleRideCurve(pts, status, status == Status.COMPLETE, msg, time.perf_counter() - t0)
 
 
 __all__ = ["LEAD_TIME", "spectral_ride", "montecarlo_ride", "ride", "speed_curve"]

@@ -1,0 +1,175 @@
+"""``maglev vehicle ...``: the whole car (a body that bounces and pitches on levitation modules) from the command
+line; the terminal help is :data:`HELP`."""
+
+from __future__ import annotations
+
+import argparse
+
+from .common import (
+    add_output_options,
+    add_parameter_options,
+    add_plot_option,
+    emit,
+    exit_code,
+    number_list,
+    parameters_from_args,
+)
+from .common import number as _number
+from .ride import add_irregularity_options, irregularity_from_args
+
+HELP = """\
+The whole car: a car body that bounces and pitches on several levitation
+modules, each magnet with its own gap loop and load, on a rigid or the elastic
+multi-span guideway (Study C's levitation point, arranged as a car).
+
+  maglev vehicle modes                        the linearised modes (bounce, pitch, modules', magnets')
+  maglev vehicle periodic --f 1               the response to the periodic lift at one frequency (linear)
+  maglev vehicle frc --fmin 0.2 --fmax 30     the same against frequency
+  maglev vehicle travel --v 500               one passage over the multi-span guideway
+  maglev vehicle ride --v 300                 ride at the body's front, centre and rear, every magnet's margins
+  maglev vehicle speeds --from 50 --to 600    the ride against speed (spectral)
+
+The layout is set like any parameter: --set modules=N, --set magnets_per_module=M,
+--set module_spacing=6, --set magnet_spacing=1.6, --set body_length=24.8,
+--set body_gyration=7.16, --set lift_front=0.6, --set guideway=rigid|flexible
+(ride and speeds use the rigid guideway unless told otherwise). JSON keys:
+modes -> modes (kind, f_hz, damping); ride -> positions (front, centre, rear:
+acc_rms, acc_wk_rms, sperling_wz, gap_rms, ...) and magnets (every magnet's
+margins). Exit code: 0 success, 1 computed but doubtful (see its status), 2 bad
+input, 3 the computation failed."""
+
+
+def vehicle_params(args, *, guideway: str | None = None):
+    from ..errors import ParameterError
+    from ..models.vehicle import VehicleParams
+
+    base = VehicleParams() if guideway is None else VehicleParams(guideway=guideway)
+    p = parameters_from_args(base, args)
+    if getattr(args, "gain", None):
+        K = number_list(args.gain, "--gain")
+        if len(K) != 4:
+            raise ParameterError(f"--gain needs four numbers f1,f2,f3,f4, got {len(K)}")
+        p = p.with_gains(K)
+    return p
+
+
+def _out(args, result, p, *, plot: bool = True) -> int:
+    d = dict(result.to_dict())
+    d["parameters"] = p.as_dict()
+    emit(args, d, f"[{result.status.value}] {result.message} ({getattr(result, 'seconds', 0.0):.2f} s)",
+         result.table(), plot=result if plot else None)
+    return exit_code(result.status)
+
+
+def _cmd_modes(args) -> int:
+    from ..studies.vehicle import linear_modes
+
+    p = vehicle_params(args)
+    m = linear_modes(p)
+    lines = [f"[{m.status.value}] {m.message}", "kind      #   f [Hz]    damping"]
+    lines += [f"{x.kind:8s} {x.number:2d} {x.f_hz:9.4g} {x.damping:9.3g}" for x in m.modes]
+    d = m.to_dict()
+    d["parameters"] = p.as_dict()
+    emit(args, d, "\n".join(lines), m.table())
+    return exit_code(m.status)
+
+
+def _cmd_periodic(args) -> int:
+    from ..studies.vehicle import lift_response
+
+    p = vehicle_params(args)
+    return _out(args, lift_response(p, _number(args.f, "f", positive=True)), p)
+
+
+def _cmd_frc(args) -> int:
+    from ..studies.vehicle import frequency_response
+
+    p = vehicle_params(args)
+    r = frequency_response(p, _number(args.fmin, "fmin", positive=True), _number(args.fmax, "fmax", positive=True),
+                           _number(args.n, "n", positive=True, integer=True))
+    return _out(args, r, p)
+
+
+def _cmd_travel(args) -> int:
+    from ..studies.vehicle import travel
+
+    p = vehicle_params(args)
+    rail = None
+    if args.spectrum != "none" or args.profile:
+        irr = irregularity_from_args(args)
+        length = p.span * p.n_spans + p.body_length + 1.0
+        rail = irr.sample(length, int(_number(args.seed, "seed", integer=True)), repeat=True)
+    r = travel(p, _number(args.v, "v", positive=True), dt=_number(args.dt, "dt", positive=True), rail=rail)
+    return _out(args, r, p)
+
+
+def _cmd_ride(args) -> int:
+    from ..studies.vehicle import ride
+
+    p = vehicle_params(args, guideway="rigid")
+    r = ride(p, irregularity_from_args(args), _number(args.v, "v", positive=True), method=args.method,
+             seeds=int(_number(args.seeds, "seeds", positive=True, integer=True)),
+             length=_number(args.length, "length", positive=True),
+             seed0=int(_number(args.seed, "seed", integer=True)))
+    lines = [f"[{r.status.value}] {r.message} ({r.seconds:.2f} s)"]
+    for k, ind in r.positions.items():
+        lines.append(f"{k:6s}: Wk-weighted {ind.acc_wk_rms:.4g} m/s^2, Sperling Wz {ind.sperling_wz:.3g}")
+    d = r.to_dict()
+    d["parameters"] = p.as_dict()
+    emit(args, d, "\n".join(lines), r.table(), plot=r if r.method == "spectral" else None)
+    return exit_code(r.status)
+
+
+def _cmd_speeds(args) -> int:
+    from ..studies.vehicle import speed_curve
+
+    p = vehicle_params(args, guideway="rigid")
+    c = speed_curve(p, irregularity_from_args(args), _number(args.start, "from", positive=True),
+                    _number(args.stop, "to", positive=True), _number(args.n, "n", positive=True, integer=True))
+    return _out(args, c, p)
+
+
+def _add(sub, name: str, help_: str, func) -> argparse.ArgumentParser:
+    p = sub.add_parser(name, help=help_)
+    add_parameter_options(p)
+    p.add_argument("--gain", metavar="f1,f2,f3,f4", help="state-feedback gain (sets controller=state_feedback)")
+    add_output_options(p)
+    p.set_defaults(func=func)
+    return p
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add ``maglev vehicle`` and its commands."""
+    r = sub.add_parser("vehicle", help="the whole car: body bounce and pitch on several modules, each magnet's loop",
+                       description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    rs = r.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    _add(rs, "modes", "the linearised modes with their kind, frequency and damping", _cmd_modes)
+    p = _add(rs, "periodic", "the linearised response to the periodic lift at one frequency", _cmd_periodic)
+    p.add_argument("--f", default="1", metavar="HZ", help="the lift's frequency [Hz] (default 1)")
+    add_plot_option(p)
+    p = _add(rs, "frc", "the linearised response to the periodic lift against frequency", _cmd_frc)
+    p.add_argument("--fmin", default="0.2", metavar="HZ", help="lowest frequency [Hz] (default 0.2)")
+    p.add_argument("--fmax", default="30", metavar="HZ", help="highest frequency [Hz] (default 30)")
+    p.add_argument("--n", default="300", metavar="N", help="number of frequencies (default 300)")
+    add_plot_option(p)
+    p = _add(rs, "travel", "one passage over the multi-span guideway", _cmd_travel)
+    p.add_argument("--v", default="500", metavar="KMH", help="speed [km/h] (default 500)")
+    p.add_argument("--dt", default="0.001", metavar="S", help="largest time step [s] (default 0.001)")
+    add_irregularity_options(p, default="none")
+    p.add_argument("--seed", default="0", metavar="S", help="seed of the rough rail's sample (default 0)")
+    add_plot_option(p)
+    p = _add(rs, "ride", "ride at the body's front, centre and rear, and every magnet's margins", _cmd_ride)
+    add_irregularity_options(p)
+    p.add_argument("--v", default="300", metavar="KMH", help="speed [km/h] (default 300)")
+    p.add_argument("--method", default="spectral", choices=("spectral", "montecarlo"),
+                   help="spectral (default) or Monte Carlo samples through the linearised car")
+    p.add_argument("--seeds", default="8", metavar="N", help="Monte Carlo samples (default 8)")
+    p.add_argument("--length", default="2000", metavar="M", help="metres per sample (default 2000)")
+    p.add_argument("--seed", default="0", metavar="S", help="seed of the first sample (default 0)")
+    add_plot_option(p)
+    p = _add(rs, "speeds", "the spectral ride against speed", _cmd_speeds)
+    add_irregularity_options(p)
+    p.add_argument("--from", dest="start", default="50", metavar="KMH", help="lowest speed [km/h] (default 50)")
+    p.add_argument("--to", dest="stop", default="600", metavar="KMH", help="highest speed [km/h] (default 600)")
+    p.add_argument("--n", default="50", metavar="N", help="number of speeds (default 50)")
+    add_plot_option(p)
