@@ -385,3 +385,8 @@ def get_study(name: str) -> MapStudy:
     if name not in STUDIES:
         raise ParameterError(f"unknown map study {name!r} (known: {', '.join(STUDIES)})")
     return STUDIES[name]
+
+
+from .vehicle_study import vehicle_study  # noqa: E402  (it builds on the definitions above)
+
+STUDIES["vehicle"] = vehicle_study()
