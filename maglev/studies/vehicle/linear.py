@@ -77,13 +77,22 @@ class VehicleLinear:
     def _solve(self, w: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         M, C, K = self.matrices
         Z = K[None] - (w**2)[:, None, None] * M[None] + 1j * w[:, None, None] * C[None]
-        return np.linalg.solve(Z, rhs[..., None])[..., 0]
+        return np.ascontiguousarray(np.linalg.solve(Z, rhs[..., None])[..., 0])
+
+    @cached_property
+    def rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(B, Cq, Cv)`` of :func:`~maglev.models.vehicle.gap_rows` and :func:`~maglev.models.vehicle.current_rows`
+        (complex, for the products with the complex responses)."""
+        Cq, Cv = current_rows(self.params)
+        return gap_rows(self.params).astype(complex), Cq.astype(complex), Cv.astype(complex)
+
+    def _rail_forces(self, w: np.ndarray) -> np.ndarray:
+        """``(len(w), n_magnets)``: ``mu1 + mu2 rho(omega)``, each magnet's force per unit rail under it."""
+        return self.mu[None, :, 0] + self.mu[None, :, 1] * self.rail_gain(w)[:, None]
 
     def magnet_inputs(self, w: np.ndarray) -> np.ndarray:
         """``(len(w), n, n_magnets)``: the generalised force of a unit rail displacement under each magnet."""
-        B = gap_rows(self.params)
-        g = self.mu[None, :, 0] + self.mu[None, :, 1] * self.rail_gain(w)[:, None]
-        return B.T[None] * g[:, None, :]
+        return self.rows[0].T[None] * self._rail_forces(w)[:, None, :]
 
     def rail_response(self, omega) -> dict:
         """Per unit rail displacement at the body's centre, at ``omega`` [rad/s]: ``q`` (every DOF), ``acc``
@@ -91,19 +100,20 @@ class VehicleLinear:
         ``current`` [A/m]."""
         w = np.atleast_1d(np.asarray(omega, dtype=float))
         e = self.delays(w)
-        q = self._solve(w, np.einsum("wnk,wk->wn", self.magnet_inputs(w), e))
+        q = self._solve(w, (self._rail_forces(w) * e) @ self.rows[0])
         return self._outputs(w, q, e)
 
     def _outputs(self, w: np.ndarray, q: np.ndarray, e: np.ndarray) -> dict:
-        B = gap_rows(self.params)
-        Cq, Cv = current_rows(self.params)
+        B, Cq, Cv = self.rows
         lay, dm = self.params.layout, self.dofs
         gap = q @ B.T - e
         if self.params.controller == "pd":
             cur = (self.params.kp + 1j * w[:, None] * self.params.kd) * gap
         else:
             cur = q @ Cq.T + 1j * w[:, None] * (q @ Cv.T) + self._current_gain(w)[:, None] * e
-        acc = {k: -(w**2) * (q @ dm.body_row(self.position(k), lay)) for k in POSITIONS}
+        rows = np.array([dm.body_row(self.position(k), lay) for k in POSITIONS], dtype=complex)
+        body = q @ rows.T
+        acc = {k: -(w**2) * body[:, j] for j, k in enumerate(POSITIONS)}
         return {"q": q, "acc": acc, "gap": gap, "gap_rate": 1j * w[:, None] * gap, "current": cur}
 
     def lift_response(self, omega) -> dict:
