@@ -14,9 +14,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run from a source checkout
 
+from maglev.models.coupled import CoupledParams
 from maglev.models.duffing import DuffingParams
 from maglev.models.guideway import GuidewayParams
 from maglev.models.lift import LiftParams
+from maglev.models.vehicle import VehicleParams
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "parameters.md"
 
@@ -54,6 +56,13 @@ GUIDEWAY_DERIVED_UNITS = {
 }
 
 
+def vehicle_rows() -> str:
+    """The whole car's own parameters (the rest are Study C's, per levitation point)."""
+    lines = VehicleParams.table_markdown().splitlines()
+    own = set(VehicleParams.info()) - set(CoupledParams.info())
+    return "\n".join(lines[:2] + [ln for ln in lines[2:] if ln.split("`")[1] in own])
+
+
 def render() -> str:
     lift_d = LiftParams().derived().to_dict()
     gw_d = GuidewayParams().derived()
@@ -82,6 +91,13 @@ Derived at the defaults (`LiftParams().derived()`):
 Derived at the defaults (`GuidewayParams().derived()`):
 
 {derived_rows(gw_dict, GUIDEWAY_DERIVED_UNITS)}
+
+## The whole car (`maglev.models.vehicle.VehicleParams`)
+
+Study C's fields per levitation point (Study A's vehicle and magnet, Study B's beam), and the car's layout
+([vehicle.md](vehicle.md)):
+
+{vehicle_rows()}
 
 ## Duffing oscillator (`maglev.models.duffing.DuffingParams`)
 
