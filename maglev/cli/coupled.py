@@ -36,8 +36,9 @@ from .common import number as _number
 from .periodic import add_method_option, curve_summary, solution_summary
 
 
-def coupled_params(args) -> CoupledParams:
-    p = parameters_from_args(CoupledParams(), args)
+def coupled_params(args, default: CoupledParams | None = None) -> CoupledParams:
+    """Study C's parameters (or ``default``'s, e.g. the whole car's) with ``--params``, ``--set`` and ``--gain``."""
+    p = parameters_from_args(CoupledParams() if default is None else default, args)
     if getattr(args, "gain", None):
         K = number_list(args.gain, "--gain")
         if len(K) != 4:

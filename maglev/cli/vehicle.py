@@ -5,15 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from .common import (
-    add_output_options,
-    add_parameter_options,
-    add_plot_option,
-    emit,
-    exit_code,
-    number_list,
-    parameters_from_args,
-)
+from .common import add_output_options, add_parameter_options, add_plot_option, emit, exit_code
 from .common import number as _number
 from .ride import add_irregularity_options, irregularity_from_args
 
@@ -40,17 +32,10 @@ input, 3 the computation failed."""
 
 
 def vehicle_params(args, *, guideway: str | None = None):
-    from ..errors import ParameterError
     from ..models.vehicle import VehicleParams
+    from .coupled import coupled_params
 
-    base = VehicleParams() if guideway is None else VehicleParams(guideway=guideway)
-    p = parameters_from_args(base, args)
-    if getattr(args, "gain", None):
-        K = number_list(args.gain, "--gain")
-        if len(K) != 4:
-            raise ParameterError(f"--gain needs four numbers f1,f2,f3,f4, got {len(K)}")
-        p = p.with_gains(K)
-    return p
+    return coupled_params(args, VehicleParams() if guideway is None else VehicleParams(guideway=guideway))
 
 
 def _out(args, result, p, *, plot: bool = True) -> int:
