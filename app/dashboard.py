@@ -31,6 +31,7 @@ from .panels.map import MapCluster, MapPanel
 from .panels.ride import RidePanel
 from .panels.state import DashboardState, to_toml
 from .panels.state import parse as parse_state
+from .panels.vehicle import VehiclePanel
 from .rerun_session import add_controls, open_session_log, wire_panels
 from .scene import VehicleScene
 
@@ -73,6 +74,7 @@ STUDY_A = "A - Lift"
 STUDY_B = "B - Guideway"
 STUDY_C = "C - Coupled"
 STUDY_RIDE = "Ride quality"
+STUDY_VEHICLE = "Whole car"
 STUDY_DUFFING = "Duffing"
 STUDY_MAP = "Design map"
 BRAND = (31, 111, 209)
@@ -131,9 +133,11 @@ class Session:
             self.panels[label] = make(self, gui, tab)
         self.lift, self.guideway, self.duffing = (self.panels[k] for k in (STUDY_A, STUDY_B, STUDY_DUFFING))
         self.coupled, self.ride = self.panels[STUDY_C], self.panels[STUDY_RIDE]
+        self.vehicle = self.panels[STUDY_VEHICLE]
         with self.lessons_slot:
             self.lessons = LessonsPanel(gui, lift=self.lift, guideway=self.guideway, duffing=self.duffing,
-                                        coupled=self.coupled, ride=self.ride, open_study=self._open_lesson_study)
+                                        coupled=self.coupled, ride=self.ride, vehicle=self.vehicle,
+                                        open_study=self._open_lesson_study)
         self._build_view_folder(gui)
         self.animator = Animator(client, self.scene, exaggeration=100.0, autoplay=autoplay)
         self._cursor = Throttle(CURSOR_PERIOD, self._draw_cursor)
@@ -206,7 +210,8 @@ class Session:
             animator.set_track(study, track)
 
     def _open_lesson_study(self, key: str) -> None:
-        self.open({"A": STUDY_A, "B": STUDY_B, "C": STUDY_C, "ride": STUDY_RIDE, "duffing": STUDY_DUFFING}[key])
+        self.open({"A": STUDY_A, "B": STUDY_B, "C": STUDY_C, "ride": STUDY_RIDE, "duffing": STUDY_DUFFING,
+                   "vehicle": STUDY_VEHICLE}[key])
 
     def open(self, which: str) -> None:
         """Show one study's panel; the 3D scene follows it (Study A's scene stays for the Duffing panel)."""
@@ -218,11 +223,16 @@ class Session:
             self.coupled.ensure_curve()  # traced the first time Study C is opened
         if which == STUDY_RIDE:
             self.ride.ensure_live()
-        kind = {STUDY_B: "guideway", STUDY_C: "coupled", STUDY_RIDE: "ride",
+        if which == STUDY_VEHICLE:
+            self.vehicle.ensure_live()
+        kind = {STUDY_B: "guideway", STUDY_C: "coupled", STUDY_RIDE: "ride", STUDY_VEHICLE: "vehicle",
                 STUDY_DUFFING: "duffing"}.get(which, "lift")  # no 3D for Duffing
         animator = getattr(self, "animator", None)
         if animator is not None:
             animator.set_active(kind)
+        self.vehicle.set_active(which == STUDY_VEHICLE)  # the whole car draws its own 3D picture
+        if which == STUDY_VEHICLE:
+            self.scene.set_visible(False)
         if which == STUDY_B:
             self.scene.set_magnet_position(self.guideway.defaults.a)
         elif which not in (STUDY_C, STUDY_RIDE):
@@ -282,6 +292,7 @@ STUDY_PANELS: list[tuple[str, Callable[[Session, object, object], object]]] = [
     (STUDY_RIDE, lambda s, gui, tab: RidePanel(gui, tab, on_track=lambda tr: s._track("ride", tr), send_file=s._send,
                                                scene=lambda: (s.client.scene, getattr(s, "animator", None)),
                                                visible=False)),
+    (STUDY_VEHICLE, lambda s, gui, tab: VehiclePanel(gui, tab, scene=lambda: s.client.scene, visible=False)),
     (STUDY_DUFFING, lambda s, gui, tab: DuffingPanel(gui, tab, visible=False)),
     (STUDY_MAP, lambda s, gui, tab: MapPanel(gui, tab, s, cluster=getattr(s, "map_cluster", None))),
 ]

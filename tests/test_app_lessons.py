@@ -19,6 +19,7 @@ from app.panels.guideway import GuidewayPanel
 from app.panels.lessons import LESSONS, LessonsPanel
 from app.panels.lift import LiftPanel
 from app.panels.ride import RidePanel
+from app.panels.vehicle import VehiclePanel
 from tests.browser.lesson_claims import CLAIMS, ChartView, settle
 
 
@@ -34,12 +35,13 @@ def session(request):
     s.duffing = DuffingPanel(gui, gui.add_folder("D plots"))
     s.coupled = CoupledPanel(gui, gui.add_folder("C plots"))
     s.ride = RidePanel(gui, gui.add_folder("Ride plots"))
+    s.vehicle = VehiclePanel(gui, gui.add_folder("Whole car plots"))
     s.lessons = LessonsPanel(gui, lift=s.lift, guideway=s.guideway, duffing=s.duffing, coupled=s.coupled,
-                             ride=s.ride, open_study=s.opened.append)
+                             ride=s.ride, vehicle=s.vehicle, open_study=s.opened.append)
     s.lift.request_curve()
     s.guideway.request_simulation()
     yield s
-    for p in (s.lift, s.guideway, s.duffing, s.coupled, s.ride, s.lessons):
+    for p in (s.lift, s.guideway, s.duffing, s.coupled, s.ride, s.vehicle, s.lessons):
         p.close()
     server.stop()
 

@@ -32,7 +32,7 @@ class Lesson:
     """One teaching preset (plain data)."""
 
     title: str
-    study: str  #: "A" (lift), "B" (guideway), "C" (coupled), "ride" (ride quality) or "duffing"
+    study: str  #: "A" (lift), "B" (guideway), "C" (coupled), "ride", "vehicle" (the whole car) or "duffing"
     caption: str  #: two to four sentences: what to look at
     #: slider values (Study A: kp, kd, C_L, A0; Study C: controller, kp, kd, C_L, A0, f_range, f_show;
     #: Duffing: c, k3, F)
@@ -166,6 +166,17 @@ LESSONS: tuple[Lesson, ...] = (
         sliders={"spectrum": "german-high", "level": 1.0, "band": (1.0, 100.0), "speed": 500.0,
                  "controller": "pd", "kp": 2000.0, "kd": 40.0},
     ),
+    Lesson(
+        "why the car pitches: the rail seen twice",
+        "vehicle",
+        "Two modules 12 m apart, one magnet each, at 300 km/h: the rear magnet meets the front one's rail 0.14 s "
+        "later. On the rail-to-body chart the bounce input vanishes at 3.5, 10.4 and 17.4 Hz, where half a "
+        "wavelength fits the spacing, and the pitch input at 6.9 and 13.9 Hz, where a whole one does. So the "
+        "rail drives the pitch where it spares the bounce: the front (about 0.20 m/s^2 Wk-weighted) and the rear "
+        "(about 0.17) ride worse than the centre (about 0.11).",
+        sliders={"modules": 2, "magnets_per_module": 1, "module_spacing": 12.0, "speed": 300.0,
+                 "spectrum": "german-low"},
+    ),
 )
 
 
@@ -200,8 +211,9 @@ class LessonsPanel:
     """The lessons menu: pick one, read its caption, press "Open lesson"."""
 
     def __init__(self, gui, *, lift, guideway, duffing, open_study: Callable[[str], None], coupled=None,
-                 ride=None) -> None:
+                 ride=None, vehicle=None) -> None:
         self.lift, self.guideway, self.duffing, self.coupled, self.ride = lift, guideway, duffing, coupled, ride
+        self.vehicle = vehicle
         self._open_study = open_study
         # the widgets go where the caller opened them (the dashboard's "Lessons" folder)
         self.menu = gui.add_dropdown(
@@ -236,7 +248,7 @@ class LessonsPanel:
             self.menu.value = lesson.title  # the menu shows the opened lesson
         self._open_study(lesson.study)
         {"A": self._lift, "B": self._guideway, "C": self._coupled, "ride": self._ride,
-         "duffing": self._duffing}[lesson.study](lesson)
+         "duffing": self._duffing, "vehicle": self._vehicle}[lesson.study](lesson)
         self.caption.content = caption_html(lesson, opened=True)
         self.chart_folder.visible = lesson.chart is not None
         if lesson.chart is not None:
@@ -295,6 +307,11 @@ class LessonsPanel:
         if self.ride is None:
             raise ValueError("this dashboard has no ride-quality view")
         self.ride.set_values(**lesson.sliders)
+
+    def _vehicle(self, lesson: Lesson) -> None:
+        if self.vehicle is None:
+            raise ValueError("this dashboard has no whole-car view")
+        self.vehicle.set_values(**lesson.sliders)
 
     def _duffing(self, lesson: Lesson) -> None:
         d = self.duffing

@@ -249,6 +249,26 @@ def ride_limits(s, view: View) -> None:
     assert bad.size and 320.0 <= bad.min() <= 370.0 and bad.max() >= 500.0, bad
 
 
+def rail_seen_twice(s, view: View) -> None:
+    """Two modules 12 m apart at 300 km/h (0.14 s between the magnets): the bounce input's dips at 3.5, 10.4,
+    17.4 Hz and the pitch input's at 6.9, 13.9 Hz, visible on the chart; front about 0.20, rear about 0.17,
+    centre about 0.11 m/s^2 Wk-weighted."""
+    p = s.vehicle.params()
+    assert abs(p.module_spacing / p.v - 0.14) <= 0.005
+    tf = view(s.vehicle.tf_plot)
+    for prefix, dips in (("bounce z_b", (3.5, 10.4, 17.4)), ("pitch at the ends", (6.9, 13.9))):
+        f, y = tf.series(prefix)
+        for f0 in dips:
+            near = (f >= 0.9 * f0) & (f <= 1.1 * f0)
+            i = int(np.argmin(np.where(near, y, np.inf)))
+            assert abs(f[i] / f0 - 1) <= 0.015, (prefix, f0, f[i])
+            edge = min(y[near][0], y[near][-1])  # log10 |H|: the dip against the window's edges
+            assert tf.seen(tf.frac(edge) - tf.frac(y[i])), (prefix, f0)
+    pos = s.vehicle.result.ride.positions
+    for k, claimed in (("front", 0.20), ("rear", 0.17), ("centre", 0.11)):
+        assert abs(pos[k].acc_wk_rms - claimed) <= 0.012, (k, pos[k].acc_wk_rms)
+
+
 CLAIMS: dict[str, Callable[[object, View], None]] = {
     "kp family at 5 kN": kp_family,
     "kd as a compromise": kd_compromise,
@@ -260,6 +280,7 @@ CLAIMS: dict[str, Callable[[object, View], None]] = {
     "pole-zero cancellation": pole_zero,
     "the beam and car resonances interacting": coupled_resonances,
     "why the guideway's quality limits speed": ride_limits,
+    "why the car pitches: the rail seen twice": rail_seen_twice,
 }
 
 
@@ -269,6 +290,7 @@ def settle(s, lesson, timeout: float = 300.0) -> None:
                      s.lift.selection.pick_worker],
                "B": [s.guideway.sim_worker, s.guideway.compare_worker, s.lessons.chart_worker],
                "C": [s.coupled.curve_worker], "duffing": [s.duffing.worker, s.duffing.sweep_worker],
-               "ride": [s.ride.live_worker, s.ride.run_worker, s.ride.curve_worker]}[lesson.study]
+               "ride": [s.ride.live_worker, s.ride.run_worker, s.ride.curve_worker],
+               "vehicle": [s.vehicle.worker]}[lesson.study]
     for w in workers:
         assert w.wait_idle(timeout), f"{w.name} still busy"

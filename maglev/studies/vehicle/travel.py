@@ -53,6 +53,18 @@ class VehicleTravel:
     success: bool
     message: str
     seconds: float = 0.0
+    car: np.ndarray | None = None  # (nt, car DOFs) the car's displacements (:class:`DofMap` order, rigid) [m, rad]
+    modal: np.ndarray | None = None  # (nt, n_spans, n_modes) every span's modal displacements [m]
+    span: float = 0.0  # [m]
+
+    def beam(self, k: int, X: np.ndarray) -> np.ndarray:
+        """The guideway's deflection at positions ``X`` [m] at step ``k`` (zero off the spans) [m]."""
+        S, nm = self.modal.shape[1:]
+        s = np.floor(X / self.span).astype(int)
+        on = (s >= 0) & (s < S)
+        xi = X - s * self.span
+        shapes = np.sin(np.outer(xi, np.arange(1, nm + 1)) * np.pi / self.span)
+        return np.where(on, np.einsum("pm,pm->p", shapes, self.modal[k, np.clip(s, 0, S - 1)]), 0.0)
 
     def to_dict(self) -> dict:
         return {"v": self.v, "v_kmh": self.v / KMH, "max_gap": self.max_gap, "max_midspan": self.max_midspan,
@@ -175,7 +187,7 @@ def _integrate(run: _Run, p: VehicleParams, x0: float, h: float, steps: int, rai
     y = np.zeros(2 * n)
     body = np.array([run.dm.body_row(pos, p.layout) for pos in _positions(p)])
     out = {k: np.full((steps + 1, m), np.nan) for k, m in (("acc", 3), ("gap", nk), ("w", nk), ("i", nk),
-                                                          ("Q", run.S * run.nm))}
+                                                          ("Q", run.S * run.nm), ("car", run.nc))}
 
     def record(k, A, f, rows) -> bool:
         b, cq, cv, phi, s_r, r_r = rows
@@ -185,6 +197,7 @@ def _integrate(run: _Run, p: VehicleParams, x0: float, h: float, steps: int, rai
         r = cq @ y[:n] + cv @ y[n:] + r_r
         out["i"][k] = p.kp * out["gap"][k] + p.kd * r if p.controller == "pd" else r
         out["Q"][k] = y[run.nc:n]
+        out["car"][k] = y[:run.nc]
         return bool(np.all(np.isfinite(y))) and float(np.max(np.abs(out["gap"][k]))) < p.delta0
 
     eye = np.eye(2 * n)
@@ -225,7 +238,7 @@ def _result(run: _Run, p, x0, t, out, status, last, t0) -> VehicleTravel:
     acc = {k: out["acc"][sl, j] for j, k in enumerate(POSITIONS)}
     return VehicleTravel(v, t, x0 + v * t, acc, gap, out["w"][sl].T, out["i"][sl].T, mid,
                          float(np.abs(gap).max()), float(np.abs(mid).max()), status, status == Status.COMPLETE,
-                         msg, time.perf_counter() - t0)
+                         msg, time.perf_counter() - t0, out["car"][sl], Q, run.L)
 
 
 __all__ = ["DT", "VehicleTravel", "travel"]

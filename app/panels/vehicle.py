@@ -1,0 +1,179 @@
+"""The "Whole car" view: a car body that bounces and pitches on its levitation modules, on the bending guideway.
+
+Sliders set the layout (modules, magnets per module, module spacing), the speed and the rail's spectrum. One
+job computes the car's modes, the rail-to-body transfer functions (the module spacing's zeros), the spectral
+ride at the front, centre and rear (rigid guideway), and a travel run over three spans whose instant at the
+middle span is drawn in 3D: the body, every module and magnet and the bending guideway, ×20 as everywhere
+(:mod:`maglev.geometry`). The library does the work (:mod:`maglev.studies.vehicle`); this panel arranges it.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from maglev import geometry as geo
+from maglev.errors import MaglevError
+from maglev.models.irregularity import irregularity
+from maglev.models.vehicle import VehicleParams
+from maglev.studies import vehicle as study
+
+from .. import plots
+from ..jobs import LatestWorker
+from . import vehicle_view as view
+from .common import PlotWidget, esc, help_box, status_html
+
+F_RANGE = (0.3, 30.0)  # [Hz] of the charts
+TRAVEL_SPANS = 3.0
+HELP = (
+    "The car body rests on its modules; every magnet meets the rail at its own time. Two modules L apart "
+    "see the same rail twice: their bounce inputs cancel where half a wavelength fits L, f = (2k+1) v / (2L), "
+    "their pitch inputs where a whole one does, f = k v / L. So the front and the rear ride differently from "
+    "the centre. The 3D picture is the travel run over three spans at the instant the car crosses the middle "
+    "span, displacements ×20."
+)
+
+
+@dataclass
+class VehicleResult:
+    params: VehicleParams
+    modes: object
+    ride: object
+    lin: object
+    travel: object
+
+
+def compute(p: VehicleParams, spectrum: str) -> VehicleResult:
+    """Everything the view shows, for the car ``p`` at its speed ``p.v`` (library calls only)."""
+    rigid = p.replace(guideway="rigid")
+    v_kmh = float(p.v) * 3.6
+    ride = study.spectral_ride(rigid, irregularity(spectrum), v_kmh)
+    run = study.travel(p.replace(guideway="flexible", n_spans=TRAVEL_SPANS), v_kmh)
+    return VehicleResult(p, study.linear_modes(p), ride, study.VehicleLinear(rigid), run)
+
+
+class VehiclePanel:
+    """Widgets, 3D nodes and the worker of the whole-car view for one client."""
+
+    def __init__(self, gui, plot_area, *, scene: Callable | None = None, visible: bool = False) -> None:
+        self._lock = threading.Lock()
+        self._scene = scene or (lambda: None)
+        self._suspend = False
+        self._requested = False
+        self._nodes: dict[str, object] = {}
+        self.result: VehicleResult | None = None
+        d = VehicleParams()
+        self.folder = gui.add_folder("Whole car", expand_by_default=True, visible=visible)
+        with self.folder:
+            help_box(gui, HELP)
+            self.modules = gui.add_slider("modules", min=2, max=6, step=1, initial_value=int(d.modules))
+            self.magnets_per_module = gui.add_slider("magnets per module", min=1, max=4, step=1,
+                                                     initial_value=int(d.magnets_per_module))
+            self.module_spacing = gui.add_slider("module spacing [m]", min=2.0, max=12.0, step=0.5,
+                                                 initial_value=float(d.module_spacing),
+                                                 hint="between neighbouring module centres")
+            self.speed = gui.add_slider("speed [km/h]", min=50.0, max=600.0, step=10.0, initial_value=300.0)
+            self.spectrum = gui.add_dropdown("rail spectrum", ("german-low", "german-high"),
+                                             initial_value="german-low")
+            self.status = gui.add_html(status_html("Open the view to compute the car.", "info"))
+            self.table = gui.add_html("")
+        with plot_area:
+            self.tf_plot = PlotWidget(gui, "Rail to body, per unit rail (rigid guideway)", "f [Hz]", "log10 |H| [-]",
+                                      aspect=1.8, log_x=True,
+                                      legend=[(plots.BLUE, "bounce", False), (plots.ORANGE, "pitch at the ends",
+                                                                              False)])
+            self.psd_plot = PlotWidget(gui, "Body acceleration PSD", "f [Hz]", "log10 PSD [(m/s^2)^2/Hz]",
+                                       aspect=1.8, log_x=True,
+                                       legend=[(c, k, False) for k, c in view.COLOURS.items()])
+        self.worker = LatestWorker("vehicle", self._done, self._failed)
+        for h in (self.modules, self.magnets_per_module, self.module_spacing, self.speed, self.spectrum):
+            h.on_update(lambda _e: None if self._suspend else self.request())
+
+    def params(self) -> VehicleParams:
+        return VehicleParams(modules=float(self.modules.value), magnets_per_module=float(self.magnets_per_module.value),
+                             module_spacing=float(self.module_spacing.value), v=float(self.speed.value) / 3.6)
+
+    def set_values(self, **values) -> None:
+        """Set several sliders (``modules``, ``module_spacing``, ``speed``, ...) and compute once."""
+        self._suspend = True
+        try:
+            for name, v in values.items():
+                getattr(self, name).value = v
+        finally:
+            self._suspend = False
+        self.request()
+
+    def ensure_live(self) -> None:
+        if not self._requested:
+            self.request()
+
+    def request(self) -> None:
+        self._requested = True
+        try:
+            p = self.params()
+        except MaglevError as exc:
+            self.status.content = status_html(f"<b>Cannot build this car:</b> {esc(exc)}", "error")
+            return
+        spectrum = str(self.spectrum.value)
+        self.status.content = status_html("Computing the car ...", "info")
+        self.worker.submit(lambda _t: compute(p, spectrum))
+
+    def _failed(self, message: str) -> None:
+        self.status.content = status_html(f"<b>The car could not be computed:</b> {esc(message)}", "error")
+
+    def _done(self, r: VehicleResult, seconds: float) -> None:
+        with self._lock:
+            self.result = r
+        f = np.geomspace(*F_RANGE, view.TF_POINTS)
+        self.tf_plot.show(plots.compose(view.transfer_layers(r.lin, f), x_label="f [Hz]"))
+        self.psd_plot.show(plots.compose(view.psd_layers(r.ride), x_label="f [Hz]"))
+        self.table.content = view.ride_table(r.ride, r.modes)
+        kind = "ok" if r.ride.success and r.travel.success else "warn"
+        v = float(r.params.v)
+        zb, zp = view.zeros(v, float(r.params.module_spacing), F_RANGE[1])
+        words = (f"{esc(r.ride.message)}. Travel: {esc(r.travel.message)}, largest gap change "
+                 f"{r.travel.max_gap * 1e3:.3g} mm. Neighbouring modules {r.params.module_spacing:g} m apart filter "
+                 f"bounce at {', '.join(f'{x:.3g}' for x in zb[:3])} Hz and pitch at "
+                 f"{', '.join(f'{x:.3g}' for x in zp[:3])} Hz ({seconds:.2f} s)")
+        self.status.content = status_html(words, kind)
+        self.draw_scene(r)
+
+    # -- 3D ------------------------------------------------------------------------
+    def draw_scene(self, r: VehicleResult) -> None:
+        """The car at the travel run's middle-span instant on the bending spans (shifted so the middle span
+        lies where the other studies draw theirs)."""
+        scene = self._scene()
+        if scene is None:
+            return
+        run = r.travel
+        k = view.snapshot_index(run)
+        shift = -(int(TRAVEL_SPANS) // 2) * run.span
+        for name in list(self._nodes):
+            self._nodes.pop(name).remove()
+        for b in view.car_boxes(run, k, r.params):
+            c = (b.centre[0] + shift, b.centre[1], b.centre[2])
+            wxyz = (math.cos(b.pitch / 2), 0.0, math.sin(b.pitch / 2), 0.0)
+            self._nodes[b.name] = scene.add_box(f"/whole_car/{b.name}", dimensions=tuple(2 * h for h in b.half),
+                                                color=b.color, position=c, wxyz=wxyz)
+        pts = view.beam_points(run, k, (0, int(TRAVEL_SPANS)))
+        pts[:, 0] += shift
+        for side in (-1.0, 1.0):
+            line = pts.copy()
+            line[:, 1] = side * 1.1
+            self._nodes[f"rail_{side}"] = scene.add_spline_catmull_rom(f"/whole_car/rail_{'lr'[side > 0]}",
+                                                                       points=line, color=geo.RAIL_COLOR)
+
+    def set_active(self, active: bool) -> None:
+        """Show the car's 3D nodes only while the view is open."""
+        for node in self._nodes.values():
+            node.visible = bool(active)
+
+    def close(self) -> None:
+        self.worker.close()
+
+
+__all__ = ["VehicleResult", "compute", "VehiclePanel"]
