@@ -42,7 +42,7 @@ def test_the_3d_car_and_the_bending_guideway_follow_the_x20_policy(panel):
     i = int(np.argmin(np.abs(pts[:, 0] - (mid + 0.5) * run.span)))
     assert pts[i, 2] == pytest.approx(geo.BEAM_TOP - geo.SCALE * run.midspan[mid, k], rel=1e-9)
     names = set(panel._nodes)
-    assert {"body", "module_1", "module_4", "magnet_4.2_r"} <= names and len(names) == 1 + 4 + 16 + 2
+    assert {"body", "module_1", "module_4", "magnet_4.2_r"} <= names and len(names) == 2 + 1 + 4 + 16 + 2
     panel.set_active(False)
     assert not any(n.visible for n in panel._nodes.values())
 

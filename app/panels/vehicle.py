@@ -154,11 +154,17 @@ class VehiclePanel:
         shift = -(int(TRAVEL_SPANS) // 2) * run.span
         for name in list(self._nodes):
             self._nodes.pop(name).remove()
+        # its own lights: the other studies' picture (and its lights) is hidden while this one shows
+        self._nodes["sky"] = scene.add_light_hemisphere("/whole_car/sky", sky_color=(255, 255, 255),
+                                                        ground_color=(140, 136, 126), intensity=1.3)
+        self._nodes["sun"] = scene.add_light_directional("/whole_car/sun", intensity=2.0, cast_shadow=False,
+                                                         wxyz=(0.924, -0.383, 0.0, 0.0))
         for b in view.car_boxes(run, k, r.params):
             c = (b.centre[0] + shift, b.centre[1], b.centre[2])
             wxyz = (math.cos(b.pitch / 2), 0.0, math.sin(b.pitch / 2), 0.0)
             self._nodes[b.name] = scene.add_box(f"/whole_car/{b.name}", dimensions=tuple(2 * h for h in b.half),
-                                                color=b.color, position=c, wxyz=wxyz)
+                                                color=b.color, position=c, wxyz=wxyz, cast_shadow=False,
+                                                receive_shadow=False)
         pts = view.beam_points(run, k, (0, int(TRAVEL_SPANS)))
         pts[:, 0] += shift
         for side in (-1.0, 1.0):

@@ -22,6 +22,7 @@ from .common import fmt, table_html
 
 COLOURS = {"front": plots.RED, "centre": plots.BLUE, "rear": plots.GREEN}
 TF_POINTS = 600  # frequencies of the transfer-function chart
+PSD_POINTS = 300  # points of each drawn PSD
 BODY_Z, FRAME_Z, MAGNET_Z = 1.9, -0.35, -0.85  # [m] drawn heights of the body's centre, frames, magnets at rest
 BODY_HALF_Y, BODY_HALF_Z = 1.9, 1.3
 MODULE_HALF = (0.25, 1.2, 0.12)  # a frame's drawn half sizes beyond its magnets' extent
@@ -48,9 +49,12 @@ def zeros(v: float, spacing: float, f_max: float) -> tuple[list[float], list[flo
 
 
 def psd_layers(ride) -> list[plots.Layer]:
-    """``log10`` of the body's acceleration PSD at the front, centre and rear."""
-    return [plots.Layer(ride.f, np.log10(np.maximum(ride.acc_psd[k], 1e-30)), color=COLOURS[k], label=k)
-            for k in POSITIONS]
+    """``log10`` of the body's acceleration PSD at the front, centre and rear, on :data:`PSD_POINTS` frequencies
+    (interpolated in ``log f``: a smooth curve on the log axis)."""
+    f = np.asarray(ride.f, dtype=float)
+    fd = np.geomspace(f[0], f[-1], PSD_POINTS)
+    return [plots.Layer(fd, np.interp(np.log(fd), np.log(f), np.log10(np.maximum(ride.acc_psd[k], 1e-30))),
+                        color=COLOURS[k], label=k) for k in POSITIONS]
 
 
 def ride_table(ride, modes) -> str:
