@@ -57,3 +57,12 @@ def test_bad_layout_is_one_line_and_exit_2(capsys, setting, words):
     assert main(["vehicle", "modes", "--set", setting]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("maglev: error: ") and words in err[0]
+
+
+def test_modes_csv_has_the_energy_shares(tmp_path, capsys):
+    path = tmp_path / "modes.csv"
+    assert main(["vehicle", "modes", "--set", "guideway=rigid", "--csv", str(path)]) == 0
+    head, first = path.read_text().splitlines()[:2]
+    assert head.startswith("f [Hz],damping ratio,number,bounce share,pitch share")
+    row = [float(x) for x in first.split(",")]
+    assert abs(sum(row[3:]) - 1.0) < 1e-9 and max(row[3:5]) > 0.5  # the first mode is the body's

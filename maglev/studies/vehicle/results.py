@@ -54,11 +54,16 @@ class VehicleModes:
                 "status": self.status.value, "success": self.success, "message": self.message}
 
     def table(self) -> Table:
+        """One row per oscillating mode: frequency, damping ratio, which one, and the kinetic-energy share of
+        each kind (the kind is the largest; a CSV holds numbers only)."""
+        from ...models.vehicle import KINDS
+
         ms = self.modes
-        return Table((Column("kind", "", np.array([m.kind for m in ms])),
-                      Column("number", "", np.array([m.number for m in ms])),
-                      Column("f", "Hz", np.array([m.f_hz for m in ms])),
-                      Column("damping ratio", "", np.array([m.damping for m in ms]))))
+        cols = [Column("f", "Hz", np.array([m.f_hz for m in ms])),
+                Column("damping ratio", "", np.array([m.damping for m in ms])),
+                Column("number", "", np.array([m.number for m in ms], dtype=float))]
+        cols += [Column(f"{k} share", "", np.array([m.shares[k] for m in ms])) for k in KINDS]
+        return Table(tuple(cols))
 
 
 @dataclass
@@ -103,6 +108,12 @@ class VehicleRide:
                 "message": self.message, "seconds": self.seconds}
 
     def table(self) -> Table:
+        """The spectral method's acceleration PSDs at the three positions; a Monte Carlo run (no spectrum):
+        every magnet's margins, one row per magnet."""
+        if self.f.size == 0:
+            cols = [Column("x", "m", np.asarray(self.x_magnets, dtype=float))]
+            cols += [Column(k, INDEX_UNITS[k], np.array([getattr(m, k) for m in self.margins])) for k in MARGIN_KEYS]
+            return Table(tuple(cols))
         cols = [Column("f", "Hz", self.f)]
         cols += [Column(f"{k} acceleration PSD", "(m/s^2)^2/Hz", v) for k, v in self.acc_psd.items()]
         return Table(tuple(cols))
