@@ -23,6 +23,7 @@ from ..models.coupled import CoupledParams
 from ..models.magnet_force import FORCE_MODELS
 from ..parameters import harmonics_count
 from ..status import Status
+from .boundary import register_boundary
 from .common import (
     add_output_options,
     add_parameter_options,
@@ -182,6 +183,19 @@ def _cmd_speeds(args) -> int:
     return _finish(args, sw, p, "\n".join(lines))
 
 
+def _cmd_boundary(args) -> int:
+    from ..studies.coupled import CoupledModel
+    from .boundary import run_boundary
+
+    p = coupled_params(args)
+    return run_boundary(args, CoupledModel(p, args.force), "coupled", _with_params({}, p))
+
+
+def _boundary_extra(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--gain", metavar="f1,f2,f3,f4", help="state-feedback gain (sets controller=state_feedback)")
+    p.add_argument("--force", default="taylor3", choices=FORCE_MODELS, help="magnet force model")
+
+
 def _add(sub, name: str, help_: str, func, *, hb: bool = False, force: bool = False) -> argparse.ArgumentParser:
     p = sub.add_parser(name, help=help_)
     add_parameter_options(p)
@@ -237,6 +251,7 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
                    help="time steps per span at every speed (default 450: 1 ms at 200 km/h)")
     for name in ("frc", "sweep", "timesim", "travel", "speeds"):  # the curve and run commands draw their figure
         add_plot_option(cs.choices[name])
+    register_boundary(cs, "coupled", _cmd_boundary, extra=_boundary_extra)
     return cs
 
 
@@ -253,6 +268,8 @@ guideway, under PD or full-state feedback.
   maglev coupled travel --v KMH                      the vehicle crossing n_spans spans
   maglev coupled speeds --from 50 --to 600 --n 50    travel runs over a range of speeds
   maglev coupled record --v KMH --out run.rrd        a rerun recording
+  maglev coupled boundary --vary A0 --vmin A --vmax B  stability boundaries (folds, period
+                                                     doubling, Neimark-Sacker, equilibrium)
 
 Every command takes --set NAME=VALUE (Study A's names plus omega1 eta phi_a
 span n_spans n_modes guideway controller f1..f4; guideway=flexible|rigid),

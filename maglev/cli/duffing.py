@@ -9,6 +9,7 @@ import argparse
 
 from ..models.duffing import DuffingParams, single_harmonic_amplitudes
 from ..parameters import frequency_range, harmonics_count
+from .boundary import register_boundary
 from .common import add_output_options, add_parameter_options, add_plot_option, emit, parameters_from_args
 
 #: ``maglev duffing --help``: plain text for a terminal
@@ -18,6 +19,7 @@ same harmonic balance and continuation as the studies (teaching, engine check);
 frequencies in rad/s.
 
   maglev duffing frc --wmin 0.5 --wmax 3 --closed-form
+  maglev duffing boundary --vary F --vmin 0.005 --vmax 0.3     fold curve, cusp
 
 The JSON has points (omega, a0, amplitude1, stable, ...), folds, complete,
 message, seconds and, with --closed-form, the single-harmonic closed-form
@@ -44,6 +46,14 @@ def _cmd_frc(args) -> int:
     return 0
 
 
+def _cmd_boundary(args) -> int:
+    from ..studies.duffing import DuffingModel
+    from .boundary import run_boundary
+
+    params = parameters_from_args(DuffingParams(), args)
+    return run_boundary(args, DuffingModel(params), "duffing", params.as_dict(), duffing=True)
+
+
 def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     duff = sub.add_parser("duffing", help="the forced Duffing oscillator (harmonic balance, teaching)",
                           description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -58,4 +68,5 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     add_output_options(p)
     add_plot_option(p)
     p.set_defaults(func=_cmd_frc)
+    register_boundary(dsub, "duffing", _cmd_boundary, duffing=True)
     return dsub

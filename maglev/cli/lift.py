@@ -13,6 +13,7 @@ from ..errors import NotConvergedError
 from ..models.lift import DOFS, LiftParams
 from ..models.magnet_force import FORCE_MODELS
 from ..parameters import harmonics_count, number
+from .boundary import register_boundary
 from .common import add_output_options, add_parameter_options, add_plot_option, emit, exit_code, parameters_from_args
 from .periodic import add_method_option, curve_summary, solution_summary
 
@@ -27,6 +28,9 @@ aerodynamic lift F_L0 + A0 sin(2 pi f t), with a PD-controlled magnet current.
   maglev lift sweep --param kp --from 2000 --to 7000 --f 2
   maglev lift timesim --f 2 --periods 20 --from-hb   time integration from the orbit
   maglev lift record --f 2 --out lift.rrd            a rerun recording
+  maglev lift boundary --vary A0 --vmin 15000 --vmax 30000 --fmin 0.5 --fmax 2
+                                                     fold curve in (f, A0), its cusps
+  maglev lift boundary --kind equilibrium --param kp --vary kd --vmin 5 --vmax 120
 
 Every command takes --set NAME=VALUE (repeatable, SI units), --params FILE,
 --json PATH (or - for standard output) and --csv PATH; all but modes also
@@ -150,6 +154,18 @@ def _cmd_timesim(args) -> int:
     return exit_code(sim.status)
 
 
+def _cmd_boundary(args) -> int:
+    from ..studies.lift import LiftModel
+    from .boundary import run_boundary
+
+    params = lift_params(args)
+    return run_boundary(args, LiftModel(params, args.force), "lift", _with_params({}, params))
+
+
+def _force_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--force", default="taylor3", choices=FORCE_MODELS, help="magnet force model")
+
+
 def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     """Add ``maglev lift ...``; returns the lift sub-commands (``maglev.cli.record`` adds ``record`` to them)."""
     lift = sub.add_parser("lift", help="Study A: two-stage suspension under aerodynamic lift (harmonic balance)",
@@ -193,4 +209,5 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     p.set_defaults(func=_cmd_timesim)
     for name in ("frc", "sweep", "timesim"):  # the curve and run commands draw their figure
         add_plot_option(lsub.choices[name])
+    register_boundary(lsub, "lift", _cmd_boundary, extra=_force_option)
     return lsub

@@ -177,8 +177,11 @@ def map_figure(ds, metric: str | None = None, *, title: str = "") -> Figure:
 
 def figure_of(result, **kwargs) -> Figure:
     """The builder for ``result``'s type (a curve, run, sweep or map Dataset)."""
+    from .boundary import boundary_figure
+
     kind = type(result).__name__
-    builders = {"Curve": curve_figure, "LiftSimResult": lift_run_figure, "CoupledSimResult": coupled_run_figure,
+    builders = {"Boundary": boundary_figure,
+                "Curve": curve_figure, "LiftSimResult": lift_run_figure, "CoupledSimResult": coupled_run_figure,
                 "GuidewaySim": guideway_run_figure, "GainSweep": gain_sweep_figure, "TravelResult": travel_figure,
                 "SpeedSweep": speed_sweep_figure, "DuffingCurve": duffing_figure, "Dataset": map_figure}
     if kind not in builders:

@@ -24,7 +24,7 @@ from functools import cached_property
 import numpy as np
 
 from ..models.magnet_force import MagnetForce
-from ..models.system import ForcedSystem, GapLaw
+from ..models.system import ForcedSystem, GapLaw, companion_matrix
 from ..parameters import ParameterSet
 
 
@@ -35,6 +35,13 @@ class OrbitModel:
     #: the parameters a sweep may continue in: name -> typical magnitude (the continuation's scale)
     sweep_scales: dict[str, float] = {}
     sweep_units: dict[str, str] = {}
+    #: the stability boundaries the study has (:mod:`maglev.boundaries`): the orbit's fold, period doubling and
+    #: Neimark-Sacker curves, and the equilibrium's boundary
+    boundary_kinds: tuple[str, ...] = ("fold", "pd", "ns", "equilibrium")
+    #: the parameters the linearised loop depends on (those of the equilibrium's boundary)
+    equilibrium_parameters: tuple[str, ...] = ()
+    #: default ranges of the parameters, where a boundary's P1 is one of them
+    parameter_ranges: dict[str, tuple[float, float]] = {}
 
     def __init__(self, params: ParameterSet, force: str):
         self.params = params
@@ -52,6 +59,11 @@ class OrbitModel:
 
     def equilibrium_stable(self) -> bool:  # pragma: no cover - every study overrides it
         raise NotImplementedError
+
+    def equilibrium_eigenvalues(self) -> np.ndarray:
+        """Eigenvalues [1/s] of the loop linearised about the equilibrium (the forced system's linear part)."""
+        sysm = self.system
+        return np.linalg.eigvals(companion_matrix(sysm.M, sysm.C, sysm.K))
 
     @property
     def scale_frequencies(self) -> tuple[float, ...]:

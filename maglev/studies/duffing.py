@@ -35,6 +35,10 @@ class DuffingModel(OrbitModel):
     dofs = ("x",)
     sweep_scales = {"F": 0.1, "k3": 1.0, "c": 0.05}
     sweep_units = {"F": "N", "k3": "N/m^3", "c": "N s/m"}
+    #: one DOF: its two multipliers multiply to exp(-c T / m) < 1, so no complex pair reaches the unit circle
+    #: (no Neimark-Sacker point), and its equilibrium is stable exactly for c > 0, k > 0 (no boundary to trace)
+    boundary_kinds = ("fold", "pd")
+    parameter_ranges = {"F": (0.0, 10.0), "k3": (-1.0, 10.0), "c": (0.0, 1.0)}
 
     def __init__(self, params: DuffingParams, force: str = "cubic"):
         super().__init__(params, "cubic")

@@ -22,6 +22,11 @@ SWEEP_SCALES = {"C_L": 1.0, "kp": 1000.0, "kd": 10.0, "A0": 1.0e4, "f1": 1000.0,
                 "f4": 10.0, "omega1": 1.0}
 SWEEP_UNITS = {"C_L": "-", "kp": "A/m", "kd": "A s/m", "A0": "N", "f1": "A/m", "f2": "A s/m", "f3": "A/m",
                "f4": "A s/m", "omega1": "rad/s"}
+#: Study A's ranges, Study B's gain sweeps (f1 -900..10000, f2 -2000..1200, f3 -9000..900, f4 -10000..-20) and a
+#: beam from 1 to 50 rad/s
+PARAMETER_RANGES = {"kp": (0.0, 10000.0), "kd": (0.0, 150.0), "C_L": (-1.6, 1.6), "A0": (0.0, 40000.0),
+                    "f1": (-900.0, 10000.0), "f2": (-2000.0, 1200.0), "f3": (-9000.0, 900.0),
+                    "f4": (-10000.0, -20.0), "omega1": (1.0, 50.0)}
 
 
 class CoupledModel(OrbitModel):
@@ -29,6 +34,8 @@ class CoupledModel(OrbitModel):
 
     sweep_scales = SWEEP_SCALES
     sweep_units = SWEEP_UNITS
+    equilibrium_parameters = ("kp", "kd", "C_L", "f1", "f2", "f3", "f4", "omega1")
+    parameter_ranges = PARAMETER_RANGES
 
     def __init__(self, params: CoupledParams, force: str = "taylor3"):
         super().__init__(params, check_force_model(force))
@@ -45,7 +52,10 @@ class CoupledModel(OrbitModel):
         require_stable_equilibrium(self.params)
 
     def equilibrium_stable(self) -> bool:
-        return bool(np.max(equilibrium_eigenvalues(self.params).real) < 0)
+        return bool(np.max(self.equilibrium_eigenvalues().real) < 0)
+
+    def equilibrium_eigenvalues(self) -> np.ndarray:
+        return equilibrium_eigenvalues(self.params)
 
     @property
     def scale_frequencies(self) -> tuple[float, ...]:

@@ -1,0 +1,144 @@
+"""One request for stability boundaries: check it, trace each kind asked for, collect the special points and
+say in one status and one message what was found (see :func:`stability_boundary`)."""
+
+from __future__ import annotations
+
+import time
+
+from ..errors import ParameterError
+from ..parameters import harmonics_count, number
+from ..periodic.model import OrbitModel
+from ..status import Status
+from .codim2 import fold_points, monodromy_points, validity_points
+from .equilibrium import equilibrium_boundary
+from .orbits import OrbitRequest, settings, trace_kind
+from .results import KIND_WORDS, Boundary
+
+ORBIT_KINDS = ("fold", "pd", "ns")
+
+
+def kinds_of(model: OrbitModel, kind: str, study: str) -> tuple:
+    """The kinds ``kind`` asks for (``all``: every kind the study has); a kind the study lacks is an error."""
+    have = tuple(model.boundary_kinds)
+    if kind == "all":
+        return have
+    if kind not in KIND_WORDS:
+        raise ParameterError(f"unknown kind {kind!r} (choose one of {', '.join(KIND_WORDS)} or all)")
+    if kind not in have:
+        raise ParameterError(f"the {study or 'this'} study has no {KIND_WORDS[kind]} boundary (it has: "
+                             f"{', '.join(have)})")
+    return (kind,)
+
+
+def _check_names(model: OrbitModel, kinds: tuple, p1: str, p2: str) -> None:
+    if p1 == p2:
+        raise ParameterError(f"--param and --vary are both {p1!r}: the boundary needs two different parameters")
+    orbit = [k for k in kinds if k in ORBIT_KINDS]
+    names = tuple(model.sweep_scales)
+    if orbit:
+        for name, what in ((p2, "--vary"), (p1, "--param")):
+            if not (name in names or (what == "--param" and name == "f")):
+                raise ParameterError(f"{what} {name!r} is not a parameter of the orbit's boundaries (choose one of "
+                                     f"{', '.join(('f',) + names if what == '--param' else names)})")
+    if "equilibrium" in kinds and kinds == ("equilibrium",):
+        eq = tuple(model.equilibrium_parameters)
+        for name, what in ((p1, "--param"), (p2, "--vary")):
+            if name not in eq:
+                raise ParameterError(f"{what} {name!r} is not a parameter of the equilibrium's boundary (choose two "
+                                     f"of {', '.join(eq)})")
+
+
+def _range(model: OrbitModel, name: str, given, what: str) -> tuple:
+    if given is None:
+        if name not in model.parameter_ranges:
+            raise ParameterError(f"give the range of {name} ({what})")
+        return tuple(model.parameter_ranges[name])
+    lo, hi = (number(given[0], f"{what} start"), number(given[1], f"{what} end"))
+    if not lo < hi:
+        raise ParameterError(f"the range of {name} must have its start below its end, not {lo:g} >= {hi:g}")
+    return lo, hi
+
+
+def stability_boundary(model: OrbitModel, kind: str, p2: str, vmin: float, vmax: float, *, p1: str = "f",
+                       range1: tuple | None = None, f: float = 1.0, harmonics: int = 5, seeds: int = 5,
+                       max_points: int = 400, study: str = "", key1: str = "", scale1: float = 1.0) -> Boundary:
+    """The stability boundaries of ``kind`` (``fold``, ``pd``, ``ns``, ``equilibrium`` or ``all``) of ``model`` in
+    the plane (P1 = ``p1``, P2 = ``p2``), P2 in ``[vmin, vmax]`` and P1 in ``range1`` (Hz for ``f``; default the
+    model's range of the parameter). Bad input raises :class:`~maglev.errors.ParameterError` before any
+    computation; a range without such a bifurcation is an answer (``COMPLETE``, the message says so)."""
+    t0 = time.perf_counter()
+    kinds = kinds_of(model, kind, study)
+    _check_names(model, kinds, p1, p2)
+    vmin, vmax = number(vmin, "--vmin"), number(vmax, "--vmax")
+    if not vmin < vmax:
+        raise ParameterError(f"--vmin must be below --vmax, not {vmin:g} >= {vmax:g}")
+    range1 = _range(model, p1, range1, "--fmin/--fmax" if p1 == "f" else "--pmin/--pmax")
+    if p1 == "f" and range1[0] <= 0:
+        raise ParameterError("the frequency range must be positive")
+    H = harmonics_count(harmonics)
+    f = number(f, "--f", positive=True)
+    unit1 = ("rad/s" if key1 == "omega" else "Hz") if p1 == "f" else model.sweep_units.get(p1, "")
+    units = (unit1, model.sweep_units.get(p2, ""))
+    out = Boundary(kinds, p1, p2, units, range1, (vmin, vmax), study=study, key1=key1, scale1=scale1)
+    for k in kinds:
+        if k == "equilibrium":
+            _equilibrium(out, model, p1, range1, p2, (vmin, vmax))
+            continue
+        req = OrbitRequest(model, k, p1, range1, p2, (vmin, vmax), f, H, seeds, max_points, key1, scale1)
+        _orbit(out, req)
+    _judge(out)
+    out.seconds = time.perf_counter() - t0
+    return out
+
+
+def _equilibrium(out: Boundary, model: OrbitModel, p1: str, range1: tuple, p2: str, range2: tuple) -> None:
+    eq = tuple(model.equilibrium_parameters)
+    if p1 not in eq or p2 not in eq:
+        out.notes.append(f"no equilibrium boundary in ({p1}, {p2}): it needs two of {', '.join(eq)}")
+        return
+    curves, codim2, notes = equilibrium_boundary(model, p1, range1, p2, range2)
+    base = len(out.curves)
+    for c in codim2:
+        c.curve += base
+    out.curves += curves
+    out.codim2 += codim2
+    out.notes += notes
+
+
+def _orbit(out: Boundary, req: OrbitRequest) -> None:
+    curves, raw, tp, notes = trace_kind(req)
+    st = settings(req, tp)
+    for curve, (system, pts, folds) in zip(curves, raw, strict=True):
+        index = len(out.curves)
+        out.curves.append(curve)
+        special = (fold_points(req, system, pts, folds, index, st) if req.kind == "fold"
+                   else monodromy_points(req, system, pts, folds, index, st))
+        out.codim2 += special + validity_points(curve, index, req.p1, req.p2)
+    out.notes += notes
+
+
+def _judge(out: Boundary) -> None:
+    """The status (the first curve that could not go on, else ``COMPLETE``) and the message."""
+    bad = [c for c in out.curves if c.status is not Status.COMPLETE]
+    lo, hi = out.range2
+    where = f"{out.param2} {lo:g}..{hi:g} {out.units[1]}".rstrip()
+    parts = []
+    for k in out.kinds:
+        n = len(out.of_kind(k))
+        parts.append(f"{n} {KIND_WORDS[k]} curve{'' if n == 1 else 's'}")
+    special = ", ".join(f"{p.kind} at {out.key1} = {p.p1 * out.scale1:.5g}, {out.param2} = {p.p2:.5g}"
+                        for p in out.codim2 if p.kind not in ("leaves_validity", "enters_validity"))
+    out.message = f"{'; '.join(parts)} for {where}" + (f"; {special}" if special else "")
+    if not out.curves:
+        out.message = (f"no {' or '.join(KIND_WORDS[k] for k in out.kinds)} boundary for {where} "
+                       f"({out.key1} in {out.range1[0] * out.scale1:g}..{out.range1[1] * out.scale1:g} {out.units[0]})")
+        if out.notes and all("unstable" in n for n in out.notes):
+            out.status = Status.UNSTABLE
+            out.message += ": the equilibrium is unstable at every value tried"
+        return
+    if bad:
+        out.status = bad[0].status
+        out.message += f"; a {KIND_WORDS[bad[0].kind]} curve could not go on ({bad[0].message})"
+
+
+__all__ = ["stability_boundary", "kinds_of", "ORBIT_KINDS"]

@@ -1,0 +1,134 @@
+"""Stability boundaries (maglev.boundaries) against independent truth: the Duffing oscillator's single-harmonic
+closed form, the folds the one-parameter curves find, the eigenvalues of the linearised loop."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from maglev.boundaries import stability_boundary
+from maglev.errors import ParameterError
+from maglev.models.duffing import DuffingParams
+from maglev.models.lift import LiftParams, state_matrix
+from maglev.periodic import frequency_response
+from maglev.studies.duffing import DuffingModel
+from maglev.studies.lift import LiftModel
+
+TWO_PI = 2 * math.pi
+
+
+def _amplitude_equation(p: DuffingParams, z: float, w: float):
+    """The single-harmonic amplitude equation G(z = A^2, w) and dG/dz (see maglev.models.duffing)."""
+    d = p.k - p.m * w * w
+    a, b, c = 9 / 16 * p.k3**2, 1.5 * p.k3 * d, d * d + (p.c * w) ** 2
+    G = a * z**3 + b * z**2 + c * z - p.F**2
+    Gz = 3 * a * z**2 + 2 * b * z + c
+    return G, Gz, (abs(a * z**3) + abs(b * z**2) + abs(c * z), abs(3 * a * z**2) + abs(2 * b * z) + abs(c))
+
+
+@pytest.fixture(scope="module")
+def duffing_fold():
+    model = DuffingModel(DuffingParams())
+    return stability_boundary(model, "fold", "F", 0.005, 0.3, range1=(0.5 / TWO_PI, 3.0 / TWO_PI), harmonics=1,
+                              study="duffing", key1="omega", scale1=TWO_PI)
+
+
+def test_duffing_fold_curve_is_the_closed_form_fold(duffing_fold):
+    b = duffing_fold
+    assert b.status.value == "complete" and len(b.curves) == 1
+    c = b.curves[0]
+    assert len(c) >= 15
+    for f, F, amp in zip(c.p1, c.p2, c.extra["amplitude1"], strict=True):
+        p = DuffingParams(F=float(F))
+        G, Gz, (sG, sGz) = _amplitude_equation(p, float(amp[0]) ** 2, TWO_PI * float(f))
+        assert abs(G) / sG < 1e-6  # an orbit of the amplitude equation
+        assert abs(Gz) / sGz < 1e-6  # at its fold: a double root in A^2
+
+
+def test_duffing_cusp_is_the_closed_form_cusp(duffing_fold):
+    p = DuffingParams()
+    # G = G_z = G_zz = 0: c^2 w^2 = d^2 / 3 with d = k - m w^2 < 0 (hardening)
+    w = (math.sqrt(3) * p.c + math.sqrt(3 * p.c**2 + 4 * p.m * p.k)) / (2 * p.m)
+    d = p.k - p.m * w * w
+    a, bq, cq = 9 / 16 * p.k3**2, 1.5 * p.k3 * d, d * d + (p.c * w) ** 2
+    z = -bq / (3 * a)
+    F = math.sqrt(a * z**3 + bq * z**2 + cq * z)
+    cusps = [q for q in duffing_fold.codim2 if q.kind == "cusp"]
+    assert len(cusps) == 1
+    assert abs(cusps[0].p1 * TWO_PI - w) / w < 1e-4
+    assert abs(cusps[0].p2 - F) / F < 1e-4
+    # the turning point of the curve in F is that cusp (no other special point)
+    assert {q.kind for q in duffing_fold.codim2} <= {"cusp", "leaves_validity", "enters_validity"}
+
+
+@pytest.fixture(scope="module")
+def lift_fold():
+    """The researcher's question: kp 5000, kd 40 (taylor3), folds between A0 = 20 and 22 kN."""
+    model = LiftModel(LiftParams(kp=5000.0, kd=40.0))
+    return stability_boundary(model, "fold", "A0", 15e3, 30e3, range1=(0.5, 2.0), harmonics=5, study="lift")
+
+
+def test_lift_fold_curve_points_are_the_folds_of_frc(lift_fold):
+    c = lift_fold.curves[0]
+    assert lift_fold.status.value == "complete" and len(lift_fold.curves) == 1
+    pick = [i for i in np.linspace(2, len(c) - 3, 5).astype(int)]
+    for i in pick:
+        A0, f = float(c.p2[i]), float(c.p1[i])
+        curve = frequency_response(LiftModel(LiftParams(kp=5000.0, kd=40.0, A0=A0)), 0.5, 2.0, method="hb",
+                                   harmonics=5, stability=False, h_check=False, agreement=False)
+        folds = [fd.value for fd in curve.folds]
+        assert folds, A0
+        assert min(abs(v - f) for v in folds) < 1e-6
+
+
+def test_lift_folds_appear_where_two_branches_join_not_at_a_cusp(lift_fold):
+    b = lift_fold
+    joins = [q for q in b.codim2 if q.kind == "branches_join"]
+    assert len(joins) == 1 and not [q for q in b.codim2 if q.kind == "cusp"]
+    q = joins[0]
+    assert 20e3 < q.p2 < 22e3 and 0.96 < q.p1 < 1.05
+    assert q.p2 == pytest.approx(float(b.curves[0].p2.min()), rel=1e-3)  # the lowest A0 of the fold curve
+    below, above = q.details["either_side"]
+    assert below["folds"] == [] and below["branches"] == 1  # one branch, no fold
+    assert len(above["folds"]) == 2 and above["branches"] == 2  # each half turns back at its own fold
+
+
+def test_equilibrium_boundary_has_an_eigenvalue_on_the_imaginary_axis():
+    b = stability_boundary(LiftModel(LiftParams()), "equilibrium", "kd", 5.0, 120.0, p1="kp", study="lift")
+    assert b.status.value == "complete" and len(b.curves) == 1
+    c = b.curves[0]
+    assert c.p2.min() == pytest.approx(5.0) and c.p2.max() == pytest.approx(120.0)
+    kp_min = LiftParams().derived().kp_min  # mu1 = k1 (kp - I0/delta0) = 0: a real eigenvalue through zero
+    for kp, kd, crossing in zip(c.p1, c.p2, c.extra["crossing"], strict=True):
+        ev = np.linalg.eigvals(state_matrix(LiftParams(kp=float(kp), kd=float(kd))))
+        assert abs(float(np.max(ev.real))) < 1e-9
+        assert crossing == "real"
+        assert abs(kp - kp_min) / kp_min < 1e-9
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"kind": "fold", "p2": "A0", "vmin": 2e4, "vmax": 1e4}, "below"),
+    ({"kind": "fold", "p2": "kp", "vmin": 1, "vmax": 2, "p1": "kp"}, "different"),
+    ({"kind": "fold", "p2": "mass", "vmin": 1, "vmax": 2}, "not a parameter"),
+    ({"kind": "saddle", "p2": "A0", "vmin": 1, "vmax": 2}, "unknown kind"),
+    ({"kind": "equilibrium", "p2": "A0", "vmin": 1, "vmax": 2, "p1": "kp"}, "equilibrium"),
+])
+def test_bad_requests_are_refused_before_any_computation(kwargs, words):
+    model = LiftModel(LiftParams())
+    kw = dict(kwargs)
+    kind, p2, vmin, vmax = kw.pop("kind"), kw.pop("p2"), kw.pop("vmin"), kw.pop("vmax")
+    with pytest.raises(ParameterError, match=words):
+        stability_boundary(model, kind, p2, vmin, vmax, range1=kw.pop("range1", (0.5, 2.0)), **kw)
+
+
+def test_duffing_has_no_neimark_sacker_boundary():
+    with pytest.raises(ParameterError, match="no Neimark-Sacker"):
+        stability_boundary(DuffingModel(DuffingParams()), "ns", "F", 0.01, 0.3, range1=(0.1, 0.5), study="duffing")
+
+
+def test_a_range_without_a_fold_is_an_answer():
+    b = stability_boundary(LiftModel(LiftParams()), "fold", "A0", 1000.0, 3000.0, range1=(0.5, 2.0), seeds=2)
+    assert b.status.value == "complete" and b.curves == []
+    assert b.message.startswith("no fold")
