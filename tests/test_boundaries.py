@@ -132,3 +132,30 @@ def test_a_range_without_a_fold_is_an_answer():
     b = stability_boundary(LiftModel(LiftParams()), "fold", "A0", 1000.0, 3000.0, range1=(0.5, 2.0), seeds=2)
     assert b.status.value == "complete" and b.curves == []
     assert b.message.startswith("no fold")
+
+
+@pytest.mark.slow
+def test_period_doubling_point_is_where_the_frc_multiplier_crosses_minus_one():
+    """Study A at kp 5000, kd 40: next to the right fold (on orbits whose current reverses) a multiplier leaves
+    the unit circle through -1. A point of the period-doubling curve (continued in A0) is where the frequency
+    curve at its A0 (a separate continuation in f) has that multiplier at -1."""
+    from maglev.boundaries.orbits import OrbitRequest, make_system, seed_curve, starts
+    from maglev.boundaries.systems import TwoParameters
+    from maglev.periodic.hb import HarmonicBalance
+
+    model = LiftModel(LiftParams(kp=5000.0, kd=40.0))
+    b = stability_boundary(model, "pd", "A0", 24e3, 25e3, range1=(0.5, 2.0), harmonics=5, seeds=2, study="lift")
+    assert b.curves and b.curves[0].kind == "pd"
+    c = b.curves[0]
+    i = len(c) // 2
+    f, A0 = float(c.p1[i]), float(c.p2[i])
+    assert 24e3 < A0 < 25e3  # not one of the values the curve was started from
+    req = OrbitRequest(model, "pd", "f", (0.5, 2.0), "A0", (24e3, 25e3))
+    tp = TwoParameters(model, "f", "A0", 5)
+    curve, _ = seed_curve(req, A0)  # the frequency curve at this A0, with its Floquet multipliers
+    found = [tp.value1(float(y[-1])) for y in starts(req, tp, make_system(tp, "pd"), curve, A0)]
+    assert min(abs(x - f) for x in found) < 1e-6
+    y = starts(req, tp, make_system(tp, "pd"), curve, A0)[int(np.argmin([abs(x - f) for x in found]))]
+    here = HarmonicBalance(LiftModel(LiftParams(kp=5000.0, kd=40.0, A0=A0)), 5)
+    sol = here.solution(y[:-1], TWO_PI * tp.value1(float(y[-1])))  # the layer's own Floquet multipliers
+    assert float(np.min(np.abs(sol.multipliers + 1.0))) < 1e-3

@@ -16,15 +16,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..continuation import Settings, continue_curve, sign_changes, solve_at
+from ..continuation import Settings, continue_curve, locate_zero, sign_changes, solve_at
 from ..errors import MaglevError
 from ..periodic import frequency_response, parameter_sweep
+from ..periodic.families import FrequencyFamily, MethodSpec, SweepFamily
 from ..periodic.model import OrbitModel
 from ..status import Status
 from .results import BoundaryCurve
 from .systems import FoldSystem, MonodromySystem, TwoParameters, ns_pair
 
 SAME_CURVE = 5e-3  # |d lam1| under which a starting point lies on a curve already traced
+SATURATED = 0.99  # |test| beyond this at a sign change: every multiplier is huge (no crossing of the circle)
 NS_NEAR = 0.25  # a complex pair this close to the unit circle (| |mu| - 1 |) makes a Neimark-Sacker start
 
 
@@ -81,18 +83,32 @@ def starts(req: OrbitRequest, tp: TwoParameters, system, curve, value: float) ->
             out.append(system.start(a, tp.lam1(fd.value), lam2))
         return out
     g = [system.test(p.multipliers) if p.multipliers.size else math.nan for p in curve.points]
-    vals = curve.values
+    fam = _family(req, value)
     for i in sign_changes(g):
-        if curve.branch[i] != curve.branch[i + 1]:
+        if curve.branch[i] != curve.branch[i + 1] or max(abs(g[i]), abs(g[i + 1])) > SATURATED:
             continue
         if req.kind == "ns" and not _complex_near(curve.points[i], curve.points[i + 1]):
             continue
-        s = g[i] / (g[i] - g[i + 1])
-        m = tp.method(tp.lam1(vals[i]), lam2)
-        a = (1 - s) * m.unknowns(curve.points[i]) + s * m.unknowns(curve.points[i + 1])
-        lam1 = (1 - s) * tp.lam1(vals[i]) + s * tp.lam1(vals[i + 1])
-        out.append(system.start(a, lam1, lam2))
+        ends = [(fam.method("hb", fam.lam(v)).unknowns(p), fam.lam(v))
+                for p, v in ((curve.points[i], curve.values[i]), (curve.points[i + 1], curve.values[i + 1]))]
+
+        def test(u, lam):  # the same test function on the orbit of the one-parameter curve
+            return system.g(u, tp.lam1(fam.value(lam)), lam2)
+
+        loc = locate_zero(fam.fun("hb"), *ends[0], *ends[1], test, scaling=fam.scaling("hb"),
+                          values=(g[i], g[i + 1]), tol=1e-8)
+        out.append(system.start(loc.y, tp.lam1(fam.value(loc.lam)), lam2))
     return out
+
+
+def _family(req: OrbitRequest, value: float):
+    """The one-parameter curve's own continuation problem at ``P2 = value`` (to locate a start on it)."""
+    spec = MethodSpec(harmonics=req.harmonics)
+    m = req.model.replace(**{req.p2: value})
+    if req.p1 == "f":
+        return FrequencyFamily(m, spec)
+    lo, hi = req.range1
+    return SweepFamily(m.replace(**{req.p1: lo}), spec, req.p1, 2 * math.pi * req.f, (lo, hi))
 
 
 def _complex_near(*sols) -> bool:

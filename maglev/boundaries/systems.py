@@ -12,8 +12,9 @@ pair of Jacobian evaluations (``d(J v)/da_k`` is ``J``'s column ``k`` differenti
 
 :class:`MonodromySystem` is the *minimally augmented* system of a period doubling or a Neimark-Sacker point:
 unknowns ``(a, lam1)``, equations ``R = 0`` and one scalar test function of the orbit's Floquet multipliers
-(the harmonic-balance orbit's Magnus monodromy, as its stability is judged), whose derivatives are
-forward differences.
+(the harmonic-balance orbit's Magnus monodromy on the fine grid its stability is judged on near the unit
+circle), whose derivatives are forward differences (one monodromy per coefficient: these curves cost
+about a second per point, a fold curve a few milliseconds).
 """
 
 from __future__ import annotations
@@ -119,10 +120,10 @@ class TwoParameters:
         Jm = m.evaluate(a - eps * direction, w)[1]
         return (Jp - Jm) / (2 * eps)
 
-    def multipliers(self, a: np.ndarray, lam1: float, lam2: float) -> np.ndarray | None:
-        """The orbit's Floquet multipliers from its Magnus monodromy (``REFINE_STEPS`` steps), or None."""
+    def multipliers(self, a: np.ndarray, lam1: float, lam2: float, steps: int = REFINE_STEPS) -> np.ndarray | None:
+        """The orbit's Floquet multipliers from its Magnus monodromy (``steps`` steps), or None."""
         m = self.method(lam1, lam2)
-        phi = monodromy_matrix(m.res, a, self.omega(lam1), REFINE_STEPS, cache=m.stability_cache)
+        phi = monodromy_matrix(m.res, a, self.omega(lam1), steps, cache=m.stability_cache)
         if phi is None or not np.all(np.isfinite(phi)):
             return None
         return np.linalg.eigvals(phi)
@@ -202,18 +203,25 @@ class FoldSystem:
         return float(w @ (DvJ @ v)), float(w @ (Rl1 / self.sr)), w
 
 
+def _bounded(x: np.ndarray) -> float:
+    """``prod x_k / sqrt(1 + |x_k|^2)`` (real for a conjugate-closed set): the sign and zeros of ``prod x_k``,
+    smooth, without overflow for a strongly unstable orbit."""
+    return float(np.real(np.prod(x / np.hypot(1.0, np.abs(x)))))
+
+
 def pd_test(mu: np.ndarray) -> float:
-    """``prod (1 + mu_i)``: zero where a Floquet multiplier passes through -1 (real: the multipliers come in
-    conjugate pairs)."""
-    return float(np.real(np.prod(1.0 + mu)))
+    """``prod (1 + mu_i)``, each factor bounded (:func:`_bounded`): zero where a Floquet multiplier passes through
+    -1 (real: the multipliers come in conjugate pairs)."""
+    return _bounded(1.0 + np.asarray(mu, dtype=complex))
 
 
 def ns_test(mu: np.ndarray) -> float:
-    """``prod_{i<j} (mu_i mu_j - 1)`` (the bialternate product's determinant): zero where two multipliers have
-    product 1, a complex pair on the unit circle (Neimark-Sacker) or a real pair ``mu, 1/mu`` (a neutral
-    saddle, which :func:`ns_pair` tells apart)."""
+    """``prod_{i<j} (mu_i mu_j - 1)`` (the bialternate product's determinant), each factor bounded: zero where two
+    multipliers have product 1, a complex pair on the unit circle (Neimark-Sacker) or a real pair ``mu, 1/mu``
+    (a neutral saddle, which :func:`ns_pair` tells apart)."""
+    mu = np.asarray(mu, dtype=complex)
     i, j = np.triu_indices(mu.size, 1)
-    return float(np.real(np.prod(mu[i] * mu[j] - 1.0)))
+    return _bounded(mu[i] * mu[j] - 1.0)
 
 
 def ns_pair(mu: np.ndarray) -> complex | None:
@@ -252,8 +260,8 @@ class MonodromySystem:
     def start(self, a: np.ndarray, lam1: float, lam2: float) -> np.ndarray:
         return np.concatenate([a, [lam1]])
 
-    def g(self, a: np.ndarray, lam1: float, lam2: float) -> float:
-        mu = self.tp.multipliers(a, lam1, lam2)
+    def g(self, a: np.ndarray, lam1: float, lam2: float, steps: int = REFINE_STEPS) -> float:
+        mu = self.tp.multipliers(a, lam1, lam2, steps)
         return math.nan if mu is None else self.test(mu)
 
     def fun(self, y: np.ndarray, lam2: float):

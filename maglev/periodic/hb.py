@@ -113,8 +113,11 @@ class HarmonicBalance:
         return float(np.max(np.abs(self._inputs(a, omega, 128)[0])))
 
     def current_reverses(self, a: np.ndarray, omega: float) -> bool:
-        """Whether the coil current ``I0 + i`` becomes negative on the orbit ``a`` (never for ``bounded``)."""
+        """Whether the coil current ``I0 + i`` becomes negative on the orbit ``a`` (never for ``bounded``, nor
+        for a model without a magnet)."""
         mf = self.model.magnet
+        if mf is None:
+            return False
         return bool(np.min(mf.current_at(self._inputs(a, omega, 128)[2])) < 0)
 
     def switches(self, a: np.ndarray, omega: float) -> bool:

@@ -106,6 +106,11 @@ class OrbitModel:
         return self.system.n
 
     @property
+    def forced(self) -> bool:
+        """Whether the forcing is on (its amplitude non-zero): without it the orbit is the equilibrium."""
+        return bool(np.any(self.system.f_cos) or np.any(self.system.f_sin))
+
+    @property
     def smooth(self) -> bool:
         """False for a force model with switching surfaces (``bounded``)."""
         return self.law.smooth

@@ -80,7 +80,7 @@ def solve_point(method, omega: float, guess: np.ndarray | None = None, *, fallba
             r = solve_at(method.evaluate, w, omega, scaling=sc, settings=st)
             if r.converged:
                 return PointSolve(r.y, True, r.residual, "converged (after integrating towards the orbit)")
-    if method.model.params.A0 <= 0:
+    if not method.model.forced:
         return PointSolve(r.y, False, r.residual, "Newton did not converge")
     cr = homotopy(method, omega, gap_check=gap_check_of(method, omega))
     if cr.complete:
