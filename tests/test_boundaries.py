@@ -159,3 +159,24 @@ def test_period_doubling_point_is_where_the_frc_multiplier_crosses_minus_one():
     here = HarmonicBalance(LiftModel(LiftParams(kp=5000.0, kd=40.0, A0=A0)), 5)
     sol = here.solution(y[:-1], TWO_PI * tp.value1(float(y[-1])))  # the layer's own Floquet multipliers
     assert float(np.min(np.abs(sol.multipliers + 1.0))) < 1e-3
+
+
+@pytest.mark.slow
+def test_fold_boundary_passes_between_map_cells_that_differ_in_fold_count():
+    """A design map of Study A's fold count over (kp, A0) (each cell a frequency curve 0.5-2 Hz), and at each kp
+    the fold curve in (f, A0): its lowest A0 (where the folds are born) lies between the map's last cell without
+    folds and its first with them. (Cells are 500 N apart: within a few newtons of the junction, 21250 N at kp
+    5000, a frequency curve can step across the narrow neck between the two branches and report their folds.)"""
+    from maglev.maps.spec import make_spec, serial_map
+
+    kps = (4000.0, 5000.0, 6000.0)
+    A0s = np.linspace(20e3, 23e3, 7)
+    spec = make_spec("lift", [f"kp={','.join(str(k) for k in kps)}", "A0=20000:23000:7"], params={"kd": 40.0},
+                     settings={"fmin": 0.5, "fmax": 2.0, "method": "hb"}, metrics=["folds"])
+    folds = serial_map(spec)["folds"]
+    for row, kp in zip(folds, kps, strict=True):
+        b = stability_boundary(LiftModel(LiftParams(kp=kp, kd=40.0)), "fold", "A0", 15e3, 30e3, range1=(0.5, 2.0))
+        lowest = min(float(c.p2.min()) for c in b.curves)
+        first = int(np.argmax(row > 0))
+        assert row[first] > 0 and first > 0 and not np.any(row[:first] > 0) and np.all(row[first:] > 0)
+        assert A0s[first - 1] < lowest < A0s[first]  # the boundary passes between the two cells
