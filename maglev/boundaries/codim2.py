@@ -23,6 +23,7 @@ import numpy as np
 
 from ..continuation import locate_zero, sign_changes
 from ..errors import MaglevError
+from ..hb.stability import FLOQUET_STEPS, REFINE_STEPS
 from ..periodic import frequency_response, parameter_sweep
 from .results import Codim2Point
 from .systems import pd_test
@@ -141,17 +142,20 @@ def fold_points(req, system, pts: list, folds: list, curve: int, st) -> list:
                       (bs[i], bs[i + 1]), st)
         out.append(_branch_point(req, system, loc, pts, i, curve))
     out += _other_turns(system, pts, folds, out, curve)
-    g = [_pd_value(tp, y, lam2, N) for y, lam2 in pts]
+    g = [_pd_value(tp, y, lam2, N, FLOQUET_STEPS) for y, lam2 in pts]  # (the scan on the coarse grid)
     for i in sign_changes(g):
-        loc = _locate(system, pts, i, lambda y, lam: _pd_value(tp, y, lam, N), (g[i], g[i + 1]), st)
+        ends = (_pd_value(tp, *pts[i], N), _pd_value(tp, *pts[i + 1], N))
+        if not (ends[0] * ends[1] < 0):
+            continue
+        loc = _locate(system, pts, i, lambda y, lam: _pd_value(tp, y, lam, N), ends, st)
         p1, p2 = tp.value1(float(loc.y[N])), tp.value2(loc.lam)
         out.append(Codim2Point("fold_flip", p1, p2, curve, "a Floquet multiplier passes through -1 on the fold "
                                "curve: the fold and period-doubling curves meet"))
     return out
 
 
-def _pd_value(tp, y, lam2, N) -> float:
-    mu = tp.multipliers(y[:N], float(y[N]), lam2)
+def _pd_value(tp, y, lam2, N, steps: int = REFINE_STEPS) -> float:
+    mu = tp.multipliers(y[:N], float(y[N]), lam2, steps)
     return math.nan if mu is None else pd_test(mu)
 
 

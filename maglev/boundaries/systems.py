@@ -94,6 +94,16 @@ class TwoParameters:
         out = self.method(lam1, lam2).evaluate(a, self.omega(lam1), jacobian=jacobian)
         return out[:2] if jacobian else out
 
+    def first_derivatives(self, a: np.ndarray, lam1: float, lam2: float):
+        """``R, dR/da, dR/dlam1`` (no model at another P2 needed)."""
+        m = self.method(lam1, lam2)
+        w = self.omega(lam1)
+        R, J, Jw = m.evaluate(a, w)
+        if self.frequency:
+            return R, J, Jw * w
+        d1 = EPS_LAM * max(1.0, abs(lam1))
+        return R, J, (self.method(lam1 + d1, lam2).evaluate(a, w, jacobian=False) - R) / d1
+
     def derivatives(self, a: np.ndarray, lam1: float, lam2: float):
         """``R, dR/da, dR/dlam1, dR/dlam2`` and the Jacobians at ``lam1 + d1`` and ``lam2 + d2`` with the steps
         ``(d1, d2)`` (for the derivatives of ``J`` in the parameters)."""
@@ -193,13 +203,12 @@ class FoldSystem:
         ``b = w . dR/dlam1`` (zero where the fold curve turns in P2 without a cusp: the frequency curve there
         has a singular point), both scaled, with ``w`` the left null vector oriented like ``w_prev``."""
         a, lam1, v = self.split(y)
-        J = self.tp.residual(a, lam1, lam2)[1]
+        _, J, Rl1 = self.tp.first_derivatives(a, lam1, lam2)
         Js = J * self.su[None, :] / self.sr[:, None]
         w = np.linalg.svd(Js)[0][:, -1]
         if w_prev is not None and float(w @ w_prev) < 0:
             w = -w
         DvJ = self.tp.jacobian_along(a, lam1, lam2, self.su * v) * self.su[None, :] / self.sr[:, None]
-        _, _, Rl1, _, _, _ = self.tp.derivatives(a, lam1, lam2)
         return float(w @ (DvJ @ v)), float(w @ (Rl1 / self.sr)), w
 
 
