@@ -79,7 +79,14 @@ def stability_boundary(model: OrbitModel, kind: str, p2: str, vmin: float, vmax:
     f = number(f, "--f", positive=True)
     unit1 = ("rad/s" if key1 == "omega" else "Hz") if p1 == "f" else model.sweep_units.get(p1, "")
     units = (unit1, model.sweep_units.get(p2, ""))
+    eq = tuple(model.equilibrium_parameters)
+    if "equilibrium" in kinds and len(kinds) > 1 and (p1 not in eq or p2 not in eq):
+        kinds = tuple(k for k in kinds if k != "equilibrium")  # (all, in a plane the loop does not depend on)
+        note = f"no equilibrium boundary in ({p1}, {p2}): it needs two of {', '.join(eq)}"
+    else:
+        note = None
     out = Boundary(kinds, p1, p2, units, range1, (vmin, vmax), study=study, key1=key1, scale1=scale1)
+    out.notes += [note] if note else []
     for k in kinds:
         if k == "equilibrium":
             _equilibrium(out, model, p1, range1, p2, (vmin, vmax))
@@ -92,10 +99,6 @@ def stability_boundary(model: OrbitModel, kind: str, p2: str, vmin: float, vmax:
 
 
 def _equilibrium(out: Boundary, model: OrbitModel, p1: str, range1: tuple, p2: str, range2: tuple) -> None:
-    eq = tuple(model.equilibrium_parameters)
-    if p1 not in eq or p2 not in eq:
-        out.notes.append(f"no equilibrium boundary in ({p1}, {p2}): it needs two of {', '.join(eq)}")
-        return
     curves, codim2, notes = equilibrium_boundary(model, p1, range1, p2, range2)
     base = len(out.curves)
     for c in codim2:
@@ -114,6 +117,10 @@ def _orbit(out: Boundary, req: OrbitRequest) -> None:
         special = (fold_points(req, system, pts, folds, index, st) if req.kind == "fold"
                    else monodromy_points(req, system, pts, folds, index, st))
         out.codim2 += special + validity_points(curve, index, req.p1, req.p2)
+        ok = curve.extra.get("validity_ok", [])
+        if ok and not any(ok):
+            out.notes.append(f"every orbit on curve {index} ({curve.kind}) is outside the model's range of validity "
+                             "(e.g. the coil current reverses): a boundary of the model, not of a real magnet")
     out.notes += notes
 
 

@@ -215,7 +215,8 @@ class FoldSystem:
 def _bounded(x: np.ndarray) -> float:
     """``prod x_k / sqrt(1 + |x_k|^2)`` (real for a conjugate-closed set): the sign and zeros of ``prod x_k``,
     smooth, without overflow for a strongly unstable orbit."""
-    return float(np.real(np.prod(x / np.hypot(1.0, np.abs(x)))))
+    with np.errstate(over="ignore", invalid="ignore"):
+        return float(np.real(np.prod(x / np.hypot(1.0, np.abs(x)))))
 
 
 def pd_test(mu: np.ndarray) -> float:
@@ -230,7 +231,9 @@ def ns_test(mu: np.ndarray) -> float:
     (a neutral saddle, which :func:`ns_pair` tells apart)."""
     mu = np.asarray(mu, dtype=complex)
     i, j = np.triu_indices(mu.size, 1)
-    return _bounded(mu[i] * mu[j] - 1.0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        x = mu[i] * mu[j] - 1.0
+    return _bounded(x)
 
 
 def ns_pair(mu: np.ndarray) -> complex | None:
