@@ -19,6 +19,7 @@ from ..continuation import Scaling, Settings, continue_curve, sign_changes, solv
 from ..errors import MaglevError
 from ..periodic.model import OrbitModel
 from ..status import Status
+from .polyline import on_polylines
 from .results import BoundaryCurve, Codim2Point
 
 SCAN = 121  # samples of P1 per scan
@@ -82,18 +83,6 @@ def _check(es: EquilibriumSystem, range1: tuple, range2: tuple):
     return check
 
 
-def _on(lam1: float, lam2: float, traced: list) -> bool:
-    for pts in traced:
-        for (a1, a2), (b1, b2) in zip(pts[:-1], pts[1:], strict=False):
-            if min(a2, b2) - 1e-12 <= lam2 <= max(a2, b2) + 1e-12:
-                w = 0.5 if b2 == a2 else (lam2 - a2) / (b2 - a2)
-                if abs(a1 + w * (b1 - a1) - lam1) < SAME * max(1.0, abs(lam1)):
-                    return True
-            if min(a1, b1) <= lam1 <= max(a1, b1) and abs(a2 - b2) < 1e-12 and abs(a2 - lam2) < SAME:
-                return True
-    return False
-
-
 def equilibrium_boundary(model: OrbitModel, p1: str, range1: tuple, p2: str, range2: tuple, *, seeds: int = 3,
                          max_points: int = 2000) -> tuple[list, list, list]:
     """The curves where the equilibrium's stability changes in ``(p1, p2)``: ``(curves, codim2, notes)``."""
@@ -104,10 +93,10 @@ def equilibrium_boundary(model: OrbitModel, p1: str, range1: tuple, p2: str, ran
     curves, codim2, traced = [], [], []
     check = _check(es, range1, range2)
     for lam1, lam2 in _starts(es, range1, np.linspace(range2[0], range2[1], max(2, seeds))):
-        if _on(lam1, lam2, traced):
+        if on_polylines(lam1, lam2, traced, SAME):
             continue
         r = solve_at(es.fun, np.array([lam1]), lam2, scaling=Scaling(), settings=st)
-        if not r.converged or _on(float(r.y[0]), lam2, traced):
+        if not r.converged or on_polylines(float(r.y[0]), lam2, traced, SAME):
             continue
         runs = [continue_curve(es.fun, r.y, lam2, end / es.scale2, settings=st, check=check) for end in range2]
         pts = [(float(p.y[0]), p.lam) for p in reversed(runs[0].points)] + [(float(p.y[0]), p.lam)

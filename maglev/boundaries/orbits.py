@@ -22,6 +22,7 @@ from ..periodic import frequency_response, parameter_sweep
 from ..periodic.families import FrequencyFamily, MethodSpec, SweepFamily
 from ..periodic.model import OrbitModel
 from ..status import Status
+from .polyline import on_polylines
 from .results import BoundaryCurve
 from .systems import FoldSystem, MonodromySystem, TwoParameters, ns_pair
 
@@ -120,16 +121,7 @@ def _complex_near(*sols) -> bool:
 
 
 def _on_traced(lam1: float, lam2: float, traced: list) -> bool:
-    """Whether ``(lam1, lam2)`` lies on one of the ``traced`` curves (lists of ``(lam1, lam2)``)."""
-    for pts in traced:
-        for (a1, a2), (b1, b2) in zip(pts[:-1], pts[1:], strict=False):
-            if min(a2, b2) - 1e-12 <= lam2 <= max(a2, b2) + 1e-12:
-                w = 0.5 if b2 == a2 else (lam2 - a2) / (b2 - a2)
-                if abs(a1 + w * (b1 - a1) - lam1) < SAME_CURVE:
-                    return True
-        if any(abs(p1 - lam1) < SAME_CURVE and abs(p2 - lam2) < SAME_CURVE for p1, p2 in pts):
-            return True
-    return False
+    return on_polylines(lam1, lam2, traced, SAME_CURVE)
 
 
 def _check(req: OrbitRequest, tp: TwoParameters, system):

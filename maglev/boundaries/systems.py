@@ -144,11 +144,9 @@ def _nan(n: int, m: int | None = None):
     return np.full(n, np.nan), np.full((n, m), np.nan), np.full(n, np.nan)
 
 
-class FoldSystem:
-    """The extended system of a fold in P1, continued in P2 (see the module doc); ``fun(y, lam2)`` with
-    ``y = (a [physical], lam1, v [scaled])``."""
-
-    kind = "fold"
+class _OrbitSystem:
+    """What every system on the orbit holds: the two-parameter harmonic balance, the number of coefficients
+    ``N`` and their scales (``su`` of the unknowns, ``sr`` of the residual rows, one entry each)."""
 
     def __init__(self, tp: TwoParameters):
         self.tp = tp
@@ -156,6 +154,13 @@ class FoldSystem:
         self.N = tp.size
         self.su = np.broadcast_to(np.asarray(sc.unknowns, dtype=float), (self.N,)).copy()
         self.sr = np.broadcast_to(np.asarray(sc.residual, dtype=float), (self.N,)).copy()
+
+
+class FoldSystem(_OrbitSystem):
+    """The extended system of a fold in P1, continued in P2 (see the module doc); ``fun(y, lam2)`` with
+    ``y = (a [physical], lam1, v [scaled])``."""
+
+    kind = "fold"
 
     @property
     def size(self) -> int:
@@ -248,16 +253,13 @@ def ns_pair(mu: np.ndarray) -> complex | None:
 TESTS = {"pd": pd_test, "ns": ns_test}
 
 
-class MonodromySystem:
+class MonodromySystem(_OrbitSystem):
     """The minimally augmented system of a period doubling (``kind = "pd"``) or a Neimark-Sacker point
     (``"ns"``), continued in P2; ``fun(y, lam2)`` with ``y = (a [physical], lam1)``."""
 
     def __init__(self, tp: TwoParameters, kind: str):
-        self.tp, self.kind, self.test = tp, kind, TESTS[kind]
-        sc = tp.scaling()
-        self.N = tp.size
-        self.su = np.broadcast_to(np.asarray(sc.unknowns, dtype=float), (self.N,)).copy()
-        self.sr = np.broadcast_to(np.asarray(sc.residual, dtype=float), (self.N,)).copy()
+        super().__init__(tp)
+        self.kind, self.test = kind, TESTS[kind]
 
     @property
     def size(self) -> int:
