@@ -180,3 +180,22 @@ def test_fold_boundary_passes_between_map_cells_that_differ_in_fold_count():
         first = int(np.argmax(row > 0))
         assert row[first] > 0 and first > 0 and not np.any(row[:first] > 0) and np.all(row[first:] > 0)
         assert A0s[first - 1] < lowest < A0s[first]  # the boundary passes between the two cells
+
+
+def test_equilibrium_boundary_with_a_complex_crossing():
+    """Study C under state feedback, in (f1, f2): the loop loses stability through a complex pair near the beam
+    mode (a Hopf boundary); each point's pair is on the imaginary axis at its omega."""
+    from maglev.models.coupled import CoupledParams
+    from maglev.models.coupled import state_matrix as coupled_matrix
+    from maglev.studies.coupled import CoupledModel
+
+    base = CoupledParams(controller="state_feedback")
+    b = stability_boundary(CoupledModel(base), "equilibrium", "f2", 700.0, 1200.0, p1="f1", study="coupled")
+    assert b.curves and all(c.kind == "equilibrium" for c in b.curves)
+    c = b.curves[0]
+    assert set(c.extra["crossing"]) == {"complex"}
+    for f1, f2, w in zip(c.p1, c.p2, c.extra["omega"], strict=True):
+        ev = np.linalg.eigvals(coupled_matrix(base.replace(f1=float(f1), f2=float(f2))))
+        assert abs(float(np.max(ev.real))) < 1e-9
+        assert float(np.min(np.abs(ev - 1j * w))) < 1e-6 * w  # the pair is at +-i omega
+        assert 5.0 < w < 12.0  # near the beam's 8.37 rad/s

@@ -113,9 +113,14 @@ def _curve(es: EquilibriumSystem, pts: list, runs: list, seed: float) -> Boundar
     extra = {"crossing": crossing, "omega": [abs(x.imag) if c == "complex" else 0.0 for x, c in zip(lam, crossing,
                                                                                                   strict=True)],
              "real_part": [x.real for x in lam]}
-    bad = [r for r in runs if r.status is not Status.COMPLETE]
-    status = bad[0].status if bad else Status.COMPLETE
-    message = bad[0].message if bad else "; ".join(r.message for r in runs)
+    bad = [(r, end) for r, end in zip(runs, (0, -1), strict=True) if r.status is not Status.COMPLETE]
+    status = bad[0][0].status if bad else Status.COMPLETE
+    message = "; ".join(r.message for r in runs)
+    if bad:
+        r, end = bad[0]
+        a, b = pts[end]
+        message = (f"could not go on past {es.p1} = {a * es.scale1:.5g}, {es.p2} = {b * es.scale2:.5g} "
+                   f"({r.message}; where the rightmost eigenvalue changes, two boundaries cross)")
     return BoundaryCurve("equilibrium", np.array([a * es.scale1 for a, _ in pts]),
                          np.array([b * es.scale2 for _, b in pts]), extra, status, message, seed)
 

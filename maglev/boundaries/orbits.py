@@ -165,13 +165,15 @@ def trace(req: OrbitRequest, tp: TwoParameters, system, y0: np.ndarray, value: f
     n_down = len(down.points)
     folds = [(n_down - fd.index, fd.value) for fd in down.folds] + [(n_down - 1 + fd.index, fd.value)
                                                                       for fd in up.folds]
-    ends = [f"towards {req.p2} = {v:g}" for v in req.range2]
+    ends = [(f"towards {req.p2} = {v:g}", k) for v, k in zip(req.range2, (0, -1), strict=True)]
     bad = [(r, end) for r, end in zip(runs, ends, strict=True) if r.status is not Status.COMPLETE]
     if not bad:
         msg = "; ".join(r.message for r in runs)
         return pts, folds, Status.COMPLETE, msg
-    r, where = bad[0]
-    return pts, folds, r.status, f"{where}: {r.message}"
+    r, (where, k) = bad[0]
+    y, lam2 = pts[k]
+    last = f"{req.words1(tp.value1(float(y[system.N])))}, {req.p2} = {tp.value2(lam2):.6g}"
+    return pts, folds, r.status, f"{where}: could not go on past {last} ({r.message})"
 
 
 def trace_kind(req: OrbitRequest) -> tuple[list, list, TwoParameters, list]:
