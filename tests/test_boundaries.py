@@ -199,3 +199,25 @@ def test_equilibrium_boundary_with_a_complex_crossing():
         assert abs(float(np.max(ev.real))) < 1e-9
         assert float(np.min(np.abs(ev - 1j * w))) < 1e-6 * w  # the pair is at +-i omega
         assert 5.0 < w < 12.0  # near the beam's 8.37 rad/s
+
+
+def test_boundary_over_a_design_map(tmp_path):
+    """The equilibrium's boundary in (kp, kd) drawn over a (kp, kd) map: in the map's cell coordinates it runs
+    between the unstable cells (kp 400) and the stable ones (kp 600); a boundary of another plane is refused."""
+    import xarray as xr
+
+    from maglev.figures import save
+    from maglev.figures.boundary import map_with_boundary
+
+    kp, kd = np.array([200.0, 400.0, 600.0, 800.0]), np.array([10.0, 40.0, 70.0])
+    status = np.where(kp[:, None] < 519.0, "unstable", "complete").repeat(3, axis=1)
+    ds = xr.Dataset({"folds": (("kp", "kd"), np.zeros((4, 3)), {"units": "-"}),
+                     "status": (("kp", "kd"), status)}, coords={"kp": kp, "kd": kd})
+    b = stability_boundary(LiftModel(LiftParams()), "equilibrium", "kd", 10.0, 70.0, p1="kp").to_dict()
+    fig = map_with_boundary(ds, b)
+    line = fig.charts[0].lines[0]
+    assert np.all((line.x > 1.0) & (line.x < 2.0))  # between the cells kp = 400 and kp = 600
+    assert line.y.min() == pytest.approx(0.0) and line.y.max() == pytest.approx(2.0)  # kd 10 .. 70
+    assert save(fig, tmp_path / "m.png").stat().st_size > 1000
+    with pytest.raises(ParameterError, match="plane"):
+        map_with_boundary(ds, {**b, "param": "f", "vary": "A0"})

@@ -25,7 +25,7 @@ Design maps: one study over a grid of parameters.
   maglev map lift|guideway|coupled|coupled-travel --grid NAME=SPEC ... --out STORE
       [--set NAME=VALUE ...] [--metrics a,b] [--scheduler tcp://HOST:PORT]
       [--workers N] [--resume | --no-resume] [--yes] [--json -]
-  maglev map show STORE [--csv [PATH]] [--json PATH]
+  maglev map show STORE [--csv [PATH]] [--json PATH] [--plot FILE [--boundary FILE]]
 
 A run computes every cell on a local Dask cluster (one worker per core) or on
 the cluster at --scheduler (or $MAGLEV_DASK_SCHEDULER), and writes each cell to
@@ -130,11 +130,16 @@ def _cmd_show(args) -> int:
     from ..maps import open_map
     from ..maps.store import flat_csv, summarise
 
+    if args.boundary and not args.plot_path:
+        raise ParameterError("--boundary draws the boundary over the map's figure: give --plot FILE too")
     ds = open_map(args.store)
     summary = summarise(ds)
     if args.json_path:
         write_json(summary, args.json_path)
-    write_plot(args, ds)
+    if args.boundary:
+        _plot_with_boundary(args, ds)
+    else:
+        write_plot(args, ds)
     if args.csv_path:
         text = flat_csv(ds)
         if args.csv_path == "-":
@@ -145,6 +150,23 @@ def _cmd_show(args) -> int:
     if args.json_path != "-" and args.csv_path != "-":
         print(_summary_text(summary))
     return 0
+
+
+def _plot_with_boundary(args, ds) -> None:
+    import json
+
+    from ..figures import save
+    from ..figures.boundary import map_with_boundary
+
+    try:
+        with open(args.boundary, encoding="utf-8") as fh:
+            boundary = json.load(fh)
+    except (OSError, ValueError) as exc:
+        raise ParameterError(f"--boundary {args.boundary}: not a boundary's JSON ({exc})") from None
+    if not isinstance(boundary, dict) or "curves" not in boundary:
+        raise ParameterError(f"--boundary {args.boundary}: not a boundary's JSON (no curves)")
+    save(map_with_boundary(ds, boundary), args.plot_path)
+    print(f"maglev: figure written to {args.plot_path}", file=sys.stderr)
 
 
 def _add_study(msub, study) -> None:
@@ -187,4 +209,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="one row per cell as CSV (to PATH, or stdout without PATH)")
     p.add_argument("--json", dest="json_path", metavar="PATH", help="the summary as JSON ('-': stdout)")
     add_plot_option(p)
+    p.add_argument("--boundary", metavar="FILE", help="draw a boundary (the JSON of maglev ... boundary, in the "
+                   "map's two parameters) over the map's figure (with --plot)")
     p.set_defaults(func=_cmd_show)

@@ -30,4 +30,48 @@ def boundary_figure(b, *, title: str = "") -> Figure:
     return Figure([chart], title=title)
 
 
-__all__ = ["boundary_figure"]
+def _cell_coordinate(values, centres) -> np.ndarray:
+    """Values of an axis as fractional cell indices of a heatmap (cell ``i`` spans ``i -+ 0.5``; NaN outside the
+    cells), interpolated linearly or, on a logarithmically spaced axis, in the logarithm."""
+    v, c = np.asarray(values, dtype=float), np.asarray(centres, dtype=float)
+    if c.size < 2:
+        return np.where(np.isclose(v, c[0]), 0.0, np.nan)
+    steps = np.diff(c)
+    if np.all(c > 0) and not np.allclose(steps, steps[0]) and np.allclose(np.diff(np.log(c)), np.log(c[1] / c[0])):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            v, c = np.log(v), np.log(c)
+    ext = np.concatenate([[c[0] - 0.5 * (c[1] - c[0])], c, [c[-1] + 0.5 * (c[-1] - c[-2])]])
+    idx = np.concatenate([[-0.5], np.arange(c.size, dtype=float), [c.size - 0.5]])
+    return np.interp(v, ext, idx, left=np.nan, right=np.nan)
+
+
+def map_with_boundary(ds, boundary: dict, metric: str | None = None, *, title: str = "") -> Figure:
+    """A design map (:func:`maglev.figures.studies.map_figure`) with a boundary's curves and special points
+    (``boundary``: the JSON of ``maglev ... boundary``) drawn over it; the boundary must be in the map's plane."""
+    from ..errors import ParameterError
+    from .studies import map_figure
+
+    fig = map_figure(ds, metric, title=title)
+    x, y = list(ds["status"].dims)
+    keys = (boundary.get("param"), boundary.get("vary"))
+    if set(keys) != {x, y}:
+        raise ParameterError(f"the boundary is in the plane ({keys[0]}, {keys[1]}), the map in ({x}, {y})")
+    lines, seen = [], set()
+    for c in boundary.get("curves", []):
+        pts = c.get("points", [])
+        px = _cell_coordinate([p[x] for p in pts], ds[x].values)
+        py = _cell_coordinate([p[y] for p in pts], ds[y].values)
+        kind = c.get("kind", "fold")
+        lines.append(Line(px, py, color=COLORS.get(kind, MARKED), label="" if kind in seen else WORDS.get(kind, kind)))
+        seen.add(kind)
+    special = [q for q in boundary.get("codim2", []) if q.get("kind") not in ("leaves_validity", "enters_validity")]
+    if special:
+        lines.append(Line(_cell_coordinate([q[x] for q in special], ds[x].values),
+                          _cell_coordinate([q[y] for q in special], ds[y].values), color=MARKED, markers=True,
+                          label=", ".join(sorted({q["kind"].replace("_", " ") for q in special}))))
+    fig.charts[0].lines = lines
+    fig.charts[0].note += f"; lines: the boundary ({boundary.get('status')})"
+    return fig
+
+
+__all__ = ["boundary_figure", "map_with_boundary"]

@@ -143,6 +143,7 @@ def _draw(ax, chart: Chart, base: float) -> None:
     ax.tick_params(labelsize=base)
     if chart.heatmap is not None:
         _draw_heatmap(ax, chart.heatmap, base)
+        _draw_overlay(ax, chart.lines)
     else:
         _draw_lines(ax, chart)
     if chart.note:
@@ -181,6 +182,19 @@ def _draw_lines(ax, chart: Chart) -> None:
     ax.grid(True, which="major", color="#dde2e8", linewidth=0.8)
     if len(labelled - {"", chart.title}) > 1:
         ax.legend(fontsize="small", frameon=False)
+
+
+def _draw_overlay(ax, lines: list) -> None:
+    """Lines over a heatmap, in its cells' index coordinates (a stability boundary over a design map)."""
+    if not lines:
+        return
+    for ln in lines:
+        if ln.markers:
+            ax.plot(ln.x, ln.y, linestyle="none", marker="o", markersize=ln.marker_size * 0.8, color=ln.color,
+                    markeredgecolor="white", label=ln.label or None, zorder=4)
+        else:
+            ax.plot(ln.x, ln.y, color=ln.color, linewidth=ln.width, label=ln.label or None, zorder=3)
+    ax.legend(fontsize="small", frameon=True, loc="upper left")
 
 
 def _draw_heatmap(ax, hm: Heatmap, base: float) -> None:
