@@ -187,3 +187,18 @@ def test_07_notebook_rerun(monkeypatch, capsys, tmp_path):
     gap = ents["/runs/1/series/gap/gap"].scalars()
     assert 1e3 * gap[-1] == pytest.approx(_floats(r"lift-off: gap ([\d.]+) mm", text)[0], abs=1e-4)
     assert abs(gap[-1] - 0.010) < 5e-4  # the paper's lift-off settles at the 10 mm reference
+
+
+def test_08_where_the_jump_is_born(monkeypatch, capsys):
+    out = run_example("08_where_the_jump_is_born.py", monkeypatch, capsys)
+    w, F, w_cf, F_cf = map(float, re.search(r"cusp at omega = ([\d.]+) rad/s, F = ([\d.]+) N \(closed form "
+                                            r"([\d.]+) rad/s, ([\d.]+) N\)", out).groups())
+    assert w == pytest.approx(w_cf, rel=1e-5) and F == pytest.approx(F_cf, rel=1e-5)
+    # the closed form itself (docs/boundaries.md): w = (sqrt(3) c + sqrt(3 c^2 + 4 m k)) / 2m at c = 0.05
+    assert w_cf == pytest.approx((np.sqrt(3) * 0.05 + np.sqrt(3 * 0.05**2 + 4)) / 2, rel=1e-6)
+    A0 = _floats(r"folds exist from A0 = ([\d.]+) N", out)[0]
+    assert 21e3 < A0 < 21.5e3 and "branches_join" in out
+    assert "0 folds on 1 branch" in out and "2 folds on 2 branch" in out
+    lo, hi, kp_min = map(float, re.search(r"kp = ([\d.]+) \.\. ([\d.]+) A/m for kd.*I0/delta0 = ([\d.]+) A/m",
+                                          out).groups())
+    assert lo == pytest.approx(kp_min, abs=1e-3) and hi == pytest.approx(kp_min, abs=1e-3)
