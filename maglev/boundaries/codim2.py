@@ -219,9 +219,19 @@ def _fold_value(system, y, lam2) -> float:
 
 
 def validity_points(curve_obj, curve: int, p1name: str, p2name: str) -> list:
-    """Where the orbit on a curve leaves (or re-enters) the model's range of validity."""
+    """Where the orbit on a curve leaves (or re-enters) the model's range of validity, and where it starts to
+    cross a switching surface of the force (a contact begins, the current clips)."""
     ok = curve_obj.extra.get("validity_ok", [])
+    sw = curve_obj.extra.get("switches", [])
     out = []
+    for i in range(len(sw) - 1):
+        if sw[i] != sw[i + 1]:
+            j = i + 1 if not sw[i] else i
+            out.append(Codim2Point("contact_begins" if not sw[i] else "contact_ends", float(curve_obj.p1[j]),
+                                   float(curve_obj.p2[j]), curve, f"the orbit on the boundary "
+                                   f"{'starts' if not sw[i] else 'stops'} crossing a switching surface of the force "
+                                   f"(current clipped, rail contact, set-down) near {p1name} = "
+                                   f"{curve_obj.p1[j]:.5g}, {p2name} = {curve_obj.p2[j]:.5g}"))
     for i in range(len(ok) - 1):
         if ok[i] != ok[i + 1]:
             j = i + 1 if ok[i] else i

@@ -12,7 +12,7 @@ from ..status import Status
 from .codim2 import fold_points, monodromy_points, validity_points
 from .equilibrium import equilibrium_boundary
 from .orbits import OrbitRequest, settings, trace_kind
-from .results import KIND_WORDS, Boundary
+from .results import KIND_WORDS, QUIET, Boundary
 
 ORBIT_KINDS = ("fold", "pd", "ns")
 
@@ -117,6 +117,10 @@ def _orbit(out: Boundary, req: OrbitRequest) -> None:
         special = (fold_points(req, system, pts, folds, index, st) if req.kind == "fold"
                    else monodromy_points(req, system, pts, folds, index, st))
         out.codim2 += special + validity_points(curve, index, req.p1, req.p2)
+        if any(curve.extra.get("switches", [])):
+            out.notes.append(f"orbits on curve {index} ({curve.kind}) cross a switching surface of the force: "
+                             "harmonic balance is not to be trusted there (docs/periodic.md), and boundaries by "
+                             "shooting are not available yet")
         ok = curve.extra.get("validity_ok", [])
         if ok and not any(ok):
             out.notes.append(f"every orbit on curve {index} ({curve.kind}) is outside the model's range of validity "
@@ -134,7 +138,7 @@ def _judge(out: Boundary) -> None:
         n = len(out.of_kind(k))
         parts.append(f"{n} {KIND_WORDS[k]} curve{'' if n == 1 else 's'}")
     special = ", ".join(f"{p.kind} at {out.key1} = {p.p1 * out.scale1:.5g}, {out.param2} = {p.p2:.5g}"
-                        for p in out.codim2 if p.kind not in ("leaves_validity", "enters_validity"))
+                        for p in out.codim2 if p.kind not in QUIET)
     out.message = f"{'; '.join(parts)} for {where}" + (f"; {special}" if special else "")
     if not out.curves:
         out.message = (f"no {' or '.join(KIND_WORDS[k] for k in out.kinds)} boundary for {where} "

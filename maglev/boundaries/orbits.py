@@ -207,7 +207,7 @@ def trace_kind(req: OrbitRequest) -> tuple[list, list, TwoParameters, list]:
 def to_curve(req: OrbitRequest, tp: TwoParameters, system, pts: list, status: Status, message: str,
              seed: float) -> BoundaryCurve:
     """The traced points as a :class:`BoundaryCurve` (P1, P2, the orbit's first harmonics and validity)."""
-    p1, p2, amp, gap, ok, theta = [], [], [], [], [], []
+    p1, p2, amp, gap, ok, theta, switch = [], [], [], [], [], [], []
     for y, lam2 in pts:
         a, lam1 = y[:system.N], float(y[system.N])
         p1.append(tp.value1(lam1))
@@ -218,11 +218,12 @@ def to_curve(req: OrbitRequest, tp: TwoParameters, system, pts: list, status: St
         _, gc, gs = sol.gap_coefficients
         gap.append(float(np.hypot(gc[0], gs[0])))
         ok.append(bool(sol.validity.ok))
+        switch.append(bool(sol.validity.switches))
         if req.kind == "ns":
             mu = tp.multipliers(a, lam1, lam2)
             pair = None if mu is None else ns_pair(mu)
             theta.append(None if pair is None else float(np.angle(pair)))
-    extra = {"amplitude1": amp, "gap_amplitude1": gap, "validity_ok": ok}
+    extra = {"amplitude1": amp, "gap_amplitude1": gap, "validity_ok": ok, "switches": switch}
     if req.kind == "ns":
         extra["theta"] = theta
     return BoundaryCurve(req.kind, np.array(p1), np.array(p2), extra, status, message, seed)

@@ -16,6 +16,8 @@ from ..results import Column, Table
 from ..status import Status, is_good
 
 KINDS = ("fold", "pd", "ns", "equilibrium")
+#: special points that are listed but neither named in the message nor marked in the plane
+QUIET = ("leaves_validity", "enters_validity", "contact_begins", "contact_ends")
 KIND_WORDS = {"fold": "fold (saddle-node of cycles)", "pd": "period doubling", "ns": "Neimark-Sacker",
               "equilibrium": "equilibrium stability boundary"}
 
@@ -123,4 +125,4 @@ class Boundary:
         }
 
 
-__all__ = ["BoundaryCurve", "Codim2Point", "Boundary", "KINDS", "KIND_WORDS"]
+__all__ = ["BoundaryCurve", "Codim2Point", "Boundary", "KINDS", "KIND_WORDS", "QUIET"]

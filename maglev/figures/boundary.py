@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..boundaries.results import QUIET
 from .chart import Chart, Figure, Line
 from .units import with_unit
 
@@ -20,7 +21,7 @@ def boundary_figure(b, *, title: str = "") -> Figure:
         label = "" if c.kind in seen else WORDS[c.kind]
         seen.add(c.kind)
         lines.append(Line(np.asarray(c.p1) * b.scale1, c.p2, color=COLORS[c.kind], label=label))
-    special = [p for p in b.codim2 if p.kind not in ("leaves_validity", "enters_validity")]
+    special = [p for p in b.codim2 if p.kind not in QUIET]
     if special:
         lines.append(Line([p.p1 * b.scale1 for p in special], [p.p2 for p in special], color=MARKED, markers=True,
                           marker_size=9.0, label=", ".join(sorted({p.kind.replace("_", " ") for p in special}))))
@@ -64,7 +65,7 @@ def map_with_boundary(ds, boundary: dict, metric: str | None = None, *, title: s
         kind = c.get("kind", "fold")
         lines.append(Line(px, py, color=COLORS.get(kind, MARKED), label="" if kind in seen else WORDS.get(kind, kind)))
         seen.add(kind)
-    special = [q for q in boundary.get("codim2", []) if q.get("kind") not in ("leaves_validity", "enters_validity")]
+    special = [q for q in boundary.get("codim2", []) if q.get("kind") not in QUIET]
     if special:
         lines.append(Line(_cell_coordinate([q[x] for q in special], ds[x].values),
                           _cell_coordinate([q[y] for q in special], ds[y].values), color=MARKED, markers=True,
