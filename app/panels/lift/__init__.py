@@ -7,6 +7,7 @@ widgets, state and worker:
 - :mod:`.curve` - the traced curve, its plots and the reference pins (``CurvePanel``);
 - :mod:`.selection` - the picked periodic solution and its time-integration check (``SelectionPanel``);
 - :mod:`.sweep` - parameter curves at a fixed frequency (``SweepPanel``);
+- :mod:`.boundary` - stability boundaries in two parameters (``BoundaryPanel``);
 - :mod:`.export` - CSV, JSON and rerun downloads (``ExportPanel``).
 """
 
@@ -18,6 +19,7 @@ from ...animation import Track
 from .. import help as help_text
 from ..common import help_box
 from ..state import DashboardState
+from .boundary import BoundaryPanel
 from .controls import DOF_COLORS, DOF_NAMES, ZC, ZF, LiftControls, LiftRequest, S
 from .curve import CurvePanel, LiftResult, two_branches
 from .export import ExportPanel, curve_csv, curve_json
@@ -32,6 +34,7 @@ __all__ = [
     "CurvePanel",
     "SelectionPanel",
     "SweepPanel",
+    "BoundaryPanel",
     "ExportPanel",
     "curve_csv",
     "curve_json",
@@ -70,8 +73,9 @@ class LiftPanel:
             self.curve = CurvePanel(gui, plot_area, self.controls, flush=flush)
             self.selection = SelectionPanel(gui, plot_area, self.controls, self.curve, on_track=on_track)
             self.sweep = SweepPanel(gui, plot_area, self.controls)
+            self.boundaries = BoundaryPanel(gui, plot_area, self.controls, self.selection.f_pick)
             self.export = ExportPanel(gui, self.curve, self.selection, send_file=send_file, exaggeration=exaggeration)
-        self._parts = (self.curve, self.selection, self.sweep)
+        self._parts = (self.curve, self.selection, self.sweep, self.boundaries)
 
     def request_curve(self) -> None:
         """Trace the curve of the current controls (non-blocking)."""
