@@ -76,10 +76,8 @@ class BoundaryPanel:
 
     def request(self) -> None:
         """Trace the boundaries of the chosen kind in the chosen plane at the current sliders (non-blocking)."""
-        try:
-            req = self.controls.request()
-        except ValueError as exc:
-            self.info.content = status_html(esc(exc), "error")
+        req = self.controls.request_or_say(self.info)
+        if req is None:
             return
         kind, p1, p2 = str(self.kind.value), str(self.p1.value), str(self.p2.value)
         r1, r2 = tuple(float(v) for v in self.range1.value), tuple(float(v) for v in self.range2.value)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from maglev.models.lift import DOFS, FORCE_MODELS, LiftParams
 
 from ... import plots
-from ..common import widen_to_value
+from ..common import esc, status_html, widen_to_value
 
 S, ZF, ZC = DOFS.index("s"), DOFS.index("z_f"), DOFS.index("z_c")  # the engine's DOF axis
 DOF_COLORS = {S: plots.BLUE, ZF: plots.PURPLE, ZC: plots.ORANGE}
@@ -142,6 +142,14 @@ class LiftControls:
             linear_overlay=bool(self.linear_overlay.value),
             method=str(self.method.value),
         )
+
+    def request_or_say(self, info) -> LiftRequest | None:
+        """:meth:`request`, or ``None`` with the bad parameter's message shown in the ``info`` widget."""
+        try:
+            return self.request()
+        except ValueError as exc:
+            info.content = status_html(esc(exc), "error")
+            return None
 
     @property
     def bodies(self) -> bool:

@@ -44,10 +44,8 @@ class SweepPanel:
 
     def request(self) -> None:
         """Trace offset and amplitude against the chosen parameter (non-blocking)."""
-        try:
-            req = self.controls.request()
-        except ValueError as exc:
-            self.info.content = status_html(esc(exc), "error")
+        req = self.controls.request_or_say(self.info)
+        if req is None:
             return
         name = str(self.name.value)
         start, stop = (float(v) for v in self.range.value)
