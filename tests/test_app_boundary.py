@@ -66,3 +66,29 @@ def test_the_dot_follows_the_sliders_and_the_button_goes_to_the_special_point(pa
     assert float(panel.selection.f_pick.value) == pytest.approx(1.0066, abs=1e-3)
     dx, dy = _series(b.plot)["current setting"]
     assert np.nanmax(dy) == pytest.approx(float(panel.controls.A0.value))
+
+
+def test_study_c_has_the_same_view(server):
+    from app.panels.coupled import CoupledPanel
+
+    p = CoupledPanel(server.gui, server.gui.add_folder("plots C"))
+    try:
+        p.set_values(kp=5000.0, kd=40.0, A0=25000.0)
+        b = p.boundaries
+        b.kind.value, b.p1.value, b.p2.value = "equilibrium", "kp", "kd"
+        b.range1.value, b.range2.value = (700.0, 7000.0), (10.0, 100.0)
+        b.request()
+        assert b.worker.wait_idle(120)
+        assert b.boundary is not None and b.boundary.study == "coupled"
+        # kp from 700: the PD loop is stable for every kp > I0/delta0 = 519 A/m, so no boundary in this box
+        assert b.boundary.curves == [] and b.boundary.message.startswith("no equilibrium")
+        b.range1.value = (300.0, 7000.0)
+        b.request()
+        assert b.worker.wait_idle(120)
+        (c,) = b.boundary.curves
+        assert np.allclose(c.p1, LiftParams().derived().kp_min, rtol=1e-9)  # the same line as Study A's
+        dx, dy = _series(b.plot)["current setting"]
+        assert dx[0] == pytest.approx(5000.0) and dy[0] == pytest.approx(40.0)  # the kp, kd sliders
+    finally:
+        p.close()
+        p.folder.remove()

@@ -31,6 +31,7 @@ from .. import plots
 from ..animation import Track
 from ..jobs import LatestWorker
 from ..rerun_session import NO_LOG
+from .boundary import BoundaryPanel, BoundarySource
 from .common import (
     DelayedProgress,
     PlotWidget,
@@ -155,6 +156,25 @@ class CoupledPanel:
         self.lqr_button.on_click(lambda _e: self.design_lqr())
         self.travel_button.on_click(lambda _e: self.request_travel())
         self.export.on_click(lambda e: self.export_as(e.target.value))
+        with self.folder:
+            self.boundaries = BoundaryPanel(gui, plot_area, self._boundary_source())
+
+    def _boundary_source(self) -> BoundarySource:
+        """The Stability boundaries view's handle on this panel (its model, sliders and picked frequency)."""
+
+        def model():
+            try:
+                return study.CoupledModel(self.params(), str(self.force.value)), int(self.harmonics.value)
+            except ValueError as exc:
+                self.boundaries.info.content = status_html(esc(exc), "error")
+                return None
+
+        def on_change(callback) -> None:
+            for h in (self.controller, self.kp, self.kd, self.C_L, self.A0, *self.gains.values()):
+                h.on_update(lambda _e: callback())
+
+        return BoundarySource("coupled", model, lambda name: self.gains.get(name) or getattr(self, name),
+                              self.set_values, on_change, self.f_show)
 
     def _build_controls(self, gui) -> None:
         d = self.defaults
@@ -382,6 +402,7 @@ class CoupledPanel:
     def close(self) -> None:
         self.curve_worker.close()
         self.travel_worker.close()
+        self.boundaries.close()
 
 
 def periodic_track(sol: study.PeriodicSolution) -> Track:

@@ -7,7 +7,7 @@ widgets, state and worker:
 - :mod:`.curve` - the traced curve, its plots and the reference pins (``CurvePanel``);
 - :mod:`.selection` - the picked periodic solution and its time-integration check (``SelectionPanel``);
 - :mod:`.sweep` - parameter curves at a fixed frequency (``SweepPanel``);
-- :mod:`.boundary` - stability boundaries in two parameters (``BoundaryPanel``);
+- :mod:`app.panels.boundary` - stability boundaries in two parameters (``BoundaryPanel``, shared with Study C);
 - :mod:`.export` - CSV, JSON and rerun downloads (``ExportPanel``).
 """
 
@@ -17,9 +17,9 @@ from collections.abc import Callable
 
 from ...animation import Track
 from .. import help as help_text
+from ..boundary import BoundaryPanel, BoundarySource
 from ..common import help_box
 from ..state import DashboardState
-from .boundary import BoundaryPanel
 from .controls import DOF_COLORS, DOF_NAMES, ZC, ZF, LiftControls, LiftRequest, S
 from .curve import CurvePanel, LiftResult, two_branches
 from .export import ExportPanel, curve_csv, curve_json
@@ -34,7 +34,6 @@ __all__ = [
     "CurvePanel",
     "SelectionPanel",
     "SweepPanel",
-    "BoundaryPanel",
     "ExportPanel",
     "curve_csv",
     "curve_json",
@@ -73,9 +72,22 @@ class LiftPanel:
             self.curve = CurvePanel(gui, plot_area, self.controls, flush=flush)
             self.selection = SelectionPanel(gui, plot_area, self.controls, self.curve, on_track=on_track)
             self.sweep = SweepPanel(gui, plot_area, self.controls)
-            self.boundaries = BoundaryPanel(gui, plot_area, self.controls, self.selection.f_pick)
+            self.boundaries = BoundaryPanel(gui, plot_area, self.boundary_source())
             self.export = ExportPanel(gui, self.curve, self.selection, send_file=send_file, exaggeration=exaggeration)
         self._parts = (self.curve, self.selection, self.sweep, self.boundaries)
+
+    def boundary_source(self) -> BoundarySource:
+        """The Stability boundaries view's handle on this panel (its model, sliders and picked frequency)."""
+        from maglev.studies.lift import LiftModel
+
+        c = self.controls
+
+        def model():
+            req = c.request_or_say(self.boundaries.info)
+            return None if req is None else (LiftModel(req.params, req.force), req.harmonics)
+
+        return BoundarySource("lift", model, lambda name: getattr(c, name), c.set_values, c.on_change,
+                              self.selection.f_pick)
 
     def request_curve(self) -> None:
         """Trace the curve of the current controls (non-blocking)."""

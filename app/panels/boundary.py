@@ -1,23 +1,28 @@
-"""Study A's stability boundaries: the (P1, P2) plane with the fold, period-doubling, Neimark-Sacker and
-equilibrium curves (:mod:`maglev.boundaries`), their special points, and the current setting as a dot that
-follows the sliders (P1 = f: the picked frequency)."""
+"""The "Stability boundaries" view of Study A and Study C: the (P1, P2) plane with the fold, period-doubling,
+Neimark-Sacker and equilibrium curves (:mod:`maglev.boundaries`), their special points, and the current
+setting as a dot that follows the sliders (P1 = f: the picked frequency).
+
+A study panel hands the view a :class:`BoundarySource`: how to build its orbit model from its controls, its
+sliders by name, how to set them, and its picked-frequency slider.
+"""
 
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
 from maglev.boundaries import KIND_WORDS, stability_boundary
 from maglev.boundaries.results import QUIET
-from maglev.studies.lift import LiftModel
 
-from ... import plots
-from ...jobs import LatestWorker
-from ..common import PlotWidget, esc, status_html
-from .controls import PARAMETERS, LiftControls
+from .. import plots
+from ..jobs import LatestWorker
+from .common import PlotWidget, esc, status_html
 
 KIND_CHOICES = ("fold", "pd", "ns", "equilibrium")
+PARAMETERS = ("kp", "kd", "C_L", "A0")  # the sliders both studies have
 P1_CHOICES = ("f",) + PARAMETERS[:3]  # the frequency, or kp, kd, C_L (at a fixed f)
 RANGES = {"f": (0.5, 2.0), "kp": (700.0, 7000.0), "kd": (10.0, 100.0), "C_L": (-1.6, 1.6), "A0": (15000.0, 30000.0)}
 COLORS = {"fold": plots.BLUE, "pd": plots.RED, "ns": plots.PURPLE, "equilibrium": plots.GREEN}
@@ -44,12 +49,26 @@ def boundary_layers(b, dot: tuple[float, float] | None) -> list[plots.Layer]:
     return out
 
 
+@dataclass(frozen=True)
+class BoundarySource:
+    """What the view needs of a study panel: ``model()`` -> ``(orbit model, harmonics)`` from its controls (or
+    ``None`` when a control is bad, the panel saying why), its sliders by name (``slider("kp")``), ``set_values``
+    (several sliders, one curve), ``on_change(callback)`` and its picked-frequency slider."""
+
+    study: str
+    model: Callable[[], tuple | None]
+    slider: Callable[[str], object]
+    set_values: Callable[..., None]
+    on_change: Callable[[Callable[[], None]], None]
+    f_pick: object
+
+
 class BoundaryPanel:
     """The boundary widgets, the plane's chart and the worker."""
 
-    def __init__(self, gui, plot_area, controls: LiftControls, f_pick) -> None:
+    def __init__(self, gui, plot_area, source: BoundarySource) -> None:
         self._lock = threading.Lock()
-        self.controls, self.f_pick = controls, f_pick
+        self.source, self.f_pick = source, source.f_pick
         self.boundary = None
         with gui.add_folder("Stability boundaries", expand_by_default=False):
             self.kind = gui.add_dropdown("kind", KIND_CHOICES, initial_value="fold",
@@ -71,27 +90,28 @@ class BoundaryPanel:
         self.goto.on_click(lambda _e: self.go_to_special())
         self.p1.on_update(lambda _e: setattr(self.range1, "value", RANGES[str(self.p1.value)]))
         self.p2.on_update(lambda _e: setattr(self.range2, "value", RANGES[str(self.p2.value)]))
-        controls.on_change(self.redraw)
-        f_pick.on_update(lambda _e: self.redraw())
+        source.on_change(self.redraw)
+        self.f_pick.on_update(lambda _e: self.redraw())
 
     def request(self) -> None:
         """Trace the boundaries of the chosen kind in the chosen plane at the current sliders (non-blocking)."""
-        req = self.controls.request_or_say(self.info)
-        if req is None:
+        built = self.source.model()
+        if built is None:
             return
+        model, harmonics = built
         kind, p1, p2 = str(self.kind.value), str(self.p1.value), str(self.p2.value)
         r1, r2 = tuple(float(v) for v in self.range1.value), tuple(float(v) for v in self.range2.value)
-        f, model = float(self.f.value), LiftModel(req.params, req.force)
+        f, study = float(self.f.value), self.source.study
         self.info.content = status_html(f"Tracing the {esc(KIND_WORDS.get(kind, kind))} boundary in ({p1}, {p2}) ...")
         self.worker.submit(lambda _t: stability_boundary(model, kind, p2, *r2, p1=p1, range1=r1, f=f,
-                                                         harmonics=req.harmonics, study="lift"))
+                                                         harmonics=harmonics, study=study))
 
     def dot(self, b) -> tuple[float, float] | None:
         """The current setting in the plane of ``b``: (picked f or the P1 slider, the P2 slider)."""
         try:
-            x = float(self.f_pick.value) if b.param1 == "f" else float(getattr(self.controls, b.param1).value)
-            return x, float(getattr(self.controls, b.param2).value)
-        except AttributeError:
+            x = float(self.f_pick.value) if b.param1 == "f" else float(self.source.slider(b.param1).value)
+            return x, float(self.source.slider(b.param2).value)
+        except (AttributeError, KeyError):
             return None
 
     def redraw(self) -> None:
@@ -116,7 +136,7 @@ class BoundaryPanel:
         values = {b.param2: q.p2} if b.param1 == "f" else {b.param1: q.p1, b.param2: q.p2}
         if b.param1 == "f":
             self.f_pick.value = float(q.p1)
-        self.controls.set_values(**values)
+        self.source.set_values(**values)
 
     def _done(self, b, seconds: float) -> None:
         with self._lock:
