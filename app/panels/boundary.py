@@ -138,7 +138,17 @@ class BoundaryPanel:
             self.f_pick.value = float(q.p1)
         self.source.set_values(**values)
 
+    def clear(self) -> None:
+        """Drop the boundary (a running trace too): the chart shows its hint again."""
+        self.worker.submit(lambda _t: None)
+        with self._lock:
+            self.boundary = None
+        self.plot.clear()
+        self.info.content = ""
+
     def _done(self, b, seconds: float) -> None:
+        if b is None:  # cleared
+            return
         with self._lock:
             self.boundary = b
         self.redraw()

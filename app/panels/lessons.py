@@ -46,6 +46,8 @@ class Lesson:
     duffing_sweep: bool = False  #: Duffing: run the up/down time-integration sweep
     chart: str | None = None  #: a chart of the lesson's own under its caption (:data:`LESSON_CHARTS`)
     force: str = "taylor3"  #: Study A: the force model (every lesson sets it, like the sliders)
+    #: Study A: the stability boundary traced in its view: (kind, P1, P1 range, P2, P2 range)
+    boundary: tuple | None = None
 
 
 LESSONS: tuple[Lesson, ...] = (
@@ -104,6 +106,18 @@ LESSONS: tuple[Lesson, ...] = (
         sliders={"A0": 25000.0},
         display={"bodies": True, "log": True},
         force="bounded",
+    ),
+    Lesson(
+        "where the jump is born",
+        "A",
+        "The fold curve in the (f, A0) plane at kp 5000, kd 40 (chart Stability boundaries): every point is a "
+        "fold of the frequency curve at its A0. Its lowest point, about 21.25 kN at 1.007 Hz, is where the folds "
+        "are born: not a cusp, but two branches of the frequency curve touching and reconnecting, so that above "
+        "it each half of the response turns back at its own fold (the two folds at the slider's 22 kN, 0.96 and "
+        "1.05 Hz, lie on different branches). The dark dot is the current setting; every orbit on this curve "
+        "has its coil current reversing, outside the cubic force's validity.",
+        sliders={"kp": 5000.0, "A0": 22000.0},
+        boundary=("fold", "f", (0.5, 2.0), "A0", (15000.0, 30000.0)),
     ),
     Lesson(
         "the jump at a softening fold",
@@ -265,6 +279,7 @@ class LessonsPanel:
         if lesson.family is not None:
             name, values = lesson.family
             curve.request_family(name, list(values))
+        self._boundary(lesson)
         sw = self.lift.sweep
         if lesson.sweep is None:  # the previous lesson's parameter curves do not stay on screen
             sw.clear()
@@ -274,6 +289,17 @@ class LessonsPanel:
             sw.range.value = (start, stop)
             sw.f.value = f
             sw.request()
+
+    def _boundary(self, lesson: Lesson) -> None:
+        """Trace the lesson's stability boundary in Study A's view (or clear the previous lesson's)."""
+        view = self.lift.boundaries
+        if lesson.boundary is None:
+            view.clear()
+            return
+        kind, p1, range1, p2, range2 = lesson.boundary
+        view.kind.value, view.p1.value, view.p2.value = kind, p1, p2
+        view.range1.value, view.range2.value = range1, range2
+        view.request()
 
     def _guideway(self, lesson: Lesson) -> None:
         g = self.guideway

@@ -249,7 +249,29 @@ def ride_limits(s, view: View) -> None:
     assert bad.size and 320.0 <= bad.min() <= 370.0 and bad.max() >= 500.0, bad
 
 
+def jump_born(s, view: View) -> None:
+    """The fold curve in (f, A0) at kp 5000, kd 40: its lowest point about 21.25 kN at 1.007 Hz is a branch
+    junction (a special point there), folds at 22 kN near 0.96 and 1.05 Hz, the dot at the sliders' 22 kN."""
+    plane = view(s.lift.boundaries.plot)
+    f, A0 = plane.series("fold (saddle-node of cycles)")
+    i = int(np.argmin(A0))
+    assert 21200.0 <= A0[i] <= 21300.0 and 0.99 <= f[i] <= 1.02, (f[i], A0[i])
+    fs, As = plane.series("special points")
+    assert np.any((np.abs(As - 21255.0) < 10.0) & (np.abs(fs - 1.0066) < 2e-3)), (fs, As)
+    for side, want in ((f < f[i], 0.96), (f > f[i], 1.05)):  # the curve's two sides at the slider's 22 kN
+        order = np.argsort(A0[side])
+        at22 = float(np.interp(22000.0, A0[side][order], f[side][order]))
+        assert abs(at22 - want) < 0.01, (want, at22)
+    _, dot = plane.series("current setting")
+    assert np.allclose(dot, 22000.0)
+    assert "branches_join" in s.lift.boundaries.info.content
+    b = s.lift.boundaries.boundary
+    assert any(q.kind == "branches_join" for q in b.codim2) and not any(q.kind == "cusp" for q in b.codim2)
+    assert not any(any(c.extra["validity_ok"]) for c in b.curves)  # the current reverses on every orbit
+
+
 CLAIMS: dict[str, Callable[[object, View], None]] = {
+    "where the jump is born": jump_born,
     "kp family at 5 kN": kp_family,
     "kd as a compromise": kd_compromise,
     "the offset's sign switch": offset_sign,
@@ -266,7 +288,7 @@ CLAIMS: dict[str, Callable[[object, View], None]] = {
 def settle(s, lesson, timeout: float = 300.0) -> None:
     """Wait for every worker a lesson starts."""
     workers = {"A": [s.lift.curve.worker, s.lift.curve.family_worker, s.lift.sweep.worker,
-                     s.lift.selection.pick_worker],
+                     s.lift.selection.pick_worker, s.lift.boundaries.worker],
                "B": [s.guideway.sim_worker, s.guideway.compare_worker, s.lessons.chart_worker],
                "C": [s.coupled.curve_worker], "duffing": [s.duffing.worker, s.duffing.sweep_worker],
                "ride": [s.ride.live_worker, s.ride.run_worker, s.ride.curve_worker]}[lesson.study]
