@@ -201,6 +201,7 @@ def test_equilibrium_boundary_with_a_complex_crossing():
         assert 5.0 < w < 12.0  # near the beam's 8.37 rad/s
 
 
+@pytest.mark.slow
 def test_boundary_over_a_design_map(tmp_path):
     """The equilibrium's boundary in (kp, kd) drawn over a (kp, kd) map: in the map's cell coordinates it runs
     between the unstable cells (kp 400) and the stable ones (kp 600); a boundary of another plane is refused."""
@@ -221,3 +222,17 @@ def test_boundary_over_a_design_map(tmp_path):
     assert save(fig, tmp_path / "m.png").stat().st_size > 1000
     with pytest.raises(ParameterError, match="plane"):
         map_with_boundary(ds, {**b, "param": "f", "vary": "A0"})
+
+
+def test_fold_curve_with_a_parameter_as_p1_is_the_closed_form_fold():
+    """P1 a parameter at a fixed frequency: the Duffing oscillator's folds in (F, c) at omega = 1.5 rad/s (the
+    jumps of a slow sweep in the forcing), against the single-harmonic amplitude equation."""
+    b = stability_boundary(DuffingModel(DuffingParams()), "fold", "c", 0.02, 0.1, p1="F", range1=(0.01, 1.0),
+                           f=1.5 / TWO_PI, harmonics=1, study="duffing")
+    assert b.status.value == "complete" and len(b.curves) == 2  # the jump up and the jump down
+    for c in b.curves:
+        assert c.p2.min() == pytest.approx(0.02) and c.p2.max() == pytest.approx(0.1)
+        for F, damping, amp in zip(c.p1, c.p2, c.extra["amplitude1"], strict=True):
+            p = DuffingParams(F=float(F), c=float(damping))
+            G, Gz, (sG, sGz) = _amplitude_equation(p, float(amp[0]) ** 2, 1.5)
+            assert abs(G) / sG < 1e-6 and abs(Gz) / sGz < 1e-6
