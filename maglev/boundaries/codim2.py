@@ -166,8 +166,9 @@ def _other_turns(system, pts, folds, found, curve: int) -> list:
     for idx, lam2 in folds:
         y = pts[min(max(idx, 0), len(pts) - 1)][0]
         lam1 = float(y[N])
-        if any(abs(tp.lam2(p.p2) - lam2) < SAME_TURN and abs(tp.lam1(p.p1) - lam1) < SAME_TURN for p in found):
-            continue
+        if any(abs(tp.lam2(p.p2) - lam2) < SAME_TURN and abs(tp.lam1(p.p1) - lam1) < SAME_TURN
+               for p in [*found, *out]):
+            continue  # (a cusp or junction found already, or the same turn seen from both runs)
         p1, p2 = tp.value1(lam1), tp.value2(lam2)
         out.append(Codim2Point("turning_point", p1, p2, curve, f"the curve turns back in {tp.p2} at {tp.p2} = "
                                f"{p2:.5g} ({tp.p1} = {p1:.5g})"))

@@ -218,7 +218,7 @@ def to_curve(req: OrbitRequest, tp: TwoParameters, system, pts: list, status: St
         _, gc, gs = sol.gap_coefficients
         gap.append(float(np.hypot(gc[0], gs[0])))
         ok.append(bool(sol.validity.ok))
-        switch.append(bool(sol.validity.switches))
+        switch.append(bool(sol.validity.switches) and not m.model.smooth)  # (a smooth force only warns)
         if req.kind == "ns":
             mu = tp.multipliers(a, lam1, lam2)
             pair = None if mu is None else ns_pair(mu)
