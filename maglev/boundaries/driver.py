@@ -15,6 +15,7 @@ from .orbits import OrbitRequest, settings, trace_kind
 from .results import KIND_WORDS, QUIET, Boundary
 
 ORBIT_KINDS = ("fold", "pd", "ns")
+MONODROMY_POINTS = 120  # the point limit of a period-doubling or Neimark-Sacker curve (about a second a point)
 
 
 def kinds_of(model: OrbitModel, kind: str, study: str) -> tuple:
@@ -91,7 +92,8 @@ def stability_boundary(model: OrbitModel, kind: str, p2: str, vmin: float, vmax:
         if k == "equilibrium":
             _equilibrium(out, model, p1, range1, p2, (vmin, vmax))
             continue
-        req = OrbitRequest(model, k, p1, range1, p2, (vmin, vmax), f, H, seeds, max_points, key1, scale1)
+        points = max_points if k == "fold" else min(max_points, MONODROMY_POINTS)
+        req = OrbitRequest(model, k, p1, range1, p2, (vmin, vmax), f, H, seeds, points, key1, scale1)
         _orbit(out, req)
     _judge(out)
     out.seconds = time.perf_counter() - t0
