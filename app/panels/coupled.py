@@ -32,6 +32,7 @@ from ..animation import Track
 from ..jobs import LatestWorker
 from ..quiet import Quiet
 from ..rerun_session import NO_LOG
+from .boundary import BoundaryPanel, BoundarySource
 from .common import (
     DelayedProgress,
     PlotWidget,
@@ -157,9 +158,28 @@ class CoupledPanel:
         self.lqr_button.on_click(lambda _e: self.design_lqr())
         self.travel_button.on_click(lambda _e: self.request_travel())
         self.export.on_click(lambda e: self.export_as(e.target.value))
+        with self.folder:
+            self.boundaries = BoundaryPanel(gui, plot_area, self._boundary_source())
         with self.folder:  # last in the folder and the plot area; follows the controller and its gains
             self.loop = LoopAnalysisView(gui, plot_area, coupled_source(self))
         self.loop.request()
+
+    def _boundary_source(self) -> BoundarySource:
+        """The Stability boundaries view's handle on this panel (its model, sliders and picked frequency)."""
+
+        def model():
+            try:
+                return study.CoupledModel(self.params(), str(self.force.value)), int(self.harmonics.value)
+            except ValueError as exc:
+                self.boundaries.info.content = status_html(esc(exc), "error")
+                return None
+
+        def on_change(callback) -> None:
+            for h in (self.controller, self.kp, self.kd, self.C_L, self.A0, *self.gains.values()):
+                h.on_update(lambda _e: callback())
+
+        return BoundarySource("coupled", model, lambda name: self.gains.get(name) or getattr(self, name),
+                              self.set_values, on_change, self.f_show)
 
     def _build_controls(self, gui) -> None:
         d = self.defaults
@@ -385,6 +405,7 @@ class CoupledPanel:
         self.curve_worker.close()
         self.travel_worker.close()
         self.loop.close()
+        self.boundaries.close()
 
 
 def periodic_track(sol: study.PeriodicSolution) -> Track:

@@ -25,6 +25,7 @@ from ..models.magnet_force import FORCE_MODELS
 from ..parameters import harmonics_count
 from ..status import Status
 from . import loops
+from .boundary import register_boundary
 from .common import (
     add_output_options,
     add_parameter_options,
@@ -185,6 +186,19 @@ def _cmd_speeds(args) -> int:
     return _finish(args, sw, p, "\n".join(lines))
 
 
+def _cmd_boundary(args) -> int:
+    from ..studies.coupled import CoupledModel
+    from .boundary import run_boundary
+
+    p = coupled_params(args)
+    return run_boundary(args, CoupledModel(p, args.force), "coupled", _with_params({}, p))
+
+
+def _boundary_extra(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--gain", metavar="f1,f2,f3,f4", help="state-feedback gain (sets controller=state_feedback)")
+    p.add_argument("--force", default="taylor3", choices=FORCE_MODELS, help="magnet force model")
+
+
 def _add(sub, name: str, help_: str, func, *, hb: bool = False, force: bool = False) -> argparse.ArgumentParser:
     p = sub.add_parser(name, help=help_)
     add_parameter_options(p)
@@ -243,6 +257,7 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     _gain(loops.add_margins(cs, _cmd_margins, "stability margins of the controller broken at the magnet's current"))
     _gain(loops.add_locus(cs, _cmd_locus, ("gain", "kp", "kd", "f1", "f2", "f3", "f4"), "gain"))
     _gain(loops.add_robust(cs, _cmd_robust, UNCERTAIN))
+    register_boundary(cs, "coupled", _cmd_boundary, extra=_boundary_extra)
     return cs
 
 
@@ -286,6 +301,8 @@ guideway, under PD or full-state feedback.
   maglev coupled margins [--gain f1,f2,f3,f4]        margins of the PD or state-feedback loop
   maglev coupled locus --over gain|kp|kd|f1..f4      root locus
   maglev coupled robust --vary m_e=540:660 --vary omega1=7:9.5
+  maglev coupled boundary --vary A0 --vmin A --vmax B  stability boundaries (folds, period
+                                                     doubling, Neimark-Sacker, equilibrium)
 
 Every command takes --set NAME=VALUE (Study A's names plus omega1 eta phi_a
 span n_spans n_modes guideway controller f1..f4; guideway=flexible|rigid),

@@ -15,6 +15,7 @@ from ..models.lift import DOFS, UNCERTAIN, LiftParams
 from ..models.magnet_force import FORCE_MODELS
 from ..parameters import harmonics_count, number
 from . import loops
+from .boundary import register_boundary
 from .common import add_output_options, add_parameter_options, add_plot_option, emit, exit_code, parameters_from_args
 from .periodic import add_method_option, curve_summary, solution_summary
 
@@ -32,6 +33,9 @@ aerodynamic lift F_L0 + A0 sin(2 pi f t), with a PD-controlled magnet current.
   maglev lift margins                                margins of the PD loop at the magnet current
   maglev lift locus --over kp|kd|gain                root locus of the PD loop
   maglev lift robust --vary m_c=4000:6000 --vary delta0=0.009:0.011
+  maglev lift boundary --vary A0 --vmin 15000 --vmax 30000 --fmin 0.5 --fmax 2
+                                                     fold curve in (f, A0), its cusps
+  maglev lift boundary --kind equilibrium --param kp --vary kd --vmin 5 --vmax 120
 
 Every command takes --set NAME=VALUE (repeatable, SI units), --params FILE,
 --json PATH (or - for standard output) and --csv PATH; all but modes also
@@ -155,6 +159,18 @@ def _cmd_timesim(args) -> int:
     return exit_code(sim.status)
 
 
+def _cmd_boundary(args) -> int:
+    from ..studies.lift import LiftModel
+    from .boundary import run_boundary
+
+    params = lift_params(args)
+    return run_boundary(args, LiftModel(params, args.force), "lift", _with_params({}, params))
+
+
+def _force_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--force", default="taylor3", choices=FORCE_MODELS, help="magnet force model")
+
+
 def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     """Add ``maglev lift ...``; returns the lift sub-commands (``maglev.cli.record`` adds ``record`` to them)."""
     lift = sub.add_parser("lift", help="Study A: two-stage suspension under aerodynamic lift (harmonic balance)",
@@ -201,6 +217,7 @@ def register(sub: argparse._SubParsersAction) -> argparse._SubParsersAction:
     loops.add_margins(lsub, _cmd_margins, "stability margins of the PD loop broken at the magnet's current")
     loops.add_locus(lsub, _cmd_locus, ("kp", "kd", "gain"), "kp")
     loops.add_robust(lsub, _cmd_robust, UNCERTAIN)
+    register_boundary(lsub, "lift", _cmd_boundary, extra=_force_option)
     return lsub
 
 

@@ -7,6 +7,7 @@ widgets, state and worker:
 - :mod:`.curve` - the traced curve, its plots and the reference pins (``CurvePanel``);
 - :mod:`.selection` - the picked periodic solution and its time-integration check (``SelectionPanel``);
 - :mod:`.sweep` - parameter curves at a fixed frequency (``SweepPanel``);
+- :mod:`app.panels.boundary` - stability boundaries in two parameters (``BoundaryPanel``, shared with Study C);
 - :mod:`.export` - CSV, JSON and rerun downloads (``ExportPanel``).
 """
 
@@ -16,6 +17,7 @@ from collections.abc import Callable
 
 from ...animation import Track
 from .. import help as help_text
+from ..boundary import BoundaryPanel, BoundarySource
 from ..common import help_box
 from ..loop_analysis import LoopAnalysisView, lift_source
 from ..state import DashboardState
@@ -71,10 +73,24 @@ class LiftPanel:
             self.curve = CurvePanel(gui, plot_area, self.controls, flush=flush)
             self.selection = SelectionPanel(gui, plot_area, self.controls, self.curve, on_track=on_track)
             self.sweep = SweepPanel(gui, plot_area, self.controls)
+            self.boundaries = BoundaryPanel(gui, plot_area, self.boundary_source())
             self.export = ExportPanel(gui, self.curve, self.selection, send_file=send_file, exaggeration=exaggeration)
             self.loop = LoopAnalysisView(gui, plot_area, lift_source(self.controls), default_over="kp")
-        self._parts = (self.curve, self.selection, self.sweep, self.loop)
+        self._parts = (self.curve, self.selection, self.sweep, self.boundaries, self.loop)
         self.loop.request()
+
+    def boundary_source(self) -> BoundarySource:
+        """The Stability boundaries view's handle on this panel (its model, sliders and picked frequency)."""
+        from maglev.studies.lift import LiftModel
+
+        c = self.controls
+
+        def model():
+            req = c.request_or_say(self.boundaries.info)
+            return None if req is None else (LiftModel(req.params, req.force), req.harmonics)
+
+        return BoundarySource("lift", model, lambda name: getattr(c, name), c.set_values, c.on_change,
+                              self.selection.f_pick)
 
     def request_curve(self) -> None:
         """Trace the curve of the current controls (non-blocking)."""
