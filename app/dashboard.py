@@ -280,7 +280,6 @@ STUDY_PANELS: list[tuple[str, Callable[[Session, object, object], object]]] = [
     (STUDY_C, lambda s, gui, tab: CoupledPanel(gui, tab, on_track=lambda tr: s._track("coupled", tr), send_file=s._send,
                                                exaggeration=s._ex, visible=False)),
     (STUDY_RIDE, lambda s, gui, tab: RidePanel(gui, tab, on_track=lambda tr: s._track("ride", tr), send_file=s._send,
-                                               scene=lambda: (s.client.scene, getattr(s, "animator", None)),
                                                visible=False)),
     (STUDY_DUFFING, lambda s, gui, tab: DuffingPanel(gui, tab, visible=False)),
     (STUDY_MAP, lambda s, gui, tab: MapPanel(gui, tab, s, cluster=getattr(s, "map_cluster", None))),

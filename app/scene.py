@@ -52,6 +52,7 @@ CAMERA_NEAR, CAMERA_FAR = 0.3, 600.0  # m: a near plane far from the eye keeps t
 MATERIAL = "toon5"
 BEAM_SIDE = "front"  # closed, outward-wound meshes: back faces culled (half the raster work of "double")
 DRAWN_SPANS = 3  # spans drawn around the vehicle
+PIER_CAP = 0.4  # m: the cap (bearing block) on each pier, under the beam's end
 
 
 @dataclass(frozen=True)
@@ -90,6 +91,23 @@ def _look_down() -> tuple[float, float, float, float]:
 
 def _segments(poly: np.ndarray) -> np.ndarray:
     return np.stack([poly[:-1], poly[1:]], axis=1).astype(np.float32)
+
+
+def pier_parts(span: float = geo.SPAN) -> list[tuple[geo.Box, geo.Box]]:
+    """Each drawn pier as its shaft and its cap (a bearing block) under the beam's ends.
+
+    The cap is narrower than the web and the shaft ends under the cap: whatever the beam's drawn (exaggerated)
+    sag next to a pier, the web's side face is in front of them, so no pier is drawn over the beam.
+    """
+    out = []
+    beam_under = geo.BEAM_TOP - geo.BEAM_DEPTH
+    for pier in geo.piers(span, spans=DRAWN_SPANS):
+        (x, y, z), (hx, hy, hz) = pier.center, pier.half_size
+        shaft = geo.Box(pier.name, (x, y, z - PIER_CAP / 2), (hx, hy, hz - PIER_CAP / 2), pier.color)
+        cap = geo.Box(f"{pier.name}_cap", (x, 0.0, beam_under - PIER_CAP / 2),
+                      (hx * 1.15, geo.WEB_HALF_WIDTH - 0.1, PIER_CAP / 2), pier.color)
+        out.append((shaft, cap))
+    return out
 
 
 def camera_view(preset: str, a: float, car_offset: float = 0.0) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -165,6 +183,7 @@ class VehicleScene:
         self.exaggeration = geo.Exaggeration()
         self.gap_ratio = 1.0  # drawn gap / nominal gap of the last frame
         self.rigid_guideway = False
+        self.rough_rail = False  # the rails drawn with the track's roughness (the ride view)
         self.travel: tuple[float, np.ndarray] | None = None  # (x, midspans) of the last travelling frame
         self.spans: list[geo.DrawnSpan] = []  # the spans as last drawn
         self._drawn_guideway = None
@@ -206,9 +225,7 @@ class VehicleScene:
         mesh = {"flat_shading": True, "side": BEAM_SIDE, "cast_shadow": False, "receive_shadow": False,
                 "material": MATERIAL}
         parts = []  # static parts merged into one mesh per colour: software WebGL pays per draw call
-        for pier in geo.piers(span, spans=DRAWN_SPANS):
-            cap = geo.Box(pier.name, (pier.center[0], 0.0, geo.BEAM_TOP - geo.BEAM_DEPTH - 0.2),
-                          (pier.half_size[0] * 1.15, geo.WEB_HALF_WIDTH + 0.25, 0.2), pier.color)
+        for pier, cap in pier_parts(span):
             parts += [pier, cap]
         v, f = box_mesh(parts)
         self.piers = scene.add_mesh_simple(f"{root}/piers", vertices=v, faces=f, color=geo.PIER_COLOR, **mesh)
@@ -260,14 +277,19 @@ class VehicleScene:
 
     # -- moving ------------------------------------------------------------------------
     def show(self, pose: Pose, exaggeration: float | geo.Exaggeration, *, gap0: float = geo.NOMINAL_GAP,
-             travel: tuple[float, np.ndarray] | None = None) -> None:
+             travel: tuple[float, np.ndarray] | None = None,
+             rail: tuple[np.ndarray, np.ndarray] | None = None) -> None:
         """Move every body to ``pose`` (call inside ``client.atomic()`` for one frame).
 
         ``exaggeration``: one factor for all or per body; ``gap0`` (m) the
         nominal gap the gap ratio and the red-near-contact colour refer to;
         ``travel = (x, midspans)``: the vehicle has travelled ``x`` metres
         along spans whose mid-span deflections are ``midspans`` (the guideway
-        moves under the vehicle, see :func:`maglev.geometry.drawn_spans`).
+        moves under the vehicle, see :func:`maglev.geometry.drawn_spans`);
+        ``rail = (x, z_r)``: the rail's roughness along the track (m, downward),
+        drawn in the rails at the beam's factor. ``pose.z_g`` is then the rail
+        under the magnet (beam plus roughness), so the magnet hangs the drawn
+        gap under the rough rail and the beam bends by its own part only.
         """
         ex = geo.Exaggeration.of(exaggeration)
         with self.lock:
@@ -277,7 +299,7 @@ class VehicleScene:
             for group in ("magnet", "frame"):
                 self.groups[group].position = (a, 0.0, off[group])
             self.groups["car"].position = (a, 0.0, geo.CAR_Z0 + off["car"])
-            self._move_guideway(pose, ex, travel)
+            self._move_guideway(pose, ex, travel, rail)
             self.boxes = boxes
             self._suspension(boxes)
             self._place_labels(boxes, ex)
@@ -294,12 +316,21 @@ class VehicleScene:
             self.exaggeration = ex
             self.travel = travel
 
-    def _move_guideway(self, pose: Pose, ex: geo.Exaggeration, travel) -> None:
+    def _move_guideway(self, pose: Pose, ex: geo.Exaggeration, travel, rail) -> None:
+        rough = None
+        if rail is not None and travel is not None:
+            x_track, a = float(travel[0]), self._a
+            xs, zs = (np.asarray(v, dtype=float) for v in rail)
+
+            def rough(x_world, x_track=x_track, a=a, xs=xs, zs=zs):  # world x -> the roughness there [m]
+                return np.interp(x_track + np.asarray(x_world) - a, xs, zs)
+
+            pose = Pose(pose.z_c, pose.z_f, pose.z_e, pose.z_g - float(rough(a)))  # the beam's own part
         spans, pier_dx = geo.drawn_spans(self._a, pose.z_g, self.span, travel)
-        key = (tuple(spans), ex.beam)
+        key = (tuple(spans), ex.beam, None if rough is None else float(travel[0]))
         if key == self._drawn_guideway:  # Study A's rigid beam: sent once
             return
-        beam_v, rail_v = guideway_vertices(spans, ex.beam, self.span)
+        beam_v, rail_v = guideway_vertices(spans, ex.beam, self.span, rough=rough)
         self.beam.vertices = beam_v
         self.rails.vertices = rail_v
         if self.piers.position[0] != pier_dx:
@@ -350,7 +381,9 @@ class VehicleScene:
 
     def _label_texts(self, ex: geo.Exaggeration) -> None:
         texts = ex.labels()
-        if self.rigid_guideway:
+        if self.rough_rail:
+            texts["beam"] = f"rail roughness x{ex.beam:g}" + ("" if self.rigid_guideway else " (and the beam)")
+        elif self.rigid_guideway:
             texts["beam"] = "rigid guideway (no bending)"
         for key, label in self.labels.items():
             text = texts.get(key, "")
@@ -359,10 +392,10 @@ class VehicleScene:
             if label.visible != bool(text):
                 label.visible = bool(text)
 
-    def set_rigid_guideway(self, rigid: bool) -> None:
-        """Say "rigid guideway" under the beam instead of its exaggeration (Study A)."""
+    def set_rigid_guideway(self, rigid: bool, *, rough_rail: bool = False) -> None:
+        """Say "rigid guideway" under the beam instead of its exaggeration (Study A), or the rough rail's factor."""
         with self.lock:
-            self.rigid_guideway = bool(rigid)
+            self.rigid_guideway, self.rough_rail = bool(rigid), bool(rough_rail)
             self._label_texts(self.exaggeration)
 
     def set_visible(self, visible: bool) -> None:

@@ -100,11 +100,18 @@ def span_line(s: geo.DrawnSpan, exaggeration: float, span: float = geo.SPAN) -> 
     return np.column_stack([s.x0 + xs, np.zeros_like(xs), z])
 
 
-def guideway_vertices(spans: list[geo.DrawnSpan], exaggeration: float,
-                      span: float = geo.SPAN) -> tuple[np.ndarray, np.ndarray]:
-    """Beam and rail vertices of every drawn span, merged in order (faces: :func:`guideway_faces`)."""
+def guideway_vertices(spans: list[geo.DrawnSpan], exaggeration: float, span: float = geo.SPAN, *,
+                      rough=None) -> tuple[np.ndarray, np.ndarray]:
+    """Beam and rail vertices of every drawn span, merged in order (faces: :func:`guideway_faces`).
+
+    ``rough(x)``: the rail's roughness (m, downward) at world ``x``, drawn in the rails only, times
+    ``exaggeration`` (the beam stays smooth).
+    """
     lines = [span_line(s, exaggeration, span) for s in spans]
     beam = np.vstack([sweep(SECTION, ln) for ln in lines])
+    if rough is not None:
+        lines = [np.column_stack([ln[:, 0], ln[:, 1], ln[:, 2] - float(exaggeration) * rough(ln[:, 0])])
+                 for ln in lines]
     rails = np.vstack([sweep(r, ln) for ln in lines for r in RAILS])
     return beam, rails
 

@@ -15,9 +15,13 @@ factor that draws the nominal 10 mm air gap :data:`DRAWN_GAP` = 20 cm high. So
 the magnet touches the rail in the picture exactly when the gap closes, 1 mm
 of motion is 2 cm on screen in every study, and the picture's proportions are
 the model's. The one exception is a motion too large for the room the picture
-leaves it (:data:`ROOM`: the car body on its 0.75 m secondary springs, the
-frame on its short primaries, the beam above the ground): that body alone is
-drawn at the largest of :data:`REDUCED` that fits, and its label says so.
+leaves it (:data:`ROOM`: the car body on its 0.75 m secondary springs, whose
+skirts leave 0.4 m above the frames, a quarter of it kept clear; the frame on
+its short primaries; the beam above the ground): that body alone is drawn at
+the largest of :data:`REDUCED` that fits, and its label says so. A stroke
+with no room even at true scale (the car body's 0.4 m at the paper's 25 kN)
+is drawn smaller still (:data:`CLAMPED`), its label naming the true stroke:
+the picture stays whole and says what it does not show.
 
 Exaggeration is either one factor for every displacement (``float``, the
 recordings' form) or per body (:class:`Exaggeration`): the beam's deflection,
@@ -76,11 +80,18 @@ PIER_COLOR = (150, 150, 146)
 
 # the exaggeration policy (module docstring): one scale, reduced only for a body without room
 SCALE = DRAWN_GAP / NOMINAL_GAP  # 20: the nominal gap drawn DRAWN_GAP high; every displacement alike
-ROOM = {"beam": 1.0, "frame": 0.08, "car": 0.4}  # m: the largest drawn motion each body has room for
-DRAWN_DISPLACEMENT = ROOM["car"]  # m: the largest drawn absolute displacement with one factor for all
+CAR_SKIRT = 0.35  # m: the car section's skirts hang this far below its floor (static/car_section.obj)
+CAR_ROOM = CAR_CLEARANCE - ARM_TOP - CAR_SKIRT  # 0.4 m: the frame arms' tops to the skirts' lower edge
+#: m: the largest drawn motion each body has room for; the car body keeps a quarter of its room clear, so a
+#: stroke drawn at its largest never looks as if the car sat on (or in) the frames
+ROOM = {"beam": 1.0, "frame": 0.08, "car": 0.75 * CAR_ROOM}
+DRAWN_DISPLACEMENT = 0.4  # m: the largest drawn absolute displacement with one factor for all (recordings)
 REDUCED = (10.0, 5.0, 2.0, 1.0)  # factors below SCALE for a motion without room at SCALE
+#: factors below true scale, for a body whose motion has no room even at x1 (the per-body policy only):
+#: the picture then shows that stroke smaller than it is, and its label says so with the true stroke
+CLAMPED = (0.5, 0.2, 0.1)
 EXAGGERATION_MIN, EXAGGERATION_MAX = 1.0, 500.0  # the range a user may choose
-ROUND_EXAGGERATIONS = tuple(sorted({*REDUCED, SCALE}))  # every factor the policy gives
+ROUND_EXAGGERATIONS = tuple(sorted({*CLAMPED, *REDUCED, SCALE}))  # every factor the policy gives
 
 MAGNET_Z0 = RAIL_UNDER - DRAWN_GAP - MAGNET_HALF[2]  # magnet centre at rest
 FRAME_Z0 = MAGNET_Z0 - MAGNET_HALF[2] - PRIMARY_LENGTH - FRAME_HALF[2]
@@ -99,17 +110,20 @@ class Box:
 
 @dataclass(frozen=True)
 class Exaggeration:
-    """Per-body drawing factors (dimensionless, >= 1).
+    """Per-body drawing factors (dimensionless).
 
     ``beam``: the beam's deflection; ``gap``: the air gap's change (the
     magnet relative to the rail); ``frame``: the frame relative to the
-    magnet; ``car``: the car body relative to the frame.
+    magnet; ``car``: the car body relative to the frame. ``strokes``: the
+    true peak motion (m) of each body drawn below true scale, named in its
+    label.
     """
 
     beam: float = 1.0
     gap: float = 1.0
     frame: float = 1.0
     car: float = 1.0
+    strokes: tuple[tuple[str, float], ...] = ()
 
     @classmethod
     def uniform(cls, factor: float) -> Exaggeration:
@@ -136,9 +150,12 @@ class Exaggeration:
         drawn = f"{c * 0.1:g} cm" if c >= 10 else f"{c:g} mm"
         out = {"scale": f"motion x{c:g} (1 mm = {drawn})" if c != 1 else "motion at true scale"}
         names = {"beam": "beam", "frame": "frame", "car": "car body"}
+        strokes = dict(self.strokes)
         for key, name in names.items():
             f = getattr(self, key)
-            if f != c:
+            if key in strokes:
+                out[key] = f"{name} x{f:g}: its {strokes[key] * 1e3:.0f} mm stroke has no room, drawn smaller"
+            elif f != c:
                 out[key] = f"{name} x{f:g} ({'reduced to fit' if f < c else 'enlarged'})"
         return out
 
@@ -177,16 +194,18 @@ def rail_sections() -> list[np.ndarray]:
     return out
 
 
-def fitting_factor(peak: float, room: float) -> float:
+def fitting_factor(peak: float, room: float, *, clamp: bool = False) -> float:
     """The policy's factor for a motion of ``peak`` metres with ``room`` metres to be drawn in.
 
     :data:`SCALE` when ``SCALE * peak`` fits ``room``, else the largest of
-    :data:`REDUCED` that fits (1, true scale, when none does); no motion
+    :data:`REDUCED` that fits (1, true scale, when none does; with ``clamp``
+    the largest of :data:`CLAMPED` that fits, or its smallest); no motion
     (zero or not finite) is drawn at :data:`SCALE`.
     """
     if not np.isfinite(peak) or peak <= 0 or SCALE * peak <= room:
         return float(SCALE)
-    return float(next((f for f in REDUCED if f * peak <= room), REDUCED[-1]))
+    factors = (*REDUCED, *CLAMPED) if clamp else REDUCED
+    return float(next((f for f in factors if f * peak <= room), factors[-1]))
 
 
 def _peak(arrays) -> float:
@@ -225,12 +244,10 @@ def auto_exaggerations(z_c, z_f, z_e, z_g, gap0: float = NOMINAL_GAP) -> Exagger
     :func:`fitting_factor`).
     """
     z_c, z_f, z_e, z_g = (np.asarray(v, dtype=float) for v in (z_c, z_f, z_e, z_g))
-    return Exaggeration(
-        beam=fitting_factor(_peak([z_g]), ROOM["beam"]),
-        gap=gap_exaggeration(gap0),
-        frame=fitting_factor(_peak([z_f - z_e]), ROOM["frame"]),
-        car=fitting_factor(_peak([z_c - z_f]), ROOM["car"]),
-    )
+    peaks = {"beam": _peak([z_g]), "frame": _peak([z_f - z_e]), "car": _peak([z_c - z_f])}
+    f = {key: fitting_factor(peak, ROOM[key], clamp=key != "beam") for key, peak in peaks.items()}
+    return Exaggeration(beam=f["beam"], gap=gap_exaggeration(gap0), frame=f["frame"], car=f["car"],
+                        strokes=tuple((key, peaks[key]) for key in ("frame", "car") if f[key] < 1.0))
 
 
 def drawn_offsets(

@@ -143,20 +143,32 @@ def test_the_exaggeration_policy_is_one_scale_reduced_only_for_a_body_without_ro
     w = np.sin(2 * np.pi * t)
     # Study A-like amplitudes: car 0.4 m, frame 2.5 mm and magnet 2.5 mm apart by 0.05 mm, rigid beam
     ex = geo.auto_exaggerations(0.4 * w, 0.00255 * w, 0.0025 * w, 0 * w)
-    # the gap x20 (10 mm drawn 20 cm), frame vs magnet 0.05 mm x20 (1 mm drawn), car vs frame 0.397 m: x1
-    assert ex == geo.Exaggeration(beam=20.0, gap=20.0, frame=20.0, car=1.0)
-    assert ex.labels() == {"scale": "motion x20 (1 mm = 2 cm)", "car": "car body x1 (reduced to fit)"}
+    # the gap x20 (10 mm drawn 20 cm), frame vs magnet 0.05 mm x20 (1 mm drawn), car vs frame 0.397 m: no room
+    # even at x1 (0.3 m, three quarters of the 0.4 m between the frame arms and the skirts), so x0.5, said with
+    # the true stroke
+    stroke = float(np.max(np.abs(0.4 * w - 0.00255 * w)))
+    assert geo.CAR_ROOM == pytest.approx(0.4) and geo.ROOM["car"] == pytest.approx(0.3)
+    assert ex == geo.Exaggeration(beam=20.0, gap=20.0, frame=20.0, car=0.5, strokes=(("car", stroke),))
+    assert ex.labels() == {"scale": "motion x20 (1 mm = 2 cm)",
+                           "car": "car body x0.5: its 397 mm stroke has no room, drawn smaller"}
+    # drawn at x0.5 the car's skirts stay clear of the frame arms by at least a quarter of the room
+    for k in range(w.size):
+        boxes = geo.bodies(z_c=0.4 * w[k], z_f=0.00255 * w[k], z_e=0.0025 * w[k], exaggeration=ex)
+        skirt = boxes["car"].center[2] - geo.CAR_HALF[2] - geo.CAR_SKIRT
+        arm_top = boxes["frame_right_arm_0"].center[2] + boxes["frame_right_arm_0"].half_size[2]
+        assert skirt - arm_top >= 0.25 * geo.CAR_ROOM - 1e-9
     # Study B-like: 1 mm beam bending, bodies riding on the magnet: every body x20, nothing to say
     ex = geo.auto_exaggerations(0.001 * w, 0.001 * w, 0.001 * w, 0.001 * w)
     assert ex == geo.Exaggeration.uniform(20.0) and set(ex.labels()) == {"scale"}
     # reduced factors are the largest that fit the body's room, never enlarged
     for peak in np.geomspace(1e-5, 2.0, 40):
         for key in ("beam", "frame", "car"):
-            f = geo.fitting_factor(peak, geo.ROOM[key])
-            assert f in geo.ROUND_EXAGGERATIONS and f <= geo.SCALE
-            assert f * peak <= geo.ROOM[key] or f == 1.0
-            bigger = [g for g in geo.ROUND_EXAGGERATIONS if f < g <= geo.SCALE]
-            assert not bigger or bigger[0] * peak > geo.ROOM[key]
+            for clamp in (False, True):
+                f = geo.fitting_factor(peak, geo.ROOM[key], clamp=clamp)
+                assert f in geo.ROUND_EXAGGERATIONS and f <= geo.SCALE and (clamp or f >= 1.0)
+                assert f * peak <= geo.ROOM[key] or f == (geo.CLAMPED[-1] if clamp else 1.0)
+                bigger = [g for g in geo.ROUND_EXAGGERATIONS if f < g <= geo.SCALE]
+                assert not bigger or bigger[0] * peak > geo.ROOM[key]
 
 
 def test_animator_plays_the_active_track_and_stops_on_close(server):

@@ -1,5 +1,5 @@
 """End-to-end: the ride view in a real headless Chromium: its charts draw, a slider redraws the speed chart,
-and the 3D scene shows the vehicle over the rough rail (the rail line drawn, its factor labelled)."""
+and the 3D scene shows the vehicle over the rough rail (its factor labelled)."""
 
 from __future__ import annotations
 
@@ -55,9 +55,9 @@ def _drive():
             assert session.ride.live_result.request.v_kmh == v == 310.0
             assert page.get_by_text("not uncomfortable").first.is_visible()
             # the 3D scene: the ride track is the active one and the rough rail is drawn with its factor
-            assert B.wait_until(lambda: session.animator.active == "ride" and session.ride._overlay is not None
-                                and session.ride._overlay.shown, timeout=20)
-            assert "rail roughness x" in session.ride._overlay.label.text
+            assert B.wait_until(lambda: session.animator.active == "ride" and session.scene.travel is not None,
+                                timeout=20)
+            assert B.wait_until(lambda: "rail roughness x" in session.scene.labels["beam"].text, timeout=20)
             png = page.screenshot()
             assert B.screenshot_not_blank(png) > 0.2
         finally:

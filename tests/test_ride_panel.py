@@ -19,20 +19,6 @@ from maglev.status import Status
 from maglev.studies import ride as study
 
 
-class FakeAnimator:
-    def __init__(self):
-        self.callbacks = []
-
-    def on_time(self, cb):
-        self.callbacks.append(cb)
-        return cb
-
-    def factors(self):
-        class F:
-            beam = 20.0
-        return F()
-
-
 class Log:
     enabled = True
 
@@ -45,10 +31,10 @@ class Log:
 
 @pytest.fixture
 def panel(server):
-    downloads, tracks, animator = [], [], FakeAnimator()
+    downloads, tracks = [], []
     p = RidePanel(server.gui, server.gui.add_folder("plots ride"), send_file=lambda n, d: downloads.append((n, d)),
-                  on_track=tracks.append, scene=lambda: (server.scene, animator))
-    p.downloads, p.tracks, p.animator = downloads, tracks, animator
+                  on_track=tracks.append)
+    p.downloads, p.tracks = downloads, tracks
     p.session_log = Log()
     p.ensure_live()
     assert p.live_worker.wait_idle(60)
@@ -80,16 +66,13 @@ def test_a_slider_reruns_and_the_3d_follows_the_rough_rail(panel):
     assert panel.live_result.request.v_kmh == 450.0
     tr = panel.tracks[-1]
     s = panel.live_result.series
-    # the vehicle moves along the rail at 450 km/h; the rail under the magnet is the sample's profile
+    # the vehicle travels along the rail at 450 km/h; the rail under the magnet is the sample's profile
     assert np.allclose(np.diff(tr.x) / np.diff(tr.t), 450.0 / 3.6)
     assert np.allclose(tr.z_g, np.interp(tr.x, s.x - s.x[0], s.rail))
     assert tr.gap0 == CoupledParams().delta0
-    # the rough rail is drawn along the span the vehicle is on, with the scene's beam factor
-    cb = panel.animator.callbacks[0]
-    cb("ride", float(tr.t[len(tr.t) // 2]))
-    assert panel._overlay.shown and "x20" in panel._overlay.label.text
-    cb("lift", 0.0)
-    assert not panel._overlay.shown
+    # a travelling track (the guideway moves under the vehicle) whose rails carry the whole rough profile
+    assert tr.spans is not None and tr.spans.shape[0] * 25.0 > tr.x[-1] and not np.any(tr.spans)
+    assert np.array_equal(tr.rail[1], s.rail) and np.allclose(tr.rail[0], s.x - s.x[0])
 
 
 def test_a_doubtful_result_is_not_green(panel):
@@ -155,5 +138,4 @@ def test_plot_helpers_are_pure():
     assert any(layer.markers and layer.color == view.plots.RED for layer in layers)  # the invalid speeds
     bands = view.band_layers((20.0, 600.0), 0.9)
     assert [b.y[0] for b in bands] == [0.315, 0.5, 0.8]
-    assert view.rail_factor(np.array([0.003, -0.004])) == 20.0  # the one policy: x20 (80 mm drawn)
     time.sleep(0)

@@ -9,8 +9,8 @@ run" integrates seeded samples through the nonlinear model on the chosen
 guideway and force model (its own worker), "Speed curve (Monte Carlo)" does
 so over a speed range with progress. Each finished run is logged to the
 browser session's rerun recording. The 3D scene shows the vehicle running
-over the rough rail, the rail drawn exaggerated along the span (factor
-labelled).
+over the rough rail: the vehicle stands mid-span and the guideway moves
+under it, the rails drawn with their roughness at the beam's factor (labelled).
 """
 
 from __future__ import annotations
@@ -102,13 +102,10 @@ class RidePanel:
     session_log = NO_LOG  #: the browser session's rerun log (app.rerun_session); logs each finished run
 
     def __init__(self, gui, plot_area, *, on_track: Callable | None = None,
-                 send_file: Callable[[str, bytes], None] | None = None, scene: Callable | None = None,
-                 visible: bool = True) -> None:
+                 send_file: Callable[[str, bytes], None] | None = None, visible: bool = True) -> None:
         self._lock = threading.Lock()
         self._on_track = on_track
         self._send_file = send_file
-        self._scene = scene or (lambda: (None, None))  # () -> (client scene, animator) once both exist
-        self._overlay: view.RailOverlay | None = None
         self._track = None
         self._suspend = False
         self._requested = False
@@ -326,32 +323,9 @@ class RidePanel:
     def _show_track(self, series: study.RideSeries, title: str, req: RideRequest) -> None:
         track = view.ride_track(series, title, req.params.delta0)
         with self._lock:
-            self._track = (track, np.asarray(series.x, dtype=float), np.asarray(series.rail, dtype=float))
-        scene, animator = self._scene()
-        if scene is not None and self._overlay is None:
-            self._overlay = view.RailOverlay(scene)
-            if animator is not None:
-                animator.on_time(self._on_time)
-        if self._overlay is not None:
-            self._overlay.set_profile(np.asarray(series.x) - series.x[0], np.asarray(series.rail), req.params.span)
+            self._track = track
         if self._on_track is not None:
             self._on_track(track)
-
-    def _on_time(self, study_kind: str, t: float) -> None:
-        """The animation's instant: draw the rail along the span the vehicle is on (only in this view)."""
-        overlay = self._overlay
-        with self._lock:
-            cur = self._track
-        if overlay is None:
-            return
-        if study_kind != "ride" or cur is None:
-            overlay.show(None)
-            return
-        _, animator = self._scene()
-        if animator is not None:
-            overlay.set_factor(max(float(animator.factors().beam), 1.0))
-        track = cur[0]
-        overlay.show(float(np.interp(t, track.t, track.x)))
 
     # -- export --------------------------------------------------------------------
     def export_as(self, kind: str) -> tuple[str, bytes] | None:

@@ -1,5 +1,5 @@
 """What the ride view draws: plot data of the ride results (pure functions, tested without a GUI), the
-indices table, the 3D track and the rough rail drawn along the span in the 3D scene."""
+indices table and the 3D track (the rough rail drawn in the rails)."""
 
 from __future__ import annotations
 
@@ -20,8 +20,6 @@ TRACK_FRAMES = 3000
 #: comfort band lower bounds drawn on the speed chart (ISO 2631-1 Annex C), with their colours
 BAND_LINES = tuple((lo, name) for lo, _, name in COMFORT_BANDS if lo > 0)
 BAND_COLORS = ("#e0b000", "#e08a1e", "#d1352b", "#a3241c", "#6e1410")
-RAIL_POINTS = 240  # points of the rough rail drawn along the span
-RAIL_DRAWN = 0.30  # [m] the automatic factor draws the rail's largest deviation about this large
 PSD_POINTS = 300  # points of each drawn PSD (a smooth curve on a log axis)
 SERIES_POINTS = 800  # points of each drawn time series (min-max decimated: peaks kept)
 
@@ -137,74 +135,18 @@ def indices_html(r: RideResult) -> str:
     return table_html(rows)
 
 
-def ride_track(series: RideSeries, title: str, gap0: float) -> Track:
-    """A run's first :data:`TRACK_LENGTH` metres for the 3D scene: the vehicle moves along ``x`` and the rail
-    under the magnet (``z_r`` plus the beam's deflection) takes the place of the beam at the magnet."""
+def ride_track(series: RideSeries, title: str, gap0: float, span: float = geo.SPAN) -> Track:
+    """A run's first :data:`TRACK_LENGTH` metres for the 3D scene, as a travelling track: the vehicle stands
+    mid-span and the guideway moves under it (its spans straight; the beam's deflection under the magnet
+    bends the span the vehicle is on), with the rail's roughness drawn in the rails. ``z_g`` is the rail
+    under the magnet (``z_r`` plus the beam's deflection), so the magnet hangs the drawn gap under it."""
     x = np.asarray(series.x, dtype=float)
     keep = np.flatnonzero(x <= x[0] + TRACK_LENGTH)
     idx = keep[np.unique(np.linspace(0, keep.size - 1, min(keep.size, TRACK_FRAMES)).round().astype(int))]
-    rail = np.asarray(series.rail, dtype=float) + np.asarray(series.beam, dtype=float)
-    t = np.asarray(series.t, dtype=float)
-    return Track(t=t[idx] - t[idx[0]], z_c=series.z_c[idx], z_f=series.z_f[idx], z_e=series.z_e[idx], z_g=rail[idx],
-                 periodic=False, title=title, gap0=gap0, x=x[idx] - x[idx[0]])
-
-
-def rail_factor(z: np.ndarray) -> float:
-    """The round exaggeration that draws the rail's largest deviation about :data:`RAIL_DRAWN` large."""
-    peak = float(np.max(np.abs(z))) if np.size(z) else 0.0
-    if peak <= 0:
-        return 1.0
-    fits = [f for f in geo.ROUND_EXAGGERATIONS if f * peak <= RAIL_DRAWN]
-    return fits[-1] if fits else 1.0
-
-
-class RailOverlay:
-    """The rough rail along the span the vehicle is on, drawn exaggerated beside the rails, its factor labelled."""
-
-    def __init__(self, scene, root: str = "/maglev/ride") -> None:
-        self.x = np.zeros(0)
-        self.z = np.zeros(0)
-        self.factor = 1.0
-        self.span = geo.SPAN
-        zero = np.zeros((RAIL_POINTS - 1, 2, 3), np.float32)
-        self.line = scene.add_line_segments(f"{root}/rail", points=zero, colors=(224, 138, 30), thickness=3.0,
-                                            thickness_units="screen", visible=False)
-        self.label = scene.add_label(f"{root}/rail_label", "rail roughness", position=(self.span / 2, -2.2, -1.6),
-                                     anchor="center-left", font_screen_scale=0.85, visible=False)
-        self.shown = False
-
-    def set_profile(self, x: np.ndarray, z: np.ndarray, span: float) -> None:
-        """The profile ``z(x)`` [m] (downward positive) of the run the scene shows."""
-        self.x, self.z, self.span = np.asarray(x, dtype=float), np.asarray(z, dtype=float), float(span)
-        self.set_factor(rail_factor(self.z))
-
-    def set_factor(self, factor: float) -> None:
-        """Draw the rail ``factor`` times larger (the scene's beam factor, so the magnet rides on the line)."""
-        self.factor = float(factor)
-        text = f"rail roughness x{self.factor:g} (orange line)"
-        if self.label.text != text:
-            self.label.text = text
-
-    def points(self, x_vehicle: float) -> np.ndarray:
-        """Segments of the rail along the span under the vehicle (scene coordinates, z up)."""
-        start = x_vehicle - (x_vehicle % self.span)
-        xs = np.linspace(0.0, self.span, RAIL_POINTS)
-        z = np.interp(start + xs, self.x, self.z) if self.x.size else np.zeros(RAIL_POINTS)
-        y = -(geo.RAIL_Y + geo.RAIL_HALF_WIDTH + 0.08)
-        poly = np.column_stack([xs, np.full(RAIL_POINTS, y), geo.RAIL_UNDER - self.factor * z]).astype(np.float32)
-        return np.stack([poly[:-1], poly[1:]], axis=1)
-
-    def show(self, x_vehicle: float | None) -> None:
-        """Draw the span under ``x_vehicle`` [m], or hide the rail (``None``)."""
-        if x_vehicle is None or not self.x.size:
-            if self.shown:
-                self.line.visible = self.label.visible = False
-                self.shown = False
-            return
-        self.line.points = self.points(x_vehicle)
-        where = (x_vehicle % self.span + 3.2, -(geo.RAIL_Y + 0.9), geo.RAIL_UNDER - 0.45)
-        if np.abs(np.subtract(self.label.position, where)).max() > 0.25:  # re-sent only when it moved visibly
-            self.label.position = where
-        if not self.shown:
-            self.line.visible = self.label.visible = True
-            self.shown = True
+    rough = np.asarray(series.rail, dtype=float)
+    under = rough + np.asarray(series.beam, dtype=float)
+    t, xs = np.asarray(series.t, dtype=float), x - x[0]
+    n_spans = int(np.ceil(xs[idx[-1]] / span + 1e-9)) + 1
+    return Track(t=t[idx] - t[idx[0]], z_c=series.z_c[idx], z_f=series.z_f[idx], z_e=series.z_e[idx],
+                 z_g=under[idx], periodic=False, title=title, gap0=gap0, x=xs[idx],
+                 spans=np.zeros((n_spans, idx.size)), rail=(xs, rough))

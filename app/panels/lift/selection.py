@@ -136,18 +136,24 @@ class SelectionPanel:
 
     def _pick_done(self, out, _seconds: float) -> None:
         res, f, near, sols = out
-        if self.curve.result is not res or f != self._pick_f:
-            return  # a newer curve or a newer pick
         if not sols:  # no orbit at exactly f (e.g. in the curve's gap): the nearest point, said in words
-            self._show(near, exact=False)
-            with self._lock:
-                self.state.missing = f
-            self.redraw()
+            if self._show(near, exact=False, of=(res, f)):
+                with self._lock:
+                    self.state.missing = f
+                self.redraw()
             return
-        self._show(sols[0], exact=True, others=tuple(sols[1:]))
+        self._show(sols[0], exact=True, others=tuple(sols[1:]), of=(res, f))
 
-    def _show(self, sol: study.PeriodicSolution, *, exact: bool, others: tuple = ()) -> None:
+    def _show(self, sol: study.PeriodicSolution, *, exact: bool, others: tuple = (), of=None) -> bool:
+        """Select ``sol``; ``of = (curve result, picked f)`` drops a pick made for an older curve or pick.
+
+        The check and the selection are one step under the lock: a new curve's nearest point, shown after
+        the curve's result changed, always replaces a late pick of the old curve (never the reverse), so the
+        3D view cannot end on an orbit of the previous setting. Returns whether ``sol`` was shown.
+        """
         with self._lock:
+            if of is not None and (self.curve.result is not of[0] or of[1] != self._pick_f):
+                return False  # a newer curve or a newer pick
             changed = sol is not self.state.selected
             self.state.selected, self.state.exact, self.state.others = sol, exact, others
             self.state.missing = None
@@ -159,6 +165,7 @@ class SelectionPanel:
         self.redraw()
         if self._on_track is not None:
             self._on_track(self.track())
+        return True
 
     # -- check by time integration ---------------------------------------------------
     def request_check(self) -> None:
@@ -273,6 +280,8 @@ class SelectionPanel:
         if sol is None:
             return None
         t, q = plots.period_trace(sol, n=121)
+        res = self.curve.result
+        setting = "" if res is None else f"A0 = {res.request.params.A0 / 1e3:g} kN, {res.request.force}, "
         return Track(
             t=t,
             z_c=q[ZC],
@@ -280,7 +289,7 @@ class SelectionPanel:
             z_e=q[S],
             z_g=np.zeros_like(t),
             periodic=True,
-            title=f"Study A, f = {sol.f:.3f} Hz",
+            title=f"Study A, {setting}f = {sol.f:.3f} Hz",  # the setting: a picture of an older one says so
         )
 
     def close(self) -> None:
