@@ -2,7 +2,8 @@
 
 C - Coupled -> Travel (300 km/h, 10 spans, the panel's defaults) -> camera "follow" -> Play. While the run
 plays, the scene's handles (what the server sends the browser) are read under the scene's lock, frame after
-frame, and every body must sit where the geometry puts it relative to the others, within ``TOL``:
+frame, and every body must sit where the geometry puts it relative to the others, within a millimetre
+(tests/support/scene_checks.py):
 
 - the magnets, frames and car body share one x (the vehicle stands still; the guideway moves under it);
 - every spring and damper starts on the body below it and ends on the body above it;
@@ -25,65 +26,18 @@ import pytest
 from maglev import geometry as geo
 from tests.browser.test_scene_browser import _CANVAS_JS, project
 from tests.support import browser as B
+from tests.support import scene_checks as checks
 
 pytestmark = pytest.mark.browser
-
-TOL = 1e-3  # m: springs, dampers and bodies agree to a millimetre in the drawn world
-GAP_TOL = 0.02  # m: the drawn gap (20 cm nominal) to 2 cm, through the rail mesh's sections
 
 
 def _session(dashboard):
     return dashboard.sessions[max(dashboard.sessions)]
 
 
-def _sample(scene) -> dict:
-    """One consistent frame of the scene's handles (read under the scene's lock)."""
-    with scene.lock:
-        return {
-            "a": scene.a,
-            "x": None if scene.travel is None else scene.travel[0],
-            "car": np.array(scene.groups["car"].position, dtype=float),
-            "frame": np.array(scene.groups["frame"].position, dtype=float),
-            "magnet": np.array(scene.groups["magnet"].position, dtype=float),
-            "secondary": np.asarray(scene.springs["secondary"].points, dtype=float),
-            "primary": np.asarray(scene.springs["primary"].points, dtype=float),
-            "rods": np.asarray(scene.dampers["rod"].points, dtype=float),
-            "trails": {k: np.asarray(t.handle.points, dtype=float) for k, t in scene.trails.items()},
-            "beam": np.asarray(scene.beam.vertices, dtype=float),
-            "gap_drawn": geo.DRAWN_GAP - scene.exaggeration.gap * (scene.pose.z_e - scene.pose.z_g),
-        }
-
-
-def _deck_top(beam: np.ndarray, x: float) -> float:
-    """The deck's top (z) at ``x`` from the beam mesh sent: each section's highest vertices."""
-    sec = beam.reshape(-1, 8, 3)
-    xs, top = sec[:, 0, 0], sec[:, :, 2].max(axis=1)
-    near = np.argsort(np.abs(xs - x))[:2]
-    (x0, z0), (x1, z1) = sorted(zip(xs[near], top[near], strict=True))
-    return float(z0 + (z1 - z0) * (x - x0) / (x1 - x0)) if x1 > x0 else float(z0)
-
-
 def _check_attached(s: dict) -> None:
-    car_z, frame_z, magnet_z = s["car"][2], s["frame"][2], s["magnet"][2]
-    assert s["car"][0] == s["frame"][0] == s["magnet"][0] == s["a"], "the vehicle moved along the track"
-    car_floor = car_z - geo.CAR_HALF[2]
-    arm_top = geo.ARM_TOP + frame_z
-    spring, rods = s["secondary"], s["rods"]  # a damper's rod reaches from inside its body to the car floor
-    assert spring[:, :, 2].min() == pytest.approx(arm_top, abs=TOL), "a secondary spring left its frame arm"
-    assert spring[:, :, 2].max() == pytest.approx(car_floor, abs=TOL), "a secondary spring left the car body"
-    assert rods[:, :, 2].max() == pytest.approx(car_floor, abs=TOL), "a damper left the car body"
-    assert rods[:, :, 2].min() > arm_top, "a damper left its frame arm"
-    for seg in (spring, rods):
-        assert np.all(np.abs(seg[:, :, 0] - s["a"]) <= geo.CAR_HALF[0] + TOL), "a spring outside the car's length"
-    bar_top = geo.FRAME_Z0 + geo.FRAME_HALF[2] + frame_z
-    magnet_under = geo.MAGNET_Z0 - geo.MAGNET_HALF[2] + magnet_z
-    assert s["primary"][:, :, 2].min() == pytest.approx(bar_top, abs=TOL), "a primary spring left the frame"
-    assert s["primary"][:, :, 2].max() == pytest.approx(magnet_under, abs=TOL), "a primary spring left the magnet"
-    rail_under = _deck_top(s["beam"], s["a"]) - geo.DECK_DEPTH - geo.RAIL_DEPTH
-    gap = rail_under - (geo.MAGNET_Z0 + geo.MAGNET_HALF[2] + magnet_z)
-    assert gap == pytest.approx(s["gap_drawn"], abs=GAP_TOL), "the magnet is not under its rail"
-    for key, half in (("car", geo.CAR_HALF[0]), ("magnet", geo.MAGNET_HALF[0])):
-        assert s["trails"][key][:, :, 0].max() <= s["a"] - half + TOL, f"the {key}'s trail cuts through it"
+    checks.check_attached(s)
+    checks.check_rail_under_the_vehicle(s)
 
 
 def _boxes_on_screen(page, session):
@@ -124,7 +78,7 @@ def test_travel_run_keeps_every_body_attached(page, dashboard):
     xs, checked = [], 0
     deadline = time.monotonic() + 3 * track.duration + 30  # software WebGL slows the page, not the clock
     while time.monotonic() < deadline:
-        s = _sample(session.scene)
+        s = checks.sample(session.scene)
         if s["x"] is not None:
             _check_attached(s)
             xs.append(s["x"])
@@ -140,7 +94,7 @@ def test_travel_run_keeps_every_body_attached(page, dashboard):
     for frac in (0.15, 0.5, 0.85):  # three instants, seen in the browser
         session.animator.seek(float(track.t[0]) + frac * track.duration)
         page.wait_for_timeout(2500)
-        _check_attached(_sample(session.scene))
+        _check_attached(checks.sample(session.scene))
         boxes = _boxes_on_screen(page, session)
         car, frame = _pixels(page, boxes["car"]), _pixels(page, boxes["frame"])
         white = car.min(axis=1) > 150
