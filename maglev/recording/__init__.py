@@ -36,6 +36,7 @@ multiplied by the exaggeration.
 
 from __future__ import annotations
 
+from . import _logfilter  # noqa: F401 - before rerun is first imported (see there)
 from .coupled import COUPLED_APP_ID, coupled_recording, write_coupled
 from .guideway import GUIDEWAY_APP_ID, GUIDEWAY_FPS, MAX_FRAMES, guideway_recording, write_guideway
 from .lift import LIFT_APP_ID, MAX_PERIODS, SAMPLES_PER_PERIOD, lift_recording, write_lift

@@ -120,6 +120,7 @@ class SessionRecording:
         line in the run log."""
         with self._lock:
             n = len(self.runs)
+            self.file.go_live()  # the viewer sees this session from its first run on (SessionFile)
             self.rec.set_time("t", duration=0.0)
             self.rec.set_time("run", sequence=n)
             out = Stream(self.rec, f"runs/{n}", droppable=True)

@@ -84,10 +84,16 @@ class LayoutStream:
 class SessionFile:
     """A session's recording stream and file: footer-less segments, the newest two kept.
 
-    :attr:`rec` is the stream to log to (it streams to the live viewer at
-    ``grpc_url``, if any, and to the current segment); :meth:`rotate` starts a
-    new segment, with a new stream, when the current one is full and returns
-    the first run no longer in the file (or ``None``).
+    :attr:`rec` is the stream to log to (it streams to the current segment,
+    and to the live viewer at ``grpc_url`` once :meth:`go_live` was called);
+    :meth:`rotate` starts a new segment, with a new stream, when the current
+    one is full and returns the first run no longer in the file (or ``None``).
+
+    The live viewer gets nothing of a session before its first run: rerun's
+    web viewer shows the newest recording it knows, so a recording holding
+    only its name (every browser that connects has one at once, and has no
+    run for as long as its first computation takes) would take the viewer's
+    screen, "empty, no timeline", from the sessions that have runs.
     """
 
     def __init__(self, recording_id: str, name: str, grpc_url: str | None, folder: str | Path | None) -> None:
@@ -95,11 +101,24 @@ class SessionFile:
         self.name = name
         self.grpc_url = grpc_url
         self.folder = folder
+        self.live = False  #: streaming to the viewer (from the first run on, :meth:`go_live`)
         self.segments: list[tuple[Path, int]] = []  # (path, first run in it)
         self.first_run = 0  #: the oldest run still in the file
         self.rec: rr.RecordingStream | None = None
         self._closed_bytes = 0  # bytes of the segments finished so far (kept or deleted)
         self._open(0)
+
+    def go_live(self) -> None:
+        """Stream to the viewer from now on (call before the first run is logged): the segment written so
+        far holds the recording's name only, and a new one, streamed to the viewer too, replaces it."""
+        if self.live or self.grpc_url is None:
+            return
+        self.live = True
+        empty, _ = self.segments[-1]
+        self._open(self.segments[-1][1])
+        self.segments = [seg for seg in self.segments if seg[0] != empty]
+        self._closed_bytes -= empty.stat().st_size if empty.exists() else 0
+        empty.unlink(missing_ok=True)
 
     def _open(self, first_run: int) -> None:
         fd, path = tempfile.mkstemp(prefix="maglev-session-", suffix=".rrd", dir=self.folder)
@@ -111,12 +130,10 @@ class SessionFile:
         # its own application id too: a rerun viewer keeps one layout per application,
         # so two sessions sharing one would switch each other's layout
         rec = rr.RecordingStream(self.recording_id, recording_id=self.recording_id, send_properties=False)
-        sinks = [rr.FileSink(path, write_footer=False)]
-        if self.grpc_url is not None:
+        sinks = [rr.FileSink(path, write_footer=False)]  # rerun's warning about it: maglev/recording/__init__.py
+        if self.grpc_url is not None and self.live:
             sinks.insert(0, rr.GrpcSink(self.grpc_url))
-        with warnings.catch_warnings():  # rerun warns that a footer-less file is slower to open
-            warnings.simplefilter("ignore")
-            rec.set_sinks(*sinks)
+        rec.set_sinks(*sinks)
         rec.set_log_tick_enabled(False)
         rec.set_log_time_enabled(False)
         rec.send_recording_name(self.name)  # each segment has its own copy
