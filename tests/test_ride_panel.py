@@ -139,3 +139,42 @@ def test_plot_helpers_are_pure():
     bands = view.band_layers((20.0, 600.0), 0.9)
     assert [b.y[0] for b in bands] == [0.315, 0.5, 0.8]
     time.sleep(0)
+
+
+def test_the_two_methods_are_named_and_compared_like_with_like(panel):
+    """At 200 km/h the spectral method (rigid, linearised) and Monte Carlo on the flexible guideway differ
+    (0.115 against about 0.186 m/s^2 Wk-weighted): the view names each and says why; Monte Carlo on the rigid
+    guideway, the spectral method's model, holds the spectral value in its 95 % interval (and the flexible
+    one does not: it is another model)."""
+    panel.set_values(speed=200.0)
+    assert panel.live_worker.wait_idle(60)
+    spectral = study.spectral_ride(CoupledParams(guideway="rigid"), irregularity("german-low"), 200.0)
+    assert panel.live_result.point.indices.acc_wk_rms == spectral.indices.acc_wk_rms
+    panel.seeds.value, panel.length.value = 4, 1000.0
+    panel.guideway.value = "flexible"
+    panel.request_run()
+    assert panel.run_worker.wait_idle(120)
+    flex = panel.run_result
+    lo, hi = flex.interval["acc_wk_rms"]
+    assert flex.guideway == "flexible" and not lo <= spectral.indices.acc_wk_rms <= hi  # another model
+    text, agree = view.comparison(panel.live_result.point, flex)
+    assert agree is None and "Not the same model" in text and "rigid guideway" in text
+    info = panel.run_info.content
+    assert "spectral method (rigid guideway, linearised magnet)" in info
+    assert "Monte Carlo (flexible guideway, taylor3 magnet, 4 samples)" in info and "Not the same model" in info
+    # like with like: the same rail's samples on the rigid guideway
+    panel.compare_like_with_like()
+    assert panel.run_worker.wait_idle(120)
+    rigid = panel.run_result
+    assert rigid.guideway == "rigid" and panel.guideway.value == "rigid"
+    lo, hi = rigid.interval["acc_wk_rms"]
+    assert lo <= spectral.indices.acc_wk_rms <= hi and hi - lo < 0.25 * rigid.indices.acc_wk_rms
+    direct = study.montecarlo_ride(CoupledParams(guideway="rigid"), irregularity("german-low"), 200.0, seeds=4,
+                                   length=1000.0, force="taylor3")
+    assert rigid.indices.acc_wk_rms == pytest.approx(direct.indices.acc_wk_rms, rel=1e-9)
+    text, agree = view.comparison(panel.live_result.point, rigid)
+    assert agree is True and "agree on the same model" in panel.run_info.content
+    # a new speed: the comparison says the run is at another speed instead of comparing
+    panel.set_values(speed=250.0)
+    assert panel.live_worker.wait_idle(60)
+    assert "run Monte Carlo again at this speed" in panel.run_info.content

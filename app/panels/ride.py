@@ -113,6 +113,7 @@ class RidePanel:
         self._rail_key: tuple | None = None  # the irregularity whose sample the rail chart shows
         self.live_result: LiveResult | None = None
         self.run_result: study.RideResult | None = None
+        self._run_text = ""  # the last Monte Carlo run's status and indices (html)
         self.mc_curve: study.RideCurve | None = None
         self.defaults = CoupledParams()
         self.folder = gui.add_folder("Ride quality - rough guideway", expand_by_default=True, visible=visible)
@@ -128,6 +129,7 @@ class RidePanel:
                   *self.gains.values()):
             h.on_update(lambda _e: self.request_live())
         self.run_button.on_click(lambda _e: self.request_run())
+        self.like_button.on_click(lambda _e: self.compare_like_with_like())
         self.curve_button.on_click(lambda _e: self.request_mc_curve())
         self.upload.on_upload(lambda e: self.use_table(e.target.value.name, e.target.value.content))
         self.export.on_click(lambda e: self.export_as(e.target.value))
@@ -218,6 +220,11 @@ class RidePanel:
                                                                       seeds=req.seeds, length=req.length,
                                                                       force=req.force)))
 
+    def compare_like_with_like(self) -> None:
+        """Monte Carlo on the rigid guideway, the spectral method's model (the force model as chosen)."""
+        self.guideway.value = "rigid"  # no callback: the guideway concerns the Monte Carlo runs only
+        self.request_run()
+
     def request_mc_curve(self) -> None:
         try:
             req = self.request()
@@ -249,6 +256,7 @@ class RidePanel:
         self._rail_key = key
         self._draw_psd()
         self._draw_curve()
+        self._show_run()  # the comparison follows the spectral result at the new setting
         self._show_track(res.series, f"Ride at {pt.v_kmh:.0f} km/h, rigid guideway (linearised)", res.request)
 
     def _failed(self, message: str) -> None:
@@ -262,15 +270,26 @@ class RidePanel:
         req, r = out
         with self._lock:
             self.run_result = r
+            self._run_text = status_html(
+                f"<b>{esc(view.method_words(r))}: {esc(r.status.value.replace('_', ' '))}</b> [{esc(r.status.value)}]. "
+                f"{esc(r.message)} ({seconds:.1f} s)", status_kind(r)) + view.indices_html(r)
         self.session_log.log("ride-run", req.params.replace(v=r.v), r)
-        self.run_info.content = status_html(
-            f"<b>Monte Carlo: {esc(r.status.value.replace('_', ' '))}</b> [{esc(r.status.value)}]. {esc(r.message)} "
-            f"({seconds:.1f} s)", status_kind(r)) + view.indices_html(r)
+        self._show_run()
         if r.series is not None:
             self._draw_series(r.series, f"Monte Carlo, sample {r.series.seed}")
             self._rail_key = None  # the chart shows this run's sample: the next live result redraws its own
             self._show_track(r.series, f"Ride at {r.v_kmh:.0f} km/h, {r.guideway} guideway ({r.status.value})", req)
         self._draw_psd()
+
+    def _show_run(self) -> None:
+        """The last Monte Carlo run, and beside it what it and the spectral result are and whether they agree."""
+        with self._lock:
+            text, run, live_res = self._run_text, self.run_result, self.live_result
+        if run is None:
+            return
+        spectral = live_res.point if live_res is not None else None
+        span = live_res.request.params.span if live_res is not None else self.defaults.span
+        self.run_info.content = text + view.comparison_html(spectral, run, span)
 
     def _curve_done(self, out, seconds: float) -> None:
         req, c = out

@@ -20,6 +20,10 @@ enters only through the gap, for the magnet's force and for the controller.
 - **Monte Carlo**: seeded samples through the nonlinear magnet on the rigid or the flexible guideway
   (spans passing under the vehicle), mean and 95 % interval; a status other than *complete* says why the
   result is outside the model.
+- **Why the two differ**: on the flexible guideway (the default) each span bends under the passing vehicle
+  and drives the car body once per span, on top of the roughness, which is all the spectral method sees.
+  "Monte Carlo on the rigid guideway" runs the same model as the spectral method: its interval then holds
+  the spectral value (the comparison under the run says so).
 - The speed chart marks ISO 2631-1's comfort bands (dashed): above 0.315 m/s² the ride stops being
   "not uncomfortable". The 3D view runs the vehicle over the rough rail; the orange line is the rail along
   the span, exaggerated (factor labelled)."""
@@ -56,6 +60,8 @@ def build(panel, gui) -> None:
         panel.length = gui.add_slider("length [m]", min=100.0, max=5000.0, step=100.0, initial_value=1000.0,
                                       hint="travelled per sample")
         panel.run_button = gui.add_button("Monte Carlo run", hint="seeded samples at this speed")
+        panel.like_button = gui.add_button("Monte Carlo on the rigid guideway",
+                                           hint="the spectral method's guideway: the two methods on the same model")
         panel.curve_button = gui.add_button("Speed curve (Monte Carlo)",
                                             hint="one sample at each of 12 speeds from 50 to 600 km/h")
         panel.progress = gui.add_progress_bar(0.0, visible=False, animated=True)

@@ -150,3 +150,44 @@ def ride_track(series: RideSeries, title: str, gap0: float, span: float = geo.SP
     return Track(t=t[idx] - t[idx[0]], z_c=series.z_c[idx], z_f=series.z_f[idx], z_e=series.z_e[idx],
                  z_g=under[idx], periodic=False, title=title, gap0=gap0, x=xs[idx],
                  spans=np.zeros((n_spans, idx.size)), rail=(xs, rough))
+
+
+def method_words(r: RideResult) -> str:
+    """What a result is, in words: its method, guideway, force model and samples."""
+    if r.method == "spectral":
+        return "spectral method (rigid guideway, linearised magnet)"
+    return f"Monte Carlo ({r.guideway} guideway, {r.force} magnet, {r.samples} samples)"
+
+
+def comparison(spectral: RideResult, run: RideResult, span: float = geo.SPAN) -> tuple[str, bool | None]:
+    """What the two methods' Wk-weighted accelerations say side by side: a sentence, and whether the spectral
+    value lies in the Monte Carlo interval (``None`` when the two are not the same model at the same speed).
+    ``span`` [m]: the flexible guideway's span (the once-per-span excitation)."""
+    a_sp, a_mc = spectral.indices.acc_wk_rms, run.indices.acc_wk_rms
+    lo, hi = run.interval.get("acc_wk_rms", (np.nan, np.nan)) if run.interval else (np.nan, np.nan)
+    if not np.isclose(spectral.v, run.v):
+        return (f"The Monte Carlo run is at {run.v_kmh:.0f} km/h, the spectral result at {spectral.v_kmh:.0f} km/h: "
+                "run Monte Carlo again at this speed to compare them."), None
+    if run.guideway != "rigid":
+        return (f"Not the same model: the spectral method takes a rigid guideway, the rail's roughness alone "
+                f"({fmt(a_sp, 3, 'm/s²')}); on the flexible guideway each span bends under the passing vehicle "
+                f"and drives the car body once per span, {run.v / span:.2g} Hz at this speed, on top of "
+                f"the roughness ({fmt(a_mc, 3, 'm/s²')}). To compare like with like, run Monte Carlo on the "
+                "rigid guideway."), None
+    if not np.isfinite(lo):
+        return "One sample has no interval: run two or more samples to compare the methods.", None
+    inside = bool(lo <= a_sp <= hi)
+    verdict = ("within it: the two methods agree on the same model" if inside else
+               "outside it: on this rail the nonlinear magnet (or too few samples) makes a difference")
+    return (f"The same model (rigid guideway): spectral {fmt(a_sp, 3, 'm/s²')}, Monte Carlo {fmt(a_mc, 3, 'm/s²')} "
+            f"with 95 % interval {fmt(lo, 3)}..{fmt(hi, 3)}: the spectral value is {verdict}."), inside
+
+
+def comparison_html(spectral: RideResult | None, run: RideResult, span: float = geo.SPAN) -> str:
+    """The two methods side by side, each named, with :func:`comparison`'s sentence."""
+    if spectral is None:
+        return ""
+    text, _ = comparison(spectral, run, span)
+    rows = [(esc(method_words(spectral)), fmt(spectral.indices.acc_wk_rms, 3, "m/s²")),
+            (esc(method_words(run)), fmt(run.indices.acc_wk_rms, 3, "m/s²"))]
+    return "<b>Wk-weighted acceleration, the two methods</b>" + table_html(rows) + f"<div>{esc(text)}</div>"
