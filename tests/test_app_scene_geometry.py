@@ -57,6 +57,20 @@ def check_every_preset(s: dict) -> None:
         assert any(lo + 10 <= look[0] <= hi - 10 for lo, hi in cover), f"{preset}: no rail where the camera looks"
 
 
+def check_instants(anim, scene, track) -> list[float]:
+    """Every check at each of :data:`INSTANTS`; returns the vehicle's distance travelled at each."""
+    xs = []
+    for frac in INSTANTS:
+        frame_at(anim, frac * track.duration)
+        s = checks.sample(scene)
+        checks.check_attached(s)
+        checks.check_rail_under_the_vehicle(s)
+        checks.check_piers_under_the_beam(s)
+        check_every_preset(s)
+        xs.append(s["x"])
+    return xs
+
+
 def test_the_ride_scene_runs_over_a_drawn_rail_with_every_spring_attached(server, animated):
     scene, anim = animated
     panel = RidePanel(server.gui, server.gui.add_folder("ride plots"), on_track=lambda tr: anim.set_track("ride", tr))
@@ -66,23 +80,14 @@ def test_the_ride_scene_runs_over_a_drawn_rail_with_every_spring_attached(server
         assert panel.live_worker.wait_idle(60)
         track = anim.track("ride")
         assert track is not None and track.x[-1] > 10 * geo.SPAN  # hundreds of metres: many spans go by
-        xs = []
-        for frac in INSTANTS:
-            frame_at(anim, frac * track.duration)
-            s = checks.sample(scene)
-            checks.check_attached(s)
-            checks.check_rail_under_the_vehicle(s)
-            checks.check_piers_under_the_beam(s)
-            check_every_preset(s)
-            xs.append(s["x"])
+        xs = check_instants(anim, scene, track)
         # the vehicle travelled the run (the guideway moved under it), and the rails carry the rough profile
         assert xs[0] < geo.SPAN and xs[-1] > 0.9 * track.x[-1]
         s = checks.sample(scene)
         series = panel.live_result.series
-        x_track = np.interp(s["a"] + np.linspace(-10.0, 10.0, 41) - s["a"] + s["x"], series.x - series.x[0],
-                            series.rail)
-        drawn = [checks.rail_underside(s["rails"], float(x)) for x in s["a"] + np.linspace(-10.0, 10.0, 41)]
-        rough = geo.RAIL_UNDER - anim.factors().beam * x_track
+        dx = np.linspace(-10.0, 10.0, 41)  # around the vehicle
+        drawn = [checks.rail_underside(s["rails"], float(x)) for x in s["a"] + dx]
+        rough = geo.RAIL_UNDER - anim.factors().beam * np.interp(s["x"] + dx, series.x - series.x[0], series.rail)
         assert np.allclose(drawn, rough, atol=0.02), "the rails are not drawn with the sample's roughness"
         assert np.ptp(drawn) > 0.02, "the rough rail is drawn flat"
         assert "rail roughness x20" in scene.labels["beam"].text and scene.labels["beam"].visible
@@ -96,14 +101,8 @@ def test_the_travel_scene_keeps_its_piers_under_the_beam(animated):
     run = coupled_study.travel(CoupledParams(), 300.0)
     anim.set_track("coupled", travel_track(run))
     anim.set_active("coupled")
-    track = anim.track("coupled")
-    for frac in INSTANTS:
-        frame_at(anim, frac * track.duration)
-        s = checks.sample(scene)
-        checks.check_attached(s)
-        checks.check_rail_under_the_vehicle(s)
-        checks.check_piers_under_the_beam(s)
-        check_every_preset(s)
+    xs = check_instants(anim, scene, anim.track("coupled"))
+    assert xs[-1] > xs[0] + 5 * geo.SPAN  # the vehicle travelled, the guideway moved under it
 
 
 def test_the_car_bodys_room_is_the_meshes():

@@ -17,6 +17,7 @@ import pytest
 
 from maglev import geometry as geo
 from tests.browser.test_scene_browser import _CANVAS_JS, project
+from tests.browser.test_travel_browser import start_travel
 from tests.support import browser as B
 from tests.support import scene_checks as checks
 
@@ -85,9 +86,4 @@ def test_the_ride_scene_draws_the_rail_and_keeps_every_spring_attached(page, das
 
 def test_the_travel_scene_draws_the_rail_and_keeps_its_piers_under_the_beam(page, dashboard):
     session = _session(dashboard)
-    page.get_by_role("button", name="C - Coupled").click()
-    page.get_by_role("button", name="Travel", exact=True).click()
-    assert B.wait_until(lambda: session.coupled.travel is not None, timeout=120), "the travel run finished"
-    assert B.wait_until(lambda: session.animator.track("coupled") is not None
-                        and session.animator.track().spans is not None, timeout=30)
-    _check_view(page, session, session.animator.track("coupled"))
+    _check_view(page, session, start_travel(page, session))

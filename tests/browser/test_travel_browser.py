@@ -63,14 +63,19 @@ def _pixels(page, box):
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).reshape(-1, 3).astype(int)
 
 
-def test_travel_run_keeps_every_body_attached(page, dashboard):
-    session = _session(dashboard)
+def start_travel(page, session):
+    """C - Coupled -> Travel (the panel's defaults): the travel run's track, once the 3D view has it."""
     page.get_by_role("button", name="C - Coupled").click()
     page.get_by_role("button", name="Travel", exact=True).click()
     assert B.wait_until(lambda: session.coupled.travel is not None, timeout=120), "the travel run finished"
     assert B.wait_until(lambda: session.animator.track("coupled") is not None
                         and session.animator.track().spans is not None, timeout=30)
-    track = session.animator.track()
+    return session.animator.track("coupled")
+
+
+def test_travel_run_keeps_every_body_attached(page, dashboard):
+    session = _session(dashboard)
+    track = start_travel(page, session)
     n_spans = int(session.coupled.n_spans.value)
     assert session.coupled.speed.value == 300.0 and n_spans == 10
     page.get_by_role("button", name="follow").click()
