@@ -154,7 +154,7 @@ class Exaggeration:
         for key, name in names.items():
             f = getattr(self, key)
             if key in strokes:
-                out[key] = f"{name} x{f:g}: its {strokes[key] * 1e3:.0f} mm stroke has no room, drawn smaller"
+                out[key] = f"{name} x{f:g} ({strokes[key] * 1e3:.0f} mm stroke: no room at x1)"
             elif f != c:
                 out[key] = f"{name} x{f:g} ({'reduced to fit' if f < c else 'enlarged'})"
         return out

@@ -150,7 +150,7 @@ def test_the_exaggeration_policy_is_one_scale_reduced_only_for_a_body_without_ro
     assert geo.CAR_ROOM == pytest.approx(0.4) and geo.ROOM["car"] == pytest.approx(0.3)
     assert ex == geo.Exaggeration(beam=20.0, gap=20.0, frame=20.0, car=0.5, strokes=(("car", stroke),))
     assert ex.labels() == {"scale": "motion x20 (1 mm = 2 cm)",
-                           "car": "car body x0.5: its 397 mm stroke has no room, drawn smaller"}
+                           "car": "car body x0.5 (397 mm stroke: no room at x1)"}
     # drawn at x0.5 the car's skirts stay clear of the frame arms by at least a quarter of the room
     for k in range(w.size):
         boxes = geo.bodies(z_c=0.4 * w[k], z_f=0.00255 * w[k], z_e=0.0025 * w[k], exaggeration=ex)
