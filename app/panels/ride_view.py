@@ -190,4 +190,5 @@ def comparison_html(spectral: RideResult | None, run: RideResult, span: float = 
     text, _ = comparison(spectral, run, span)
     rows = [(esc(method_words(spectral)), fmt(spectral.indices.acc_wk_rms, 3, "m/s²")),
             (esc(method_words(run)), fmt(run.indices.acc_wk_rms, 3, "m/s²"))]
-    return "<b>Wk-weighted acceleration, the two methods</b>" + table_html(rows) + f"<div>{esc(text)}</div>"
+    return ("<b>Wk-weighted acceleration, the two methods</b>" + table_html(rows)
+            + f'<div style="font-size: 0.875em">{esc(text)}</div>')
