@@ -54,6 +54,19 @@ ERROR_REPEAT = 60.0  # [s] between log lines of a drawing error that keeps happe
 NO_SCENE = {"duffing": "The Duffing oscillator has no 3D picture: its curve and sweeps are on the plots."}
 
 
+def connection_open(client) -> bool:
+    """Whether ``client``'s browser connection still takes messages.
+
+    viser closes a client's message buffer when its browser leaves and only then runs the dashboard's
+    disconnect callback (which stops this animation); a frame drawn in between goes nowhere and viser
+    warns of it ("Queued a ... on a closed connection"), once per browser. viser 1.1 has no public flag
+    for it, so this reads the buffer's; a client without one (tests' stand-ins) counts as open.
+    """
+    conn = getattr(client, "_websock_connection", None)
+    buffer = conn.get_message_buffer() if hasattr(conn, "get_message_buffer") else None
+    return not getattr(buffer, "done", False)
+
+
 def gauge_html(gap: float, gap0: float) -> str:
     """The air gap drawn to scale under the rail (GAUGE_PX_PER_MM): green; amber below half; red near contact."""
     ratio = gap / gap0 if gap0 > 0 else 1.0
@@ -422,6 +435,8 @@ class Animator:
                 self._stop.wait(next_frame - now)
                 continue
             next_frame = max(next_frame + dt, now)
+            if not connection_open(self.client):  # the browser left: its session closes this animator soon
+                return
             step = self._advance(dt)
             if step is None:
                 continue

@@ -6,6 +6,7 @@ import shutil
 import subprocess
 import sys
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -393,4 +394,30 @@ def test_the_duffing_panel_hides_the_vehicle(server):
     assert not scene.frame.visible and "no 3D picture" in anim.info.content
     anim.set_active("lift")
     assert scene.frame.visible
+    anim.close()
+
+
+def test_the_animation_stops_when_its_browser_has_left(server):
+    """viser closes a client's buffer before it runs the disconnect callback that closes the animator; frames
+    drawn in between would be queued on a dead connection (and viser warns, once per browser)."""
+    import types
+
+    class Buffer:
+        done = False
+
+    buffer = Buffer()
+    client = _FakeClient(server)
+    client._websock_connection = types.SimpleNamespace(get_message_buffer=lambda: buffer)
+    scene = VehicleScene(server.scene, root="/test_left")
+    anim = Animator(client, scene, autoplay=True)
+    t = np.linspace(0.0, 1.0, 20)
+    anim.set_track("lift", Track(t=t, z_c=t * 0.01, z_f=t * 0, z_e=t * 0, z_g=t * 0, periodic=True))
+    assert wait_until(lambda: anim.frames > 3), "the animation plays while the browser is there"
+    buffer.done = True  # the browser left: viser has closed its buffer, the disconnect callback is still to come
+    anim._thread.join(2.0)
+    assert not anim._thread.is_alive(), "the animation goes on drawing for a departed browser"
+    frames = anim.frames
+    anim.seek(0.5)
+    time.sleep(0.3)
+    assert anim.frames == frames  # not one frame more queued on the dead connection
     anim.close()
