@@ -392,7 +392,7 @@ class Animator:
             elif camera == "follow" and getattr(self.client, "camera", None) is not None:
                 with self._camera_lock:
                     frame_camera(self.client.camera, "follow", self.scene.a, self._car_offset())
-        if now - self._last_cursor < 1.0 / CURSOR_HZ:
+        if now - self._last_cursor < 1.0 / CURSOR_HZ or not connection_open(self.client):
             return
         self._last_cursor = now
         with self._programmatic():
