@@ -121,11 +121,16 @@ def test_two_slider_changes_are_logged_served_and_exported(chromium, playwright_
         vpage = browser.new_page(viewport={"width": 1280, "height": 800})
         vpage.goto(viewer.web_url)
         vpage.locator("canvas").first.wait_for(timeout=60_000)
-        vpage.wait_for_timeout(15_000)  # the first software-rendered frame takes a while
-        png = vpage.screenshot()
-        assert B.screenshot_not_blank(png) > 0.05
+        vpage.wait_for_timeout(15_000)  # the first software-rendered frame takes a while (longer on a busy machine)
+        shots = []
+
+        def drawn() -> bool:
+            shots.append(vpage.screenshot(timeout=120_000))
+            return _pixels_near(shots[-1], (200, 60, 50)) > 200
+
         # the session's data is drawn, not only the viewer's own interface: the magnet / air-gap red of the series
-        assert _pixels_near(png, (200, 60, 50)) > 200
+        assert B.wait_until(drawn, timeout=120, interval=5.0)
+        assert B.screenshot_not_blank(shots[-1]) > 0.05
     finally:
         browser.close()
 
