@@ -19,20 +19,6 @@ from maglev.status import Status
 from maglev.studies import ride as study
 
 
-class FakeAnimator:
-    def __init__(self):
-        self.callbacks = []
-
-    def on_time(self, cb):
-        self.callbacks.append(cb)
-        return cb
-
-    def factors(self):
-        class F:
-            beam = 20.0
-        return F()
-
-
 class Log:
     enabled = True
 
@@ -45,10 +31,10 @@ class Log:
 
 @pytest.fixture
 def panel(server):
-    downloads, tracks, animator = [], [], FakeAnimator()
+    downloads, tracks = [], []
     p = RidePanel(server.gui, server.gui.add_folder("plots ride"), send_file=lambda n, d: downloads.append((n, d)),
-                  on_track=tracks.append, scene=lambda: (server.scene, animator))
-    p.downloads, p.tracks, p.animator = downloads, tracks, animator
+                  on_track=tracks.append)
+    p.downloads, p.tracks = downloads, tracks
     p.session_log = Log()
     p.ensure_live()
     assert p.live_worker.wait_idle(60)
@@ -80,16 +66,13 @@ def test_a_slider_reruns_and_the_3d_follows_the_rough_rail(panel):
     assert panel.live_result.request.v_kmh == 450.0
     tr = panel.tracks[-1]
     s = panel.live_result.series
-    # the vehicle moves along the rail at 450 km/h; the rail under the magnet is the sample's profile
+    # the vehicle travels along the rail at 450 km/h; the rail under the magnet is the sample's profile
     assert np.allclose(np.diff(tr.x) / np.diff(tr.t), 450.0 / 3.6)
     assert np.allclose(tr.z_g, np.interp(tr.x, s.x - s.x[0], s.rail))
     assert tr.gap0 == CoupledParams().delta0
-    # the rough rail is drawn along the span the vehicle is on, with the scene's beam factor
-    cb = panel.animator.callbacks[0]
-    cb("ride", float(tr.t[len(tr.t) // 2]))
-    assert panel._overlay.shown and "x20" in panel._overlay.label.text
-    cb("lift", 0.0)
-    assert not panel._overlay.shown
+    # a travelling track (the guideway moves under the vehicle) whose rails carry the whole rough profile
+    assert tr.spans is not None and tr.spans.shape[0] * 25.0 > tr.x[-1] and not np.any(tr.spans)
+    assert np.array_equal(tr.rail[1], s.rail) and np.allclose(tr.rail[0], s.x - s.x[0])
 
 
 def test_a_doubtful_result_is_not_green(panel):
@@ -155,5 +138,43 @@ def test_plot_helpers_are_pure():
     assert any(layer.markers and layer.color == view.plots.RED for layer in layers)  # the invalid speeds
     bands = view.band_layers((20.0, 600.0), 0.9)
     assert [b.y[0] for b in bands] == [0.315, 0.5, 0.8]
-    assert view.rail_factor(np.array([0.003, -0.004])) == 20.0  # the one policy: x20 (80 mm drawn)
     time.sleep(0)
+
+
+def test_the_two_methods_are_named_and_compared_like_with_like(panel):
+    """At 200 km/h the spectral method (rigid, linearised) and Monte Carlo on the flexible guideway differ
+    (0.115 against about 0.186 m/s^2 Wk-weighted): the view names each and says why; Monte Carlo on the rigid
+    guideway, the spectral method's model, holds the spectral value in its 95 % interval (and the flexible
+    one does not: it is another model)."""
+    panel.set_values(speed=200.0)
+    assert panel.live_worker.wait_idle(60)
+    spectral = study.spectral_ride(CoupledParams(guideway="rigid"), irregularity("german-low"), 200.0)
+    assert panel.live_result.point.indices.acc_wk_rms == spectral.indices.acc_wk_rms
+    panel.seeds.value, panel.length.value = 4, 1000.0
+    panel.guideway.value = "flexible"
+    panel.request_run()
+    assert panel.run_worker.wait_idle(120)
+    flex = panel.run_result
+    lo, hi = flex.interval["acc_wk_rms"]
+    assert flex.guideway == "flexible" and not lo <= spectral.indices.acc_wk_rms <= hi  # another model
+    text, agree = view.comparison(panel.live_result.point, flex)
+    assert agree is None and "Not the same model" in text and "rigid guideway" in text
+    info = panel.run_info.content
+    assert "spectral method (rigid guideway, linearised magnet)" in info
+    assert "Monte Carlo (flexible guideway, taylor3 magnet, 4 samples)" in info and "Not the same model" in info
+    # like with like: the same rail's samples on the rigid guideway
+    panel.compare_like_with_like()
+    assert panel.run_worker.wait_idle(120)
+    rigid = panel.run_result
+    assert rigid.guideway == "rigid" and panel.guideway.value == "rigid"
+    lo, hi = rigid.interval["acc_wk_rms"]
+    assert lo <= spectral.indices.acc_wk_rms <= hi and hi - lo < 0.25 * rigid.indices.acc_wk_rms
+    direct = study.montecarlo_ride(CoupledParams(guideway="rigid"), irregularity("german-low"), 200.0, seeds=4,
+                                   length=1000.0, force="taylor3")
+    assert rigid.indices.acc_wk_rms == pytest.approx(direct.indices.acc_wk_rms, rel=1e-9)
+    text, agree = view.comparison(panel.live_result.point, rigid)
+    assert agree is True and "agree on the same model" in panel.run_info.content
+    # a new speed: the comparison says the run is at another speed instead of comparing
+    panel.set_values(speed=250.0)
+    assert panel.live_worker.wait_idle(60)
+    assert "run Monte Carlo again at this speed" in panel.run_info.content

@@ -9,8 +9,8 @@ run" integrates seeded samples through the nonlinear model on the chosen
 guideway and force model (its own worker), "Speed curve (Monte Carlo)" does
 so over a speed range with progress. Each finished run is logged to the
 browser session's rerun recording. The 3D scene shows the vehicle running
-over the rough rail, the rail drawn exaggerated along the span (factor
-labelled).
+over the rough rail: the vehicle stands mid-span and the guideway moves
+under it, the rails drawn with their roughness at the beam's factor (labelled).
 """
 
 from __future__ import annotations
@@ -103,14 +103,11 @@ class RidePanel:
     session_log = NO_LOG  #: the browser session's rerun log (app.rerun_session); logs each finished run
 
     def __init__(self, gui, plot_area, *, on_track: Callable | None = None,
-                 send_file: Callable[[str, bytes], None] | None = None, scene: Callable | None = None,
-                 visible: bool = True) -> None:
+                 send_file: Callable[[str, bytes], None] | None = None, visible: bool = True) -> None:
         self._lock = threading.Lock()  # the results below: written and read by three workers and the GUI
         self._draw_lock = threading.Lock()  # one chart drawn at a time, from the newest results
         self._on_track = on_track
         self._send_file = send_file
-        self._scene = scene or (lambda: (None, None))  # () -> (client scene, animator) once both exist
-        self._overlay: view.RailOverlay | None = None
         self._track = None
         self._suspend = Quiet()  # per thread: the values being set are the panel's own
         self._requested = False
@@ -118,6 +115,7 @@ class RidePanel:
         self._rail_key: tuple | None = None  # the irregularity whose sample the rail chart shows
         self.live_result: LiveResult | None = None
         self.run_result: study.RideResult | None = None
+        self._run_text = ""  # the last Monte Carlo run's status and indices (html)
         self.mc_curve: study.RideCurve | None = None
         self.defaults = CoupledParams()
         self.folder = gui.add_folder("Ride quality - rough guideway", expand_by_default=True, visible=visible)
@@ -133,6 +131,7 @@ class RidePanel:
                   *self.gains.values()):
             h.on_update(lambda _e: self.request_live())
         self.run_button.on_click(lambda _e: self.request_run())
+        self.like_button.on_click(lambda _e: self.compare_like_with_like())
         self.curve_button.on_click(lambda _e: self.request_mc_curve())
         self.upload.on_upload(lambda e: self.use_table(e.target.value.name, e.target.value.content))
         self.export.on_click(lambda e: self.export_as(e.target.value))
@@ -220,6 +219,11 @@ class RidePanel:
                                                                       seeds=req.seeds, length=req.length,
                                                                       force=req.force)))
 
+    def compare_like_with_like(self) -> None:
+        """Monte Carlo on the rigid guideway, the spectral method's model (the force model as chosen)."""
+        self.guideway.value = "rigid"  # no callback: the guideway concerns the Monte Carlo runs only
+        self.request_run()
+
     def request_mc_curve(self) -> None:
         try:
             req = self.request()
@@ -251,6 +255,7 @@ class RidePanel:
         self._rail_key = key
         self._draw_psd()
         self._draw_curve()
+        self._show_run()  # the comparison follows the spectral result at the new setting
         self._show_track(res.series, f"Ride at {pt.v_kmh:.0f} km/h, rigid guideway (linearised)", res.request)
 
     def _failed(self, message: str) -> None:
@@ -264,15 +269,26 @@ class RidePanel:
         req, r = out
         with self._lock:
             self.run_result = r
+            self._run_text = status_html(
+                f"<b>{esc(view.method_words(r))}: {esc(r.status.value.replace('_', ' '))}</b> [{esc(r.status.value)}]. "
+                f"{esc(r.message)} ({seconds:.1f} s)", status_kind(r)) + view.indices_html(r)
         self.session_log.log("ride-run", req.params.replace(v=r.v), r)
-        self.run_info.content = status_html(
-            f"<b>Monte Carlo: {esc(r.status.value.replace('_', ' '))}</b> [{esc(r.status.value)}]. {esc(r.message)} "
-            f"({seconds:.1f} s)", status_kind(r)) + view.indices_html(r)
+        self._show_run()
         if r.series is not None:
             self._draw_series(r.series, f"Monte Carlo, sample {r.series.seed}")
             self._rail_key = None  # the chart shows this run's sample: the next live result redraws its own
             self._show_track(r.series, f"Ride at {r.v_kmh:.0f} km/h, {r.guideway} guideway ({r.status.value})", req)
         self._draw_psd()
+
+    def _show_run(self) -> None:
+        """The last Monte Carlo run, and beside it what it and the spectral result are and whether they agree."""
+        with self._lock:
+            text, run, live_res = self._run_text, self.run_result, self.live_result
+        if run is None:
+            return
+        spectral = live_res.point if live_res is not None else None
+        span = live_res.request.params.span if live_res is not None else self.defaults.span
+        self.run_info.content = text + view.comparison_html(spectral, run, span)
 
     def _curve_done(self, out, seconds: float) -> None:
         req, c = out
@@ -336,33 +352,9 @@ class RidePanel:
     def _show_track(self, series: study.RideSeries, title: str, req: RideRequest) -> None:
         track = view.ride_track(series, title, req.params.delta0)
         with self._lock:
-            self._track = (track, np.asarray(series.x, dtype=float), np.asarray(series.rail, dtype=float))
-        scene, animator = self._scene()
-        with self._draw_lock:  # two workers' first tracks make one overlay
-            if scene is not None and self._overlay is None:
-                self._overlay = view.RailOverlay(scene)
-                if animator is not None:
-                    animator.on_time(self._on_time)
-        if self._overlay is not None:
-            self._overlay.set_profile(np.asarray(series.x) - series.x[0], np.asarray(series.rail), req.params.span)
+            self._track = track
         if self._on_track is not None:
             self._on_track(track)
-
-    def _on_time(self, study_kind: str, t: float) -> None:
-        """The animation's instant: draw the rail along the span the vehicle is on (only in this view)."""
-        overlay = self._overlay
-        with self._lock:
-            cur = self._track
-        if overlay is None:
-            return
-        if study_kind != "ride" or cur is None:
-            overlay.show(None)
-            return
-        _, animator = self._scene()
-        if animator is not None:
-            overlay.set_factor(max(float(animator.factors().beam), 1.0))
-        track = cur[0]
-        overlay.show(float(np.interp(t, track.t, track.x)))
 
     # -- export --------------------------------------------------------------------
     def export_as(self, kind: str) -> tuple[str, bytes] | None:
