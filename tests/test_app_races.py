@@ -143,8 +143,8 @@ def test_a_track_removed_while_its_exaggeration_is_applied(animator, monkeypatch
     real = animator.scene.set_rigid_guideway
     removed = []
 
-    def meanwhile(rigid):  # runs between the two reads: another thread removes the track
-        real(rigid)
+    def meanwhile(rigid, **kwargs):  # runs between the two reads: another thread removes the track
+        real(rigid, **kwargs)
         if not removed:
             removed.append(True)
             animator.set_track("lift", None)
