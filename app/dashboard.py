@@ -33,6 +33,7 @@ from .panels.state import DashboardState, to_toml
 from .panels.state import parse as parse_state
 from .rerun_session import add_controls, open_session_log, wire_panels
 from .scene import VehicleScene
+from .warmup import READY, KernelWarmup
 
 log = logging.getLogger(__name__)
 
@@ -89,7 +90,8 @@ class Session:
     """The per-browser state: panels, scene, animation."""
 
     def __init__(self, client: viser.ClientHandle, *, autoplay: bool = True, rerun=None, rerun_note: str | None = None,
-                 state: DashboardState | None = None, map_cluster: MapCluster | None = None) -> None:
+                 state: DashboardState | None = None, map_cluster: MapCluster | None = None,
+                 kernels: KernelWarmup | None = None) -> None:
         self.client = client
         self.map_cluster = map_cluster  # the dashboard's Dask cluster for design maps (None: the map view owns one)
         self._closed = False
@@ -118,6 +120,7 @@ class Session:
                                           "Study B: elastic guideway and full-state feedback; Study C: the whole "
                                           "vehicle on the "
                                           "elastic guideway; Duffing: the jump phenomenon")
+        self.kernel_note = gui.add_html("", visible=False)  # what the numerical kernels are doing (first start)
         self.lessons_slot = gui.add_folder("Lessons", expand_by_default=True)
         # plots live in a panel docked on the left; controls stay in the main panel on the right
         self.plot_panels = {}
@@ -153,6 +156,24 @@ class Session:
             self.lift.request_curve()
             self.guideway.request_simulation()
         self.duffing.request()
+        self._unlisten = None
+        if kernels is not None:
+            self._kernel_note(kernels)
+            self._unlisten = kernels.listen(self._kernels_changed)
+
+    def _kernel_note(self, kernels: KernelWarmup) -> None:
+        note = kernels.notice()
+        if note is not None:
+            self.kernel_note.content = status_html(*note)
+        self.kernel_note.visible = note is not None
+
+    def _kernels_changed(self, kernels: KernelWarmup) -> None:
+        """The kernels' state changed (warm-up thread): say so; once compiled, trace Study A again with them."""
+        if self._closed:
+            return
+        self._kernel_note(kernels)
+        if kernels.state == READY and kernels.compiled_here:
+            self.lift.request_curve()  # the same curve by the compiled kernels, now with the shooting check
 
     def _build_view_folder(self, gui) -> None:
         with gui.add_folder("View and state", expand_by_default=False):
@@ -267,6 +288,8 @@ class Session:
             panel.close()
         self.lessons.close()
         self.session_log.close()
+        if self._unlisten is not None:
+            self._unlisten()
 
 
 #: One entry per study button: (label, make(session, gui, plot_tab) -> panel with ``folder`` and ``close()``).
@@ -293,7 +316,7 @@ class Dashboard:
 
     def __init__(self, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, autoplay: bool = True,
                  on_session: Callable[[Session], None] | None = None, rerun=None, rerun_note: str | None = None,
-                 state: DashboardState | None = None) -> None:
+                 state: DashboardState | None = None, kernels: KernelWarmup | None = None) -> None:
         """Listen on ``host:port`` exactly: a taken port raises :class:`PortInUseError`.
 
         ``autoplay=False`` starts each client's animation paused (tests and benchmarks:
@@ -301,6 +324,7 @@ class Dashboard:
         ``rerun`` (a :class:`maglev.recording.live.LiveViewer`) logs every browser's runs to its own
         recording; ``rerun_note`` says why rerun logging is off when it is ``None``.
         ``state`` (a parsed state file) is what every new browser opens on.
+        ``kernels`` (a started :class:`app.warmup.KernelWarmup`) is shown and followed by every session.
         """
         ensure_port_free(host, port)
         self.server = viser.ViserServer(host=host, port=port, label="Maglev Studio")
@@ -316,7 +340,7 @@ class Dashboard:
         def _(client: viser.ClientHandle) -> None:
             try:
                 session = Session(client, autoplay=autoplay, rerun=rerun, rerun_note=rerun_note, state=state,
-                                  map_cluster=self.map_cluster)
+                                  map_cluster=self.map_cluster, kernels=kernels)
             except Exception:  # noqa: BLE001 - one broken client must not stop the server
                 log.exception("could not set up the dashboard for client %s", client.client_id)
                 return

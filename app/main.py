@@ -5,8 +5,11 @@ from __future__ import annotations
 import signal
 import threading
 
+from maglev.kernels import switch
+
 from .dashboard import DEFAULT_HOST, DEFAULT_PORT, Dashboard, ensure_port_free
 from .panels.state import DashboardState
+from .warmup import FAILED, READY, KernelWarmup
 
 ALL_INTERFACES = ("0.0.0.0", "::", "")
 
@@ -41,11 +44,24 @@ def warm_kernels() -> float:
     return time.perf_counter() - t0
 
 
-def _warm_and_say() -> None:
-    seconds = warm_kernels()
-    if seconds > 5.0:  # a first start after installing: the kernels were compiled, later starts load them
-        print(f"compiled the numerical kernels in {seconds:.0f} s (once after installing; cached on disk)",
+def _say(kernels: KernelWarmup) -> None:
+    if kernels.state == READY and kernels.compiled_here:
+        print(f"compiled the numerical kernels in {kernels.seconds:.0f} s in a separate process (once after "
+              "installing; cached on disk); the dashboard answered meanwhile by the Python route", flush=True)
+    elif kernels.state == FAILED:
+        print("the numerical kernels could not be compiled or loaded: the dashboard keeps the slower Python route",
               flush=True)
+
+
+def start_kernels() -> KernelWarmup:
+    """The kernels for this dashboard: loaded from numba's cache, or compiled in another process first."""
+    kernels = KernelWarmup(warm_kernels)
+    kernels.listen(_say)
+    if not switch.cache_filled():
+        print("numba's cache is empty (a first start after installing): compiling the kernels in a separate "
+              "process; the dashboard answers at once by the slower Python route meanwhile", flush=True)
+        return kernels.start(filled=False)
+    return kernels.start(filled=True)
 
 
 def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, stop: threading.Event | None = None,
@@ -62,15 +78,15 @@ def serve(host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, *, stop: threading
     ``state`` (a parsed state file, :mod:`app.panels.state`) is what every browser opens on.
     """
     ensure_port_free(host, port)  # a taken dashboard port is an error before any rerun server starts
+    # the compiled kernels: loaded from numba's cache (or compiled once, elsewhere), never in a slider callback
+    kernels = start_kernels()
     viewer, note = start_rerun(host, rerun_grpc_port, rerun_web_port, rerun_memory_limit) if rerun else (None, None)
     try:
-        dash = Dashboard(host=host, port=port, rerun=viewer, rerun_note=note, state=state)
+        dash = Dashboard(host=host, port=port, rerun=viewer, rerun_note=note, state=state, kernels=kernels)
     except BaseException:
         if viewer is not None:
             viewer.close()
         raise
-    # the compiled kernels: loaded from numba's cache (or compiled once) here, never in a slider callback
-    threading.Thread(target=_warm_and_say, name="maglev-warm", daemon=True).start()
     shared = host in ALL_INTERFACES
     shown = "localhost" if shared else host
     where = "  (shared on the network: every interface)" if shared else ""

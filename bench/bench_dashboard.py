@@ -10,7 +10,12 @@ and 90th-percentile latency, their ratio to the baseline and the targets
 (Study A from the opening state: median <= 200 ms, p90 <= 350 ms; Study B
 lift-off simulation: median <= 150 ms).
 
-    python bench/bench_dashboard.py [--n 15] [--autoplay] [--redraw-all] [--json out.json]
+    python bench/bench_dashboard.py [--n 15] [--autoplay] [--redraw-all] [--first-start] [--json out.json]
+
+``--first-start`` also starts ``maglev dashboard`` as a user does, with an empty numba cache (a fresh
+``NUMBA_CACHE_DIR``): the seconds from its printed URL to the opening curve on screen in a new page, the
+``kp`` slider's latency while the kernels compile in their own process (the Python route), and the same
+slider in the same page once they are compiled: the same-run ratio.
 
 ``--redraw-all`` also times Study B as it was before it redrew only what
 changed (every chart and the 3D track at every step, all in one message
@@ -129,6 +134,76 @@ def baseline_guideway(n: int, K) -> list[float]:
     return out
 
 
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def first_start(pw, n: int) -> dict:
+    """``maglev dashboard`` on an empty numba cache: URL -> opening curve, and ``kp`` steps while compiling
+    against the same steps once compiled (same page, same run)."""
+    import os
+    import subprocess
+    import tempfile
+    import threading
+
+    cache = tempfile.mkdtemp(prefix="maglev-numba-")
+    port = _free_port()
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([sys.executable, "-m", "maglev", "dashboard", "--port", str(port), "--no-rerun"],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    lines: list[tuple[float, str]] = []
+    url_seen, compiled = threading.Event(), threading.Event()
+
+    def read():
+        for line in proc.stdout:
+            lines.append((time.perf_counter(), line.rstrip()))
+            if "dashboard: http" in line:
+                url_seen.set()
+            if "compiled the numerical kernels" in line:
+                compiled.set()
+
+    threading.Thread(target=read, daemon=True).start()
+    t_start = time.perf_counter()
+    out: dict = {"case": "first start, empty numba cache"}
+    try:
+        if not url_seen.wait(120):
+            raise RuntimeError("the dashboard printed no URL: " + " | ".join(t for _, t in lines))
+        t_url = next(t for t, line in lines if "dashboard: http" in line)
+        browser = B.launch(pw)
+        page = browser.new_page(viewport=B.VIEWPORT)
+        page.set_default_timeout(120000)
+        page.goto(f"http://127.0.0.1:{port}")
+        B.wait_for_plot(page, "First-harmonic amplitude", min_points=3, timeout=120)
+        out["url_s"] = round(t_url - t_start, 2)
+        out["url_to_curve_s"] = round(time.perf_counter() - t_url, 2)
+        out["compiled_before_curve"] = compiled.is_set()
+
+        def settle():
+            page.wait_for_timeout(800)
+
+        during = measure(page, "kp [A/m]", "First-harmonic amplitude", n, settle) if not compiled.is_set() else []
+        out["compiling_after_steps"] = not compiled.is_set()
+        if not compiled.wait(900):
+            raise RuntimeError("the kernels were not compiled within 15 minutes")
+        out["compile_s"] = round(next(t for t, line in lines if "compiled the numerical" in line) - t_start, 1)
+        page.wait_for_timeout(3000)  # the curve traced again by the compiled kernels
+        after = measure(page, "kp [A/m]", "First-harmonic amplitude", n, settle, start=n)
+        browser.close()
+    finally:
+        proc.terminate()
+        proc.wait(30)
+    if during:
+        out["during_compile_median_ms"] = round(statistics.median(during), 1)
+    out["compiled_median_ms"] = round(statistics.median(after), 1)
+    if during:
+        out["ratio_compiling_to_compiled"] = round(statistics.median(during) / statistics.median(after), 2)
+    return out
+
+
 def summary(name: str, ui: list[float], base: list[float], target: float, target_p90: float | None = None) -> dict:
     med, base_med = statistics.median(ui), statistics.median(base)
     q = sorted(ui)
@@ -152,10 +227,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--autoplay", action="store_true", help="keep the 3D animation playing")
     ap.add_argument("--redraw-all", action="store_true",
                     help="also time Study B redrawing everything at every step (alternating; the same-run ratio)")
+    ap.add_argument("--first-start", action="store_true",
+                    help="also start `maglev dashboard` on an empty numba cache: URL -> first curve, slider while "
+                         "compiling against compiled")
+    ap.add_argument("--only-first-start", action="store_true", help="only the first-start measurement")
     ap.add_argument("--json", help="write the results as JSON")
     args = ap.parse_args(argv)
     from playwright.sync_api import sync_playwright
 
+    first = None
+    if args.first_start or args.only_first_start:
+        with sync_playwright() as pw:
+            first = first_start(pw, args.n)
+        print(f"first start (empty numba cache): URL after {first['url_s']} s, opening curve "
+              f"{first['url_to_curve_s']} s after the URL (target <= 10 s); kp step while compiling "
+              f"{first.get('during_compile_median_ms')} ms, compiled {first['compiled_median_ms']} ms "
+              f"(ratio {first.get('ratio_compiling_to_compiled')}, target <= 2); kernels compiled after "
+              f"{first['compile_s']} s", flush=True)
+        if args.only_first_start:
+            if args.json:
+                Path(args.json).write_text(json.dumps({"first_start": first}, indent=2) + "\n")
+            return 0
     results = []
     with B.running_dashboard(autoplay=args.autoplay) as dash, sync_playwright() as pw:
         browser = B.launch(pw)
@@ -200,7 +292,8 @@ def main(argv: list[str] | None = None) -> int:
             + (f" (p90 <= {r['target_p90_ms']:.0f} ms)" if r["target_p90_ms"] else "")
         )
     if args.json:
-        Path(args.json).write_text(json.dumps({"autoplay": args.autoplay, "results": results}, indent=2) + "\n")
+        Path(args.json).write_text(json.dumps({"autoplay": args.autoplay, "results": results, "first_start": first},
+                                              indent=2) + "\n")
     return 0
 
 

@@ -75,6 +75,29 @@ def _describe(parser: argparse.ArgumentParser) -> None:
                 _describe(child)
 
 
+#: the studies whose commands trace periodic orbits with the compiled kernels (:mod:`maglev.kernels.switch`)
+KERNEL_STUDIES = ("lift", "coupled", "duffing")
+
+
+def prepare_kernels(args: argparse.Namespace) -> None:
+    """On an empty numba cache (a first run after installing), run this command by the Python route and
+    compile the kernels for the next runs in a background process, instead of compiling for a minute first."""
+    if getattr(args, "study", None) not in KERNEL_STUDIES:
+        return
+    from maglev.kernels import switch
+
+    if switch.cache_filled():
+        return
+    switch.use_compiled(False)
+    try:
+        switch.build_cache(wait=False)
+        later = "they are being compiled in the background for the next runs"
+    except OSError as exc:
+        later = f"compiling them in the background failed ({exc})"
+    print(f"maglev: note: the numerical kernels are not compiled yet (a first run after installing): this run "
+          f"takes the slower Python route and skips the shooting check; {later}", file=sys.stderr, flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args, extra = parser.parse_known_args(argv)
@@ -82,6 +105,7 @@ def main(argv: list[str] | None = None) -> int:
         command_parser(parser, args).error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         check_outputs(args)  # an unwritable --json/--csv/--plot is bad input, found before computing
+        prepare_kernels(args)
         return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print("maglev: interrupted", file=sys.stderr)

@@ -31,6 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..kernels.aft import gap_residual
+from ..kernels.switch import compiled
 from ..models.system import ForcedSystem, NonlinearForce  # noqa: F401  (the model description the residual solves)
 from .basis import HarmonicBasis, alias_free_samples, generous_samples
 
@@ -97,7 +98,7 @@ class HBResidual:
         parameter by ``lam_map`` (``LOG``: ``ref exp(lam)``; ``LINEAR``: ``ref lam``); ``None`` for a force
         that is not a compiled gap law. Returns ``correct(u_pred, t, settings) -> (u, it, rn, J, Jl, tangent) |
         None`` with the contract of the Python corrector (``tangent``: the new unit tangent, or None)."""
-        if self._kernel_ops is None:
+        if self._kernel_ops is None or not compiled():  # the Python corrector of the continuation
             return None
         from ..kernels.corrector import gap_corrector
 
@@ -180,7 +181,7 @@ class HBResidual:
 
     def evaluate(self, a: np.ndarray, omega: float, jacobian: bool = True):
         """``R`` (and ``dR/da``, ``dR/dw`` if ``jacobian``) at coefficients ``a`` and ``omega``."""
-        if self._kernel_ops is not None:
+        if self._kernel_ops is not None and compiled():
             R, J, Jw = gap_residual(np.ascontiguousarray(a, dtype=float), float(omega), *self._kernel_ops,
                                     bool(jacobian))
             return (R, J, Jw) if jacobian else R

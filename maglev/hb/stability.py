@@ -38,7 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg.lapack import dgeev as _dgeev
 
-from ..kernels.floquet import TAYLOR, gap_exponents, monodromy_product
+from ..kernels.floquet import _RENORMALISE, TAYLOR, gap_exponents, monodromy_product
+from ..kernels.switch import compiled
 from ..models.system import companion_matrix
 from .basis import derivative_matrix
 from .residual import HBResidual
@@ -213,7 +214,9 @@ def floquet_stability(res: HBResidual, a: np.ndarray, omega: float, steps: int |
 def _floquet_grid(res: HBResidual, steps: int, owner: StabilityCache):
     """Per step count (kept in ``owner``): Gauss nodes' trig tables and the linear state matrix."""
     cache = owner.grids
-    grid = cache.get(steps)
+    gap = res.system.law is not None and compiled()  # the compiled route's grid, or the numpy route's
+    key = steps if gap else (steps, "numpy")
+    grid = cache.get(key)
     if grid is None:
         sysm = res.system
         r3 = math.sqrt(3.0) / 6.0
@@ -221,11 +224,11 @@ def _floquet_grid(res: HBResidual, steps: int, owner: StabilityCache):
         kt = np.outer(2.0 * np.pi * nodes, np.arange(1, res.H + 1))
         G = np.hstack([np.ones((2 * steps, 1)), np.cos(kt), np.sin(kt)])  # samples of [1, cos, sin]
         A0 = sysm.first_order()
-        if sysm.law is not None:
-            grid = cache[steps] = _gap_grid(sysm, A0, G, res.H)
+        if gap:
+            grid = cache[key] = _gap_grid(sysm, A0, G, res.H)
             return grid
         if not sysm.scalar:
-            grid = cache[steps] = _vector_grid(sysm, A0, G, res.H)
+            grid = cache[key] = _vector_grid(sysm, A0, G, res.H)
             return grid
         mj = np.linalg.inv(sysm.M)[:, sysm.nl_dof]
         # diagonal similarity D^-1 A D balancing positions against velocities: the multipliers are
@@ -240,7 +243,7 @@ def _floquet_grid(res: HBResidual, steps: int, owner: StabilityCache):
         Q[0, n:, j] = -mjw[:, 0]
         Q[1, n:, n + j] = -mjw[:, 1]
         GG = np.concatenate([G, G @ derivative_matrix(res.H)])  # samples of x and x' / omega from the coefficients
-        grid = cache[steps] = (GG, A0 * W, mjw, (0.5 * A0 * W).ravel(), Q.reshape(2, N2 * N2))
+        grid = cache[key] = (GG, A0 * W, mjw, (0.5 * A0 * W).ravel(), Q.reshape(2, N2 * N2))
     return grid
 
 
@@ -277,7 +280,7 @@ def monodromy_matrix(res: HBResidual, a: np.ndarray, omega: float, steps: int = 
     """The monodromy matrix of the HB orbit ``a`` in the state ``(q, q')``, from ``t = 0`` over one period
     (the Magnus product :func:`floquet_stability` takes its multipliers from, unbalanced); ``None`` for a
     force that is not a compiled gap law, or an orbit that is not finite."""
-    if res.system.law is None:
+    if res.system.law is None or not compiled():
         return None
     cache = _cache(res, cache)
     m = _monodromy_gap(res, a, omega, steps, cache)
@@ -301,7 +304,7 @@ def _monodromy(res: HBResidual, a: np.ndarray, omega: float, steps: int, cache: 
     sysm = res.system
     n2 = 2 * sysm.n
     T = 2.0 * np.pi / omega
-    if sysm.law is not None:
+    if sysm.law is not None and compiled():
         return _monodromy_gap(res, a, omega, steps, cache)
     if not sysm.scalar:
         return _monodromy_vector(res, a, omega, steps, cache)
@@ -327,7 +330,7 @@ def _monodromy(res: HBResidual, a: np.ndarray, omega: float, steps: int, cache: 
     else:
         X = np.broadcast_to(A0h, (2 * steps, A0h.size)).copy()
     X *= dt
-    return monodromy_product(X, n2, TAYLOR)  # per step: first exp(dt(b1 A1 + b2 A2)), then the other
+    return _product(X, n2)  # per step: first exp(dt(b1 A1 + b2 A2)), then the other
 
 
 def _vector_grid(sysm, A0: np.ndarray, G: np.ndarray, H: int):
@@ -372,7 +375,28 @@ def _monodromy_vector(res: HBResidual, a: np.ndarray, omega: float, steps: int, 
     else:
         X = np.broadcast_to(A0h, (s2, A0h.size)).copy()
     X *= T / steps
-    return monodromy_product(X, 2 * n, TAYLOR)
+    return _product(X, 2 * n)
+
+
+def _product(X: np.ndarray, n: int):
+    """``(Phi, logscale)`` of the steps' exponents ``X`` (:func:`maglev.kernels.floquet.monodromy_product`),
+    compiled, or in numpy on the Python route (:mod:`maglev.kernels.switch`): :func:`expm_batched` and the
+    ordered product, rescaled as the kernel does."""
+    if compiled():
+        return monodromy_product(X, n, TAYLOR)
+    steps = X.shape[0] // 2
+    E = expm_batched(X.reshape(2 * steps, n, n))
+    if not np.all(np.isfinite(E)):
+        return np.full((n, n), np.nan), 0.0
+    S = E[steps:] @ E[:steps]
+    Phi, logscale = np.eye(n), 0.0
+    for k in range(steps):
+        Phi = S[k] @ Phi
+        big = float(np.abs(Phi).max())
+        if big > _RENORMALISE:
+            logscale += math.log(big)
+            Phi /= big
+    return Phi, logscale
 
 
 _R3 = math.sqrt(3.0) / 6.0

@@ -24,6 +24,8 @@ from .magnet import (
     N_PRM,
     law_samples,
     law_value,
+    phase_counts,
+    taylor_error_terms,
 )
 
 
@@ -37,11 +39,23 @@ def warm_up() -> float:
     from .floquet import warm_up as _warm_floquet
     from .shooting import warm_up as _warm_shooting
 
+    _warm_laws()
     _warm_shooting()
     _warm_aft()
     _warm_corrector()
     _warm_floquet()
     return time.perf_counter() - t0
+
+
+def _warm_laws() -> None:
+    """The force law's sample loop and the validity loops (the harmonic-balance kernels inline the law)."""
+    import numpy as np
+
+    s = np.zeros(2)
+    prm = np.ones(N_PRM)
+    law_samples(KIND_TAYLOR3, prm, s, s, s)
+    taylor_error_terms(prm, s, s)
+    phase_counts(prm, s, s)
 
 
 __all__ = ["KIND_LINEAR", "KIND_TAYLOR3", "KIND_EXACT", "KIND_BOUNDED", "KIND_CUBIC", "LAW_KINDS", "N_PRM",

@@ -75,11 +75,17 @@ def _taylor3(prm, s, i):
 
 @njit(cache=True, inline="always")
 def _exact(prm, s, i):
-    G, I0, d0 = prm[P_G], prm[P_I0], prm[P_D0]
-    w = d0 + s
-    if not w > 0.0:
+    if not prm[P_D0] + s > 0.0:
         nan = np.nan
         return nan, nan, nan, nan
+    return _exact_open(prm, s, i)
+
+
+@njit(cache=True, inline="always")
+def _exact_open(prm, s, i):
+    """:func:`_exact` with the gap open (plain arithmetic: its Python original also takes arrays)."""
+    G, I0, d0 = prm[P_G], prm[P_I0], prm[P_D0]
+    w = d0 + s
     u = I0 + i
     inv = 1.0 / w
     Gu = G * u * inv * inv

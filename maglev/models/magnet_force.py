@@ -30,6 +30,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..kernels.magnet import LAW_KINDS, P_KI, P_KZ, law_samples, parameter_vector, phase_counts, taylor_error_terms
+from ..kernels.switch import pick
 from .system import GapLaw
 
 FORCE_MODELS = ("linear", "taylor3", "exact", "bounded")
@@ -129,7 +130,7 @@ class MagnetForce:
         s, i = _flat_samples(s, i)
         if s.size == 0:
             return dict.fromkeys(PHASES, 0.0)
-        zero, sat, rail, down = phase_counts(self.prm, s, i)
+        zero, sat, rail, down = pick(phase_counts)(self.prm, s, i)
         n, L = s.size, self.limits
         return {"current_zero": zero / n, "saturated": sat / n, "rail_contact": rail / n if L else 0.0,
                 "set_down": down / n if L else 0.0}
@@ -137,7 +138,7 @@ class MagnetForce:
     def delta_at(self, s, sd, i):
         """``F - F0`` of this model [N] at gap change ``s``, its rate ``sd`` and current deviation ``i``."""
         s, sd, i = (np.atleast_1d(np.asarray(x, dtype=float)) for x in np.broadcast_arrays(s, sd, i))
-        g = law_samples(LAW_KINDS[self.kind], self.prm, np.ascontiguousarray(s), np.ascontiguousarray(sd),
+        g = pick(law_samples)(LAW_KINDS[self.kind], self.prm, np.ascontiguousarray(s), np.ascontiguousarray(sd),
                         np.ascontiguousarray(i))[0]
         Ki, Kz = self._linear_coefficients()
         return g + Ki * i - Kz * s
@@ -149,7 +150,7 @@ class MagnetForce:
             return 0.0
         if s.min() <= -self.delta0:
             return math.inf
-        num, den = taylor_error_terms(self.prm, s, i)
+        num, den = pick(taylor_error_terms)(self.prm, s, i)
         return float(num / den) if den > 0 else 0.0
 
     def _linear_coefficients(self) -> tuple[float, float]:
@@ -178,8 +179,8 @@ class MagnetForce:
         """``(g, g_s, g_v)`` of law ``kind`` under this PD law on arrays or numbers ``s``, ``s'``."""
         s0, v0 = np.broadcast_arrays(np.asarray(s, dtype=float), np.asarray(v, dtype=float))
         x, y = s0.reshape(-1), v0.reshape(-1)
-        g, gs, gsd, gi = law_samples(LAW_KINDS[kind], self.prm, np.ascontiguousarray(x), np.ascontiguousarray(y),
-                                     self.kp * x + self.kd * y)
+        g, gs, gsd, gi = pick(law_samples)(LAW_KINDS[kind], self.prm, np.ascontiguousarray(x),
+                                           np.ascontiguousarray(y), self.kp * x + self.kd * y)
         out = (g, gs + self.kp * gi, gsd + self.kd * gi)
         if s0.ndim == 0:
             return tuple(float(a[0]) for a in out)

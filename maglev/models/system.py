@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..kernels.magnet import KIND_BOUNDED, KIND_CUBIC, KIND_LINEAR, KIND_TAYLOR3, law_samples
+from ..kernels.switch import pick
 
 # g(x, v) -> (g, dg/dx, dg/dv). Scalar form (inputs/directions None): each an array like x (dg/dv may be
 # None: no velocity dependence). Vector form: x, v of shape (m, N) -> forces (r, N) and the partial
@@ -81,7 +82,7 @@ class GapLaw:
     def evaluate(self, s: np.ndarray, sd: np.ndarray, i: np.ndarray):
         """``(g, g_s, g_sd, g_i)`` on 1-D sample arrays."""
         f64 = np.float64
-        return law_samples(self.kind, self.prm, np.ascontiguousarray(s, f64), np.ascontiguousarray(sd, f64),
+        return pick(law_samples)(self.kind, self.prm, np.ascontiguousarray(s, f64), np.ascontiguousarray(sd, f64),
                            np.ascontiguousarray(i, f64))
 
     def scalar_force(self) -> NonlinearForce:

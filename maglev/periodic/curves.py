@@ -18,6 +18,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..errors import ParameterError
+from ..kernels.switch import compiled
 from ..parameters import frequency_range, harmonics_count, number, positive_number
 from ..status import Status, is_good
 from .branch import Tracer, trace_branch
@@ -175,7 +176,9 @@ def judge(curve: Curve, *, h_check: bool = True, agreement: bool = True, picked=
                       if math.isfinite(hc.max_difference) else "orbit could not be solved at all (no convergence)")
             curve.message += (f"; not converged in H: with {hc.harmonics} harmonics the gap's {change} "
                               f"(tolerance {100 * hc.tolerance:g} %)")
-    if agreement:
+    if agreement and not compiled():  # shooting in Python would take seconds per orbit: checked once compiled
+        curve.message += "; harmonic balance not yet compared with shooting (the compiled kernels are being built)"
+    elif agreement:
         ma = curve.method_agreement = method_agreement(curve, picked=picked)
         if ma is not None and not ma.agrees and curve.status is Status.COMPLETE:
             curve.status = Status.METHODS_DISAGREE

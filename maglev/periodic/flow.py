@@ -17,6 +17,7 @@ import numpy as np
 
 from ..kernels import shooting as kernel
 from ..kernels.magnet import KIND_EXACT, KIND_TAYLOR3, P_D0, surfaces
+from ..kernels.switch import pick
 from ..models.system import ForcedSystem, GapLaw
 from ..status import Status
 
@@ -95,7 +96,7 @@ class Flow:
         quad = np.zeros((3, self.n))
         taus = np.zeros(EVENTS_KEPT)
         h0 = (tau1 - tau0) / 200.0
-        status, Y, steps, events, _ = kernel.integrate(
+        status, Y, steps, events, _ = pick(kernel.integrate)(
             Y0, ncol, float(tau0), float(tau1), self.P, self.law.kind, self.law.prm, self.SA, self.S0,
             self.surf_mode, self.term, float(omega), float(mu), self.rtol, self.atol(omega), h0, MAX_STEPS, grid,
             samples, quad, quadrature, taus)
