@@ -88,8 +88,15 @@ class LatestWorker:
         on_error: Callable[[str], None],
         on_progress: Callable[[float], None] | None = None,
         on_busy: Callable[[bool], None] | None = None,
+        *,
+        follow: float = 0.0,
     ) -> None:
         self.name = name
+        #: [s] a running job younger than this is neither cancelled nor dropped when a newer request
+        #: comes: it finishes and is delivered, then the newest runs. A dragged slider is so followed
+        #: (every job that fits is drawn, the latest value last) instead of starving until it stops.
+        self.follow = float(follow)
+        self._run_t0 = 0.0
         self._on_result = on_result
         self._on_error = on_error
         self._on_progress = on_progress
@@ -145,7 +152,10 @@ class LatestWorker:
     # -- internals -------------------------------------------------------------
     def _is_stale(self, generation: int) -> bool:
         with self._cond:
-            return self._closed or generation != self._generation
+            if self._closed or generation == self._generation:
+                return self._closed
+            return not (self.follow > 0.0 and generation == self._running
+                        and time.perf_counter() - self._run_t0 < self.follow)
 
     def _report_progress(self, generation: int, fraction: float) -> None:
         if self._on_progress is not None:
@@ -194,6 +204,7 @@ class LatestWorker:
                 generation, fn = self._pending
                 self._pending = None
                 self._running = generation
+                self._run_t0 = time.perf_counter()
             self._set_busy(True)
             ticket = Ticket(generation, self)
             t0 = time.perf_counter()

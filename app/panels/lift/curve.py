@@ -32,6 +32,7 @@ from ..common import (
 from .controls import DOF_COLORS, DOF_NAMES, LiftControls, LiftRequest, S
 
 MAX_PINS = 6
+FOLLOW = 0.5  # [s] a curve traced for this long still finishes and is drawn when the slider moves on (a drag)
 #: distinct colours of the pinned curves, none of them a DOF's colour or the unstable red
 PIN_COLORS = ("#17a2b8", "#8c564b", "#e377c2", "#7f7f00", "#5b6b7d", "#c9a227")
 #: the values "pin and vary" steps through by default for each slider
@@ -116,7 +117,8 @@ class CurvePanel:
                 gui, "First-harmonic amplitude", "f [Hz] (log)", "amplitude [mm]", legend=self._legend(), log_x=True
             )
             self.offset_plot = PlotWidget(gui, "Vibration-centre offset a0", "f [Hz] (log)", "a0 [mm]", log_x=True)
-        self.worker = LatestWorker("lift-curve", self._done, self._failed, self._progress.progress, self._progress.busy)
+        self.worker = LatestWorker("lift-curve", self._done, self._failed, self._progress.progress, self._progress.busy,
+                                   follow=FOLLOW)
         self.family_worker = LatestWorker("lift-family", self._family_done, self._failed)
         controls.on_change(self.request)
         controls.on_display(self.redraw)
