@@ -1,0 +1,68 @@
+"""A slider dragged with the mouse (down, several moves, up): the chart follows while it moves and ends on
+the final value with its checks."""
+
+from __future__ import annotations
+
+import pytest
+
+from tests.support import browser as B
+
+pytestmark = pytest.mark.browser
+
+AMP = "First-harmonic amplitude"
+
+_WATCH = """
+(title) => {
+  window.__maglevDrawn = [];
+  const find = () => Object.values((window.__viserTestpoints || {}).uplots || {}).map(tp => tp.chart)
+      .find(u => u.root.offsetParent !== null
+                 && (u.root.querySelector('.u-title') || {}).textContent?.startsWith(title));
+  let last = null;
+  const tick = () => {
+    const u = find();
+    if (u && u.data !== last) { last = u.data; window.__maglevDrawn.push(performance.now()); }
+    if (window.__maglevDrawn !== undefined) requestAnimationFrame(tick);
+  };
+  tick();
+}
+"""
+
+
+def _session(dashboard, before: set):
+    assert B.wait_until(lambda: set(dashboard.sessions) - before, 30)
+    return dashboard.sessions[max(set(dashboard.sessions) - before)]
+
+
+def test_a_dragged_slider_is_followed_and_ends_drawn_and_checked(chromium, dashboard, url):
+    known = set(dashboard.sessions)
+    page = B.open_dashboard(chromium, url)
+    try:
+        session = _session(dashboard, known)
+        curve = session.lift.curve
+        assert curve.worker.wait_idle(60)
+        drawn = []  # kp of every curve the panel drew, in order (worker thread)
+        curve.on_curve(lambda result: drawn.append(result.request.params.kp))
+        page.evaluate(_WATCH, AMP)
+        thumb = B.slider(page, "kp [A/m]")
+        box = thumb.bounding_box()
+        x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        page.mouse.move(x, y)
+        page.mouse.down()
+        for k in range(1, 9):  # about 1.6 s of dragging to the right, a move every 0.2 s
+            page.mouse.move(x + 6 * k, y, steps=2)
+            page.wait_for_timeout(200)
+        page.mouse.up()
+        final = float(thumb.get_attribute("aria-valuenow"))
+        assert curve.worker.wait_idle(60)
+        assert B.wait_until(lambda: drawn and drawn[-1] == final, 30), (drawn, final)
+        assert len(set(drawn)) >= 2, f"only the final value was drawn: {drawn}"  # followed, not starved
+        result = curve.result
+        assert result.request.params.kp == final
+        c = result.curve
+        assert c.status.value == "complete" and c.h_convergence is not None and c.method_agreement is not None
+        page.wait_for_timeout(500)
+        n_pixels = page.evaluate("window.__maglevDrawn.length")
+        assert n_pixels >= 3  # the opening curve, at least one intermediate and the final one reached the chart
+    finally:
+        page.evaluate("delete window.__maglevDrawn")
+        page.close()
