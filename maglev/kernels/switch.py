@@ -149,7 +149,8 @@ def cache_filled(module_names=CURVE_MODULES) -> bool:
     return True
 
 
-BUILD_CODE = "from maglev.kernels.switch import build_here; build_here()"
+#: what the build process runs (a layer above this one: it traces the studies' curves)
+BUILD_CODE = "from maglev.studies.warmup import build_here; build_here()"
 
 
 def build_cache(*, wait: bool = True, quiet: bool = True) -> subprocess.Popen | int:
@@ -159,13 +160,3 @@ def build_cache(*, wait: bool = True, quiet: bool = True) -> subprocess.Popen | 
     proc = subprocess.Popen([sys.executable, "-c", BUILD_CODE], stdout=out, stderr=out, stdin=subprocess.DEVNULL,
                             env=dict(os.environ), start_new_session=not wait)
     return proc.wait() if wait else proc
-
-
-def build_here() -> None:
-    """Compile (or load) every kernel in this process: what :func:`build_cache`'s process runs."""
-    from maglev.studies.coupled.stepping import warm
-
-    from . import warm_up
-
-    warm_up()
-    warm()
