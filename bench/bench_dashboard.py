@@ -74,19 +74,128 @@ _ARM = """
 """
 
 
-def measure(page, slider_label: str, plot_title: str, n: int, settle, start: int = 0) -> list[float]:
+def measure(page, slider_label: str, plot_title: str, n: int, settle, start: int = 0, *,
+            drawn: bool = False) -> list[float]:
     """``n`` one-step slider changes (up and down in turns, from step ``start``); each returns the in-page
-    latency in ms."""
+    latency in ms: to the first animation frame after the new data, or with ``drawn`` to uPlot's draw
+    hook after it."""
     s = B.slider(page, slider_label)
     out = []
+    done = "window.__maglevResult !== null" + (" && window.__maglevDrawT !== null" if drawn else "")
     for i in range(start, start + n):
         settle()
+        if drawn:
+            page.evaluate(_DRAW_HOOK, plot_title)
+            page.evaluate("window.__maglevDrawT = null")
         page.evaluate(_ARM, plot_title)
         s.focus()
         page.keyboard.press("ArrowRight" if i % 2 == 0 else "ArrowLeft")
-        page.wait_for_function("window.__maglevResult !== null", timeout=30000)
-        out.append(float(page.evaluate("window.__maglevResult")))
+        page.wait_for_function(done, timeout=60000)
+        key = "window.__maglevDrawT - window.__maglevKeyT0" if drawn else "window.__maglevResult"
+        out.append(float(page.evaluate(key)))
     return out
+
+
+_DRAW_HOOK = """
+(title) => {
+  const u = Object.values((window.__viserTestpoints || {}).uplots || {}).map(tp => tp.chart)
+      .find(c => c.root.offsetParent !== null
+                 && (c.root.querySelector('.u-title') || {}).textContent?.startsWith(title));
+  if (u && !u.__maglevHooked) {
+    u.hooks.draw = (u.hooks.draw || []).concat([() => { window.__maglevDrawT = performance.now(); }]);
+    u.__maglevHooked = true;
+  }
+  return !!u;
+}
+"""
+
+STAGES = ("queued (callback -> job start)", "engine (job start -> engine done)",
+          "hand-over (engine done -> result delivered)", "chart data built (delivered -> data set)",
+          "messages sent (data set -> flushed)", "browser and transport (rest of key -> drawn)")
+
+
+class StageClock:
+    """Time stamps of one Study A slider step on the server (patched onto one session's curve panel):
+    callback (the slider's request reaches the worker), job start, engine done, result delivered, chart data
+    set, messages flushed."""
+
+    def __init__(self, curve) -> None:
+        self.rows: list[dict] = []
+        self.cur: dict | None = None
+        submit, deliver, show, flush = curve.worker.submit, curve.worker._on_result, curve.amp_plot.show, curve._flush
+
+        def timed_submit(fn):
+            self.cur = {"callback": time.perf_counter()}
+            row = self.cur
+
+            def job(ticket):
+                row.setdefault("start", time.perf_counter())
+                out = fn(ticket)
+                row["engine"] = time.perf_counter()
+                return out
+
+            return submit(job)
+
+        def timed_deliver(result, seconds):
+            if self.cur is not None:
+                self.cur["delivered"] = time.perf_counter()
+            deliver(result, seconds)
+
+        def timed_show(*a, **k):
+            show(*a, **k)
+            if self.cur is not None and "delivered" in self.cur:
+                self.cur.setdefault("data", time.perf_counter())
+
+        def timed_flush():
+            flush()
+            if self.cur is not None and "data" in self.cur and "sent" not in self.cur:
+                self.cur["sent"] = time.perf_counter()
+                self.rows.append(self.cur)
+
+        curve.worker.submit, curve.worker._on_result = timed_submit, timed_deliver
+        curve.amp_plot.show, curve._flush = timed_show, timed_flush
+
+    def shares(self, totals_ms: list[float]) -> dict:
+        """Median ms of each stage (the browser's share: the in-page total less the server's part)."""
+        keys = ("callback", "start", "engine", "delivered", "data", "sent")
+        per = {name: [] for name in STAGES}
+        for row, total in zip(self.rows[-len(totals_ms):], totals_ms, strict=False):
+            if not all(k in row for k in keys):
+                continue
+            for name, (a, b) in zip(STAGES, zip(keys[:-1], keys[1:], strict=True), strict=False):
+                per[name].append(1e3 * (row[b] - row[a]))
+            per[STAGES[-1]].append(total - 1e3 * (row["sent"] - row["callback"]))
+        return {name: round(statistics.median(v), 1) for name, v in per.items() if v}
+
+
+def measure_drag(page, session, seconds: float = 3.0, period_ms: int = 50) -> dict:
+    """Drag the ``kp`` slider with the mouse for ``seconds`` (a move every ``period_ms``): the curves drawn
+    per second while it moves, and whether the final value ended drawn."""
+    curve = session.lift.curve
+    curve.worker.wait_idle(60)
+    page.evaluate(B.WATCH_DATA_JS, "First-harmonic amplitude")
+    thumb = B.slider(page, "kp [A/m]")
+    box = thumb.bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    t0 = page.evaluate("performance.now()")
+    moves = int(1000 * seconds / period_ms)
+    for k in range(1, moves + 1):
+        page.mouse.move(x + 60 * k / moves, y)
+        page.wait_for_timeout(period_ms)
+    t1 = page.evaluate("performance.now()")
+    page.mouse.up()
+    final = float(thumb.get_attribute("aria-valuenow"))
+    curve.worker.wait_idle(60)
+    page.wait_for_timeout(1000)
+    draws = page.evaluate("window.__maglevDraws")
+    page.evaluate("window.__maglevDraws = null")
+    during = [t for t in draws if t0 <= t <= t1]
+    res = curve.result
+    return {"drag_s": round((t1 - t0) / 1e3, 2), "updates_per_s": round(len(during) / ((t1 - t0) / 1e3), 1),
+            "draws": len(draws), "final_value_drawn": bool(res and res.request.params.kp == final),
+            "final_checked": bool(res and res.curve.method_agreement is not None)}
 
 
 def measure_redraw_all(page, session, n: int, settle) -> tuple[list[float], list[float]]:
@@ -181,14 +290,19 @@ def first_start(pw, n: int) -> dict:
         out["url_s"] = round(t_url - t_start, 2)
         out["url_to_curve_s"] = round(time.perf_counter() - t_url, 2)
         out["compiled_before_curve"] = compiled.is_set()
+        print(f"first start: URL {out['url_s']} s after the start, opening curve {out['url_to_curve_s']} s after "
+              f"the URL", flush=True)
 
         def settle():
             page.wait_for_timeout(800)
 
         during = measure(page, "kp [A/m]", "First-harmonic amplitude", n, settle) if not compiled.is_set() else []
         out["compiling_after_steps"] = not compiled.is_set()
-        if not compiled.wait(900):
-            raise RuntimeError("the kernels were not compiled within 15 minutes")
+        if during:
+            out["during_compile_ms"] = [round(x, 1) for x in during]
+            print(f"first start: kp steps while compiling {out['during_compile_ms']} ms", flush=True)
+        if not compiled.wait(1800):
+            raise RuntimeError("the kernels were not compiled within 30 minutes")
         out["compile_s"] = round(next(t for t, line in lines if "compiled the numerical" in line) - t_start, 1)
         page.wait_for_timeout(3000)  # the curve traced again by the compiled kernels
         after = measure(page, "kp [A/m]", "First-harmonic amplitude", n, settle, start=n)
@@ -262,12 +376,19 @@ def main(argv: list[str] | None = None) -> int:
             session.guideway.sim_worker.wait_idle(30)
             page.wait_for_timeout(400)  # let the browser finish the previous update (scene, animation slider)
 
-        ui_a = measure(page, "kp [A/m]", "First-harmonic amplitude", args.n, idle_a)
+        clock = StageClock(session.lift.curve)
+        ui_a = measure(page, "kp [A/m]", "First-harmonic amplitude", args.n, idle_a, drawn=True)
         idle_a()
         base_a = baseline_lift(args.n)
         results.append(
             summary("Study A: kp step -> amplitude-frequency curve redrawn", ui_a, base_a, TARGET_A_MS, TARGET_A_P90_MS)
         )
+        results[-1]["stages_ms"] = clock.shares(ui_a)
+        drag = measure_drag(page, session)
+        print(f"drag of kp ({drag['drag_s']} s, a move every 50 ms): {drag['updates_per_s']} curves drawn per s "
+              f"while moving (target >= 10), final value drawn: {drag['final_value_drawn']}, checked: "
+              f"{drag['final_checked']}", flush=True)
+        results[-1]["drag"] = drag
 
         page.get_by_role("button", name="B - Guideway").click()
         B.wait_for_plot(page, "Air gap", min_points=100)
@@ -284,6 +405,8 @@ def main(argv: list[str] | None = None) -> int:
         browser.close()
 
     for r in results:
+        for name, ms in r.get("stages_ms", {}).items():
+            print(f"    {name}: {ms:.1f} ms")
         flag = "OK " if r["meets_target"] else "MISS"
         print(
             f"[{flag}] {r['case']}: median {r['median_ms']:.0f} ms (p90 {r['p90_ms']:.0f} ms, n={r['n']}), "

@@ -11,23 +11,6 @@ pytestmark = pytest.mark.browser
 
 AMP = "First-harmonic amplitude"
 
-_WATCH = """
-(title) => {
-  window.__maglevDrawn = [];
-  const find = () => Object.values((window.__viserTestpoints || {}).uplots || {}).map(tp => tp.chart)
-      .find(u => u.root.offsetParent !== null
-                 && (u.root.querySelector('.u-title') || {}).textContent?.startsWith(title));
-  let last = null;
-  const tick = () => {
-    const u = find();
-    if (u && u.data !== last) { last = u.data; window.__maglevDrawn.push(performance.now()); }
-    if (window.__maglevDrawn !== undefined) requestAnimationFrame(tick);
-  };
-  tick();
-}
-"""
-
-
 def _session(dashboard, before: set):
     assert B.wait_until(lambda: set(dashboard.sessions) - before, 30)
     return dashboard.sessions[max(set(dashboard.sessions) - before)]
@@ -42,7 +25,7 @@ def test_a_dragged_slider_is_followed_and_ends_drawn_and_checked(chromium, dashb
         assert curve.worker.wait_idle(60)
         drawn = []  # kp of every curve the panel drew, in order (worker thread)
         curve.on_curve(lambda result: drawn.append(result.request.params.kp))
-        page.evaluate(_WATCH, AMP)
+        page.evaluate(B.WATCH_DATA_JS, AMP)
         thumb = B.slider(page, "kp [A/m]")
         box = thumb.bounding_box()
         x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
@@ -61,8 +44,8 @@ def test_a_dragged_slider_is_followed_and_ends_drawn_and_checked(chromium, dashb
         c = result.curve
         assert c.status.value == "complete" and c.h_convergence is not None and c.method_agreement is not None
         page.wait_for_timeout(500)
-        n_pixels = page.evaluate("window.__maglevDrawn.length")
+        n_pixels = page.evaluate("window.__maglevDraws.length")
         assert n_pixels >= 3  # the opening curve, at least one intermediate and the final one reached the chart
     finally:
-        page.evaluate("delete window.__maglevDrawn")
+        page.evaluate("window.__maglevDraws = null")
         page.close()

@@ -104,6 +104,25 @@ _PLOTS_JS = """
 """
 
 
+#: records in ``window.__maglevDraws`` the time of every new data set of the visible chart titled ``title``
+#: (checked once per animation frame) until ``window.__maglevDraws`` is set to null
+WATCH_DATA_JS = """
+(title) => {
+  window.__maglevDraws = [];
+  const find = () => Object.values((window.__viserTestpoints || {}).uplots || {}).map(tp => tp.chart)
+      .find(c => c.root.offsetParent !== null
+                 && (c.root.querySelector('.u-title') || {}).textContent?.startsWith(title));
+  let last = null;
+  const tick = () => {
+    const u = find();
+    if (u && u.data !== last) { last = u.data; if (window.__maglevDraws) window.__maglevDraws.push(performance.now()); }
+    if (window.__maglevDraws) requestAnimationFrame(tick);
+  };
+  tick();
+}
+"""
+
+
 def plots(page) -> list[dict]:
     """Title, visibility, finite point count and a checksum of every uPlot chart."""
     return page.evaluate(_PLOTS_JS)
