@@ -9,6 +9,8 @@ this traces the opening curves of Studies A and C and the Duffing curve as well,
 
 from __future__ import annotations
 
+import os
+
 
 def build_here() -> None:
     """Compile (or load) every kernel in this process, with the studies' own signatures."""
@@ -19,6 +21,8 @@ def build_here() -> None:
     from . import coupled, duffing, lift
     from .coupled.stepping import warm
 
+    if hasattr(os, "nice"):
+        os.nice(19)  # the lowest CPU priority: the interactive process that waits for this comes first
     warm_up()
     warm()
     lift.frequency_response(LiftParams(), 0.2, 30.0)  # the dashboard's opening curve, with the shooting check
