@@ -30,7 +30,6 @@ GREY = "#9aa3ad"
 DARK = "#2b3138"
 
 MM = 1e3  # metres to millimetres for display
-DENSIFY_COLUMNS = 150  # sparse polylines get a point at least every 1/150 of the x range
 
 
 #: one polyline (or, with ``markers``, a set of points) to draw: the library's figure line, so a chart on
@@ -131,30 +130,46 @@ def monotone_pieces(layer: Layer) -> list[Layer]:
     return out
 
 
-def densify(layer: Layer, step: float) -> Layer:
-    """Insert points on straight segments longer than ``step`` in x (the drawn line is unchanged).
+def bridge(x: np.ndarray, y: np.ndarray, *, log_x: bool = False) -> np.ndarray:
+    """A line series of aligned data with its interior gaps filled on its own straight segments.
 
-    uPlot drops a line segment that spans many pixel columns holding only
-    other layers' points, so sparse layers drawn over dense ones get
-    intermediate points.
+    In uPlot's aligned model every series has a value (or NaN) at every x of
+    the shared grid. When a chart holds at least four points per pixel column
+    (at a device-pixel ratio of 1 far sooner than at 2) uPlot draws each column
+    as the min and max of the values in it, and a NaN (which it does not take
+    for a gap, unlike ``null``, which typed arrays cannot hold) poisons that
+    column's min and max: a sparse series among dense ones then loses whole
+    segments. Filling the NaN between a series' first and last value with points
+    on its own segments (straight in log10 x on a log axis) draws the same line
+    and leaves nothing to poison. NaN stays outside the series' extent.
     """
-    x, y = layer.x, layer.y
-    if layer.markers or x.size < 2 or step <= 0:
-        return layer
-    dx = np.diff(x)
-    long = np.flatnonzero(dx > step)
-    if long.size == 0:
-        return layer
-    xs, ys = [x[: long[0] + 1]], [y[: long[0] + 1]]
-    for n, i in enumerate(long):
-        k = int(np.ceil(dx[i] / step))
-        frac = np.arange(1, k) / k
-        xs.append(x[i] + frac * dx[i])
-        ys.append(y[i] + frac * (y[i + 1] - y[i]))
-        stop = long[n + 1] + 1 if n + 1 < long.size else x.size
-        xs.append(x[i + 1 : stop])
-        ys.append(y[i + 1 : stop])
-    return Layer(np.concatenate(xs), np.concatenate(ys), **_style(layer))
+    y = np.array(y, dtype=float)
+    ok = np.isfinite(y)
+    idx = np.flatnonzero(ok)
+    if idx.size < 2 or idx[-1] - idx[0] + 1 == idx.size:
+        return y
+    x = np.asarray(x, dtype=float)
+    u = np.log10(np.where(x > 0, x, np.nan)) if log_x and np.all(x[idx] > 0) else x
+    inner = np.zeros(y.size, dtype=bool)
+    inner[idx[0] : idx[-1] + 1] = True
+    fill = inner & ~ok & np.isfinite(u)
+    y[fill] = np.interp(u[fill], u[idx], y[idx])
+    return y
+
+
+def is_line(series: dict[str, Any]) -> bool:
+    """Whether a uPlot series (of :func:`compose`) is a polyline, not markers."""
+    return not (series.get("points") or {}).get("show", False)
+
+
+def finite_runs(layer: Layer) -> list[Layer]:
+    """A polyline split where its y is not finite (a gap in the data stays a gap on the chart)."""
+    ok = np.isfinite(layer.y)
+    if layer.markers or ok.all():
+        return [layer]
+    edges = np.flatnonzero(np.diff(ok.astype(np.int8))) + 1
+    bounds = [0, *edges.tolist(), ok.size]
+    return [Layer(layer.x[a:b], layer.y[a:b], **_style(layer)) for a, b in pairwise(bounds) if ok[a]]
 
 
 def _style(layer: Layer) -> dict[str, Any]:
@@ -180,15 +195,14 @@ def compose(
     """
     given = [layer for layer in layers if layer.x.size > 0]
     if (given and all(not g.markers for g in given) and all(np.array_equal(g.x, given[0].x) for g in given[1:])
-            and np.all(np.diff(given[0].x) >= 0)):
+            and np.all(np.diff(given[0].x) >= 0) and all(np.isfinite(g.y).all() for g in given)):
         return _aligned(given, x_label=x_label, x_range=x_range, y_range=y_range, include_zero=include_zero)
     pieces: list[Layer] = []
     for layer in given:
-        pieces += monotone_pieces(layer)
+        for run in finite_runs(layer):
+            pieces += monotone_pieces(run)
     if not pieces:  # uPlot needs at least one (x, y) pair
         pieces = [Layer(np.array([0.0]), np.array([np.nan]), color=GREY, label="(no data)")]
-    lo, hi = _x_window(np.concatenate([p.x for p in pieces]), x_range)
-    pieces = [densify(p, (hi - lo) / DENSIFY_COLUMNS) for p in pieces]
     xs_all = np.concatenate([p.x for p in pieces])
     owner = np.concatenate([np.full(p.x.size, k) for k, p in enumerate(pieces)])
     order = np.argsort(xs_all, kind="stable")

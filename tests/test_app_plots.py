@@ -25,7 +25,7 @@ def test_compose_sorts_x_and_keeps_every_point_of_every_layer():
     assert len(pd.series) == len(pd.data) == 3
     for k, layer in enumerate((a, b)):
         xs, ys = _points_of(pd, k)
-        # the densified layer contains the original points and lies on its segments
+        # the layer keeps its points and every value lies on its segments
         assert np.all(np.isin(layer.x, xs))
         np.testing.assert_allclose(ys, np.interp(xs, layer.x, layer.y), rtol=0, atol=1e-12)
 
@@ -71,12 +71,24 @@ def test_folded_curve_is_split_into_monotone_pieces_that_cover_it():
     assert {(float(a), float(b)) for a, b in zip(x, y, strict=True)} <= got
 
 
-def test_densify_inserts_points_on_the_straight_segments_only():
-    layer = P.Layer([0.0, 1.0, 1.05, 3.0], [0.0, 2.0, 2.1, -1.0])
-    d = P.densify(layer, step=0.1)
-    assert np.all(np.diff(d.x) > 0)
-    assert np.max(np.diff(d.x)) <= 0.1 + 1e-12
-    np.testing.assert_allclose(d.y, np.interp(d.x, layer.x, layer.y), atol=1e-12)
+def test_bridge_fills_a_series_gaps_on_its_own_segments_and_nothing_outside():
+    x = np.array([0.0, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0])
+    y = np.array([np.nan, 1.0, np.nan, np.nan, 3.0, 5.0, np.nan])
+    b = P.bridge(x, y)
+    assert np.isnan(b[0]) and np.isnan(b[-1])  # outside the series' extent: still no value
+    np.testing.assert_allclose(b[1:6], np.interp(x[1:6], [0.5, 2.0, 3.0], [1.0, 3.0, 5.0]))
+    # on a log axis the segments are straight in log10 x
+    xl = np.array([1.0, 10.0, 100.0])
+    np.testing.assert_allclose(P.bridge(xl, np.array([0.0, np.nan, 4.0]), log_x=True), [0.0, 2.0, 4.0])
+
+
+def test_compose_keeps_a_gap_in_a_layer_as_a_gap():
+    x = np.arange(6.0)
+    pd = P.compose([P.Layer(x, np.array([1.0, 2.0, np.nan, np.nan, 5.0, 6.0]), color=P.BLUE)])
+    assert len(pd.series) == 3  # x, then one series per finite run
+    for k, want in ((0, [0.0, 1.0]), (1, [4.0, 5.0])):
+        xs, _ = _points_of(pd, k)
+        np.testing.assert_array_equal(xs, want)
 
 
 def test_runs_share_boundary_points():

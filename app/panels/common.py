@@ -202,11 +202,14 @@ class PlotWidget:
         if scales != self._sent_scales:
             h.scales = scales
             self._sent_scales = scales
+        ys = list(pd.data[1:])
         if self.y_scale != "linear":  # transformed values on a linear scale (see the class docstring)
             axis = YAxis.of(self.y_scale, pd)
-            h.data = (pd.data[0], *[axis.transform(y) for y in pd.data[1:]])
-        else:
-            h.data = pd.data
+            ys = [axis.transform(y) for y in ys]
+        log_x = self.log_x and pd.x_range[0] > 0
+        # every line drawn whole at any pixel density (see plots.bridge)
+        h.data = (pd.data[0], *[plots.bridge(pd.data[0], y, log_x=log_x) if plots.is_line(s) else y
+                                for y, s in zip(ys, pd.series[1:], strict=True)])
         axes = self._axes()
         if axes != self._sent_axes:  # the decade ticks follow the data's range
             h.axes = axes
