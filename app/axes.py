@@ -94,3 +94,55 @@ class YAxis:
             d += 1
         values.sort()
         return [float(self.transform(v)) for v in values], [_plain(v) if v else "0" for v in values]
+
+
+MIN_TICKS = 3  # labelled ticks on every axis: two ticks give no scale to read between
+MAX_TICKS = 6  # more labels than this crowd a chart a few hundred pixels wide
+
+
+def linear_ticks(lo: float, hi: float) -> tuple[list[float], list[str]]:
+    """Ticks of a linear axis over ``[lo, hi]``: multiples of a 1-2-5 step, MIN_TICKS to MAX_TICKS of them,
+    labelled with the step's decimals (never "-0", never "1.389")."""
+    if not (np.isfinite(lo) and np.isfinite(hi)) or hi <= lo:
+        return [], []
+    step = plots.nice_step(hi - lo)
+    ladder = [m * 10.0 ** e for e in range(int(np.floor(np.log10(step))) - 2, int(np.floor(np.log10(step))) + 3)
+              for m in (1.0, 2.0, 5.0)]
+    best = None
+    for s in sorted(ladder, key=lambda s: abs(np.log(s / step))):  # the nearest step that gives a good count
+        ks = np.arange(np.ceil(lo / s - 1e-9), np.floor(hi / s + 1e-9) + 1)
+        if MIN_TICKS <= ks.size <= MAX_TICKS:
+            best = s, ks
+            break
+    if best is None:
+        s = step
+        ks = np.arange(np.ceil(lo / s - 1e-9), np.floor(hi / s + 1e-9) + 1)
+    else:
+        s, ks = best
+    decimals = max(0, -int(np.floor(np.log10(s) + 1e-9)))
+    values = [float(k * s) for k in ks]
+    return values, [_fixed(v, decimals) for v in values]
+
+
+def _fixed(v: float, decimals: int) -> str:
+    text = f"{v:.{decimals}f}"
+    return "0" if float(text) == 0.0 else text  # "-0.00" is zero
+
+
+def log_ticks(lo: float, hi: float) -> tuple[list[float], list[str]]:
+    """Ticks of a logarithmic axis over ``[lo, hi]`` (positions in the data's unit): decades labelled, then
+    5, then 2, then 3 and 7 between them as long as fewer than MIN_TICKS are labelled; the others as
+    unlabelled minor ticks; a range too narrow for any of that gets linear ticks."""
+    if not (np.isfinite(lo) and np.isfinite(hi)) or lo <= 0 or hi <= lo:
+        return [], []
+    d0, d1 = int(np.floor(np.log10(lo))), int(np.ceil(np.log10(hi)))
+    inside = [(m, m * 10.0 ** d) for d in range(d0, d1 + 1) for m in range(1, 10)
+              if lo * (1 - 1e-9) <= m * 10.0 ** d <= hi * (1 + 1e-9)]
+    for mantissas in ((1,), (1, 5), (1, 2, 5), (1, 2, 3, 5, 7), tuple(range(1, 10))):
+        labelled = [v for m, v in inside if m in mantissas]
+        if len(labelled) >= MIN_TICKS:
+            break
+    else:
+        return linear_ticks(lo, hi)
+    keep = set(mantissas)
+    return [v for _, v in inside], [_plain(float(f"{v:.12g}")) if m in keep else "" for m, v in inside]

@@ -214,3 +214,35 @@ def test_log_and_signed_log_axes_place_decades_and_keep_the_values():
     assert lo < drawn.min() and hi > drawn.max()
     ticks, labels = sym.ticks()
     assert "0" in labels and "0.1" in labels and "-0.001" in labels and all("e" not in v for v in labels)
+
+
+@pytest.mark.parametrize("lo, hi", [(-0.0004, 0.0001), (9.0, 16.0), (0.0, 2.2), (-1.6, 1.6), (0.0, 50000.0),
+                                    (9.5, 10.5), (-1e-16, 3.0), (1.389, 60.0)])
+def test_linear_ticks_are_three_to_six_rounded_multiples_of_one_step_inside_the_range(lo, hi):
+    from app.axes import MAX_TICKS, MIN_TICKS, linear_ticks
+
+    splits, labels = linear_ticks(lo, hi)
+    assert MIN_TICKS <= len(splits) <= MAX_TICKS
+    assert lo - 1e-9 <= min(splits) and max(splits) <= hi + 1e-9
+    steps = np.diff(splits)
+    np.testing.assert_allclose(steps, steps[0], rtol=1e-9)
+    mantissa = steps[0] / 10.0 ** np.floor(np.log10(steps[0]))
+    assert min(abs(mantissa - m) for m in (1.0, 2.0, 5.0)) < 1e-9
+    assert all(not lab.startswith("-0") or float(lab) != 0 for lab in labels)  # never "-0"
+    np.testing.assert_allclose([float(lab) for lab in labels], splits, atol=steps[0] * 1e-6)
+
+
+@pytest.mark.parametrize("lo, hi, want", [(0.2, 30.0, ["0.5", "1", "5", "10"]), (0.5, 3.0, ["0.5", "1", "2"]),
+                                          (1.389, 60.0, ["5", "10", "50"]), (0.001, 10.0, None)])
+def test_log_ticks_label_at_least_three_values_a_log_axis_can_show(lo, hi, want):
+    from app.axes import log_ticks
+
+    splits, labels = log_ticks(lo, hi)
+    labelled = [lab for lab in labels if lab]
+    assert len(labelled) >= 3
+    if want is not None:
+        assert labelled == want
+    assert all(lo <= s * (1 + 1e-9) and s <= hi * (1 + 1e-9) for s in splits)
+    for s, lab in zip(splits, labels, strict=True):
+        if lab:
+            assert float(lab) == pytest.approx(s)

@@ -278,7 +278,9 @@ def test_the_log_amplitude_axis_has_decades_in_mm(panels):
             assert np.min(np.abs(10.0 ** drawn - v)) < 1e-9 * v
     assert 10.0 ** hi >= want.max() and hi - lo <= 4
     lift.controls.log_amp.value = False
-    assert wait_scale(widget, lambda _sc: "splits" not in widget.handle.axes[1])
+    # back on a linear axis: evenly spaced ticks over the linear range, no decades
+    assert wait_scale(widget, lambda sc: sc["range"][0] == 0.0 and len(widget.handle.axes[1]["splits"]) >= 3
+                      and np.ptp(np.diff(widget.handle.axes[1]["splits"])) < 1e-9 * sc["range"][1])
 
 
 def wait_scale(widget, ok, timeout: float = 20.0) -> bool:

@@ -15,13 +15,17 @@ import numpy as np
 from maglev.status import is_good
 
 from .. import plots
-from ..axes import Y_SCALES, YAxis, decade_ticks, log_range  # noqa: F401 - decade_ticks: re-exported
+from ..axes import Y_SCALES, YAxis, decade_ticks, linear_ticks, log_range, log_ticks  # noqa: F401 - decade_ticks: re-exported
 
 log = logging.getLogger(__name__)
 
 #: every chart of every browser, so presentation mode can enlarge one browser's chart text at once
 _WIDGETS: weakref.WeakSet[PlotWidget] = weakref.WeakSet()
 AXIS_FONT, LABEL_FONT = 12.0, 13.0  # px: uPlot's tick and axis-label text at scale 1
+TICK_CHAR = 7.0  # px: about the widest character of a tick label at AXIS_FONT (digits, "-", ".")
+#: widest chart (width / height): flatter charts in the plot panel leave too little height for three
+#: labelled y ticks and the y axis' title
+MAX_ASPECT = 1.5
 PRESENTATION_SCALE = 1.45  # chart text in presentation mode (readable from the back of a lecture hall)
 FIGURE_FORMATS = ("PNG", "SVG")
 
@@ -86,7 +90,7 @@ class PlotWidget:
             empty.data,
             empty.series,
             title=title,
-            aspect=aspect,
+            aspect=min(aspect, MAX_ASPECT),
             scales=self._scales(empty),
             axes=self._axes(),
             legend={"show": False},
@@ -157,12 +161,20 @@ class PlotWidget:
         font = f"{AXIS_FONT * k:.0f}px system-ui, sans-serif"
         label = f"bold {LABEL_FONT * k:.0f}px system-ui, sans-serif"
         x = {"label": self.x_label, "labelSize": 20 * k, "size": 36 * k, "font": font, "labelFont": label}
-        if self.x_ticks is not None:
-            x["splits"], x["values"] = list(self.x_ticks[0]), list(self.x_ticks[1])
         y = {"label": self.y_label, "labelSize": 20 * k, "size": (56 if self.y_scale == "linear" else 64) * k,
              "font": font, "labelFont": label}
-        if self.y_scale != "linear" and self._base is not None:
-            y["splits"], y["values"] = YAxis.of(self.y_scale, self._base).ticks()
+        pd = self._base
+        if self.x_ticks is not None:
+            x["splits"], x["values"] = list(self.x_ticks[0]), list(self.x_ticks[1])
+        elif pd is not None:  # our own ticks: at least three, rounded, whatever the chart's height
+            log_x = self.log_x and pd.x_range[0] > 0
+            x["splits"], x["values"] = (log_ticks if log_x else linear_ticks)(*pd.x_range)
+        if self.y_scale != "linear" and pd is not None:
+            y["splits"], y["values"] = YAxis.of(self.y_scale, pd).ticks()
+        elif pd is not None:
+            y["splits"], y["values"] = linear_ticks(*pd.y_range)
+        widest = max((len(v) for v in y.get("values", ())), default=0)
+        y["size"] = max(y["size"], (TICK_CHAR * widest + 18) * k)  # room for "-0.0005"
         return (x, y)
 
     def _scales(self, pd: plots.PlotData) -> dict[str, Any]:

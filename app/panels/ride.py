@@ -144,7 +144,7 @@ class RidePanel:
         self.sample_plot = PlotWidget(gui, "Rail profile under the magnet (one sample)", "x [m]", "z_r [mm]",
                                       aspect=2.4)
         self.acc_plot = PlotWidget(gui, "Car-body vertical acceleration", "t [s]", "[m/s^2]", aspect=2.4)
-        self.psd_plot = PlotWidget(gui, "Car-body acceleration PSD", "f [Hz]", "log10 PSD [(m/s^2)^2/Hz]",
+        self.psd_plot = PlotWidget(gui, "Car-body acceleration PSD [(m/s^2)^2/Hz]", "f [Hz]", "log10 PSD",
                                    aspect=2.0, log_x=True,
                                    legend=[(plots.BLUE, "PSD", False), (plots.PURPLE, "Wk-weighted", False),
                                            (plots.ORANGE, "Wk^2 (shape)", True), (plots.GREY, "spectral", True)])
