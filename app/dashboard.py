@@ -81,8 +81,16 @@ PLOT_PANEL_WIDTH = 340
 #: CSS for the whole page: number boxes wide enough for "-12871.0"; the presentation mode's larger fonts
 BASE_CSS = ".mantine-NumberInput-input, .mantine-TextInput-input {min-width: 5.5em; font-variant-numeric: tabular-nums}"
 CURSOR_PERIOD = 0.25  # [s] between redraws of the time cursor on the time plots
-PRESENTATION_CSS = ("html {font-size: 125%} .maglev-status {font-size: 1em !important} "
-                    ".uplot .u-title {font-size: 24px !important}")
+#: presentation mode: the docked plot panel (the left dock's region and its frame) takes most of the
+#: width, the 3D view yields, the control panel keeps its size; chart text grows (PRESENTATION_SCALE) and
+#: the plot panel's status lines with it. The dock sizes its regions in px from the panel's width; the
+#: override is the region's CSS width, so it follows the browser's width.
+PLOT_DOCK = 'div[style*="position: absolute"][style*="left: 0px"]'
+PRESENTATION_CSS = (f"{PLOT_DOCK}:has(> div > div > [data-dock-column] .uplot), "
+                    f"{PLOT_DOCK} > div > div:has(> [data-dock-column] .uplot) "
+                    "{width: min(64vw, 1200px) !important} "
+                    f"{PLOT_DOCK} .maglev-status, {PLOT_DOCK} .maglev-legend {{font-size: 1.1em !important}} "
+                    ".uplot .u-title {font-size: 20px !important}")
 
 
 class Session:

@@ -77,6 +77,7 @@ class PlotWidget:
         self.x_label = x_label
         self.y_label = y_label
         self.scale = 1.0
+        self.aspect = min(aspect, MAX_ASPECT)
         self.version = 0
         self.exports = 0  # figures sent (tests read it)
         self.last: plots.PlotData | None = None
@@ -90,7 +91,7 @@ class PlotWidget:
             empty.data,
             empty.series,
             title=title,
-            aspect=min(aspect, MAX_ASPECT),
+            aspect=self.aspect,
             scales=self._scales(empty),
             axes=self._axes(),
             legend={"show": False},
@@ -151,9 +152,13 @@ class PlotWidget:
             self.handle.data = empty.data
 
     def set_text_scale(self, scale: float) -> None:
-        """Enlarge the chart's tick and axis-label text (presentation mode); sent only when it changed."""
+        """Enlarge the chart's tick and axis-label text (presentation mode); sent only when it changed.
+
+        Enlarged, the chart is also flatter (the presentation's plot panel is wide: a chart as tall as
+        it would be at the normal aspect would fill the screen's height alone)."""
         if float(scale) != self.scale:
             self.scale = float(scale)
+            self.handle.aspect = self.aspect if self.scale == 1.0 else min(max(self.aspect, 1.0) * 1.35, 2.0)
             self.handle.axes = self._sent_axes = self._axes()
 
     def _axes(self) -> tuple[dict[str, Any], ...]:

@@ -142,7 +142,11 @@ def test_full_screen_3d_and_presentation_mode(page, dashboard):
     assert B.wait_until(lambda: page.evaluate(VISIBLE_CANVAS_JS, 400) >= 0.6 * 1024, 30)
     s.full_3d.value = False
     assert B.wait_until(lambda: page.evaluate(VISIBLE_CANVAS_JS, 400) < 0.6 * 1024, 30)
-    size = "parseFloat(getComputedStyle(document.documentElement).fontSize)"
-    before = page.evaluate(size)
+    # presentation mode: the charts grow (their text with them), the 3D view yields
+    area = """() => Math.max(...[...document.querySelectorAll('.uplot')].filter(e => e.offsetParent)
+                .map(e => e.getBoundingClientRect().width * e.getBoundingClientRect().height))"""
+    before = page.evaluate(area)
     s.presentation.value = True
-    assert B.wait_until(lambda: page.evaluate(size) > 1.2 * before, 30)
+    assert B.wait_until(lambda: page.evaluate(area) >= 1.5 * before, 30)
+    s.presentation.value = False
+    assert B.wait_until(lambda: page.evaluate(area) < 1.1 * before, 30)
