@@ -86,9 +86,10 @@ CURSOR_PERIOD = 0.25  # [s] between redraws of the time cursor on the time plots
 #: the plot panel's status lines with it. The dock sizes its regions in px from the panel's width; the
 #: override is the region's CSS width, so it follows the browser's width.
 PLOT_DOCK = 'div[style*="position: absolute"][style*="left: 0px"]'
-PRESENTATION_CSS = (f"{PLOT_DOCK}:has(> div > div > [data-dock-column] .uplot), "
-                    f"{PLOT_DOCK} > div > div:has(> [data-dock-column] .uplot) "
-                    "{width: min(64vw, 1200px) !important} "
+WIDE_PLOTS_CSS = (f"{PLOT_DOCK}:has(> div > div > [data-dock-column] .uplot), "
+                  f"{PLOT_DOCK} > div > div:has(> [data-dock-column] .uplot) "
+                  "{width: min(64vw, 1200px) !important} ")
+PRESENTATION_CSS = (WIDE_PLOTS_CSS +
                     f"{PLOT_DOCK} .maglev-status, {PLOT_DOCK} .maglev-legend {{font-size: 1.1em !important}} "
                     ".uplot .u-title {font-size: 20px !important}")
 
@@ -180,8 +181,12 @@ class Session:
         self.state_import.on_upload(lambda e: self.import_state(e.target.value.name, e.target.value.content))
 
     def _restyle(self) -> None:
-        extra = PRESENTATION_CSS if self.presentation.value else ""
-        self.css.content = f"<style>{BASE_CSS} {extra}</style>"
+        # the Duffing view has no 3D picture: its charts take the 3D view's room
+        extra = (PRESENTATION_CSS if self.presentation.value
+                 else WIDE_PLOTS_CSS if getattr(self, "active", None) == STUDY_DUFFING else "")
+        css = f"<style>{BASE_CSS} {extra}</style>"
+        if css != self.css.content:
+            self.css.content = css
         set_chart_scale(self.client.gui, PRESENTATION_SCALE if self.presentation.value else 1.0)  # chart text too
 
     def _show_plots(self) -> None:
@@ -222,6 +227,7 @@ class Session:
         for label, panel in self.panels.items():
             panel.folder.visible = label == which
         self._show_plots()
+        self._restyle()
         if which == STUDY_C:
             self.coupled.ensure_curve()  # traced the first time Study C is opened
         if which == STUDY_RIDE:

@@ -360,7 +360,8 @@ def legend_html(items: Iterable[tuple[str, str, bool]]) -> str:
 
 # -- Study A -----------------------------------------------------------------
 
-def curve_layers(curve: Any, quantity: str, dof: int, *, color: str, label: str, grey: bool = False) -> list[Layer]:
+def curve_layers(curve: Any, quantity: str, dof: int, *, color: str, label: str, grey: bool = False,
+                 width: float | None = None) -> list[Layer]:
     """Amplitude (``"amplitude1"``) or offset (``"a0"``) of one DOF against the curve's parameter, mm.
 
     A curve traced from both ends (``curve.segments()``: the run from the
@@ -377,7 +378,8 @@ def curve_layers(curve: Any, quantity: str, dof: int, *, color: str, label: str,
         if idx.size == 0:
             continue
         out += branch_layers(values[idx], y[idx], None if stable is None else stable[idx], color=color,
-                             unstable_color=(color if grey else RED), label=label, width=(1.5 if grey else 2.0))
+                             unstable_color=(color if grey else RED), label=label,
+                             width=width if width is not None else (1.5 if grey else 2.0))
     return out
 
 

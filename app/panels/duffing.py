@@ -81,8 +81,8 @@ class DuffingPanel:
                 legend=[
                     (plots.BLUE, "stable", False),
                     (plots.RED, "unstable", True),
-                    (UP, "sweep up", False),
-                    (DOWN, "sweep down", False),
+                    (UP, "&#9675; sweep up", False),
+                    (DOWN, "&#8226; sweep down", False),
                 ],
             )
         self.worker = LatestWorker("duffing-curve", self._done, self._failed)
@@ -183,18 +183,13 @@ class DuffingPanel:
                     label="fold",
                 )
             )
-        for s in sweeps:
-            color = UP if s.direction == "up" else DOWN
-            layers.append(
-                plots.Layer(
-                    np.sort(s.omega),
-                    s.amplitude1[np.argsort(s.omega)],
-                    color=color,
-                    markers=True,
-                    marker_size=6.0,
-                    label=f"sweep {s.direction}",
-                )
-            )
+        # the up sweep as large rings, the down sweep as small dots drawn over them: where the two sweeps
+        # agree a dot sits in a ring, on the hysteresis loop each shows alone
+        for s in sorted(sweeps, key=lambda s: s.direction != "up"):
+            up = s.direction == "up"
+            order = np.argsort(s.omega)
+            layers.append(plots.Layer(s.omega[order], s.amplitude1[order], color=UP if up else DOWN, markers=True,
+                                      marker_size=11.0 if up else 5.0, hollow=up, label=f"sweep {s.direction}"))
         lo, hi = (float(v) for v in self.wrange.value)
         self.plot.show(plots.compose(layers, x_label="w [rad/s]", x_range=(lo, hi), include_zero=True))
 

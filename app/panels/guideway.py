@@ -332,7 +332,7 @@ class GuidewayPanel:
                   for k, (label, r) in enumerate(out) if r.sim is not None]
         with self._lock:
             self.state.compare = pinned
-        self.gap_plot.set_legend([(plots.BLUE, "gap (current K)", False)]
+        self.gap_plot.set_legend([(plots.BLUE, "gap (the sliders' K)", False)]
                                  + [(c, esc(label), False) for label, c, _ in pinned])
         res = self.shown
         if res is not None:

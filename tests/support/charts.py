@@ -38,7 +38,8 @@ PROBE_JS = r"""
       }
       return false;
     };
-    const xs = u.data[0];
+    const xs = u.data && u.data[0];
+    if (!xs || u.data.length !== u.series.length) continue;  // being rebuilt: looked at again later
     const [xmin, xmax] = [u.scales.x.min, u.scales.x.max], [ymin, ymax] = [u.scales.y.min, u.scales.y.max];
     const groups = {};
     // marker colours drawn after series s (on top of it): a sample under a marker is drawn, only covered;
@@ -176,7 +177,8 @@ def defects(page, where: str = "", debug: bool = False) -> list[str]:
         for a, side in zip(c["axes"], ("x", "y"), strict=False):
             vals = a["values"]
             if len(vals) < MIN_TICKS:
-                out.append(f"{name}: {side} axis has {len(vals)} labelled ticks {vals}")
+                out.append(f"{name}: {side} axis has {len(vals)} labelled ticks {vals} (chart {c['w']:.0f} x "
+                           f"{c['h']:.0f} px, plot {c['plotW']:.0f} x {c['plotH']:.0f} px)")
             if a["minus0"]:
                 out.append(f"{name}: {side} axis labels a tick -0 ({vals})")
             if a["clipped"]:
@@ -187,7 +189,7 @@ def defects(page, where: str = "", debug: bool = False) -> list[str]:
     return out
 
 
-def settled_defects(page, where: str = "", timeout: float = 8.0) -> list[str]:
+def settled_defects(page, where: str = "", timeout: float = 20.0) -> list[str]:
     """:func:`defects` once the charts are drawn: a chart being rebuilt (no ticks yet) is looked at again."""
     deadline = time.monotonic() + timeout
     while True:

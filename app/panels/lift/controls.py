@@ -18,6 +18,9 @@ from ..common import widen_to_value
 S, ZF, ZC = DOFS.index("s"), DOFS.index("z_f"), DOFS.index("z_c")  # the engine's DOF axis
 DOF_COLORS = {S: plots.BLUE, ZF: plots.PURPLE, ZC: plots.ORANGE}
 DOF_NAMES = {S: "magnet s", ZF: "frame z_f", ZC: "car body z_c"}
+#: line widths of the bodies, drawn car body first and magnet last: where their curves coincide (the
+#: offsets at 25 kN, a stiff suspension's periods) each shows as a band around the one drawn over it
+DOF_WIDTHS = {S: 2.0, ZF: 4.5, ZC: 7.0}
 PARAMETERS = ("kp", "kd", "C_L", "A0")  # the sliders of "Controller and load"
 ORBIT_METHODS = ("auto", "hb", "shooting")  # maglev.periodic's methods
 #: Every slider opens on the library's parameter set (``LiftParams()``), as the command line and

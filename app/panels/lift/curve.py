@@ -29,11 +29,12 @@ from ..common import (
     status_html,
     succeeded,
 )
-from .controls import DOF_COLORS, DOF_NAMES, LiftControls, LiftRequest, S
+from .controls import DOF_COLORS, DOF_NAMES, DOF_WIDTHS, LiftControls, LiftRequest, S
 
 MAX_PINS = 6
 #: distinct colours of the pinned curves, none of them a DOF's colour or the unstable red
 PIN_COLORS = ("#17a2b8", "#8c564b", "#e377c2", "#7f7f00", "#5b6b7d", "#c9a227")
+CURRENT_PIN_DASH = (7.0, 5.0)  #: a pin of the current setting, dashed over the live curve
 #: the values "pin and vary" steps through by default for each slider
 FAMILY_VALUES = {
     "kp": (1000.0, 2000.0, 4000.0, 7000.0),
@@ -300,7 +301,8 @@ class CurvePanel:
             if self.state.marker is not None:
                 items.append((plots.DARK, "&#9670; picked", False))
             now = res.request if res is not None else None
-            items += [(p.color, esc(p.label or differs(p.request, now)), False) for p in self.state.pins]
+            items += [(p.color, esc(p.label or differs(p.request, now) or "pinned: the current setting"),
+                       now is not None and not differs(p.request, now)) for p in self.state.pins]
         return items
 
     def redraw(self) -> None:
@@ -346,20 +348,34 @@ def parse_values(text: str) -> list[float]:
 
 
 def _curve_layers(res: LiftResult, pins: list[Pin], quantity: str, dofs: list[int]) -> list[plots.Layer]:
-    """Pins (each its colour), the linear model (dashed), the curve per DOF and its folds, back to front."""
+    """Pins (each its colour), the linear model (dashed), the curve per DOF and its folds, back to front.
+
+    A pin of the current setting (nothing differs) would lie exactly under the live curve: it is drawn
+    dashed over it instead, so both show.
+    """
     layers: list[plots.Layer] = []
+    on_top: list[plots.Layer] = []
     for pin in pins:
-        layers += plots.curve_layers(pin.curve, quantity, S, color=pin.color, label=pin.label or "pinned", grey=True)
+        same = not differs(pin.request, res.request)
+        pin_layers = plots.curve_layers(pin.curve, quantity, S, color=pin.color, label=pin.label or "pinned",
+                                        grey=True)
+        if same:
+            on_top += [dataclasses.replace(lay, dash=CURRENT_PIN_DASH, width=2.0) for lay in pin_layers]
+        else:
+            layers += pin_layers
     if res.linear is not None:
         lin = res.linear
         y = np.asarray(getattr(lin, quantity), dtype=float)[:, S] * plots.MM
         layers.append(plots.Layer(lin.values, y, color=plots.GREEN, dash=(4.0, 3.0), label="linear"))
     curve = res.curve
+    wide = len(dofs) > 1  # several bodies: nested widths (DOF_WIDTHS)
     for dof in reversed(dofs):
-        layers += plots.curve_layers(curve, quantity, dof, color=DOF_COLORS[dof], label=DOF_NAMES[dof])
+        layers += plots.curve_layers(curve, quantity, dof, color=DOF_COLORS[dof], label=DOF_NAMES[dof],
+                                     width=DOF_WIDTHS[dof] if wide else None)
         shot = plots.shooting_layer(curve, quantity, dof)
         if shot is not None:
             layers.append(shot)
+    layers += on_top
     if len(curve.folds):
         layers.append(plots.fold_layer(curve, quantity, S))
     return layers

@@ -11,6 +11,7 @@ that state on the "check" worker and overlays the result.
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -25,7 +26,7 @@ from ...animation import Track
 from ...jobs import LatestWorker
 from ...rerun_session import NO_LOG
 from ..common import SHARE_WORDS, PlotWidget, assign, esc, fmt, status_html, table_html
-from .controls import ZC, ZF, LiftControls, S
+from .controls import DOF_WIDTHS, ZC, ZF, LiftControls, S
 from .curve import CurvePanel, LiftResult, status_words
 
 CHECK_PERIODS = 30
@@ -243,10 +244,10 @@ class SelectionPanel:
         layers = [plots.Layer(t, q[S] * plots.MM, color=plots.BLUE, width=2.5, label="magnet s")]
         legend = [(plots.BLUE, "magnet s", False)]
         if self.controls.bodies:  # the car body moves far more than the magnet: only on request
-            layers = [
-                plots.Layer(t, q[ZC] * plots.MM, color=plots.ORANGE, label="car body z_c"),
-                plots.Layer(t, q[ZF] * plots.MM, color=plots.PURPLE, label="frame z_f"),
-            ] + layers
+            layers = [  # nested widths: a body whose motion is the magnet's shows around it (DOF_WIDTHS)
+                plots.Layer(t, q[ZC] * plots.MM, color=plots.ORANGE, width=DOF_WIDTHS[ZC], label="car body z_c"),
+                plots.Layer(t, q[ZF] * plots.MM, color=plots.PURPLE, width=DOF_WIDTHS[ZF], label="frame z_f"),
+            ] + [dataclasses.replace(layers[0], width=DOF_WIDTHS[S])]
             legend += [(plots.PURPLE, "frame z_f", False), (plots.ORANGE, "car z_c", False)]
         if sim is not None:
             tt, qq = study.last_period(sim, sol)
