@@ -132,5 +132,23 @@ def test_colour_bar_and_svg():
     svg = heatmap_svg([1850.0, 30000.0], [3.0], np.array([[1.0], [np.nan]]), np.array([["complete"], ["failed"]]),
                       ("kp", "kd", "amp1_s"), ("A/m", "A·s/m", "mm"))
     assert svg.count('class="cell"') == 2 and "failed" in svg and "url(#hatch)" in svg
-    assert ">1850<" in svg and ">30000<" in svg and "e+0" not in svg  # plain ticks
+    assert ">10000<" in svg and ">30000<" in svg and "e+0" not in svg  # plain, rounded ticks
+    assert ">1850<" not in svg
     assert 'font-size="14"' in svg and "amp1_s [mm]" in svg  # readable text, the colour bar labelled
+
+
+def test_map_axes_and_colour_bar_have_rounded_ticks_where_the_values_are():
+    from app.panels.map_svg import grid_ticks
+
+    xs = np.linspace(700.0, 7000.0, 12)  # cells at 700, 1272.7, 1845.5, ...
+    ticks = grid_ticks(xs)
+    assert [t for _, t in ticks] == ["2000", "4000", "6000"]
+    for pos, text in ticks:  # each tick sits where its value lies between the cells' centres
+        assert np.interp(pos, np.arange(xs.size), xs) == pytest.approx(float(text))
+    logs = grid_ticks(np.geomspace(100.0, 10000.0, 9))
+    assert [t for _, t in logs] == ["100", "1000", "10000"] and [p for p, _ in logs] == pytest.approx([0, 4, 8])
+    values = np.linspace(0.0999, 3.59, 6).reshape(3, 2)
+    svg = heatmap_svg([1.0, 2.0, 3.0], [1.0, 2.0], values, np.full((3, 2), "complete"), ("kp", "kd", "amp1_s"))
+    for unrounded in (">3.59<", ">2.72<", ">0.0999<"):
+        assert unrounded not in svg
+    assert ">1<" in svg and ">2<" in svg and ">3<" in svg  # the colour bar's 1-2-5 ticks

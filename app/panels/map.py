@@ -234,6 +234,8 @@ class MapPanel:
             self.job = job = start_map(spec, client=client or self.cluster.client(),
                                        on_progress=lambda _p: self._progress(job))
         self.progress.value, self.progress.visible = 0.0, True
+        self.heatmap.content = status_html(f"Computing the map of {esc(x)} against {esc(y)}: {spec.grid.size} cells "
+                                           "(they appear as they finish) ...", "info")
         threading.Thread(target=self._watch, args=(job,), name="map-watch", daemon=True).start()
         return job
 

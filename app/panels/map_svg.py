@@ -13,6 +13,7 @@ import numpy as np
 
 from maglev.figures.units import number
 
+from ..axes import linear_ticks, log_ticks
 from .common import esc
 
 WIDTH = 660  # px: the SVG's own width (the map's plot panel is about this wide)
@@ -54,16 +55,35 @@ def _cells(xs, ys, values, status, good, labels, units, geometry, lo: float, spa
     return out
 
 
+def grid_ticks(values) -> list[tuple[float, str]]:
+    """Rounded ticks of a map axis as ``(position in cells, label)``: position 0 is the first cell's centre.
+
+    An evenly spaced grid gets 1-2-5 ticks between its first and last value (2000, 4000, 6000, not 1845,
+    2991), a geometric one ticks of a log axis; any other grid is labelled at its cells.
+    """
+    v = np.asarray(values, dtype=float)
+    if v.size >= 2 and np.all(np.diff(v) > 0):
+        d = np.diff(v)
+        if np.allclose(d, d[0], rtol=1e-6):
+            splits, texts = linear_ticks(float(v[0]), float(v[-1]))
+            return [((t - v[0]) / d[0], number(t)) for t, lab in zip(splits, texts, strict=True) if lab]
+        r = np.diff(np.log(v)) if v[0] > 0 else np.array([np.nan])
+        if np.allclose(r, r[0], rtol=1e-6):
+            splits, texts = log_ticks(float(v[0]), float(v[-1]))
+            return [(np.log(t / v[0]) / r[0], number(t)) for t, lab in zip(splits, texts, strict=True) if lab]
+    return [(float(i), number(v[i])) for i in _tick_indices(v.size)]
+
+
 def _axes_text(xs, ys, labels, units, geometry) -> list[str]:
     left, top, cw, ch, ny = geometry
     nx, bottom = len(xs), top + ny * ch
     out = []
-    for i in _tick_indices(nx):
-        out.append(f'<text x="{left + (i + 0.5) * cw:.1f}" y="{bottom + FONT + 6}" text-anchor="middle">'
-                   f"{esc(number(xs[i]))}</text>")
-    for j in _tick_indices(ny):
-        out.append(f'<text x="{left - 6}" y="{top + (ny - 1 - j + 0.5) * ch + FONT / 3:.1f}" text-anchor="end">'
-                   f"{esc(number(ys[j]))}</text>")
+    for pos, text in grid_ticks(xs):
+        out.append(f'<text x="{left + (pos + 0.5) * cw:.1f}" y="{bottom + FONT + 6}" text-anchor="middle">'
+                   f"{esc(text)}</text>")
+    for pos, text in grid_ticks(ys):
+        out.append(f'<text x="{left - 6}" y="{top + (ny - 1 - pos + 0.5) * ch + FONT / 3:.1f}" '
+                   f'text-anchor="end">{esc(text)}</text>')
     for k, (name, unit) in enumerate(zip(labels[:2], units[:2], strict=True)):
         text = esc(f"{name} [{unit}]" if unit else name)
         if k == 0:
@@ -79,11 +99,11 @@ def _axes_text(xs, ys, labels, units, geometry) -> list[str]:
 def _colour_bar(x0: float, top: float, height: float, lo: float, hi: float, label: str) -> list[str]:
     out = [f'<rect x="{x0}" y="{top + k * height / 40:.1f}" width="18" height="{height / 40 + 0.6:.1f}" '
            f'fill="{colour(1 - k / 39)}"/>' for k in range(40)]
-    for k in range(5):  # five ticks, high at the top
-        v = lo + (hi - lo) * (1 - k / 4)
-        y = top + k * height / 4
+    splits, texts = linear_ticks(lo, hi) if hi > lo else ([lo], [number(lo)])
+    for v, text in zip(splits, texts, strict=True):  # rounded ticks, high at the top
+        y = top + (hi - v) / ((hi - lo) or 1.0) * height
         out.append(f'<line x1="{x0 + 18}" x2="{x0 + 23}" y1="{y:.1f}" y2="{y:.1f}" stroke="#444"/>'
-                   f'<text x="{x0 + 26}" y="{y + FONT / 3:.1f}">{esc(number(v))}</text>')
+                   f'<text x="{x0 + 26}" y="{y + FONT / 3:.1f}">{esc(number(float(text)))}</text>')
     cx = x0 + 26 + 4 * FONT
     out.append(f'<text class="label" x="{cx}" y="{top + height / 2:.1f}" transform="rotate(-90 {cx} '
                f'{top + height / 2:.1f})" text-anchor="middle">{esc(label)}</text>')
@@ -103,7 +123,7 @@ def heatmap_svg(xs, ys, values: np.ndarray, status: np.ndarray, labels: tuple[st
     lo, hi = (float(values[good].min()), float(values[good].max())) if good.any() else (0.0, 1.0)
     span = (hi - lo) or 1.0
     cw = (WIDTH - LEFT - RIGHT) / nx
-    ch = float(np.clip(cw, 300.0 / ny, 420.0 / ny))
+    ch = float(np.clip(cw, 440.0 / ny, 560.0 / ny))  # the map about as tall as wide: it fills its panel
     height = TOP + ny * ch + BOTTOM
     geometry = (LEFT, TOP, cw, ch, ny)
     metric = f"{labels[2]} [{units[2]}]" if units[2] else labels[2]
