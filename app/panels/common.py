@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import html
 import logging
 import re
@@ -211,6 +212,13 @@ class PlotWidget:
         self._send(pd, None)
 
     def _send(self, pd: plots.PlotData, title: str | None) -> None:
+        # series, scales, data and axes in one batch the browser applies at once: a chart given new series
+        # with the old data (of another length) fails its first draw and can stay undrawn
+        connection = getattr(self.gui, "_websock_interface", None)
+        with connection.atomic() if connection is not None else contextlib.nullcontext():
+            self._send_now(pd, title)
+
+    def _send_now(self, pd: plots.PlotData, title: str | None) -> None:
         h = self.handle
         scales = self._scales(pd)
         if pd.series != self._sent_series:
