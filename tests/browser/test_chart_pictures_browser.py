@@ -94,3 +94,40 @@ def test_presentation_mode_grows_the_charts_and_nothing_overlaps(chromium, url, 
         assert not C.settled_defects(page, "presentation mode")
     finally:
         ctx.close()
+
+
+MAP_JS = """() => {
+  const svg = document.querySelector('svg.maglev-heatmap');
+  if (!svg) return null;
+  let panel = svg, e = svg;  // the docked panel around the heatmap
+  while (e && e.getBoundingClientRect().width < window.innerWidth - 1) { panel = e; e = e.parentElement; }
+  return {svg: svg.getBoundingClientRect().height, panel: panel.getBoundingClientRect().height,
+          ticks: [...svg.querySelectorAll('text:not(.label)')].map(t => t.textContent)};
+}"""
+
+
+def _round(text: str) -> bool:
+    """A tick label of at most two significant digits (2000, 0.5, 1.5, 30 k), not 1845 or 0.0999."""
+    digits = text.replace(" k", "").replace(" M", "").replace("-", "").replace(".", "").strip("0")
+    return len(digits) <= 2
+
+
+def test_the_design_map_says_it_computes_fills_its_panel_and_rounds_its_ticks(chromium, url, dashboard):
+    ctx, page, session = _open(chromium, url, dashboard, (1024, 768), 1)
+    try:
+        session.open("Design map")
+        view = session.panels["Design map"]
+        job = view.request()
+        assert job is not None
+        page.get_by_text("Computing the map", exact=False).first.wait_for(timeout=10_000)
+        assert page.get_by_text("Choose two axes").count() == 0
+        job.wait(300)
+        page.get_by_text("finished:").first.wait_for(timeout=60_000)
+        page.wait_for_timeout(1000)
+        geo = page.evaluate(MAP_JS)
+        assert geo is not None and geo["svg"] >= 0.55 * geo["panel"], geo  # no empty lower half
+        numeric = [t for t in geo["ticks"] if t and t[0] in "-0123456789"]
+        assert len(numeric) >= 9, geo["ticks"]  # both axes and the colour bar
+        assert all(_round(t) for t in numeric), numeric
+    finally:
+        ctx.close()
