@@ -24,9 +24,7 @@ log = logging.getLogger(__name__)
 _WIDGETS: weakref.WeakSet[PlotWidget] = weakref.WeakSet()
 AXIS_FONT, LABEL_FONT = 12.0, 13.0  # px: uPlot's tick and axis-label text at scale 1
 TICK_CHAR = 7.0  # px: about the widest character of a tick label at AXIS_FONT (digits, "-", ".")
-#: widest chart (width / height): flatter charts in the plot panel leave too little height for three
-#: labelled y ticks and the y axis' title
-MAX_ASPECT = 1.5
+MAX_ASPECT = 1.5  # widest chart (width / height): flatter ones leave no height for 3 y ticks and the y title
 PRESENTATION_SCALE = 1.45  # chart text in presentation mode (readable from the back of a lecture hall)
 FIGURE_FORMATS = ("PNG", "SVG")
 
@@ -153,10 +151,7 @@ class PlotWidget:
             self.handle.data = empty.data
 
     def set_text_scale(self, scale: float) -> None:
-        """Enlarge the chart's tick and axis-label text (presentation mode); sent only when it changed.
-
-        Enlarged, the chart is also flatter (the presentation's plot panel is wide: a chart as tall as
-        it would be at the normal aspect would fill the screen's height alone)."""
+        """Enlarge the chart's text (presentation mode), and flatten the chart for the wide plot panel."""
         if float(scale) != self.scale:
             self.scale = float(scale)
             self.handle.aspect = self.aspect if self.scale == 1.0 else min(max(self.aspect, 1.0) * 1.35, 2.0)
@@ -212,8 +207,7 @@ class PlotWidget:
         self._send(pd, None)
 
     def _send(self, pd: plots.PlotData, title: str | None) -> None:
-        # series, scales, data and axes in one batch the browser applies at once: a chart given new series
-        # with the old data (of another length) fails its first draw and can stay undrawn
+        # one batch the browser applies at once: new series with old data can leave a chart undrawn
         connection = getattr(self.gui, "_websock_interface", None)
         with connection.atomic() if connection is not None else contextlib.nullcontext():
             self._send_now(pd, title)
