@@ -40,6 +40,13 @@ PROBE_JS = r"""
     };
     const xs = u.data && u.data[0];
     if (!xs || u.data.length !== u.series.length) continue;  // being rebuilt: looked at again later
+    if (u.axes.every(a => !(a._values || []).length)) {
+      // no axis has ticks: ask uPlot to draw the chart again and look at it on the next round
+      // (seen once, after a long sequence of lessons, on the ride view's speed chart; see settled_defects)
+      u.redraw(true, true);
+      out.push({title, redrawn: true});
+      continue;
+    }
     const [xmin, xmax] = [u.scales.x.min, u.scales.x.max], [ymin, ymax] = [u.scales.y.min, u.scales.y.max];
     const groups = {};
     // marker colours drawn after series s (on top of it): a sample under a marker is drawn, only covered;
@@ -170,6 +177,9 @@ def defects(page, where: str = "", debug: bool = False) -> list[str]:
     out = []
     for c in probe(page, debug):
         name = f"{where}: {c['title'] or '(untitled chart)'}"
+        if c.get("redrawn"):
+            out.append(f"{name}: drawn without ticks on any axis (redrawn; looked at again)")
+            continue
         for g in c["groups"]:
             if g["samples"] >= 5 and g["found"] < FOUND * g["samples"]:
                 out.append(f"{name}: series {g['label']!r} drawn over only {g['found']}/{g['samples']} of its "
