@@ -187,6 +187,9 @@ class Session:
         css = f"<style>{BASE_CSS} {extra}</style>"
         if css != self.css.content:
             self.css.content = css
+            if not extra:  # the dock keeps the width it was drawn at: back to the normal one
+                for panel in self.plot_panels.values():
+                    panel.set_width(PLOT_PANEL_WIDTH)
         set_chart_scale(self.client.gui, PRESENTATION_SCALE if self.presentation.value else 1.0)  # chart text too
 
     def _show_plots(self) -> None:

@@ -145,8 +145,9 @@ def test_full_screen_3d_and_presentation_mode(page, dashboard):
     # presentation mode: the charts grow (their text with them), the 3D view yields
     area = """() => Math.max(...[...document.querySelectorAll('.uplot')].filter(e => e.offsetParent)
                 .map(e => e.getBoundingClientRect().width * e.getBoundingClientRect().height))"""
+    page.wait_for_timeout(1000)  # the plot panel is back: its charts at their size
     before = page.evaluate(area)
     s.presentation.value = True
     assert B.wait_until(lambda: page.evaluate(area) >= 1.5 * before, 30)
     s.presentation.value = False
-    assert B.wait_until(lambda: page.evaluate(area) < 1.1 * before, 30)
+    assert B.wait_until(lambda: page.evaluate(area) < 1.1 * before, 30), (page.evaluate(area), before)
