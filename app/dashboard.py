@@ -27,6 +27,7 @@ from .panels.duffing import DuffingPanel
 from .panels.guideway import GuidewayPanel
 from .panels.lessons import LessonsPanel
 from .panels.lift import LiftPanel
+from .panels.map import PANEL_WIDTH as MAP_PANEL_WIDTH
 from .panels.map import MapCluster, MapPanel
 from .panels.ride import RidePanel
 from .panels.state import DashboardState, to_toml
@@ -188,8 +189,8 @@ class Session:
         if css != self.css.content:
             self.css.content = css
             if not extra:  # the dock keeps the width it was drawn at: back to the normal one
-                for panel in self.plot_panels.values():
-                    panel.set_width(PLOT_PANEL_WIDTH)
+                for label, panel in self.plot_panels.items():
+                    panel.set_width(MAP_PANEL_WIDTH if label == STUDY_MAP else PLOT_PANEL_WIDTH)
         set_chart_scale(self.client.gui, PRESENTATION_SCALE if self.presentation.value else 1.0)  # chart text too
 
     def _show_plots(self) -> None:
