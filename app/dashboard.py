@@ -27,6 +27,7 @@ from .panels.duffing import DuffingPanel
 from .panels.guideway import GuidewayPanel
 from .panels.lessons import LessonsPanel
 from .panels.lift import LiftPanel
+from .panels.map import PANEL_WIDTH as MAP_PANEL_WIDTH
 from .panels.map import MapCluster, MapPanel
 from .panels.ride import RidePanel
 from .panels.state import DashboardState, to_toml
@@ -84,8 +85,17 @@ PLOT_PANEL_WIDTH = 340
 #: CSS for the whole page: number boxes wide enough for "-12871.0"; the presentation mode's larger fonts
 BASE_CSS = ".mantine-NumberInput-input, .mantine-TextInput-input {min-width: 5.5em; font-variant-numeric: tabular-nums}"
 CURSOR_PERIOD = 0.25  # [s] between redraws of the time cursor on the time plots
-PRESENTATION_CSS = ("html {font-size: 125%} .maglev-status {font-size: 1em !important} "
-                    ".uplot .u-title {font-size: 24px !important}")
+#: presentation mode: the docked plot panel (the left dock's region and its frame) takes most of the
+#: width, the 3D view yields, the control panel keeps its size; chart text grows (PRESENTATION_SCALE) and
+#: the plot panel's status lines with it. The dock sizes its regions in px from the panel's width; the
+#: override is the region's CSS width, so it follows the browser's width.
+PLOT_DOCK = 'div[style*="position: absolute"][style*="left: 0px"]'
+WIDE_PLOTS_CSS = (f"{PLOT_DOCK}:has(> div > div > [data-dock-column] .uplot), "
+                  f"{PLOT_DOCK} > div > div:has(> [data-dock-column] .uplot) "
+                  "{width: min(64vw, 1200px) !important} ")
+PRESENTATION_CSS = (WIDE_PLOTS_CSS +
+                    f"{PLOT_DOCK} .maglev-status, {PLOT_DOCK} .maglev-legend {{font-size: 1.1em !important}} "
+                    ".uplot .u-title {font-size: 20px !important}")
 
 
 class Session:
@@ -197,8 +207,15 @@ class Session:
         self.state_import.on_upload(lambda e: self.import_state(e.target.value.name, e.target.value.content))
 
     def _restyle(self) -> None:
-        extra = PRESENTATION_CSS if self.presentation.value else ""
-        self.css.content = f"<style>{BASE_CSS} {extra}</style>"
+        # the Duffing view has no 3D picture: its charts take the 3D view's room
+        extra = (PRESENTATION_CSS if self.presentation.value
+                 else WIDE_PLOTS_CSS if getattr(self, "active", None) == STUDY_DUFFING else "")
+        css = f"<style>{BASE_CSS} {extra}</style>"
+        if css != self.css.content:
+            self.css.content = css
+            if not extra:  # the dock keeps the width it was drawn at: back to the normal one
+                for label, panel in self.plot_panels.items():
+                    panel.set_width(MAP_PANEL_WIDTH if label == STUDY_MAP else PLOT_PANEL_WIDTH)
         set_chart_scale(self.client.gui, PRESENTATION_SCALE if self.presentation.value else 1.0)  # chart text too
 
     def _show_plots(self) -> None:
@@ -240,6 +257,7 @@ class Session:
         for label, panel in self.panels.items():
             panel.folder.visible = label == which
         self._show_plots()
+        self._restyle()
         if which == STUDY_C:
             self.coupled.ensure_curve()  # traced the first time Study C is opened
         if which == STUDY_RIDE:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import html
 import logging
 import re
@@ -15,13 +16,15 @@ import numpy as np
 from maglev.status import is_good
 
 from .. import plots
-from ..axes import Y_SCALES, YAxis, decade_ticks, log_range  # noqa: F401 - decade_ticks: re-exported
+from ..axes import Y_SCALES, YAxis, decade_ticks, linear_ticks, log_range, log_ticks  # noqa: F401 - decade_ticks: re-exported
 
 log = logging.getLogger(__name__)
 
 #: every chart of every browser, so presentation mode can enlarge one browser's chart text at once
 _WIDGETS: weakref.WeakSet[PlotWidget] = weakref.WeakSet()
 AXIS_FONT, LABEL_FONT = 12.0, 13.0  # px: uPlot's tick and axis-label text at scale 1
+TICK_CHAR = 7.0  # px: about the widest character of a tick label at AXIS_FONT (digits, "-", ".")
+MAX_ASPECT = 1.5  # widest chart (width / height): flatter ones leave no height for 3 y ticks and the y title
 PRESENTATION_SCALE = 1.45  # chart text in presentation mode (readable from the back of a lecture hall)
 FIGURE_FORMATS = ("PNG", "SVG")
 
@@ -73,6 +76,7 @@ class PlotWidget:
         self.x_label = x_label
         self.y_label = y_label
         self.scale = 1.0
+        self.aspect = min(aspect, MAX_ASPECT)
         self.version = 0
         self.exports = 0  # figures sent (tests read it)
         self.last: plots.PlotData | None = None
@@ -86,7 +90,7 @@ class PlotWidget:
             empty.data,
             empty.series,
             title=title,
-            aspect=aspect,
+            aspect=self.aspect,
             scales=self._scales(empty),
             axes=self._axes(),
             legend={"show": False},
@@ -147,9 +151,10 @@ class PlotWidget:
             self.handle.data = empty.data
 
     def set_text_scale(self, scale: float) -> None:
-        """Enlarge the chart's tick and axis-label text (presentation mode); sent only when it changed."""
+        """Enlarge the chart's text (presentation mode), and flatten the chart for the wide plot panel."""
         if float(scale) != self.scale:
             self.scale = float(scale)
+            self.handle.aspect = self.aspect if self.scale == 1.0 else min(max(self.aspect, 1.0) * 1.35, 2.0)
             self.handle.axes = self._sent_axes = self._axes()
 
     def _axes(self) -> tuple[dict[str, Any], ...]:
@@ -157,12 +162,20 @@ class PlotWidget:
         font = f"{AXIS_FONT * k:.0f}px system-ui, sans-serif"
         label = f"bold {LABEL_FONT * k:.0f}px system-ui, sans-serif"
         x = {"label": self.x_label, "labelSize": 20 * k, "size": 36 * k, "font": font, "labelFont": label}
-        if self.x_ticks is not None:
-            x["splits"], x["values"] = list(self.x_ticks[0]), list(self.x_ticks[1])
         y = {"label": self.y_label, "labelSize": 20 * k, "size": (56 if self.y_scale == "linear" else 64) * k,
              "font": font, "labelFont": label}
-        if self.y_scale != "linear" and self._base is not None:
-            y["splits"], y["values"] = YAxis.of(self.y_scale, self._base).ticks()
+        pd = self._base
+        if self.x_ticks is not None:
+            x["splits"], x["values"] = list(self.x_ticks[0]), list(self.x_ticks[1])
+        elif pd is not None:  # our own ticks: at least three, rounded, whatever the chart's height
+            log_x = self.log_x and pd.x_range[0] > 0
+            x["splits"], x["values"] = (log_ticks if log_x else linear_ticks)(*pd.x_range)
+        if self.y_scale != "linear" and pd is not None:
+            y["splits"], y["values"] = YAxis.of(self.y_scale, pd).ticks()
+        elif pd is not None:
+            y["splits"], y["values"] = linear_ticks(*pd.y_range)
+        widest = max((len(v) for v in y.get("values", ())), default=0)
+        y["size"] = max(y["size"], (TICK_CHAR * widest + 18) * k)  # room for "-0.0005"
         return (x, y)
 
     def _scales(self, pd: plots.PlotData) -> dict[str, Any]:
@@ -194,6 +207,12 @@ class PlotWidget:
         self._send(pd, None)
 
     def _send(self, pd: plots.PlotData, title: str | None) -> None:
+        # one batch the browser applies at once: new series with old data can leave a chart undrawn
+        connection = getattr(self.gui, "_websock_interface", None)
+        with connection.atomic() if connection is not None else contextlib.nullcontext():
+            self._send_now(pd, title)
+
+    def _send_now(self, pd: plots.PlotData, title: str | None) -> None:
         h = self.handle
         scales = self._scales(pd)
         if pd.series != self._sent_series:
@@ -202,11 +221,14 @@ class PlotWidget:
         if scales != self._sent_scales:
             h.scales = scales
             self._sent_scales = scales
+        ys = list(pd.data[1:])
         if self.y_scale != "linear":  # transformed values on a linear scale (see the class docstring)
             axis = YAxis.of(self.y_scale, pd)
-            h.data = (pd.data[0], *[axis.transform(y) for y in pd.data[1:]])
-        else:
-            h.data = pd.data
+            ys = [axis.transform(y) for y in ys]
+        log_x = self.log_x and pd.x_range[0] > 0
+        # every line drawn whole at any pixel density (see plots.bridge)
+        h.data = (pd.data[0], *[plots.bridge(pd.data[0], y, log_x=log_x) if plots.is_line(s) else y
+                                for y, s in zip(ys, pd.series[1:], strict=True)])
         axes = self._axes()
         if axes != self._sent_axes:  # the decade ticks follow the data's range
             h.axes = axes
