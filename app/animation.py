@@ -122,7 +122,8 @@ class Animator:
         self._thread.start()
 
     def _build_gui(self, gui, exaggeration: float, autoplay: bool) -> None:
-        with gui.add_folder("3D view", expand_by_default=True):
+        self.folder = gui.add_folder("3D view", expand_by_default=True)  # hidden for a study without a 3D picture
+        with self.folder:
             self.info = gui.add_markdown("*No motion yet.*")
             self.play = gui.add_button("Pause" if autoplay else "Play", hint="play or pause the animation")
             self.speed = gui.add_slider("speed", min=0.02, max=2.0, step=0.02, initial_value=1.0,
@@ -262,6 +263,7 @@ class Animator:
             self._t = 0.0
             self._dirty = True
         self.scene.set_visible(study not in NO_SCENE)
+        self.folder.visible = study not in NO_SCENE  # no play, camera or exaggeration controls without a picture
         self.scene.clear_trails()
         self._refresh_time_slider()
         self._apply_exaggeration()

@@ -387,13 +387,14 @@ def test_drawing_errors_are_logged_and_shown(server, caplog):
     assert "drawing failed" in anim.info.content and "websocket gone" in anim.info.content
 
 
-def test_the_duffing_panel_hides_the_vehicle(server):
+def test_the_duffing_panel_hides_the_vehicle_and_its_3d_controls(server):
     scene = VehicleScene(server.scene, root="/test_duffing")
     anim = Animator(_FakeClient(server), scene, autoplay=False)
+    assert anim.folder.visible
     anim.set_active("duffing")
-    assert not scene.frame.visible and "no 3D picture" in anim.info.content
+    assert not scene.frame.visible and not anim.folder.visible  # no play, camera or factor without a picture
     anim.set_active("lift")
-    assert scene.frame.visible
+    assert scene.frame.visible and anim.folder.visible
     anim.close()
 
 
