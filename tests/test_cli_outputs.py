@@ -117,8 +117,13 @@ def sweep_with_invalid_speeds():
     from maglev.models.coupled import CoupledParams
     from maglev.studies.coupled import speed_sweep
 
-    sw = speed_sweep(CoupledParams(n_spans=3.0), 300.0, 420.0, 3)
-    assert {s.value for s in sw.statuses} >= {"invalid"}  # the current reverses at the upper speeds
+    # a doubled kd closes the gap at the first pier from 380 km/h (tests/test_ride_cli.py); at the default kd
+    # the current reverses only for an instant at each pier, which leaves every run complete
+    sw = speed_sweep(CoupledParams(n_spans=3.0, kd=80.0), 300.0, 420.0, 3)
+    assert {s.value for s in sw.statuses} == {"complete", "gap_closed"}
+    # a run whose gap closed is reported up to its last open-gap step: no maximum carries the closing's overflow
+    for y in (sw.max_gap, sw.max_deflection, sw.max_midspan):
+        assert np.all(np.isfinite(y)) and np.all(np.abs(y) < CoupledParams().delta0 * 2)
     return sw
 
 
@@ -126,7 +131,7 @@ def test_the_speed_figure_rings_every_speed_that_is_not_complete(sweep_with_inva
     sw = sweep_with_invalid_speeds
     (chart,) = figures.figure_of(sw).charts
     bad = np.array([s.value != "complete" for s in sw.statuses])
-    rings = _markers(chart, "invalid")
+    rings = _markers(chart, "gap_closed")
     assert len(rings) == 3  # on each of the three curves
     for ring, y in zip(rings, (sw.max_gap, sw.max_deflection, sw.max_midspan), strict=True):
         np.testing.assert_allclose(ring.x, np.asarray(sw.v_kmh)[bad])

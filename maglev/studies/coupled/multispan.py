@@ -149,6 +149,9 @@ def _result(g: Guideway, res: stepping.Passage, j: int, p: CoupledParams, n_span
     """The :class:`TravelResult` of speed ``j`` of a batch."""
     v = float(g.v[j])
     last = int(res.last[j])
+    if res.status[j] == Status.GAP_CLOSED and last > 0:
+        last -= 1  # the step that closed the gap is past the model (the magnet at the rail, the force's pole): the
+        # run is reported up to the last step with the gap open, so no maximum below carries its overflow
     rec = res.rec[:last + 1, j]
     h = p.span / (v * sps)
     t = h * np.arange(last + 1)
