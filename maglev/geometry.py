@@ -106,6 +106,7 @@ class Box:
     center: tuple[float, float, float]
     half_size: tuple[float, float, float]
     color: tuple[int, int, int]
+    pitch: float = 0.0  # [rad] about the y axis (the whole car's body and frames pitch; the quarter car's do not)
 
 
 @dataclass(frozen=True)

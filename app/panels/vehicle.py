@@ -160,9 +160,9 @@ class VehiclePanel:
         self._nodes["sun"] = scene.add_light_directional("/whole_car/sun", intensity=2.0, cast_shadow=False,
                                                          wxyz=(0.924, -0.383, 0.0, 0.0))
         for b in view.car_boxes(run, k, r.params):
-            c = (b.centre[0] + shift, b.centre[1], b.centre[2])
+            c = (b.center[0] + shift, b.center[1], b.center[2])
             wxyz = (math.cos(b.pitch / 2), 0.0, math.sin(b.pitch / 2), 0.0)
-            self._nodes[b.name] = scene.add_box(f"/whole_car/{b.name}", dimensions=tuple(2 * h for h in b.half),
+            self._nodes[b.name] = scene.add_box(f"/whole_car/{b.name}", dimensions=tuple(2 * h for h in b.half_size),
                                                 color=b.color, position=c, wxyz=wxyz, cast_shadow=False,
                                                 receive_shadow=False)
         pts = view.beam_points(run, k, (0, int(TRAVEL_SPANS)))

@@ -9,7 +9,6 @@ on its ends' displacements.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -72,38 +71,29 @@ def ride_table(ride, modes) -> str:
     return table_html(rows)
 
 
-@dataclass(frozen=True)
-class Box:
-    name: str
-    centre: tuple[float, float, float]
-    half: tuple[float, float, float]
-    color: tuple[int, int, int]
-    pitch: float = 0.0  # [rad] about y (drawn)
-
-
 def snapshot_index(run: VehicleTravel) -> int:
     """The step at which the car's centre is nearest the middle of the middle span."""
     S = run.modal.shape[1]
     return int(np.argmin(np.abs(run.x - (S // 2 + 0.5) * run.span)))
 
 
-def car_boxes(run: VehicleTravel, k: int, p) -> list[Box]:
+def car_boxes(run: VehicleTravel, k: int, p) -> list[geo.Box]:
     """The body, every module's frame and every magnet at step ``k`` (drawn with the ×20 policy)."""
     lay, X = p.layout, float(run.x[k])
     from maglev.models.vehicle import DofMap
 
     dm, q, ex = DofMap(p.replace(guideway="rigid").layout), run.car[k], geo.SCALE
     theta = float(q[dm.theta]) if dm.theta is not None else 0.0
-    out = [Box("body", (X, 0.0, BODY_Z - ex * float(q[0])), (0.5 * p.body_length, BODY_HALF_Y, BODY_HALF_Z),
+    out = [geo.Box("body", (X, 0.0, BODY_Z - ex * float(q[0])), (0.5 * p.body_length, BODY_HALF_Y, BODY_HALF_Z),
                geo.CAR_COLOR, pitch=ex * theta)]
     M = lay.x_magnets.shape[1]
     reach = 0.5 * (M - 1) * p.magnet_spacing + 0.5 * p.magnet_length
     for i, xm in enumerate(lay.x_modules):
-        out.append(Box(f"module_{i + 1}", (X + float(xm), 0.0, FRAME_Z - ex * float(q[dm.frame(i)])),
+        out.append(geo.Box(f"module_{i + 1}", (X + float(xm), 0.0, FRAME_Z - ex * float(q[dm.frame(i)])),
                        (reach + MODULE_HALF[0], MODULE_HALF[1], MODULE_HALF[2]), geo.FRAME_COLOR))
     for j, xj in enumerate(lay.x_magnets.ravel()):
         for side in (-1.0, 1.0):
-            out.append(Box(f"magnet_{lay.label(j)}_{'lr'[side > 0]}",
+            out.append(geo.Box(f"magnet_{lay.label(j)}_{'lr'[side > 0]}",
                            (X + float(xj), side * geo.MAGNET_Y, MAGNET_Z - ex * float(q[dm.magnet(j)])),
                            (0.5 * p.magnet_length, *MAGNET_HALF_YZ), geo.MAGNET_COLOR))
     return out
@@ -116,5 +106,5 @@ def beam_points(run: VehicleTravel, k: int, spans: tuple[int, int]) -> np.ndarra
     return np.stack([X, np.zeros_like(X), z], axis=1)
 
 
-__all__ = ["COLOURS", "TF_POINTS", "transfer_layers", "zeros", "psd_layers", "ride_table", "Box", "snapshot_index",
+__all__ = ["COLOURS", "TF_POINTS", "transfer_layers", "zeros", "psd_layers", "ride_table", "snapshot_index",
            "car_boxes", "beam_points"]
