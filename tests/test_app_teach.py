@@ -52,7 +52,7 @@ def test_every_lesson_has_a_caption_of_two_to_four_sentences():
     for lesson in LESSONS:
         n = lesson.caption.count(". ") + lesson.caption.endswith(".")
         assert 2 <= n <= 4, (lesson.title, n)
-        assert lesson.study in ("A", "B", "C", "ride", "duffing")
+        assert lesson.study in ("A", "B", "C", "ride", "duffing", "vehicle")
 
 
 def test_the_kp_lesson_sets_every_slider_and_pins_labelled_curves(panels):

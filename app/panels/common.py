@@ -17,6 +17,7 @@ from maglev.status import is_good
 
 from .. import plots
 from ..axes import Y_SCALES, YAxis, decade_ticks, linear_ticks, log_range, log_ticks  # noqa: F401 - decade_ticks: re-exported
+from ..cursor import with_cursor
 
 log = logging.getLogger(__name__)
 
@@ -78,6 +79,9 @@ class PlotWidget:
         self.scale = 1.0
         self.aspect = min(aspect, MAX_ASPECT)
         self.version = 0
+        # one sender at a time: a worker's new curve and the animator's time cursor (another thread) each send
+        # series, scales and data, and the browser must never get one's series with the other's data
+        self._send_lock = threading.RLock()
         self.exports = 0  # figures sent (tests read it)
         self.last: plots.PlotData | None = None
         self._base: plots.PlotData | None = None  # the last data shown without the time cursor
@@ -189,27 +193,21 @@ class PlotWidget:
 
     def show(self, pd: plots.PlotData, *, title: str | None = None) -> None:
         """Send new data; series and scales only when they changed (a change rebuilds the chart)."""
-        self._base = pd
-        self._send(pd, title)
+        with self._send_lock:
+            self._base = pd
+            self._send(pd, title)
 
     def set_cursor(self, x: float | None) -> None:
         """Draw a vertical time cursor at ``x`` over the last data (``None``: none), keeping the axes."""
-        base = self._base
-        if base is None:
-            return
-        layers = list(base.layers)
-        if x is not None and base.x_range[0] <= x <= base.x_range[1]:
-            layers.append(
-                plots.Layer([x, x], list(base.y_range), color=plots.DARK, width=1.5, dash=(3.0, 3.0), label="now")
-            )
-        pd = plots.compose(layers, x_label=str(base.series[0].get("label", "x")))
-        pd.x_range, pd.y_range = base.x_range, base.y_range  # same scales: no rebuild
-        self._send(pd, None)
+        with self._send_lock:
+            base = self._base
+            if base is not None:
+                self._send(with_cursor(base, x), None)
 
     def _send(self, pd: plots.PlotData, title: str | None) -> None:
         # one batch the browser applies at once: new series with old data can leave a chart undrawn
         connection = getattr(self.gui, "_websock_interface", None)
-        with connection.atomic() if connection is not None else contextlib.nullcontext():
+        with self._send_lock, connection.atomic() if connection is not None else contextlib.nullcontext():
             self._send_now(pd, title)
 
     def _send_now(self, pd: plots.PlotData, title: str | None) -> None:

@@ -23,6 +23,8 @@ from .. import plots
 from ..jobs import LatestWorker
 from .common import DelayedProgress, PlotWidget, esc, status_html
 
+NYQUIST_POINTS = 121  # per curve of the margins lessons' Nyquist chart (see its drawing)
+
 #: Study A sliders every lesson sets (so a lesson never inherits the previous one's values)
 LIFT_BASE = {"kp": 2000.0, "kd": 40.0, "C_L": 0.0, "A0": 5000.0}
 
@@ -298,10 +300,14 @@ def lesson_chart_layers(name: str, data) -> tuple[list[plots.Layer], dict]:
             out += [plots.Layer(x, y, color=color, label=label), plots.Layer(x, y, color=color, markers=True,
                                                                              label=label)]
         return out, {"x_range": (-0.3, len(x) - 0.7), "include_zero": True}
-    th = np.linspace(0.0, 2 * np.pi, 241)
+    # parametric curves on uPlot's one sorted x grid: few enough points that no pixel column is thinned to its
+    # min/max (which loses a turning point's vertical run at device-pixel ratio 1)
+    th = np.linspace(0.0, 2 * np.pi, NYQUIST_POINTS)
     out = [plots.Layer(-1.0 + np.cos(th), np.sin(th), color=plots.GREY, label="|1 + L| = 1")]
     for key, color, label in (("lqr", plots.BLUE, "LQR"), ("placed", plots.RED, "pole placement")):
         L = data[key].response.L
+        keep = np.linspace(0, L.size - 1, NYQUIST_POINTS).round().astype(int)
+        L = L[np.unique(np.append(keep, np.argmin(np.abs(1.0 + L))))]  # the closest approach to -1 is kept
         out.append(plots.Layer(L.real, L.imag, color=color, label=label))
     return out, {"x_range": (-4.0, 1.0), "y_range": (-2.5, 2.5)}
 

@@ -86,7 +86,7 @@ class VehiclePanel:
                                       aspect=1.8, log_x=True,
                                       legend=[(plots.BLUE, "bounce", False), (plots.ORANGE, "pitch at the ends",
                                                                               False)])
-            self.psd_plot = PlotWidget(gui, "Body acceleration PSD", "f [Hz]", "log10 PSD [(m/s^2)^2/Hz]",
+            self.psd_plot = PlotWidget(gui, "Body acceleration PSD [(m/s^2)^2/Hz]", "f [Hz]", "log10 PSD",
                                        aspect=1.8, log_x=True,
                                        legend=[(c, k, False) for k, c in view.COLOURS.items()])
         self.worker = LatestWorker("vehicle", self._done, self._failed)

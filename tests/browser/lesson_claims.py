@@ -258,7 +258,12 @@ def lqr_guarantee(s, view: View) -> None:
         dist[label] = float(np.min(np.hypot(x + 1.0, y)))
     assert dist["LQR"] >= 0.99 and dist["pole placement"] <= 0.9, dist
     x, y = chart.series("|1 + L| = 1")
-    assert np.allclose(np.hypot(x + 1.0, y), 1.0, atol=1e-6)
+    from app.panels.lessons import NYQUIST_POINTS
+
+    # the circle's own points lie on it; the points bridged in between (plots.bridge) on its chords, no closer
+    # to -1 than the chord's middle, cos(half the angle step)
+    r = np.hypot(x + 1.0, y)
+    assert np.all(r <= 1.0 + 1e-9) and np.all(r >= np.cos(np.pi / (NYQUIST_POINTS - 1)) - 1e-9), (r.min(), r.max())
 
 
 def k_margins(s, view: View) -> None:
