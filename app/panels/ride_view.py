@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from maglev import geometry as geo
+from maglev.figures.ride import BAND_COLORS  # the comfort bands' colours, one set for the figures and the view
 from maglev.studies.ride import COMFORT_BANDS, RideCurve, RideResult, RideSeries, wk
 from maglev.studies.ride.weighting import sperling_meaning
 
@@ -19,7 +20,6 @@ TRACK_LENGTH = 600.0  # [m] of a run handed to the 3D scene
 TRACK_FRAMES = 3000
 #: comfort band lower bounds drawn on the speed chart (ISO 2631-1 Annex C), with their colours
 BAND_LINES = tuple((lo, name) for lo, _, name in COMFORT_BANDS if lo > 0)
-BAND_COLORS = ("#e0b000", "#e08a1e", "#d1352b", "#a3241c", "#6e1410")
 PSD_POINTS = 300  # points of each drawn PSD (a smooth curve on a log axis)
 SERIES_POINTS = 800  # points of each drawn time series (min-max decimated: peaks kept)
 
