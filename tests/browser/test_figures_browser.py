@@ -64,6 +64,8 @@ def test_presentation_mode_enlarges_the_chart_text_and_log_axes_have_decades_in_
     after = page.evaluate(_AXES_JS, "First-harmonic amplitude")
     assert float(after["title"].rstrip("px")) > float(before["title"].rstrip("px"))
     page.get_by_label("presentation mode", exact=True).uncheck()
+    # the chart back at its own text size before the next change, so the two updates cannot cross
+    assert B.wait_until(lambda: page.evaluate(_AXES_JS, "First-harmonic amplitude")["font"].startswith("12px"))
     # the log amplitude axis: decades equally spaced, ticks in mm (0.01, 0.1, 1), the label unchanged
     session.lift.controls.log_amp.value = True
     assert B.wait_until(lambda: "0.1" in (page.evaluate(_AXES_JS, "First-harmonic amplitude") or {}).get("values", []))
