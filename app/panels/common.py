@@ -18,6 +18,7 @@ from maglev.status import is_good
 from .. import plots
 from ..axes import Y_SCALES, YAxis, decade_ticks, linear_ticks, log_range, log_ticks  # noqa: F401 - decade_ticks: re-exported
 from ..cursor import with_cursor
+from .progress import DelayedProgress  # noqa: F401 - re-exported for the panels
 
 log = logging.getLogger(__name__)
 
@@ -113,15 +114,17 @@ class PlotWidget:
 
     def set_x_label(self, label: str) -> None:
         """Change the x-axis label (sent only when it changed)."""
-        if label != self.x_label:
-            self.x_label = label
-            self.handle.axes = self._sent_axes = self._axes()
+        with self._send_lock:
+            if label != self.x_label:
+                self.x_label = label
+                self.handle.axes = self._sent_axes = self._axes()
 
     def set_y_label(self, label: str) -> None:
         """Change the y-axis label (sent only when it changed)."""
-        if label != self.y_label:
-            self.y_label = label
-            self.handle.axes = self._sent_axes = self._axes()
+        with self._send_lock:
+            if label != self.y_label:
+                self.y_label = label
+                self.handle.axes = self._sent_axes = self._axes()
 
     @property
     def log_y(self) -> bool:
@@ -135,31 +138,34 @@ class PlotWidget:
         """``"linear"``, ``"log"`` or ``"symlog"`` (see the class docstring); redrawn with the last data."""
         if scale not in Y_SCALES:
             raise ValueError(f"y scale must be one of {', '.join(Y_SCALES)}, not {scale!r}")
-        if scale != self.y_scale:
-            self.y_scale = scale
-            self._sent_axes = None
-            if self._base is not None:
-                self._send(self._base, None)
+        with self._send_lock:  # the scale, its axes and the data change together
+            if scale != self.y_scale:
+                self.y_scale = scale
+                self._sent_axes = None
+                if self._base is not None:
+                    self._send(self._base, None)
 
     def clear(self) -> None:
         """Back to the placeholder (or an empty chart): nothing of an earlier result stays on screen."""
-        self._base = self.last = None
-        if self._hint is not None:
-            self.handle.visible = False
-            self._hint.visible = True
-            self.placeholder = self._hint
-            if self.figure is not None:
-                self.figure.visible = False
-        else:
-            empty = plots.compose([], x_label=self.x_label)
-            self.handle.data = empty.data
+        with self._send_lock:
+            self._base = self.last = None
+            if self._hint is not None:
+                self.handle.visible = False
+                self._hint.visible = True
+                self.placeholder = self._hint
+                if self.figure is not None:
+                    self.figure.visible = False
+            else:
+                empty = plots.compose([], x_label=self.x_label)
+                self.handle.data = empty.data
 
     def set_text_scale(self, scale: float) -> None:
         """Enlarge the chart's text (presentation mode), and flatten the chart for the wide plot panel."""
-        if float(scale) != self.scale:
-            self.scale = float(scale)
-            self.handle.aspect = self.aspect if self.scale == 1.0 else min(max(self.aspect, 1.0) * 1.35, 2.0)
-            self.handle.axes = self._sent_axes = self._axes()
+        with self._send_lock:
+            if float(scale) != self.scale:
+                self.scale = float(scale)
+                self.handle.aspect = self.aspect if self.scale == 1.0 else min(max(self.aspect, 1.0) * 1.35, 2.0)
+                self.handle.axes = self._sent_axes = self._axes()
 
     def _axes(self) -> tuple[dict[str, Any], ...]:
         k = self.scale
@@ -292,60 +298,6 @@ def set_chart_scale(gui, scale: float) -> None:
     for widget in list(_WIDGETS):
         if widget.gui is gui:
             widget.set_text_scale(scale)
-
-
-class DelayedProgress:
-    """A progress bar that appears only when a job runs longer than ``delay`` seconds.
-
-    Showing and hiding it re-lays out the whole panel in the browser, which
-    costs more than a fast job itself.
-    """
-
-    def __init__(self, handle, delay: float = 0.25) -> None:
-        self.handle = handle
-        self.delay = delay
-        self._lock = threading.Lock()
-        self._busy = False
-        self._shown = False
-        self._last = -1.0
-        self._timer: threading.Timer | None = None
-
-    def busy(self, busy: bool) -> None:
-        with self._lock:
-            self._busy = busy
-            if self._timer is not None:
-                self._timer.cancel()
-                self._timer = None
-            if busy:
-                self._last = -1.0
-            if busy:
-                self._timer = threading.Timer(self.delay, self._show)
-                self._timer.daemon = True
-                self._timer.start()
-            hide = not busy and self._shown
-            if hide:
-                self._shown = False
-        if hide:
-            self.handle.visible = False
-
-    def _show(self) -> None:
-        with self._lock:
-            if not self._busy:
-                return
-            self._shown = True
-        self.handle.value = max(self._last, 2.0)
-        self.handle.visible = True
-
-    def progress(self, fraction: float) -> None:
-        """Record progress; messages go out only while the bar is shown and in 2 % steps."""
-        value = max(2.0, 100.0 * fraction)
-        with self._lock:
-            shown = self._shown
-            step = abs(value - self._last) >= 2.0
-            if step:
-                self._last = value
-        if shown and step:
-            self.handle.value = value
 
 
 def assign(handle, **props) -> None:

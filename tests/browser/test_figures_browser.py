@@ -68,7 +68,9 @@ def test_presentation_mode_enlarges_the_chart_text_and_log_axes_have_decades_in_
     assert B.wait_until(lambda: page.evaluate(_AXES_JS, "First-harmonic amplitude")["font"].startswith("12px"))
     # the log amplitude axis: decades equally spaced, ticks in mm (0.01, 0.1, 1), the label unchanged
     session.lift.controls.log_amp.value = True
-    assert B.wait_until(lambda: "0.1" in (page.evaluate(_AXES_JS, "First-harmonic amplitude") or {}).get("values", []))
+    # "0.1" alone is also a linear tick (0, 0.1, ... 0.5): wait for the decade below it
+    assert B.wait_until(lambda: {"0.01", "0.1"} <= set((page.evaluate(_AXES_JS, "First-harmonic amplitude")
+                                                       or {}).get("values", [])))
     axis = page.evaluate(_AXES_JS, "First-harmonic amplitude")
     assert axis["label"] == "amplitude [mm]"
     shown = [v for v in axis["values"] if v not in ("", "null")]
