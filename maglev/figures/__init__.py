@@ -21,13 +21,13 @@ FILE.png|FILE.svg`` and the dashboard's PNG/SVG buttons both end here.
 from __future__ import annotations
 
 from .chart import FORMATS, Chart, Figure, Heatmap, Line, figure_format, render, save
+from .dispatch import figure_of
 from .ride import ride_run_figure, ride_speed_figure
 from .studies import (
     branch_lines,
     coupled_run_figure,
     curve_figure,
     duffing_figure,
-    figure_of,
     gain_sweep_figure,
     guideway_run_figure,
     lift_run_figure,

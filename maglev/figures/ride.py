@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from .chart import Chart, Figure, Line
-from .studies import BLUE, DARK, GREEN, MM, PURPLE, _status
+from .style import BLUE, DARK, GREEN, MM, PURPLE
+from .style import status_line as _status
 from .units import number
 
 TIME_VIEW = 10.0  # [s] of a sample's acceleration drawn (the first seconds: the shape, not the whole run)

@@ -2,8 +2,9 @@
 
 Each builder takes a result object and returns a :class:`~maglev.figures.chart.Figure` (plain data; render
 it with :func:`maglev.figures.render` or :func:`maglev.figures.save`); :func:`figure_of` picks the builder
-for a result. Lengths are drawn in mm, index integrals in mm·s, frequencies in Hz (rad/s for Duffing);
-stable branches solid, unstable ones dashed red, folds as rings, as on the dashboard.
+for a result (:mod:`maglev.figures.dispatch`). Lengths are drawn in mm, index integrals in mm·s,
+frequencies in Hz (rad/s for Duffing); stable branches solid,
+unstable ones dashed red, folds as rings, as on the dashboard.
 """
 
 from __future__ import annotations
@@ -12,17 +13,9 @@ import numpy as np
 
 from ..status import good_cells
 from .chart import Chart, Figure, Heatmap, Line
+from .style import BLUE, DARK, DOWN, GREEN, GREY, MM, ORANGE, PURPLE, RED, UP
+from .style import status_line as _status
 from .units import display_unit, number, with_unit
-
-BLUE, RED, GREEN, ORANGE, PURPLE, DARK, GREY = ("#1f6fd1", "#d1352b", "#2e9d5b", "#e08a1e", "#7d4cc2", "#2b3138",
-                                                "#9aa3ad")
-UP, DOWN = "#17a2b8", "#8c564b"
-MM = 1e3
-
-
-def _status(result) -> str:
-    st = getattr(result, "status", None)
-    return f"[{getattr(st, 'value', st)}] {getattr(result, 'message', '')}".strip() if st is not None else ""
 
 
 def branch_lines(x, y, stable, *, color: str, label: str = "", segments=None) -> list[Line]:
@@ -194,24 +187,3 @@ def map_figure(ds, metric: str | None = None, *, title: str = "") -> Figure:
     note = (f"{int((status != '').sum())} of {status.size} cells; hatched: not complete (failed, outside the "
             "model's range, or changed by more harmonics)")
     return Figure([Chart(long or metric, labels[0], labels[1], heatmap=hm, note=note)], title=title)
-
-
-def figure_of(result, **kwargs) -> Figure:
-    """The builder for ``result``'s type (a curve, run, sweep or map Dataset)."""
-    from .boundary import boundary_figure
-    from .control import locus_figure, loop_figure, robust_figure, step_figure
-    from .ride import ride_run_figure, ride_speed_figure
-
-    kind = type(result).__name__
-    builders = {"Boundary": boundary_figure, "LoopAnalysis": loop_figure, "RootLocus": locus_figure,
-                "StepReport": step_figure, "Robustness": robust_figure, "Curve": curve_figure,
-                "LiftSimResult": lift_run_figure,
-                "CoupledSimResult": coupled_run_figure, "RideResult": ride_run_figure, "RideCurve": ride_speed_figure,
-                "GuidewaySim": guideway_run_figure, "GainSweep": gain_sweep_figure, "TravelResult": travel_figure,
-                "SpeedSweep": speed_sweep_figure, "DuffingCurve": duffing_figure, "Dataset": map_figure}
-    from .vehicle import BUILDERS as VEHICLE  # the whole car's results
-
-    builders.update(VEHICLE)
-    if kind not in builders:
-        raise TypeError(f"no figure for a {kind}")
-    return builders[kind](result, **kwargs)

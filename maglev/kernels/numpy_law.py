@@ -13,11 +13,10 @@ import numpy as np
 
 from . import magnet
 from .magnet import KIND_EXACT, KIND_LINEAR, KIND_TAYLOR3, P_D0, P_GMAX, P_I0, P_IMAX, P_KI, P_KZ, P_SKID
+from .twins import python_twin
 
 
 def _twin(name: str):
-    from .switch import python_twin
-
     return python_twin(getattr(magnet, name))
 
 

@@ -13,26 +13,24 @@ compiling inside an interactive process stalls it. This module lets such a proce
   cache) and switches back with :func:`use_compiled` ``(True)``;
 - :func:`cache_filled` says, without compiling, whether the disk cache already holds the kernels.
 
-A Python twin is the kernel module's own source executed once more with ``numba.njit`` as the identity,
-so every kernel it calls is Python as well (a dispatcher's ``.py_func`` still calls the compiled kernels
-beneath it). The default route is the compiled one: a library user sees no change.
+A Python twin (:mod:`maglev.kernels.twins`) is the kernel module's own source executed once more with
+``numba.njit`` as the identity. The default route is the compiled one: a library user sees no change.
 """
 
 from __future__ import annotations
 
-import builtins
 import contextlib
 import importlib
-import importlib.util
 import os
 import subprocess
 import sys
-import threading
-import types
+
+from .twins import python_twin, twin
+
+__all__ = ["ARRAY_FORMS", "CURVE_MODULES", "build_cache", "cache_filled", "compiled", "pick", "python_route",
+           "python_twin", "route", "twin", "use_compiled"]
 
 _state = {"compiled": True}
-_lock = threading.Lock()
-_twins: dict[str, types.ModuleType] = {}
 
 #: the kernel modules whose dispatchers the first curve of Studies A and C needs (checked by cache_filled)
 CURVE_MODULES = ("magnet", "aft", "corrector", "floquet", "shooting")
@@ -57,56 +55,6 @@ def route(compiled_kernels: bool):
         yield
     finally:
         use_compiled(before)
-
-
-def _no_jit(*args, **_options):
-    """``numba.njit`` for a twin: ``@njit`` and ``@njit(...)`` both leave the function as it is."""
-    if len(args) == 1 and callable(args[0]):
-        return args[0]
-    return lambda fn: fn
-
-
-_FAKE_NUMBA = types.ModuleType("numba")
-_FAKE_NUMBA.njit = _no_jit
-_FAKE_NUMBA.jit = _no_jit
-_FAKE_NUMBA.prange = range
-
-
-def _importer(name, globals=None, locals=None, fromlist=(), level=0):  # noqa: A002  (builtins.__import__'s names)
-    """``__import__`` inside a twin: numba is the stand-in, sibling kernel modules are twins too."""
-    if level == 0 and name == "numba":
-        return _FAKE_NUMBA
-    if level > 0:
-        package = (globals or {}).get("__package__") or __package__
-        full = importlib.util.resolve_name("." * level + name, package)
-        if full.startswith(__package__ + ".") and fromlist:
-            return twin(full)
-    return builtins.__import__(name, globals, locals, fromlist, level)
-
-
-def twin(module_name: str) -> types.ModuleType:
-    """The Python twin of the kernel module ``module_name`` (``maglev.kernels.aft``, …), built once."""
-    with _lock:
-        mod = _twins.get(module_name)
-    if mod is not None:
-        return mod
-    original = importlib.import_module(module_name)
-    path = original.__file__
-    with open(path, encoding="utf-8") as fh:
-        code = compile(fh.read(), path, "exec")
-    mod = types.ModuleType(module_name + "[python]")
-    local_builtins = dict(vars(builtins))
-    local_builtins["__import__"] = _importer
-    mod.__dict__.update(__file__=path, __package__=original.__package__, __builtins__=local_builtins)
-    exec(code, mod.__dict__)  # noqa: S102  (the package's own source, with njit as the identity)
-    with _lock:
-        return _twins.setdefault(module_name, mod)
-
-
-def python_twin(kernel):
-    """The Python twin of the compiled function ``kernel`` (every kernel it calls in Python as well)."""
-    fn = getattr(kernel, "py_func", kernel)
-    return getattr(twin(fn.__module__), fn.__name__)
 
 
 #: kernels with an array form on the Python route (module ``numpy_law``); the others run their twin

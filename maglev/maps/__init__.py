@@ -18,9 +18,10 @@ same cluster).
 from .engine import SCHEDULER_ENV, MapRun, MapState, Progress, SchedulerError, WorkerLostError, connect, run_map
 from .grid import DEFAULT_MAX_CELLS, Axis, Grid, parse_axis, parse_grid
 from .job import MapJob, start_map
+from .registry import STUDIES, get_study
 from .spec import MapSpec, compute_cell, compute_chunk, make_spec, serial_map
 from .store import StoreError, open_map
-from .studies import STUDIES, MapStudy, Metric, get_study
+from .studies import MapStudy, Metric
 
 __all__ = [
     "SCHEDULER_ENV", "MapRun", "MapState", "Progress", "SchedulerError", "WorkerLostError", "connect", "run_map",

@@ -21,7 +21,8 @@ from ..errors import MaglevError, ParameterError
 from ..parameters import ParameterSet, with_overrides
 from ..status import Status
 from .grid import DEFAULT_MAX_CELLS, Grid, make_grid, parse_axis
-from .studies import MapStudy, get_study, status_of_error
+from .registry import get_study
+from .studies import MapStudy, status_of_error
 
 
 @dataclass(frozen=True)

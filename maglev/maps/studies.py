@@ -1,4 +1,4 @@
-"""What a map can compute: one entry per study in :data:`STUDIES`.
+"""What a map can compute: the definition of each study (the registry :data:`~maglev.maps.registry.STUDIES` names them).
 
 A :class:`MapStudy` names its parameter set (any numeric field can be a grid
 axis), extra axes that are run arguments rather than parameters (the gain
@@ -12,7 +12,7 @@ errors become a status too (:func:`status_of_error`), so a failed cell is a
 visible, explained hole in the map, never a silent NaN.
 
 Adding a study is a few lines: its metrics, a settings checker, a cell
-function and one :class:`MapStudy` row in :data:`STUDIES`.
+function and one :class:`MapStudy` row in :data:`maglev.maps.registry.STUDIES`.
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ from typing import Any
 import numpy as np
 
 from ..errors import MaglevError, NotConvergedError, ParameterError, UnstableEquilibriumError
-from ..models.coupled import CoupledParams
 from ..models.guideway import GuidewayParams
 from ..models.lift import DOFS, LiftParams
 from ..parameters import ParameterSet, positive_number, speed_kmh
@@ -336,59 +335,3 @@ def ride_cell(params, extra: dict, s: dict, metrics: tuple[str, ...]) -> tuple[d
              keep_series=False)
     values = {**r.indices.to_dict(), "irregularity_rms": r.irregularity_rms}
     return {m.name: float(values[m.name]) for m in RIDE_METRICS}, Status(r.status)
-
-
-# --------------------------------------------------------------------------- registry
-
-_CURVE_HELP = {"fmin": "start of each curve [Hz]", "fmax": "end of each curve [Hz]",
-               "harmonics": "harmonics incl. the constant term", "force": "magnet force model",
-               "method": "periodic orbits by hb, shooting or auto (harmonic balance, shooting where orbits switch)"}
-
-STUDIES: dict[str, MapStudy] = {
-    "lift": MapStudy(
-        name="lift", title="Study A: frequency-response curve of the two-stage suspension per cell",
-        params=LiftParams, metrics=LIFT_METRICS, check_settings=check_lift_settings, cell=lift_cell,
-        settings={"fmin": 0.2, "fmax": 30.0, "harmonics": 5, "force": "taylor3", "method": "auto"},
-        settings_help=_CURVE_HELP),
-    "guideway": MapStudy(
-        name="guideway", title="Study B: nonlinear closed-loop run of the levitation point per cell",
-        params=GuidewayParams, metrics=GUIDEWAY_METRICS, check_settings=check_guideway_settings,
-        cell=guideway_cell, extra_axes=GAIN_AXES,
-        settings={"gain": "K", "scenario": "liftoff", "current": "ideal", "t_end": 3.0},
-        settings_help={"gain": "base gain: a preset (K, K1, K2, K3) or f1,f2,f3,f4",
-                       "scenario": "liftoff, step or disturbance", "current": "ideal or coil",
-                       "t_end": "length of each run [s]"}),
-    "coupled": MapStudy(
-        name="coupled", title="Study C: frequency-response curve of the vehicle on the elastic guideway per cell",
-        params=CoupledParams, metrics=COUPLED_METRICS, check_settings=check_lift_settings, cell=coupled_cell,
-        settings={"fmin": 0.2, "fmax": 30.0, "harmonics": 5, "force": "taylor3", "method": "auto"},
-        settings_help=_CURVE_HELP),
-    "coupled-travel": MapStudy(
-        name="coupled-travel", title="Study C: one passage of the vehicle over the multi-span guideway per cell",
-        params=CoupledParams, metrics=TRAVEL_METRICS, check_settings=check_travel_settings, cell=travel_cell,
-        extra_axes=SPEED_AXIS, axis_checks=SPEED_CHECK, settings={"force": "taylor3", "dt": 1e-3},
-        settings_help={"force": "magnet force model", "dt": "time step of each run [s]"}),
-    "ride": MapStudy(
-        name="ride", title="Ride quality: comfort indices and margins of the vehicle on a rough guideway per cell",
-        params=CoupledParams, metrics=RIDE_METRICS, check_settings=check_ride_settings, cell=ride_cell,
-        extra_axes=SPEED_AXIS, axis_checks=SPEED_CHECK,
-        settings={"spectrum": "german-low", "level": 1.0, "lambda_min": 1.0, "lambda_max": 100.0, "method": "auto",
-                  "seeds": 4, "length": 2000.0, "force": "taylor3"},
-        settings_help={"spectrum": "german-low, german-high or a PSD table's CSV file",
-                       "level": "factor on the profile's amplitude", "lambda_min": "shortest wavelength [m]",
-                       "lambda_max": "longest wavelength [m]",
-                       "method": "auto (spectral on a rigid guideway, Monte Carlo on the flexible one), spectral "
-                                 "or montecarlo", "seeds": "Monte Carlo samples per cell",
-                       "length": "metres per Monte Carlo sample", "force": "magnet force model"}),
-}
-
-
-def get_study(name: str) -> MapStudy:
-    if name not in STUDIES:
-        raise ParameterError(f"unknown map study {name!r} (known: {', '.join(STUDIES)})")
-    return STUDIES[name]
-
-
-from .vehicle_study import vehicle_study  # noqa: E402  (it builds on the definitions above)
-
-STUDIES["vehicle"] = vehicle_study()

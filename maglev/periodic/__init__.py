@@ -8,6 +8,7 @@ parameters a sweep may continue in); the layer does the rest:
   its Floquet multipliers); :mod:`.flow`: the compiled integration shooting stands on;
 - :mod:`.families`: what a curve continues (frequency, a parameter, the forcing amplitude);
 - :mod:`.solve`: one orbit at one frequency (Newton, integration towards the orbit, homotopy in A0);
+  :mod:`.orbit`: that orbit as a ``PeriodicSolution``, by the method asked for (``periodic_solution``);
 - :mod:`.branch` and :mod:`.curves`: curves from both ends, with ``method = "auto"`` handing over between
   the methods where the orbit starts or stops switching;
 - :mod:`.checks`: the check in H, the methods' agreement, the orbits at an exact frequency;
@@ -19,6 +20,7 @@ from .curves import frequency_response, judge, parameter_sweep
 from .families import METHOD_NAMES, OMEGA_REF, MethodSpec
 from .hb import HarmonicBalance
 from .model import OrbitModel
+from .orbit import periodic_solution
 from .results import (
     INSTABILITIES,
     METHODS,
@@ -31,7 +33,6 @@ from .results import (
     loss_of_stability,
 )
 from .shooting import Shooting
-from .solve import periodic_solution
 
 __all__ = [
     "OrbitModel", "PeriodicSolution", "Curve", "Validity", "HConvergence", "MethodAgreement", "METHODS",

@@ -2,9 +2,8 @@
 integration towards an attracting orbit, then the homotopy in the forcing amplitude from zero.
 
 :func:`solve_point` returns the unknowns in the method's own units and whether they converged, with a
-message saying how; :func:`periodic_solution` wraps it into a
-:class:`~maglev.periodic.results.PeriodicSolution`, choosing the method (``auto``: harmonic balance,
-then shooting where the orbit switches or the check in ``H`` fails).
+message saying how; :func:`maglev.periodic.orbit.periodic_solution` wraps it into a
+:class:`~maglev.periodic.results.PeriodicSolution` and chooses the method.
 """
 
 from __future__ import annotations
@@ -16,9 +15,7 @@ import numpy as np
 
 from ..continuation import ContinuationResult, chord_at, continue_curve, solve_at
 from ..status import Status
-from .families import ForcingFamily, MethodSpec
-from .model import OrbitModel
-from .results import PeriodicSolution
+from .families import ForcingFamily
 from .two_sided import TurnBack
 
 # a piecewise-smooth force (bounded) may give a branch with corners where the arclength step collapses; the
@@ -97,32 +94,3 @@ def gap_check_of(method, omega: float):
     if method.name != "hb" or not math.isfinite(limit):
         return None
     return lambda u: method.peak_gap(u, omega) >= limit
-
-
-def periodic_solution(model: OrbitModel, f: float, *, method: str = "hb", harmonics: int = 5,
-                      segments: int = 1, initial: PeriodicSolution | None = None, stability: bool = True,
-                      h_check: bool = False) -> PeriodicSolution:
-    """The periodic response of ``model`` at ``f`` [Hz] by ``method`` (``hb``, ``shooting`` or ``auto``)."""
-    from .checks import check_in_h
-
-    spec = MethodSpec(harmonics=harmonics, segments=segments)
-    omega = 2 * math.pi * f
-    first = "shooting" if method == "shooting" else "hb"
-    sol = _solve_with(spec.make(first, model), omega, initial, stability)
-    if method == "auto" and (sol.converged and sol.validity.switches or not sol.converged):
-        other = _solve_with(spec.make("shooting", model), omega, sol if sol.converged else initial, stability)
-        if other.converged or not sol.converged:
-            sol = other
-    if h_check and sol.converged and sol.method == "hb":
-        check_in_h(sol)
-        if method == "auto" and sol.status is Status.H_NOT_CONVERGED:
-            other = _solve_with(spec.make("shooting", model), omega, sol, stability)
-            if other.converged:
-                sol = other
-    return sol
-
-
-def _solve_with(method, omega: float, initial: PeriodicSolution | None, stability: bool) -> PeriodicSolution:
-    guess = None if initial is None else method.unknowns(initial)
-    ps = solve_point(method, omega, guess)
-    return method.solution(ps.u, omega, stability=stability, converged=ps.converged, message=ps.message)
