@@ -29,9 +29,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .codes import CHATTER, MAX_STEPS, OK, UNDERFLOW
+from .codes import DIVERGED as NONFINITE
+from .codes import GAP_CLOSED as TERMINAL
 from .magnet import N_SURFACES, law_value
 
-OK, MAX_STEPS, UNDERFLOW, TERMINAL, NONFINITE, CHATTER = 0, 1, 2, 3, 4, 5
 RATE_SURFACE = 4  # the law's contact-rate surface (its mode index): followed only while in contact
 
 _A21 = 1.0 / 5.0

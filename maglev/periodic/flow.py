@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..kernels import codes
 from ..kernels import shooting as kernel
 from ..kernels.magnet import KIND_EXACT, KIND_TAYLOR3, P_D0, surfaces
 from ..kernels.switch import pick
@@ -25,13 +26,8 @@ RTOL = 1e-11  # the integrator's relative tolerance; absolute tolerances follow 
 MAX_STEPS = 2_000_000
 EVENTS_KEPT = 256
 
-#: the kernel's status codes as result codes
-KERNEL_STATUS = {kernel.OK: Status.COMPLETE, kernel.MAX_STEPS: Status.FAILED, kernel.UNDERFLOW: Status.FAILED,
-                 kernel.TERMINAL: Status.GAP_CLOSED, kernel.NONFINITE: Status.DIVERGED,
-                 kernel.CHATTER: Status.FAILED}
-KERNEL_MESSAGES = {kernel.MAX_STEPS: "too many integration steps", kernel.UNDERFLOW: "the step size underflowed",
-                   kernel.TERMINAL: "the air gap closed", kernel.NONFINITE: "the state became non-finite",
-                   kernel.CHATTER: "the motion slides along a switching surface (not handled)"}
+#: the kernel's status codes as result codes (the one table of :mod:`maglev.kernels.codes`)
+KERNEL_STATUS, KERNEL_MESSAGES = codes.STATUS, codes.MESSAGES
 
 
 @dataclass
@@ -54,11 +50,11 @@ class FlowResult:
 
     @property
     def code(self) -> Status:
-        return KERNEL_STATUS[self.status]
+        return codes.status_of(self.status)
 
     @property
     def message(self) -> str:
-        return KERNEL_MESSAGES.get(self.status, "")
+        return codes.message_of(self.status)
 
 
 class Flow:

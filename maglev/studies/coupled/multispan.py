@@ -32,12 +32,11 @@ from ...parameters import positive_number, speed_kmh
 from ...periodic.validity import reversal
 from ...results import Column, Table
 from ...status import Status
-from . import stepping
-from .stepping import Guideway
+from ...timedomain import travel as stepping
+from ...timedomain.travel import SWEEP_STEPS, Guideway
 
 KMH = 1.0 / 3.6
 DT = 1e-3  # default time step [s] (resolves the fast magnet modes excited at the pier kinks to a few per cent)
-SWEEP_STEPS = 450  # steps per span of a speed sweep
 LOADS = ("vehicle", "constant")
 
 

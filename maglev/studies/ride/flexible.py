@@ -1,7 +1,7 @@
 """Monte Carlo samples on the flexible guideway: Study C's multi-span travel run over a rough rail.
 
 The vehicle travels over as many simply supported spans as the run needs
-(:mod:`maglev.studies.coupled.stepping`, the spans' first ``n_modes`` modes
+(:mod:`maglev.timedomain.travel`, the spans' first ``n_modes`` modes
 each); the rail profile adds to the bending beam under the magnet, so the gap
 is ``s = z_e - w(vt, t) - z_r(vt)`` (:func:`maglev.models.irregularity.rail_offsets`).
 The span-passing excitation (the loaded span's sag and the slope kinks at the
@@ -22,8 +22,9 @@ import numpy as np
 from ...errors import ParameterError
 from ...models.coupled import CoupledParams, require_stable_equilibrium
 from ...models.irregularity import Irregularity, MeasuredProfile, rail_offsets
-from ..coupled import stepping
-from ..coupled.multispan import SWEEP_STEPS
+from ...timedomain import travel as stepping
+from ...timedomain.travel import SWEEP_STEPS
+from .verdict import sample_verdict
 
 LEAD_TIME = 2.0  # [s]
 LEAD_SPANS = 2
@@ -74,8 +75,6 @@ def flexible_records(p: CoupledParams, irr: Irregularity, seeds: list, length: f
 
 def _group(pp: CoupledParams, force: str, chunk: list, x: np.ndarray, lead: float, spans: int, sps: int):
     """One group of samples through the travel engine (see :func:`flexible_records`)."""
-    from .montecarlo import sample_verdict
-
     g = stepping.Guideway(pp, force, "vehicle", np.full(len(chunk), pp.v))
     offs = [rail_offsets(pp, *_fade(x, *smp.at(x), 0.5 * lead)) for smp in chunk]
     g.set_rail(np.stack([o[0] for o in offs], axis=1), np.stack([o[1] for o in offs], axis=1))

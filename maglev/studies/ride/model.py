@@ -24,7 +24,6 @@ follows ``C_L`` and the speed through ``LiftParams.v``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,6 +33,7 @@ from ...models.coupled import CoupledParams, force_model, linear_matrices, passi
 from ...models.irregularity import rail_offsets
 from ...models.magnet_force import MagnetForce, check_force_model
 from ...parameters import positive_number, speed_kmh
+from ...timedomain.system import FirstOrderSystem
 
 KMH = 1.0 / 3.6
 #: outputs of the linear model per unit rail displacement, in :meth:`RideModel.response`
@@ -122,16 +122,10 @@ class RideModel:
         return {"acc": -omega**2 * H[0], "gap": H[2], "gap_rate": 1j * omega * H[2], "current": current,
                 "z_c": H[0], "z_e": H[2]}
 
-    def system(self) -> TimeSystem:
+    def system(self) -> FirstOrderSystem:
         """The first-order system of the time-domain run (passive matrices plus the full magnet force)."""
         M, C, K = passive_matrices(self.params)
         n = 3
-        A = np.zeros((2 * n, 2 * n))
-        A[:n, n:] = np.eye(n)
-        A[n:, :n] = -np.linalg.solve(M, K)
-        A[n:, n:] = -np.linalg.solve(M, C)
-        u = np.zeros(2 * n)
-        u[n + 2] = -1.0 / self.params.m_e  # the magnet force change dF pulls the magnet up (-z_e)
         cs = np.zeros(2 * n)
         cs[2] = 1.0  # s = z_e + s_r
         cr = np.zeros(2 * n)
@@ -142,30 +136,16 @@ class RideModel:
         lift = np.zeros(2 * n)
         if self.lift_f is not None:
             lift[n] = self.params.A0 / self.params.m_c
-        return TimeSystem(A, u, cs, cr, lift, self.lift_f, n)
+        # the magnet force change dF pulls the magnet up (-z_e)
+        return FirstOrderSystem.of(M, C, K, force_dof=2, mass=self.params.m_e, cs=cs, cr=cr, lift=lift,
+                                   lift_f=self.lift_f)
 
     def rail_offsets(self, z: np.ndarray, dz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(s_r, r_r)``: the force arguments' offsets for rail displacement ``z`` and slope ``dz`` (d/dx)."""
         return rail_offsets(self.params, z, dz)
 
 
-@dataclass(frozen=True)
-class TimeSystem:
-    """``y' = A y + u dF(s, r) + lift sin(2 pi f t)`` with ``s = cs . y + s_r``, ``r = cr . y + r_r``."""
-
-    A: np.ndarray
-    u: np.ndarray
-    cs: np.ndarray
-    cr: np.ndarray
-    lift: np.ndarray
-    lift_f: float | None
-    n: int  # DOFs (the state has 2 n entries: displacements, then rates)
-
-    def lift_at(self, t: np.ndarray) -> np.ndarray:
-        """``sin(2 pi f t)`` at ``t`` (zeros without a periodic lift)."""
-        if self.lift_f is None:
-            return np.zeros(np.shape(t))
-        return np.sin(2 * math.pi * self.lift_f * np.asarray(t, dtype=float))
+TimeSystem = FirstOrderSystem  # the name this module gave it before the time-domain layer
 
 
 __all__ = ["KMH", "OUTPUTS", "speed_params", "RideModel", "rail_offsets", "TimeSystem"]

@@ -5,14 +5,15 @@ travelled at speed ``v`` over ``length`` metres; the indices of the samples
 are averaged and given a 95 % confidence interval (Student's t over the
 samples; RMS values through their mean squares, :func:`.indices.combine`).
 
-Rigid guideway (:func:`rigid_records`): the compiled TR-BDF2 integrator of
-:mod:`.kernel` with the step ``h = min(1 ms, 1 / (40 f_max))``, ``f_max = v /
-lambda_min`` the highest frequency the rail excites. A sample is drawn periodic
-over twice the travelled distance, so that the run is a window of a longer
-random profile (its indices vary from sample to sample as a record's do), and
-the run starts on the linearised loop's periodic response to that profile, so
-a linear force has no start-up transient at all; the nonlinear force models
-run :data:`LEAD_TIME` seconds more first, which the indices leave out.
+Rigid guideway (:func:`rigid_records`): the compiled TR-BDF2 integrator of the
+time-domain layer (:func:`maglev.timedomain.integrate`) with the step
+``h = min(1 ms, 1 / (40 f_max))``, ``f_max = v / lambda_min`` the highest
+frequency the rail excites. A sample is drawn periodic over twice the travelled
+distance, so that the run is a window of a longer random profile (its indices
+vary from sample to sample as a record's do), and the run starts on the
+linearised loop's periodic response to that profile, so a linear force has no
+start-up transient at all; the nonlinear force models run :data:`LEAD_TIME`
+seconds more first, which the indices leave out.
 
 Flexible guideway: :mod:`.flexible` (the multi-span travel run with the rail
 profile added to the bending beam).
@@ -29,12 +30,13 @@ from ...errors import ParameterError
 from ...models.coupled import CoupledParams
 from ...models.irregularity import Irregularity, MeasuredProfile, ProfileSample
 from ...parameters import number
-from ...periodic.validity import reversal
 from ...status import Status
+from ...timedomain import FirstOrderSystem, integrate
 from .indices import Indices, combine, from_record
-from .model import RideModel, TimeSystem, speed_params
+from .model import RideModel, speed_params
 from .results import RideResult, RideSeries
 from .spectral import limits
+from .verdict import sample_verdict, summarise
 
 DT_MAX = 1e-3  # [s] largest time step
 STEPS_PER_PERIOD = 40  # steps per period of the shortest wavelength's excitation
@@ -83,58 +85,15 @@ def initial_state(model: RideModel, sample: ProfileSample, band: tuple[float, fl
     return y0
 
 
-def _run_kernel(model: RideModel, ts: TimeSystem, samples: list[ProfileSample], band, h: float, steps: int,
-                x0: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every sample through the compiled integrator: ``(out (S, steps + 1, 7), codes, last)``."""
-    from .kernel import GAMMA, KINDS, force_parameters, integrate
-
-    t = h * np.arange(steps + 1)
-    tt = np.stack([t, t + GAMMA * h], axis=1)
-    so = np.empty((len(samples), steps + 1, 2))
-    ro = np.empty_like(so)
-    for m, smp in enumerate(samples):
-        z, dz = smp.at(x0 + model.v * tt)
-        so[m], ro[m] = model.rail_offsets(z, dz)
-    phi = ts.lift_at(tt)
-    n2 = 2 * ts.n
-    M = np.linalg.inv(np.eye(n2) - 0.5 * GAMMA * h * ts.A)
+def _run_kernel(model: RideModel, ts: FirstOrderSystem, samples: list[ProfileSample], band, h: float, steps: int,
+                x0: float):
+    """Every sample through the time-domain driver's TR-BDF2: a :class:`~maglev.timedomain.TimeRun` whose
+    ``y`` is ``(S, steps + 1, 7)``."""
+    v = model.v
+    rail = [lambda tt, smp=smp: model.rail_offsets(*smp.at(x0 + v * tt)) for smp in samples]
     y0 = np.array([initial_state(model, smp, band) for smp in samples])
-    out = np.full((len(samples), steps + 1, 7), np.nan)
-    p = model.params
-    codes, last = integrate(ts.A, M, ts.u, ts.cs, ts.cr, ts.lift, ts.n, h, so, ro, phi, KINDS[model.force],
-                            force_parameters(model.magnet), model.pd, p.kp, p.kd, y0, out)
-    return out, codes, last
-
-
-def sample_verdict(p: CoupledParams, force: str, end: Status, last: int, steps: int, rec: np.ndarray, h: float,
-                   x0: float) -> tuple[Status, str]:
-    """One sample's status: how the integration ended (``end``), then the model's range along the record
-    ``rec`` (from the position ``x0``)."""
-    v = p.v
-    if end != Status.COMPLETE:
-        where = v * h * last
-        if end == Status.GAP_CLOSED:
-            return Status.GAP_CLOSED, f"the air gap closed at x = {where:.4g} m"
-        return Status.DIVERGED, f"the integration failed at x = {where:.4g} m"
-    gap, cur = rec[:, 1], p.derived().I0 + rec[:, 2]
-    words, note = [], ""
-    if force == "bounded":
-        contact = np.mean(p.delta0 + gap < p.skid_gap)
-        down = np.mean(p.delta0 + gap > p.gap_max)
-        if contact > 0 or down > 0:
-            words.append(f"the magnet touched the rail ({contact:.2g} of the time) or set down ({down:.2g}): "
-                         "the assumed contact law decides the result")
-    else:
-        if float(np.max(np.abs(gap))) > 0.5 * p.delta0:
-            words.append(f"the gap changes by up to {float(np.max(np.abs(gap))) / p.delta0:.2f} delta0, beyond the "
-                         "small-gap model")
-        rev = reversal(cur)
-        note = rev.words(f"x = {x0 + v * h * rev.index:.4g} m")
-        if rev.outside:
-            words.append(note)
-    if words:
-        return Status.INVALID, "; ".join(words)
-    return Status.COMPLETE, f"travelled {v * h * steps:.4g} m" + (f"; {note}" if note else "")
+    return integrate(ts, h * np.arange(steps + 1), y0, magnet=model.magnet, method="trbdf2", rail=rail, record=3,
+                     pd=model.pd)
 
 
 def chunks(seeds: list, size: int = BATCH):
@@ -166,38 +125,22 @@ def run_samples(model: RideModel, samples: list[ProfileSample], band: tuple[floa
     """Rail ``samples`` (spatial frequencies in ``band``) travelled over ``travelled`` metres in steps of about
     ``h``, starting on the linearised loop's periodic response; the first ``lead`` metres are left out of the
     verdict. Returns ``(h, lead steps, out (S, steps + 1, 7), statuses, messages, samples)``."""
-    from .kernel import DIVERGED, GAP_CLOSED
-
     v = model.v
     steps = max(int(math.ceil(travelled / v / h)), 8)
     if steps > MAX_STEPS:
         raise ParameterError(f"{travelled:g} m at {v * 3.6:g} km/h need {steps} time steps (at most {MAX_STEPS}): "
                              "a shorter run")
     h = travelled / v / steps
-    out, codes, last = _run_kernel(model, model.system(), samples, band, h, steps, 0.0)
+    run = _run_kernel(model, model.system(), samples, band, h, steps, 0.0)
     k0 = int(round(lead / v / h))
-    ends = {GAP_CLOSED: Status.GAP_CLOSED, DIVERGED: Status.DIVERGED}
     statuses, messages = [], []
     for m in range(len(samples)):
-        end = ends.get(int(codes[m]), Status.COMPLETE)
-        st, msg = sample_verdict(model.params, model.force, end, int(last[m]), steps, out[m, k0:], h, lead)
+        st, msg = sample_verdict(model.params, model.force, run.status[m], int(run.last[m]), steps, run.y[m, k0:], h,
+                                 lead)
         statuses.append(st)
         messages.append(msg)
+    out = run.y
     return h, k0, out, statuses, messages, samples
-
-
-def summarise(statuses: list[Status], messages: list[str]) -> tuple[Status, str]:
-    """The run's status from its samples' (complete only if every sample is) and the reasons in words."""
-    bad = [(i, s, m) for i, (s, m) in enumerate(zip(statuses, messages, strict=True)) if s != Status.COMPLETE]
-    if not bad:
-        noted = [(i, m.split("; ", 1)[1]) for i, m in enumerate(messages) if "; " in m]
-        return Status.COMPLETE, f"all {len(statuses)} samples complete" + (
-            f"; sample {noted[0][0]}: {noted[0][1]}" if noted else "")
-    failed = {s for _, s, _ in bad if s != Status.INVALID}
-    status = Status.INVALID if not failed else (failed.pop() if len(failed) == 1 else Status.FAILED)
-    first = bad[0]
-    kinds = ", ".join(sorted({s.value for _, s, _ in bad}))
-    return status, f"{len(bad)} of {len(statuses)} samples not complete ({kinds}); sample {first[0]}: {first[2]}"
 
 
 def t_quantile(n: int) -> float | None:

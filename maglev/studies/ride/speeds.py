@@ -20,6 +20,7 @@ from ...status import Status
 from .montecarlo import DEFAULT_LENGTH, montecarlo_ride
 from .results import METHODS, IrregularityReport, RideCurve, RideResult
 from .spectral import spectral_ride
+from .verdict import overall
 from .weighting import NOT_UNCOMFORTABLE
 
 MAX_SPEEDS = 500
@@ -63,8 +64,7 @@ def _curve_status(points: list[RideResult]) -> tuple[Status, str]:
     bad = [p for p in points if p.status != Status.COMPLETE]
     if not bad:
         return Status.COMPLETE, "every speed complete"
-    failed = {p.status for p in bad if p.status != Status.INVALID}
-    status = Status.INVALID if not failed else (failed.pop() if len(failed) == 1 else Status.FAILED)
+    status = overall([p.status for p in bad])
     v = [p.v_kmh for p in bad]
     kinds = ", ".join(sorted({p.status.value for p in bad}))
     return status, (f"{len(bad)} of {len(points)} speeds not complete ({kinds}, {min(v):.4g}..{max(v):.4g} km/h); "
