@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from maglev import geometry as geo
+from maglev.comfort.weighting import sperling_meaning
 from maglev.figures.ride import BAND_COLORS  # the comfort bands' colours, one set for the figures and the view
 from maglev.studies.ride import COMFORT_BANDS, RideCurve, RideResult, RideSeries, wk
-from maglev.studies.ride.weighting import sperling_meaning
 
 from .. import plots
 from ..animation import Track

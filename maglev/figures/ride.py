@@ -34,7 +34,7 @@ def _spectrum(f, P) -> tuple[np.ndarray, np.ndarray]:
 def ride_run_figure(r, *, title: str = "") -> Figure:
     """One ride run: the car-body acceleration PSD and its Wk-weighted PSD against frequency (log-log), and a
     Monte Carlo run's first sample over its first :data:`TIME_VIEW` seconds."""
-    from ..studies.ride.weighting import wk
+    from ..comfort.weighting import wk
 
     f, P = _spectrum(r.f, r.acc_psd)
     psd = [Line(f, P, color=BLUE, label="acceleration PSD"),
@@ -54,7 +54,7 @@ def ride_run_figure(r, *, title: str = "") -> Figure:
 def _band_lines(v: np.ndarray, top: float) -> list[Line]:
     """The lower bounds of ISO 2631-1's comfort bands below ``top`` [m/s^2] (at least the end of "not
     uncomfortable", the margin a reader looks for), dashed across the speeds."""
-    from ..studies.ride.weighting import COMFORT_BANDS, NOT_UNCOMFORTABLE
+    from ..comfort.weighting import COMFORT_BANDS, NOT_UNCOMFORTABLE
 
     bands = [(lo, name) for lo, _, name in COMFORT_BANDS if 0 < lo <= max(top, NOT_UNCOMFORTABLE)]
     return [Line([v.min(), v.max()], [lo, lo], color=color, width=1.2, dash=(6.0, 4.0), label=f"{name} from {lo:g}")

@@ -11,10 +11,9 @@ model's). Every warning makes the orbit ``INVALID``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from ..validity import PHYSICAL_GAP, REVERSAL_SHARE, Reversal, beyond_small_gap, reversal
 from .model import OrbitModel
 from .results import Validity
 
@@ -48,9 +47,9 @@ def assess(model: OrbitModel, q: np.ndarray, v: np.ndarray, highest_harmonic: fl
     terr = mf.taylor_error_at(s, i) if mf.kind == "taylor3" else None
     stroke = float(np.abs(model.stroke_row @ q).max())
     warns = []
-    if model.smooth and gap >= 1.0:
+    if model.smooth and gap >= PHYSICAL_GAP:
         warns.append(f"peak |s| is {gap:.2f} delta0: the orbit leaves the physical gap")
-    elif model.smooth and gap > 0.5:
+    elif model.smooth and beyond_small_gap(gap):
         warns.append(f"peak |s| is {gap:.2f} delta0: far outside small-gap linearisation")
     if rev:
         warns.append("the coil current I0 + i becomes negative, which a real magnet cannot do")
@@ -61,39 +60,5 @@ def assess(model: OrbitModel, q: np.ndarray, v: np.ndarray, highest_harmonic: fl
                     peak_stroke=stroke, stroke_limit=limit)
 
 
-#: the share of a time run (a ride sample, a travel run) the coil current of a magnet model without clipping may
-#: spend below zero with the run still taken as the model's answer (docs/ride.md: "When is a run outside?")
-REVERSAL_SHARE = 1e-2
-
-
-@dataclass(frozen=True)
-class Reversal:
-    """Where a time run's coil current ``I0 + i`` goes below zero: the share of the run, the minimum [A] and its
-    sample index. ``outside``: for longer than :data:`REVERSAL_SHARE` (the run is then ``INVALID``)."""
-
-    share: float
-    minimum: float
-    index: int
-
-    @property
-    def outside(self) -> bool:
-        return self.share > REVERSAL_SHARE
-
-    def words(self, where: str) -> str:
-        """The reversal in words (``where``: "x = 750 m", say), or "" when the current never reverses."""
-        if self.share <= 0:
-            return ""
-        if self.outside:
-            return (f"the coil current becomes negative for {100 * self.share:.2g} % of the time, more than the "
-                    f"{100 * REVERSAL_SHARE:.2g} % a run may spend there ({self.minimum:.3g} A at {where}), which a "
-                    "real magnet cannot do")
-        return (f"the coil current is negative for only {100 * self.share:.2g} % of the time ({self.minimum:.3g} A "
-                f"at {where}; at most {100 * REVERSAL_SHARE:.2g} % allowed): a real magnet clips it there and the "
-                "indices hardly change")
-
-
-def reversal(current: np.ndarray) -> Reversal:
-    """The :class:`Reversal` of the coil current ``current`` [A] sampled evenly over a run."""
-    cur = np.asarray(current, dtype=float)
-    k = int(np.argmin(cur))
-    return Reversal(float(np.mean(cur < 0)), float(cur[k]), k)
+__all__ = ["SAMPLES", "FINE_SAMPLES", "samples_per_period", "highest_harmonic_share", "assess", "REVERSAL_SHARE",
+           "Reversal", "reversal"]

@@ -19,13 +19,13 @@ range, :func:`comfort_limit` finds where the ride stops being "not
 uncomfortable".
 """
 
-from .indices import INDEX_UNITS, Indices
+from ...comfort.indices import INDEX_UNITS, Indices
+from ...comfort.weighting import COMFORT_BANDS, NOT_UNCOMFORTABLE, comfort, sperling_weight, wk
 from .model import RideModel, speed_params
 from .montecarlo import DEFAULT_LENGTH, montecarlo_ride
 from .results import METHODS, IrregularityReport, RideCurve, RideResult, RideSeries
 from .spectral import linear_series, spectral_ride
 from .speeds import comfort_limit, irregularity_report, resolve_method, ride, speed_curve
-from .weighting import COMFORT_BANDS, NOT_UNCOMFORTABLE, comfort, sperling_weight, wk
 
 __all__ = [
     "INDEX_UNITS", "Indices", "RideModel", "speed_params", "DEFAULT_LENGTH", "montecarlo_ride", "METHODS",

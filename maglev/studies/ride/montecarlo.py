@@ -26,16 +26,16 @@ import time
 
 import numpy as np
 
+from ...comfort.indices import Indices, combine, from_record, t_quantile
+from ...comfort.verdict import limits
 from ...errors import ParameterError
 from ...models.coupled import CoupledParams
 from ...models.irregularity import Irregularity, MeasuredProfile, ProfileSample
 from ...parameters import number
 from ...status import Status
 from ...timedomain import FirstOrderSystem, integrate
-from .indices import Indices, combine, from_record
 from .model import RideModel, speed_params
 from .results import RideResult, RideSeries
-from .spectral import limits
 from .verdict import sample_verdict, summarise
 
 DT_MAX = 1e-3  # [s] largest time step
@@ -45,7 +45,6 @@ MAX_SAMPLES = 1000
 MAX_STEPS = 1_000_000  # steps of one sample
 MAX_TOTAL_STEPS = 40_000_000  # steps of all samples of a run together
 BATCH = 8  # samples integrated together
-CONFIDENCE = 0.95
 DEFAULT_LENGTH = 2000.0  # [m]
 
 
@@ -141,15 +140,6 @@ def run_samples(model: RideModel, samples: list[ProfileSample], band: tuple[floa
         messages.append(msg)
     out = run.y
     return h, k0, out, statuses, messages, samples
-
-
-def t_quantile(n: int) -> float | None:
-    """Student's two-sided 95 % quantile for ``n`` samples (``None`` below 2)."""
-    if n < 2:
-        return None
-    from scipy.special import stdtrit
-
-    return float(stdtrit(n - 1, 0.5 + 0.5 * CONFIDENCE))
 
 
 def welch_psds(records: list[np.ndarray], dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -8,10 +8,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ...comfort.indices import INDEX_UNITS, Indices
+from ...comfort.weighting import comfort, sperling_meaning
 from ...results import Column, Table
 from ...status import Status
-from .indices import INDEX_UNITS, Indices
-from .weighting import comfort, sperling_meaning
 
 METHODS = ("spectral", "montecarlo")
 
@@ -94,7 +94,7 @@ class RideResult:
 
     def table(self) -> Table:
         """The PSDs of the car-body acceleration (plain and Wk-weighted) and of the gap change."""
-        from .weighting import wk
+        from ...comfort.weighting import wk
 
         return Table((Column("f", "Hz", self.f), Column("acceleration PSD", "(m/s^2)^2/Hz", self.acc_psd),
                       Column("Wk-weighted acceleration PSD", "(m/s^2)^2/Hz", self.acc_psd * wk(self.f) ** 2),

@@ -25,22 +25,15 @@ import time
 
 import numpy as np
 
+from ...comfort.indices import GRID, from_psd
+from ...comfort.verdict import SIGMAS, limits, verdict
+from ...comfort.weighting import sperling_weight, wk
 from ...errors import ParameterError
 from ...models.coupled import CoupledParams
 from ...models.irregularity import Irregularity, MeasuredProfile
 from ...status import Status
-from .indices import Limits, from_psd
 from .model import RideModel, speed_params
 from .results import RideResult, RideSeries
-from .weighting import sperling_weight, wk
-
-GRID = 1200  # points of the Omega grid over the band
-SIGMAS = 4.0  # the validity rule's number of standard deviations
-
-
-def limits(p: CoupledParams) -> Limits:
-    """Clearance to the skids, equilibrium current, amplifier limit and speed of the parameters ``p``."""
-    return Limits(p.delta0 - p.skid_gap, p.derived().I0, p.i_max, p.v)
 
 
 def _lines(model: RideModel) -> dict[str, float]:
@@ -64,21 +57,6 @@ def psds(model: RideModel, irr: Irregularity, n: int = GRID) -> tuple[np.ndarray
     S_t = irr.psd(W) / model.v  # per rad/s
     G = {k: 2 * math.pi * np.abs(H[k]) ** 2 * S_t for k in ("acc", "gap", "gap_rate", "current")}
     return omega / (2 * math.pi), G
-
-
-def verdict(ind, p: CoupledParams, what: str) -> tuple[Status, str]:
-    """The status and the words of the validity rule on the indices ``ind`` of the parameters ``p``."""
-    lim = limits(p)
-    problems = []
-    if SIGMAS * ind.gap_rms > 0.5 * p.delta0:
-        problems.append(f"the gap change ({ind.gap_rms * 1e3:.3g} mm RMS) exceeds half the nominal gap at "
-                        f"{SIGMAS:g} sigma, beyond the linear model")
-    if SIGMAS * ind.current_rms >= lim.I0:
-        problems.append(f"the coil current would reverse ({ind.current_rms:.3g} A RMS against I0 = {lim.I0:.3g} A, "
-                        f"share of time {ind.current_zero_share:.2g}), which a real magnet cannot do")
-    if problems:
-        return Status.INVALID, f"{what}; " + "; ".join(problems)
-    return Status.COMPLETE, what
 
 
 def spectral_ride(params: CoupledParams, irr: Irregularity, v_kmh: float, *, force: str = "taylor3",

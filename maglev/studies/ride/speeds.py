@@ -12,6 +12,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ...comfort.weighting import NOT_UNCOMFORTABLE
 from ...errors import ParameterError
 from ...models.coupled import CoupledParams
 from ...models.irregularity import Irregularity, MeasuredProfile
@@ -21,7 +22,6 @@ from .montecarlo import DEFAULT_LENGTH, montecarlo_ride
 from .results import METHODS, IrregularityReport, RideCurve, RideResult
 from .spectral import spectral_ride
 from .verdict import overall
-from .weighting import NOT_UNCOMFORTABLE
 
 MAX_SPEEDS = 500
 

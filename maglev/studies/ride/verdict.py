@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from ...models.coupled import CoupledParams
-from ...periodic.validity import reversal
 from ...status import Status
+from ...validity import beyond_small_gap, reversal
 
 
 def overall(bad: list[Status]) -> Status:
@@ -42,7 +42,7 @@ def sample_verdict(p: CoupledParams, force: str, end: Status, last: int, steps: 
             words.append(f"the magnet touched the rail ({contact:.2g} of the time) or set down ({down:.2g}): "
                          "the assumed contact law decides the result")
     else:
-        if float(np.max(np.abs(gap))) > 0.5 * p.delta0:
+        if beyond_small_gap(float(np.max(np.abs(gap))) / p.delta0):
             words.append(f"the gap changes by up to {float(np.max(np.abs(gap))) / p.delta0:.2f} delta0, beyond the "
                          "small-gap model")
         rev = reversal(cur)

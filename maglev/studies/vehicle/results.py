@@ -7,10 +7,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ...comfort.indices import INDEX_UNITS, Indices
+from ...comfort.weighting import comfort, sperling_meaning
 from ...results import Column, Table
 from ...status import Status
-from ..ride.indices import INDEX_UNITS, Indices
-from ..ride.weighting import comfort, sperling_meaning
 
 #: the margins of one magnet, from its own indices
 MARGIN_KEYS = ("gap_rms", "gap_rate_rms", "skid_share", "skid_per_km", "current_rms", "current_zero_share",

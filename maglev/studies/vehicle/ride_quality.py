@@ -9,11 +9,11 @@ an output with the transfer functions ``H_k`` from each magnet's input has the P
 Monte Carlo: seeded samples of the rail (:meth:`maglev.models.irregularity.Irregularity.sample`) read at
 every magnet's own position, through the linearised car in the time domain (a first-order-hold state-space
 run), after a lead of :data:`LEAD_TIME` that the indices leave out; mean and 95 % interval over the samples
-(:func:`maglev.studies.ride.indices.combine`).
+(:func:`maglev.comfort.indices.combine`).
 
 The position's indices take the body's acceleration there and the gap and current of the magnet nearest to
 it; every magnet's own margins come with them. The validity rule is the ride study's
-(:func:`maglev.studies.ride.spectral.verdict`), applied to the worst magnet.
+(:func:`maglev.comfort.verdict.verdict`), applied to the worst magnet.
 """
 
 from __future__ import annotations
@@ -23,14 +23,13 @@ import time
 
 import numpy as np
 
+from ...comfort.indices import GRID, Limits, combine, from_psd, from_record, t_quantile
+from ...comfort.verdict import verdict
 from ...errors import ParameterError
 from ...models.irregularity import Irregularity
 from ...models.vehicle import VehicleParams, current_rows, gap_rows, static_loads
 from ...parameters import positive_number
 from ...status import Status
-from ..ride.indices import Limits, combine, from_psd, from_record
-from ..ride.montecarlo import t_quantile
-from ..ride.spectral import GRID, verdict
 from .linear import POSITIONS, VehicleLinear
 from .results import VehicleRide, VehicleRideCurve, worst
 
