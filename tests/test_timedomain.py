@@ -39,7 +39,7 @@ def _ride_run(force_kind: str, h: float, method: str, t_end: float = 0.4):
     model = RideModel(speed_params(RIGID, 200.0), force_kind)
     t = h * np.arange(int(round(t_end / h)) + 1)
     return integrate(model.system(), t, np.zeros((1, 6)), magnet=model.magnet, method=method,
-                     rail=[_harmonic_rail(model, 2e-3, 5.0)], record=3, pd=model.pd)
+                     rail=[_harmonic_rail(model, 2e-3, 5.0)], record=3)
 
 
 @pytest.mark.parametrize("force_kind", ["taylor3", "exact"])

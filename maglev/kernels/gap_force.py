@@ -3,7 +3,8 @@ one force law (:func:`maglev.kernels.magnet.law_value`), for the time steppers.
 
 A stepper sees the force change ``dF`` as a function of two linear functionals of its state, ``s`` (the
 gap change) and ``r`` (``s'`` under PD; the current deviation itself under state feedback, with
-``kp = 1, kd = 0`` in ``r``'s place: see :func:`force_parameters`). :func:`force` gives ``dF`` and its
+``kp = 0, kd = 1``, so that ``i = r``: :func:`maglev.models.coupled.force_model`). :func:`current` is that
+law, written once for every stepper. :func:`force` gives ``dF`` and its
 derivatives for an implicit stage (TR-BDF2), :func:`remainder` the part beyond the linearised force for a
 predictor-corrector (the trapezoidal travel stepper). :func:`force_values` exposes :func:`force` so a test
 holds it equal to :class:`maglev.models.magnet_force.MagnetForce`.
@@ -36,12 +37,18 @@ def force_parameters(mf) -> np.ndarray:
 
 
 @numba.njit(cache=True)
+def current(fp, s, r):
+    """The loop's current deviation ``i = kp s + kd r`` (PD: ``r = s'``; state feedback: ``i = r``)."""
+    return fp[FP_KP] * s + fp[FP_KD] * r
+
+
+@numba.njit(cache=True)
 def force(kind, fp, s, r):
     """``(dF, dF/ds, dF/dr, ok)`` at ``(s, r)``: the library's one force law (:func:`maglev.kernels.magnet.
     law_value`) with the current ``i = kp s + kd r`` and its linear part ``Ki i - Kz s`` added back."""
     kp, kd, d0 = fp[FP_KP], fp[FP_KD], fp[FP_D0]
     prm = fp[FP_LAW:]
-    i = kp * s + kd * r
+    i = current(fp, s, r)
     g, gs, gsd, gi = law_value(kind, prm, s, r, i, FREE)
     Ki, Kz = prm[P_KI], prm[P_KZ]
     ok = kind == KIND_LINEAR or kind == KIND_BOUNDED or d0 + s > 0.001 * d0
@@ -52,7 +59,7 @@ def force(kind, fp, s, r):
 def remainder(kind, fp, s, r):
     """``g = dF - (Ki i - Kz s)``, ``i = kp s + kd r``: the force beyond its linear part (NaN where the exact
     model's gap is closed)."""
-    g, _, _, _ = law_value(kind, fp[FP_LAW:], s, r, fp[FP_KP] * s + fp[FP_KD] * r, FREE)
+    g, _, _, _ = law_value(kind, fp[FP_LAW:], s, r, current(fp, s, r), FREE)
     if kind == KIND_EXACT and not fp[FP_D0] + s > 0.001 * fp[FP_D0]:
         return math.nan
     return g
@@ -68,5 +75,6 @@ def force_values(mf, s: np.ndarray, r: np.ndarray) -> np.ndarray:
     return out
 
 
-__all__ = ["KINDS", "FP_KP", "FP_KD", "FP_D0", "FP_F0", "FP_LAW", "FREE", "force_parameters", "force", "remainder",
+__all__ = ["KINDS", "FP_KP", "FP_KD", "FP_D0", "FP_F0", "FP_LAW", "FREE", "force_parameters", "current", "force",
+           "remainder",
            "force_values"]

@@ -24,6 +24,7 @@ import numba
 import numpy as np
 
 from .codes import DIVERGED, GAP_CLOSED
+from .gap_force import current
 from .gap_force import remainder as _remainder
 
 __all__ = ["passage", "PASSES", "SETTLED"]
@@ -76,9 +77,9 @@ def _dot(a, b):
 
 
 @numba.njit(cache=True)
-def _state(A, y, cs, cr, u, ub, c, F0, lin, rem, so, ro, kp, kd, lay, cfg, f, out):
+def _state(A, y, cs, cr, u, ub, c, F0, lin, rem, so, ro, fp, lay, cfg, f, out):
     """Right-hand side ``f`` and outputs ``out = (dF, s, w, i)`` of one speed at ``y`` (``rem``: its remainder)."""
-    nv, n, vehicle, pd = lay[0], lay[1], lay[2] == 1, lay[3] == 1
+    nv, n, vehicle = lay[0], lay[1], lay[2] == 1
     s = _dot(y, cs) + so
     r = _dot(cr, y) + ro
     dF = _dot(c, y) + lin + rem
@@ -96,7 +97,7 @@ def _state(A, y, cs, cr, u, ub, c, F0, lin, rem, so, ro, kp, kd, lay, cfg, f, ou
         for i in range(n):
             w += y[i] * (u[n + i] * cfg[0])
     out[0], out[1], out[2] = dF, s, w
-    out[3] = (kp * s + kd * r) if pd else r
+    out[3] = current(fp, s, r)
 
 
 @numba.njit(cache=True)
@@ -185,7 +186,7 @@ def _at(j, k, PHI, DPHI, v, mu, SR, RR, lay, cfg, rows, lin):
 
 
 @numba.njit(cache=True)
-def _states(k, A, Y, F0, lin, rem, fresh, SR, RR, rows, kind, fp, kp, kd, lay, cfg, f, out):
+def _states(k, A, Y, F0, lin, rem, fresh, SR, RR, rows, kind, fp, lay, cfg, f, out):
     """Right-hand sides and outputs of every speed at step ``k`` (``fresh``: the remainder is computed here)."""
     nonlinear = lay[2] == 1 and kind != 0
     for s in range(Y.shape[0]):
@@ -195,11 +196,11 @@ def _states(k, A, Y, F0, lin, rem, fresh, SR, RR, rows, kind, fp, kp, kd, lay, c
             if nonlinear:
                 rem[s] = _remainder(kind, fp[s], _dot(Y[s], cs) + SR[k, s], _dot(cr, Y[s]) + RR[k, s])
         _state(A, Y[s], cs, cr, rows[2, s], rows[3, s], rows[4, s], F0[s], lin[s], rem[s], SR[k, s], RR[k, s],
-               kp, kd, lay, cfg, f[s], out[s])
+               fp[s], lay, cfg, f[s], out[s])
 
 
 @numba.njit(cache=True, nogil=True)
-def passage(A, P, h, F0, mu, fp, kind, v, PHI, DPHI, SR, RR, lay, cfg, kp, kd, delta0, rec, modal, exits, acc,
+def passage(A, P, h, F0, mu, fp, kind, v, PHI, DPHI, SR, RR, lay, cfg, delta0, rec, modal, exits, acc,
             code, last):
     """Every speed over the spans (see the module doc); fills ``rec``, ``modal``, ``exits``, ``acc``, ``code``,
     ``last`` (the arrays of :class:`maglev.timedomain.travel.Passage`; ``rec`` and ``acc`` NaN, the others zero
@@ -219,7 +220,7 @@ def passage(A, P, h, F0, mu, fp, kind, v, PHI, DPHI, SR, RR, lay, cfg, kp, kd, d
     rows, work, tx = np.zeros((5, S, n2)), np.zeros((3, S, n2)), np.zeros((2, n2))
     alive = np.ones(S, np.bool_)
     _at(0, 0, PHI, DPHI, v, mu, SR, RR, lay, cfg, rows, lin)
-    _states(0, A, Y, F0, lin, rem, True, SR, RR, rows, kind, fp, kp, kd, lay, cfg, f, out)
+    _states(0, A, Y, F0, lin, rem, True, SR, RR, rows, kind, fp, lay, cfg, f, out)
     for k in range(N + 1):
         _record(k, Y, f, out, lay, rec, modal, acc)
         if _ends(k, out, delta0, vehicle, alive, code, last) == 0 or k == N:
@@ -238,4 +239,4 @@ def passage(A, P, h, F0, mu, fp, kind, v, PHI, DPHI, SR, RR, lay, cfg, kp, kd, d
                 Y[s, nv:n] = 0.0
                 Y[s, n + nv:] = 0.0
             _at(0, k + 1, PHI, DPHI, v, mu, SR, RR, lay, cfg, rows, lin)
-        _states(k + 1, A, Y, F0, lin, rem, at_pier, SR, RR, rows, kind, fp, kp, kd, lay, cfg, f, out)
+        _states(k + 1, A, Y, F0, lin, rem, at_pier, SR, RR, rows, kind, fp, lay, cfg, f, out)

@@ -28,7 +28,7 @@ import numba
 import numpy as np
 
 from .codes import DIVERGED, GAP_CLOSED, OK
-from .gap_force import FP_D0, FP_F0, force
+from .gap_force import FP_D0, FP_F0, current, force
 
 GAMMA = 2.0 - math.sqrt(2.0)
 NEWTON_ITERATIONS = 40
@@ -95,7 +95,7 @@ def _step(A, M, q, u, w, cs, cr, h, y, f, F, so, ro, phi, k, kind, fp, yg, b):
 
 
 @numba.njit(cache=True)
-def _member(A, M, q, u, cs, cr, w, car, h, so, ro, phi, kind, fp, pd, kp, kd, y, out):
+def _member(A, M, q, u, cs, cr, w, car, h, so, ro, phi, kind, fp, y, out):
     """March one member from its state ``y``; ``(end code, last step)``."""
     n2 = y.size
     yg, f, b = np.zeros(n2), np.zeros(n2), np.zeros(n2)
@@ -110,7 +110,7 @@ def _member(A, M, q, u, cs, cr, w, car, h, so, ro, phi, kind, fp, pd, kp, kd, y,
         s = so[k, 0]
         for i in range(n2):
             s += cs[i] * y[i]
-        out[k, 0], out[k, 1], out[k, 2], out[k, 3] = f[car], s, (kp * s + kd * r if pd else r), F
+        out[k, 0], out[k, 1], out[k, 2], out[k, 3] = f[car], s, current(fp, s, r), F
         for i in range(out.shape[1] - 4):
             out[k, 4 + i] = y[i]
         if not ok or not math.isfinite(F):
@@ -123,7 +123,7 @@ def _member(A, M, q, u, cs, cr, w, car, h, so, ro, phi, kind, fp, pd, kp, kd, y,
 
 
 @numba.njit(cache=True, nogil=True)  # releases the GIL: the dashboard's threads go on while it runs
-def integrate(A, M, u, cs, cr, w, car, h, so, ro, phi, kind, fp, pd, kp, kd, y0, out):
+def integrate(A, M, u, cs, cr, w, car, h, so, ro, phi, kind, fp, y0, out):
     """March every member over ``so.shape[1] - 1`` steps of ``h`` from its state ``y0[m]``.
 
     ``so, ro`` (members, steps + 1, 2): the rail offsets at each step ``[k, 0]`` and
@@ -139,7 +139,7 @@ def integrate(A, M, u, cs, cr, w, car, h, so, ro, phi, kind, fp, pd, kp, kd, y0,
     last = np.zeros(S, np.int64)
     for m in range(S):
         y = y0[m].copy()
-        codes[m], last[m] = _member(A, M, q, u, cs, cr, w, car, h, so[m], ro[m], phi, kind, fp, pd, kp, kd, y,
+        codes[m], last[m] = _member(A, M, q, u, cs, cr, w, car, h, so[m], ro[m], phi, kind, fp, y,
                                     out[m])
     return codes, last
 

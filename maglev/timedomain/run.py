@@ -21,7 +21,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..kernels import codes
-from ..kernels.gap_force import KINDS, force, force_parameters
+from ..kernels.gap_force import KINDS, current, force, force_parameters
 from ..status import Status
 from .events import Ended
 from .system import FirstOrderSystem
@@ -73,16 +73,17 @@ def _check(t, y0, system: FirstOrderSystem, rail) -> tuple[np.ndarray, np.ndarra
 
 
 def integrate(system: FirstOrderSystem, t, y0, *, magnet, method: str = "trbdf2", rail: Sequence[Rail] | None = None,
-              record: int = 3, pd: bool = True, rtol: float = 1e-9) -> TimeRun:
+              record: int = 3, rtol: float = 1e-9) -> TimeRun:
     """Integrate ``system`` with the force model ``magnet`` (a :class:`~maglev.models.magnet_force.
-    MagnetForce`: ``r`` is ``s'`` under ``pd``, the current deviation otherwise) from the states ``y0``
+    MagnetForce` of ``(s, r)``: ``r = s'`` under PD; ``kp = 0, kd = 1`` and ``r = i`` under state feedback,
+    :func:`maglev.models.coupled.force_model`) from the states ``y0``
     (members, 2 n) over the uniform grid ``t``, each member on its own rail (``None``: a smooth rail)."""
     t, y0, h = _check(t, y0, system, rail)
     if magnet.kind not in KINDS:
         raise ParameterError(f"unknown force model {magnet.kind!r} (known: {', '.join(KINDS)})")
     if method == "trbdf2":
-        return _trbdf2(system, t, y0, h, magnet, rail, record, pd)
-    return _scipy(system, t, y0, magnet, rail, record, pd, method, rtol)
+        return _trbdf2(system, t, y0, h, magnet, rail, record)
+    return _scipy(system, t, y0, magnet, rail, record, method, rtol)
 
 
 def _offsets(rail, m: int, tt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -100,7 +101,7 @@ def _finish(t, out, code, last, method) -> TimeRun:
                    events)
 
 
-def _trbdf2(system, t, y0, h, magnet, rail, record, pd) -> TimeRun:
+def _trbdf2(system, t, y0, h, magnet, rail, record) -> TimeRun:
     from ..kernels.trbdf2 import GAMMA
     from ..kernels.trbdf2 import integrate as march
 
@@ -113,12 +114,11 @@ def _trbdf2(system, t, y0, h, magnet, rail, record, pd) -> TimeRun:
     M = np.linalg.inv(np.eye(n2) - 0.5 * GAMMA * h * system.A)
     out = np.full((y0.shape[0], t.size, 4 + record), np.nan)
     code, last = march(system.A, M, system.u, system.cs, system.cr, system.lift, system.n, h, so, ro,
-                       system.lift_at(tt), KINDS[magnet.kind], force_parameters(magnet), pd, magnet.kp, magnet.kd,
-                       y0, out)
+                       system.lift_at(tt), KINDS[magnet.kind], force_parameters(magnet), y0, out)
     return _finish(t, out, code, last, "trbdf2")
 
 
-def _scipy(system, t, y0, magnet, rail, record, pd, method, rtol) -> TimeRun:
+def _scipy(system, t, y0, magnet, rail, record, method, rtol) -> TimeRun:
     from scipy.integrate import solve_ivp
 
     kind, fp = KINDS[magnet.kind], force_parameters(magnet)
@@ -145,8 +145,7 @@ def _scipy(system, t, y0, magnet, rail, record, pd, method, rtol) -> TimeRun:
             y = sol.y[:, j]
             s, r = args(sol.t[j], y)
             dF = force(kind, fp, s, r)[0]
-            current = (magnet.kp * s + magnet.kd * r) if pd else r
-            out[m, j, :4] = system.rhs(sol.t[j], y, dF)[system.n], s, current, dF
+            out[m, j, :4] = system.rhs(sol.t[j], y, dF)[system.n], s, current(fp, s, r), dF
             out[m, j, 4:] = y[:record]
     return _finish(t, out, code, last, method)
 

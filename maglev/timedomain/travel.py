@@ -169,8 +169,8 @@ def run(g: Guideway, n_spans: int, sps: int) -> Passage:
     last = np.full(S, N, dtype=np.int64)
     mu = np.ascontiguousarray(np.stack([g.mu1, g.mu2], axis=1))
     A, F0, v = (np.ascontiguousarray(a, dtype=float) for a in (g.A, g.F0, g.v))
-    passage(A, P, h, F0, mu, fp, KINDS[g.mf.kind], v, PHI, DPHI, SR, RR, lay, cfg, float(g.kp), float(g.kd),
-            float(g.mf.delta0), rec, modal, exits, acc, code, last)
+    passage(A, P, h, F0, mu, fp, KINDS[g.mf.kind], v, PHI, DPHI, SR, RR, lay, cfg, float(g.mf.delta0), rec, modal,
+            exits, acc, code, last)
     status = [codes.status_of(c) for c in code]
     return Passage(rec, modal, exits, status, last, acc if g.vehicle else None)
 

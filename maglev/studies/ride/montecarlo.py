@@ -91,8 +91,7 @@ def _run_kernel(model: RideModel, ts: FirstOrderSystem, samples: list[ProfileSam
     v = model.v
     rail = [lambda tt, smp=smp: model.rail_offsets(*smp.at(x0 + v * tt)) for smp in samples]
     y0 = np.array([initial_state(model, smp, band) for smp in samples])
-    return integrate(ts, h * np.arange(steps + 1), y0, magnet=model.magnet, method="trbdf2", rail=rail, record=3,
-                     pd=model.pd)
+    return integrate(ts, h * np.arange(steps + 1), y0, magnet=model.magnet, method="trbdf2", rail=rail, record=3)
 
 
 def chunks(seeds: list, size: int = BATCH):
