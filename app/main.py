@@ -36,7 +36,7 @@ def warm_kernels() -> float:
     import time
 
     from maglev import kernels
-    from maglev.studies.coupled.stepping import warm
+    from maglev.timedomain.travel import warm
 
     t0 = time.perf_counter()
     warm()

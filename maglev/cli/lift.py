@@ -94,8 +94,7 @@ def _cmd_periodic(args) -> int:
     params = lift_params(args)
     f = number(args.f, "--f", positive=True)
     sol = study.periodic_solution(params, f, force=args.force, harmonics=harmonics(args),
-                                  stability=not args.no_stability, method=args.method,
-                                  h_check=args.method == "auto")
+                                  stability=not args.no_stability, method=args.method)  # checked in H, as in C
     emit(args, _with_params(sol.to_dict(), params), solution_summary(sol), sol.table())
     if not sol.converged:
         raise NotConvergedError(sol.message)

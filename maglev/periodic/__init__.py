@@ -4,6 +4,7 @@ interface, with continuation in the frequency or a parameter, stability, validit
 A study supplies its model (:class:`OrbitModel`: the forced system with its force law, the DOF names, the
 parameters a sweep may continue in); the layer does the rest:
 
+- :mod:`.methods`: the method protocol (``Method``) and the one place a method's name is checked;
 - :mod:`.hb` and :mod:`.shooting`: the two methods (unknowns, residual with its Jacobians, the orbit and
   its Floquet multipliers); :mod:`.flow`: the compiled integration shooting stands on;
 - :mod:`.families`: what a curve continues (frequency, a parameter, the forcing amplitude);
@@ -17,8 +18,9 @@ parameters a sweep may continue in); the layer does the rest:
 
 from .checks import TOLERANCE, chart_difference, h_convergence, h_difference, method_agreement, solutions_at
 from .curves import frequency_response, judge, parameter_sweep
-from .families import METHOD_NAMES, OMEGA_REF, MethodSpec
+from .families import OMEGA_REF, MethodSpec
 from .hb import HarmonicBalance
+from .methods import METHOD_NAMES, Method, check_method
 from .model import OrbitModel
 from .orbit import periodic_solution
 from .results import (
@@ -36,7 +38,8 @@ from .shooting import Shooting
 
 __all__ = [
     "OrbitModel", "PeriodicSolution", "Curve", "Validity", "HConvergence", "MethodAgreement", "METHODS",
-    "METHOD_NAMES", "MethodSpec", "HarmonicBalance", "Shooting", "OMEGA_REF", "periodic_solution",
+    "METHOD_NAMES", "Method", "check_method", "MethodSpec", "HarmonicBalance", "Shooting", "OMEGA_REF",
+    "periodic_solution",
     "frequency_response", "parameter_sweep", "judge", "h_convergence", "h_difference", "method_agreement",
     "solutions_at", "chart_difference", "TOLERANCE", "loss_of_stability", "INSTABILITIES", "PHASE_WORDS",
 ]

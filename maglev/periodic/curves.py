@@ -23,18 +23,13 @@ from ..parameters import frequency_range, harmonics_count, number, positive_numb
 from ..status import Status, is_good
 from .branch import Tracer, trace_branch
 from .checks import chart_difference, h_convergence, method_agreement
-from .families import METHOD_NAMES, FrequencyFamily, MethodSpec, SweepFamily
+from .families import FrequencyFamily, MethodSpec, SweepFamily
+from .methods import check_method
 from .model import OrbitModel
 from .results import Curve
 from .two_sided import two_sided
 
 FREQUENCY_STEPS = {"step": 0.05, "min_step": 1e-7, "max_step": 0.4}
-
-
-def check_method(method: str) -> str:
-    if method not in METHOD_NAMES:
-        raise ParameterError(f"unknown method {method!r} (choose one of {', '.join(METHOD_NAMES)})")
-    return method
 
 
 def frequency_response(model: OrbitModel, fmin: float = 0.2, fmax: float = 30.0, *, method: str = "auto",

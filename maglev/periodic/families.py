@@ -18,12 +18,11 @@ import numpy as np
 from ..errors import MaglevError
 from ..kernels.corrector import LOG
 from ..status import Status
-from .hb import HarmonicBalance
+from .methods import method_class
 from .model import OrbitModel, linear_response
-from .shooting import RTOL, Shooting, quiet_phase, switch_phases
+from .shooting import RTOL, quiet_phase, switch_phases
 
 OMEGA_REF = 2.0 * math.pi  # rad/s: the frequency scale of the continuation (1 Hz)
-METHOD_NAMES = ("hb", "shooting", "auto")
 CACHE = 8  # methods kept per sweep (the corrector asks for lam and lam + dl, a few steps at a time)
 
 
@@ -36,11 +35,10 @@ class MethodSpec:
     rtol: float = RTOL  # shooting's integrator
 
     def make(self, name: str, model: OrbitModel):
-        if name == "hb":
-            return HarmonicBalance(model, self.harmonics)
-        if name == "shooting":
-            return Shooting(model, self.segments, self.rtol, reported_harmonics=self.harmonics)
-        raise ValueError(f"unknown method {name!r}")
+        cls = method_class(name)
+        if cls.integrates:
+            return cls(model, self.segments, self.rtol, reported_harmonics=self.harmonics)
+        return cls(model, self.harmonics)
 
 
 def _nan(n: int):
@@ -63,7 +61,7 @@ class FrequencyFamily:
         m = self._methods.get(name)
         if m is None:
             m = self._methods[name] = self.spec.make(name, self.model)
-        if name == "shooting":
+        if m.integrates:  # shooting's section
             m.tau0 = self.section
         return m
 
@@ -100,8 +98,9 @@ class FrequencyFamily:
             R, J, Jw = method.evaluate(u, w)
             return R, J, Jw * w
 
-        if name == "hb":  # the same corrector compiled, where the force is a compiled gap law
-            fun.scaled_corrector = lambda su, sr: method.res.corrector(LOG, OMEGA_REF, su, sr)
+        corrector = method.compiled_corrector(LOG, OMEGA_REF)  # the same corrector compiled, if it has one
+        if corrector is not None:
+            fun.scaled_corrector = corrector
         return fun
 
     def verdict(self, lam: float, branch: int, lam_from: float):
@@ -181,7 +180,7 @@ class SweepFamily:
             if len(self._methods) > CACHE:
                 self._methods.clear()
             m = self._methods[key] = self.spec.make(name, self.model.replace(**{self.parameter: lam * self.scale}))
-        if name == "shooting":
+        if m.integrates:  # shooting's section
             m.tau0 = self.section
         return m
 

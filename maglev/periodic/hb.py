@@ -45,6 +45,7 @@ class HarmonicBalance:
     """Harmonic balance with ``harmonics`` harmonics on ``model``."""
 
     name = "hb"
+    integrates = False  # (see maglev.periodic.methods.Method)
 
     def __init__(self, model: OrbitModel, harmonics: int = 5, n_samples: int | None = None):
         self.model = model
@@ -53,6 +54,12 @@ class HarmonicBalance:
             n_samples = nonsmooth_samples(self.H)
         self.res = HBResidual(model.system, self.H, n_samples)
         self.stability_cache = StabilityCache(self.res)
+
+    def compiled_corrector(self, lam_kind: int, omega_ref: float):
+        """The continuation's corrector compiled around this residual (a compiled gap law), as a factory
+        ``(su, sr) -> corrector`` in the continuation parameter ``lam_kind`` (:mod:`maglev.kernels.corrector`).
+        """
+        return lambda su, sr: self.res.corrector(lam_kind, omega_ref, su, sr)
 
     @property
     def size(self) -> int:

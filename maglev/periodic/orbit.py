@@ -17,10 +17,14 @@ from .model import OrbitModel
 from .results import PeriodicSolution
 from .solve import solve_point
 
+#: every study's one-orbit answer is checked against H + 2 harmonics unless the caller says otherwise (the
+#: curves' default too): a result that more harmonics move is never shown as complete
+H_CHECK = True
+
 
 def periodic_solution(model: OrbitModel, f: float, *, method: str = "hb", harmonics: int = 5,
                       segments: int = 1, initial: PeriodicSolution | None = None, stability: bool = True,
-                      h_check: bool = False) -> PeriodicSolution:
+                      h_check: bool = H_CHECK) -> PeriodicSolution:
     """The periodic response of ``model`` at ``f`` [Hz] by ``method`` (``hb``, ``shooting`` or ``auto``)."""
     spec = MethodSpec(harmonics=harmonics, segments=segments)
     omega = 2 * math.pi * f

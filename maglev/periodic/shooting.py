@@ -40,6 +40,7 @@ class Shooting:
     """Shooting over ``segments`` parts of the period on ``model``."""
 
     name = "shooting"
+    integrates = True  # (see maglev.periodic.methods.Method)
 
     def __init__(self, model: OrbitModel, segments: int = 1, rtol: float = RTOL, tau0: float = 0.0,
                  reported_harmonics: int | None = None):
@@ -56,6 +57,11 @@ class Shooting:
         self.last_jacobian = None  # (dR/du, omega) of the last evaluation that computed it
         self.H = 0  # harmonics of the series a solution carries (set by :meth:`solution`)
         self.reported_harmonics = reported_harmonics  # how many of them its JSON and CSV write (None: all)
+
+    @staticmethod
+    def compiled_corrector(lam_kind: int, omega_ref: float):
+        """None: shooting's continuation runs the Python corrector (its residual is an integration)."""
+        return None
 
     @property
     def size(self) -> int:

@@ -71,7 +71,7 @@ def solve_point(method, omega: float, guess: np.ndarray | None = None, *, fallba
         return PointSolve(r.y, True, r.residual, "")
     if not fallbacks:
         return PointSolve(r.y, False, r.residual, "Newton did not converge from the other method's orbit")
-    if method.name == "shooting":
+    if method.integrates:
         w = method.warm_up(u0, omega)
         if w is not None:
             r = solve_at(method.evaluate, w, omega, scaling=sc, settings=st)
@@ -91,6 +91,6 @@ def gap_check_of(method, omega: float):
     """``u -> True`` when the orbit of ``u`` leaves the physical gap (harmonic balance; ``None`` otherwise:
     shooting's integration stops where the gap closes)."""
     limit = method.model.gap_limit
-    if method.name != "hb" or not math.isfinite(limit):
+    if method.integrates or not math.isfinite(limit):
         return None
     return lambda u: method.peak_gap(u, omega) >= limit

@@ -18,8 +18,8 @@ def build_here() -> None:
     from ..models.coupled import CoupledParams
     from ..models.duffing import DuffingParams
     from ..models.lift import LiftParams
+    from ..timedomain.travel import warm
     from . import coupled, duffing, lift
-    from .coupled.stepping import warm
 
     if hasattr(os, "nice"):
         os.nice(19)  # the lowest CPU priority: the interactive process that waits for this comes first

@@ -65,7 +65,8 @@ class CoupledModel(OrbitModel):
 
 
 def periodic_solution(params: CoupledParams, f: float, *, force: str = "taylor3", harmonics: int = 5,
-                      stability: bool = True, h_check: bool = True, initial: PeriodicSolution | None = None,
+                      stability: bool = True, h_check: bool = periodic.orbit.H_CHECK,
+                      initial: PeriodicSolution | None = None,
                       method: str = "hb") -> PeriodicSolution:
     """The periodic response at lift frequency ``f`` [Hz]; ``h_check`` compares with ``H + 2`` harmonics."""
     f = positive_number(f, "f", "Hz")

@@ -17,9 +17,10 @@ Callback = Callable[[PeriodicSolution, float], Any]
 
 def periodic_solution(params: LiftParams, f: float, *, force: str = "taylor3", harmonics: int = 5,
                       initial: PeriodicSolution | None = None, stability: bool = True, method: str = "hb",
-                      h_check: bool = False) -> PeriodicSolution:
+                      h_check: bool = periodic.orbit.H_CHECK) -> PeriodicSolution:
     """The periodic response at lift frequency ``f`` [Hz] (harmonic balance by default; ``shooting``, or
-    ``auto``: shooting where the orbit switches or, with ``h_check``, where ``H + 2`` harmonics move it)."""
+    ``auto``: shooting where the orbit switches or where ``H + 2`` harmonics move it); ``h_check`` (on by
+    default, as in Study C) compares with ``H + 2`` harmonics."""
     f = positive_number(f, "f", "Hz")
     periodic.curves.check_method(method)
     require_stable_equilibrium(params)
