@@ -24,12 +24,11 @@ from ...models.coupled import CoupledParams, require_stable_equilibrium
 from ...models.irregularity import Irregularity, MeasuredProfile, rail_offsets
 from ...timedomain import travel as stepping
 from ...timedomain.travel import SWEEP_STEPS
+from .results import BATCH, LEAD_TIME, SampleGroup
 from .verdict import sample_verdict
 
-LEAD_TIME = 2.0  # [s]
 LEAD_SPANS = 2
 STEPS_PER_WAVELENGTH = 24
-BATCH = 8  # samples advanced together
 MAX_SPANS = 200
 MAX_STEPS = 3_000_000  # steps of all samples together
 
@@ -57,9 +56,9 @@ def _fade(x: np.ndarray, z: np.ndarray, dz: np.ndarray, width: float) -> tuple[n
 
 
 def flexible_records(p: CoupledParams, irr: Irregularity, seeds: list, length: float, force: str):
-    """The samples' records, :data:`BATCH` at a time: yields ``(dt, lead steps, out (S, steps + 1, 8), statuses,
-    messages, samples)`` per group; ``out`` holds the car-body acceleration, ``s``, the current deviation, ``dF``,
-    ``z_c, z_f, z_e`` and the beam under the magnet."""
+    """The flexible guideway's sample source: the samples' records, a :class:`~.results.SampleGroup` of
+    :data:`BATCH` samples at a time; ``out (S, steps + 1, 8)`` holds the car-body acceleration, ``s``, the
+    current deviation, ``dF``, ``z_c, z_f, z_e`` and the beam under the magnet."""
     lead, spans, sps = _layout(p, irr, length, len(seeds))
     pp = p.replace(n_spans=float(spans))
     require_stable_equilibrium(pp)
@@ -91,7 +90,7 @@ def _group(pp: CoupledParams, force: str, chunk: list, x: np.ndarray, lead: floa
         st, msg = sample_verdict(pp, force, res.status[j], int(res.last[j]), x.size - 1, out[j, k0:], dt, lead)
         statuses.append(st)
         messages.append(msg)
-    return dt, k0, out, statuses, messages, chunk
+    return SampleGroup(dt, k0, out, statuses, messages, chunk)
 
 
 __all__ = ["LEAD_TIME", "LEAD_SPANS", "STEPS_PER_WAVELENGTH", "flexible_records"]

@@ -35,16 +35,14 @@ from ...parameters import number
 from ...status import Status
 from ...timedomain import FirstOrderSystem, integrate
 from .model import RideModel, speed_params
-from .results import RideResult, RideSeries
+from .results import BATCH, LEAD_TIME, RideResult, RideSeries, SampleGroup
 from .verdict import sample_verdict, summarise
 
 DT_MAX = 1e-3  # [s] largest time step
 STEPS_PER_PERIOD = 40  # steps per period of the shortest wavelength's excitation
-LEAD_TIME = 2.0  # [s] run before the record of a nonlinear force model
 MAX_SAMPLES = 1000
 MAX_STEPS = 1_000_000  # steps of one sample
 MAX_TOTAL_STEPS = 40_000_000  # steps of all samples of a run together
-BATCH = 8  # samples integrated together
 DEFAULT_LENGTH = 2000.0  # [m]
 
 
@@ -100,8 +98,8 @@ def chunks(seeds: list, size: int = BATCH):
 
 
 def rigid_records(model: RideModel, irr: Irregularity, seeds: list, length: float):
-    """The samples' records, a group of at most :data:`BATCH` at a time: yields
-    ``(h, lead steps, out, statuses, messages, samples)`` per group."""
+    """The rigid guideway's sample source: the samples' records, a :class:`~.results.SampleGroup` of at most
+    :data:`BATCH` samples at a time."""
     v = model.v
     lead = 0.0 if model.force == "linear" else LEAD_TIME * v
     travelled = lead + length
@@ -119,10 +117,10 @@ def rigid_records(model: RideModel, irr: Irregularity, seeds: list, length: floa
 
 
 def run_samples(model: RideModel, samples: list[ProfileSample], band: tuple[float, float], travelled: float,
-                lead: float, h: float):
+                lead: float, h: float) -> SampleGroup:
     """Rail ``samples`` (spatial frequencies in ``band``) travelled over ``travelled`` metres in steps of about
     ``h``, starting on the linearised loop's periodic response; the first ``lead`` metres are left out of the
-    verdict. Returns ``(h, lead steps, out (S, steps + 1, 7), statuses, messages, samples)``."""
+    verdict. Returns their :class:`~.results.SampleGroup` (``out`` is ``(S, steps + 1, 7)``)."""
     v = model.v
     steps = max(int(math.ceil(travelled / v / h)), 8)
     if steps > MAX_STEPS:
@@ -138,7 +136,7 @@ def run_samples(model: RideModel, samples: list[ProfileSample], band: tuple[floa
         statuses.append(st)
         messages.append(msg)
     out = run.y
-    return h, k0, out, statuses, messages, samples
+    return SampleGroup(h, k0, out, statuses, messages, samples)
 
 
 def welch_psds(records: list[np.ndarray], dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -156,7 +154,9 @@ def montecarlo_ride(params: CoupledParams, irr: Irregularity, v_kmh: float, *, s
                     force: str = "taylor3", lift_f: float | None = None, seed0: int = 0,
                     keep_series: bool = True) -> RideResult:
     """The ride indices at ``v_kmh`` [km/h] from ``seeds`` samples over ``length`` [m] each, through the
-    nonlinear model (any force model) on the rigid or the flexible guideway."""
+    nonlinear model (any force model) on the rigid or the flexible guideway: one driver over two sample
+    sources (:func:`rigid_records` and :func:`.flexible.flexible_records`), each yielding
+    sample groups (:class:`~.results.SampleGroup`) that :class:`_Samples` gathers."""
     t0 = time.perf_counter()
     n, length = check_samples(seeds, length)
     p = speed_params(params, v_kmh)
@@ -169,7 +169,7 @@ def montecarlo_ride(params: CoupledParams, irr: Irregularity, v_kmh: float, *, s
         groups = rigid_records(RideModel(p, force, lift_f), irr, seed_list, length)
     acc = _Samples(p, force, keep_series)
     for group in groups:
-        acc.add(*group)
+        acc.add(group)
     return acc.result(irr, v_kmh, lift_f, length, t0)
 
 
@@ -186,7 +186,8 @@ class _Samples:
         self.psd: list = []  # (f, acceleration PSD sum, gap PSD sum, records)
         self.series: RideSeries | None = None
 
-    def add(self, dt, k0, out, statuses, messages, samples) -> None:
+    def add(self, group: SampleGroup) -> None:
+        dt, k0, out, statuses, messages, samples = group
         self.statuses += statuses
         self.messages += messages
         self.seeds += [s.seed for s in samples]

@@ -5,6 +5,7 @@ irregularity itself (:class:`IrregularityReport`). Dataclasses with units, ``sta
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -15,6 +16,25 @@ from ...status import Status
 
 METHODS = ("spectral", "montecarlo")
 
+
+
+BATCH = 8  # samples of a group, advanced together by either sample source
+LEAD_TIME = 2.0  # [s] of a nonlinear run before its record, left out of the indices
+
+
+class SampleGroup(NamedTuple):
+    """A group of Monte Carlo samples as either sample source gives it (the rigid guideway's TR-BDF2 runs,
+    :func:`.montecarlo.rigid_records`; the flexible guideway's travel runs, :func:`.flexible.flexible_records`):
+    the step, the lead-in's steps, the records ``out (S, steps + 1, 7 or 8)`` (car-body acceleration, ``s``,
+    the current deviation, ``dF``, ``z_c, z_f, z_e``, and on the flexible guideway the beam under the magnet),
+    each sample's status and message, and the samples."""
+
+    dt: float
+    lead_steps: int
+    out: np.ndarray
+    statuses: list
+    messages: list
+    samples: list
 
 @dataclass
 class RideSeries:
