@@ -252,8 +252,24 @@ def design_plant(p: CoupledParams) -> tuple[np.ndarray, np.ndarray]:
     return A, B
 
 
+def rail_offsets(params, z, dz) -> tuple[np.ndarray, np.ndarray]:
+    """How the rail enters the magnet force's arguments ``(s, r)`` of Study C's model (``params``: a
+    ``CoupledParams`` at the running speed ``v``): the offsets ``(s_r, r_r)`` for rail displacement ``z`` [m]
+    and slope ``dz = dz_r/dx`` [-].
+
+    The gap change is ``s = z_e - z_g - z_r``, so ``s_r = -z_r``; under PD ``r = s'`` and
+    ``r_r = -v dz_r/dx``; under state feedback the rail under the magnet, ``z_g + z_r``, takes the place of
+    ``z_g`` in ``i = -(f1 z_g + f2 z_g' + f3 z_e + f4 z_e')``, so ``r_r = -(f1 z_r + f2 v dz_r/dx)``.
+    """
+    z = np.asarray(z, dtype=float)
+    rate = params.v * np.asarray(dz, dtype=float)
+    if params.controller == "pd":
+        return -z, -rate
+    return -z, -(params.f1 * z + params.f2 * rate)
+
+
 __all__ = [
     "DOFS", "DOFS_RIGID", "UNCERTAIN", "GUIDEWAYS", "CONTROLLERS", "CoupledParams", "BeamDerived", "dofs",
     "force_model", "gap_row", "current_rows", "passive_matrices", "linear_matrices", "coupled_system", "state_matrix",
-    "equilibrium_eigenvalues", "require_stable_equilibrium", "design_plant",
+    "equilibrium_eigenvalues", "require_stable_equilibrium", "design_plant", "rail_offsets",
 ]

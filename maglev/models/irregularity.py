@@ -45,6 +45,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..parameters import ParameterSet, param, positive_number
+from .coupled import rail_offsets  # Study C's controller algebra, kept importable here
 
 GERMAN_SOURCE = ("German high-speed track spectrum of the vertical profile (low- and high-disturbance), as "
                  "tabulated in the vehicle-track coupled dynamics literature (e.g. Zhai, Vehicle-Track Coupled "
@@ -400,22 +401,6 @@ class Irregularity:
         lo, hi = self.band
         X = np.fft.rfft(prof.z) * ((W >= lo) & (W <= hi)) * self.params.level
         return ProfileSample(prof.dx, np.fft.irfft(X, n), np.fft.irfft(1j * W * X, n), None, prof.name)
-
-
-def rail_offsets(params, z, dz) -> tuple[np.ndarray, np.ndarray]:
-    """How the rail enters the magnet force's arguments ``(s, r)`` of Study C's model (``params``: a
-    ``CoupledParams`` at the running speed ``v``): the offsets ``(s_r, r_r)`` for rail displacement ``z`` [m]
-    and slope ``dz = dz_r/dx`` [-].
-
-    The gap change is ``s = z_e - z_g - z_r``, so ``s_r = -z_r``; under PD ``r = s'`` and
-    ``r_r = -v dz_r/dx``; under state feedback the rail under the magnet, ``z_g + z_r``, takes the place of
-    ``z_g`` in ``i = -(f1 z_g + f2 z_g' + f3 z_e + f4 z_e')``, so ``r_r = -(f1 z_r + f2 v dz_r/dx)``.
-    """
-    z = np.asarray(z, dtype=float)
-    rate = params.v * np.asarray(dz, dtype=float)
-    if params.controller == "pd":
-        return -z, -rate
-    return -z, -(params.f1 * z + params.f2 * rate)
 
 
 def irregularity(spectrum: str = "german-low", *, level: float = 1.0, lambda_min: float = 1.0,

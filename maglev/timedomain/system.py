@@ -8,7 +8,7 @@
   gap change and ``r`` the force model's second argument (``s'`` under PD, the current deviation under
   state feedback); ``u`` carries it into the magnet's equation;
 - the known inputs are the rail's offsets of the two arguments, ``s_r, r_r`` (a rough rail,
-  :func:`maglev.models.irregularity.rail_offsets`), and a periodic lift ``phi(t) = sin(2 pi f t)``
+  :func:`maglev.models.coupled.rail_offsets`), and a periodic lift ``phi(t) = sin(2 pi f t)``
   along ``lift``.
 """
 

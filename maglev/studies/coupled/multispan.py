@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...errors import ParameterError
-from ...models.coupled import CoupledParams, require_stable_equilibrium
-from ...models.irregularity import ProfileSample, rail_offsets
+from ...models.coupled import CoupledParams, rail_offsets, require_stable_equilibrium
+from ...models.irregularity import ProfileSample
 from ...models.magnet_force import check_force_model
 from ...parameters import positive_number, speed_kmh
 from ...periodic.validity import reversal

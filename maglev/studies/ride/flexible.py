@@ -3,7 +3,7 @@
 The vehicle travels over as many simply supported spans as the run needs
 (:mod:`maglev.timedomain.travel`, the spans' first ``n_modes`` modes
 each); the rail profile adds to the bending beam under the magnet, so the gap
-is ``s = z_e - w(vt, t) - z_r(vt)`` (:func:`maglev.models.irregularity.rail_offsets`).
+is ``s = z_e - w(vt, t) - z_r(vt)`` (:func:`maglev.models.coupled.rail_offsets`).
 The span-passing excitation (the loaded span's sag and the slope kinks at the
 piers) and the roughness act together. The run starts at rest on the first
 span with the rail faded in over the first half of a lead-in of
@@ -20,8 +20,8 @@ import math
 import numpy as np
 
 from ...errors import ParameterError
-from ...models.coupled import CoupledParams, require_stable_equilibrium
-from ...models.irregularity import Irregularity, MeasuredProfile, rail_offsets
+from ...models.coupled import CoupledParams, rail_offsets, require_stable_equilibrium
+from ...models.irregularity import Irregularity, MeasuredProfile
 from ...timedomain import travel as stepping
 from ...timedomain.travel import SWEEP_STEPS
 from .results import BATCH, LEAD_TIME, SampleGroup

@@ -29,8 +29,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import ParameterError
-from ...models.coupled import CoupledParams, force_model, linear_matrices, passive_matrices, require_stable_equilibrium
-from ...models.irregularity import rail_offsets
+from ...models.coupled import (
+    CoupledParams,
+    force_model,
+    linear_matrices,
+    passive_matrices,
+    rail_offsets,
+    require_stable_equilibrium,
+)
 from ...models.magnet_force import MagnetForce, check_force_model
 from ...parameters import positive_number, speed_kmh
 from ...timedomain.system import FirstOrderSystem
