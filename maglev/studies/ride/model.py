@@ -110,7 +110,7 @@ class RideModel:
         H = self.state_response(w)
         gap = H[:, 2] - 1.0
         p = self.params
-        current = ((p.kp + 1j * w * p.kd) * gap if self.pd
+        current = (self.magnet.control_current(gap, 1j * w * gap) if self.pd  # the PD law on the phasors
                    else -self.rail_gain(w) - (p.f3 + 1j * w * p.f4) * H[:, 2])
         return {"acc": -(w**2) * H[:, 0], "gap": gap, "gap_rate": 1j * w * gap, "current": current,
                 "z_c": H[:, 0], "z_e": H[:, 2]}
@@ -124,7 +124,8 @@ class RideModel:
         """Complex responses per newton of car-body lift force ``e^(j omega t)`` (for the periodic lift)."""
         H = self.lift_state_response(omega)
         p = self.params
-        current = (p.kp + 1j * omega * p.kd) * H[2] if self.pd else -(p.f3 + 1j * omega * p.f4) * H[2]
+        current = (self.magnet.control_current(H[2], 1j * omega * H[2]) if self.pd
+                   else -(p.f3 + 1j * omega * p.f4) * H[2])
         return {"acc": -omega**2 * H[0], "gap": H[2], "gap_rate": 1j * omega * H[2], "current": current,
                 "z_c": H[0], "z_e": H[2]}
 
