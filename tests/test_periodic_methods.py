@@ -52,3 +52,19 @@ def test_study_a_checks_its_orbit_in_h_by_default():
     assert default.h_change is not None and unchecked.h_change is None
     assert default.h_change == checked.h_change and default.status is checked.status
     assert 0 < default.h_change < 1e-3  # the default orbit is converged in H, and the check measured it
+
+
+def test_shooting_judges_the_orbit_it_is_asked_about():
+    """``switches(u, omega)`` answers for its arguments, not for whatever was evaluated last (the 25 kN
+    bounded-magnet orbit at 0.9 Hz touches the rail; the equilibrium crosses no switching surface)."""
+    import numpy as np
+
+    p = LiftParams(kp=5000.0, kd=40.0, A0=25000.0)
+    sol = lift.periodic_solution(p, 0.9, method="auto", force="bounded", h_check=False)
+    assert sol.converged and sol.validity.switches
+    sh = MethodSpec().make("shooting", LiftModel(p, "bounded"))
+    u, rest = sh.unknowns(sol), np.zeros(sh.size)
+    sh.evaluate(rest, sol.omega, jacobian=False)
+    assert sh.switches(u, sol.omega)  # a fresh integration of u, not the equilibrium's count
+    assert not sh.switches(rest, sol.omega)
+    assert sh.switches(u, sol.omega) is sh.switches(u, sol.omega)

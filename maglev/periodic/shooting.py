@@ -225,8 +225,15 @@ class Shooting:
         return False
 
     def switches(self, u: np.ndarray, omega: float) -> bool:
-        """Whether the orbit crosses a switching surface (the event count of the last evaluation)."""
+        """Whether the orbit through ``u`` at ``omega`` crosses a switching surface: the event count of the last
+        evaluation when that was of ``(u, omega)`` at the full forcing, else of an evaluation made here."""
+        if not self._evaluated_at(u, omega):
+            self.evaluate(np.asarray(u, dtype=float), omega, jacobian=False)
         return self.last_events > 0
+
+    def _evaluated_at(self, u: np.ndarray, omega: float) -> bool:
+        seen = self._last
+        return seen is not None and seen[1] == omega and seen[2] == 1.0 and np.array_equal(seen[0], u)
 
     # --- the result -----------------------------------------------------------------------------------
     def solution(self, u: np.ndarray, omega: float, *, stability: bool = True, converged: bool = True,
@@ -239,7 +246,7 @@ class Shooting:
         t0 = self.tau0
         seen = self._last
         want_phi = stability and converged and jacobian is None
-        if want_phi or seen is None or seen[1] != omega or seen[2] != 1.0 or not np.array_equal(seen[0], u):
+        if want_phi or not self._evaluated_at(u, omega):
             r = self.flow.run(y_s, omega, t0, t0 + 2 * math.pi, variational=want_phi, grid=self._grid(),
                               quadrature=True)
             if not r.ok:
