@@ -56,3 +56,41 @@ def test_at_a_crawl_the_span_bends_as_a_beam_under_the_magnet_forces():
 def test_travel_needs_the_flexible_guideway():
     with pytest.raises(ParameterError, match="flexible"):
         travel(VehicleParams(guideway="rigid"), 300.0)
+
+
+@pytest.mark.parametrize("force", ["taylor3", "exact", "bounded"])
+def test_one_magnet_nonlinear_travel_is_study_c2s_nonlinear_run(force):
+    """Each magnet's own law in the time domain: with one magnet, Study C2's travel run with the same force
+    model (its own scheme: the remainder by predictor-corrector), to the two schemes' step error."""
+    car = travel(VehicleParams(modules=1, magnets_per_module=1, n_spans=3), 300.0, force=force)
+    ref = study_c_travel(CoupledParams(n_spans=3), 300.0, force=force)
+    lin = travel(VehicleParams(modules=1, magnets_per_module=1, n_spans=3), 300.0)
+    assert car.success and ref.success and car.t.size == ref.t.size
+    peak = np.abs(ref.gap).max()
+    assert np.abs(car.gap[0] - ref.gap).max() <= 1e-3 * peak
+    assert np.abs(car.acc["centre"] - ref.acc).max() <= 1e-3 * np.abs(ref.acc).max()
+    assert np.abs(car.gap[0] - lin.gap[0]).max() > 0.05 * peak  # and the nonlinearity is there (the current
+    # swings by a quarter of I0 at the piers)
+
+
+@pytest.mark.slow
+def test_nonlinear_travel_approaches_the_linearised_run_at_small_amplitude():
+    """The laws' remainder is of second order in the gap and current changes: at a crawl (small changes) the
+    nonlinear car and the linearised car agree closely, and faster (larger changes) they part."""
+    p = VehicleParams(n_spans=2)
+    diffs = []
+    for v in (10.0, 40.0):
+        lin, nl = travel(p, v, dt=4e-3), travel(p, v, dt=4e-3, force="exact")
+        assert lin.success and nl.success
+        ratio = float(np.max(np.abs(nl.current)) / min(m.I0 for m in magnet_forces(p, "exact")))
+        diffs.append((np.abs(nl.gap - lin.gap).max() / np.abs(lin.gap).max(), ratio))
+    (d_slow, r_slow), (d_fast, r_fast) = diffs
+    assert r_slow < r_fast < 0.5  # the current's change grows with speed, staying well inside I0
+    assert d_slow < 2 * r_slow and d_fast < 2 * r_fast  # the relative difference is of the current's change
+    assert d_fast > d_slow
+
+
+def test_a_nonlinear_run_whose_current_reverses_says_so():
+    r = travel(VehicleParams(n_spans=3), 300.0, force="exact")
+    assert not r.success and r.status.value in ("invalid", "not_converged")
+    assert "coil current becomes negative" in r.message and "magnet" in r.message

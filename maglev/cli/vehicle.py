@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 
+from ..parameters import harmonics_count
 from .common import add_output_options, add_parameter_options, add_plot_option, emit, exit_code
 from .common import number as _number
 from .ride import add_irregularity_options, irregularity_from_args
@@ -15,8 +16,8 @@ modules, each magnet with its own gap loop and load, on a rigid or the elastic
 multi-span guideway (Study C's levitation point, arranged as a car).
 
   maglev vehicle modes                        the linearised modes (bounce, pitch, modules', magnets')
-  maglev vehicle periodic --f 1               the response to the periodic lift at one frequency (linear)
-  maglev vehicle frc --fmin 0.2 --fmax 30     the same against frequency
+  maglev vehicle periodic --f 1               the nonlinear orbit under the periodic lift at one frequency
+  maglev vehicle frc --fmin 0.2 --fmax 30     the same against frequency (continuation)
   maglev vehicle travel --v 500               one passage over the multi-span guideway
   maglev vehicle ride --v 300                 ride at the body's front, centre and rear, every magnet's margins
   maglev vehicle speeds --from 50 --to 600    the ride against speed (spectral)
@@ -24,7 +25,10 @@ multi-span guideway (Study C's levitation point, arranged as a car).
 The layout is set like any parameter: --set modules=N, --set magnets_per_module=M,
 --set module_spacing=6, --set magnet_spacing=1.6, --set body_length=24.8,
 --set body_gyration=7.16, --set lift_front=0.6, --set guideway=rigid|flexible
-(ride and speeds use the rigid guideway unless told otherwise). JSON keys:
+(ride and speeds use the rigid guideway unless told otherwise). periodic and frc
+solve every magnet's own force (--force linear|taylor3|exact|bounded) by
+harmonic balance or shooting (--method hb|shooting|auto), or the linearised
+car (--method linear). JSON keys:
 modes -> modes (kind, f_hz, damping); ride -> positions (front, centre, rear:
 acc_rms, acc_wk_rms, sperling_wz, gap_rms, ...) and magnets (every magnet's
 margins). Exit code: 0 success, 1 computed but doubtful (see its status), 2 bad
@@ -61,18 +65,60 @@ def _cmd_modes(args) -> int:
 
 def _cmd_periodic(args) -> int:
     from ..studies.vehicle import lift_response
+    from ..studies.vehicle.periodic import periodic_solution, solution_dict
+    from .periodic import solution_summary
 
     p = vehicle_params(args)
-    return _out(args, lift_response(p, _number(args.f, "f", positive=True)), p)
+    f = _number(args.f, "f", positive=True)
+    if args.method == "linear":
+        return _out(args, lift_response(p, f), p)
+    sol = periodic_solution(p, f, force=args.force, harmonics=harmonics_count(args.harmonics, "--harmonics"),
+                            stability=not args.no_stability, method=args.method)
+    d = solution_dict(sol)
+    d["parameters"] = p.as_dict()
+    emit(args, d, solution_summary(sol) + _margins_line(d["magnets"]), sol.table(), plot=sol)
+    return exit_code(sol.status)
+
+
+def _margins_line(margins: list[dict]) -> str:
+    worst = min(margins, key=lambda m: m["gap_margin"])
+    line = (f"\nevery magnet: the least gap margin is magnet {worst['magnet']}'s, {100 * worst['gap_margin']:.3g} % of "
+            f"delta0 left")
+    phases = {"current_zero": "its current at zero", "saturated": "its current saturated",
+              "rail_contact": "on the rail", "set_down": "set down"}
+    for key, words in phases.items():
+        hit = [m["magnet"] for m in margins if m[key] > 0]
+        if hit:
+            line += f"; {words}: magnet{'s' if len(hit) > 1 else ''} {', '.join(hit)}"
+    return line
 
 
 def _cmd_frc(args) -> int:
     from ..studies.vehicle import frequency_response
+    from ..studies.vehicle.periodic import frequency_response as nonlinear_frc
+    from .periodic import curve_summary
 
     p = vehicle_params(args)
-    r = frequency_response(p, _number(args.fmin, "fmin", positive=True), _number(args.fmax, "fmax", positive=True),
-                           _number(args.n, "n", positive=True, integer=True))
-    return _out(args, r, p)
+    lo, hi = _number(args.fmin, "fmin", positive=True), _number(args.fmax, "fmax", positive=True)
+    if args.method == "linear":
+        return _out(args, frequency_response(p, lo, hi, _number(args.n, "n", positive=True, integer=True)), p)
+    c = nonlinear_frc(p, lo, hi, force=args.force, harmonics=harmonics_count(args.harmonics, "--harmonics"),
+                      stability=not args.no_stability, method=args.method)
+    d = dict(c.to_dict())
+    d["parameters"] = p.as_dict()
+    emit(args, d, curve_summary(c), c.table(), plot=c)
+    return exit_code(c.status)
+
+
+def _add_orbit_options(p: argparse.ArgumentParser, default: str) -> None:
+    from ..models.magnet_force import FORCE_MODELS
+
+    p.add_argument("--method", default=default, choices=("linear", "hb", "shooting", "auto"),
+                   help=f"hb (harmonic balance), shooting, auto (shooting where a magnet clips or H is not enough) "
+                        f"or linear (the linearised car); default {default}")
+    p.add_argument("--force", default="taylor3", choices=FORCE_MODELS, help="every magnet's force model")
+    p.add_argument("--harmonics", default="5", metavar="H", help="harmonics (default 5)")
+    p.add_argument("--no-stability", action="store_true", help="skip the Floquet multipliers")
 
 
 def _cmd_travel(args) -> int:
@@ -84,7 +130,8 @@ def _cmd_travel(args) -> int:
         irr = irregularity_from_args(args)
         length = p.span * p.n_spans + p.body_length + 1.0
         rail = irr.sample(length, int(_number(args.seed, "seed", integer=True)), repeat=True)
-    r = travel(p, _number(args.v, "v", positive=True), dt=_number(args.dt, "dt", positive=True), rail=rail)
+    r = travel(p, _number(args.v, "v", positive=True), dt=_number(args.dt, "dt", positive=True), rail=rail,
+               force=args.force)
     return _out(args, r, p)
 
 
@@ -129,17 +176,21 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description=HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
     rs = r.add_subparsers(dest="command", metavar="COMMAND", required=True)
     _add(rs, "modes", "the linearised modes with their kind, frequency and damping", _cmd_modes)
-    p = _add(rs, "periodic", "the linearised response to the periodic lift at one frequency", _cmd_periodic)
+    p = _add(rs, "periodic", "the orbit under the periodic lift at one frequency", _cmd_periodic)
     p.add_argument("--f", default="1", metavar="HZ", help="the lift's frequency [Hz] (default 1)")
+    _add_orbit_options(p, "hb")
     add_plot_option(p)
-    p = _add(rs, "frc", "the linearised response to the periodic lift against frequency", _cmd_frc)
+    p = _add(rs, "frc", "the response to the periodic lift against frequency", _cmd_frc)
+    _add_orbit_options(p, "auto")
     p.add_argument("--fmin", default="0.2", metavar="HZ", help="lowest frequency [Hz] (default 0.2)")
     p.add_argument("--fmax", default="30", metavar="HZ", help="highest frequency [Hz] (default 30)")
-    p.add_argument("--n", default="300", metavar="N", help="number of frequencies (default 300)")
+    p.add_argument("--n", default="300", metavar="N", help="number of frequencies of --method linear (default 300)")
     add_plot_option(p)
     p = _add(rs, "travel", "one passage over the multi-span guideway", _cmd_travel)
     p.add_argument("--v", default="500", metavar="KMH", help="speed [km/h] (default 500)")
     p.add_argument("--dt", default="0.001", metavar="S", help="largest time step [s] (default 0.001)")
+    p.add_argument("--force", default="linear", choices=("linear", "taylor3", "exact", "bounded"),
+                   help="every magnet's force model (default linear: the linearised magnets)")
     add_irregularity_options(p, default="none")
     p.add_argument("--seed", default="0", metavar="S", help="seed of the rough rail's sample (default 0)")
     add_plot_option(p)

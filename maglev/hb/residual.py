@@ -21,7 +21,8 @@ combined by the chain rule, ``sum_{r,p} (B_r W_p^T) ⊗ (P diag(dF_r/du_p) E + .
 The residual is in force units.
 
 A system whose force is a compiled gap law (``system.law``: every model of the
-studies) is evaluated by one compiled call (:func:`maglev.kernels.aft.gap_residual`,
+studies; or several, ``system.laws``: the whole car's magnets, :func:`maglev.kernels.aft.laws_residual`)
+is evaluated by one compiled call (:func:`maglev.kernels.aft.gap_residual`,
 the same arithmetic as the numpy path here, which serves a force given as a
 Python function).
 """
@@ -30,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..kernels.aft import gap_residual
+from ..kernels.aft import gap_residual, laws_residual
 from ..kernels.switch import compiled
 from ..models.system import ForcedSystem, NonlinearForce  # noqa: F401  (the model description the residual solves)
 from .basis import HarmonicBasis, alias_free_samples, generous_samples
@@ -87,6 +88,12 @@ class HBResidual:
         self._kernel_ops = None if law is None else (
             self._L3.reshape(3, N, N), self.F, n, np.ascontiguousarray(b.E), np.ascontiguousarray(b.ED),
             np.ascontiguousarray(b.P), *self.law_operands)
+        laws = system.laws
+        #: several compiled laws (a car's magnets): the operands of :func:`maglev.kernels.aft.laws_residual`
+        self._laws_ops = None if laws is None else (
+            self._L3.reshape(3, N, N), self.F, n, np.ascontiguousarray(b.E), np.ascontiguousarray(b.ED),
+            np.ascontiguousarray(b.P), laws.kinds, laws.prms, *(np.ascontiguousarray(x, dtype=float) for x in
+                                                                (laws.b, laws.cq, laws.cv)))
 
     @property
     def size(self) -> int:
@@ -184,6 +191,10 @@ class HBResidual:
         if self._kernel_ops is not None and compiled():
             R, J, Jw = gap_residual(np.ascontiguousarray(a, dtype=float), float(omega), *self._kernel_ops,
                                     bool(jacobian))
+            return (R, J, Jw) if jacobian else R
+        if self._laws_ops is not None and compiled():
+            R, J, Jw = laws_residual(np.ascontiguousarray(a, dtype=float), float(omega), *self._laws_ops,
+                                     bool(jacobian))
             return (R, J, Jw) if jacobian else R
         N = a.size
         L = (np.array((1.0, omega, omega * omega)) @ self._L3).reshape(N, N)

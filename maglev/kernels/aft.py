@@ -1,4 +1,5 @@
-"""Compiled harmonic-balance residual of a forced system whose nonlinearity is one gap force law.
+"""Compiled harmonic-balance residual of a forced system whose nonlinearity is one gap force law (or several:
+:func:`laws_residual`, a model with several magnets, each law on its own gap and current).
 
 The system is ``M q'' + C q' + K q + b g(s, sd, i) = f`` with the gap change ``s = b.q``, its rate
 ``sd = b.q'`` and the current deviation ``i = cq.q + cv.q'`` (:class:`maglev.models.system.GapLaw`;
@@ -116,8 +117,26 @@ def gap_residual(a, omega, L3, F, n, E, ED, P, kind, prm, b, cq, cv, jacobian):
     ``(n m,)`` [N], ``E``/``ED`` ``(N, m)``, ``P`` ``(m, N)``, ``kind``/``prm`` the law, ``b``, ``cq``,
     ``cv`` ``(n,)``."""
     R, J, Jw = _linear_part(a, omega, L3, F, jacobian)
+    _add_law(R, J, Jw, a, omega, n, E, ED, P, kind, prm, b, cq, cv, jacobian)
+    return R, J, Jw
+
+
+@njit(cache=True)
+def laws_residual(a, omega, L3, F, n, E, ED, P, kinds, prms, B, CQ, CV, jacobian):
+    """:func:`gap_residual` of a system with ``L`` laws, each on its own gap and current (several magnets):
+    ``kinds`` ``(L,)``, ``prms`` ``(L, N_PRM)``, ``B``, ``CQ``, ``CV`` ``(L, n)`` (row ``l`` law ``l``'s ``b``,
+    ``cq``, ``cv``); the laws' forces add."""
+    R, J, Jw = _linear_part(a, omega, L3, F, jacobian)
+    for li in range(kinds.size):
+        _add_law(R, J, Jw, a, omega, n, E, ED, P, kinds[li], prms[li], B[li], CQ[li], CV[li], jacobian)
+    return R, J, Jw
+
+
+@njit(cache=True)
+def _add_law(R, J, Jw, a, omega, n, E, ED, P, kind, prm, b, cq, cv, jacobian):
+    """Add one law's force (and its Jacobians) to ``R`` (``J``, ``Jw``) in place."""
     if kind == KIND_LINEAR:
-        return R, J, Jw
+        return
     m, Ns = E.shape[1], E.shape[0]
     s, sd, i, sdt, it = gap_samples(a, omega, n, E, ED, b, cq, cv)
     g, gs, gsd, gi = np.empty(Ns), np.empty(Ns), np.empty(Ns), np.empty(Ns)
@@ -132,7 +151,7 @@ def gap_residual(a, omega, L3, F, n, E, ED, P, kind, prm, b, cq, cv, jacobian):
                 if jacobian:
                     Jw[k * m + h] += b[k] * Pw[h]
     if not jacobian:
-        return R, J, Jw
+        return
     G = np.empty((m, m))
     for col in range(n):
         if b[col] == 0.0 and cq[col] == 0.0 and cv[col] == 0.0:
@@ -141,7 +160,6 @@ def gap_residual(a, omega, L3, F, n, E, ED, P, kind, prm, b, cq, cv, jacobian):
         for k in range(n):
             if b[k] != 0.0:
                 J[k * m:(k + 1) * m, col * m:(col + 1) * m] += b[k] * G
-    return R, J, Jw
 
 
 def warm_up() -> None:
@@ -149,3 +167,6 @@ def warm_up() -> None:
     E, one = np.ones((3, 1)), np.ones(1)
     gap_residual(np.zeros(1), 1.0, np.zeros((3, 1, 1)), np.zeros(1), 1, E, E, np.full((1, 3), 1 / 3), 1,
                  np.ones(11), one, one, one, True)
+    laws_residual(np.zeros(1), 1.0, np.zeros((3, 1, 1)), np.zeros(1), 1, E, E, np.full((1, 3), 1 / 3),
+                  np.ones(1, dtype=np.int64), np.ones((1, 11)), np.ones((1, 1)), np.ones((1, 1)), np.ones((1, 1)),
+                  True)

@@ -3,8 +3,11 @@ with event location at the law's switching surfaces, the variational equations a
 
 The system (``n`` DOFs, state ``y = (q, q')``, time ``tau = omega t``)::
 
-    M q'' + C q' + K q + b g(s, sd, i) = mu (f_cos cos tau + f_sin sin tau)
-    s = b.q,  sd = b.q',  i = cq.q + cv.q'
+    M q'' + C q' + K q + sum_l b_l g_l(s_l, sd_l, i_l) = mu (f_cos cos tau + f_sin sin tau)
+    s_l = b_l.q,  sd_l = b_l.q',  i_l = cq_l.q + cv_l.q'
+
+(one law, ``l = 0``, for Studies A and C; several for a model with several magnets, each with its own
+law, gap and current: :func:`integrate_laws`; law ``l``'s sides are entries ``l N_SURFACES ..`` of the mode)
 
 is integrated from ``tau0`` to ``tau1`` together with (optionally) the
 variational matrix ``Phi = dy/dy0`` and the sensitivity ``z = dy/domega``,
@@ -53,17 +56,26 @@ def pack(MK, MC, fc, fs, Mb, b, cq, cv) -> np.ndarray:
     return np.ascontiguousarray(np.hstack([MK, MC, np.stack([fc, fs, Mb, b, cq, cv], axis=1)]), dtype=np.float64)
 
 
+def pack_laws(MK, MC, fc, fs, Mb, b, cq, cv) -> np.ndarray:
+    """:func:`pack` for ``L`` laws (``Mb``, ``b``, ``cq``, ``cv`` each ``(n, L)``, one column a law): the
+    ``(n, 2n + 2 + 4L)`` array ``[M^-1 K | M^-1 C | M^-1 f_cos | M^-1 f_sin | M^-1 B | B | Cq | Cv]``; with one
+    law it is :func:`pack`'s."""
+    return np.ascontiguousarray(np.hstack([MK, MC, fc[:, None], fs[:, None], Mb, b, cq, cv]), dtype=np.float64)
+
+
 @njit(cache=True, inline="always")
-def _law_inputs(Y, P):
-    """``(s, sd, i)`` of the state column: the gap change, its rate and the current deviation."""
+def _law_inputs(Y, P, li):
+    """``(s, sd, i)`` of law ``l`` on the state column: its gap change, its rate and its current deviation."""
     n = P.shape[0]
+    L = (P.shape[1] - 2 * n - 2) // 4
+    cb, cq, cv = 2 * n + 2 + L + li, 2 * n + 2 + 2 * L + li, 2 * n + 2 + 3 * L + li
     s = 0.0
     sd = 0.0
     i = 0.0
     for k in range(n):
-        s += P[k, 2 * n + 3] * Y[k, 0]
-        sd += P[k, 2 * n + 3] * Y[n + k, 0]
-        i += P[k, 2 * n + 4] * Y[k, 0] + P[k, 2 * n + 5] * Y[n + k, 0]
+        s += P[k, cb] * Y[k, 0]
+        sd += P[k, cb] * Y[n + k, 0]
+        i += P[k, cq] * Y[k, 0] + P[k, cv] * Y[n + k, 0]
     return s, sd, i
 
 
@@ -73,13 +85,43 @@ def _sensitivity_source(out, zc, inv):
         out[r, zc] -= out[r, 0] * inv
 
 
-@njit(cache=True)
-def _field(tau, Y, ncol, mode, P, kind, prm, omega, mu, out):
-    """``out = dY/dtau`` in ``mode``; returns the law's value ``g`` (NaN if the state is not finite)."""
+@njit(cache=True, inline="always")
+def _laws_at(Y, P, kinds, prms, mode, work):
+    """Every law's ``(g, g_s, g_sd, g_i)`` at the state column into ``work`` ``(4, L)``; returns the sum of
+    the ``g``."""
+    gsum = 0.0
+    for li in range(kinds.size):
+        s, sd, i = _law_inputs(Y, P, li)
+        work[0, li], work[1, li], work[2, li], work[3, li] = law_value(kinds[li], prms[li], s, sd, i,
+                                                                       mode[li * N_SURFACES:(li + 1) * N_SURFACES])
+        gsum += work[0, li]
+    return gsum
+
+
+@njit(cache=True, inline="always")
+def _law_variations(Y, ncol, P, work, out):
+    """Subtract every law's change along each variational column, ``M^-1 b_l (w_l . Y[:, c])``."""
     n = P.shape[0]
-    FC, FS, MB, B, CQ, CV = 2 * n, 2 * n + 1, 2 * n + 2, 2 * n + 3, 2 * n + 4, 2 * n + 5
-    s, sd, i = _law_inputs(Y, P)
-    g, gs, gsd, gi = law_value(kind, prm, s, sd, i, mode)
+    L = work.shape[1]
+    for li in range(L):
+        MB, B, CQ, CV = 2 * n + 2 + li, 2 * n + 2 + L + li, 2 * n + 2 + 2 * L + li, 2 * n + 2 + 3 * L + li
+        gs, gsd, gi = work[1, li], work[2, li], work[3, li]
+        for c in range(1, ncol):
+            wv = 0.0
+            for k in range(n):
+                wv += (gs * P[k, B] + gi * P[k, CQ]) * Y[k, c] + (gsd * P[k, B] + gi * P[k, CV]) * Y[n + k, c]
+            for r in range(n):
+                out[n + r, c] -= P[r, MB] * wv
+
+
+@njit(cache=True)
+def _field(tau, Y, ncol, mode, P, kinds, prms, omega, mu, out, work):
+    """``out = dY/dtau`` in ``mode``; returns the sum of the laws' values (NaN if the state is not finite).
+    ``work`` ``(4, L)`` receives every law's ``(g, g_s, g_sd, g_i)``."""
+    n = P.shape[0]
+    L = kinds.size
+    FC, FS = 2 * n, 2 * n + 1
+    gsum = _laws_at(Y, P, kinds, prms, mode, work)
     inv = 1.0 / omega
     ct = mu * np.cos(tau)
     st = mu * np.sin(tau)
@@ -92,19 +134,17 @@ def _field(tau, Y, ncol, mode, P, kind, prm, omega, mu, out):
             for k in range(n):
                 acc -= P[r, k] * Y[k, c] + P[r, n + k] * Y[n + k, c]
             out[n + r, c] = acc
-        out[n + r, 0] += P[r, FC] * ct + P[r, FS] * st - P[r, MB] * g
-    for c in range(1, ncol):  # the law's change along each variational column: w . Y[:, c]
-        wv = 0.0
-        for k in range(n):
-            wv += (gs * P[k, B] + gi * P[k, CQ]) * Y[k, c] + (gsd * P[k, B] + gi * P[k, CV]) * Y[n + k, c]
-        for r in range(n):
-            out[n + r, c] -= P[r, MB] * wv
+        acc = P[r, FC] * ct + P[r, FS] * st
+        for li in range(L):
+            acc -= P[r, 2 * n + 2 + li] * work[0, li]
+        out[n + r, 0] += acc
+    _law_variations(Y, ncol, P, work, out)
     for r in range(n):
         for c in range(ncol):
             out[n + r, c] *= inv
     if ncol > 1 + 2 * n:  # z = dy/domega: z' = J z - y'/omega
         _sensitivity_source(out, ncol - 1, inv)
-    return g
+    return gsum
 
 
 @njit(cache=True)
@@ -175,7 +215,7 @@ _NODES = np.array([_C2, _C3, _C4, _C5, 1.0, 1.0])
 
 
 @njit(cache=True)
-def _rk_step(tau, h, Y, ncol, mode, P, kind, prm, omega, mu, K1, ks, Ynew):
+def _rk_step(tau, h, Y, ncol, mode, P, kinds, prms, omega, mu, K1, ks, Ynew, work):
     """One Dormand-Prince step of length ``h`` from ``Y`` (``K1 = f(tau, Y)`` given); ``Ynew``, and the
     stages K2..K7 in ``ks[0..5]`` (``ks[6]`` is the stage state)."""
     m = Y.shape[0]
@@ -189,7 +229,7 @@ def _rk_step(tau, h, Y, ncol, mode, P, kind, prm, omega, mu, K1, ks, Ynew):
                 for q in range(1, j + 1):
                     acc += a[q] * ks[q - 1, r, c]
                 out[r, c] = Y[r, c] + h * acc
-        _field(tau + _NODES[j] * h, out, ncol, mode, P, kind, prm, omega, mu, ks[j])
+        _field(tau + _NODES[j] * h, out, ncol, mode, P, kinds, prms, omega, mu, ks[j], work)
 
 
 @njit(cache=True)
@@ -256,12 +296,12 @@ def _sample(tau, h, Y, Ynew, K1, ks, grid, gi, samples):
 
 
 @njit(cache=True)
-def _saltation(tau, Y, ncol, mode, j_mode, SA, j, P, kind, prm, omega, mu, Fm, Fp):
+def _saltation(tau, Y, ncol, mode, j_mode, SA, j, P, kinds, prms, omega, mu, Fm, Fp, work):
     """Map the variational columns of ``Y`` across surface ``j`` (mode index ``j_mode``, already flipped)."""
     mode[j_mode] = -mode[j_mode]
-    _field(tau, Y, 1, mode, P, kind, prm, omega, mu, Fm)
+    _field(tau, Y, 1, mode, P, kinds, prms, omega, mu, Fm, work)
     mode[j_mode] = -mode[j_mode]
-    _field(tau, Y, 1, mode, P, kind, prm, omega, mu, Fp)
+    _field(tau, Y, 1, mode, P, kinds, prms, omega, mu, Fp, work)
     m = Y.shape[0]
     den = 0.0
     jump = 0.0
@@ -287,19 +327,21 @@ def _log_event(event_taus, events, tau, stuck, tiny):
 
 
 @njit(cache=True, inline="always")
-def _in_contact(mode):
-    return mode[2] < 0 or mode[3] > 0
+def _in_contact(mode, li):
+    """Whether law ``l`` is in rail contact or set down."""
+    return mode[li * N_SURFACES + 2] < 0 or mode[li * N_SURFACES + 3] > 0
 
 
 @njit(cache=True)
-def _switch(tau, Y, ncol, mode, j_mode, SA, j, P, kind, prm, omega, mu, F2):
+def _switch(tau, Y, ncol, mode, j_mode, SA, j, P, kinds, prms, omega, mu, F2, work):
     """Cross surface ``j``: flip its side in ``mode`` and map the variational columns (saltation). Entering a
     contact takes the rate's side from the state (it is not followed outside a contact)."""
     mode[j_mode] = -mode[j_mode]
-    if (j_mode == 2 or j_mode == 3) and _in_contact(mode):
-        _, sd, _ = _law_inputs(Y, P)
-        mode[RATE_SURFACE] = 1 if sd > 0.0 else -1
-    _saltation(tau, Y, ncol, mode, j_mode, SA, j, P, kind, prm, omega, mu, F2[0], F2[1])
+    li, k = j_mode // N_SURFACES, j_mode % N_SURFACES
+    if (k == 2 or k == 3) and _in_contact(mode, li):
+        _, sd, _ = _law_inputs(Y, P, li)
+        mode[li * N_SURFACES + RATE_SURFACE] = 1 if sd > 0.0 else -1
+    _saltation(tau, Y, ncol, mode, j_mode, SA, j, P, kinds, prms, omega, mu, F2[0], F2[1], work)
 
 
 @njit(cache=True)
@@ -307,7 +349,8 @@ def _crossing(SA, S0, surf_mode, mode, Y, Ynew, h, K1, ks):
     """The first surface crossed over the step (index, theta), or (-1, 1.0)."""
     first, theta = -1, 1.0
     for j in range(S0.size):
-        if surf_mode[j] == RATE_SURFACE and not _in_contact(mode):  # the contact's rate matters in contact only
+        li = surf_mode[j] // N_SURFACES
+        if surf_mode[j] % N_SURFACES == RATE_SURFACE and not _in_contact(mode, li):  # in contact only
             continue
         side = mode[surf_mode[j]]
         if _surface(SA, S0, j, Ynew[:, 0]) * side < 0.0:
@@ -319,9 +362,9 @@ def _crossing(SA, S0, surf_mode, mode, Y, Ynew, h, K1, ks):
 
 
 @njit(cache=True)
-def _start_mode(SA, S0, surf_mode, y):
-    """The mode of state ``y``: the side of every surface."""
-    mode = np.zeros(N_SURFACES, dtype=np.int64)
+def _start_mode(SA, S0, surf_mode, y, n_laws):
+    """The mode of state ``y``: the side of every surface (``N_SURFACES`` entries per law)."""
+    mode = np.zeros(N_SURFACES * n_laws, dtype=np.int64)
     for j in range(S0.size):
         mode[surf_mode[j]] = 1 if _surface(SA, S0, j, y) > 0.0 else -1
     return mode
@@ -339,11 +382,11 @@ def _record(tau, h, Y, Ynew, K1, ks, grid, gi, samples, quad, want_quad):
 
 
 @njit(cache=True)
-def _next_first_stage(tau, Y, ncol, mode, P, kind, prm, omega, mu, K1, ks, switched):
+def _next_first_stage(tau, Y, ncol, mode, P, kinds, prms, omega, mu, K1, ks, switched, work):
     """``K1`` of the next step: the last stage (first same as last), or a new evaluation after a switch.
     Returns False when the state is not finite."""
     if switched:
-        return np.isfinite(_field(tau, Y, ncol, mode, P, kind, prm, omega, mu, K1))
+        return np.isfinite(_field(tau, Y, ncol, mode, P, kinds, prms, omega, mu, K1, work))
     K1[:, :ncol] = ks[5][:, :ncol]
     g = 0.0
     for r in range(Y.shape[0]):
@@ -354,7 +397,8 @@ def _next_first_stage(tau, Y, ncol, mode, P, kind, prm, omega, mu, K1, ks, switc
 @njit(cache=True)
 def integrate(Y0, ncol, tau0, tau1, P, kind, prm, SA, S0, surf_mode, term, omega, mu, rtol, atol, h0,
               max_steps, grid, samples, quad, want_quad, event_taus):
-    """Integrate ``Y0`` (columns ``y | Phi | z``, the first ``ncol`` used) from ``tau0`` to ``tau1``.
+    """Integrate ``Y0`` (columns ``y | Phi | z``, the first ``ncol`` used) from ``tau0`` to ``tau1`` with one
+    law (``kind``, ``prm``; ``P`` from :func:`pack`).
 
     ``SA``, ``S0`` the law's surfaces in the state (``h = SA y + S0``), ``surf_mode`` their index in the
     law's mode vector; ``term = (gradient..., offset)`` the terminal surface (crossing below zero ends the
@@ -362,20 +406,33 @@ def integrate(Y0, ncol, tau0, tau1, P, kind, prm, SA, S0, surf_mode, term, omega
     ``quad`` (3 x n: int q, q cos, q sin dtau) and ``event_taus`` (the times of the first crossings, as many
     as it holds) are filled in place.
     """
+    terms = term.reshape((1, term.size))[:1 if term[Y0.shape[0]] != 0.0 else 0]
+    return integrate_laws(Y0, ncol, tau0, tau1, P, np.full(1, kind, dtype=np.int64), prm.reshape((1, prm.size)),
+                          SA, S0, surf_mode, terms, omega, mu, rtol, atol, h0, max_steps, grid, samples, quad,
+                          want_quad, event_taus)
+
+
+@njit(cache=True)
+def integrate_laws(Y0, ncol, tau0, tau1, P, kinds, prms, SA, S0, surf_mode, terms, omega, mu, rtol, atol, h0,
+                   max_steps, grid, samples, quad, want_quad, event_taus):
+    """:func:`integrate` with ``L`` laws: ``kinds`` ``(L,)``, ``prms`` ``(L, N_PRM)``, ``P`` from
+    :func:`pack_laws`; ``surf_mode`` indexes the mode vector of ``N_SURFACES`` entries per law, and each row of
+    ``terms`` ``(T, 2n + 1)`` is a terminal surface (the run ends when one goes below zero)."""
     m = Y0.shape[0]
     Y = Y0.copy()
     Ynew = np.empty_like(Y)
     K1 = np.empty_like(Y)
     ks = np.empty((8,) + Y.shape)
     F2 = np.empty((2, m, 1))
-    mode = _start_mode(SA, S0, surf_mode, Y[:, 0])
+    work = np.empty((4, kinds.size))
+    mode = _start_mode(SA, S0, surf_mode, Y[:, 0], kinds.size)
     tau, span = tau0, tau1 - tau0
     h = min(h0, span)
     gi = 0
     while gi < grid.size and grid[gi] <= tau0:
         samples[gi, :] = Y[:, 0]
         gi += 1
-    if not np.isfinite(_field(tau, Y, ncol, mode, P, kind, prm, omega, mu, K1)):
+    if not np.isfinite(_field(tau, Y, ncol, mode, P, kinds, prms, omega, mu, K1, work)):
         return NONFINITE, Y, 0, 0, h
     steps, events, stuck = 0, 0, 0
     while tau < tau1:
@@ -383,7 +440,7 @@ def integrate(Y0, ncol, tau0, tau1, P, kind, prm, SA, S0, surf_mode, term, omega
             return (MAX_STEPS if steps >= max_steps else UNDERFLOW), Y, steps, events, h
         last = tau1 - tau <= h * (1.0 + 1e-12)
         h = tau1 - tau if last else h
-        _rk_step(tau, h, Y, ncol, mode, P, kind, prm, omega, mu, K1, ks, Ynew)
+        _rk_step(tau, h, Y, ncol, mode, P, kinds, prms, omega, mu, K1, ks, Ynew, work)
         steps += 1
         err = _error(h, Y, Ynew, K1, ks, atol, rtol)
         if not err <= 1.0:  # rejected (or not finite)
@@ -393,24 +450,32 @@ def integrate(Y0, ncol, tau0, tau1, P, kind, prm, SA, S0, surf_mode, term, omega
         h_next = h * min(5.0, max(0.2, 0.9 * max(err, 1e-10) ** -0.2))
         if j >= 0 and theta < 1.0:  # re-take the step up to the crossing
             h_next, h = h, max(theta * h, 1e-15 * span)
-            _rk_step(tau, h, Y, ncol, mode, P, kind, prm, omega, mu, K1, ks, Ynew)
+            _rk_step(tau, h, Y, ncol, mode, P, kinds, prms, omega, mu, K1, ks, Ynew, work)
         gi = _record(tau, h, Y, Ynew, K1, ks, grid, gi, samples, quad, want_quad)
         tau = tau + h if (not last or j >= 0) else tau1
         Y[:, :ncol] = Ynew[:, :ncol]
-        if term[m] != 0.0 and _surface_term(term, Y[:, 0]) < 0.0:
+        if _below_terminal(terms, Y[:, 0]):
             return TERMINAL, Y, steps, events, h
         if j >= 0:
             events, stuck = _log_event(event_taus, events, tau, stuck, h <= 1e-12 * span)
             if stuck > 50:  # switching back and forth at one instant: a sliding motion
                 return CHATTER, Y, steps, events, h
-            _switch(tau, Y, ncol, mode, surf_mode[j], SA, j, P, kind, prm, omega, mu, F2)
-        if not _next_first_stage(tau, Y, ncol, mode, P, kind, prm, omega, mu, K1, ks, j >= 0):
+            _switch(tau, Y, ncol, mode, surf_mode[j], SA, j, P, kinds, prms, omega, mu, F2, work)
+        if not _next_first_stage(tau, Y, ncol, mode, P, kinds, prms, omega, mu, K1, ks, j >= 0, work):
             return NONFINITE, Y, steps, events, h
         h = h_next
     while gi < grid.size:  # a grid point at tau1 lost to round-off
         samples[gi, :] = Y[:, 0]
         gi += 1
     return OK, Y, steps, events, h
+
+
+@njit(cache=True)
+def _below_terminal(terms, y):  # a terminal surface crossed
+    for t in range(terms.shape[0]):
+        if terms[t, y.size] != 0.0 and _surface_term(terms[t], y) < 0.0:
+            return True
+    return False
 
 
 @njit(cache=True)

@@ -228,3 +228,72 @@ class MagnetForce:
     def remainder(self, s, v):
         """``g = dF - mu1 s - mu2 s'`` and ``dg/ds``, ``dg/dv`` (like ``s``), from the compiled law."""
         return self._evaluate(self.kind, s, v)
+
+
+@dataclass(frozen=True)
+class MagnetSet:
+    """Several magnets of one force model, each with its own equilibrium (a car's magnets at their own loads):
+    the methods' questions of :class:`MagnetForce` answered on samples with one row per magnet (``(L, N)``
+    arrays ``s``, ``sd``, ``i``, row ``k`` magnet ``k``'s). ``I0``, ``F0`` are columns ``(L, 1)``, so that
+    ``I0 + i`` is every magnet's current; shares and errors are the worst magnet's."""
+
+    magnets: tuple[MagnetForce, ...]
+
+    def __post_init__(self):
+        kinds = {m.kind for m in self.magnets}
+        if len(kinds) != 1:
+            raise ParameterError("a MagnetSet's magnets share one force model")
+
+    def __len__(self) -> int:
+        return len(self.magnets)
+
+    @property
+    def kind(self) -> str:
+        return self.magnets[0].kind
+
+    @property
+    def smooth(self) -> bool:
+        return self.magnets[0].smooth
+
+    @property
+    def delta0(self) -> float:
+        return self.magnets[0].delta0
+
+    @property
+    def limits(self) -> Limits | None:
+        return self.magnets[0].limits
+
+    @property
+    def I0(self) -> np.ndarray:
+        return np.array([[m.I0] for m in self.magnets])
+
+    @property
+    def F0(self) -> np.ndarray:
+        return np.array([[m.F0] for m in self.magnets])
+
+    def _rows(self, x) -> np.ndarray:
+        return np.asarray(x, dtype=float).reshape(len(self.magnets), -1)
+
+    def current_at(self, i) -> np.ndarray:
+        """Every magnet's total current ``I0_k + i_k`` [A] (clipped by ``bounded``), ``(L, N)``."""
+        return np.stack([m.current_at(r) for m, r in zip(self.magnets, self._rows(i), strict=True)])
+
+    def shares(self, s, sd, i) -> dict[str, float]:
+        """:meth:`MagnetForce.shares` of the magnet that spends longest in each phase."""
+        each = self.shares_each(s, sd, i)
+        return {k: max(d[k] for d in each) for k in PHASES}
+
+    def shares_each(self, s, sd, i) -> list[dict[str, float]]:
+        """:meth:`MagnetForce.shares` of every magnet."""
+        return [m.shares(a, b, c) for m, a, b, c in zip(self.magnets, self._rows(s), self._rows(sd), self._rows(i),
+                                                        strict=True)]
+
+    def taylor_error_at(self, s, i) -> float:
+        """The largest :meth:`MagnetForce.taylor_error_at` over the magnets."""
+        return max(m.taylor_error_at(a, b) for m, a, b in zip(self.magnets, self._rows(s), self._rows(i),
+                                                              strict=True))
+
+    def delta_at(self, s, sd, i) -> np.ndarray:
+        """Every magnet's ``F - F0`` [N], ``(L, N)``."""
+        return np.stack([m.delta_at(a, b, c) for m, a, b, c in zip(self.magnets, self._rows(s), self._rows(sd),
+                                                                   self._rows(i), strict=True)])

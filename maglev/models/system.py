@@ -123,6 +123,78 @@ class GapLaw:
         return g, W
 
 
+@dataclass(frozen=True)
+class GapLaws:
+    """Several gap force laws in one system (a car with several magnets, each on its own gap and current):
+    ``sum_l b_l g_l(s_l, sd_l, i_l)``. ``b``, ``cq``, ``cv`` are the laws' rows stacked ``(L, n)``, so that
+    ``b @ q`` gives every law's gap change; ``kinds`` ``(L,)`` and ``prms`` ``(L, N_PRM)`` the compiled laws.
+    The methods take it where they take a :class:`GapLaw` (harmonic balance's compiled residual, shooting)."""
+
+    laws: tuple[GapLaw, ...]
+
+    def __post_init__(self) -> None:
+        if not self.laws:
+            raise ValueError("GapLaws needs at least one law")
+        n = {law.b.size for law in self.laws}
+        if len(n) != 1:
+            raise ValueError("every law of a GapLaws must act on the same DOFs")
+
+    def __len__(self) -> int:
+        return len(self.laws)
+
+    @property
+    def kinds(self) -> np.ndarray:
+        return np.array([law.kind for law in self.laws], dtype=np.int64)
+
+    @property
+    def prms(self) -> np.ndarray:
+        return np.ascontiguousarray(np.stack([law.prm for law in self.laws]), dtype=float)
+
+    @property
+    def b(self) -> np.ndarray:
+        return np.stack([law.b for law in self.laws])
+
+    @property
+    def cq(self) -> np.ndarray:
+        return np.stack([law.cq for law in self.laws])
+
+    @property
+    def cv(self) -> np.ndarray:
+        return np.stack([law.cv for law in self.laws])
+
+    @property
+    def degree(self) -> int | None:
+        degrees = [law.degree for law in self.laws]
+        return None if any(d is None for d in degrees) else max(degrees)
+
+    @property
+    def smooth(self) -> bool:
+        return all(law.smooth for law in self.laws)
+
+    @property
+    def linear(self) -> bool:
+        return all(law.kind == KIND_LINEAR for law in self.laws)
+
+    def vector_force(self) -> tuple[NonlinearForce, np.ndarray, np.ndarray]:
+        """``(g, W, B)`` in the vector form: inputs ``W = [b_l; cq_l; cv_l]`` of every law (``3L x n``), one force
+        per law along ``B = [b_1 .. b_L]`` (``n x L``); the current ``i_l = u_{3l+1} + u_{3l+2}'``."""
+        laws = self.laws
+        L = len(laws)
+        W = np.concatenate([np.stack([law.b, law.cq, law.cv]) for law in laws])
+
+        def g(x, v):
+            N = x.shape[1]
+            G, Fx, Fv = np.zeros((L, N)), np.zeros((L, 3 * L, N)), np.zeros((L, 3 * L, N))
+            for k, law in enumerate(laws):
+                r = 3 * k
+                G[k], gs, gsd, gi = law.evaluate(x[r], v[r], x[r + 1] + v[r + 2])
+                Fx[k, r], Fx[k, r + 1] = gs, gi
+                Fv[k, r], Fv[k, r + 2] = gsd, gi
+            return G, Fx, Fv
+
+        return g, W, self.b.T.copy()
+
+
 @dataclass
 class ForcedSystem:
     """``M q'' + C q' + K q + B g(W q, W q') = f_cos cos(wt) + f_sin sin(wt)``.
@@ -147,10 +219,13 @@ class ForcedSystem:
     inputs: np.ndarray | None = None
     directions: np.ndarray | None = None
     law: GapLaw | None = None  #: the force as a compiled law (sets ``g``, ``degree``, ``inputs``, ``directions``)
+    laws: GapLaws | None = None  #: several compiled laws (each on its own gap), instead of ``law``
 
     def __post_init__(self) -> None:
         if self.law is not None:
             self._adopt_law(self.law)
+        elif self.laws is not None:
+            self._adopt_laws(self.laws)
         if self.inputs is None and self.directions is None:
             return
         n = self.n
@@ -177,6 +252,11 @@ class ForcedSystem:
             return
         self.g, W = law.vector_force()
         self.inputs, self.directions = W, law.b[:, None]
+
+    def _adopt_laws(self, laws: GapLaws) -> None:
+        self.degree = laws.degree
+        g, self.inputs, self.directions = laws.vector_force()
+        self.g = None if laws.linear else g
 
     @property
     def n(self) -> int:

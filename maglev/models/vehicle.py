@@ -42,8 +42,8 @@ from ..errors import ParameterError, UnstableEquilibriumError
 from ..parameters import param
 from .coupled import CoupledParams
 from .lift import magnet_force as _lift_magnet_force
-from .magnet_force import MagnetForce, check_force_model
-from .system import companion_matrix
+from .magnet_force import MagnetForce, MagnetSet, check_force_model
+from .system import ForcedSystem, GapLaws, companion_matrix
 
 KINDS = ("bounce", "pitch", "module", "magnet", "guideway")
 
@@ -331,6 +331,26 @@ def linear_matrices(p: VehicleParams) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return M, C, K
 
 
+def vehicle_system(p: VehicleParams, force: str = "taylor3") -> tuple[ForcedSystem, MagnetSet]:
+    """The forced system of the whole car for harmonic balance, shooting and time integration, with its magnets.
+
+    The linear part is the linearised closed loop (:func:`linear_matrices`); every magnet adds the remainder of
+    its own force model beyond that, at its own static load, on its own gap and current (one
+    :class:`~maglev.models.system.GapLaw` each, together :class:`~maglev.models.system.GapLaws`). The forcing is
+    the periodic lift ``A0 sin(omega t)`` per levitation point with its pitch moment (:func:`lift_loads`). One
+    module with one magnet on a rigid guideway is Study A's system (Study C's on the flexible one).
+    """
+    mags = magnet_forces(p, force)
+    M, C, K = linear_matrices(p)
+    B = gap_rows(p)
+    Cq, Cv = current_rows(p)
+    laws = GapLaws(tuple(mf.law(B[k], Cq[k], Cv[k]) for k, mf in enumerate(mags)))
+    n = M.shape[0]
+    sysm = ForcedSystem(M=M, C=C, K=K, f_cos=np.zeros(n), f_sin=lift_loads(p), dof_names=DofMap(p.layout).names(),
+                        laws=laws)
+    return sysm, MagnetSet(tuple(mags))
+
+
 def state_matrix(p: VehicleParams) -> np.ndarray:
     return companion_matrix(*linear_matrices(p))
 
@@ -356,5 +376,6 @@ def lift_loads(p: VehicleParams) -> np.ndarray:
 
 
 __all__ = ["KINDS", "VehicleParams", "Layout", "DofMap", "static_loads", "passive_matrices", "gap_rows",
-           "current_rows", "magnet_forces", "linear_matrices", "state_matrix", "require_stable_equilibrium",
+           "current_rows", "magnet_forces", "linear_matrices", "vehicle_system", "state_matrix",
+           "require_stable_equilibrium",
            "lift_loads"]

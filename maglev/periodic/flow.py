@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kernels import shooting as kernel
-from ..kernels.magnet import KIND_EXACT, KIND_TAYLOR3, P_D0, surfaces
+from ..kernels.magnet import KIND_EXACT, KIND_TAYLOR3, N_SURFACES, P_D0, surfaces
 from ..kernels.switch import pick
-from ..models.system import ForcedSystem, GapLaw
+from ..models.system import ForcedSystem, GapLaw, GapLaws
 from ..status import Status
 
 RTOL = 1e-11  # the integrator's relative tolerance; absolute tolerances follow the state's scale
@@ -62,19 +62,24 @@ class FlowResult:
 
 
 class Flow:
-    """The compiled flow of ``system`` (which must carry a :class:`~maglev.models.system.GapLaw`)."""
+    """The compiled flow of ``system`` (which must carry a :class:`~maglev.models.system.GapLaw`, or several:
+    :class:`~maglev.models.system.GapLaws`)."""
 
     def __init__(self, system: ForcedSystem, state_scale: np.ndarray, rtol: float = RTOL):
-        law = system.law
+        law = system.law if system.law is not None else system.laws
         if law is None:
-            raise ValueError("shooting needs the system's force as a GapLaw")
+            raise ValueError("shooting needs the system's force as a GapLaw (or GapLaws)")
         self.system, self.law = system, law
         n = self.n = system.n
         Minv = np.linalg.inv(system.M)
-        self.P = kernel.pack(Minv @ system.K, Minv @ system.C, Minv @ system.f_cos, Minv @ system.f_sin,
-                             Minv @ law.b, law.b, law.cq, law.cv)
-        self.SA, self.S0, self.surf_mode = _state_surfaces(law)
-        self.term = _terminal(law, n)
+        args = (Minv @ system.K, Minv @ system.C, Minv @ system.f_cos, Minv @ system.f_sin)
+        if isinstance(law, GapLaws):
+            self.P = kernel.pack_laws(*args, Minv @ law.b.T, law.b.T, law.cq.T, law.cv.T)
+            self.term = np.stack([_terminal(x, n) for x in law.laws])
+        else:
+            self.P = kernel.pack(*args, Minv @ law.b, law.b, law.cq, law.cv)
+            self.term = _terminal(law, n)
+        self.SA, self.S0, self.surf_mode = state_surfaces(law)
         self.scale = np.asarray(state_scale, dtype=float)  # (n,) positions; velocities scale with omega
         self.rtol = rtol
 
@@ -96,17 +101,31 @@ class Flow:
         quad = np.zeros((3, self.n))
         taus = np.zeros(EVENTS_KEPT)
         h0 = (tau1 - tau0) / 200.0
-        status, Y, steps, events, _ = pick(kernel.integrate)(
-            Y0, ncol, float(tau0), float(tau1), self.P, self.law.kind, self.law.prm, self.SA, self.S0,
-            self.surf_mode, self.term, float(omega), float(mu), self.rtol, self.atol(omega), h0, MAX_STEPS, grid,
-            samples, quad, quadrature, taus)
+        if isinstance(self.law, GapLaws):
+            run, kind, prm = pick(kernel.integrate_laws), self.law.kinds, self.law.prms
+        else:
+            run, kind, prm = pick(kernel.integrate), self.law.kind, self.law.prm
+        status, Y, steps, events, _ = run(
+            Y0, ncol, float(tau0), float(tau1), self.P, kind, prm, self.SA, self.S0, self.surf_mode, self.term,
+            float(omega), float(mu), self.rtol, self.atol(omega), h0, MAX_STEPS, grid, samples, quad, quadrature,
+            taus)
         return FlowResult(int(status), Y[:, 0].copy(), Y[:, 1:1 + m].copy() if variational else None,
                           Y[:, 1 + m].copy() if variational else None, samples if grid.size else None,
                           quad if quadrature else None, int(steps), int(events), taus[:min(events, EVENTS_KEPT)])
 
 
+def state_surfaces(law: GapLaw | GapLaws) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The law's switching surfaces as ``h = SA y + S0`` in the state ``y = (q, q')``, and their mode index
+    (of several laws: every law's, law ``l``'s indices shifted by ``l N_SURFACES``)."""
+    if isinstance(law, GapLaws):
+        parts = [_state_surfaces(x) for x in law.laws]
+        return (np.ascontiguousarray(np.concatenate([p[0] for p in parts])), np.concatenate([p[1] for p in parts]),
+                np.concatenate([p[2] + k * N_SURFACES for k, p in enumerate(parts)]).astype(np.int64))
+    return _state_surfaces(law)
+
+
 def _state_surfaces(law: GapLaw) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The law's switching surfaces as ``h = SA y + S0`` in the state ``y = (q, q')``, and their mode index."""
+    """One law's switching surfaces as ``h = SA y + S0`` in the state ``y = (q, q')``, and their mode index."""
     A, h0 = surfaces(law.kind, law.prm)
     n = law.b.size
     rows = np.zeros((3, 2 * n))  # (s, sd, i) as rows over the state

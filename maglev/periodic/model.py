@@ -102,6 +102,12 @@ class OrbitModel:
         return self.system.law
 
     @property
+    def gap_row(self) -> np.ndarray:
+        """``b`` (``n``) with the gap change a curve reports ``s = b . q``: the law's own (a model with several
+        magnets names the one it reports)."""
+        return self.law.b
+
+    @property
     def n(self) -> int:
         return self.system.n
 

@@ -164,12 +164,12 @@ class PeriodicSolution:
     @property
     def gap_coefficients(self) -> tuple[float, np.ndarray, np.ndarray]:
         """``(a0, cos, sin)`` of the gap change ``s = b . q``."""
-        b = self.model.law.b
+        b = self.model.gap_row
         return float(b @ self.a0), b @ self.cos, b @ self.sin
 
     def gap(self, t) -> np.ndarray:
         """Gap change ``s(t)`` [m]."""
-        return self.model.law.b @ self.displacement(t)
+        return self.model.gap_row @ self.displacement(t)
 
     def _inputs(self, t):
         law = self.model.law

@@ -313,18 +313,15 @@ def quiet_phase(phases: np.ndarray) -> float:
 def switch_phases(model: OrbitModel, sol: PeriodicSolution, n: int = 1024) -> np.ndarray:
     """The phases ``tau`` where the orbit ``sol`` crosses one of its force's switching surfaces (from
     ``n`` samples of its series)."""
-    from ..kernels.magnet import surfaces
+    from .flow import state_surfaces
 
     if sol.switch_phases is not None:
         return sol.switch_phases
-    law = model.law
-    A, h0 = surfaces(law.kind, law.prm)
+    SA, h0, _ = state_surfaces(model.law)  # every law's surfaces in the state (q, q')
     if not h0.size:
         return np.zeros(0)
     tau = 2 * math.pi * np.arange(n) / n
     t = tau / sol.omega
-    q, v = sol.displacement(t), sol.velocity(t)
-    x = np.stack([law.b @ q, law.b @ v, law.cq @ q + law.cv @ v])  # (s, sd, i)
-    h = A @ x + h0[:, None]
+    h = SA @ np.concatenate([sol.displacement(t), sol.velocity(t)]) + h0[:, None]
     change = np.any(np.sign(h) != np.sign(np.roll(h, -1, axis=1)), axis=0)
     return tau[change]

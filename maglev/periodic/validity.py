@@ -27,14 +27,19 @@ def samples_per_period(model: OrbitModel) -> int:
 
 
 def highest_harmonic_share(cos: np.ndarray, sin: np.ndarray) -> float:
-    """``A_H / sqrt(sum_k A_k^2)`` of one series: the share of the highest harmonic kept (truncation)."""
+    """``A_H / sqrt(sum_k A_k^2)`` of one series: the share of the highest harmonic kept (truncation); of
+    several (rows: the gaps of several magnets), the largest."""
+    if np.ndim(cos) == 2:
+        return max((highest_harmonic_share(c, s) for c, s in zip(cos, sin, strict=True)), default=0.0)
     amp = np.hypot(cos, sin)
     total = float(np.sqrt(np.sum(amp * amp)))
     return float(amp[-1] / total) if total > 0 and amp.size else 0.0
 
 
 def assess(model: OrbitModel, q: np.ndarray, v: np.ndarray, highest_harmonic: float = 0.0) -> Validity:
-    """The validity of an orbit from its samples ``q``, ``q'`` (each ``(n, N)``, one period)."""
+    """The validity of an orbit from its samples ``q``, ``q'`` (each ``(n, N)``, one period). With several
+    magnets (:class:`~maglev.models.system.GapLaws`, a :class:`~maglev.models.magnet_force.MagnetSet`) every
+    indicator is the worst magnet's."""
     law, mf = model.law, model.magnet
     limit = float(getattr(model.params, "stroke_max", np.inf))  # the Duffing oscillator has none
     s, sd, i = law.b @ q, law.b @ v, law.cq @ q + law.cv @ v
@@ -43,7 +48,8 @@ def assess(model: OrbitModel, q: np.ndarray, v: np.ndarray, highest_harmonic: fl
     gap = float(np.abs(s).max() / model.delta0)
     bounded = mf.kind == "bounded"
     cur_i = mf.current_at(i) - mf.I0 if bounded else i
-    cur = float(np.abs(cur_i).max() / mf.I0) if mf.I0 > 0 else np.inf
+    I0 = np.asarray(mf.I0, dtype=float)  # a column per magnet for several
+    cur = float(np.max(np.abs(cur_i) / I0)) if np.all(I0 > 0) else np.inf
     rev = (not bounded) and bool(np.min(mf.I0 + i) < 0)
     terr = mf.taylor_error_at(s, i) if mf.kind == "taylor3" else None
     stroke = float(np.abs(model.stroke_row @ q).max())

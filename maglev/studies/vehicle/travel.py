@@ -10,8 +10,14 @@ the rail ``z_r(X_j)``): its gap change ``s_j = z_e,j - w_j - z_r`` and rate with
 All spans' modes and the car's DOFs are integrated together by the trapezoidal rule on the first-order
 form ``y' = A(t) y + f(t)``, implicit in the linearised magnet forces ``mu1 s + mu2 r`` (every magnet's
 own). The car starts at rest with its front magnet at the first span's start; the step is fitted so that
-a span passage has a whole number of steps (Study C2's rule). The magnets' forces are linearised here
-(``force = linear`` of Study C's travel run).
+a span passage has a whole number of steps (Study C2's rule).
+
+With a nonlinear force model (``force`` = ``taylor3``, ``exact``, ``bounded``) every magnet adds the remainder
+``g_j(s_j, sd_j, i_j)`` of its own law beyond the linear part (the compiled law of Study A, at its own static
+load), along its gap row: ``y' = A y + f - [0; M^-1 b^T g]``. The trapezoidal step is then implicit in ``g``
+as well, solved by Newton with the law's partial derivatives (the gap ``s = b.q + s_r``, its rate
+``sd = b.q' - v phi'.q - v dz_r/dx``, the current ``kp s + kd sd`` under PD or ``cq.q + cv.q' + r_r`` under
+state feedback); a step whose Newton iteration does not settle ends the run as ``NOT_CONVERGED``.
 """
 
 from __future__ import annotations
@@ -23,9 +29,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import ParameterError
+from ...kernels.magnet import LAW_KINDS, P_I0, law_samples
+from ...kernels.switch import pick
 from ...models.irregularity import ProfileSample, rail_offsets
+from ...models.magnet_force import check_force_model
 from ...models.vehicle import DofMap, VehicleParams, magnet_forces, passive_matrices, require_stable_equilibrium
 from ...parameters import positive_number
+from ...periodic.validity import reversal
 from ...results import Column, Table
 from ...status import Status
 from .linear import POSITIONS
@@ -33,6 +43,8 @@ from .linear import POSITIONS
 KMH = 1.0 / 3.6
 DT = 1e-3  # [s] largest time step (Study C2's default)
 MAX_STEPS = 400_000
+NEWTON_TOL = 1e-12  # [m] the nonlinear step's Newton correction, in the car's and the spans' displacements
+NEWTON_ITER = 20
 
 
 @dataclass
@@ -117,8 +129,9 @@ class _Run:
         s = np.floor(X / self.L).astype(int)
         return np.where((s >= 0) & (s < self.S), s, -1)
 
-    def rows(self, X: np.ndarray, spans: np.ndarray):
-        """``(b, cq, cv, phi_rows)`` for the magnets at ``X`` on ``spans`` (each ``(n_magnets, n)``)."""
+    def rows(self, X: np.ndarray, spans: np.ndarray, pd: bool = False):
+        """``(b, cq, cv, phi_rows)`` for the magnets at ``X`` on ``spans`` (each ``(n_magnets, n)``; ``pd``: the
+        PD rows whatever the controller, whose ``cq`` is the gap rate's convective row)."""
         p, nk, nc, nm = self.p, self.x.size, self.nc, self.nm
         phi, dphi = np.zeros((nk, self.n)), np.zeros((nk, self.n))
         for j in np.flatnonzero(spans >= 0):
@@ -131,14 +144,16 @@ class _Run:
         E[np.arange(nk), self.e] = 1.0
         b = E - phi
         v = float(p.v)
-        if p.controller == "pd":
+        if p.controller == "pd" or pd:
             return b, -v * dphi, b, phi
         return b, -p.f3 * E - p.f1 * phi - p.f2 * v * dphi, -p.f4 * E - p.f2 * phi, phi
 
     def system(self, X: np.ndarray, spans: np.ndarray, rail: ProfileSample | None):
-        """``(A, f, (b, cq, cv, phi, s_r, r_r))`` with the magnets at ``X`` on ``spans``, on the ``rail``."""
-        s_r, r_r = _rail(self, rail, X)
+        """``(A, f, (b, cq, cv, phi, s_r, r_r, sd_q, sd_r))`` with the magnets at ``X`` on ``spans``, on the
+        ``rail`` (``sd_q``, ``sd_r``: the gap rate's convective row and rail term, ``sd = b.q' + sd_q.q + sd_r``)."""
+        s_r, r_r, sd_r = _rail(self, rail, X)
         b, cq, cv, phi = self.rows(X, spans)
+        sd_q = cq if self.p.controller == "pd" else self.rows(X, spans, pd=True)[1]
         K = self.K0 + b.T @ (self.mu1[:, None] * b + self.mu2[:, None] * cq)
         C = self.C0 + b.T @ (self.mu2[:, None] * cv)
         force = phi.T @ self.F0 - b.T @ (self.mu1 * s_r + self.mu2 * r_r)
@@ -147,20 +162,94 @@ class _Run:
         A[:n, n:] = np.eye(n)
         A[n:, :n] = -self.Minv @ K
         A[n:, n:] = -self.Minv @ C
-        return A, np.concatenate([np.zeros(n), self.Minv @ force]), (b, cq, cv, phi, s_r, r_r)
+        return A, np.concatenate([np.zeros(n), self.Minv @ force]), (b, cq, cv, phi, s_r, r_r, sd_q, sd_r)
 
 
-def _rail(run: _Run, rail: ProfileSample | None, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _rail(run: _Run, rail: ProfileSample | None, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(s_r, r_r, sd_r)``: the rail's offsets of the force's arguments and of the gap rate."""
     if rail is None:
         z = np.zeros(X.shape)
-        return z, z
-    return rail_offsets(run.p, *rail.at(X))
+        return z, z, z
+    z, dz = rail.at(X)
+    return (*rail_offsets(run.p, z, dz), -float(run.p.v) * np.asarray(dz, dtype=float))
 
 
-def travel(params: VehicleParams, v_kmh: float, *, dt: float = DT, rail: ProfileSample | None = None
-           ) -> VehicleTravel:
-    """One passage of the car at ``v_kmh`` [km/h] over ``n_spans`` spans (``guideway=flexible``)."""
+class _Remainder:
+    """Every magnet's force beyond its linear part, ``g_j(s_j, sd_j, i_j)``, and its derivatives in the state."""
+
+    def __init__(self, p: VehicleParams, force: str):
+        self.p, self.force = p, force
+        self.laws = [(LAW_KINDS[m.kind], m.prm) for m in magnet_forces(p, force)]
+        self.law = pick(law_samples)
+
+    def __call__(self, y: np.ndarray, rows, n: int):
+        """``(g (n_magnets,), dg/dy (n_magnets, 2n))`` at the state ``y`` with the magnets' ``rows``."""
+        b, cq, cv, _, s_r, r_r, sd_q, sd_r = rows
+        q, qd = y[:n], y[n:]
+        s = b @ q + s_r
+        sd = b @ qd + sd_q @ q + sd_r
+        p = self.p
+        Ds = np.hstack([b, np.zeros_like(b)])
+        Dsd = np.hstack([sd_q, b])
+        if p.controller == "pd":
+            i, Di = p.kp * s + p.kd * sd, p.kp * Ds + p.kd * Dsd
+        else:
+            i, Di = cq @ q + cv @ qd + r_r, np.hstack([cq, cv])
+        g = np.empty(s.size)
+        D = np.empty((s.size, 2 * n))
+        for j, (kind, prm) in enumerate(self.laws):
+            gj, gs, gsd, gi = self.law(kind, prm, s[j:j + 1], sd[j:j + 1], i[j:j + 1])
+            g[j] = gj[0]
+            D[j] = gs[0] * Ds[j] + gsd[0] * Dsd[j] + gi[0] * Di[j]
+        return g, D
+
+
+def _nonlinear_step(run: _Run, rem: _Remainder, y: np.ndarray, start, end, h: float, rhs: np.ndarray):
+    """Newton on ``F(y1) = y1 - h/2 (A1 y1 + N(y1)) - rhs = 0`` (``rhs`` holds everything known: the step's start
+    and the forcing at both ends; ``N = -[0; M^-1 b^T g]``), from the linear step with ``N`` of the start, the
+    Newton step halved while it does not reduce ``|F|``. Returns ``(y1, converged)``."""
+    n = run.n
+    A1, _, rows = end
+    eye = np.eye(2 * n)
+    Mb = run.Minv @ rows[0].T
+    L = eye - 0.5 * h * A1
+
+    def residual(x):
+        g, D = rem(x, rows, n)
+        return x - 0.5 * h * (A1 @ x) + np.concatenate([np.zeros(n), 0.5 * h * (Mb @ g)]) - rhs, D
+
+    y1 = np.linalg.solve(L, rhs + 0.5 * h * _nonlinear_force(run, rem, y, rows))
+    F, D = residual(y1)
+    for _ in range(NEWTON_ITER):
+        J = L.copy()
+        J[n:] += 0.5 * h * (Mb @ D)
+        dy = np.linalg.solve(J, -F)
+        size = float(np.max(np.abs(F)))
+        for _ in range(12):  # backtracking: the full step first
+            F_new, D_new = residual(y1 + dy)
+            if float(np.max(np.abs(F_new))) < size or float(np.max(np.abs(dy[:n]))) <= NEWTON_TOL:
+                break
+            dy *= 0.5
+        y1, F, D = y1 + dy, F_new, D_new
+        if float(np.max(np.abs(dy[:n]))) <= NEWTON_TOL:
+            return y1, True
+    return y1, False
+
+
+def _nonlinear_force(run: _Run, rem: _Remainder | None, y: np.ndarray, rows) -> np.ndarray:
+    """``N(y) = -[0; M^-1 b^T g(y)]`` (zero for the linear force)."""
+    n = run.n
+    if rem is None:
+        return np.zeros(2 * n)
+    return np.concatenate([np.zeros(n), -run.Minv @ (rows[0].T @ rem(y, rows, n)[0])])
+
+
+def travel(params: VehicleParams, v_kmh: float, *, dt: float = DT, rail: ProfileSample | None = None,
+           force: str = "linear") -> VehicleTravel:
+    """One passage of the car at ``v_kmh`` [km/h] over ``n_spans`` spans (``guideway=flexible``), every magnet
+    with the force model ``force`` (``linear`` by default)."""
     t0 = time.perf_counter()
+    check_force_model(force)
     v = positive_number(v_kmh, "v", "km/h") * KMH
     dt = positive_number(dt, "dt", "s")
     if not params.flexible:
@@ -175,10 +264,12 @@ def travel(params: VehicleParams, v_kmh: float, *, dt: float = DT, rail: Profile
     steps = math.ceil(length / (v * h))
     if steps > MAX_STEPS:
         raise ParameterError(f"v = {v_kmh:g} km/h with dt = {dt:g} s needs {steps} steps (at most {MAX_STEPS})")
-    return _integrate(run, p, x0, h, steps, rail, t0)
+    rem = None if force == "linear" else _Remainder(p, force)
+    return _integrate(run, p, x0, h, steps, rail, t0, rem)
 
 
-def _integrate(run: _Run, p: VehicleParams, x0: float, h: float, steps: int, rail, t0: float) -> VehicleTravel:
+def _integrate(run: _Run, p: VehicleParams, x0: float, h: float, steps: int, rail, t0: float,
+               rem: _Remainder | None = None) -> VehicleTravel:
     """The trapezoidal steps. A step belongs to the span each magnet is on at its middle (both ends' rows on
     that span, as in Study C2): at a pier the slope of the span left behind ends the one step, the span
     ahead starts the next."""
@@ -190,8 +281,8 @@ def _integrate(run: _Run, p: VehicleParams, x0: float, h: float, steps: int, rai
                                                           ("Q", run.S * run.nm), ("car", run.nc))}
 
     def record(k, A, f, rows) -> bool:
-        b, cq, cv, phi, s_r, r_r = rows
-        out["acc"][k] = body @ (A @ y + f)[n:n + run.nc]
+        b, cq, cv, phi, s_r, r_r = rows[:6]
+        out["acc"][k] = body @ (A @ y + f + _nonlinear_force(run, rem, y, rows))[n:n + run.nc]
         out["gap"][k] = b @ y[:n] + s_r
         out["w"][k] = phi @ y[:n]
         r = cq @ y[:n] + cv @ y[n:] + r_r
@@ -212,12 +303,20 @@ def _integrate(run: _Run, p: VehicleParams, x0: float, h: float, steps: int, rai
             record(0, *start)
         A, f, _ = start
         end = run.system(X1, mid, rail)
-        y = np.linalg.solve(eye - 0.5 * h * end[0], y + 0.5 * h * (A @ y + f + end[1]))
+        if rem is None:
+            y = np.linalg.solve(eye - 0.5 * h * end[0], y + 0.5 * h * (A @ y + f + end[1]))
+        else:
+            y, ok = _nonlinear_step(run, rem, y, start, end, h,
+                                    y + 0.5 * h * (A @ y + f + _nonlinear_force(run, rem, y, start[2]) + end[1]))
+            if not ok:
+                status, last = Status.NOT_CONVERGED, k + 1
+                record(k + 1, *end)
+                break
         if not record(k + 1, *end):
             status, last = (Status.GAP_CLOSED if np.all(np.isfinite(y)) else Status.DIVERGED), k + 1
             break
         start = end
-    return _result(run, p, x0, t, out, status, last, t0)
+    return _result(run, p, x0, t, out, status, last, t0, rem)
 
 
 def _positions(p: VehicleParams) -> list[float]:
@@ -225,17 +324,38 @@ def _positions(p: VehicleParams) -> list[float]:
     return [{"front": half, "centre": 0.0, "rear": -half}[k] for k in POSITIONS]
 
 
-def _result(run: _Run, p, x0, t, out, status, last, t0) -> VehicleTravel:
+def _reversal_check(run: _Run, rem: _Remainder | None, current: np.ndarray, status: Status, msg: str):
+    """A nonlinear force model without clipping (``taylor3``, ``exact``) is the model's answer only while every
+    coil current ``I0 + i`` stays positive (the ride study's rule, :func:`maglev.periodic.validity.reversal`):
+    longer below zero makes a complete run ``INVALID``; a run that stopped says the current had reversed."""
+    if rem is None or rem.force not in ("taylor3", "exact"):
+        return status, msg
+    I0 = np.array([prm[P_I0] for _, prm in rem.laws])
+    worst = max(((reversal(I0[j] + current[j]), j) for j in range(I0.size)), key=lambda r: r[0].share)
+    rev, j = worst
+    if rev.share <= 0:
+        return status, msg
+    words = rev.words(f"magnet {run.p.layout.label(j)}")
+    if status is Status.COMPLETE and rev.outside:
+        return Status.INVALID, f"{msg}; {words}"
+    return status, f"{msg}; {words}" if status is Status.COMPLETE else f"{msg}, after {words}"
+
+
+def _result(run: _Run, p, x0, t, out, status, last, t0, rem: _Remainder | None = None) -> VehicleTravel:
+    how = "linearised magnets" if rem is None else f"every magnet's {rem.force} force"
     sl = slice(0, last + 1)
     t = t[sl]
     Q = out["Q"][sl].reshape(t.size, run.S, run.nm)
     mid = np.einsum("tsm,m->st", Q, np.sin(run.kpi * run.L / 2))
     gap = out["gap"][sl].T
     v = float(p.v)
-    msg = {Status.COMPLETE: f"the car travelled {run.S} spans at {v / KMH:g} km/h (linearised magnets)",
+    msg = {Status.COMPLETE: f"the car travelled {run.S} spans at {v / KMH:g} km/h ({how})",
+           Status.NOT_CONVERGED: f"the implicit step in the magnets' {how.split()[-2]} forces did not settle with "
+                                 f"the car's centre at x = {x0 + v * t[-1]:.4g} m",
            Status.GAP_CLOSED: f"an air gap closed with the car's centre at x = {x0 + v * t[-1]:.4g} m",
            Status.DIVERGED: f"the integration failed at x = {x0 + v * t[-1]:.4g} m"}[status]
     acc = {k: out["acc"][sl, j] for j, k in enumerate(POSITIONS)}
+    status, msg = _reversal_check(run, rem, out["i"][sl].T, status, msg)
     return VehicleTravel(v, t, x0 + v * t, acc, gap, out["w"][sl].T, out["i"][sl].T, mid,
                          float(np.abs(gap).max()), float(np.abs(mid).max()), status, status == Status.COMPLETE,
                          msg, time.perf_counter() - t0, out["car"][sl], Q, run.L)
