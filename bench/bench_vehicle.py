@@ -14,6 +14,11 @@ Cases, each the median of repeated runs (process CPU time):
 2. **spectral ride, default car**, 300 km/h on german-low, rigid guideway (1200 frequencies, the delayed rail of
    8 magnets, indices at 3 positions and 8 magnets' margins), against **Study C's spectral ride** at the same
    speed. Target: <= 50 ms.
+3. **nonlinear orbit, default car** (every magnet's own ``taylor3`` law, harmonic balance H = 5, 14 kN of lift per
+   magnet split 0.7 to the front, 1 Hz, with Floquet stability), against **Study A's orbit** (one magnet, the
+   compiled route) at the same lift. No target.
+4. **nonlinear travel, default car** (``force=exact``, every magnet's law in the Newton step), 2 spans at
+   100 km/h, against the **linearised car's** run of the same passage. No target.
 
 Only the ratios are meaningful across machines (the machine is printed first).
 """
@@ -35,9 +40,12 @@ from _common import machine_line, median_time  # noqa: E402
 
 from maglev.models.coupled import CoupledParams  # noqa: E402
 from maglev.models.irregularity import irregularity  # noqa: E402
+from maglev.models.lift import LiftParams  # noqa: E402
 from maglev.models.vehicle import VehicleParams  # noqa: E402
 from maglev.studies.coupled.multispan import travel as study_c_travel  # noqa: E402
+from maglev.studies.lift import periodic as study_a  # noqa: E402
 from maglev.studies.ride import spectral_ride as study_c_ride  # noqa: E402
+from maglev.studies.vehicle import periodic as car_periodic  # noqa: E402
 from maglev.studies.vehicle import spectral_ride, travel  # noqa: E402
 
 TARGET_TRAVEL = 1.0  # [s]
@@ -57,6 +65,12 @@ def rows(quick: bool, repeats: int) -> list[dict]:
     t_car = cpu(lambda: travel(car, 500.0))
     r_c = cpu(lambda: study_c_ride(rigid_point, irr, 300.0))
     r_car = cpu(lambda: spectral_ride(rigid_car, irr, 300.0))
+    lift_car = VehicleParams(guideway="rigid", A0=14000.0, lift_front=0.7)
+    o_a = cpu(lambda: study_a.periodic_solution(LiftParams(A0=14000.0), 1.0))
+    o_car = cpu(lambda: car_periodic.periodic_solution(lift_car, 1.0, h_check=False))
+    crawl = VehicleParams(n_spans=1.0 if quick else 2.0)
+    n_lin = cpu(lambda: travel(crawl, 100.0))
+    n_car = cpu(lambda: travel(crawl, 100.0, force="exact"))
     return [
         {"case": f"Study C travel, {spans:g} spans at 500 km/h (baseline)", "seconds": t_c, "ratio": 1.0},
         {"case": f"whole car travel, {spans:g} spans at 500 km/h", "seconds": t_car, "ratio": t_car / t_c,
@@ -64,6 +78,11 @@ def rows(quick: bool, repeats: int) -> list[dict]:
         {"case": "Study C spectral ride at 300 km/h (baseline)", "seconds": r_c, "ratio": 1.0},
         {"case": "whole car spectral ride at 300 km/h", "seconds": r_car, "ratio": r_car / r_c,
          "target": TARGET_RIDE, "met": r_car <= TARGET_RIDE},
+        {"case": "Study A nonlinear orbit, 14 kN at 1 Hz (baseline)", "seconds": o_a, "ratio": 1.0},
+        {"case": "whole car nonlinear orbit (8 laws), 14 kN at 1 Hz", "seconds": o_car, "ratio": o_car / o_a},
+        {"case": "whole car linearised travel, 2 spans at 100 km/h (baseline)", "seconds": n_lin, "ratio": 1.0},
+        {"case": "whole car nonlinear travel (exact), 2 spans at 100 km/h", "seconds": n_car,
+         "ratio": n_car / n_lin},
     ]
 
 

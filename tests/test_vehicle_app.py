@@ -51,3 +51,19 @@ def test_a_car_that_cannot_be_built_is_said_in_words(panel):
     done = panel.worker.completed
     panel.set_values(modules=6, module_spacing=12.0)
     assert "outside the car body" in panel.status.content and panel.worker.completed == done
+
+
+def test_the_view_shows_the_nonlinear_lift_curve_and_says_where_a_magnet_clips(panel):
+    from maglev.studies.vehicle.periodic import frequency_response
+
+    r = panel.result
+    ref = frequency_response(VehicleParams(guideway="rigid"), 0.3, 5.0, force="bounded", method="hb",
+                             h_check=False, agreement=False, stability=False)
+    assert len(r.lift.points) == len(ref.points)
+    np.testing.assert_allclose(r.lift.gap_amplitude1, ref.gap_amplitude1, rtol=1e-12)
+    assert panel.lift_plot.version >= 1 and "no magnet clips" in panel.status.content
+    panel.set_values(lift=30.0)
+    assert panel.worker.wait_idle(120)
+    words = panel.status.content
+    assert "coil current is at zero" in words and "strikes the rail" in words and "Hz" in words
+    assert "#c27513" in words  # a warning, not a plain success: harmonic balance through a clipped current

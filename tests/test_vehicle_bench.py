@@ -16,6 +16,6 @@ def test_bench_vehicle_quick_runs_every_case(tmp_path, capsys):
     spec.loader.exec_module(mod)
     assert mod.main(["--quick", "--json", str(tmp_path / "out.json")]) == 0
     rows = mod.json.loads((tmp_path / "out.json").read_text())
-    assert [r["ratio"] for r in rows][0::2] == [1.0, 1.0]
+    assert [r["ratio"] for r in rows][0::2] == [1.0] * 4  # every case beside its baseline
     assert all(r["seconds"] > 0 for r in rows) and sum("target" in r for r in rows) == 2
     assert "whole car travel" in capsys.readouterr().out

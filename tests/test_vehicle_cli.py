@@ -66,3 +66,19 @@ def test_modes_csv_has_the_energy_shares(tmp_path, capsys):
     assert head.startswith("f [Hz],damping ratio,number,bounce share,pitch share")
     row = [float(x) for x in first.split(",")]
     assert abs(sum(row[3:]) - 1.0) < 1e-9 and max(row[3:5]) > 0.5  # the first mode is the body's
+
+
+def test_periodic_solves_the_nonlinear_car_and_lists_every_magnets_margins(capsys):
+    code, d = _json(capsys, ["vehicle", "periodic", "--f", "1", "--set", "guideway=rigid", "--set", "A0=16000",
+                             "--set", "lift_front=0.7", "--force", "bounded", "--method", "shooting"])
+    assert code == 0 and d["method"] == "shooting" and d["force"] == "bounded" and d["success"]
+    assert len(d["magnets"]) == 8 and {"gap_margin", "current_min", "rail_contact"} <= set(d["magnets"][0])
+    assert any(m["current_zero"] > 0 for m in d["magnets"])  # a front magnet's current clips
+    assert d["body"]["front"][0] > d["body"]["rear"][0] and d["reported_magnet"] == "1.1"
+    code, lin = _json(capsys, ["vehicle", "periodic", "--f", "1", "--set", "guideway=rigid", "--method", "linear"])
+    assert code == 0 and lin["method"] == "linear"
+
+
+def test_travel_takes_every_magnets_force_model(capsys):
+    code, d = _json(capsys, ["vehicle", "travel", "--v", "100", "--set", "n_spans=1", "--force", "exact"])
+    assert code == 0 and "every magnet's exact force" in d["message"]

@@ -1,9 +1,11 @@
 """The "Whole car" view: a car body that bounces and pitches on its levitation modules, on the bending guideway.
 
-Sliders set the layout (modules, magnets per module, module spacing), the speed and the rail's spectrum. One
-job computes the car's modes, the rail-to-body transfer functions (the module spacing's zeros), the spectral
-ride at the front, centre and rear (rigid guideway), and a travel run over three spans whose instant at the
-middle span is drawn in 3D: the body, every module and magnet and the bending guideway, ×20 as everywhere
+Sliders set the layout (modules, magnets per module, module spacing), the speed, the rail's spectrum, the
+periodic lift and the magnets' force model. One job computes the car's modes, the rail-to-body transfer
+functions (the module spacing's zeros), the spectral ride at the front, centre and rear (rigid guideway), the
+nonlinear response to the periodic lift (every magnet's own force, by the periodic-orbit layer; the view says
+where a magnet clips or touches the rail), and a travel run over three spans whose instant at the middle span
+is drawn in 3D: the body, every module and magnet and the bending guideway, ×20 as everywhere
 (:mod:`maglev.geometry`). The library does the work (:mod:`maglev.studies.vehicle`); this panel arranges it.
 """
 
@@ -21,6 +23,7 @@ from maglev.errors import MaglevError
 from maglev.models.irregularity import irregularity
 from maglev.models.vehicle import VehicleParams
 from maglev.studies import vehicle as study
+from maglev.studies.vehicle import periodic as nonlinear_lift
 
 from .. import plots
 from ..jobs import LatestWorker
@@ -28,6 +31,7 @@ from . import vehicle_view as view
 from .common import PlotWidget, esc, help_box, status_html
 
 F_RANGE = (0.3, 30.0)  # [Hz] of the charts
+LIFT_RANGE = (0.3, 5.0)  # [Hz] of the nonlinear lift response (the body's and the beam's modes)
 TRAVEL_SPANS = 3.0
 HELP = (
     "The car body rests on its modules; every magnet meets the rail at its own time. Two modules L apart "
@@ -45,15 +49,22 @@ class VehicleResult:
     ride: object
     lin: object
     travel: object
+    lift: object = None  # the nonlinear amplitude-frequency curve (maglev.periodic.results.Curve)
+    lift_linear: object = None  # the linearised car's (VehicleLiftResponse)
 
 
-def compute(p: VehicleParams, spectrum: str) -> VehicleResult:
+def compute(p: VehicleParams, spectrum: str, force: str = "bounded") -> VehicleResult:
     """Everything the view shows, for the car ``p`` at its speed ``p.v`` (library calls only)."""
     rigid = p.replace(guideway="rigid")
     v_kmh = float(p.v) * 3.6
     ride = study.spectral_ride(rigid, irregularity(spectrum), v_kmh)
     run = study.travel(p.replace(guideway="flexible", n_spans=TRAVEL_SPANS), v_kmh)
-    return VehicleResult(p, study.linear_modes(p), ride, study.VehicleLinear(rigid), run)
+    # harmonic balance alone (a curve in about a second); where a magnet clips the view says so, and
+    # ``maglev vehicle frc --method auto`` solves those orbits by shooting
+    lift = nonlinear_lift.frequency_response(rigid, *LIFT_RANGE, force=force, method="hb", h_check=False,
+                                             agreement=False, stability=False)
+    lin = study.frequency_response(rigid, *LIFT_RANGE, n=120)
+    return VehicleResult(p, study.linear_modes(p), ride, study.VehicleLinear(rigid), run, lift, lin)
 
 
 class VehiclePanel:
@@ -79,6 +90,10 @@ class VehiclePanel:
             self.speed = gui.add_slider("speed [km/h]", min=50.0, max=600.0, step=10.0, initial_value=300.0)
             self.spectrum = gui.add_dropdown("rail spectrum", ("german-low", "german-high"),
                                              initial_value="german-low")
+            self.lift = gui.add_slider("lift A0 per magnet [kN]", min=1.0, max=30.0, step=1.0,
+                                       initial_value=float(d.A0) / 1e3,
+                                       hint="periodic lift per levitation point, on the body (split front/rear)")
+            self.force = gui.add_dropdown("magnet force", ("bounded", "exact", "taylor3"), initial_value="bounded")
             self.status = gui.add_html(status_html("Open the view to compute the car.", "info"))
             self.table = gui.add_html("")
         with plot_area:
@@ -89,13 +104,18 @@ class VehiclePanel:
             self.psd_plot = PlotWidget(gui, "Body acceleration PSD [(m/s^2)^2/Hz]", "f [Hz]", "log10 PSD",
                                        aspect=1.8, log_x=True,
                                        legend=[(c, k, False) for k, c in view.COLOURS.items()])
+            self.lift_plot = PlotWidget(gui, "Lift response: a magnet's gap amplitude [mm] (rigid guideway)",
+                                        "f [Hz]", "gap amplitude [mm]", aspect=1.8, log_x=True,
+                                        legend=[(plots.BLUE, "nonlinear", False), (plots.GREY, "linearised", False)])
         self.worker = LatestWorker("vehicle", self._done, self._failed)
-        for h in (self.modules, self.magnets_per_module, self.module_spacing, self.speed, self.spectrum):
+        for h in (self.modules, self.magnets_per_module, self.module_spacing, self.speed, self.spectrum, self.lift,
+                  self.force):
             h.on_update(lambda _e: None if self._suspend else self.request())
 
     def params(self) -> VehicleParams:
         return VehicleParams(modules=float(self.modules.value), magnets_per_module=float(self.magnets_per_module.value),
-                             module_spacing=float(self.module_spacing.value), v=float(self.speed.value) / 3.6)
+                             module_spacing=float(self.module_spacing.value), v=float(self.speed.value) / 3.6,
+                             A0=float(self.lift.value) * 1e3)
 
     def set_values(self, **values) -> None:
         """Set several sliders (``modules``, ``module_spacing``, ``speed``, ...) and compute once."""
@@ -118,9 +138,9 @@ class VehiclePanel:
         except MaglevError as exc:
             self.status.content = status_html(f"<b>Cannot build this car:</b> {esc(exc)}", "error")
             return
-        spectrum = str(self.spectrum.value)
+        spectrum, force = str(self.spectrum.value), str(self.force.value)
         self.status.content = status_html("Computing the car ...", "info")
-        self.worker.submit(lambda _t: compute(p, spectrum))
+        self.worker.submit(lambda _t: compute(p, spectrum, force))
 
     def _failed(self, message: str) -> None:
         self.status.content = status_html(f"<b>The car could not be computed:</b> {esc(message)}", "error")
@@ -132,13 +152,15 @@ class VehiclePanel:
         self.tf_plot.show(plots.compose(view.transfer_layers(r.lin, f), x_label="f [Hz]"))
         self.psd_plot.show(plots.compose(view.psd_layers(r.ride), x_label="f [Hz]"))
         self.table.content = view.ride_table(r.ride, r.modes)
-        kind = "ok" if r.ride.success and r.travel.success else "warn"
+        self.lift_plot.show(plots.compose(view.lift_layers(r.lift, r.lift_linear), x_label="f [Hz]"))
+        clips = any(p.validity.switches or p.validity.warnings for p in r.lift.points)
+        kind = "ok" if r.ride.success and r.travel.success and r.lift.success and not clips else "warn"
         v = float(r.params.v)
         zb, zp = view.zeros(v, float(r.params.module_spacing), F_RANGE[1])
         words = (f"{esc(r.ride.message)}. Travel: {esc(r.travel.message)}, largest gap change "
                  f"{r.travel.max_gap * 1e3:.3g} mm. Neighbouring modules {r.params.module_spacing:g} m apart filter "
                  f"bounce at {', '.join(f'{x:.3g}' for x in zb[:3])} Hz and pitch at "
-                 f"{', '.join(f'{x:.3g}' for x in zp[:3])} Hz ({seconds:.2f} s)")
+                 f"{', '.join(f'{x:.3g}' for x in zp[:3])} Hz. {esc(view.lift_words(r.lift))} ({seconds:.2f} s)")
         self.status.content = status_html(words, kind)
         self.draw_scene(r)
 

@@ -108,3 +108,44 @@ def beam_points(run: VehicleTravel, k: int, spans: tuple[int, int]) -> np.ndarra
 
 __all__ = ["COLOURS", "TF_POINTS", "transfer_layers", "zeros", "psd_layers", "ride_table", "snapshot_index",
            "car_boxes", "beam_points"]
+
+
+def lift_layers(curve, linear) -> list[plots.Layer]:
+    """The reported magnet's first-harmonic gap amplitude [mm] against the lift's frequency: the nonlinear curve
+    (every magnet's own force, by the periodic-orbit layer) and the linearised car's, for comparison."""
+    out = []
+    if linear is not None:
+        out.append(plots.Layer(linear.f, 1e3 * linear.gap[:, curve_magnet(curve)], color=plots.GREY,
+                               label="linearised"))
+    if curve is not None and curve.points:
+        out.append(plots.Layer(curve.values, 1e3 * curve.gap_amplitude1, color=plots.BLUE,
+                               label=f"nonlinear ({curve.force})"))
+    return out
+
+
+def curve_magnet(curve) -> int:
+    """The magnet whose gap the curve reports (0 without a curve)."""
+    return 0 if curve is None or not curve.points else int(curve.points[0].model.reported_magnet)
+
+
+def lift_words(curve) -> str:
+    """What the nonlinear curve says, in words: where a magnet's current clips or a magnet touches the rail or
+    sets down, and where an orbit leaves the model (its warnings)."""
+    if curve is None or not curve.points:
+        return "no nonlinear lift response"
+    from maglev.periodic import PHASE_WORDS
+
+    f = curve.values
+    parts = []
+    for key, words in PHASE_WORDS.items():
+        hit = [x for x, p in zip(f, curve.points, strict=True) if p.validity.fractions.get(key, 0) > 0]
+        if hit:
+            parts.append(f"{words} at {min(hit):.3g}–{max(hit):.3g} Hz")
+    if parts:  # harmonic balance through a clipped current or a contact: shooting is the exact answer there
+        parts.append("harmonic balance there is approximate (maglev vehicle frc --method auto solves it by shooting)")
+    bad = [x for x, p in zip(f, curve.points, strict=True) if p.validity.warnings]
+    if bad:
+        parts.append(f"orbits outside the model at {min(bad):.3g}–{max(bad):.3g} Hz")
+    label = curve.points[0].model.params.layout.label(curve_magnet(curve))
+    head = f"lift response: {curve.message}; magnet {label}'s gap shown"
+    return head + ("; on some magnet: " + "; ".join(parts) if parts else "; no magnet clips or touches the rail")
