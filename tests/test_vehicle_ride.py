@@ -58,3 +58,21 @@ def test_spectral_ride_equals_monte_carlo_within_its_interval():
 def test_flexible_guideway_ride_is_refused():
     with pytest.raises(ParameterError, match="guideway=rigid"):
         spectral_ride(VehicleParams(), irregularity("german-low"), 300.0)
+
+
+@pytest.mark.slow
+def test_nonlinear_monte_carlo_ride_holds_the_spectral_ride_within_its_interval():
+    """Every magnet's own (exact) law in the Monte Carlo samples: at 100 km/h on the low-excitation rail the
+    gaps change by a fraction of a millimetre, so the nonlinear samples equal the linearised ones closely and
+    the spectral ride lies inside their 95 % interval."""
+    p = VehicleParams(guideway="rigid")
+    irr = irregularity("german-low")
+    kw = {"seeds": 4, "length": 200.0}
+    nl = montecarlo_ride(p, irr, 100.0, force="exact", **kw)
+    lin = montecarlo_ride(p, irr, 100.0, **kw)
+    sp = spectral_ride(p, irr, 100.0)
+    assert nl.success and "exact force" in nl.message
+    for k in ("front", "centre", "rear"):
+        lo, hi = nl.interval[k]["acc_wk_rms"]
+        assert lo <= sp.positions[k].acc_wk_rms <= hi, k
+        assert nl.positions[k].acc_wk_rms == pytest.approx(lin.positions[k].acc_wk_rms, rel=0.01)

@@ -142,7 +142,7 @@ def _cmd_ride(args) -> int:
     r = ride(p, irregularity_from_args(args), _number(args.v, "v", positive=True), method=args.method,
              seeds=int(_number(args.seeds, "seeds", positive=True, integer=True)),
              length=_number(args.length, "length", positive=True),
-             seed0=int(_number(args.seed, "seed", integer=True)))
+             seed0=int(_number(args.seed, "seed", integer=True)), force=args.force)
     lines = [f"[{r.status.value}] {r.message} ({r.seconds:.2f} s)"]
     for k, ind in r.positions.items():
         lines.append(f"{k:6s}: Wk-weighted {ind.acc_wk_rms:.4g} m/s^2, Sperling Wz {ind.sperling_wz:.3g}")
@@ -200,6 +200,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--method", default="spectral", choices=("spectral", "montecarlo"),
                    help="spectral (default) or Monte Carlo samples through the linearised car")
     p.add_argument("--seeds", default="8", metavar="N", help="Monte Carlo samples (default 8)")
+    p.add_argument("--force", default="linear", choices=("linear", "taylor3", "exact", "bounded"),
+                   help="every magnet's force model in the Monte Carlo samples (default linear; the others step "
+                        "in Python, about 10 s of CPU per 300 m at 100 km/h)")
     p.add_argument("--length", default="2000", metavar="M", help="metres per sample (default 2000)")
     p.add_argument("--seed", default="0", metavar="S", help="seed of the first sample (default 0)")
     add_plot_option(p)

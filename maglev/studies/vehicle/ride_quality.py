@@ -25,6 +25,7 @@ import numpy as np
 
 from ...errors import ParameterError
 from ...models.irregularity import Irregularity
+from ...models.magnet_force import check_force_model
 from ...models.vehicle import VehicleParams, current_rows, gap_rows, static_loads
 from ...parameters import positive_number
 from ...status import Status
@@ -118,53 +119,65 @@ def _state_space(lin: VehicleLinear):
     return A, B, C, D
 
 
-def _sample_indices(lin, ss, irr, length, seed, lims, near) -> tuple[dict, list]:
+def _sample_indices(lin, ss, irr, length, seed, lims, near, force: str = "linear") -> tuple[dict, list]:
     from scipy.signal import lsim
 
     p = lin.params
     v = float(p.v)
     dt = min(DT_MAX, 2 * math.pi / irr.band[1] / (STEPS_PER_PERIOD * v))
     lead = LEAD_TIME * v
-    smp = irr.sample(length + lead + p.body_length, seed, repeat=True)
-    t = np.arange(int(math.ceil((length + lead) / (v * dt))) + 1) * dt
-    x = v * t - lead
-    z, dz = smp.at(x[:, None] + lin.x_magnets[None, :])
-    _, y, _ = lsim(ss, np.hstack([z, v * dz]), t)
-    keep = x >= 0
+    if force != "linear":  # every magnet's own law, stepped in Python (see .ride_nonlinear)
+        from .ride_nonlinear import nonlinear_record
+
+        dt, acc, gap, cur = nonlinear_record(lin, irr, length, seed, force, dt, lead)
+    else:
+        smp = irr.sample(length + lead + p.body_length, seed, repeat=True)
+        t = np.arange(int(math.ceil((length + lead) / (v * dt))) + 1) * dt
+        x = v * t - lead
+        z, dz = smp.at(x[:, None] + lin.x_magnets[None, :])
+        _, y, _ = lsim(ss, np.hstack([z, v * dz]), t)
+        keep = x >= 0
+        nk = lin.x_magnets.size
+        acc, gap, cur = y[keep, :3], y[keep, 3:3 + nk], y[keep, 3 + nk:]
     nk = lin.x_magnets.size
-    acc, gap, cur = y[keep, :3], y[keep, 3:3 + nk], y[keep, 3 + nk:]
     pos = {k: from_record(dt, acc[:, j], gap[:, near[k]], cur[:, near[k]], lims[near[k]])
            for j, k in enumerate(POSITIONS)}
     return pos, [from_record(dt, acc[:, 1], gap[:, k], cur[:, k], lims[k]) for k in range(nk)]
 
 
 def montecarlo_ride(params: VehicleParams, irr: Irregularity, v_kmh: float, *, seeds: int = 8,
-                    length: float = 2000.0, seed0: int = 0) -> VehicleRide:
-    """The ride at ``v_kmh`` [km/h] from ``seeds`` samples of ``length`` [m] (linearised car, time domain)."""
+                    length: float = 2000.0, seed0: int = 0, force: str = "linear") -> VehicleRide:
+    """The ride at ``v_kmh`` [km/h] from ``seeds`` samples of ``length`` [m] in the time domain: the linearised
+    car, or with ``force`` (``taylor3``, ``exact``, ``bounded``) every magnet's own law (slow: Python steps)."""
     t0 = time.perf_counter()
+    check_force_model(force)
     p = _at_speed(params, v_kmh)
     seeds = int(positive_number(seeds, "seeds", "-"))
     length = positive_number(length, "length", "m")
     lin = VehicleLinear(p)
     ss = _state_space(lin)
     lims, near = _limits(p), _nearest(lin)
-    runs = [_sample_indices(lin, ss, irr, length, seed0 + s, lims, near) for s in range(seeds)]
+    runs = [_sample_indices(lin, ss, irr, length, seed0 + s, lims, near, force) for s in range(seeds)]
     tq = t_quantile(seeds)
     positions, interval = {}, {}
     for k in POSITIONS:
         positions[k], interval[k] = combine([r[0][k] for r in runs], tq)
     margins = [combine([r[1][j] for r in runs], tq)[0] for j in range(lin.x_magnets.size)]
-    what = (f"Monte Carlo ({seeds} samples of {length:g} m, linearised car) at {v_kmh:g} km/h on {irr.name} "
+    car = "linearised car" if force == "linear" else f"every magnet's {force} force"
+    what = (f"Monte Carlo ({seeds} samples of {length:g} m, {car}) at {v_kmh:g} km/h on {irr.name} "
             f"({irr.rms() * 1e3:.3g} mm RMS in the band)")
     return _result(p, irr, "montecarlo", positions, margins, interval, np.zeros(0), {}, seeds, t0, what)
 
 
 def ride(params: VehicleParams, irr: Irregularity, v_kmh: float, *, method: str = "spectral", seeds: int = 8,
-         length: float = 2000.0, seed0: int = 0) -> VehicleRide:
+         length: float = 2000.0, seed0: int = 0, force: str = "linear") -> VehicleRide:
     if method == "spectral":
+        if force != "linear":
+            raise ParameterError("the spectral ride is the linearised car's; a nonlinear force needs --method "
+                                 "montecarlo")
         return spectral_ride(params, irr, v_kmh)
     if method == "montecarlo":
-        return montecarlo_ride(params, irr, v_kmh, seeds=seeds, length=length, seed0=seed0)
+        return montecarlo_ride(params, irr, v_kmh, seeds=seeds, length=length, seed0=seed0, force=force)
     raise ParameterError(f"method must be spectral or montecarlo, not {method!r}")
 
 
