@@ -18,18 +18,16 @@ from typing import Any
 
 import numpy as np
 
+from maglev.figures import layers as _layers
 from maglev.figures.chart import Line
+from maglev.figures.layers import BLUE, DARK, GREEN, GREY, MM, ORANGE, PURPLE, RED, runs, stable_or_none  # noqa: F401
 
-# palette (CSS colours) shared by the panels and the HTML legends
-BLUE = "#1f6fd1"
-RED = "#d1352b"
-GREEN = "#2e9d5b"
-ORANGE = "#e08a1e"
-PURPLE = "#7d4cc2"
-GREY = "#9aa3ad"
-DARK = "#2b3138"
-
-MM = 1e3  # metres to millimetres for display
+# the one drawing of each result (maglev.figures.layers), under the names the panels call
+branch_layers = _layers.branch_lines
+curve_layers = _layers.curve_lines
+fold_layer = _layers.fold_line
+masked_layers = _layers.masked_lines
+shooting_layer = _layers.shooting_line
 
 
 #: one polyline (or, with ``markers``, a set of points) to draw: the library's figure line, so a chart on
@@ -288,54 +286,6 @@ def _aligned(layers: list[Layer], *, x_label: str, x_range, y_range, include_zer
     )
 
 
-def runs(mask: np.ndarray) -> list[tuple[int, int, bool]]:
-    """Maximal runs of equal truth value: ``(start, stop_exclusive, value)``.
-
-    Consecutive runs share their boundary point so a curve split into stable
-    and unstable runs has no visual gap.
-    """
-    mask = np.asarray(mask, dtype=bool)
-    n = mask.size
-    if n == 0:
-        return []
-    edges = np.flatnonzero(np.diff(mask.astype(np.int8))) + 1
-    starts = np.concatenate([[0], edges])
-    stops = np.concatenate([edges, [n]])
-    out = []
-    for i, (a, b) in enumerate(zip(starts, stops, strict=True)):
-        b_draw = min(int(b) + 1, n) if i < len(starts) - 1 else int(b)
-        out.append((int(a), b_draw, bool(mask[a])))
-    return out
-
-
-def branch_layers(
-    x: np.ndarray,
-    y: np.ndarray,
-    stable: np.ndarray | None,
-    *,
-    color: str,
-    unstable_color: str = RED,
-    label: str = "",
-    width: float = 2.0,
-    dash: tuple[float, ...] | None = None,
-) -> list[Layer]:
-    """A curve as solid stable runs and dashed unstable runs (``stable=None``: unknown, solid)."""
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if stable is None:
-        return [Layer(x, y, color=color, label=label, width=width, dash=dash)]
-    st = np.asarray([bool(s) if s is not None else True for s in stable], dtype=bool)
-    out = []
-    for a, b, ok in runs(st):
-        if ok:
-            out.append(Layer(x[a:b], y[a:b], color=color, label=f"{label} stable", width=width, dash=dash))
-        else:
-            out.append(
-                Layer(x[a:b], y[a:b], color=unstable_color, label=f"{label} unstable", width=width, dash=(6.0, 4.0))
-            )
-    return out
-
-
 def stem_layers(k: np.ndarray, amp: np.ndarray, *, color: str = BLUE, label: str = "") -> list[Layer]:
     """A line spectrum: one vertical stem per harmonic plus a marker on top."""
     layers = [Layer(np.array([kk, kk]), np.array([0.0, aa]), color=color, width=3.0, label=label)
@@ -360,54 +310,13 @@ def legend_html(items: Iterable[tuple[str, str, bool]]) -> str:
 
 # -- Study A -----------------------------------------------------------------
 
-def curve_layers(curve: Any, quantity: str, dof: int, *, color: str, label: str, grey: bool = False,
-                 width: float | None = None) -> list[Layer]:
-    """Amplitude (``"amplitude1"``) or offset (``"a0"``) of one DOF against the curve's parameter, mm.
-
-    A curve traced from both ends (``curve.segments()``: the run from the
-    start and the run back from the end) gives separate layers per branch, so
-    no line is drawn across the gap between them.
-    """
-    values = np.asarray(curve.values, dtype=float)
-    y = np.asarray(getattr(curve, quantity), dtype=float).reshape(values.size, -1)[:, dof] * MM
-    stable = None if grey else _stable_or_none(curve)
-    segments = curve.segments() if callable(getattr(curve, "segments", None)) else [np.arange(values.size)]
-    out: list[Layer] = []
-    for idx in segments:
-        idx = np.asarray(idx, dtype=int)
-        if idx.size == 0:
-            continue
-        out += branch_layers(values[idx], y[idx], None if stable is None else stable[idx], color=color,
-                             unstable_color=(color if grey else RED), label=label,
-                             width=width if width is not None else (1.5 if grey else 2.0))
-    return out
-
-
-def _stable_or_none(curve: Any) -> np.ndarray | None:
-    st = getattr(curve, "stable", None)
-    if st is None:
-        return None
-    st = list(st)
-    if all(s is None for s in st):
-        return None
-    return np.asarray([True if s is None else bool(s) for s in st])
-
-
-def fold_layer(curve: Any, quantity: str, dof: int) -> Layer:
-    """Markers at the curve's turning points."""
-    idx = [int(fd.index) for fd in getattr(curve, "folds", []) if 0 <= int(fd.index) < len(curve.values)]
-    values = np.asarray(curve.values, dtype=float)
-    y = np.asarray(getattr(curve, quantity), dtype=float)[:, dof] * MM
-    return Layer(values[idx], y[idx], color=DARK, markers=True, marker_size=9.0, hollow=True, label="fold")
-
-
 def nearest_point(curve: Any, value: float) -> int:
     """Index of the curve point nearest to ``value`` of its parameter, preferring stable points."""
     values = np.asarray(curve.values, dtype=float)
     if values.size == 0:
         raise ValueError("the curve has no points")
     dist = np.abs(values - value)
-    st = _stable_or_none(curve)
+    st = stable_or_none(curve)
     if st is not None and st.any():
         best_stable = int(np.argmin(np.where(st, dist, np.inf)))
         # a stable point is preferred unless it is much farther than the nearest one
@@ -456,40 +365,6 @@ def pole_layers(poles: np.ndarray, zeros: np.ndarray, *, open_poles: np.ndarray 
     return layers
 
 
-def masked_layers(x: np.ndarray, y: np.ndarray, ok: np.ndarray, *, color: str, label: str) -> list[Layer]:
-    """Only the runs where ``ok`` holds (the sweep's stable gains)."""
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    ok = np.asarray(ok, dtype=bool) & np.isfinite(y)
-    out = []
-    n = x.size
-    i = 0
-    while i < n:
-        if not ok[i]:
-            i += 1
-            continue
-        j = i
-        while j < n and ok[j]:
-            j += 1
-        out.append(Layer(x[i:j], y[i:j], color=color, label=label))
-        i = j
-    return out
-
-
 # -- periodic orbits: which method made each point ------------------------------
 
 SHOOTING_MARK = "&#9632; shooting"  #: the legend entry of :func:`shooting_layer`
-
-
-def shooting_layer(curve: Any, quantity: str, dof: int) -> Layer | None:
-    """Small squares-as-dots at the points solved by shooting (``None`` if every point is harmonic balance).
-
-    The line stays one line: the method is a property of the point, shown on top of it.
-    """
-    methods = np.asarray(getattr(curve, "methods", ()), dtype=object)
-    idx = np.flatnonzero(methods == "shooting")
-    if idx.size == 0:
-        return None
-    values = np.asarray(curve.values, dtype=float)
-    y = np.asarray(getattr(curve, quantity), dtype=float).reshape(values.size, -1)[:, dof] * MM
-    return Layer(values[idx], y[idx], color=DARK, markers=True, marker_size=4.0, label="shooting")

@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from maglev.figures.layers import orbit_curve_lines
+from maglev.figures.studies import STUDY_C_CURVES
 from maglev.models.coupled import CONTROLLERS, CoupledParams
 from maglev.models.magnet_force import FORCE_MODELS
 from maglev.results import dumps
@@ -53,8 +55,9 @@ GAINS = ("f1", "f2", "f3", "f4")
 GAIN_RANGES = {"f1": (-10000.0, 10000.0, 10.0), "f2": (-300.0, 300.0, 1.0), "f3": (-10000.0, 10000.0, 10.0),
                "f4": (-300.0, 300.0, 1.0)}
 # the curves: (title, DOF index into the curve's amplitudes or "gap", colour)
-CURVES = (("Car body z_c", 0, plots.BLUE), ("Magnet z_e", 2, plots.PURPLE), ("Gap change s = z_e - z_g", "gap",
-          plots.GREEN), ("Beam z_g at the magnet", 3, plots.ORANGE))  # red is kept for unstable orbits
+#: the four curve charts (title, DOF or "gap", colour): the figure's (maglev.figures.studies.STUDY_C_CURVES)
+CURVES = tuple((title, "gap" if quantity == "gap_amplitude1" else dof, color)
+               for title, quantity, dof, color in STUDY_C_CURVES)
 TRACK_SAMPLES = 120  # samples of one period for the 3D animation
 TRAVEL_FRAMES = 600  # most samples of a travel run handed to the 3D animation
 EXPORTS = ("Curve CSV", "Curve JSON", "Travel CSV", "Travel JSON", "Recording (.rrd)")
@@ -96,10 +99,18 @@ def trace_curves(req: CurveRequest, callback=None) -> CurveResult:
     return CurveResult(req, modes, curve)
 
 
-def curve_legend(*, shooting: bool) -> list[tuple[str, str, bool]]:
-    """The curves' legend; the shooting marker only when some point was solved by shooting."""
+def curve_legend(*, shooting: bool, folds: bool = False) -> list[tuple[str, str, bool]]:
+    """The curves' legend; the shooting marker only when some point was solved by shooting, the fold ring
+    only when the curve has folds."""
     items = [(plots.BLUE, "stable (each plot in its own colour)", False), (plots.RED, "unstable", True)]
-    return items + ([(plots.DARK, plots.SHOOTING_MARK + " (else harmonic balance)", False)] if shooting else [])
+    items += [(plots.DARK, plots.SHOOTING_MARK + " (else harmonic balance)", False)] if shooting else []
+    return items + ([(plots.DARK, "o fold", False)] if folds else [])
+
+
+def curve_chart_lines(curve, dof, color: str, title: str) -> list[plots.Layer]:
+    """One of the four curve charts (:data:`CURVES`: a DOF or ``"gap"``), drawn as the figure draws it."""
+    quantity = "gap_amplitude1" if dof == "gap" else "amplitude1"
+    return orbit_curve_lines(curve, quantity, 0 if dof == "gap" else dof, color=color, label=title)
 
 
 def status_kind(result) -> str:
@@ -324,13 +335,9 @@ class CoupledPanel:
         extra = " ".join(w for w in (method_words(c), shares_words(c)) if w)
         self.status.content = status_html(status_text(c, "Curve") + f" ({len(c.points)} points, {seconds:.1f} s)"
                                           + (f"<br>{extra}" if extra else "") + notes_html(c), status_kind(c))
-        self.curve_plots[0].set_legend(curve_legend(shooting="shooting" in set(c.methods)))
+        self.curve_plots[0].set_legend(curve_legend(shooting="shooting" in set(c.methods), folds=bool(len(c.folds))))
         for widget, (title, dof, color) in zip(self.curve_plots, CURVES, strict=True):
-            quantity = "gap_amplitude1" if dof == "gap" else "amplitude1"
-            layers = plots.curve_layers(c, quantity, 0 if dof == "gap" else dof, color=color, label=title)
-            shot = plots.shooting_layer(c, quantity, 0 if dof == "gap" else dof)
-            if shot is not None:  # which points shooting solved (the line is harmonic balance elsewhere)
-                layers.append(shot)
+            layers = curve_chart_lines(c, dof, color, title)
             widget.show(plots.compose(layers, x_label="f [Hz]", x_range=(res.request.fmin, res.request.fmax),
                                       include_zero=True))
         self._show_point()

@@ -15,6 +15,7 @@ import threading
 
 import numpy as np
 
+from maglev.figures.layers import DOWN, UP, duffing_lines
 from maglev.models.duffing import DuffingParams
 from maglev.studies import duffing as study
 
@@ -23,7 +24,6 @@ from ..jobs import LatestWorker
 from .common import DelayedProgress, PlotWidget, esc, help_box, status_html, succeeded
 
 SWEEP_POINTS = 41
-UP, DOWN = "#17a2b8", "#8c564b"
 HELP = (
     "The oscillator `m x'' + c x' + k x + k3 x^3 = F cos(w t)`. With `k3 > 0` (hardening) the "
     "resonance leans to the right, with `k3 < 0` (softening, like the magnet's cubic term at large kp) "
@@ -167,29 +167,7 @@ class DuffingPanel:
             curve, sweeps = self.curve, list(self.sweeps)
         if curve is None or not curve.points:
             return
-        stable = np.asarray([True if s is None else bool(s) for s in curve.stable])
-        layers = plots.branch_layers(
-            curve.omega, curve.amplitude1, stable, color=plots.BLUE, unstable_color=plots.RED, label="harmonic balance"
-        )
-        for fd in curve.folds:
-            layers.append(
-                plots.Layer(
-                    [fd.value],
-                    [curve.amplitude1[fd.index]],
-                    color=plots.DARK,
-                    markers=True,
-                    marker_size=9.0,
-                    hollow=True,
-                    label="fold",
-                )
-            )
-        # the up sweep as large rings, the down sweep as small dots drawn over them: where the two sweeps
-        # agree a dot sits in a ring, on the hysteresis loop each shows alone
-        for s in sorted(sweeps, key=lambda s: s.direction != "up"):
-            up = s.direction == "up"
-            order = np.argsort(s.omega)
-            layers.append(plots.Layer(s.omega[order], s.amplitude1[order], color=UP if up else DOWN, markers=True,
-                                      marker_size=11.0 if up else 5.0, hollow=up, label=f"sweep {s.direction}"))
+        layers = duffing_lines(curve, sweeps)  # as the figure draws it (maglev.figures.layers)
         lo, hi = (float(v) for v in self.wrange.value)
         self.plot.show(plots.compose(layers, x_label="w [rad/s]", x_range=(lo, hi), include_zero=True))
 

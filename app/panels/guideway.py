@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from maglev.errors import MaglevError
+from maglev.figures.layers import gain_sweep_lines
 from maglev.models.guideway import COIL_MODELS, PRESETS, GuidewayParams
 from maglev.status import is_good
 from maglev.studies import guideway as study
@@ -405,10 +406,7 @@ class GuidewayPanel:
         self.session_log.log("guideway-sweep", sw)
         x = np.asarray(sw.values, dtype=float)
         ok = np.asarray(sw.stable, dtype=bool)
-        layers = []
-        for key, color in (("alpha", plots.BLUE), ("beta", plots.PURPLE), ("gamma", plots.ORANGE)):
-            y = np.ma.filled(np.ma.asarray(getattr(sw, key), dtype=float), np.nan) * 1e3
-            layers += plots.masked_layers(x, y, ok, color=color, label=key)
+        layers = gain_sweep_lines(sw)  # as the figure draws it (maglev.figures.layers)
         self.sweep_plot.set_x_label(name)
         self.sweep_plot.show(plots.compose(layers, x_label=name, x_range=(float(x.min()), float(x.max())),
                                            include_zero=True))

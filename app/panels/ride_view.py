@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from maglev import geometry as geo
-from maglev.figures.ride import BAND_COLORS  # the comfort bands' colours, one set for the figures and the view
+from maglev.figures.layers import BAND_COLORS, comfort_band_lines, ride_speed_lines  # one drawing: figure and view
 from maglev.studies.ride import COMFORT_BANDS, RideCurve, RideResult, RideSeries, wk
 from maglev.studies.ride.weighting import sperling_meaning
 
@@ -74,14 +74,10 @@ def _log_layer(f, P, color: str, label: str, dash=None) -> list[plots.Layer]:
 
 
 def speed_layers(curve: RideCurve, v_now: float | None, *, color: str = plots.BLUE, label: str = "") -> list:
-    """The Wk-weighted RMS acceleration against speed: solid where complete, red markers where not."""
-    v = np.asarray(curve.v_kmh, dtype=float)
-    a = curve.values("acc_wk_rms")
-    ok = np.array([p.success for p in curve.points])
-    out = plots.masked_layers(v, a, ok, color=color, label=label or f"a_w ({curve.method}, {curve.guideway})")
-    if (~ok).any():
-        out.append(plots.Layer(v[~ok], a[~ok], color=plots.RED, markers=True, marker_size=6.0,
-                               label="not complete (see status)"))
+    """The Wk-weighted RMS acceleration against speed as the figure draws it (drawn where complete, every
+    other speed ringed by its status: :func:`maglev.figures.layers.ride_speed_lines`), and this speed."""
+    out = ride_speed_lines(curve, color=color, label=label)
+    v, a = np.asarray(curve.v_kmh, dtype=float), np.asarray(curve.values("acc_wk_rms"), dtype=float)
     if v_now is not None and v.size and v[0] <= v_now <= v[-1]:
         out.append(plots.Layer([v_now], [float(np.interp(v_now, v, a))], color=plots.DARK, markers=True,
                                marker_size=9.0, hollow=True, label="this speed"))
@@ -89,13 +85,8 @@ def speed_layers(curve: RideCurve, v_now: float | None, *, color: str = plots.BL
 
 
 def band_layers(v_range: tuple[float, float], top: float) -> list[plots.Layer]:
-    """The ISO 2631-1 comfort bands' lower bounds below ``top`` as dashed horizontal lines."""
-    out = []
-    for (lo, name), color in zip(BAND_LINES, BAND_COLORS, strict=True):
-        if lo <= top:
-            out.append(plots.Layer(list(v_range), [lo, lo], color=color, width=1.2, dash=(6.0, 4.0),
-                                   label=f"{name} from {lo:g} m/s^2"))
-    return out
+    """The ISO 2631-1 comfort bands' lower bounds below ``top`` as dashed horizontal lines (the figure's)."""
+    return comfort_band_lines(v_range, top)
 
 
 def band_legend(top: float, *, monte_carlo: bool = False) -> list[tuple[str, str, bool]]:

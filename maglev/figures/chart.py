@@ -96,25 +96,33 @@ def render(figure: Figure | Chart, fmt: str = "png", *, scale: float = 1.0) -> b
     """The figure as PNG or SVG bytes (``scale`` enlarges every text, for a projector)."""
     if fmt not in FORMATS:
         raise ParameterError(f"figure format must be one of {', '.join(FORMATS)}, not {fmt!r}")
-    fig = figure if isinstance(figure, Figure) else Figure([figure])
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure as MplFigure
-
     with _RENDER_LOCK:
-        n = len(fig.charts)
-        cols = max(1, min(fig.columns, n))
-        rows = -(-n // cols)
-        size = (6.4 * cols, 3.6 * rows + (0.4 if fig.title else 0.0))
-        mpl = MplFigure(figsize=size, dpi=DPI, layout="constrained")
-        FigureCanvasAgg(mpl)
-        base = 10.0 * scale
-        for k, chart in enumerate(fig.charts):
-            _draw(mpl.add_subplot(rows, cols, k + 1), chart, base, width=size[0] / cols)
-        if fig.title:
-            mpl.suptitle(fig.title, fontsize=base * 1.3)
+        mpl = drawn(figure, scale=scale)
         out = io.BytesIO()
         mpl.savefig(out, format=fmt, dpi=DPI, metadata={"Software": None} if fmt == "png" else {"Date": None})
         return out.getvalue()
+
+
+def drawn(figure: Figure | Chart, *, scale: float = 1.0):
+    """The figure drawn on a matplotlib ``Figure`` (Agg canvas), one axes per chart in the charts' order:
+    what :func:`render` saves (tests read its axes and tick labels). Hold :data:`_RENDER_LOCK` when
+    other threads may render."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure as MplFigure
+
+    fig = figure if isinstance(figure, Figure) else Figure([figure])
+    n = len(fig.charts)
+    cols = max(1, min(fig.columns, n))
+    rows = -(-n // cols)
+    size = (6.4 * cols, 3.6 * rows + (0.4 if fig.title else 0.0))
+    mpl = MplFigure(figsize=size, dpi=DPI, layout="constrained")
+    FigureCanvasAgg(mpl)
+    base = 10.0 * scale
+    for k, chart in enumerate(fig.charts):
+        _draw(mpl.add_subplot(rows, cols, k + 1), chart, base, width=size[0] / cols)
+    if fig.title:
+        mpl.suptitle(fig.title, fontsize=base * 1.3)
+    return mpl
 
 
 def save(figure: Figure | Chart, path: str | Path, *, scale: float = 1.0) -> Path:
@@ -162,6 +170,13 @@ def _draw(ax, chart: Chart, base: float, width: float = 6.4) -> None:
                     fontsize=base * 0.8, color="#555", va="top")
 
 
+def legend_labels(chart: Chart) -> list[str]:
+    """The entries of the chart's drawn legend, in order: each line's label once; none when fewer than two
+    labels (other than the title) would be listed (one line needs no legend)."""
+    labels = list(dict.fromkeys(ln.label for ln in chart.lines if ln.label))
+    return labels if len(set(labels) - {chart.title}) > 1 else []
+
+
 def _draw_lines(ax, chart: Chart) -> None:
     labelled = set()
     for ln in chart.lines:
@@ -190,7 +205,7 @@ def _draw_lines(ax, chart: Chart) -> None:
     if chart.x_ticks is not None:
         ax.set_xticks(list(chart.x_ticks[0]), list(chart.x_ticks[1]))
     ax.grid(True, which="major", color="#dde2e8", linewidth=0.8)
-    if len(labelled - {"", chart.title}) > 1:
+    if legend_labels(chart):
         ax.legend(fontsize="small", frameon=False)
 
 

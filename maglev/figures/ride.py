@@ -10,13 +10,13 @@ from __future__ import annotations
 import numpy as np
 
 from .chart import Chart, Figure, Line
-from .studies import BLUE, DARK, GREEN, MM, PURPLE, _status
+from .layers import BLUE, GREEN, MM, PURPLE, comfort_band_lines, not_complete_lines, ride_speed_lines
+from .studies import _status
 from .units import number
 
 TIME_VIEW = 10.0  # [s] of a sample's acceleration drawn (the first seconds: the shape, not the whole run)
 PSD_BAND = (0.1, 100.0)  # [Hz] of the spectra drawn: ISO 2631-1's Wk weighting is defined over 0.4..100 Hz
 PSD_POINTS = 400  # log-spaced points of each drawn spectrum (a Welch estimate holds thousands)
-BAND_COLORS = ("#e0b000", "#e08a1e", "#d1352b", "#a3241c", "#6e1410")
 
 
 def _spectrum(f, P) -> tuple[np.ndarray, np.ndarray]:
@@ -50,32 +50,16 @@ def ride_run_figure(r, *, title: str = "") -> Figure:
     return Figure(charts, title=title, columns=2)
 
 
-def _band_lines(v: np.ndarray, top: float) -> list[Line]:
-    """The lower bounds of ISO 2631-1's comfort bands below ``top`` [m/s^2] (at least the end of "not
-    uncomfortable", the margin a reader looks for), dashed across the speeds."""
-    from ..studies.ride.weighting import COMFORT_BANDS, NOT_UNCOMFORTABLE
-
-    bands = [(lo, name) for lo, _, name in COMFORT_BANDS if 0 < lo <= max(top, NOT_UNCOMFORTABLE)]
-    return [Line([v.min(), v.max()], [lo, lo], color=color, width=1.2, dash=(6.0, 4.0), label=f"{name} from {lo:g}")
-            for (lo, name), color in zip(bands, BAND_COLORS, strict=False)]
-
-
-def _not_complete(v: np.ndarray, y: np.ndarray, statuses) -> list[Line]:
-    status = np.array([getattr(s, "value", s) for s in statuses])
-    return [Line(v[status == st], y[status == st], color=DARK, markers=True, hollow=True, marker_size=6.0,
-                 label=f"{st} (see the note)") for st in sorted(set(status) - {"complete"})]
-
-
 def ride_speed_figure(c, *, title: str = "") -> Figure:
     """Ride indices against speed: the Wk-weighted RMS acceleration with the comfort bands it reaches, and the
-    gap change's RMS [mm]; every speed that is not complete ringed, by its status."""
+    gap change's RMS [mm]; every speed that is not complete marked, by its status (the lines of
+    :func:`maglev.figures.layers.ride_speed_lines`, as the dashboard's speed chart)."""
     v = np.asarray(c.v_kmh, dtype=float)
     a = np.asarray(c.values("acc_wk_rms"), dtype=float)
     gap = np.asarray(c.values("gap_rms"), dtype=float) * MM
     top = float(np.nanmax(a)) * 1.25 if np.isfinite(a).any() else 0.0
-    acc = ([Line(v, a, color=BLUE, label=f"a_w ({c.method}, {c.guideway})")] + _band_lines(v, top)
-           + _not_complete(v, a, c.statuses))
-    gaps = [Line(v, gap, color=GREEN, label="gap change s, RMS")] + _not_complete(v, gap, c.statuses)
+    acc = ride_speed_lines(c) + comfort_band_lines((v.min(), v.max()), top)
+    gaps = [Line(v, gap, color=GREEN, label="gap change s, RMS")] + not_complete_lines(v, gap, c.statuses)
     charts = [Chart("Wk-weighted RMS acceleration against speed", "v [km/h]", "a_w [m/s^2]", acc),
               Chart("Gap change against speed", "v [km/h]", "s RMS [mm]", gaps, note=_status(c))]
     return Figure(charts, title=title, columns=2)

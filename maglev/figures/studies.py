@@ -12,12 +12,24 @@ import numpy as np
 
 from ..status import good_cells
 from .chart import Chart, Figure, Heatmap, Line
+from .layers import (
+    BLUE,
+    DARK,
+    GREEN,
+    GREY,
+    MM,
+    ORANGE,
+    PURPLE,
+    RED,
+    branch_lines,
+    duffing_lines,
+    gain_sweep_lines,
+    not_complete_lines,
+    orbit_curve_lines,
+)
 from .units import display_unit, number, with_unit
 
-BLUE, RED, GREEN, ORANGE, PURPLE, DARK, GREY = ("#1f6fd1", "#d1352b", "#2e9d5b", "#e08a1e", "#7d4cc2", "#2b3138",
-                                                "#9aa3ad")
-UP, DOWN = "#17a2b8", "#8c564b"
-MM = 1e3
+__all__ = ["BLUE", "DARK", "GREEN", "GREY", "MM", "ORANGE", "PURPLE", "RED", "branch_lines"]
 
 
 def _status(result) -> str:
@@ -25,40 +37,10 @@ def _status(result) -> str:
     return f"[{getattr(st, 'value', st)}] {getattr(result, 'message', '')}".strip() if st is not None else ""
 
 
-def branch_lines(x, y, stable, *, color: str, label: str = "", segments=None) -> list[Line]:
-    """Stable runs solid in ``color``, unstable runs dashed red, one set per branch (``segments``)."""
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    segments = segments if segments is not None else [np.arange(x.size)]
-    st = np.array([True if s is None else bool(s) for s in (stable if stable is not None else [None] * x.size)])
-    out = []
-    for idx in segments:
-        idx = np.asarray(idx, dtype=int)
-        if idx.size == 0:
-            continue
-        edges = np.flatnonzero(np.diff(st[idx].astype(int))) + 1
-        for a, b in zip([0, *edges], [*edges, idx.size], strict=True):
-            part = idx[a:min(b + 1, idx.size)]
-            ok = bool(st[idx[a]])
-            out.append(Line(x[part], y[part], color=color if ok else RED, dash=None if ok else (6.0, 4.0),
-                            label=label if ok else "unstable"))
-    return out
-
-
-def _fold_markers(curve, y: np.ndarray) -> list[Line]:
-    idx = [int(f.index) for f in getattr(curve, "folds", []) if 0 <= int(f.index) < len(y)]
-    if not idx:
-        return []
-    x = np.asarray(curve.values if hasattr(curve, "values") else curve.omega, dtype=float)
-    return [Line(x[idx], y[idx], color=DARK, markers=True, hollow=True, marker_size=9.0, label="fold")]
-
-
-def _shooting_markers(curve, x: np.ndarray, y: np.ndarray, color: str) -> list[Line]:
-    """Hollow rings on the points shooting made, when the curve mixes both methods (``--method auto``)."""
-    shot = np.asarray(curve.methods) == "shooting"
-    if not shot.any() or shot.all():
-        return []
-    return [Line(x[shot], y[shot], color=color, markers=True, hollow=True, marker_size=5.0,
-                 label="solved by shooting (the rest by harmonic balance)")]
+#: Study C's curve charts: title (the line's label), quantity, DOF and colour (red is kept for unstable runs)
+STUDY_C_CURVES = (("Car body z_c", "amplitude1", 0, BLUE), ("Magnet z_e", "amplitude1", 2, PURPLE),
+                  ("Gap change s = z_e - z_g", "gap_amplitude1", 0, GREEN),
+                  ("Beam z_g at the magnet", "amplitude1", 3, ORANGE))
 
 
 def curve_figure(curve, *, title: str = "") -> Figure:
@@ -67,27 +49,18 @@ def curve_figure(curve, *, title: str = "") -> Figure:
     Study A: the magnet's amplitude and offset (the dashboard's two charts). Study C: car body, magnet, gap
     and beam amplitudes (its four).
     """
-    x = np.asarray(curve.values, dtype=float)
     freq = curve.parameter == "f"
     x_label = "f [Hz]" if freq else with_unit(curve.parameter, display_unit(curve.unit)[1])
-    segs, st = curve.segments(), curve.stable
     charts = []
-    if len(curve.dofs) == 3:  # Study A: z_c, z_f, s
+    if len(curve.dofs) == 3:  # Study A: z_c, z_f, z_s (the magnet, the dashboard's default)
         for quantity, name in (("amplitude1", "First-harmonic amplitude of the magnet s"),
                                ("a0", "Vibration-centre offset a0 of s")):
-            y = np.asarray(getattr(curve, quantity), dtype=float)[:, 2] * MM
-            lines = (branch_lines(x, y, st, color=BLUE, label="magnet s", segments=segs)
-                     + _shooting_markers(curve, x, y, BLUE) + _fold_markers(curve, y))
+            lines = orbit_curve_lines(curve, quantity, 2, color=BLUE, label="magnet s")
             charts.append(Chart(name, x_label, "amplitude [mm]" if quantity == "amplitude1" else "a0 [mm]", lines,
                                 log_x=freq))
-    else:  # Study C: z_c, z_f, z_e, z_g and the gap
-        amp = np.asarray(curve.amplitude1, dtype=float)
-        for name, y, color in (("Car body z_c", amp[:, 0], BLUE), ("Magnet z_e", amp[:, 2], PURPLE),
-                               ("Gap change s = z_e - z_g", np.asarray(curve.gap_amplitude1), GREEN),
-                               ("Beam z_g at the magnet", amp[:, 3], ORANGE)):
-            y = np.asarray(y) * MM
-            lines = branch_lines(x, y, st, color=color, label=name, segments=segs) + _shooting_markers(curve, x, y,
-                                                                                                       color)
+    else:  # Study C: z_c, z_f, z_e, z_g and the gap (the dashboard's four charts)
+        for name, quantity, dof, color in STUDY_C_CURVES:
+            lines = orbit_curve_lines(curve, quantity, dof, color=color, label=name)
             charts.append(Chart(name, x_label, "amplitude [mm]", lines, log_x=freq))
     charts[-1].note = _status(curve)
     return Figure(charts, title=title, columns=2)
@@ -126,11 +99,7 @@ def guideway_run_figure(sim, *, title: str = "") -> Figure:
 
 def gain_sweep_figure(sw, *, title: str = "") -> Figure:
     """Study B's gain sweep: alpha, beta, gamma [mm·s] against the swept gain (unstable gains left out)."""
-    x = np.asarray(sw.values, dtype=float)
-    lines = []
-    for name, color in (("alpha", RED), ("beta", BLUE), ("gamma", ORANGE)):
-        y = np.ma.filled(np.ma.asarray(getattr(sw, name), dtype=float) * MM, np.nan)
-        lines.append(Line(x, y, color=color, label=name))
+    lines = gain_sweep_lines(sw)
     return Figure([Chart(f"Indices against {sw.name}", sw.name, "index [mm·s]", lines, note=_status(sw))],
                   title=title)
 
@@ -147,28 +116,19 @@ def travel_figure(run, *, title: str = "") -> Figure:
 def speed_sweep_figure(sw, *, title: str = "") -> Figure:
     """Study C's speed sweep: largest gap change and beam deflections against the speed [mm]."""
     v = np.asarray(sw.v_kmh, dtype=float)
-    status = np.array([getattr(s, "value", s) for s in sw.statuses])
     lines, marks = [], []
     for y, color, name in ((sw.max_gap, RED, "max |s|"), (sw.max_deflection, ORANGE, "max |w| under the vehicle"),
                            (sw.max_midspan, BLUE, "max midspan")):
         y = np.asarray(y, dtype=float) * MM
         lines.append(Line(v, y, color=color, label=name))
-        for st in sorted(set(status) - {"complete"}):  # every speed that is not a plain success, by its status
-            bad = status == st
-            marks.append(Line(v[bad], y[bad], color=DARK, markers=True, hollow=True, marker_size=6.0,
-                              label=f"{st} run (see the note)"))
+        marks += not_complete_lines(v, y, sw.statuses)  # every speed that is not a plain success, by its status
     lines += marks
     return Figure([Chart("Travel runs against speed", "v [km/h]", "[mm]", lines, note=_status(sw))], title=title)
 
 
 def duffing_figure(curve, sweeps=(), *, title: str = "") -> Figure:
     """The Duffing curve (stable solid, unstable dashed red, folds) and any up/down sweeps as markers."""
-    w, a = np.asarray(curve.omega, dtype=float), np.asarray(curve.amplitude1, dtype=float)
-    lines = branch_lines(w, a, curve.stable, color=BLUE, label="harmonic balance") + _fold_markers(curve, a)
-    for s in sweeps:
-        order = np.argsort(s.omega)
-        lines.append(Line(np.asarray(s.omega)[order], np.asarray(s.amplitude1)[order], markers=True, marker_size=6.0,
-                          color=UP if s.direction == "up" else DOWN, label=f"sweep {s.direction}"))
+    lines = duffing_lines(curve, sweeps)
     return Figure([Chart("Duffing: first-harmonic amplitude", "w [rad/s]", "amplitude [m]", lines,
                          note=_status(curve))], title=title)
 
@@ -194,24 +154,3 @@ def map_figure(ds, metric: str | None = None, *, title: str = "") -> Figure:
     note = (f"{int((status != '').sum())} of {status.size} cells; hatched: not complete (failed, outside the "
             "model's range, or changed by more harmonics)")
     return Figure([Chart(long or metric, labels[0], labels[1], heatmap=hm, note=note)], title=title)
-
-
-def figure_of(result, **kwargs) -> Figure:
-    """The builder for ``result``'s type (a curve, run, sweep or map Dataset)."""
-    from .boundary import boundary_figure
-    from .control import locus_figure, loop_figure, robust_figure, step_figure
-    from .ride import ride_run_figure, ride_speed_figure
-
-    kind = type(result).__name__
-    builders = {"Boundary": boundary_figure, "LoopAnalysis": loop_figure, "RootLocus": locus_figure,
-                "StepReport": step_figure, "Robustness": robust_figure, "Curve": curve_figure,
-                "LiftSimResult": lift_run_figure,
-                "CoupledSimResult": coupled_run_figure, "RideResult": ride_run_figure, "RideCurve": ride_speed_figure,
-                "GuidewaySim": guideway_run_figure, "GainSweep": gain_sweep_figure, "TravelResult": travel_figure,
-                "SpeedSweep": speed_sweep_figure, "DuffingCurve": duffing_figure, "Dataset": map_figure}
-    from .vehicle import BUILDERS as VEHICLE  # the whole car's results
-
-    builders.update(VEHICLE)
-    if kind not in builders:
-        raise TypeError(f"no figure for a {kind}")
-    return builders[kind](result, **kwargs)

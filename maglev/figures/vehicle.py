@@ -53,8 +53,5 @@ def vehicle_speeds_figure(c, *, title: str = "") -> Figure:
                          note=_status(c))], title=title)
 
 
-BUILDERS = {"VehicleLiftResponse": lift_response_figure, "VehicleTravel": vehicle_travel_figure,
-            "VehicleRide": vehicle_ride_figure, "VehicleRideCurve": vehicle_speeds_figure}
-
-__all__ = ["BUILDERS", "lift_response_figure", "vehicle_travel_figure", "vehicle_ride_figure",
+__all__ = ["lift_response_figure", "vehicle_travel_figure", "vehicle_ride_figure",
            "vehicle_speeds_figure"]

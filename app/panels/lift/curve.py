@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from maglev.figures.layers import orbit_curve_lines
 from maglev.status import Status
 from maglev.studies import lift as study
 
@@ -371,16 +372,10 @@ def _curve_layers(res: LiftResult, pins: list[Pin], quantity: str, dofs: list[in
         layers.append(plots.Layer(lin.values, y, color=plots.GREEN, dash=(4.0, 3.0), label="linear"))
     curve = res.curve
     wide = len(dofs) > 1  # several bodies: nested widths (DOF_WIDTHS)
-    for dof in reversed(dofs):
-        layers += plots.curve_layers(curve, quantity, dof, color=DOF_COLORS[dof], label=DOF_NAMES[dof],
-                                     width=DOF_WIDTHS[dof] if wide else None)
-        shot = plots.shooting_layer(curve, quantity, dof)
-        if shot is not None:
-            layers.append(shot)
-    layers += on_top
-    if len(curve.folds):
-        layers.append(plots.fold_layer(curve, quantity, S))
-    return layers
+    for dof in reversed(dofs):  # each body as the figures draw it (maglev.figures.layers): split, shot, folds
+        layers += orbit_curve_lines(curve, quantity, dof, color=DOF_COLORS[dof], label=DOF_NAMES[dof],
+                                    width=DOF_WIDTHS[dof] if wide else None)
+    return layers + on_top
 
 
 def two_branches(curve: study.Curve) -> bool:
