@@ -169,7 +169,7 @@ def cmd_guideway_record(args) -> int:
     s = study.simulate(params, args.gain, **guideway_cli.simulate_kwargs(args))
     data = guideway_recording(s, params, exaggeration=args.exaggeration)
     _write(args, data)
-    emit(args, s, f"{s.message}", s.table())
+    emit(args, s, f"{s.message}", s.table(), plot=s)
     if args.serve:
         serve(args, GUIDEWAY_APP_ID, guideway_title(s), guideway_blueprint(),
               lambda out: write_guideway(out, s, params, exaggeration=args.exaggeration))
@@ -218,6 +218,8 @@ def cmd_lift_record(args) -> int:
     from ..studies import lift as study
 
     _out_path(args)
+    if getattr(args, "plot_path", None) and args.no_curve and not args.sim:
+        raise ParameterError("--plot draws the curve or the time integration: drop --no-curve or add --sim")
     params = lift_cli.lift_params(args)
     f = number(args.f, "f", positive=True)
     H = lift_cli.harmonics(args)
@@ -248,7 +250,7 @@ def cmd_lift_record(args) -> int:
     if sim is not None:
         result["simulation"] = sim.to_dict()
         lines.append(f"time integration: {sim.message} ({sim.t.size} samples)")
-    emit(args, to_jsonable(result), "\n".join(lines), table)
+    emit(args, to_jsonable(result), "\n".join(lines), table, plot=curve if curve is not None else sim)
     if args.serve:
         serve(args, LIFT_APP_ID, lift_title(sol, params),
               lift_blueprint(curve_timeline(curve.parameter) if curve is not None else None),
@@ -299,5 +301,5 @@ def cmd_coupled_record(args) -> int:
                                     periods=number(args.periods, "periods", positive=True), force=args.force)
         data = coupled_recording(params, sim=run, exaggeration=args.exaggeration)
     _write(args, data)
-    emit(args, run.to_dict(), run.message, run.table())
+    emit(args, run.to_dict(), run.message, run.table(), plot=run)
     return 0 if is_good(run.status) else 1
