@@ -36,6 +36,7 @@ import numpy as np
 
 from maglev import geometry as geo
 
+from .connection import connection_open
 from .quiet import Quiet
 from .scene import VehicleScene, camera_view, frame_camera
 from .track import Track, auto_exaggeration, auto_exaggerations
@@ -52,19 +53,6 @@ POLICY, ONE_FACTOR = f"x{geo.SCALE:g}, reduced to fit", "one factor (you choose)
 CAMERA_BUTTONS = ("side", "section", "follow")
 ERROR_REPEAT = 60.0  # [s] between log lines of a drawing error that keeps happening
 NO_SCENE = {"duffing": "The Duffing oscillator has no 3D picture: its curve and sweeps are on the plots."}
-
-
-def connection_open(client) -> bool:
-    """Whether ``client``'s browser connection still takes messages.
-
-    viser closes a client's message buffer when its browser leaves and only then runs the dashboard's
-    disconnect callback (which stops this animation); a frame drawn in between goes nowhere and viser
-    warns of it ("Queued a ... on a closed connection"), once per browser. viser 1.1 has no public flag
-    for it, so this reads the buffer's; a client without one (tests' stand-ins) counts as open.
-    """
-    conn = getattr(client, "_websock_connection", None)
-    buffer = conn.get_message_buffer() if hasattr(conn, "get_message_buffer") else None
-    return not getattr(buffer, "done", False)
 
 
 def gauge_html(gap: float, gap0: float) -> str:

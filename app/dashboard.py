@@ -20,7 +20,7 @@ from maglev.errors import MaglevError
 
 from .animation import Animator
 from .assets import data_url
-from .jobs import Throttle
+from .jobs import OWNER, Throttle
 from .panels.common import PRESENTATION_SCALE, esc, set_chart_scale, status_html
 from .panels.coupled import CoupledPanel
 from .panels.duffing import DuffingPanel
@@ -366,12 +366,15 @@ class Dashboard:
 
         @self.server.on_client_connect
         def _(client: viser.ClientHandle) -> None:
+            owner = OWNER.set(client)  # the session's workers deliver nothing once this browser has left
             try:
                 session = Session(client, autoplay=autoplay, rerun=rerun, rerun_note=rerun_note, state=state,
                                   map_cluster=self.map_cluster, kernels=kernels)
             except Exception:  # noqa: BLE001 - one broken client must not stop the server
                 log.exception("could not set up the dashboard for client %s", client.client_id)
                 return
+            finally:
+                OWNER.reset(owner)
             with self._lock:
                 self.sessions[client.client_id] = session
             if self._on_session is not None:

@@ -27,6 +27,7 @@ delivery in progress, unless called from inside one).
 
 from __future__ import annotations
 
+import contextvars
 import logging
 import threading
 import time
@@ -36,7 +37,12 @@ from typing import Any
 
 from maglev.errors import MaglevError
 
+from .connection import connection_open
+
 log = logging.getLogger(__name__)
+#: the browser (a viser client) whose session is being built: a worker made meanwhile belongs to it and
+#: delivers nothing once that browser has left (a reload, a closed tab), while its session still closes
+OWNER: contextvars.ContextVar[Any] = contextvars.ContextVar("maglev_worker_owner", default=None)
 
 
 @dataclass
@@ -105,6 +111,7 @@ class LatestWorker:
         self.follow = float(follow)
         self._run_t0 = 0.0
         self._on_result = on_result
+        self._owner = OWNER.get()  # the browser this worker draws for (None: no browser, always delivered)
         self._on_error = on_error
         self._on_progress = on_progress
         self._on_busy = on_busy
@@ -184,7 +191,7 @@ class LatestWorker:
     def _current(self, ticket: Ticket) -> bool:
         """Under the delivery lock: whether ``ticket`` is still the newest request (else counted as dropped)."""
         with self._cond:
-            if ticket.cancelled:
+            if ticket.cancelled or (self._owner is not None and not connection_open(self._owner)):
                 self.dropped += 1
                 return False
             return True

@@ -17,6 +17,7 @@ from maglev.status import is_good
 
 from .. import plots
 from ..axes import Y_SCALES, YAxis, decade_ticks, linear_ticks, log_range, log_ticks  # noqa: F401 - decade_ticks: re-exported
+from ..connection import connection_open
 from ..cursor import with_cursor
 from .progress import DelayedProgress  # noqa: F401 - re-exported for the panels
 
@@ -214,7 +215,8 @@ class PlotWidget:
         # one batch the browser applies at once: new series with old data can leave a chart undrawn
         connection = getattr(self.gui, "_websock_interface", None)
         with self._send_lock, connection.atomic() if connection is not None else contextlib.nullcontext():
-            self._send_now(pd, title)
+            if connection_open(self.gui):  # a browser that left is sent nothing (it would never arrive)
+                self._send_now(pd, title)
 
     def _send_now(self, pd: plots.PlotData, title: str | None) -> None:
         h = self.handle
