@@ -162,6 +162,37 @@ def test_the_gain_sweep_chart_and_figure_leave_out_the_same_unstable_gains(serve
         p.folder.remove()
 
 
+# ----------------------------------------------------------------------------- the ride's speed chart
+
+class _Log:
+    enabled = True
+
+    def log(self, *_args):
+        pass
+
+
+def test_the_ride_speed_chart_and_figure_mark_the_same_speeds_and_bands(server):
+    from app.panels.ride import RidePanel
+
+    p = RidePanel(server.gui, server.gui.add_folder("ride"), send_file=lambda n, d: None, on_track=lambda t: None)
+    p.session_log = _Log()
+    try:
+        p.ensure_live()
+        assert p.live_worker.wait_idle(60)
+        curve = p.live_result.curve
+        acc, _ = figures.figure_of(curve).charts
+        assert sent(p.curve_plot) - {"this speed"} == shown(acc)  # the bands too: one rule for their top
+        drawn = f"a_w ({curve.method}, {curve.guideway})"
+        ok = np.array([p.success for p in curve.points])  # the complete speeds, read from each run
+        want = points(np.asarray(curve.v_kmh)[ok], curve.values("acc_wk_rms")[ok])
+        assert figure_points(acc, drawn) == want == chart_points(p.curve_plot, drawn)
+        marked = set().union(*[figure_points(acc, label) for label in shown(acc) if label.startswith("not complete")])
+        assert marked == points(np.asarray(curve.v_kmh)[~ok], curve.values("acc_wk_rms")[~ok])
+    finally:
+        p.close()
+        p.folder.remove()
+
+
 # ----------------------------------------------------------------------------- dispatch by type
 
 def test_figures_are_dispatched_by_the_result_class_and_its_bases():

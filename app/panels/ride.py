@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from maglev.figures.layers import band_top
 from maglev.models.coupled import CoupledParams
 from maglev.models.irregularity import Irregularity, irregularity
 from maglev.results import dumps
@@ -344,7 +345,7 @@ class RidePanel:
         if mc_curve is not None:
             layers += view.speed_layers(mc_curve, None, color=plots.GREEN)
             tops.append(float(np.nanmax(mc_curve.values("acc_wk_rms"))))
-        top = max(max(tops), view.BAND_LINES[0][0]) * 1.1
+        top = band_top(max(tops))  # the figure's rule (maglev.figures.layers)
         layers += view.band_layers(LIVE_SPEEDS[:2], top)
         self.curve_plot.set_legend(view.band_legend(top, monte_carlo=mc_curve is not None))
         self.curve_plot.show(plots.compose(layers, x_label="v [km/h]", x_range=LIVE_SPEEDS[:2], include_zero=True))

@@ -210,12 +210,21 @@ def ride_speed_lines(curve: Any, *, color: str = BLUE, label: str = "") -> list[
 BAND_COLORS = ("#e0b000", "#e08a1e", "#d1352b", "#a3241c", "#6e1410")
 
 
-def comfort_band_lines(v_range, top: float) -> list[Line]:
-    """The lower bounds of ISO 2631-1's comfort bands up to ``top`` [m/s^2] (at least the end of "not
-    uncomfortable", the margin a reader looks for), dashed across ``v_range`` [km/h]."""
-    from ..studies.ride.weighting import COMFORT_BANDS, NOT_UNCOMFORTABLE
+def band_top(a_max: float) -> float:
+    """The highest level [m/s^2] a speed chart whose largest a_w is ``a_max`` draws comfort bands up to: a
+    tenth above it, and at least the end of "not uncomfortable" (the margin a reader looks for)."""
+    from ..studies.ride.weighting import NOT_UNCOMFORTABLE
 
-    bands = [(lo, name) for lo, _, name in COMFORT_BANDS if 0 < lo <= max(top, NOT_UNCOMFORTABLE)]
+    a_max = float(a_max) if np.isfinite(a_max) else 0.0
+    return max(a_max, NOT_UNCOMFORTABLE) * 1.1
+
+
+def comfort_band_lines(v_range, top: float) -> list[Line]:
+    """The lower bounds of ISO 2631-1's comfort bands up to ``top`` [m/s^2] (:func:`band_top`), dashed across
+    ``v_range`` [km/h]."""
+    from ..studies.ride.weighting import COMFORT_BANDS
+
+    bands = [(lo, name) for lo, _, name in COMFORT_BANDS if 0 < lo <= top]
     v = [float(min(v_range)), float(max(v_range))]
     return [Line(v, [lo, lo], color=color, width=1.2, dash=(6.0, 4.0), label=f"{name} from {lo:g} m/s^2")
             for (lo, name), color in zip(bands, BAND_COLORS, strict=False)]

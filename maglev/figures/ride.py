@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .chart import Chart, Figure, Line
-from .layers import BLUE, GREEN, MM, PURPLE, comfort_band_lines, not_complete_lines, ride_speed_lines
+from .layers import BLUE, GREEN, MM, PURPLE, band_top, comfort_band_lines, not_complete_lines, ride_speed_lines
 from .studies import _status
 from .units import number
 
@@ -57,7 +57,7 @@ def ride_speed_figure(c, *, title: str = "") -> Figure:
     v = np.asarray(c.v_kmh, dtype=float)
     a = np.asarray(c.values("acc_wk_rms"), dtype=float)
     gap = np.asarray(c.values("gap_rms"), dtype=float) * MM
-    top = float(np.nanmax(a)) * 1.25 if np.isfinite(a).any() else 0.0
+    top = band_top(float(np.nanmax(a)) if np.isfinite(a).any() else 0.0)
     acc = ride_speed_lines(c) + comfort_band_lines((v.min(), v.max()), top)
     gaps = [Line(v, gap, color=GREEN, label="gap change s, RMS")] + not_complete_lines(v, gap, c.statuses)
     charts = [Chart("Wk-weighted RMS acceleration against speed", "v [km/h]", "a_w [m/s^2]", acc),
