@@ -156,9 +156,11 @@ class PlotWidget:
                 self.placeholder = self._hint
                 if self.figure is not None:
                     self.figure.visible = False
-            else:
+            else:  # an empty chart: its series go with its data (see _push)
                 empty = plots.compose([], x_label=self.x_label)
-                self.handle.data = empty.data
+                connection = getattr(self.gui, "_websock_interface", None)
+                with connection.atomic() if connection is not None else contextlib.nullcontext():
+                    self._push(empty.series, empty.data)
 
     def set_text_scale(self, scale: float) -> None:
         """Enlarge the chart's text (presentation mode), and flatten the chart for the wide plot panel."""
@@ -221,9 +223,6 @@ class PlotWidget:
     def _send_now(self, pd: plots.PlotData, title: str | None) -> None:
         h = self.handle
         scales = self._scales(pd)
-        if pd.series != self._sent_series:
-            h.series = pd.series
-            self._sent_series = pd.series
         if scales != self._sent_scales:
             h.scales = scales
             self._sent_scales = scales
@@ -233,8 +232,8 @@ class PlotWidget:
             ys = [axis.transform(y) for y in ys]
         log_x = self.log_x and pd.x_range[0] > 0
         # every line drawn whole at any pixel density (see plots.bridge)
-        h.data = (pd.data[0], *[plots.bridge(pd.data[0], y, log_x=log_x) if plots.is_line(s) else y
-                                for y, s in zip(ys, pd.series[1:], strict=True)])
+        self._push(pd.series, (pd.data[0], *[plots.bridge(pd.data[0], y, log_x=log_x) if plots.is_line(s) else y
+                                             for y, s in zip(ys, pd.series[1:], strict=True)]))
         axes = self._axes()
         if axes != self._sent_axes:  # the decade ticks follow the data's range
             h.axes = axes
@@ -250,6 +249,25 @@ class PlotWidget:
             self.title = title
         self.last = pd
         self.version += 1
+
+    def _push(self, series: tuple[dict[str, Any], ...], data: tuple[np.ndarray, ...]) -> None:
+        """Send new series (when they changed) and data so that the browser never holds fewer data arrays
+        than series, whatever renders viser's client splits them into.
+
+        uPlot (through uplot-react) rebuilds a chart whose series changed with the data it holds at that
+        moment; if those are fewer arrays than series, the new chart's first commit reads a missing array
+        and throws, and uPlot's commit flag stays set, so that chart never draws again: no ticks on any
+        axis, its y scale never set, whatever data follow. So more series go out after their data, fewer
+        series before, and an empty chart (``clear``) gets the empty chart's one series with its data.
+        """
+        h = self.handle
+        changed = series != self._sent_series
+        more = len(series) > len(self._sent_series)
+        if changed and not more:
+            h.series = self._sent_series = series
+        h.data = data
+        if changed and more:
+            h.series = self._sent_series = series
 
     def set_legend(self, items: Sequence[tuple[str, str, bool]]) -> None:
         assign(self.legend, content=plots.legend_html(items), visible=bool(items))
