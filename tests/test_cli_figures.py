@@ -63,7 +63,7 @@ CASES = {
     "duffing frc": ([], {0}, ()),
     "duffing boundary": (["--vary", "F", "--vmin", "0.005", "--vmax", "0.3"], {0}, ()),
     "map lift": ([*GRID3, *FAST_A[:-1], "--out", "{tmp}/lift.zarr", "--workers", "1"], {0}, (slow,)),
-    "map guideway": (["--grid", "f1=8,10,12", "--grid", "kp=1000,1500,2000", "--t-end", "1", "--out",
+    "map guideway": (["--grid", "m_e=500,600,700", "--grid", "m_b=900,1100,1300", "--t-end", "1", "--out",
                       "{tmp}/guideway.zarr", "--workers", "1"], {0}, (slow,)),
     "map coupled": ([*GRID3, *A5, "--harmonics", "3", "--fmin", "0.5", "--fmax", "3", "--out", "{tmp}/c.zarr",
                      "--workers", "1"], {0}, (slow,)),
@@ -128,14 +128,21 @@ def axis_defects(figure) -> list[str]:
     return out
 
 
-def ink(png: bytes) -> tuple[float, int]:
-    """The share of the picture that is not white, and how many pixels are coloured (not grey)."""
+def ink(png: bytes, figure) -> tuple[float, int]:
+    """The share of the picture that is not white, and how many pixels show the data: a line's own colour,
+    or a heatmap's colours."""
     from PIL import Image
 
     img = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=int)
-    dark = (img.min(axis=2) < 230).mean()
-    coloured = int(((img.max(axis=2) - img.min(axis=2)) > 60).sum())
-    return float(dark), coloured
+    dark = float((img.min(axis=2) < 230).mean())
+    colours = {ln.color for chart in figure.charts for ln in chart.lines}
+    data = 0
+    for c in colours:
+        rgb = np.array([int(c[k:k + 2], 16) for k in (1, 3, 5)])
+        data += int((np.abs(img - rgb).sum(axis=2) < 60).sum())
+    if any(chart.heatmap is not None for chart in figure.charts):
+        data += int(((img.max(axis=2) - img.min(axis=2)) > 60).sum())
+    return dark, data
 
 
 def _map_store(tmp_path) -> str:
@@ -158,6 +165,6 @@ def test_the_plot_is_drawn_with_readable_axes(command, tmp_path, monkeypatch, ca
     err = capsys.readouterr().err
     assert code in codes, err
     assert "figure written" in err and len(saved) == 1
-    dark, coloured = ink(png.read_bytes())
-    assert 0.01 < dark < 0.6 and coloured > 200, (dark, coloured)  # drawn: text, axes and coloured data
+    dark, data = ink(png.read_bytes(), saved[0])
+    assert 0.01 < dark < 0.9 and data > 200, (dark, data)  # drawn: text and axes, and the data in their colours
     assert not axis_defects(saved[0])

@@ -131,3 +131,23 @@ def test_the_design_map_says_it_computes_fills_its_panel_and_rounds_its_ticks(ch
         assert all(_round(t) for t in numeric), numeric
     finally:
         ctx.close()
+
+
+def test_a_chart_cleared_and_drawn_again_with_its_old_series_is_drawn(chromium, url, dashboard):
+    """A cleared chart that gets its earlier series back is drawn: the clear once sent fewer data arrays
+    than the chart's series, which left uPlot unable to commit ever again (a blank chart, no ticks)."""
+    ctx, page, session = _open(chromium, url, dashboard, (1024, 768), 1)
+    try:
+        session.open("B - Guideway")
+        C.settle(page, session)
+        gap = session.guideway.gap_plot
+        pd = gap.last
+        assert pd is not None and len(pd.series) >= 3  # at least two curves: more than an empty chart's one
+        gap.clear()
+        page.wait_for_timeout(1500)  # the browser draws the empty chart on its own
+        gap.show(pd)  # the same series as before the clear: only the data go out
+        C.settle(page, session)
+        found = [d for d in C.defects(page, "after a clear") if gap.title in d]
+        assert not found, found
+    finally:
+        ctx.close()
