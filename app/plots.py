@@ -1,4 +1,10 @@
-"""Results to plot data: pure functions, no GUI.
+"""The lines of a result to uPlot's plot data: pure functions, no GUI.
+
+What a result's chart holds (its labelled lines: colour, dash, the stable and
+unstable runs, folds, markers) is drawn once, in :mod:`maglev.figures.layers`,
+for the figures and this dashboard alike; the names the panels call
+(``curve_layers``, ``branch_layers``, ``fold_layer``, ...) are those lines.
+This module turns them into what viser's uPlot widget takes.
 
 The dashboard draws with viser's uPlot widget, whose "aligned" mode wants
 one shared, ascending x array. Amplitude-frequency curves fold back (x is

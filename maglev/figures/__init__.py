@@ -24,9 +24,9 @@ from __future__ import annotations
 
 from .chart import FORMATS, Chart, Figure, Heatmap, Line, figure_format, render, save
 from .dispatch import builder_of, figure_of
+from .layers import branch_lines
 from .ride import ride_run_figure, ride_speed_figure
 from .studies import (
-    branch_lines,
     coupled_run_figure,
     curve_figure,
     duffing_figure,

@@ -2,8 +2,9 @@
 
 Each builder takes a result object and returns a :class:`~maglev.figures.chart.Figure` (plain data; render
 it with :func:`maglev.figures.render` or :func:`maglev.figures.save`); :func:`figure_of` picks the builder
-for a result. Lengths are drawn in mm, index integrals in mm·s, frequencies in Hz (rad/s for Duffing);
-stable branches solid, unstable ones dashed red, folds as rings, as on the dashboard.
+for a result by its class (:mod:`.dispatch`). The lines come from :mod:`.layers`, the one drawing the
+dashboard's charts share: lengths in mm, index integrals in mm·s, frequencies in Hz (rad/s for Duffing);
+stable branches solid, unstable ones dashed red, folds as rings.
 """
 
 from __future__ import annotations
@@ -14,22 +15,18 @@ from ..status import good_cells
 from .chart import Chart, Figure, Heatmap, Line
 from .layers import (
     BLUE,
-    DARK,
     GREEN,
     GREY,
     MM,
     ORANGE,
     PURPLE,
     RED,
-    branch_lines,
     duffing_lines,
     gain_sweep_lines,
     not_complete_lines,
     orbit_curve_lines,
 )
 from .units import display_unit, number, with_unit
-
-__all__ = ["BLUE", "DARK", "GREEN", "GREY", "MM", "ORANGE", "PURPLE", "RED", "branch_lines"]
 
 
 def _status(result) -> str:
