@@ -11,7 +11,10 @@ Starts the dashboard on a free port, opens it, drives the client's session
 - ``study_b.png``: the lesson "pole-zero cancellation" (K3 pinned against the cancelled design);
 - ``closeup_3d.png``: the 3D scene full-screen, the camera close to the vehicle;
 - ``travel_3d.png``: Study C's travel run (300 km/h over 10 spans) paused mid-run;
-- ``design_map.png``: a finished design map (kp against kd, the magnet's amplitude in mm).
+- ``design_map.png``: a finished design map (kp against kd, the magnet's amplitude in mm);
+- ``boundaries.png``: Study A's fold boundary in the (f, A0) plane at kp 5000, kd 40 (where the jump is born);
+- ``loop_analysis.png``: Study B's loop analysis (margins, Bode, Nyquist, root locus) beside its design;
+- ``whole_car.png``: the whole car on its modules over the bending guideway, with its modes and ride.
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ from tests.support import browser as B  # noqa: E402
 
 HIDE_NOTICES = ".mantine-Notifications-root { display: none !important; }"
 NAMES = ("study_a.png", "lesson.png", "paper_25kN.png", "study_b.png", "closeup_3d.png", "travel_3d.png",
-         "design_map.png")
+         "design_map.png", "boundaries.png", "loop_analysis.png", "whole_car.png")
 
 
 def settle(page, *workers) -> None:
@@ -70,6 +73,9 @@ def shoot(page, session, out: Path) -> None:
     session.full_3d.value = False
     travel(page, session, out)
     design_map(page, session, out)
+    boundaries(page, session, out)
+    loop_analysis(page, session, out)
+    whole_car(page, session, out)
     lesson(session, "paper: A0 = 25 kN")  # last: a design map takes the Study A sliders it sets (bounded, 25 kN)
     settle(page, lift.curve.worker, lift.selection.pick_worker)
     page.screenshot(path=str(out / "paper_25kN.png"))
@@ -101,6 +107,57 @@ def design_map(page, session, out: Path) -> None:
     page.wait_for_timeout(2500)  # the finished state and the heatmap reach the browser
     page.mouse.move(700, 700)
     page.screenshot(path=str(out / "design_map.png"))
+
+
+def expand(page, folder: str) -> None:
+    """Open a folder of the page by its title (no-op when it is open) and bring it into view."""
+    title = page.get_by_text(folder, exact=True).first
+    title.scroll_into_view_if_needed()
+    title.click()
+    page.wait_for_timeout(800)
+
+
+def boundaries(page, session, out: Path) -> None:
+    """The fold curve in (f, A0) at kp 5000, kd 40: the lowest A0 with folds, marked."""
+    session.open("A - Lift")
+    lift = session.lift
+    lift.controls.kp.value, lift.controls.kd.value = 5000.0, 40.0
+    settle(page, lift.curve.worker, lift.selection.pick_worker)
+    b = lift.boundaries
+    b.kind.value, b.p1.value, b.p2.value = "fold", "f", "A0"
+    b.range1.value, b.range2.value = (0.6, 1.4), (15_000.0, 32_000.0)
+    b.request()
+    settle(page, b.worker)
+    page.get_by_text("Stability boundaries (P1, P2)", exact=True).first.scroll_into_view_if_needed()
+    page.mouse.move(700, 700)
+    page.wait_for_timeout(1200)
+    page.screenshot(path=str(out / "boundaries.png"))
+
+
+def loop_analysis(page, session, out: Path) -> None:
+    """Study B's loop analysis next to its controller, the folder opened in both panels."""
+    session.open("B - Guideway")
+    gw = session.guideway
+    settle(page, gw.sim_worker, gw.loop.worker)
+    for _ in range(2):  # the control folder and the charts' folder share the title
+        for title in page.get_by_text("Loop analysis", exact=True).all():
+            if title.is_visible():
+                title.click()
+                page.wait_for_timeout(400)
+        if page.locator(".uplot .u-title", has_text="Root locus").filter(visible=True).count():
+            break
+    page.get_by_text("Root locus", exact=False).first.scroll_into_view_if_needed()
+    page.mouse.move(700, 700)
+    page.wait_for_timeout(1500)
+    page.screenshot(path=str(out / "loop_analysis.png"))
+
+
+def whole_car(page, session, out: Path) -> None:
+    """The whole-car view: the car body on its modules, every magnet, the bending guideway."""
+    session.open("Whole car")
+    settle(page, session.vehicle.worker)
+    page.wait_for_timeout(2500)
+    page.screenshot(path=str(out / "whole_car.png"))
 
 
 def main(argv: list[str] | None = None) -> int:

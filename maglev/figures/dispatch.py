@@ -1,39 +1,81 @@
-"""The builder of a figure for a result: :func:`figure_of` picks it by the result's type.
+"""Which figure a result gets: dispatched on the result's class (:func:`functools.singledispatch`).
 
-This module stands above every builder module (:mod:`~maglev.figures.studies`, ``boundary``, ``control``,
-``ride``, ``vehicle``), so none of them imports another to reach the dispatcher.
+The result classes live in study packages that are costly to import (the compiled kernels, xarray), and
+drawing a lift curve must not load the ride study. So each class is named here by its module and
+registered with :func:`figure_of`'s dispatcher only once its module is imported, which it always is when
+an instance of it exists. Dispatch then follows the class and its bases, never the class's name: a
+subclass gets its base's figure, and two classes that share a name never meet.
 """
 
 from __future__ import annotations
 
-from .boundary import boundary_figure
+import functools
+import importlib
+import sys
+import threading
+from collections.abc import Callable
+
 from .chart import Figure
-from .control import locus_figure, loop_figure, robust_figure, step_figure
-from .ride import ride_run_figure, ride_speed_figure
-from .studies import (
-    coupled_run_figure,
-    curve_figure,
-    duffing_figure,
-    gain_sweep_figure,
-    guideway_run_figure,
-    lift_run_figure,
-    map_figure,
-    speed_sweep_figure,
-    travel_figure,
+
+#: the result class (module, name) and its figure builder (module in maglev.figures, function)
+FIGURES: tuple[tuple[str, str, str, str], ...] = (
+    ("maglev.periodic.results", "Curve", "studies", "curve_figure"),
+    ("maglev.studies.lift.results", "LiftSimResult", "studies", "lift_run_figure"),
+    ("maglev.studies.coupled.results", "CoupledSimResult", "studies", "coupled_run_figure"),
+    ("maglev.studies.coupled.multispan", "TravelResult", "studies", "travel_figure"),
+    ("maglev.studies.coupled.multispan", "SpeedSweep", "studies", "speed_sweep_figure"),
+    ("maglev.studies.guideway.simulation", "GuidewaySim", "studies", "guideway_run_figure"),
+    ("maglev.studies.guideway.sweep", "GainSweep", "studies", "gain_sweep_figure"),
+    ("maglev.studies.duffing", "DuffingCurve", "studies", "duffing_figure"),
+    ("xarray", "Dataset", "studies", "map_figure"),
+    ("maglev.studies.ride.results", "RideResult", "ride", "ride_run_figure"),
+    ("maglev.studies.ride.results", "RideCurve", "ride", "ride_speed_figure"),
+    ("maglev.boundaries.results", "Boundary", "boundary", "boundary_figure"),
+    ("maglev.loop.margins", "LoopAnalysis", "control", "loop_figure"),
+    ("maglev.loop.locus", "RootLocus", "control", "locus_figure"),
+    ("maglev.loop.specs", "StepReport", "control", "step_figure"),
+    ("maglev.loop.robust", "Robustness", "control", "robust_figure"),
+    ("maglev.studies.vehicle.lift", "VehicleLiftResponse", "vehicle", "lift_response_figure"),
+    ("maglev.studies.vehicle.travel", "VehicleTravel", "vehicle", "vehicle_travel_figure"),
+    ("maglev.studies.vehicle.results", "VehicleRide", "vehicle", "vehicle_ride_figure"),
+    ("maglev.studies.vehicle.results", "VehicleRideCurve", "vehicle", "vehicle_speeds_figure"),
 )
-from .vehicle import BUILDERS as VEHICLE  # the whole car's results
+_registered: set[tuple[str, str]] = set()
+_LOCK = threading.Lock()
+
+
+@functools.singledispatch
+def _builder(result) -> Callable[..., Figure] | None:
+    return None
+
+
+def _register_imported() -> None:
+    """Register every result class whose module is imported (a class not imported has no instance)."""
+    with _LOCK:
+        for module, name, where, builder in FIGURES:
+            if (module, name) in _registered or module not in sys.modules:
+                continue
+            cls = getattr(sys.modules[module], name)
+            build = getattr(importlib.import_module(f"{__package__}.{where}"), builder)
+            _builder.register(cls, functools.partial(_constant, build))
+            _registered.add((module, name))
+
+
+def _constant(build, _result):
+    return build
+
+
+def builder_of(result) -> Callable[..., Figure]:
+    """The figure builder for ``result``'s class (or the nearest of its bases); ``TypeError`` if none."""
+    build = _builder(result)
+    if build is None:
+        _register_imported()
+        build = _builder(result)
+    if build is None:
+        raise TypeError(f"no figure for a {type(result).__name__}")
+    return build
 
 
 def figure_of(result, **kwargs) -> Figure:
-    """The builder for ``result``'s type (a curve, run, sweep or map Dataset)."""
-    kind = type(result).__name__
-    builders = {"Boundary": boundary_figure, "LoopAnalysis": loop_figure, "RootLocus": locus_figure,
-                "StepReport": step_figure, "Robustness": robust_figure, "Curve": curve_figure,
-                "LiftSimResult": lift_run_figure,
-                "CoupledSimResult": coupled_run_figure, "RideResult": ride_run_figure, "RideCurve": ride_speed_figure,
-                "GuidewaySim": guideway_run_figure, "GainSweep": gain_sweep_figure, "TravelResult": travel_figure,
-                "SpeedSweep": speed_sweep_figure, "DuffingCurve": duffing_figure, "Dataset": map_figure}
-    builders.update(VEHICLE)
-    if kind not in builders:
-        raise TypeError(f"no figure for a {kind}")
-    return builders[kind](result, **kwargs)
+    """The figure of ``result`` (a curve, run, sweep, loop analysis, boundary or map Dataset)."""
+    return builder_of(result)(result, **kwargs)
