@@ -34,6 +34,7 @@ from .studies import (
     guideway_run_figure,
     lift_run_figure,
     map_figure,
+    orbit_figure,
     speed_sweep_figure,
     travel_figure,
 )
@@ -41,7 +42,8 @@ from .units import display_unit, number, with_unit
 
 __all__ = [
     "FORMATS", "Chart", "Figure", "Heatmap", "Line", "figure_format", "render", "save", "branch_lines",
-    "coupled_run_figure", "curve_figure", "duffing_figure", "figure_of", "builder_of", "gain_sweep_figure",
+    "coupled_run_figure", "curve_figure", "orbit_figure", "duffing_figure", "figure_of", "builder_of",
+    "gain_sweep_figure",
     "guideway_run_figure",
     "lift_run_figure", "map_figure", "ride_run_figure", "ride_speed_figure", "speed_sweep_figure", "travel_figure",
     "display_unit", "number", "with_unit",

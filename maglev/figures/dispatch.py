@@ -20,6 +20,7 @@ from .chart import Figure
 #: the result class (module, name) and its figure builder (module in maglev.figures, function)
 FIGURES: tuple[tuple[str, str, str, str], ...] = (
     ("maglev.periodic.results", "Curve", "studies", "curve_figure"),
+    ("maglev.periodic.results", "PeriodicSolution", "studies", "orbit_figure"),
     ("maglev.studies.lift.results", "LiftSimResult", "studies", "lift_run_figure"),
     ("maglev.studies.coupled.results", "CoupledSimResult", "studies", "coupled_run_figure"),
     ("maglev.studies.coupled.multispan", "TravelResult", "studies", "travel_figure"),

@@ -29,6 +29,19 @@ STUDY_C_CURVES = (("Car body z_c", "amplitude1", 0, BLUE), ("Magnet z_e", "ampli
                   ("Beam z_g at the magnet", "amplitude1", 3, ORANGE))
 
 
+def orbit_figure(sol, *, title: str = "") -> Figure:
+    """One period of a periodic solution: every DOF's displacement [mm] against t / T, and the gap change."""
+    tau = np.linspace(0.0, 1.0, 241)
+    q = sol.displacement(tau * sol.period) * MM
+    names = list(sol.dofs) or [f"q{k}" for k in range(q.shape[0])]
+    colours = (BLUE, GREEN, ORANGE, PURPLE, GREY, RED)
+    lines = [Line(tau, row, color=colours[k % len(colours)], label=str(name))
+             for k, (name, row) in enumerate(zip(names, q, strict=True))]
+    where = f"f = {number(sol.f)} Hz, {sol.method}, H = {sol.harmonics}"
+    return Figure([Chart(f"Periodic orbit ({where})", "t / T", "displacement [mm]", lines, note=_status(sol))],
+                  title=title)
+
+
 def curve_figure(curve, *, title: str = "") -> Figure:
     """A Study A or Study C curve: first-harmonic amplitudes and offsets against f (log axis) or a parameter.
 
