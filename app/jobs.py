@@ -8,6 +8,12 @@ only the newest request, and a request that is overtaken while running is
 cancelled through the engines' ``callback(point, progress) -> bool`` hook
 (returning ``False`` stops the continuation) and its result is dropped.
 
+Progressive answers: a job may hand a first answer to ``on_partial`` through
+:meth:`Ticket.partial` (a curve before its checks) and go on; when
+:attr:`Ticket.superseded` says a newer request waits, it returns
+:data:`SUPERSEDED` and nothing more is delivered for it. A dragged slider is so
+followed by first answers, and only the value it rests on gets its checks.
+
 Errors raised on purpose by :mod:`maglev` (:class:`~maglev.errors.MaglevError`,
 one-line messages) reach ``on_error`` as text; the panel shows them in words and
 keeps its previous good result. Anything else (a plain ``ValueError`` from a
@@ -55,6 +61,16 @@ class Ticket:
         if not self.cancelled:
             self._worker._report_progress(self.generation, fraction)
 
+    @property
+    def superseded(self) -> bool:
+        """True once a newer request is waiting, even while a young job is followed (``follow``): the job's
+        draft was worth drawing, its remaining checks are not."""
+        return self._worker._is_newer(self.generation)
+
+    def partial(self, result: Any) -> bool:
+        """Deliver a first answer (``on_partial``) now, before the job ends; whether it was delivered."""
+        return self._worker._deliver_partial(self, result)
+
     def callback(self, point: Any = None, progress: float | None = None) -> bool:
         """The engines' ``callback(point, progress)``: ``False`` cancels the run."""
         if progress is not None:
@@ -63,6 +79,9 @@ class Ticket:
 
 
 JobFn = Callable[[Ticket], Any]
+
+#: returned by a job that has nothing to deliver because a newer request follows (its draft was shown)
+SUPERSEDED = object()
 
 
 def expected(exc: BaseException) -> bool:
@@ -97,6 +116,7 @@ class LatestWorker:
         on_busy: Callable[[bool], None] | None = None,
         *,
         follow: float = 0.0,
+        on_partial: Callable[[Any], None] | None = None,
     ) -> None:
         self.name = name
         #: [s] a running job younger than this is neither cancelled nor dropped when a newer request
@@ -108,6 +128,7 @@ class LatestWorker:
         self._on_error = on_error
         self._on_progress = on_progress
         self._on_busy = on_busy
+        self._on_partial = on_partial  # a job's first answer (Ticket.partial), drawn before its checks end
         self._cond = threading.Condition()
         self._pending: tuple[int, JobFn] | None = None
         self._generation = 0
@@ -167,6 +188,19 @@ class LatestWorker:
             return not (self.follow > 0.0 and generation == self._running
                         and time.perf_counter() - self._run_t0 < self.follow)
 
+    def _is_newer(self, generation: int) -> bool:
+        with self._cond:
+            return self._closed or generation != self._generation
+
+    def _deliver_partial(self, ticket: Ticket, result: Any) -> bool:
+        if self._on_partial is None:
+            return False
+        with self._delivery:
+            if ticket.cancelled:
+                return False
+            self._on_partial(result)
+            return True
+
     def _report_progress(self, generation: int, fraction: float) -> None:
         if self._on_progress is not None:
             try:
@@ -191,6 +225,10 @@ class LatestWorker:
 
     def _deliver(self, ticket: Ticket, result: Any, seconds: float) -> None:
         """Hand ``result`` to ``on_result`` unless a newer request came first (the state lock is not held)."""
+        if result is SUPERSEDED:  # the job's draft was drawn; the newer request's answer follows
+            with self._cond:
+                self.dropped += 1
+            return
         with self._delivery:
             if not self._current(ticket):
                 return

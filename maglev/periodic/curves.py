@@ -11,6 +11,7 @@ whose methods disagree where both apply is ``METHODS_DISAGREE``. ``method`` is `
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -40,7 +41,7 @@ def check_method(method: str) -> str:
 def frequency_response(model: OrbitModel, fmin: float = 0.2, fmax: float = 30.0, *, method: str = "auto",
                        harmonics: int = 5, segments: int = 1, stability: bool = True,
                        callback: Callable | None = None, max_points: int | None = None, h_check: bool = True,
-                       agreement: bool = True) -> Curve:
+                       agreement: bool = True, draft: Callable[[Curve], bool | None] | None = None) -> Curve:
     """Amplitude-frequency curve of ``model`` from ``fmin`` to ``fmax`` [Hz] by pseudo-arclength continuation.
 
     If the run from ``fmin`` cannot reach ``fmax`` (it folds back, leaves the physical gap, the step
@@ -50,6 +51,11 @@ def frequency_response(model: OrbitModel, fmin: float = 0.2, fmax: float = 30.0,
     ``[fmin, fmax]``. A branch winding through many folds on invalid, unstable orbits stops with
     ``SPURIOUS``. ``h_check`` re-solves the harmonic-balance peak and folds with ``H + 2``; ``agreement``
     solves them by the other method too.
+
+    ``draft(curve)``, if given, is handed the traced curve (points, folds, stability) before those checks run:
+    a progressive caller draws it at once. The draft is a copy whose ``success`` is ``False`` (it is not yet
+    judged); the curve returned is judged exactly as without ``draft``. ``draft`` returning ``False`` skips the
+    checks and the curve returned is ``CANCELLED`` (the caller has moved on).
     """
     t0 = time.perf_counter()
     fmin, fmax = frequency_range(fmin, fmax, "Hz")
@@ -59,7 +65,7 @@ def frequency_response(model: OrbitModel, fmin: float = 0.2, fmax: float = 30.0,
 
     def run(policy: str) -> Curve:
         return _curve(fam, policy, fmin, fmax, FREQUENCY_STEPS, stability=stability, callback=callback,
-                      max_points=max_points, h_check=h_check, agreement=agreement)
+                      max_points=max_points, h_check=h_check, agreement=agreement, draft=draft)
 
     return _with_fallback(run, method, t0)
 
@@ -143,7 +149,7 @@ def _same_orbit(fam, a, b) -> bool:
 
 
 def _curve(fam, policy: str, start: float, stop: float, steps: dict, *, stability: bool, callback,
-           max_points: int | None, h_check: bool, agreement: bool) -> Curve:
+           max_points: int | None, h_check: bool, agreement: bool, draft=None) -> Curve:
     tr = Tracer(fam, policy, stability=stability, max_points=int(max_points or 3000), settings=dict(steps),
                 callback=callback)
     r = two_sided(lambda b, v0, v1, reach: trace_branch(tr, b, v0, v1, reach), fam.value_of, start, stop, fam.fmt,
@@ -156,10 +162,23 @@ def _curve(fam, policy: str, start: float, stop: float, steps: dict, *, stabilit
                   success=False, message=r.message, seconds=0.0, force=model.force, harmonics=fam.spec.harmonics,
                   branch=r.branch, gap=r.gap, status=status, branch_status=tuple(run.status for run in r.runs),
                   dofs=model.dofs, method=policy)
-    if status is not Status.CANCELLED and curve.points:
+    if status is not Status.CANCELLED and curve.points and not _draft_wanted(curve, draft):
+        curve.status = Status.CANCELLED
+        curve.message += "; cancelled before the checks"
+    if curve.status is not Status.CANCELLED and curve.points:
         judge(curve, h_check=h_check, agreement=agreement)
     curve.success = is_good(curve.status)
     return curve
+
+
+DRAFT_NOTE = "; not yet judged (the validity, H and method checks follow)"
+
+
+def _draft_wanted(curve: Curve, draft) -> bool:
+    """Hand ``draft`` an unjudged copy of ``curve``; whether the caller still wants the checks."""
+    if draft is None:
+        return True
+    return draft(dataclasses.replace(curve, message=curve.message + DRAFT_NOTE, success=False)) is not False
 
 
 def judge(curve: Curve, *, h_check: bool = True, agreement: bool = True, picked=()) -> Curve:

@@ -18,7 +18,7 @@ from maglev.status import Status
 from maglev.studies import lift as study
 
 from ... import plots
-from ...jobs import LatestWorker
+from ...jobs import SUPERSEDED, LatestWorker
 from ..common import (
     DelayedProgress,
     PlotWidget,
@@ -53,6 +53,8 @@ class LiftResult:
     curve: study.Curve
     linear: study.Curve | None
     seconds: float = 0.0
+    #: the traced curve before its checks (H, methods, validity): drawn at once, never called complete
+    draft: bool = False
 
 
 @dataclass
@@ -119,7 +121,8 @@ class CurvePanel:
             )
             self.offset_plot = PlotWidget(gui, "Vibration-centre offset a0", "f [Hz] (log)", "a0 [mm]", log_x=True)
         self.worker = LatestWorker("lift-curve", self._done, self._failed, self._progress.progress, self._progress.busy,
-                                   follow=FOLLOW)
+                                   follow=FOLLOW, on_partial=self._draft)
+        self._drawn: LiftResult | None = None  # the draft on the charts, if the final answer is still to come
         self.family_worker = LatestWorker("lift-family", self._family_done, self._failed)
         controls.on_change(self.request)
         controls.on_display(self.redraw)
@@ -155,42 +158,56 @@ class CurvePanel:
             return
 
         def job(ticket):
-            curve = study.frequency_response(
-                req.params,
-                req.fmin,
-                req.fmax,
-                force=req.force,
-                harmonics=req.harmonics,
-                stability=True,
-                callback=ticket.callback,
-                method=req.method,
-            )
-            linear = None
-            if req.linear_overlay and not ticket.cancelled and req.force != "linear":
-                linear = study.frequency_response(
-                    req.params,
-                    req.fmin,
-                    req.fmax,
-                    force="linear",
-                    harmonics=1,
-                    stability=False,
-                    callback=ticket.callback,
-                )
+            linear = None  # first: the cheap linear overlay goes out with the draft
+            if req.linear_overlay and req.force != "linear":
+                linear = study.frequency_response(req.params, req.fmin, req.fmax, force="linear", harmonics=1,
+                                                  stability=False, callback=ticket.callback)
+
+            def draft(curve):  # the traced curve with its stability, drawn before its checks (progressive)
+                ticket.partial(LiftResult(req, curve, linear, draft=True))
+                return not ticket.superseded  # a dragged slider moved on: no checks for this value
+
+            curve = study.frequency_response(req.params, req.fmin, req.fmax, force=req.force,
+                                             harmonics=req.harmonics, stability=True, callback=ticket.callback,
+                                             method=req.method, draft=draft)
+            if curve.status is Status.CANCELLED and ticket.superseded:
+                return SUPERSEDED
             return LiftResult(req, curve, linear)
 
         self.worker.submit(job)
 
     # -- worker callbacks (worker thread) --------------------------------------------
+    def _draft(self, result: LiftResult) -> None:
+        """A curve before its checks: drawn at once (the 3D view and the picked orbit wait for the final one)."""
+        marker = self._marker_source(result) if self._marker_source is not None else None
+        with self._lock:
+            self.state.result = result
+            self.state.error = None
+            if marker is not None:
+                self.state.marker = marker
+        n = len(result.curve.values)
+        self.status.content = status_html(f"{n} points traced; checking them (validity, more harmonics, shooting) "
+                                          "...")
+        self.redraw()
+        self._drawn = result
+        self._flush()
+
     def _done(self, result: LiftResult, seconds: float) -> None:
         result.seconds = seconds
         marker = self._marker_source(result) if self._marker_source is not None else None
+        drawn, self._drawn = self._drawn, None
         with self._lock:
+            same = (drawn is not None and drawn.request is result.request and drawn.curve.points is result.curve.points
+                    and drawn.linear is result.linear and marker in (None, self.state.marker))
             self.state.result = result
             self.state.error = None
             if marker is not None:  # drawn with the new curve: no second redraw for it
                 self.state.marker = marker
         self.status.content = status_html(*summary(result.curve, seconds))
-        self.redraw()
+        if same:  # the draft on screen is this curve: only what the checks add (its legend) is sent
+            self.amp_plot.set_legend(self._legend())
+        else:
+            self.redraw()
         self._flush()  # the curves go out first; the listeners' details follow
         for cb in self._listeners:
             cb(result)

@@ -7,6 +7,7 @@ curves agree point for point there.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -83,11 +84,12 @@ def periodic_solution(params: CoupledParams, f: float, *, force: str = "taylor3"
 def frequency_response(params: CoupledParams, fmin: float = 0.2, fmax: float = 30.0, *, force: str = "taylor3",
                        harmonics: int = 5, stability: bool = True, h_check: bool = True,
                        callback: Callable | None = None, max_points: int | None = None, method: str = "auto",
-                       agreement: bool = True) -> Curve:
-    """Amplitude-frequency curve from ``fmin`` to ``fmax`` [Hz] (see :func:`maglev.periodic.frequency_response`)."""
+                       agreement: bool = True, draft: Callable[[Curve], Any] | None = None) -> Curve:
+    """Amplitude-frequency curve from ``fmin`` to ``fmax`` [Hz] (see :func:`maglev.periodic.frequency_response`,
+    ``draft`` included)."""
     return periodic.frequency_response(CoupledModel(params, force), fmin, fmax, method=method, harmonics=harmonics,
                                        stability=stability, callback=callback, max_points=max_points,
-                                       h_check=h_check, agreement=agreement)
+                                       h_check=h_check, agreement=agreement, draft=draft)
 
 
 def parameter_sweep(params: CoupledParams, name: str, start: float, stop: float, *, f: float,

@@ -30,11 +30,12 @@ def periodic_solution(params: LiftParams, f: float, *, force: str = "taylor3", h
 def frequency_response(params: LiftParams, fmin: float = 0.2, fmax: float = 30.0, *, force: str = "taylor3",
                        harmonics: int = 5, stability: bool = True, callback: Callback | None = None,
                        max_points: int | None = None, h_check: bool = True, method: str = "auto",
-                       agreement: bool = True) -> Curve:
-    """Amplitude-frequency curve from ``fmin`` to ``fmax`` [Hz] (see :func:`maglev.periodic.frequency_response`)."""
+                       agreement: bool = True, draft: Callable[[Curve], Any] | None = None) -> Curve:
+    """Amplitude-frequency curve from ``fmin`` to ``fmax`` [Hz] (see :func:`maglev.periodic.frequency_response`,
+    ``draft`` included)."""
     return periodic.frequency_response(LiftModel(params, force), fmin, fmax, method=method, harmonics=harmonics,
                                        stability=stability, callback=callback, max_points=max_points,
-                                       h_check=h_check, agreement=agreement)
+                                       h_check=h_check, agreement=agreement, draft=draft)
 
 
 def parameter_sweep(params: LiftParams, name: str, start: float, stop: float, *, f: float,
