@@ -137,3 +137,40 @@ def test_a_dragged_slider_ends_on_the_full_computation_drawn(lift):
         assert before.series == after.series
         for a, b in zip(before.data, after.data, strict=True):
             np.testing.assert_array_equal(a, b)
+
+
+def test_study_c_ends_on_the_full_computation_drawn(server):
+    from app.panels.coupled import CoupledPanel, CurveResult
+    from maglev.models.coupled import CoupledParams
+    from maglev.studies import coupled as cstudy
+
+    frange = (0.5, 20.0)
+    p = CoupledPanel(server.gui, server.gui.add_folder("plots C"))
+    try:
+        p.set_values(f_range=frange, A0=5000.0)
+        assert p.curve_worker.wait_idle(120)
+        seen = []
+        done = p._curve_done
+        p.curve_worker._on_result = lambda r, s: (done(r, s), seen.append(("final", r)))
+        p.curve_worker._on_partial = lambda r: (done(r, 0.0), seen.append(("draft", r, p.status.content)))
+        kp0 = CoupledParams().kp
+        for k in range(1, 5):  # a drag
+            p.kp.value = kp0 + 100.0 * k
+        assert p.curve_worker.wait_idle(120)
+        finals = [s[1] for s in seen if s[0] == "final"]
+        drafts = [s for s in seen if s[0] == "draft"]
+        assert drafts and all("Curve:" not in text for _, _, text in drafts)  # no status claimed for a draft
+        assert [r.request.params.kp for r in finals] == [kp0 + 400.0]
+        full = cstudy.frequency_response(CoupledParams(A0=5000.0, kp=kp0 + 400.0), *frange, harmonics=5)
+        res = p.result
+        assert res is finals[-1] and not res.draft
+        _same_curve(res.curve, full)
+        shown = [w.last for w in p.curve_plots]
+        p._draw_curves(CurveResult(res.request, res.modes, full))
+        for before, w in zip(shown, p.curve_plots, strict=True):
+            assert before.series == w.last.series
+            for a, b in zip(before.data, w.last.data, strict=True):
+                np.testing.assert_array_equal(a, b)
+    finally:
+        p.close()
+        p.folder.remove()

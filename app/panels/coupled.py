@@ -29,7 +29,7 @@ from maglev.studies import coupled as study
 
 from .. import plots
 from ..animation import Track
-from ..jobs import LatestWorker
+from ..jobs import SUPERSEDED, LatestWorker
 from ..quiet import Quiet
 from ..rerun_session import NO_LOG
 from .boundary import BoundaryPanel, BoundarySource
@@ -47,6 +47,7 @@ from .common import (
     table_html,
 )
 from .lift.controls import ORBIT_METHODS
+from .lift.curve import FOLLOW
 from .loop_analysis import LoopAnalysisView, coupled_source
 
 GAINS = ("f1", "f2", "f3", "f4")
@@ -84,15 +85,20 @@ class CurveResult:
     request: CurveRequest
     modes: study.CoupledModes
     curve: study.Curve | None  # None when the loop is unstable (nothing traced)
+    draft: bool = False  #: the traced curve before its checks: drawn at once, never called complete
 
 
-def trace_curves(req: CurveRequest, callback=None) -> CurveResult:
-    """The linear modes first; a stable loop's amplitude-frequency curve (taylor3, Floquet stability)."""
+def trace_curves(req: CurveRequest, callback=None, draft=None) -> CurveResult:
+    """The linear modes first; a stable loop's amplitude-frequency curve (taylor3, Floquet stability).
+
+    ``draft(result)``, if given, is handed the traced curve before its checks (``CurveResult.draft``); it
+    returns whether the checks are still wanted (see :func:`maglev.periodic.frequency_response`)."""
     modes = study.linear_modes(req.params)
     if not modes.stable:
         return CurveResult(req, modes, None)
+    hook = None if draft is None else (lambda c: draft(CurveResult(req, modes, c, draft=True)))
     curve = study.frequency_response(req.params, req.fmin, req.fmax, harmonics=req.harmonics, callback=callback,
-                                     force=req.force, method=req.method)
+                                     force=req.force, method=req.method, draft=hook)
     return CurveResult(req, modes, curve)
 
 
@@ -140,6 +146,7 @@ class CoupledPanel:
         self._exaggeration = exaggeration or (lambda: 100.0)
         self._suspend = Quiet()  # per thread: the values being set are the panel's own
         self._requested = False
+        self._drawn: CurveResult | None = None  # the draft on the plots while its checks run (worker thread)
         self.defaults = CoupledParams()
         self.folder = gui.add_folder("Study C - vehicle on the elastic guideway", expand_by_default=True,
                                      visible=visible)
@@ -148,7 +155,8 @@ class CoupledPanel:
         with plot_area:
             self._build_plots(gui)
         self.curve_worker = LatestWorker("coupled-curve", self._curve_done, self._curve_failed,
-                                         self._progress.progress, self._progress.busy)
+                                         self._progress.progress, self._progress.busy, follow=FOLLOW,
+                                         on_partial=lambda r: self._curve_done(r, 0.0))
         self.travel_worker = LatestWorker("coupled-travel", self._travel_done, self._travel_failed)
         for h in [self.controller, self.kp, self.kd, self.C_L, self.A0, self.f_range, self.harmonics, self.force,
                   self.method,
@@ -285,7 +293,13 @@ class CoupledPanel:
             self._curve_failed(str(exc))
             return
         self.status.content = status_html("Tracing the coupled curves ...")
-        self.curve_worker.submit(lambda ticket: trace_curves(req, ticket.callback))
+
+        def job(ticket):
+            res = trace_curves(req, ticket.callback, lambda d: ticket.partial(d) and not ticket.superseded)
+            skipped = res.curve is not None and res.curve.status is Status.CANCELLED and ticket.superseded
+            return SUPERSEDED if skipped else res
+
+        self.curve_worker.submit(job)
 
     def request_travel(self) -> None:
         try:
@@ -320,11 +334,24 @@ class CoupledPanel:
             return
         with self._lock:
             self._result = res
+        drawn, self._drawn = self._drawn, (res if res.draft else None)
         c = res.curve
         extra = " ".join(w for w in (method_words(c), shares_words(c)) if w)
-        self.status.content = status_html(status_text(c, "Curve") + f" ({len(c.points)} points, {seconds:.1f} s)"
-                                          + (f"<br>{extra}" if extra else "") + notes_html(c), status_kind(c))
+        if res.draft:  # the curves first; their checks, the 3D orbit and the status follow for the final one
+            self.status.content = status_html(f"{len(c.points)} points traced; checking them (validity, more "
+                                              "harmonics, shooting) ...")
+        else:
+            self.status.content = status_html(status_text(c, "Curve") + f" ({len(c.points)} points, {seconds:.1f} "
+                                              "s)" + (f"<br>{extra}" if extra else "") + notes_html(c),
+                                              status_kind(c))
         self.curve_plots[0].set_legend(curve_legend(shooting="shooting" in set(c.methods)))
+        if drawn is None or drawn.curve.points is not c.points:  # else the draft on screen is this curve
+            self._draw_curves(res)
+        if not res.draft:
+            self._show_point()
+
+    def _draw_curves(self, res: CurveResult) -> None:
+        c = res.curve
         for widget, (title, dof, color) in zip(self.curve_plots, CURVES, strict=True):
             quantity = "gap_amplitude1" if dof == "gap" else "amplitude1"
             layers = plots.curve_layers(c, quantity, 0 if dof == "gap" else dof, color=color, label=title)
@@ -333,7 +360,6 @@ class CoupledPanel:
                 layers.append(shot)
             widget.show(plots.compose(layers, x_label="f [Hz]", x_range=(res.request.fmin, res.request.fmax),
                                       include_zero=True))
-        self._show_point()
 
     def _curve_failed(self, message: str) -> None:
         keep = " The previous curves are still shown." if self.result is not None else ""
