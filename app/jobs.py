@@ -67,6 +67,17 @@ class Ticket:
         draft was worth drawing, its remaining checks are not."""
         return self._worker._is_newer(self.generation)
 
+    def rest(self, seconds: float) -> bool:
+        """Wait ``seconds`` unless a newer request comes first; whether this one is still wanted. A view that
+        nobody watches while a slider moves (the loop analysis under the curve) so computes once the slider
+        rests, instead of competing with the curve at every step of a drag."""
+        deadline = time.perf_counter() + seconds
+        while time.perf_counter() < deadline:
+            if self.cancelled:
+                return False
+            time.sleep(min(0.01, max(deadline - time.perf_counter(), 0.0)))
+        return not self.cancelled
+
     def partial(self, result: Any) -> bool:
         """Deliver a first answer (``on_partial``) now, before the job ends; whether it was delivered."""
         return self._worker._deliver_partial(self, result)

@@ -33,6 +33,8 @@ import json
 import statistics
 import sys
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -43,9 +45,9 @@ from maglev.studies import guideway as gstudy  # noqa: E402
 from maglev.studies import lift as lstudy  # noqa: E402
 from tests.support import browser as B  # noqa: E402
 
-TARGET_A_MS = 200.0
-TARGET_A_P90_MS = 350.0
-TARGET_B_MS = 150.0
+TARGET_MS = 150.0  # issue 25: every study's slider -> chart median
+TARGET_P90_MS = 300.0
+TARGET_RATIO = 2.5  # to the engine alone, in the same run
 
 _ARM = """
 (title) => {
@@ -79,7 +81,7 @@ def measure(page, slider_label: str, plot_title: str, n: int, settle, start: int
     """``n`` one-step slider changes (up and down in turns, from step ``start``); each returns the in-page
     latency in ms: to the first animation frame after the new data, or with ``drawn`` to uPlot's draw
     hook after it."""
-    s = B.slider(page, slider_label)
+    s = visible_slider(page, slider_label)
     out = []
     done = "window.__maglevResult !== null" + (" && window.__maglevDrawT !== null" if drawn else "")
     for i in range(start, start + n):
@@ -94,6 +96,50 @@ def measure(page, slider_label: str, plot_title: str, n: int, settle, start: int
         key = "window.__maglevDrawT - window.__maglevKeyT0" if drawn else "window.__maglevResult"
         out.append(float(page.evaluate(key)))
     return out
+
+
+def visible_slider(page, label: str):
+    """The slider labelled ``label`` in the open study (several studies have a ``kp [A/m]``)."""
+    labels = page.locator("label", has_text=label)
+    for i in range(labels.count()):
+        el = labels.nth(i)
+        if el.inner_text().strip() == label and el.is_visible():
+            return page.locator(f'[id="{el.get_attribute("for")}"] [role=slider]').first
+    raise LookupError(f"no visible slider {label!r}")
+
+
+def _descendants(pid: int) -> list[int]:
+    """Every process below ``pid`` (the Playwright driver and Chromium's processes)."""
+    children: dict[int, list[int]] = {}
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                ppid = int((d / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            children.setdefault(ppid, []).append(int(d.name))
+    out, todo = [], [pid]
+    while todo:
+        for c in children.get(todo.pop(), []):
+            out.append(c)
+            todo.append(c)
+    return out
+
+
+def browser_cpu_s() -> float:
+    """CPU seconds (user + system) used so far by this process' child processes (the browser), from /proc:
+    a figure the machine's load does not change, unlike the wall-clock latency."""
+    import os
+
+    tick = os.sysconf("SC_CLK_TCK")
+    total = 0.0
+    for pid in _descendants(os.getpid()):
+        try:
+            f = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+            total += (int(f[11]) + int(f[12])) / tick
+        except (OSError, IndexError, ValueError):
+            continue
+    return total
 
 
 _DRAW_HOOK = """
@@ -115,14 +161,15 @@ STAGES = ("queued (callback -> job start)", "engine (job start -> engine done)",
 
 
 class StageClock:
-    """Time stamps of one Study A slider step on the server (patched onto one session's curve panel):
-    callback (the slider's request reaches the worker), job start, engine done, result delivered, chart data
-    set, messages flushed."""
+    """Time stamps of one slider step on the server, patched onto one panel: callback (the slider's request
+    reaches the worker), job start, engine done (the first answer: a draft curve, or the whole result),
+    delivered, chart data set, messages flushed (``flush_owner._flush``; without one, data set = sent)."""
 
-    def __init__(self, curve) -> None:
+    def __init__(self, worker, widget, flush_owner=None) -> None:
         self.rows: list[dict] = []
         self.cur: dict | None = None
-        submit, deliver, show, flush = curve.worker.submit, curve.worker._on_result, curve.amp_plot.show, curve._flush
+        submit, deliver, show = worker.submit, worker._on_result, widget.show
+        partial = worker._on_partial
 
         def timed_submit(fn):
             self.cur = {"callback": time.perf_counter()}
@@ -131,29 +178,51 @@ class StageClock:
             def job(ticket):
                 row.setdefault("start", time.perf_counter())
                 out = fn(ticket)
-                row["engine"] = time.perf_counter()
+                row.setdefault("engine", time.perf_counter())
                 return out
 
             return submit(job)
 
+        def first_delivery(row):
+            if row is not None:
+                row.setdefault("engine", time.perf_counter())
+                row.setdefault("delivered", time.perf_counter())
+
         def timed_deliver(result, seconds):
-            if self.cur is not None:
-                self.cur["delivered"] = time.perf_counter()
+            first_delivery(self.cur)
             deliver(result, seconds)
+            self._sent_if_no_flush(flush_owner)
+
+        def timed_partial(result):
+            first_delivery(self.cur)
+            partial(result)
+            self._sent_if_no_flush(flush_owner)
 
         def timed_show(*a, **k):
             show(*a, **k)
             if self.cur is not None and "delivered" in self.cur:
                 self.cur.setdefault("data", time.perf_counter())
 
-        def timed_flush():
-            flush()
-            if self.cur is not None and "data" in self.cur and "sent" not in self.cur:
-                self.cur["sent"] = time.perf_counter()
-                self.rows.append(self.cur)
+        worker.submit, worker._on_result, widget.show = timed_submit, timed_deliver, timed_show
+        if partial is not None:
+            worker._on_partial = timed_partial
+        if flush_owner is not None:
+            flush = flush_owner._flush
 
-        curve.worker.submit, curve.worker._on_result = timed_submit, timed_deliver
-        curve.amp_plot.show, curve._flush = timed_show, timed_flush
+            def timed_flush():
+                flush()
+                self._sent()
+
+            flush_owner._flush = timed_flush
+
+    def _sent(self) -> None:
+        if self.cur is not None and "data" in self.cur and "sent" not in self.cur:
+            self.cur["sent"] = time.perf_counter()
+            self.rows.append(self.cur)
+
+    def _sent_if_no_flush(self, flush_owner) -> None:
+        if flush_owner is None:
+            self._sent()
 
     def shares(self, totals_ms: list[float]) -> dict:
         """Median ms of each stage (the browser's share: the in-page total less the server's part)."""
@@ -173,8 +242,12 @@ def measure_drag(page, session, seconds: float = 3.0, period_ms: int = 50) -> di
     per second while it moves, and whether the final value ended drawn."""
     curve = session.lift.curve
     curve.worker.wait_idle(60)
+    kinds: list[str] = []  # "draft" or "checked", in the order the panel drew them
+    partial, deliver = curve.worker._on_partial, curve.worker._on_result
+    curve.worker._on_partial = lambda r: (partial(r), kinds.append("draft"))
+    curve.worker._on_result = lambda r, s: (deliver(r, s), kinds.append("checked"))
     page.evaluate(B.WATCH_DATA_JS, "First-harmonic amplitude")
-    thumb = B.slider(page, "kp [A/m]")
+    thumb = visible_slider(page, "kp [A/m]")
     box = thumb.bounding_box()
     x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     page.mouse.move(x, y)
@@ -188,13 +261,15 @@ def measure_drag(page, session, seconds: float = 3.0, period_ms: int = 50) -> di
     page.mouse.up()
     final = float(thumb.get_attribute("aria-valuenow"))
     curve.worker.wait_idle(60)
+    curve.worker._on_partial, curve.worker._on_result = partial, deliver
     page.wait_for_timeout(1000)
     draws = page.evaluate("window.__maglevDraws")
     page.evaluate("window.__maglevDraws = null")
     during = [t for t in draws if t0 <= t <= t1]
     res = curve.result
     return {"drag_s": round((t1 - t0) / 1e3, 2), "updates_per_s": round(len(during) / ((t1 - t0) / 1e3), 1),
-            "draws": len(draws), "final_value_drawn": bool(res and res.request.params.kp == final),
+            "draws": len(draws), "drafts": kinds.count("draft"), "checked": kinds.count("checked"),
+            "final_value_drawn": bool(res and res.request.params.kp == final),
             "final_checked": bool(res and res.curve.method_agreement is not None)}
 
 
@@ -218,29 +293,98 @@ def measure_redraw_all(page, session, n: int, settle) -> tuple[list[float], list
     return now, before
 
 
-def baseline_lift(n: int) -> list[float]:
+def _timed(n: int, call) -> tuple[list[float], float]:
+    """``call(i)`` ``n`` times: the wall ms of each, and the median CPU ms."""
+    wall, cpu = [], []
+    for i in range(n):
+        t0, c0 = time.perf_counter(), time.process_time()
+        call(i)
+        wall.append(1e3 * (time.perf_counter() - t0))
+        cpu.append(1e3 * (time.process_time() - c0))
+    return wall, statistics.median(cpu)
+
+
+def baseline_lift(n: int) -> tuple[list[float], float]:
     p = LiftParams()  # the dashboard's opening state: the library's defaults
-    out = []
-    for i in range(n):
+
+    def call(i):
         kp = p.kp + (50.0 if i % 2 == 0 else 0.0)
-        t0 = time.perf_counter()
         lstudy.frequency_response(p.replace(kp=kp), 0.2, 30.0, force="taylor3", harmonics=5, stability=True)
-        out.append(1e3 * (time.perf_counter() - t0))
-    return out
+
+    return _timed(n, call)
 
 
-def baseline_guideway(n: int, K) -> list[float]:
+def baseline_guideway(n: int, K) -> tuple[list[float], float]:
     p = GuidewayParams()
-    out = []
-    for i in range(n):
+
+    def call(i):
         k = K.copy()
         k[0] += 1.0 if i % 2 == 0 else 0.0
-        t0 = time.perf_counter()
         gstudy.closed_loop(p, k)
         gstudy.open_loop(p)
         gstudy.simulate(p, k, scenario="liftoff", t_end=3.0)
-        out.append(1e3 * (time.perf_counter() - t0))
-    return out
+
+    return _timed(n, call)
+
+
+def baseline_coupled(n: int, panel) -> tuple[list[float], float]:
+    """The panel's own engine call (the linear modes and the curve with its checks) at its request, kp
+    stepped."""
+    import dataclasses
+
+    from app.panels.coupled import trace_curves
+
+    req = panel.result.request
+
+    def call(i):
+        trace_curves(dataclasses.replace(req, params=req.params.replace(kp=req.params.kp + 10.0 * (i % 2))))
+
+    return _timed(n, call)
+
+
+def baseline_ride(n: int, panel) -> tuple[list[float], float]:
+    """The ride view's live path (spectral indices, the speed curve kept, one sample's response), speed
+    stepped."""
+    import dataclasses
+
+    from app.panels.ride import live
+
+    prev = panel.live_result
+    req = prev.request
+
+    def call(i):
+        live(dataclasses.replace(req, v_kmh=req.v_kmh + 5.0 * (i % 2)), prev)
+
+    return _timed(n, call)
+
+
+@dataclass
+class Case:
+    name: str
+    study: str | None  # the study button to open (None: Study A, open at the start)
+    slider: str
+    plot: str
+    clock: tuple  # StageClock's (worker, widget, flush owner)
+    idle: Callable[[], object]
+    baseline: Callable[[int], tuple[list[float], float]]
+
+
+def cases(session) -> list[Case]:
+    """The four slider cases: Study A ``kp``, Study B ``f1``, Study C ``kp`` and the ride view's speed."""
+    a, b, c, r = session.lift.curve, session.guideway, session.coupled, session.ride
+    return [
+        Case("Study A: kp step -> amplitude-frequency curve redrawn", None, "kp [A/m]", "First-harmonic amplitude",
+             (a.worker, a.amp_plot, a), lambda: a.worker.wait_idle(60), baseline_lift),
+        Case("Study B: f1 step -> lift-off simulation redrawn", "B - Guideway", "f1 [A/m]", "Air gap",
+             (b.sim_worker, b.gap_plot, b), lambda: b.sim_worker.wait_idle(60),
+             lambda n: baseline_guideway(n, b.K)),
+        Case("Study C: kp step -> coupled curves redrawn", "C - Coupled", "kp [A/m]", c.curve_plots[0].title,
+             (c.curve_worker, c.curve_plots[0], None), lambda: c.curve_worker.wait_idle(120),
+             lambda n: baseline_coupled(n, c)),
+        Case("Ride view: speed step -> acceleration redrawn", "Ride quality", "speed [km/h]",
+             "Car-body vertical acceleration", (r.live_worker, r.acc_plot, None), lambda: r.live_worker.wait_idle(60),
+             lambda n: baseline_ride(n, r)),
+    ]
 
 
 def _free_port() -> int:
@@ -331,8 +475,72 @@ def summary(name: str, ui: list[float], base: list[float], target: float, target
         "ratio_to_engine": round(med / base_med, 2) if base_med > 0 else None,
         "target_ms": target,
         "target_p90_ms": target_p90,
-        "meets_target": med <= target and (target_p90 is None or p90 <= target_p90),
+        "meets_target": (med <= target and (target_p90 is None or p90 <= target_p90)
+                         and base_med > 0 and med / base_med <= TARGET_RATIO),
     }
+
+
+def run_cases(args) -> list[dict]:
+    """Every slider case in one dashboard and one page (and the drag of Study A's kp)."""
+    results = []
+    from playwright.sync_api import sync_playwright
+
+    with B.running_dashboard(autoplay=args.autoplay) as dash, sync_playwright() as pw:
+        browser = B.launch(pw)
+        page = B.open_dashboard(browser, f"http://127.0.0.1:{dash.port}", timeout=120)
+        session = next(iter(dash.sessions.values()))
+        for case in cases(session):
+            if case.study is not None:
+                page.get_by_role("button", name=case.study).click()
+                B.wait_for_plot(page, case.plot, min_points=3, timeout=120)
+            case.idle()
+            page.wait_for_timeout(1000)
+            clock = StageClock(*case.clock)
+
+            def idle(case=case):
+                case.idle()
+                page.wait_for_timeout(400)  # let the browser finish the previous update (scene, animation slider)
+
+            cpu = (time.process_time(), browser_cpu_s())
+            ui = measure(page, case.slider, case.plot, args.n, idle, drawn=True)
+            cpu = ((time.process_time() - cpu[0]) / args.n, (browser_cpu_s() - cpu[1]) / args.n)
+            case.idle()
+            base, base_cpu = case.baseline(args.n)
+            results.append(summary(case.name, ui, base, TARGET_MS, TARGET_P90_MS))
+            results[-1]["stages_ms"] = clock.shares(ui)
+            results[-1]["cpu_ms_per_step"] = {"server": round(1e3 * cpu[0], 1), "browser": round(1e3 * cpu[1], 1),
+                                              "engine alone": round(base_cpu, 1)}
+            if case.study is None:  # Study A: the drag
+                drag = measure_drag(page, session)
+                print(f"drag of kp ({drag['drag_s']} s, a move every 50 ms): {drag['updates_per_s']} curves drawn "
+                      f"per s while moving (target >= 10), drafts {drag['drafts']}, checked {drag['checked']}, "
+                      f"final value drawn: {drag['final_value_drawn']}, checked: {drag['final_checked']}", flush=True)
+                results[-1]["drag"] = drag
+            if case.study == "B - Guideway" and args.redraw_all:
+                _, ui_all = measure_redraw_all(page, session, args.n, idle)
+                results.append(summary("Study B, every chart and the 3D track redrawn at every step (before)",
+                                       ui_all, base, TARGET_MS, TARGET_P90_MS))
+        browser.close()
+
+    return results
+
+
+def report(results: list[dict]) -> None:
+    for r in results:
+        for name, ms in r.get("stages_ms", {}).items():
+            print(f"    {name}: {ms:.1f} ms")
+        if "cpu_ms_per_step" in r:
+            c = r["cpu_ms_per_step"]
+            print(f"    CPU per step (with its 0.4 s settle): server {c['server']} ms, browser {c['browser']} ms; "
+                  f"the engine alone {c['engine alone']} ms")
+        flag = "OK " if r["meets_target"] else "MISS"
+        print(
+            f"[{flag}] {r['case']}: median {r['median_ms']:.0f} ms (p90 {r['p90_ms']:.0f} ms, n={r['n']}), "
+            f"engine alone {r['baseline_engine_median_ms']:.0f} ms -> x{r['ratio_to_engine']}; "
+            f"target <= {r['target_ms']:.0f} ms"
+            + (f" (p90 <= {r['target_p90_ms']:.0f} ms)" if r["target_p90_ms"] else "")
+            + f", ratio <= {TARGET_RATIO}"
+        )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -362,58 +570,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.json:
                 Path(args.json).write_text(json.dumps({"first_start": first}, indent=2) + "\n")
             return 0
-    results = []
-    with B.running_dashboard(autoplay=args.autoplay) as dash, sync_playwright() as pw:
-        browser = B.launch(pw)
-        page = B.open_dashboard(browser, f"http://127.0.0.1:{dash.port}")
-        session = next(iter(dash.sessions.values()))
-
-        def idle_a():
-            session.lift.curve.worker.wait_idle(30)
-            page.wait_for_timeout(400)  # let the browser finish the previous update (scene, animation slider)
-
-        def idle_b():
-            session.guideway.sim_worker.wait_idle(30)
-            page.wait_for_timeout(400)  # let the browser finish the previous update (scene, animation slider)
-
-        clock = StageClock(session.lift.curve)
-        ui_a = measure(page, "kp [A/m]", "First-harmonic amplitude", args.n, idle_a, drawn=True)
-        idle_a()
-        base_a = baseline_lift(args.n)
-        results.append(
-            summary("Study A: kp step -> amplitude-frequency curve redrawn", ui_a, base_a, TARGET_A_MS, TARGET_A_P90_MS)
-        )
-        results[-1]["stages_ms"] = clock.shares(ui_a)
-        drag = measure_drag(page, session)
-        print(f"drag of kp ({drag['drag_s']} s, a move every 50 ms): {drag['updates_per_s']} curves drawn per s "
-              f"while moving (target >= 10), final value drawn: {drag['final_value_drawn']}, checked: "
-              f"{drag['final_checked']}", flush=True)
-        results[-1]["drag"] = drag
-
-        page.get_by_role("button", name="B - Guideway").click()
-        B.wait_for_plot(page, "Air gap", min_points=100)
-        if args.redraw_all:
-            ui_b, ui_all = measure_redraw_all(page, session, args.n, idle_b)
-        else:
-            ui_b = measure(page, "f1 [A/m]", "Air gap", args.n, idle_b)
-        idle_b()
-        base_b = baseline_guideway(args.n, session.guideway.K)
-        results.append(summary("Study B: f1 step -> lift-off simulation redrawn", ui_b, base_b, TARGET_B_MS))
-        if args.redraw_all:
-            results.append(summary("Study B, every chart and the 3D track redrawn at every step (before)", ui_all,
-                                   base_b, TARGET_B_MS))
-        browser.close()
-
-    for r in results:
-        for name, ms in r.get("stages_ms", {}).items():
-            print(f"    {name}: {ms:.1f} ms")
-        flag = "OK " if r["meets_target"] else "MISS"
-        print(
-            f"[{flag}] {r['case']}: median {r['median_ms']:.0f} ms (p90 {r['p90_ms']:.0f} ms, n={r['n']}), "
-            f"engine alone {r['baseline_engine_median_ms']:.0f} ms -> x{r['ratio_to_engine']}; "
-            f"target <= {r['target_ms']:.0f} ms"
-            + (f" (p90 <= {r['target_p90_ms']:.0f} ms)" if r["target_p90_ms"] else "")
-        )
+    results = run_cases(args)
+    report(results)
     if args.json:
         Path(args.json).write_text(json.dumps({"autoplay": args.autoplay, "results": results, "first_start": first},
                                               indent=2) + "\n")

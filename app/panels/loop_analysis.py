@@ -19,10 +19,11 @@ import numpy as np
 from maglev.figures import control as figs
 
 from .. import plots
-from ..jobs import LatestWorker
+from ..jobs import SUPERSEDED, LatestWorker
 from .common import PlotWidget, esc, status_html, table_html
 
 LOCUS_POINTS = 200
+REST = 0.25  # [s] the loop analysis waits this long for a slider to rest before it computes
 
 
 @dataclass
@@ -146,7 +147,13 @@ class LoopAnalysisView:
         if tuple(self.over.options) != choices:
             self.over.options = choices  # e.g. Study C's controller changed (resets the value)
         over = str(self.over.value)
-        self.worker.submit(lambda _t: self.source.compute(settings, over, LOCUS_POINTS))
+
+        def job(ticket):
+            if not ticket.rest(REST):  # a slider still moving: the curve first, the loop once it rests
+                return SUPERSEDED
+            return self.source.compute(settings, over, LOCUS_POINTS)
+
+        self.worker.submit(job)
 
     def _failed(self, message: str) -> None:
         self.summary.content = status_html(f"<b>Loop analysis:</b> {esc(message)}", "error")
