@@ -1,14 +1,15 @@
 """Dashboard latency in a real headless Chromium: slider change -> new curve drawn.
 
-For Study A a key press on the ``kp`` slider (one step, alternating up and
-down) and for Study B on the ``f1`` gain slider is timed in the page, from
-the ``keydown`` event to the first animation frame after the chart received
-new data (the request went to the server, the worker computed, the new data
-came back and uPlot drew it). The baseline, run in the same process, is the
-engine call alone for the same parameters; the report gives the median
-and 90th-percentile latency, their ratio to the baseline and the targets
-(Study A from the opening state: median <= 200 ms, p90 <= 350 ms; Study B
-lift-off simulation: median <= 150 ms).
+Four cases in one dashboard and one page: Study A (a key press on ``kp``, one step, alternating up and
+down), Study B (``f1``), Study C (``kp``) and the ride view (``speed``). Each is timed in the page from the
+``keydown`` event to uPlot's draw hook after the chart received new data (the request went to the server,
+the worker computed, the data came back and uPlot drew it); the server's part is stamped in stages
+(:class:`StageClock`), and the CPU per step of the server process and of the browser's processes is read
+from ``/proc`` (a figure the machine's load does not change, unlike the wall clock). The baseline, run in
+the same process, is the engine call alone for the same parameters. Targets (issue 25): median <= 150 ms,
+p90 <= 300 ms, ratio to the engine <= 2.5. After Study A's steps, ``kp`` is dragged with the mouse: the
+curves drawn per second while it moves, the drafts (a curve before its checks) and checked curves among
+them, and whether the final value ended drawn and checked.
 
     python bench/bench_dashboard.py [--n 15] [--autoplay] [--redraw-all] [--first-start] [--json out.json]
 
@@ -66,7 +67,11 @@ _ARM = """
   const poll = () => {
     const u = find();
     if (u && u.data !== d0 && window.__maglevKeyT0 !== null) {
-      requestAnimationFrame(() => { window.__maglevResult = performance.now() - window.__maglevKeyT0; });
+      requestAnimationFrame(() => {
+        window.__maglevResult = performance.now() - window.__maglevKeyT0;
+        // new series rebuild the chart: the new instance drew on creation, where no draw hook was set
+        if (u !== u0 && window.__maglevDrawT === null) window.__maglevDrawT = performance.now();
+      });
     } else {
       setTimeout(poll, 1);
     }
@@ -271,6 +276,43 @@ def measure_drag(page, session, seconds: float = 3.0, period_ms: int = 50) -> di
             "draws": len(draws), "drafts": kinds.count("draft"), "checked": kinds.count("checked"),
             "final_value_drawn": bool(res and res.request.params.kp == final),
             "final_checked": bool(res and res.curve.method_agreement is not None)}
+
+
+def server_drag(seconds: float = 3.0, period_s: float = 0.05) -> dict:
+    """The server's side of a drag alone (a real viser server, no browser): Study A's ``kp`` set every
+    ``period_s`` for ``seconds``; the curves the panel drew per second (drafts and checked), and whether the
+    last value ended checked. The browser's share is what ``measure_drag`` adds to this."""
+    import viser
+
+    from app.panels.lift import LiftPanel
+
+    server = viser.ViserServer(host="127.0.0.1", port=0)
+    panel = LiftPanel(server.gui, server.gui.add_folder("plots A"))
+    try:
+        panel.request_curve()
+        panel.curve.worker.wait_idle(120)
+        kinds: list[str] = []
+        w = panel.curve.worker
+        partial, deliver = w._on_partial, w._on_result
+        w._on_partial = lambda r: (partial(r), kinds.append("draft"))
+        w._on_result = lambda r, s: (deliver(r, s), kinds.append("checked"))
+        kp0, moves = panel.controls.kp.value, int(seconds / period_s)
+        t0, c0 = time.perf_counter(), time.process_time()
+        for k in range(1, moves + 1):
+            panel.controls.kp.value = kp0 + 50.0 * k  # the slider's step
+            time.sleep(max(0.0, t0 + k * period_s - time.perf_counter()))
+        t1 = time.perf_counter()
+        drawn_while_moving = len(kinds)
+        w.wait_idle(120)
+        res = panel.curve.result
+        return {"drag_s": round(t1 - t0, 2), "updates_per_s": round(drawn_while_moving / (t1 - t0), 1),
+                "drafts": kinds.count("draft"), "checked": kinds.count("checked"),
+                "cpu_s": round(time.process_time() - c0, 2),
+                "final_checked": bool(res and not res.draft and res.request.params.kp == kp0 + 50.0 * moves
+                                      and res.curve.method_agreement is not None)}
+    finally:
+        panel.close()
+        server.stop()
 
 
 def measure_redraw_all(page, session, n: int, settle) -> tuple[list[float], list[float]]:
@@ -490,6 +532,7 @@ def run_cases(args) -> list[dict]:
         page = B.open_dashboard(browser, f"http://127.0.0.1:{dash.port}", timeout=120)
         session = next(iter(dash.sessions.values()))
         for case in cases(session):
+            print(f"measuring {case.name} ...", flush=True)
             if case.study is not None:
                 page.get_by_role("button", name=case.study).click()
                 B.wait_for_plot(page, case.plot, min_points=3, timeout=120)
@@ -527,6 +570,8 @@ def run_cases(args) -> list[dict]:
 
 def report(results: list[dict]) -> None:
     for r in results:
+        if "median_ms" not in r:
+            continue
         for name, ms in r.get("stages_ms", {}).items():
             print(f"    {name}: {ms:.1f} ms")
         if "cpu_ms_per_step" in r:
@@ -570,7 +615,13 @@ def main(argv: list[str] | None = None) -> int:
             if args.json:
                 Path(args.json).write_text(json.dumps({"first_start": first}, indent=2) + "\n")
             return 0
+    server_drag(1.0)  # warm-up: the first curves of a process load the kernels and fill the caches
+    sdrag = server_drag()
+    print(f"server alone, kp set every 50 ms for {sdrag['drag_s']} s: {sdrag['updates_per_s']} curves drawn per s "
+          f"(drafts {sdrag['drafts']}, checked {sdrag['checked']}; {sdrag['cpu_s']} s of CPU), final value checked: "
+          f"{sdrag['final_checked']}", flush=True)
     results = run_cases(args)
+    results.append({"case": "server alone: drag", **sdrag})
     report(results)
     if args.json:
         Path(args.json).write_text(json.dumps({"autoplay": args.autoplay, "results": results, "first_start": first},

@@ -174,3 +174,24 @@ def test_study_c_ends_on_the_full_computation_drawn(server):
     finally:
         p.close()
         p.folder.remove()
+
+
+def test_rest_waits_for_the_slider_and_gives_way_to_a_newer_request():
+    outcomes = []
+    w = LatestWorker("t", lambda r, _s: outcomes.append(r), lambda m: outcomes.append(("error", m)))
+    try:
+        w.submit(lambda t: ("rested", t.rest(0.05)))
+        assert w.wait_idle(10)
+        started = threading.Event()
+
+        def first(t):
+            started.set()
+            return ("first", t.rest(5.0))
+
+        w.submit(first)
+        assert started.wait(10)
+        w.submit(lambda t: "newer")  # comes while the first one rests: it gives way at once
+        assert w.wait_idle(10)
+    finally:
+        w.close()
+    assert outcomes == [("rested", True), "newer"]
