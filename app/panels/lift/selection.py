@@ -131,7 +131,7 @@ class SelectionPanel:
         near = res.curve.points[plots.nearest_point(res.curve, f)]
         exact = abs(float(near.f) - f) <= 1e-9 * max(f, 1.0)
         self._pick_f = f
-        self._show(near, exact=exact)
+        self._show(near, exact=exact, track=exact)  # the 3D view waits for the exact orbit (one update, not two)
         if not exact:
             self.pick_worker.submit(lambda _t: (res, f, near, solve_at(res, f, near)))
 
@@ -145,7 +145,8 @@ class SelectionPanel:
             return
         self._show(sols[0], exact=True, others=tuple(sols[1:]), of=(res, f))
 
-    def _show(self, sol: study.PeriodicSolution, *, exact: bool, others: tuple = (), of=None) -> bool:
+    def _show(self, sol: study.PeriodicSolution, *, exact: bool, others: tuple = (), of=None,
+              track: bool = True) -> bool:
         """Select ``sol``; ``of = (curve result, picked f)`` drops a pick made for an older curve or pick.
 
         The check and the selection are one step under the lock: a new curve's nearest point, shown after
@@ -164,7 +165,7 @@ class SelectionPanel:
             assign(self.check_info, content="")
         self.curve.set_marker((float(sol.f), float(sol.amplitude[S][0]), float(sol.a0[S])))
         self.redraw()
-        if self._on_track is not None:
+        if track and self._on_track is not None:
             self._on_track(self.track())
         return True
 
