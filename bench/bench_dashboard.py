@@ -5,8 +5,9 @@ down), Study B (``f1``), Study C (``kp``) and the ride view (``speed``). Each is
 ``keydown`` event to uPlot's draw hook after the chart received new data (the request went to the server,
 the worker computed, the data came back and uPlot drew it); the server's part is stamped in stages
 (:class:`StageClock`), and the CPU per step of the server process and of the browser's processes is read
-from ``/proc`` (a figure the machine's load does not change, unlike the wall clock). The baseline, run in
-the same process, is the engine call alone for the same parameters. Targets (issue 25): median <= 150 ms,
+from ``/proc`` (the work done, where the wall clock mostly measures the load; the idle browser's 3D
+heartbeat still adds to it per second of wall time). The baseline, run in the same process, is the engine
+call alone for the same parameters. Targets (issue 25): median <= 150 ms,
 p90 <= 300 ms, ratio to the engine <= 2.5. After Study A's steps, ``kp`` is dragged with the mouse: the
 curves drawn per second while it moves, the drafts (a curve before its checks) and checked curves among
 them, and whether the final value ended drawn and checked.

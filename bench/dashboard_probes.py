@@ -96,7 +96,7 @@ def _descendants(pid: int) -> list[int]:
 
 def browser_cpu_s() -> float:
     """CPU seconds (user + system) used so far by this process' child processes (the browser), from /proc:
-    a figure the machine's load does not change, unlike the wall-clock latency."""
+    the work done, not the time spent waiting for a core (the idle 3D heartbeat still adds per wall second)."""
     import os
 
     tick = os.sysconf("SC_CLK_TCK")
