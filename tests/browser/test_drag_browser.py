@@ -42,7 +42,10 @@ def test_a_dragged_slider_is_followed_and_ends_drawn_and_checked(chromium, dashb
         page.mouse.up()
         final = float(thumb.get_attribute("aria-valuenow"))
         assert curve.worker.wait_idle(60)
-        assert B.wait_until(lambda: drawn and drawn[-1] == final, 30), (drawn, final)
+        # the last slider message may reach the server after the worker went idle: wait for its checked curve
+        assert B.wait_until(lambda: checked and checked[-1].request.params.kp == final, 30), (drawn, final)
+        assert curve.worker.wait_idle(60)
+        assert drawn[-1] == final, (drawn, final)
         assert len(set(drawn)) >= 2, f"only the final value was drawn: {drawn}"  # followed, not starved
         result = curve.result
         assert result.request.params.kp == final and not result.draft and checked[-1] is result
