@@ -1,14 +1,16 @@
 """Dashboard latency in a real headless Chromium: slider change -> new curve drawn.
 
-For Study A a key press on the ``kp`` slider (one step, alternating up and
-down) and for Study B on the ``f1`` gain slider is timed in the page, from
-the ``keydown`` event to the first animation frame after the chart received
-new data (the request went to the server, the worker computed, the new data
-came back and uPlot drew it). The baseline, run in the same process, is the
-engine call alone for the same parameters; the report gives the median
-and 90th-percentile latency, their ratio to the baseline and the targets
-(Study A from the opening state: median <= 200 ms, p90 <= 350 ms; Study B
-lift-off simulation: median <= 150 ms).
+Four cases in one dashboard and one page: Study A (a key press on ``kp``, one step, alternating up and
+down), Study B (``f1``), Study C (``kp``) and the ride view (``speed``). Each is timed in the page from the
+``keydown`` event to uPlot's draw hook after the chart received new data (the request went to the server,
+the worker computed, the data came back and uPlot drew it); the server's part is stamped in stages
+(:class:`StageClock`), and the CPU per step of the server process and of the browser's processes is read
+from ``/proc`` (the work done, where the wall clock mostly measures the load; the idle browser's 3D
+heartbeat still adds to it per second of wall time). The baseline, run in the same process, is the engine
+call alone for the same parameters. Targets (issue 25): median <= 150 ms,
+p90 <= 300 ms, ratio to the engine <= 2.5. After Study A's steps, ``kp`` is dragged with the mouse: the
+curves drawn per second while it moves, the drafts (a curve before its checks) and checked curves among
+them, and whether the final value ended drawn and checked.
 
     python bench/bench_dashboard.py [--n 15] [--autoplay] [--redraw-all] [--first-start] [--json out.json]
 
@@ -33,6 +35,8 @@ import json
 import statistics
 import sys
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
@@ -43,159 +47,20 @@ from maglev.studies import guideway as gstudy  # noqa: E402
 from maglev.studies import lift as lstudy  # noqa: E402
 from tests.support import browser as B  # noqa: E402
 
-TARGET_A_MS = 200.0
-TARGET_A_P90_MS = 350.0
-TARGET_B_MS = 150.0
+TARGET_MS = 150.0  # issue 25: every study's slider -> chart median
+TARGET_P90_MS = 300.0
+TARGET_RATIO = 2.5  # to the engine alone, in the same run
 
-_ARM = """
-(title) => {
-  const find = () => Object.values((window.__viserTestpoints || {}).uplots || {})
-      .map(tp => tp.chart)
-      .find(u => u.root.offsetParent !== null
-                 && (u.root.querySelector('.u-title') || {}).textContent?.startsWith(title));
-  if (!window.__maglevKeyHook) {
-    document.addEventListener('keydown', () => { window.__maglevKeyT0 = performance.now(); }, true);
-    window.__maglevKeyHook = true;
-  }
-  window.__maglevResult = null;
-  window.__maglevKeyT0 = null;
-  const u0 = find();
-  const d0 = u0 ? u0.data : null;
-  const poll = () => {
-    const u = find();
-    if (u && u.data !== d0 && window.__maglevKeyT0 !== null) {
-      requestAnimationFrame(() => { window.__maglevResult = performance.now() - window.__maglevKeyT0; });
-    } else {
-      setTimeout(poll, 1);
-    }
-  };
-  poll();
-}
-"""
+from dashboard_probes import (  # noqa: E402  (bench/ is on the path when run as a script)
+    StageClock,
+    browser_cpu_s,
+    measure,
+    measure_drag,
+    server_drag,
+    visible_slider,
+)
 
-
-def measure(page, slider_label: str, plot_title: str, n: int, settle, start: int = 0, *,
-            drawn: bool = False) -> list[float]:
-    """``n`` one-step slider changes (up and down in turns, from step ``start``); each returns the in-page
-    latency in ms: to the first animation frame after the new data, or with ``drawn`` to uPlot's draw
-    hook after it."""
-    s = B.slider(page, slider_label)
-    out = []
-    done = "window.__maglevResult !== null" + (" && window.__maglevDrawT !== null" if drawn else "")
-    for i in range(start, start + n):
-        settle()
-        if drawn:
-            page.evaluate(_DRAW_HOOK, plot_title)
-            page.evaluate("window.__maglevDrawT = null")
-        page.evaluate(_ARM, plot_title)
-        s.focus()
-        page.keyboard.press("ArrowRight" if i % 2 == 0 else "ArrowLeft")
-        page.wait_for_function(done, timeout=60000)
-        key = "window.__maglevDrawT - window.__maglevKeyT0" if drawn else "window.__maglevResult"
-        out.append(float(page.evaluate(key)))
-    return out
-
-
-_DRAW_HOOK = """
-(title) => {
-  const u = Object.values((window.__viserTestpoints || {}).uplots || {}).map(tp => tp.chart)
-      .find(c => c.root.offsetParent !== null
-                 && (c.root.querySelector('.u-title') || {}).textContent?.startsWith(title));
-  if (u && !u.__maglevHooked) {
-    u.hooks.draw = (u.hooks.draw || []).concat([() => { window.__maglevDrawT = performance.now(); }]);
-    u.__maglevHooked = true;
-  }
-  return !!u;
-}
-"""
-
-STAGES = ("queued (callback -> job start)", "engine (job start -> engine done)",
-          "hand-over (engine done -> result delivered)", "chart data built (delivered -> data set)",
-          "messages sent (data set -> flushed)", "browser and transport (rest of key -> drawn)")
-
-
-class StageClock:
-    """Time stamps of one Study A slider step on the server (patched onto one session's curve panel):
-    callback (the slider's request reaches the worker), job start, engine done, result delivered, chart data
-    set, messages flushed."""
-
-    def __init__(self, curve) -> None:
-        self.rows: list[dict] = []
-        self.cur: dict | None = None
-        submit, deliver, show, flush = curve.worker.submit, curve.worker._on_result, curve.amp_plot.show, curve._flush
-
-        def timed_submit(fn):
-            self.cur = {"callback": time.perf_counter()}
-            row = self.cur
-
-            def job(ticket):
-                row.setdefault("start", time.perf_counter())
-                out = fn(ticket)
-                row["engine"] = time.perf_counter()
-                return out
-
-            return submit(job)
-
-        def timed_deliver(result, seconds):
-            if self.cur is not None:
-                self.cur["delivered"] = time.perf_counter()
-            deliver(result, seconds)
-
-        def timed_show(*a, **k):
-            show(*a, **k)
-            if self.cur is not None and "delivered" in self.cur:
-                self.cur.setdefault("data", time.perf_counter())
-
-        def timed_flush():
-            flush()
-            if self.cur is not None and "data" in self.cur and "sent" not in self.cur:
-                self.cur["sent"] = time.perf_counter()
-                self.rows.append(self.cur)
-
-        curve.worker.submit, curve.worker._on_result = timed_submit, timed_deliver
-        curve.amp_plot.show, curve._flush = timed_show, timed_flush
-
-    def shares(self, totals_ms: list[float]) -> dict:
-        """Median ms of each stage (the browser's share: the in-page total less the server's part)."""
-        keys = ("callback", "start", "engine", "delivered", "data", "sent")
-        per = {name: [] for name in STAGES}
-        for row, total in zip(self.rows[-len(totals_ms):], totals_ms, strict=False):
-            if not all(k in row for k in keys):
-                continue
-            for name, (a, b) in zip(STAGES, zip(keys[:-1], keys[1:], strict=True), strict=False):
-                per[name].append(1e3 * (row[b] - row[a]))
-            per[STAGES[-1]].append(total - 1e3 * (row["sent"] - row["callback"]))
-        return {name: round(statistics.median(v), 1) for name, v in per.items() if v}
-
-
-def measure_drag(page, session, seconds: float = 3.0, period_ms: int = 50) -> dict:
-    """Drag the ``kp`` slider with the mouse for ``seconds`` (a move every ``period_ms``): the curves drawn
-    per second while it moves, and whether the final value ended drawn."""
-    curve = session.lift.curve
-    curve.worker.wait_idle(60)
-    page.evaluate(B.WATCH_DATA_JS, "First-harmonic amplitude")
-    thumb = B.slider(page, "kp [A/m]")
-    box = thumb.bounding_box()
-    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
-    page.mouse.move(x, y)
-    page.mouse.down()
-    t0 = page.evaluate("performance.now()")
-    moves = int(1000 * seconds / period_ms)
-    for k in range(1, moves + 1):
-        page.mouse.move(x + 60 * k / moves, y)
-        page.wait_for_timeout(period_ms)
-    t1 = page.evaluate("performance.now()")
-    page.mouse.up()
-    final = float(thumb.get_attribute("aria-valuenow"))
-    curve.worker.wait_idle(60)
-    page.wait_for_timeout(1000)
-    draws = page.evaluate("window.__maglevDraws")
-    page.evaluate("window.__maglevDraws = null")
-    during = [t for t in draws if t0 <= t <= t1]
-    res = curve.result
-    return {"drag_s": round((t1 - t0) / 1e3, 2), "updates_per_s": round(len(during) / ((t1 - t0) / 1e3), 1),
-            "draws": len(draws), "final_value_drawn": bool(res and res.request.params.kp == final),
-            "final_checked": bool(res and res.curve.method_agreement is not None)}
+__all__ = ["measure", "summary", "visible_slider"]  # bench_rerun.py and bench_ride.py use these
 
 
 def measure_redraw_all(page, session, n: int, settle) -> tuple[list[float], list[float]]:
@@ -218,29 +83,98 @@ def measure_redraw_all(page, session, n: int, settle) -> tuple[list[float], list
     return now, before
 
 
-def baseline_lift(n: int) -> list[float]:
+def _timed(n: int, call) -> tuple[list[float], float]:
+    """``call(i)`` ``n`` times: the wall ms of each, and the median CPU ms."""
+    wall, cpu = [], []
+    for i in range(n):
+        t0, c0 = time.perf_counter(), time.process_time()
+        call(i)
+        wall.append(1e3 * (time.perf_counter() - t0))
+        cpu.append(1e3 * (time.process_time() - c0))
+    return wall, statistics.median(cpu)
+
+
+def baseline_lift(n: int) -> tuple[list[float], float]:
     p = LiftParams()  # the dashboard's opening state: the library's defaults
-    out = []
-    for i in range(n):
+
+    def call(i):
         kp = p.kp + (50.0 if i % 2 == 0 else 0.0)
-        t0 = time.perf_counter()
         lstudy.frequency_response(p.replace(kp=kp), 0.2, 30.0, force="taylor3", harmonics=5, stability=True)
-        out.append(1e3 * (time.perf_counter() - t0))
-    return out
+
+    return _timed(n, call)
 
 
-def baseline_guideway(n: int, K) -> list[float]:
+def baseline_guideway(n: int, K) -> tuple[list[float], float]:
     p = GuidewayParams()
-    out = []
-    for i in range(n):
+
+    def call(i):
         k = K.copy()
         k[0] += 1.0 if i % 2 == 0 else 0.0
-        t0 = time.perf_counter()
         gstudy.closed_loop(p, k)
         gstudy.open_loop(p)
         gstudy.simulate(p, k, scenario="liftoff", t_end=3.0)
-        out.append(1e3 * (time.perf_counter() - t0))
-    return out
+
+    return _timed(n, call)
+
+
+def baseline_coupled(n: int, panel) -> tuple[list[float], float]:
+    """The panel's own engine call (the linear modes and the curve with its checks) at its request, kp
+    stepped."""
+    import dataclasses
+
+    from app.panels.coupled import trace_curves
+
+    req = panel.result.request
+
+    def call(i):
+        trace_curves(dataclasses.replace(req, params=req.params.replace(kp=req.params.kp + 10.0 * (i % 2))))
+
+    return _timed(n, call)
+
+
+def baseline_ride(n: int, panel) -> tuple[list[float], float]:
+    """The ride view's live path (spectral indices, the speed curve kept, one sample's response), speed
+    stepped."""
+    import dataclasses
+
+    from app.panels.ride import live
+
+    prev = panel.live_result
+    req = prev.request
+
+    def call(i):
+        live(dataclasses.replace(req, v_kmh=req.v_kmh + 5.0 * (i % 2)), prev)
+
+    return _timed(n, call)
+
+
+@dataclass
+class Case:
+    name: str
+    study: str | None  # the study button to open (None: Study A, open at the start)
+    slider: str
+    plot: str
+    clock: tuple  # StageClock's (worker, widget, flush owner)
+    idle: Callable[[], object]
+    baseline: Callable[[int], tuple[list[float], float]]
+
+
+def cases(session) -> list[Case]:
+    """The four slider cases: Study A ``kp``, Study B ``f1``, Study C ``kp`` and the ride view's speed."""
+    a, b, c, r = session.lift.curve, session.guideway, session.coupled, session.ride
+    return [
+        Case("Study A: kp step -> amplitude-frequency curve redrawn", None, "kp [A/m]", "First-harmonic amplitude",
+             (a.worker, a.amp_plot, a), lambda: a.worker.wait_idle(60), baseline_lift),
+        Case("Study B: f1 step -> lift-off simulation redrawn", "B - Guideway", "f1 [A/m]", "Air gap",
+             (b.sim_worker, b.gap_plot, b), lambda: b.sim_worker.wait_idle(60),
+             lambda n: baseline_guideway(n, b.K)),
+        Case("Study C: kp step -> coupled curves redrawn", "C - Coupled", "kp [A/m]", c.curve_plots[0].title,
+             (c.curve_worker, c.curve_plots[0], None), lambda: c.curve_worker.wait_idle(120),
+             lambda n: baseline_coupled(n, c)),
+        Case("Ride view: speed step -> acceleration redrawn", "Ride quality", "speed [km/h]",
+             "Car-body vertical acceleration", (r.live_worker, r.acc_plot, None), lambda: r.live_worker.wait_idle(60),
+             lambda n: baseline_ride(n, r)),
+    ]
 
 
 def _free_port() -> int:
@@ -331,8 +265,75 @@ def summary(name: str, ui: list[float], base: list[float], target: float, target
         "ratio_to_engine": round(med / base_med, 2) if base_med > 0 else None,
         "target_ms": target,
         "target_p90_ms": target_p90,
-        "meets_target": med <= target and (target_p90 is None or p90 <= target_p90),
+        "meets_target": (med <= target and (target_p90 is None or p90 <= target_p90)
+                         and base_med > 0 and med / base_med <= TARGET_RATIO),
     }
+
+
+def run_cases(args) -> list[dict]:
+    """Every slider case in one dashboard and one page (and the drag of Study A's kp)."""
+    results = []
+    from playwright.sync_api import sync_playwright
+
+    with B.running_dashboard(autoplay=args.autoplay) as dash, sync_playwright() as pw:
+        browser = B.launch(pw)
+        page = B.open_dashboard(browser, f"http://127.0.0.1:{dash.port}", timeout=120)
+        session = next(iter(dash.sessions.values()))
+        for case in cases(session):
+            print(f"measuring {case.name} ...", flush=True)
+            if case.study is not None:
+                page.get_by_role("button", name=case.study).click()
+                B.wait_for_plot(page, case.plot, min_points=3, timeout=120)
+            case.idle()
+            page.wait_for_timeout(1000)
+            clock = StageClock(*case.clock)
+
+            def idle(case=case):
+                case.idle()
+                page.wait_for_timeout(400)  # let the browser finish the previous update (scene, animation slider)
+
+            cpu = (time.process_time(), browser_cpu_s())
+            ui = measure(page, case.slider, case.plot, args.n, idle, drawn=True)
+            cpu = ((time.process_time() - cpu[0]) / args.n, (browser_cpu_s() - cpu[1]) / args.n)
+            case.idle()
+            base, base_cpu = case.baseline(args.n)
+            results.append(summary(case.name, ui, base, TARGET_MS, TARGET_P90_MS))
+            results[-1]["stages_ms"] = clock.shares(ui)
+            results[-1]["cpu_ms_per_step"] = {"server": round(1e3 * cpu[0], 1), "browser": round(1e3 * cpu[1], 1),
+                                              "engine alone": round(base_cpu, 1)}
+            if case.study is None:  # Study A: the drag
+                drag = measure_drag(page, session)
+                print(f"drag of kp ({drag['drag_s']} s, a move every 50 ms): {drag['updates_per_s']} curves drawn "
+                      f"per s while moving (target >= 10), drafts {drag['drafts']}, checked {drag['checked']}, "
+                      f"final value drawn: {drag['final_value_drawn']}, checked: {drag['final_checked']}", flush=True)
+                results[-1]["drag"] = drag
+            if case.study == "B - Guideway" and args.redraw_all:
+                _, ui_all = measure_redraw_all(page, session, args.n, idle)
+                results.append(summary("Study B, every chart and the 3D track redrawn at every step (before)",
+                                       ui_all, base, TARGET_MS, TARGET_P90_MS))
+        browser.close()
+
+    return results
+
+
+def report(results: list[dict]) -> None:
+    for r in results:
+        if "median_ms" not in r:
+            continue
+        for name, ms in r.get("stages_ms", {}).items():
+            print(f"    {name}: {ms:.1f} ms")
+        if "cpu_ms_per_step" in r:
+            c = r["cpu_ms_per_step"]
+            print(f"    CPU per step (with its 0.4 s settle): server {c['server']} ms, browser {c['browser']} ms; "
+                  f"the engine alone {c['engine alone']} ms")
+        flag = "OK " if r["meets_target"] else "MISS"
+        print(
+            f"[{flag}] {r['case']}: median {r['median_ms']:.0f} ms (p90 {r['p90_ms']:.0f} ms, n={r['n']}), "
+            f"engine alone {r['baseline_engine_median_ms']:.0f} ms -> x{r['ratio_to_engine']}; "
+            f"target <= {r['target_ms']:.0f} ms"
+            + (f" (p90 <= {r['target_p90_ms']:.0f} ms)" if r["target_p90_ms"] else "")
+            + f", ratio <= {TARGET_RATIO}"
+        )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -362,58 +363,14 @@ def main(argv: list[str] | None = None) -> int:
             if args.json:
                 Path(args.json).write_text(json.dumps({"first_start": first}, indent=2) + "\n")
             return 0
-    results = []
-    with B.running_dashboard(autoplay=args.autoplay) as dash, sync_playwright() as pw:
-        browser = B.launch(pw)
-        page = B.open_dashboard(browser, f"http://127.0.0.1:{dash.port}")
-        session = next(iter(dash.sessions.values()))
-
-        def idle_a():
-            session.lift.curve.worker.wait_idle(30)
-            page.wait_for_timeout(400)  # let the browser finish the previous update (scene, animation slider)
-
-        def idle_b():
-            session.guideway.sim_worker.wait_idle(30)
-            page.wait_for_timeout(400)  # let the browser finish the previous update (scene, animation slider)
-
-        clock = StageClock(session.lift.curve)
-        ui_a = measure(page, "kp [A/m]", "First-harmonic amplitude", args.n, idle_a, drawn=True)
-        idle_a()
-        base_a = baseline_lift(args.n)
-        results.append(
-            summary("Study A: kp step -> amplitude-frequency curve redrawn", ui_a, base_a, TARGET_A_MS, TARGET_A_P90_MS)
-        )
-        results[-1]["stages_ms"] = clock.shares(ui_a)
-        drag = measure_drag(page, session)
-        print(f"drag of kp ({drag['drag_s']} s, a move every 50 ms): {drag['updates_per_s']} curves drawn per s "
-              f"while moving (target >= 10), final value drawn: {drag['final_value_drawn']}, checked: "
-              f"{drag['final_checked']}", flush=True)
-        results[-1]["drag"] = drag
-
-        page.get_by_role("button", name="B - Guideway").click()
-        B.wait_for_plot(page, "Air gap", min_points=100)
-        if args.redraw_all:
-            ui_b, ui_all = measure_redraw_all(page, session, args.n, idle_b)
-        else:
-            ui_b = measure(page, "f1 [A/m]", "Air gap", args.n, idle_b)
-        idle_b()
-        base_b = baseline_guideway(args.n, session.guideway.K)
-        results.append(summary("Study B: f1 step -> lift-off simulation redrawn", ui_b, base_b, TARGET_B_MS))
-        if args.redraw_all:
-            results.append(summary("Study B, every chart and the 3D track redrawn at every step (before)", ui_all,
-                                   base_b, TARGET_B_MS))
-        browser.close()
-
-    for r in results:
-        for name, ms in r.get("stages_ms", {}).items():
-            print(f"    {name}: {ms:.1f} ms")
-        flag = "OK " if r["meets_target"] else "MISS"
-        print(
-            f"[{flag}] {r['case']}: median {r['median_ms']:.0f} ms (p90 {r['p90_ms']:.0f} ms, n={r['n']}), "
-            f"engine alone {r['baseline_engine_median_ms']:.0f} ms -> x{r['ratio_to_engine']}; "
-            f"target <= {r['target_ms']:.0f} ms"
-            + (f" (p90 <= {r['target_p90_ms']:.0f} ms)" if r["target_p90_ms"] else "")
-        )
+    server_drag(1.0)  # warm-up: the first curves of a process load the kernels and fill the caches
+    sdrag = server_drag()
+    print(f"server alone, kp set every 50 ms for {sdrag['drag_s']} s: {sdrag['updates_per_s']} curves drawn per s "
+          f"(drafts {sdrag['drafts']}, checked {sdrag['checked']}; {sdrag['cpu_s']} s of CPU), final value checked: "
+          f"{sdrag['final_checked']}", flush=True)
+    results = run_cases(args)
+    results.append({"case": "server alone: drag", **sdrag})
+    report(results)
     if args.json:
         Path(args.json).write_text(json.dumps({"autoplay": args.autoplay, "results": results, "first_start": first},
                                               indent=2) + "\n")
