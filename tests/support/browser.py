@@ -87,7 +87,7 @@ def press_slider(page, label: str, key: str = "ArrowRight", times: int = 1) -> f
     return float(s.get_attribute("aria-valuenow"))
 
 
-_PLOTS_JS = """
+PLOTS_JS = """
 () => {
   const reg = (window.__viserTestpoints || {}).uplots || {};
   return Object.values(reg).map(tp => {
@@ -125,7 +125,7 @@ WATCH_DATA_JS = """
 
 def plots(page) -> list[dict]:
     """Title, visibility, finite point count and a checksum of every uPlot chart."""
-    return page.evaluate(_PLOTS_JS)
+    return page.evaluate(PLOTS_JS)
 
 
 def plot(page, title_prefix: str) -> dict | None:
@@ -180,6 +180,7 @@ def wait_until(predicate, timeout: float = 20.0, interval: float = 0.05) -> bool
 
 __all__ = [
     "CHROMIUM_ARGS",
+    "PLOTS_JS",
     "launch",
     "running_dashboard",
     "open_dashboard",

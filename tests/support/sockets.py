@@ -15,13 +15,16 @@ def have_ss() -> bool:
 
 
 def children(pid: int) -> set[int]:
-    """``pid`` and every process below it (from /proc)."""
+    """``pid`` and every process below it (from /proc; the children of every thread, not only the main one's: a
+    Dask cluster started from a worker thread is that thread's)."""
     found, todo = {pid}, [pid]
     while todo:
         p = todo.pop()
+        kids = []
         try:
-            with open(f"/proc/{p}/task/{p}/children") as fh:
-                kids = [int(k) for k in fh.read().split()]
+            for task in os.listdir(f"/proc/{p}/task"):
+                with open(f"/proc/{p}/task/{task}/children") as fh:
+                    kids += [int(k) for k in fh.read().split()]
         except OSError:
             continue
         todo += [k for k in kids if k not in found]
