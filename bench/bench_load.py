@@ -21,7 +21,8 @@ failed with its reason. At the end every client moves ``kp`` once more and the r
   exceptions, with the first of each kind;
 - that every downloaded ``.rrd`` passes ``rerun rrd verify``.
 
-    python bench/bench_load.py [--clients 10] [--minutes 10] [--limit 256MiB] [--json out.json]
+    python bench/bench_load.py [--clients 10] [--minutes 10] [--limit 256MiB] [--steps boundaries,loop]
+                               [--json out.json]
 
 Exit code 0 when every target is met, 1 otherwise (2 for bad arguments).
 """
@@ -256,10 +257,10 @@ STEPS = (
 )
 
 
-async def drive(c: Client, until: float) -> None:
+async def drive(c: Client, until: float, steps=STEPS) -> None:
     """Every step in turn until the deadline (a step is never cut: the run ends after the cycle's step)."""
     while time.monotonic() < until:
-        for name, step in STEPS:
+        for name, step in steps:
             if time.monotonic() >= until:
                 return
             try:
@@ -352,7 +353,8 @@ async def run(args, outdir: Path) -> dict:
             t0 = time.monotonic()
             sampler = asyncio.create_task(sample_memory(child.pid, t0, samples, stop))
             until = t0 + 60 * args.minutes
-            await asyncio.gather(*(drive(c, until) for c in clients))
+            steps = [(n, f) for n, f in STEPS if not args.steps or any(n.startswith(k) for k in args.steps)]
+            await asyncio.gather(*(drive(c, until, steps) for c in clients))
             settled = await asyncio.gather(*(settle(c) for c in clients))
             server_state = ask(child, "state")
             stop.set()
@@ -421,7 +423,7 @@ def report(args, res: dict, verified: list) -> dict:
     for name, _, msg in bad[:5]:
         print(f"    {name}: {msg}")
     met = (growth <= TARGET_RSS_GROWTH_MIB and browser_ok and server_ok and n_problems == 0 and not bad
-           and verified and not sum(fails.values()))
+           and bool(verified) and not sum(fails.values()))
     print(f"  every target met: {met}")
     return {"met": met, "rss_start_mib": rss0, "rss_peak_mib": rss_peak, "rss_end_mib": rss_end,
             "growth_mib": growth, "steps": dict(steps), "failed": dict(fails), "problems": problems,
@@ -433,8 +435,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--clients", type=int, default=10, help="browser contexts (default 10)")
     ap.add_argument("--minutes", type=float, default=10.0, help="how long they drive the views (default 10)")
     ap.add_argument("--limit", default="256MiB", help="the rerun server's memory limit (default 256MiB)")
+    ap.add_argument("--steps", type=lambda v: [k.strip() for k in v.split(",") if k.strip()], default=[],
+                    help="only the steps whose names start with these (comma-separated), for a short check")
     ap.add_argument("--json", help="write the figures as JSON")
     args = ap.parse_args(argv)
+    unknown = [k for k in args.steps if not any(n.startswith(k) for n, _ in STEPS)]
+    if unknown:
+        ap.error(f"--steps: no step starts with {', '.join(map(repr, unknown))} (the steps: "
+                 f"{', '.join(n for n, _ in STEPS)})")
     if args.clients < 1 or not args.minutes > 0:
         ap.error("--clients must be at least 1 and --minutes above 0")
     print(machine_line())
