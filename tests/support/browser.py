@@ -54,12 +54,19 @@ def running_dashboard(host: str = "127.0.0.1", *, autoplay: bool = False) -> Ite
         dash.stop()
 
 
+#: how long a new page may take to show the dashboard's controls (s): the page load and the first scene render are
+#: the machine's, not the dashboard's to answer for (bench/bench_dashboard.py measures those); on the shared
+#: 2-core machine, with a second test process beside it, 30 s was not always enough
+PAGE_LOAD_TIMEOUT = 90.0
+
+
 def open_dashboard(browser, url: str, *, timeout: float = 30.0):
-    """A new page with the dashboard loaded and its first 3D render done."""
+    """A new page with the dashboard loaded and its first 3D render done (``timeout``: every later wait)."""
     page = browser.new_page(viewport=VIEWPORT)
     page.set_default_timeout(timeout * 1000)
-    page.goto(url)
-    page.get_by_role("button", name="A - Lift").wait_for()
+    load_ms = max(timeout, PAGE_LOAD_TIMEOUT) * 1000
+    page.goto(url, timeout=load_ms)
+    page.get_by_role("button", name="A - Lift").wait_for(timeout=load_ms)
     page.evaluate("1")  # waits out the main thread's freeze on the first scene render
     wait_for_plot(page, "First-harmonic amplitude", min_points=3, timeout=timeout)
     return page
