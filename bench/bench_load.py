@@ -21,8 +21,8 @@ failed with its reason. At the end every client moves ``kp`` once more and the r
   exceptions, with the first of each kind;
 - that every downloaded ``.rrd`` passes ``rerun rrd verify``.
 
-    python bench/bench_load.py [--clients 10] [--minutes 10] [--limit 256MiB] [--steps boundaries,loop]
-                               [--json out.json]
+    python bench/bench_load.py [--clients 10] [--minutes 10] [--limit 256MiB] [--viewport 1024x768]
+                               [--steps boundaries,loop] [--json out.json]
 
 Exit code 0 when every target is met, 1 otherwise (2 for bad arguments).
 """
@@ -52,6 +52,9 @@ from tests.support import browser as B  # noqa: E402
 from tests.support.sockets import children  # noqa: E402
 
 TARGET_RSS_GROWTH_MIB = 150.0
+#: a new client's page load and first scene render, in the one Chromium beside the other clients' pages (software
+#: WebGL: each open page makes the next one slower; the dashboard's own CPU per new client is 1-5 s)
+OPEN_TIMEOUT_S = 300
 AMP, GAP, BEAM = "First-harmonic amplitude", "Air gap", "Beam z_g at the magnet"
 RIDE_WK, BODE, BOUNDARY = "Wk-weighted acceleration against speed", "Bode: |L(jw)|", "Stability boundaries"
 
@@ -340,15 +343,17 @@ async def run(args, outdir: Path) -> dict:
     try:
         async with async_playwright() as pw:
             browser = await pw.chromium.launch(executable_path=B.chromium_path(), args=B.CHROMIUM_ARGS)
-            clients = []
+            clients, opened = [], []
             for i in range(args.clients):  # one after another: each first page load renders the 3D scene
-                ctx = await browser.new_context(viewport=B.VIEWPORT, accept_downloads=True)
+                t_open = time.monotonic()
+                ctx = await browser.new_context(viewport=args.viewport, accept_downloads=True)
                 page = await ctx.new_page()
                 page.set_default_timeout(90_000)
-                await page.goto(url)
-                await page.get_by_role("button", name="A - Lift").wait_for()
+                await page.goto(url, timeout=OPEN_TIMEOUT_S * 1000)
+                await page.get_by_role("button", name="A - Lift").wait_for(timeout=OPEN_TIMEOUT_S * 1000)
                 clients.append(Client(i, page, outdir))
-                await clients[-1].wait_plot(AMP, min_points=3, timeout=180)
+                await clients[-1].wait_plot(AMP, min_points=3, timeout=OPEN_TIMEOUT_S)
+                opened.append(round(time.monotonic() - t_open, 1))
             samples, stop = [], asyncio.Event()
             t0 = time.monotonic()
             sampler = asyncio.create_task(sample_memory(child.pid, t0, samples, stop))
@@ -365,7 +370,8 @@ async def run(args, outdir: Path) -> dict:
         out, _ = child.communicate("", timeout=180)
     problems = next((json.loads(x.split(" ", 1)[1]) for x in out.splitlines() if x.startswith("PROBLEMS ")), None)
     return {"clients": clients, "settled": settled, "server": server_state["sessions"], "samples": samples,
-            "problems": problems, "problems_during": server_state["problems_so_far"], "drove_s": drove_s}
+            "problems": problems, "problems_during": server_state["problems_so_far"], "drove_s": drove_s,
+            "opened_s": opened}
 
 
 def verify(paths: list[Path]) -> list[tuple[str, bool, str]]:
@@ -383,6 +389,7 @@ def report(args, res: dict, verified: list) -> dict:
     growth = max(rss_peak, rss_end) - rss0
     print(f"\n{args.clients} clients drove every view for {res['drove_s'] / 60:.1f} min (session log on, "
           f"rerun server limit {args.limit})")
+    print(f"  opening each client (page load to the first curve, one after another) [s]: {res['opened_s']}")
     steps = Counter()
     fails = Counter()
     for c in res["clients"]:
@@ -430,11 +437,21 @@ def report(args, res: dict, verified: list) -> dict:
             "settled": res["settled"], "server": res["server"], "rrd": verified, "samples": s}
 
 
+def _size(text: str) -> dict:
+    m = re.fullmatch(r"(\d+)x(\d+)", text.strip())
+    if not m:
+        raise argparse.ArgumentTypeError(f"{text!r} is not WIDTHxHEIGHT, e.g. 1024x768")
+    return {"width": int(m[1]), "height": int(m[2])}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--clients", type=int, default=10, help="browser contexts (default 10)")
     ap.add_argument("--minutes", type=float, default=10.0, help="how long they drive the views (default 10)")
     ap.add_argument("--limit", default="256MiB", help="the rerun server's memory limit (default 256MiB)")
+    ap.add_argument("--viewport", type=_size, default={"width": 1024, "height": 768},
+                    help="each client's window, WxH (default 1024x768, the smallest layout: software WebGL's "
+                         "cost grows with the pixels)")
     ap.add_argument("--steps", type=lambda v: [k.strip() for k in v.split(",") if k.strip()], default=[],
                     help="only the steps whose names start with these (comma-separated), for a short check")
     ap.add_argument("--json", help="write the figures as JSON")
