@@ -21,7 +21,7 @@ failed with its reason. At the end every client moves ``kp`` once more and the r
   exceptions, with the first of each kind;
 - that every downloaded ``.rrd`` passes ``rerun rrd verify``.
 
-    python bench/bench_load.py [--clients 10] [--minutes 10] [--limit 256MiB] [--viewport 1024x768]
+    python bench/bench_load.py [--clients 10] [--minutes 10] [--limit 256MiB] [--viewport 1500x940]
                                [--steps boundaries,loop] [--json out.json]
 
 Exit code 0 when every target is met, 1 otherwise (2 for bad arguments).
@@ -290,7 +290,7 @@ async def settle(c: Client) -> dict:
                 last, t_same = now, time.monotonic()
         return {"settled": True}
     except Exception as exc:  # noqa: BLE001
-        return {"settled": False, "why": f"{type(exc).__name__}: {exc}"[:200]}
+        return {"settled": False, "why": f"{type(exc).__name__}: {exc}"[:1200]}
 
 
 def start_server(limit: str) -> tuple[subprocess.Popen, int]:
@@ -449,9 +449,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--clients", type=int, default=10, help="browser contexts (default 10)")
     ap.add_argument("--minutes", type=float, default=10.0, help="how long they drive the views (default 10)")
     ap.add_argument("--limit", default="256MiB", help="the rerun server's memory limit (default 256MiB)")
-    ap.add_argument("--viewport", type=_size, default={"width": 1024, "height": 768},
-                    help="each client's window, WxH (default 1024x768, the smallest layout: software WebGL's "
-                         "cost grows with the pixels)")
+    ap.add_argument("--viewport", type=_size, default=dict(B.VIEWPORT),
+                    help="each client's window, WxH (default 1500x940, the browser tests'; at 1024x768 viser's "
+                         "'software WebGL' notice covers the study buttons until it is closed)")
     ap.add_argument("--steps", type=lambda v: [k.strip() for k in v.split(",") if k.strip()], default=[],
                     help="only the steps whose names start with these (comma-separated), for a short check")
     ap.add_argument("--json", help="write the figures as JSON")
