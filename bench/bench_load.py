@@ -271,7 +271,7 @@ async def drive(c: Client, until: float, steps=STEPS) -> None:
                 c.ok[name] += 1
             except Exception as exc:  # noqa: BLE001 - a failed step is a finding, reported with its reason
                 c.failed[name] += 1
-                c.reasons.setdefault(name, f"{type(exc).__name__}: {str(exc).splitlines()[0][:200]}")
+                c.reasons.setdefault(name, f"{type(exc).__name__}: {str(exc)[:900]}")  # with playwright's call log
         c.cycle += 1
 
 
