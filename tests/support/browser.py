@@ -54,12 +54,19 @@ def running_dashboard(host: str = "127.0.0.1", *, autoplay: bool = False) -> Ite
         dash.stop()
 
 
+#: how long a new page may take to show the dashboard's controls (s): the page load and the first scene render are
+#: the machine's, not the dashboard's to answer for (bench/bench_dashboard.py measures those); on the shared
+#: 2-core machine, with a second test process beside it, 30 s was not always enough
+PAGE_LOAD_TIMEOUT = 90.0
+
+
 def open_dashboard(browser, url: str, *, timeout: float = 30.0):
-    """A new page with the dashboard loaded and its first 3D render done."""
+    """A new page with the dashboard loaded and its first 3D render done (``timeout``: every later wait)."""
     page = browser.new_page(viewport=VIEWPORT)
     page.set_default_timeout(timeout * 1000)
-    page.goto(url)
-    page.get_by_role("button", name="A - Lift").wait_for()
+    load_ms = max(timeout, PAGE_LOAD_TIMEOUT) * 1000
+    page.goto(url, timeout=load_ms)
+    page.get_by_role("button", name="A - Lift").wait_for(timeout=load_ms)
     page.evaluate("1")  # waits out the main thread's freeze on the first scene render
     wait_for_plot(page, "First-harmonic amplitude", min_points=3, timeout=timeout)
     return page
@@ -87,7 +94,7 @@ def press_slider(page, label: str, key: str = "ArrowRight", times: int = 1) -> f
     return float(s.get_attribute("aria-valuenow"))
 
 
-_PLOTS_JS = """
+PLOTS_JS = """
 () => {
   const reg = (window.__viserTestpoints || {}).uplots || {};
   return Object.values(reg).map(tp => {
@@ -125,7 +132,7 @@ WATCH_DATA_JS = """
 
 def plots(page) -> list[dict]:
     """Title, visibility, finite point count and a checksum of every uPlot chart."""
-    return page.evaluate(_PLOTS_JS)
+    return page.evaluate(PLOTS_JS)
 
 
 def plot(page, title_prefix: str) -> dict | None:
@@ -180,6 +187,7 @@ def wait_until(predicate, timeout: float = 20.0, interval: float = 0.05) -> bool
 
 __all__ = [
     "CHROMIUM_ARGS",
+    "PLOTS_JS",
     "launch",
     "running_dashboard",
     "open_dashboard",
