@@ -41,10 +41,17 @@ def test_ride_gives_three_positions_with_the_ride_run_keys_and_every_magnet(caps
 
 
 def test_travel_and_periodic_run(capsys):
-    code, d = _json(capsys, ["vehicle", "travel", "--v", "300", "--set", "n_spans=2"])
+    code, d = _json(capsys, ["vehicle", "travel", "--v", "150", "--set", "n_spans=2"])
     assert code == 0 and d["max_gap"] > 0 and len(d["max_gap_per_magnet"]) == 8
     code, d = _json(capsys, ["vehicle", "periodic", "--f", "1", "--set", "lift_front=0.7"])
     assert code == 0 and d["body"]["front"][0] > d["body"]["rear"][0]
+
+
+def test_a_linearised_run_whose_current_reverses_is_invalid(capsys):
+    """The linearised magnets obey the same rule as the nonlinear ones: a coil current below zero for more
+    than 1 % of the run is outside every force model without clipping (a real magnet cannot push)."""
+    code, d = _json(capsys, ["vehicle", "travel", "--v", "500", "--set", "n_spans=3"])
+    assert d["status"] == "invalid" and code != 0 and "coil current becomes negative" in d["message"]
 
 
 @pytest.mark.parametrize("setting, words", [

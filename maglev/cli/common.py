@@ -141,9 +141,10 @@ def status_line(result: Any, text: str) -> str:
     (``result`` a result object, its JSON dict or a :class:`~maglev.status.Status`; none: ``text`` alone)."""
     status = result if isinstance(result, (Status, str)) else (
         result.get("status") if isinstance(result, dict) else getattr(result, "status", None))
-    if status is None:
+    lead = f"[{getattr(status, 'value', status)}] "
+    if status is None or text.startswith(lead):  # a summary that already leads with it
         return text
-    return f"[{getattr(status, 'value', status)}] {text}"
+    return lead + text
 
 
 def emit(args: argparse.Namespace, result: Any, summary: str, table: Table | None = None, *, plot: Any = None,

@@ -325,12 +325,14 @@ def _positions(p: VehicleParams) -> list[float]:
 
 
 def _reversal_check(run: _Run, rem: _Remainder | None, current: np.ndarray, status: Status, msg: str):
-    """A nonlinear force model without clipping (``taylor3``, ``exact``) is the model's answer only while every
-    coil current ``I0 + i`` stays positive (the ride study's rule, :func:`maglev.periodic.validity.reversal`):
-    longer below zero makes a complete run ``INVALID``; a run that stopped says the current had reversed."""
-    if rem is None or rem.force not in ("taylor3", "exact"):
+    """A force model without clipping (the linearised magnets, ``taylor3``, ``exact``) is the model's answer
+    only while every coil current ``I0 + i`` stays positive (the ride study's rule,
+    :func:`maglev.periodic.validity.reversal`): longer below zero makes a complete run ``INVALID``; a run that
+    stopped says the current had reversed."""
+    if rem is not None and rem.force not in ("taylor3", "exact"):
         return status, msg
-    I0 = np.array([prm[P_I0] for _, prm in rem.laws])
+    laws = rem.laws if rem is not None else _Remainder(run.p, "taylor3").laws  # the operating currents I0
+    I0 = np.array([prm[P_I0] for _, prm in laws])
     worst = max(((reversal(I0[j] + current[j]), j) for j in range(I0.size)), key=lambda r: r[0].share)
     rev, j = worst
     if rev.share <= 0:
