@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from ..errors import ParameterError
 from ..parameters import harmonics_count, number
 from ..periodic.model import OrbitModel
@@ -12,7 +14,8 @@ from ..status import Status
 from .codim2 import fold_points, monodromy_points, validity_points
 from .equilibrium import equilibrium_boundary
 from .orbits import OrbitRequest, settings, trace_kind
-from .results import KIND_WORDS, QUIET, Boundary
+from .period2 import period2_branch
+from .results import ASKED, KIND_WORDS, QUIET, Boundary
 
 ORBIT_KINDS = ("fold", "pd", "ns")
 MONODROMY_POINTS = 120  # the point limit of a period-doubling or Neimark-Sacker curve (about a second a point)
@@ -23,8 +26,8 @@ def kinds_of(model: OrbitModel, kind: str, study: str) -> tuple:
     have = tuple(model.boundary_kinds)
     if kind == "all":
         return have
-    if kind not in KIND_WORDS:
-        raise ParameterError(f"unknown kind {kind!r} (choose one of {', '.join(KIND_WORDS)} or all)")
+    if kind not in ASKED:
+        raise ParameterError(f"unknown kind {kind!r} (choose one of {', '.join(ASKED)} or all)")
     if kind not in have:
         raise ParameterError(f"the {study or 'this'} study has no {KIND_WORDS[kind]} boundary (it has: "
                              f"{', '.join(have)})")
@@ -113,6 +116,7 @@ def _equilibrium(out: Boundary, model: OrbitModel, p1: str, range1: tuple, p2: s
 def _orbit(out: Boundary, req: OrbitRequest) -> None:
     curves, raw, tp, notes = trace_kind(req)
     st = settings(req, tp)
+    period2 = []
     for curve, (system, pts, folds) in zip(curves, raw, strict=True):
         index = len(out.curves)
         out.curves.append(curve)
@@ -127,7 +131,24 @@ def _orbit(out: Boundary, req: OrbitRequest) -> None:
         if ok and not any(ok):
             out.notes.append(f"every orbit on curve {index} ({curve.kind}) is outside the model's range of validity "
                              "(e.g. the coil current reverses): a boundary of the model, not of a real magnet")
+        if req.kind == "pd":
+            period2.append(_period2(req, tp, system, curve, pts, index))
+    for c in period2:
+        if c is not None:
+            out.curves.append(c)
     out.notes += notes
+
+
+def _period2(req: OrbitRequest, tp, system, curve, pts: list, index: int):
+    """Branch switching at the period-doubling curve's point nearest its seed: the period-2 orbit in P1 at that
+    P2 (:mod:`.period2`), or None (then a note says so)."""
+    i = int(np.argmin(np.abs(np.asarray(curve.p2) - curve.seed)))
+    y, lam2 = pts[i]
+    c = period2_branch(tp, y[:system.N], float(y[system.N]), lam2, req.range1, max_points=req.max_points)
+    if c is not None:
+        c.message = f"from the period doubling of curve {index} at {req.p2} = {tp.value2(lam2):.6g}: {c.message}"
+        c.extra["from_curve"] = [index] * len(c)
+    return c
 
 
 def _judge(out: Boundary) -> None:
@@ -139,6 +160,8 @@ def _judge(out: Boundary) -> None:
     for k in out.kinds:
         n = len(out.of_kind(k))
         parts.append(f"{n} {KIND_WORDS[k]} curve{'' if n == 1 else 's'}")
+    n2 = len(out.of_kind("period2"))
+    parts += [f"{n2} period-2 orbit{'' if n2 == 1 else 's'} traced from them"] if n2 else []
     special = ", ".join(f"{p.kind} at {out.key1} = {p.p1 * out.scale1:.5g}, {out.param2} = {p.p2:.5g}"
                         for p in out.codim2 if p.kind not in QUIET)
     out.message = f"{'; '.join(parts)} for {where}" + (f"; {special}" if special else "")

@@ -15,11 +15,12 @@ import numpy as np
 from ..results import Column, Table
 from ..status import Status, is_good
 
-KINDS = ("fold", "pd", "ns", "equilibrium")
+KINDS = ("fold", "pd", "ns", "equilibrium", "period2")
+ASKED = KINDS[:4]  # the kinds a request names (a period-2 orbit comes with its period-doubling curve)
 #: special points that are listed but neither named in the message nor marked in the plane
 QUIET = ("leaves_validity", "enters_validity", "contact_begins", "contact_ends")
 KIND_WORDS = {"fold": "fold (saddle-node of cycles)", "pd": "period doubling", "ns": "Neimark-Sacker",
-              "equilibrium": "equilibrium stability boundary"}
+              "equilibrium": "equilibrium stability boundary", "period2": "period-2 orbit"}
 
 
 @dataclass
@@ -35,6 +36,7 @@ class BoundaryCurve:
     status: Status = Status.COMPLETE
     message: str = ""
     seed: float | None = None  # the P2 value the curve was started from
+    orbits: list | None = field(default=None, repr=False)  # per point the orbit's unknowns (period-2 curves)
 
     def __len__(self) -> int:
         return int(np.size(self.p1))
@@ -101,7 +103,8 @@ class Boundary:
         return [c for c in self.curves if c.kind == kind]
 
     def table(self) -> Table:
-        """Every curve's points, one row each: curve index, kind (0 fold, 1 pd, 2 ns, 3 equilibrium), P1, P2."""
+        """Every curve's points, one row each: curve index, kind (0 fold, 1 pd, 2 ns, 3 equilibrium, 4 period2),
+        P1, P2."""
         idx, kind, p1, p2 = [], [], [], []
         for i, c in enumerate(self.curves):
             idx += [i] * len(c)
@@ -125,4 +128,4 @@ class Boundary:
         }
 
 
-__all__ = ["BoundaryCurve", "Codim2Point", "Boundary", "KINDS", "KIND_WORDS", "QUIET"]
+__all__ = ["BoundaryCurve", "Codim2Point", "Boundary", "KINDS", "ASKED", "KIND_WORDS", "QUIET"]
