@@ -66,3 +66,26 @@ def test_a_range_without_a_bifurcation_is_an_answer(capsys):
                         "--fmax", "2", "--seeds", "2", "--json", "-"], capsys)
     d = json.loads(out)
     assert code == 0 and d["status"] == "complete" and d["curves"] == [] and d["message"].startswith("no fold")
+
+
+@pytest.mark.slow
+def test_lift_period_doubling_brings_its_period2_orbit(tmp_path, capsys):
+    """Study A at kp 5000, kd 40, A0 24-25 kN: the period-doubling curve and the period-2 orbit switched onto at
+    its seed, in the JSON (kind ``period2``, amplitude at f/2, stability) and as the figure's second chart."""
+    from maglev.figures.boundary import boundary_figure  # noqa: F401  (the figure the --plot option draws)
+
+    path, png = tmp_path / "b.json", tmp_path / "b.png"
+    code, out, _ = run(["lift", "boundary", "--kind", "pd", "--set", "kp=5000", "--set", "kd=40", "--vary", "A0",
+                        "--vmin", "24000", "--vmax", "25000", "--fmin", "0.5", "--fmax", "2", "--seeds", "2",
+                        "--json", str(path), "--plot", str(png)], capsys)
+    d = json.loads(path.read_text())
+    assert out.startswith("[complete] ") and not out.startswith("[complete] [")
+    pd, p2 = ([c for c in d["curves"] if c["kind"] == k] for k in ("pd", "period2"))
+    assert pd and p2 and p2[0]["status"] == "complete"
+    pts = p2[0]["points"]
+    assert {"f", "A0", "amplitude_half", "amplitude1", "stable", "multiplier_max"} <= set(pts[0])
+    assert len({p["A0"] for p in pts}) == 1 and p2[0]["seed"] in (24000.0, 25000.0)
+    # it starts at the period doubling of its A0 (to the subharmonic balance's own accuracy, 1e-3)
+    at = [p for p in pd[0]["points"] if p["A0"] == pts[0]["A0"]]
+    assert at and min(abs(p["f"] - at[0]["f"]) for p in pts) < 1e-3 * at[0]["f"]
+    assert png.stat().st_size > 1000

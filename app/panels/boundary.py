@@ -25,7 +25,7 @@ KIND_CHOICES = ("fold", "pd", "ns", "equilibrium")
 PARAMETERS = ("kp", "kd", "C_L", "A0")  # the sliders both studies have
 P1_CHOICES = ("f",) + PARAMETERS[:3]  # the frequency, or kp, kd, C_L (at a fixed f)
 RANGES = {"f": (0.5, 2.0), "kp": (700.0, 7000.0), "kd": (10.0, 100.0), "C_L": (-1.6, 1.6), "A0": (15000.0, 30000.0)}
-COLORS = {"fold": plots.BLUE, "pd": plots.RED, "ns": plots.PURPLE, "equilibrium": plots.GREEN}
+COLORS = {"fold": plots.BLUE, "pd": plots.RED, "ns": plots.PURPLE, "equilibrium": plots.GREEN, "period2": plots.ORANGE}
 UNITS = {"f": "Hz", "kp": "A/m", "kd": "A s/m", "C_L": "", "A0": "N"}
 
 
@@ -37,6 +37,9 @@ def boundary_layers(b, dot: tuple[float, float] | None) -> list[plots.Layer]:
     """The curves of ``b`` (one colour per kind), its special points and the current setting ``dot``."""
     out = []
     for c in b.curves:
+        if c.kind == "period2":  # (at its P2: dashed where the period-2 orbit is unstable)
+            out += _period2_layers(c)
+            continue
         out.append(plots.Layer(np.asarray(c.p1, float), np.asarray(c.p2, float), color=COLORS[c.kind],
                                label=KIND_WORDS[c.kind]))
     special = [q for q in b.codim2 if q.kind not in QUIET]
@@ -46,6 +49,17 @@ def boundary_layers(b, dot: tuple[float, float] | None) -> list[plots.Layer]:
     if dot is not None:
         out.append(plots.Layer(np.array([dot[0]]), np.array([dot[1]]), color=plots.DARK, markers=True,
                                label="current setting"))
+    return out
+
+
+def _period2_layers(c) -> list[plots.Layer]:
+    stable = np.array([bool(x) for x in c.extra.get("stable", [])], dtype=bool)
+    x, y = np.asarray(c.p1, float), np.asarray(c.p2, float)
+    out = []
+    for want, label, dash in ((True, "period-2 orbit (stable)", None), (False, "period-2 orbit (unstable)", (4, 4))):
+        if stable.size == x.size and np.any(stable == want):
+            out.append(plots.Layer(np.where(stable == want, x, np.nan), y, color=COLORS["period2"], label=label,
+                                   dash=dash))
     return out
 
 

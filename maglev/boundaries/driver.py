@@ -134,8 +134,13 @@ def _orbit(out: Boundary, req: OrbitRequest) -> None:
         if req.kind == "pd":
             period2.append(_period2(req, tp, system, curve, pts, index))
     for c in period2:
-        if c is not None:
-            out.curves.append(c)
+        if c is None:
+            out.notes.append("no period-2 orbit was found next to a period-doubling point (see docs/boundaries.md)")
+            continue
+        out.curves.append(c)
+        if c.extra["validity_ok"] and not any(c.extra["validity_ok"]):
+            out.notes.append(f"every orbit on curve {len(out.curves) - 1} (period2) is outside the model's range of "
+                             "validity")
     out.notes += notes
 
 

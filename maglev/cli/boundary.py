@@ -85,16 +85,25 @@ def run_boundary(args, model, study: str, params_dict: dict, *, duffing: bool = 
 
 
 def summary(b) -> str:
-    """The paragraph printed for a boundary."""
-    lines = [f"[{b.status.value}] {b.message} ({b.seconds:.2f} s)"]
+    """The paragraph printed for a boundary (``emit`` leads it with the status)."""
+    lines = [f"{b.message} ({b.seconds:.2f} s)"]
     for i, c in enumerate(b.curves):
         p1 = c.p1 * b.scale1
         lines.append(f"curve {i} ({c.kind}, {len(c)} points, {c.status.value}): {b.key1} {p1.min():.5g}..{p1.max():.5g}"
-                     f" {b.units[0]}, {b.param2} {c.p2.min():.5g}..{c.p2.max():.5g} {b.units[1]}")
+                     f" {b.units[0]}, {b.param2} {c.p2.min():.5g}..{c.p2.max():.5g} {b.units[1]}" + _period2(c))
     for p in b.codim2:
         lines.append(f"{p.kind} on curve {p.curve}: {p.message}")
     lines += [f"note: {n}" for n in b.notes]
     return "\n".join(lines)
+
+
+def _period2(c) -> str:
+    """A period-2 curve's stable share and largest amplitude at half the forcing frequency."""
+    if c.kind != "period2" or not len(c):
+        return ""
+    n = sum(bool(s) for s in c.extra["stable"])
+    amp = max(float(max(a)) for a in c.extra["amplitude_half"])
+    return f"; stable at {n} of {len(c)} points, amplitude at f/2 up to {amp:.4g} m ({c.message})"
 
 
 def register_boundary(sub, study: str, func, *, duffing: bool = False, extra=None) -> argparse.ArgumentParser:

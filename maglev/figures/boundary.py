@@ -9,8 +9,9 @@ from ..boundaries.results import QUIET
 from .chart import Chart, Figure, Line
 from .units import with_unit
 
-COLORS = {"fold": "#1f6fd1", "pd": "#d1352b", "ns": "#7d4cc2", "equilibrium": "#2b3138"}
-WORDS = {"fold": "fold", "pd": "period doubling", "ns": "Neimark-Sacker", "equilibrium": "equilibrium"}
+COLORS = {"fold": "#1f6fd1", "pd": "#d1352b", "ns": "#7d4cc2", "equilibrium": "#2b3138", "period2": "#2e9d5b"}
+WORDS = {"fold": "fold", "pd": "period doubling", "ns": "Neimark-Sacker", "equilibrium": "equilibrium",
+         "period2": "period-2 orbit (at its P2)"}
 MARKED = "#e08a1e"
 
 
@@ -26,9 +27,27 @@ def boundary_figure(b, *, title: str = "") -> Figure:
         lines.append(Line([p.p1 * b.scale1 for p in special], [p.p2 for p in special], color=MARKED, markers=True,
                           marker_size=9.0, label=", ".join(sorted({p.kind.replace("_", " ") for p in special}))))
     note = f"[{b.status.value}] {b.message}"
-    chart = Chart("Stability boundaries", with_unit(b.key1, "rad/s" if b.scale1 != 1.0 else b.units[0]),
-                  with_unit(b.param2, b.units[1]), lines, log_x=b.param1 == "f", note=note[:300])
-    return Figure([chart], title=title)
+    xlabel = with_unit(b.key1, "rad/s" if b.scale1 != 1.0 else b.units[0])
+    chart = Chart("Stability boundaries", xlabel, with_unit(b.param2, b.units[1]), lines, log_x=b.param1 == "f",
+                  note=note[:300])
+    charts = [chart] + ([period2_chart(b, xlabel)] if b.of_kind("period2") else [])
+    return Figure(charts, title=title)
+
+
+def period2_chart(b, xlabel: str) -> Chart:
+    """The period-2 orbits' content at half the forcing frequency against P1 (largest DOF), solid where the
+    orbit is stable, dashed where it is not."""
+    lines = []
+    for k, c in enumerate(b.of_kind("period2")):
+        amp = np.array([np.max(a) for a in c.extra["amplitude_half"]])
+        stable = np.array([bool(s) for s in c.extra["stable"]])
+        for want, dash in ((True, None), (False, (4.0, 4.0))):
+            label = "" if k else ("stable" if want else "unstable")
+            lines.append(Line(np.asarray(c.p1) * b.scale1, np.where(stable == want, amp, np.nan),
+                              color=COLORS["period2"], label=label, dash=dash))
+    return Chart("Period-2 orbits: amplitude at half the forcing frequency", xlabel, "amplitude [m]", lines,
+                 log_x=b.param1 == "f", note=f"from the period doublings at {b.param2} = "
+                 + ", ".join(f"{c.seed:.5g}" for c in b.of_kind("period2")))
 
 
 def _cell_coordinate(values, centres) -> np.ndarray:
