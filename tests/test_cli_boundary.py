@@ -53,7 +53,9 @@ def test_lift_equilibrium_boundary_json(capsys):
      "no equilibrium"),
     (["coupled", "boundary", "--kind", "equilibrium", "--param", "kp", "--vary", "A0", "--vmin", "1", "--vmax", "2"],
      "not a parameter of the equilibrium"),
-    (["lift", "boundary", "--vary", "A0", "--vmin", "1", "--vmax", "2", "--method", "shooting"], "shooting"),
+    (["lift", "boundary", "--kind", "pd", "--vary", "A0", "--vmin", "1", "--vmax", "2", "--method", "shooting"],
+     "shooting traces fold curves only"),
+    (["lift", "boundary", "--vary", "A0", "--vmin", "1", "--vmax", "2", "--method", "magic"], "--method 'magic'"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, words, capsys):
     code, out, err = run(argv, capsys)

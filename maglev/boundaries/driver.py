@@ -52,6 +52,15 @@ def _check_names(model: OrbitModel, kinds: tuple, p1: str, p2: str) -> None:
                                      f"of {', '.join(eq)})")
 
 
+def _check_method(method: str, kinds: tuple) -> None:
+    if method not in ("hb", "shooting"):
+        raise ParameterError(f"unknown method {method!r} for a boundary (choose hb or shooting)")
+    other = [k for k in kinds if k != "fold"]
+    if method == "shooting" and other:
+        raise ParameterError(f"--method shooting traces fold curves only, not {', '.join(KIND_WORDS[k] for k in other)}"
+                             " (use --kind fold, or --method hb)")
+
+
 def _range(model: OrbitModel, name: str, given, what: str) -> tuple:
     if given is None:
         if name not in model.parameter_ranges:
@@ -65,13 +74,17 @@ def _range(model: OrbitModel, name: str, given, what: str) -> tuple:
 
 def stability_boundary(model: OrbitModel, kind: str, p2: str, vmin: float, vmax: float, *, p1: str = "f",
                        range1: tuple | None = None, f: float = 1.0, harmonics: int = 5, seeds: int = 5,
-                       max_points: int = 400, study: str = "", key1: str = "", scale1: float = 1.0) -> Boundary:
+                       max_points: int = 400, study: str = "", key1: str = "", scale1: float = 1.0,
+                       method: str = "hb") -> Boundary:
     """The stability boundaries of ``kind`` (``fold``, ``pd``, ``ns``, ``equilibrium`` or ``all``) of ``model`` in
     the plane (P1 = ``p1``, P2 = ``p2``), P2 in ``[vmin, vmax]`` and P1 in ``range1`` (Hz for ``f``; default the
     model's range of the parameter). Bad input raises :class:`~maglev.errors.ParameterError` before any
-    computation; a range without such a bifurcation is an answer (``COMPLETE``, the message says so)."""
+    computation; a range without such a bifurcation is an answer (``COMPLETE``, the message says so).
+    ``method``: ``hb`` (harmonic balance) or ``shooting`` (fold curves, with the saltation monodromy of an orbit
+    that switches: the bounded magnet)."""
     t0 = time.perf_counter()
     kinds = kinds_of(model, kind, study)
+    _check_method(method, kinds)
     _check_names(model, kinds, p1, p2)
     vmin, vmax = number(vmin, "--vmin"), number(vmax, "--vmax")
     if not vmin < vmax:
@@ -96,7 +109,7 @@ def stability_boundary(model: OrbitModel, kind: str, p2: str, vmin: float, vmax:
             _equilibrium(out, model, p1, range1, p2, (vmin, vmax))
             continue
         points = max_points if k == "fold" else min(max_points, MONODROMY_POINTS)
-        req = OrbitRequest(model, k, p1, range1, p2, (vmin, vmax), f, H, seeds, points, key1, scale1)
+        req = OrbitRequest(model, k, p1, range1, p2, (vmin, vmax), f, H, seeds, points, key1, scale1, method)
         _orbit(out, req)
     _judge(out)
     out.seconds = time.perf_counter() - t0
@@ -123,10 +136,10 @@ def _orbit(out: Boundary, req: OrbitRequest) -> None:
         special = (fold_points(req, system, pts, folds, index, st) if req.kind == "fold"
                    else monodromy_points(req, system, pts, folds, index, st))
         out.codim2 += special + validity_points(curve, index, req.p1, req.p2)
-        if any(curve.extra.get("switches", [])):
+        if req.method == "hb" and any(curve.extra.get("switches", [])):
             out.notes.append(f"orbits on curve {index} ({curve.kind}) cross a switching surface of the force: "
-                             "harmonic balance is not to be trusted there (docs/periodic.md), and boundaries by "
-                             "shooting are not available yet")
+                             "harmonic balance is not to be trusted there (docs/periodic.md): trace it with --method "
+                             "shooting")
         ok = curve.extra.get("validity_ok", [])
         if ok and not any(ok):
             out.notes.append(f"every orbit on curve {index} ({curve.kind}) is outside the model's range of validity "

@@ -21,6 +21,7 @@ from ..errors import MaglevError
 from ..periodic import frequency_response, parameter_sweep
 from ..periodic.families import FrequencyFamily, MethodSpec, SweepFamily
 from ..periodic.model import OrbitModel
+from ..periodic.shooting import quiet_phase, switch_phases
 from ..status import Status
 from .polyline import on_polylines
 from .results import BoundaryCurve
@@ -48,6 +49,7 @@ class OrbitRequest:
     max_points: int = 400
     key1: str = ""  # P1's name in words (``omega`` for a frequency shown in rad/s)
     scale1: float = 1.0  # P1 in words = value * scale1
+    method: str = "hb"  # or "shooting" (folds only: the saltation monodromy of a switching orbit)
 
     def words1(self, v: float) -> str:
         """``f = 1.0066`` (or ``omega = ...`` in rad/s, or the parameter)."""
@@ -64,7 +66,7 @@ def seed_curve(req: OrbitRequest, value: float):
         m = req.model.replace(**{req.p2: value})
         if not m.equilibrium_stable():
             return None, f"{req.p2} = {value:.4g}: the equilibrium is unstable"
-        kw = {"method": "hb", "harmonics": req.harmonics, "stability": req.kind != "fold", "h_check": False,
+        kw = {"method": req.method, "harmonics": req.harmonics, "stability": req.kind != "fold", "h_check": False,
               "agreement": False}
         if req.p1 == "f":
             return frequency_response(m, *req.range1, **kw), ""
@@ -99,6 +101,20 @@ def starts(req: OrbitRequest, tp: TwoParameters, system, curve, value: float) ->
         loc = locate_zero(fam.fun("hb"), *ends[0], *ends[1], test, scaling=fam.scaling("hb"),
                           values=(g[i], g[i + 1]), tol=1e-8)
         out.append(system.start(loc.y, tp.lam1(fam.value(loc.lam)), lam2))
+    return out
+
+
+def section_starts(req: OrbitRequest, tp: TwoParameters, system, curve, value: float) -> list:
+    """``(y, tau0)`` per starting point: by shooting each fold's own section (the longest stretch of its
+    period without a switch, where the state does not ring after an impact); ``tau0 = None`` otherwise."""
+    if tp.kind != "shooting":
+        return [(y, None) for y in starts(req, tp, system, curve, value)]
+    lam2, out = tp.lam2(value), []
+    for fd in curve.folds:
+        p = curve.points[min(fd.index, len(curve.points) - 1)]
+        tp.set_section(quiet_phase(switch_phases(p.model or req.model, p)))
+        a = tp.method(tp.lam1(fd.value), lam2).unknowns(p)
+        out.append((system.start(a, tp.lam1(fd.value), lam2), tp.tau0))
     return out
 
 
@@ -179,7 +195,7 @@ def trace(req: OrbitRequest, tp: TwoParameters, system, y0: np.ndarray, value: f
 def trace_kind(req: OrbitRequest) -> tuple[list, list, TwoParameters, list]:
     """Every curve of ``req.kind`` found from the seeds: ``(curves, raw, tp, notes)`` with ``raw`` per curve
     ``(system, points, folds)`` for the special points."""
-    tp = TwoParameters(req.model, req.p1, req.p2, req.harmonics, req.f)
+    tp = TwoParameters(req.model, req.p1, req.p2, req.harmonics, req.f, method=req.method)
     system = make_system(tp, req.kind)
     curves, raw, traced, notes = [], [], [], []
     for value in np.linspace(req.range2[0], req.range2[1], max(2, int(req.seeds))):
@@ -188,9 +204,11 @@ def trace_kind(req: OrbitRequest) -> tuple[list, list, TwoParameters, list]:
             notes.append(why)
             continue
         lam2 = tp.lam2(float(value))
-        for y in starts(req, tp, system, curve, float(value)):
+        for y, tau0 in section_starts(req, tp, system, curve, float(value)):
             if _on_traced(float(y[system.N]), lam2, traced):
                 continue
+            if tau0 is not None:
+                tp.set_section(tau0)
             r = solve_at(system.fun, y, lam2, scaling=system.scaling(), settings=settings(req, tp))
             if not r.converged or _on_traced(float(r.y[system.N]), lam2, traced):
                 continue

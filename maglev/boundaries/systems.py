@@ -29,6 +29,7 @@ from ..hb.stability import REFINE_STEPS, monodromy_matrix
 from ..periodic.families import OMEGA_REF
 from ..periodic.hb import HarmonicBalance
 from ..periodic.model import OrbitModel
+from ..periodic.shooting import Shooting
 
 CACHE = 12  # harmonic-balance methods kept (the base point and its finite-difference neighbours)
 EPS_V = 1e-5  # scaled step of the central difference of J along v
@@ -37,19 +38,33 @@ EPS_A = 1e-7  # scaled step of the forward differences of a test function in the
 
 
 class TwoParameters:
-    """Harmonic balance of ``model`` with ``harmonics`` harmonics in P1 (``"f"`` or a parameter; then the
+    """Harmonic balance of ``model`` with ``harmonics`` harmonics (or, with ``method = "shooting"``, single
+    shooting with its saltation monodromy, the section at ``tau0``) in P1 (``"f"`` or a parameter; then the
     frequency ``f`` [Hz] is fixed) and P2 (a parameter)."""
 
-    def __init__(self, model: OrbitModel, p1: str, p2: str, harmonics: int, f: float | None = None):
+    def __init__(self, model: OrbitModel, p1: str, p2: str, harmonics: int, f: float | None = None, *,
+                 method: str = "hb", tau0: float = 0.0):
         self.model, self.p1, self.p2, self.H = model, p1, p2, int(harmonics)
+        self.kind, self.tau0 = method, float(tau0)
         self.frequency = p1 == "f"
         self.scale1 = 1.0 if self.frequency else float(model.sweep_scales[p1])
         self.scale2 = float(model.sweep_scales[p2])
         self.omega_fixed = None if self.frequency else 2 * math.pi * float(f)
-        self._methods: dict[tuple, HarmonicBalance] = {}
-        ref = HarmonicBalance(model, self.H)
+        self._methods: dict[tuple, HarmonicBalance | Shooting] = {}
+        ref = self._make(model)
         self.size = ref.size
         self._scaling = ref.scaling()
+
+    def set_section(self, tau0: float) -> None:
+        """Shooting's section (the phase its period starts at) for the curves traced from now on."""
+        if float(tau0) != self.tau0:
+            self.tau0 = float(tau0)
+            self._methods.clear()
+
+    def _make(self, model: OrbitModel):
+        if self.kind == "shooting":
+            return Shooting(model, 1, tau0=self.tau0, reported_harmonics=self.H)
+        return HarmonicBalance(model, self.H)
 
     # --- the parameters ------------------------------------------------------------------------------
     def lam1(self, v: float) -> float:
@@ -71,8 +86,8 @@ class TwoParameters:
         """The orbit's scaling (the model's at the start: one scaling for the whole curve)."""
         return self._scaling
 
-    def method(self, lam1: float, lam2: float) -> HarmonicBalance:
-        """Harmonic balance of the model at these parameter values (raises the model's error for a value it
+    def method(self, lam1: float, lam2: float) -> HarmonicBalance | Shooting:
+        """The method on the model at these parameter values (raises the model's error for a value it
         refuses)."""
         key = (None if self.frequency else lam1, lam2)
         m = self._methods.get(key)
@@ -82,7 +97,7 @@ class TwoParameters:
             changes = {self.p2: self.value2(lam2)}
             if not self.frequency:
                 changes[self.p1] = self.value1(lam1)
-            m = self._methods[key] = HarmonicBalance(self.model.replace(**changes), self.H)
+            m = self._methods[key] = self._make(self.model.replace(**changes))
         return m
 
     def model_at(self, lam1: float, lam2: float) -> OrbitModel:
@@ -131,9 +146,14 @@ class TwoParameters:
         return (Jp - Jm) / (2 * eps)
 
     def multipliers(self, a: np.ndarray, lam1: float, lam2: float, steps: int = REFINE_STEPS) -> np.ndarray | None:
-        """The orbit's Floquet multipliers from its Magnus monodromy (``steps`` steps), or None."""
+        """The orbit's Floquet multipliers from its Magnus monodromy (``steps`` steps; by shooting: its monodromy
+        with the saltation matrices), or None."""
         m = self.method(lam1, lam2)
-        phi = monodromy_matrix(m.res, a, self.omega(lam1), steps, cache=m.stability_cache)
+        if self.kind == "shooting":
+            J = m.evaluate(a, self.omega(lam1))[1]
+            phi = m._monodromy(J, self.omega(lam1)) if np.all(np.isfinite(J)) else None
+        else:
+            phi = monodromy_matrix(m.res, a, self.omega(lam1), steps, cache=m.stability_cache)
         if phi is None or not np.all(np.isfinite(phi)):
             return None
         return np.linalg.eigvals(phi)

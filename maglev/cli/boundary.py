@@ -39,8 +39,9 @@ def add_boundary_options(p: argparse.ArgumentParser, *, duffing: bool = False) -
     p.add_argument("--harmonics", default="1" if duffing else "5", metavar="H",
                    help=f"harmonics of the orbit (default {1 if duffing else 5})")
     p.add_argument("--method", default="hb", metavar="METHOD",
-                   help="hb (harmonic balance, the default) or auto (the same here: boundaries by shooting are "
-                        "not available yet)")
+                   help="hb (harmonic balance, the default; auto is the same here) or shooting (fold curves by "
+                        "shooting with the saltation monodromy: the bounded magnet, where harmonic balance does not "
+                        "converge)")
     p.add_argument("--seeds", default="5", metavar="N",
                    help="values of P2 at which one-parameter curves look for starting points (default 5)")
     add_parameter_options(p)
@@ -65,9 +66,8 @@ def run_boundary(args, model, study: str, params_dict: dict, *, duffing: bool = 
     """Check the options, compute, write the JSON/CSV/figure and print the summary; the exit code."""
     from ..boundaries import stability_boundary
 
-    if args.method not in ("hb", "auto"):
-        raise ParameterError(f"--method {args.method!r}: boundaries are traced by harmonic balance (hb, or auto); "
-                             "shooting-based boundaries are not available yet")
+    if args.method not in ("hb", "auto", "shooting"):
+        raise ParameterError(f"--method {args.method!r}: boundaries are traced by hb (or auto, the same) or shooting")
     if args.param == ("f" if duffing else "omega"):
         raise ParameterError(f"--param {args.param!r}: the frequency of this study is {'omega' if duffing else 'f'}")
     p1 = "f" if args.param in ("f", "omega") else args.param
@@ -77,7 +77,7 @@ def run_boundary(args, model, study: str, params_dict: dict, *, duffing: bool = 
                            harmonics=harmonics_count(args.harmonics, "--harmonics"),
                            seeds=_number(args.seeds, "seeds", positive=True, integer=True), study=study,
                            key1="omega" if duffing and p1 == "f" else "", scale1=2 * math.pi if duffing and p1 == "f"
-                           else 1.0)
+                           else 1.0, method="shooting" if args.method == "shooting" else "hb")
     d = b.to_dict()
     d["parameters"] = params_dict
     emit(args, d, summary(b), b.table(), plot=b)
