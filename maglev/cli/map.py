@@ -85,10 +85,30 @@ def _spec_from_args(args):
                      confirm=args.yes)
 
 
+def _boundaries(args, spec) -> None:
+    """``--boundaries``/``--boundaries-only``: the map's boundaries by continuation, kept in its store."""
+    from ..maps.boundaries import map_boundaries, store_boundaries
+
+    b = map_boundaries(spec)
+    store_boundaries(args.out, b)
+    print(status_line(b["status"], f"{b['message']}; kept with the map in {args.out} (map show --plot draws them)"))
+
+
 def _cmd_run(args) -> int:
     from ..maps import run_map
 
     spec = _spec_from_args(args)
+    if args.boundaries or args.boundaries_only:
+        from ..maps.boundaries import check_boundaries
+
+        check_boundaries(spec)
+    if args.boundaries_only:
+        from ..maps.store import create_store, empty_buffers, read_identity
+
+        if read_identity(args.out) is None:
+            create_store(spec, args.out, empty_buffers(spec))
+        _boundaries(args, spec)
+        return 0
     if getattr(args, "plot_path", None) and len(spec.grid.names) != 2:
         raise ParameterError(f"--plot draws a map over two axes, not {len(spec.grid.names)}")
     workers = None if args.workers is None else _positive_int(args.workers, "workers")
@@ -105,6 +125,8 @@ def _cmd_run(args) -> int:
     if args.json_path != "-":
         where = f" on {run.workers} workers ({run.scheduler})" if run.cells_computed else ""
         print(status_line(run, f"{run.message} in {run.seconds:.1f} s{where}; store {run.store}"))
+    if args.boundaries and run.status.value != "cancelled":
+        _boundaries(args, spec)
     if run.status.value == "cancelled":
         print(f"maglev: interrupted: {run.cells_reused + run.cells_computed} of {run.cells_total} cells are in "
               f"{run.store}; run the same command again to resume", file=sys.stderr)
@@ -136,8 +158,12 @@ def _cmd_show(args) -> int:
     summary = summarise(ds)
     if args.json_path:
         write_json(summary, args.json_path)
+    from ..maps.boundaries import stored_boundaries
+
     if args.boundary:
         _plot_with_boundary(args, ds)
+    elif args.plot_path and stored_boundaries(ds):
+        _plot_with_boundary(args, ds, stored_boundaries(ds))
     else:
         write_plot(args, ds)
     if args.csv_path:
@@ -152,12 +178,16 @@ def _cmd_show(args) -> int:
     return 0
 
 
-def _plot_with_boundary(args, ds) -> None:
+def _plot_with_boundary(args, ds, boundary: dict | None = None) -> None:
     import json
 
     from ..figures import save
     from ..figures.boundary import map_with_boundary
 
+    if boundary is not None:
+        save(map_with_boundary(ds, boundary), args.plot_path)
+        print(f"maglev: figure written to {args.plot_path} (with the boundaries kept in the store)", file=sys.stderr)
+        return
     try:
         with open(args.boundary, encoding="utf-8") as fh:
             boundary = json.load(fh)
@@ -189,6 +219,11 @@ def _add_study(msub, study) -> None:
                    help="compute only the cells missing from a store of the same map (default); "
                         "--no-resume overwrites it")
     p.add_argument("--yes", action="store_true", help="compute a grid larger than the cell limit")
+    p.add_argument("--boundaries", action="store_true",
+                   help="also trace the plane's stability boundaries by continuation (equilibrium, fold count) and "
+                        "keep them with the map (lift and coupled maps)")
+    p.add_argument("--boundaries-only", action="store_true",
+                   help="trace the boundaries instead of computing the grid's cells")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     p.add_argument("--json", dest="json_path", metavar="PATH", help="write the run summary as JSON ('-': stdout)")
     add_plot_option(p)
