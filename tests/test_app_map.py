@@ -152,3 +152,26 @@ def test_map_axes_and_colour_bar_have_rounded_ticks_where_the_values_are():
     for unrounded in (">3.59<", ">2.72<", ">0.0999<"):
         assert unrounded not in svg
     assert ">1<" in svg and ">2<" in svg and ">3<" in svg  # the colour bar's 1-2-5 ticks
+
+
+@pytest.mark.slow
+def test_the_maps_boundaries_are_traced_and_drawn_over_it(view):
+    """A (kp, kd) map of Study A spanning the equilibrium's boundary (kp = I0/delta0 ~ 519 A/m): "Trace
+    boundaries" traces it by continuation in the map's plane and draws it over the heatmap, between the
+    unstable cells (kp 300) and the stable ones (kp 900)."""
+    _cheap_lift(view)
+    view.x_spec.value, view.y_spec.value = "300,900", "20,60"
+    job = view.request()
+    assert job is not None and job.wait(300) is not None
+    b = view.trace_boundaries()
+    assert b is not None and b["param"] == "kp" and b["vary"] == "kd"
+    (eq,) = [c for c in b["curves"] if c["kind"] == "equilibrium"]
+    assert all(300.0 < p["kp"] < 900.0 for p in eq["points"])
+    svg = view.heatmap.content
+    assert svg.count('class="boundary"') == len(b["curves"])
+    line = svg.split('class="boundary" points="')[1].split('"')[0]
+    xs = [float(pt.split(",")[0]) for pt in line.split()]
+    from app.panels.map_svg import LEFT, RIGHT, WIDTH
+
+    cw = (WIDTH - LEFT - RIGHT) / 2
+    assert all(LEFT + 0.5 * cw < x < LEFT + 1.5 * cw for x in xs)  # between the two cells' centres

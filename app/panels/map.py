@@ -139,6 +139,8 @@ class MapPanel:
             self.metric = gui.add_dropdown("metric", ("amp1_s",), initial_value="amp1_s")
             self.compute_button = gui.add_button("Compute map")
             self.cancel_button = gui.add_button("Cancel")
+            self.boundary_button = gui.add_button("Trace boundaries", hint="the plane's stability boundaries by "
+                                                  "continuation (Study A, Study C), drawn over the map")
             self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
             self.info = gui.add_html("")
             self.pick_x = gui.add_slider("cell x index", min=0, max=1, step=1, initial_value=0)
@@ -163,6 +165,9 @@ class MapPanel:
             h.on_update(lambda _e: self.redraw())
         self.compute_button.on_click(lambda _e: self._request_in_background())
         self.cancel_button.on_click(lambda _e: self.cancel())
+        self.boundaries: tuple | None = None  # (job, boundary JSON) of the shown map
+        self.boundary_button.on_click(lambda _e: threading.Thread(target=self.trace_boundaries, daemon=True,
+                                                                  name="map-boundaries").start())
         self.open_button.on_click(lambda _e: self.open_cell())
         self._study_changed()
 
@@ -242,6 +247,28 @@ class MapPanel:
         threading.Thread(target=self._watch, args=(job,), name="map-watch", daemon=True).start()
         return job
 
+    def trace_boundaries(self) -> dict | None:
+        """The shown map's boundaries (:func:`maglev.maps.boundaries.map_boundaries`, off the GUI callback),
+        drawn over it; a map changed meanwhile keeps none of them (the latest map wins)."""
+        from maglev.maps.boundaries import map_boundaries
+
+        job = self.current()
+        if job is None:
+            self.info.content = status_html("Compute a map first: its boundaries are traced in its plane.", "error")
+            return None
+        self.info.content = status_html("Tracing the map's boundaries by continuation ...", "info")
+        try:
+            b = map_boundaries(job.spec)
+        except MaglevError as exc:
+            self.info.content = status_html(f"<b>No boundaries:</b> {esc(exc)}", "error")
+            return None
+        if job is self.current() and not self._closed:
+            self.boundaries = (job, b)
+            self.info.content = status_html(f"[{esc(b['status'])}] {esc(b['message'])}",
+                                            "info" if b["status"] == "complete" else "error")
+            self.redraw()
+        return b
+
     def current(self) -> MapJob | None:
         """The shown map (read once per use: a new request may replace it from another thread)."""
         with self._lock:
@@ -309,13 +336,23 @@ class MapPanel:
         self.title.content = (f'<div style="font-size:0.95em;font-weight:600;padding:4px 2px">{esc(name)}: '
                               f"{esc(long)}</div>")
         self.heatmap.content = heatmap_svg(xs, ys, values, status, (x, y, name), (xu, yu, unit), pick,
-                                           good_status=tuple(GOOD))
+                                           good_status=tuple(GOOD), overlay=self._overlay(job, xs, ys))
         self.table.content = status_table(xs, ys, status, (x, y))
         i, j = pick
         state = esc(str(status[i, j]) or "not computed yet")
         self.cell_info.content = (f"cell {x} = {_fmt(xs[i])} {xu}, {y} = {_fmt(ys[j])} {yu}: {state}, "
                                   f"{name} = {_fmt(values[i, j])} {unit}")
         self._show_state(job, int(np.count_nonzero(status != "")), values.size)
+
+    def _overlay(self, job: MapJob, xs, ys) -> list:
+        from maglev.figures.boundary import COLORS, MARKED, boundary_in_cells
+
+        got = self.boundaries
+        if got is None or got[0] is not job:
+            return []
+        x, y = job.spec.grid.names
+        return [(px, py, COLORS.get(kind, MARKED)) for kind, px, py in boundary_in_cells(got[1], xs, ys, x, y)
+                if kind != "special"]
 
     def _show_state(self, job: MapJob, done: int, total: int) -> None:
         """computing (with rate and time left), finished, cancelled or failed: the words and the progress bar."""

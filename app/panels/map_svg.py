@@ -111,11 +111,13 @@ def _colour_bar(x0: float, top: float, height: float, lo: float, hi: float, labe
 
 
 def heatmap_svg(xs, ys, values: np.ndarray, status: np.ndarray, labels: tuple[str, str, str],
-                units: tuple[str, str, str] = ("", "", ""), pick=None, good_status=("complete",)) -> str:
+                units: tuple[str, str, str] = ("", "", ""), pick=None, good_status=("complete",),
+                overlay=()) -> str:
     """The heatmap of ``values``/``status`` (shape (len(xs), len(ys))), already in the displayed units.
 
     ``labels``: the x and y axis names and the metric's; ``units``: their displayed units; ``pick``:
-    the chosen cell ``(i, j)`` (outlined red); ``good_status``: statuses drawn in colour.
+    the chosen cell ``(i, j)`` (outlined red); ``good_status``: statuses drawn in colour; ``overlay``:
+    polylines ``(px, py, colour)`` in fractional cell coordinates (a boundary traced over the map).
     """
     nx, ny = len(xs), len(ys)
     values = np.asarray(values, dtype=float)
@@ -139,6 +141,12 @@ def heatmap_svg(xs, ys, values: np.ndarray, status: np.ndarray, labels: tuple[st
         i, j = pick
         out.append(f'<rect x="{LEFT + i * cw:.1f}" y="{TOP + (ny - 1 - j) * ch:.1f}" width="{cw:.1f}" '
                    f'height="{ch:.1f}" fill="none" stroke="#e0241b" stroke-width="3" pointer-events="none"/>')
+    for px, py, col in overlay:
+        pts = [f"{LEFT + (a + 0.5) * cw:.1f},{TOP + (ny - 0.5 - b) * ch:.1f}" for a, b in zip(px, py, strict=True)
+               if np.isfinite(a) and np.isfinite(b)]
+        if pts:
+            out.append(f'<polyline class="boundary" points="{" ".join(pts)}" fill="none" stroke="{col}" '
+                       'stroke-width="3" pointer-events="none"/>')
     out += _axes_text(xs, ys, labels, units, geometry)
     out += _colour_bar(LEFT + nx * cw + 14, TOP, ny * ch, lo, hi, metric)
     out.append("</svg>")

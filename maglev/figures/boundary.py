@@ -65,6 +65,21 @@ def _cell_coordinate(values, centres) -> np.ndarray:
     return np.interp(v, ext, idx, left=np.nan, right=np.nan)
 
 
+def boundary_in_cells(boundary: dict, xs, ys, x: str, y: str) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """A boundary's curves (``(kind, px, py)``) and special points (kind ``"special"``) in the fractional cell
+    coordinates of a heatmap over ``xs`` (axis ``x``) and ``ys`` (axis ``y``)."""
+    out = []
+    for c in boundary.get("curves", []):
+        pts = c.get("points", [])
+        out.append((c.get("kind", "fold"), _cell_coordinate([p[x] for p in pts], xs),
+                    _cell_coordinate([p[y] for p in pts], ys)))
+    special = [q for q in boundary.get("codim2", []) if q.get("kind") not in QUIET and x in q and y in q]
+    if special:
+        out.append(("special", _cell_coordinate([q[x] for q in special], xs),
+                    _cell_coordinate([q[y] for q in special], ys)))
+    return out
+
+
 def map_with_boundary(ds, boundary: dict, metric: str | None = None, *, title: str = "") -> Figure:
     """A design map (:func:`maglev.figures.studies.map_figure`) with a boundary's curves and special points
     (``boundary``: the JSON of ``maglev ... boundary``) drawn over it; the boundary must be in the map's plane."""
