@@ -39,8 +39,9 @@ def add_boundary_options(p: argparse.ArgumentParser, *, duffing: bool = False) -
     p.add_argument("--harmonics", default="1" if duffing else "5", metavar="H",
                    help=f"harmonics of the orbit (default {1 if duffing else 5})")
     p.add_argument("--method", default="hb", metavar="METHOD",
-                   help="hb (harmonic balance, the default) or auto (the same here: boundaries by shooting are "
-                        "not available yet)")
+                   help="hb (harmonic balance, the default; auto is the same here) or shooting (fold curves by "
+                        "shooting with the saltation monodromy: the bounded magnet, where harmonic balance does not "
+                        "converge)")
     p.add_argument("--seeds", default="5", metavar="N",
                    help="values of P2 at which one-parameter curves look for starting points (default 5)")
     add_parameter_options(p)
@@ -65,9 +66,8 @@ def run_boundary(args, model, study: str, params_dict: dict, *, duffing: bool = 
     """Check the options, compute, write the JSON/CSV/figure and print the summary; the exit code."""
     from ..boundaries import stability_boundary
 
-    if args.method not in ("hb", "auto"):
-        raise ParameterError(f"--method {args.method!r}: boundaries are traced by harmonic balance (hb, or auto); "
-                             "shooting-based boundaries are not available yet")
+    if args.method not in ("hb", "auto", "shooting"):
+        raise ParameterError(f"--method {args.method!r}: boundaries are traced by hb (or auto, the same) or shooting")
     if args.param == ("f" if duffing else "omega"):
         raise ParameterError(f"--param {args.param!r}: the frequency of this study is {'omega' if duffing else 'f'}")
     p1 = "f" if args.param in ("f", "omega") else args.param
@@ -77,7 +77,7 @@ def run_boundary(args, model, study: str, params_dict: dict, *, duffing: bool = 
                            harmonics=harmonics_count(args.harmonics, "--harmonics"),
                            seeds=_number(args.seeds, "seeds", positive=True, integer=True), study=study,
                            key1="omega" if duffing and p1 == "f" else "", scale1=2 * math.pi if duffing and p1 == "f"
-                           else 1.0)
+                           else 1.0, method="shooting" if args.method == "shooting" else "hb")
     d = b.to_dict()
     d["parameters"] = params_dict
     emit(args, d, summary(b), b.table(), plot=b)
@@ -85,16 +85,25 @@ def run_boundary(args, model, study: str, params_dict: dict, *, duffing: bool = 
 
 
 def summary(b) -> str:
-    """The paragraph printed for a boundary."""
-    lines = [f"[{b.status.value}] {b.message} ({b.seconds:.2f} s)"]
+    """The paragraph printed for a boundary (``emit`` leads it with the status)."""
+    lines = [f"{b.message} ({b.seconds:.2f} s)"]
     for i, c in enumerate(b.curves):
         p1 = c.p1 * b.scale1
         lines.append(f"curve {i} ({c.kind}, {len(c)} points, {c.status.value}): {b.key1} {p1.min():.5g}..{p1.max():.5g}"
-                     f" {b.units[0]}, {b.param2} {c.p2.min():.5g}..{c.p2.max():.5g} {b.units[1]}")
+                     f" {b.units[0]}, {b.param2} {c.p2.min():.5g}..{c.p2.max():.5g} {b.units[1]}" + _period2(c))
     for p in b.codim2:
         lines.append(f"{p.kind} on curve {p.curve}: {p.message}")
     lines += [f"note: {n}" for n in b.notes]
     return "\n".join(lines)
+
+
+def _period2(c) -> str:
+    """A period-2 curve's stable share and largest amplitude at half the forcing frequency."""
+    if c.kind != "period2" or not len(c):
+        return ""
+    n = sum(bool(s) for s in c.extra["stable"])
+    amp = max(float(max(a)) for a in c.extra["amplitude_half"])
+    return f"; stable at {n} of {len(c)} points, amplitude at f/2 up to {amp:.4g} m ({c.message})"
 
 
 def register_boundary(sub, study: str, func, *, duffing: bool = False, extra=None) -> argparse.ArgumentParser:
