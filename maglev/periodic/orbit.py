@@ -25,7 +25,12 @@ H_CHECK = True
 def periodic_solution(model: OrbitModel, f: float, *, method: str = "hb", harmonics: int = 5,
                       segments: int = 1, initial: PeriodicSolution | None = None, stability: bool = True,
                       h_check: bool = H_CHECK) -> PeriodicSolution:
-    """The periodic response of ``model`` at ``f`` [Hz] by ``method`` (``hb``, ``shooting`` or ``auto``)."""
+    """The periodic response of ``model`` at ``f`` [Hz] by ``method`` (``hb``, ``shooting`` or ``auto``);
+    ``initial``, a solution of a model with the same DOFs, starts the solver."""
+    if initial is not None and tuple(initial.dofs) != tuple(getattr(model, "dofs", initial.dofs)):
+        from ..errors import ParameterError
+
+        raise ParameterError(f"the initial solution has DOFs {initial.dofs}, this model {model.dofs}")
     spec = MethodSpec(harmonics=harmonics, segments=segments)
     omega = 2 * math.pi * f
     first = "shooting" if method == "shooting" else "hb"

@@ -74,10 +74,6 @@ def periodic_solution(params: CoupledParams, f: float, *, force: str = "taylor3"
     periodic.curves.check_method(method)
     require_stable_equilibrium(params)
     model = CoupledModel(params, force)
-    if initial is not None and tuple(initial.dofs) != tuple(model.dofs):
-        from ...errors import ParameterError
-
-        raise ParameterError(f"the initial solution has DOFs {initial.dofs}, this model {model.dofs}")
     return periodic.periodic_solution(model, f, method=method, harmonics=harmonics, initial=initial,
                                       stability=stability, h_check=h_check)
 

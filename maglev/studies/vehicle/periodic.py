@@ -22,7 +22,6 @@ from functools import cached_property
 import numpy as np
 
 from ... import periodic
-from ...errors import ParameterError
 from ...models.magnet_force import check_force_model
 from ...models.vehicle import DofMap, VehicleParams, lift_loads, require_stable_equilibrium, state_matrix
 from ...models.vehicle import vehicle_system as _vehicle_system
@@ -136,8 +135,6 @@ def periodic_solution(params: VehicleParams, f: float, *, force: str = "taylor3"
     f = positive_number(f, "f", "Hz")
     periodic.curves.check_method(method)
     model = _model(params, force)
-    if initial is not None and tuple(initial.dofs) != tuple(model.dofs):
-        raise ParameterError(f"the initial solution has DOFs {initial.dofs}, this car {model.dofs}")
     return periodic.periodic_solution(model, f, method=method, harmonics=harmonics, initial=initial,
                                       stability=stability, h_check=h_check)
 
