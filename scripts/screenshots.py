@@ -13,8 +13,7 @@ Starts the dashboard on a free port, opens it, drives the client's session
 - ``travel_3d.png``: Study C's travel run (300 km/h over 10 spans) paused mid-run;
 - ``design_map.png``: a finished design map (kp against kd, the magnet's amplitude in mm);
 - ``boundaries.png``: Study A's fold boundary in the (f, A0) plane at kp 5000, kd 40 (where the jump is born);
-- ``loop_analysis.png``: Study B's loop analysis (margins, Bode, Nyquist, root locus) beside its design;
-- ``whole_car.png``: the whole car on its modules over the bending guideway, with its modes and ride.
+- ``loop_analysis.png``: Study B's loop analysis (margins, Bode, Nyquist, root locus) beside its design.
 """
 
 from __future__ import annotations
@@ -30,7 +29,7 @@ from tests.support import browser as B  # noqa: E402
 
 HIDE_NOTICES = ".mantine-Notifications-root { display: none !important; }"
 NAMES = ("study_a.png", "lesson.png", "paper_25kN.png", "study_b.png", "closeup_3d.png", "travel_3d.png",
-         "design_map.png", "boundaries.png", "loop_analysis.png", "whole_car.png")
+         "design_map.png", "boundaries.png", "loop_analysis.png")
 
 
 def settle(page, *workers) -> None:
@@ -75,7 +74,6 @@ def shoot(page, session, out: Path) -> None:
     design_map(page, session, out)
     boundaries(page, session, out)
     loop_analysis(page, session, out)
-    whole_car(page, session, out)
     lesson(session, "paper: A0 = 25 kN")  # last: a design map takes the Study A sliders it sets (bounded, 25 kN)
     settle(page, lift.curve.worker, lift.selection.pick_worker)
     page.screenshot(path=str(out / "paper_25kN.png"))
@@ -150,14 +148,6 @@ def loop_analysis(page, session, out: Path) -> None:
     page.mouse.move(700, 700)
     page.wait_for_timeout(1500)
     page.screenshot(path=str(out / "loop_analysis.png"))
-
-
-def whole_car(page, session, out: Path) -> None:
-    """The whole-car view: the car body on its modules, every magnet, the bending guideway."""
-    session.open("Whole car")
-    settle(page, session.vehicle.worker)
-    page.wait_for_timeout(2500)
-    page.screenshot(path=str(out / "whole_car.png"))
 
 
 def main(argv: list[str] | None = None) -> int:
