@@ -57,7 +57,7 @@ CASES = {
     "ride speeds": (["--set", "guideway=rigid", "--from", "100", "--to", "400", "--n", "4"], {0}, ()),
     "vehicle periodic": (["--f", "1"], {0}, ()),
     "vehicle frc": (["--fmin", "0.5", "--fmax", "3", "--n", "30"], {0}, ()),
-    "vehicle travel": (["--v", "300", "--set", "n_spans=2"], {0}, ()),
+    "vehicle travel": (["--v", "150", "--set", "n_spans=2"], {0}, ()),
     "vehicle ride": (["--v", "300"], {0}, ()),
     "vehicle speeds": (["--from", "100", "--to", "400", "--n", "4"], {0}, (slow,)),
     "duffing frc": ([], {0}, ()),
